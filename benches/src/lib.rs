@@ -1,0 +1,1 @@
+//! Benchmark support (empty: the benchmarks live in `benches/`).

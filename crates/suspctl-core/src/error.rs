@@ -1,0 +1,63 @@
+//! The crate's error type: small, `Copy`, and printable without allocation.
+
+use core::fmt;
+
+/// Which input of an on-line call was rejected.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Input {
+    /// Target (active) force `u`, N.
+    TargetForce,
+    /// Suspension deflection, m.
+    Deflection,
+    /// Suspension deflection rate, m/s.
+    DeflectionRate,
+    /// Damping coefficient `f`, N s/m.
+    Coefficient,
+    /// Spring stiffness `lambda_s`, N/m.
+    SpringStiffness,
+    /// Lower damping bound `f_min`, N s/m.
+    FMin,
+    /// Upper damping bound `f_max`, N s/m.
+    FMax,
+    /// Zero-rate tolerance, m/s.
+    RateTolerance,
+}
+
+impl Input {
+    /// The input's name as it appears in the API.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Input::TargetForce => "u (target force, N)",
+            Input::Deflection => "deflection (m)",
+            Input::DeflectionRate => "rate (deflection rate, m/s)",
+            Input::Coefficient => "f (damping coefficient, N s/m)",
+            Input::SpringStiffness => "spring_stiffness (N/m)",
+            Input::FMin => "f_min (N s/m)",
+            Input::FMax => "f_max (N s/m)",
+            Input::RateTolerance => "rate_tolerance (m/s)",
+        }
+    }
+}
+
+/// An on-line call was given input it cannot use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Error {
+    /// The input is NaN or infinite.
+    NonFinite(Input),
+    /// The input is negative where it must not be.
+    Negative(Input),
+    /// `f_min` exceeds `f_max`.
+    BoundsReversed,
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::NonFinite(i) => write!(f, "{} is not finite", i.name()),
+            Error::Negative(i) => write!(f, "{} must be >= 0", i.name()),
+            Error::BoundsReversed => write!(f, "f_min must not exceed f_max"),
+        }
+    }
+}
+
+impl core::error::Error for Error {}

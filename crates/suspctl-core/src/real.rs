@@ -1,0 +1,24 @@
+//! The one float trait the crate is generic over.
+
+use core::fmt::{Debug, Display};
+use num_traits::Float;
+
+/// A floating-point scalar the on-line code runs in: `f32` or `f64`.
+pub trait Real: Float + Debug + Display + Default + Send + Sync + 'static {
+    /// Converts an `f64` constant to `Self` (rounding to nearest for `f32`).
+    fn of(x: f64) -> Self;
+}
+
+impl Real for f32 {
+    #[inline]
+    fn of(x: f64) -> Self {
+        x as f32
+    }
+}
+
+impl Real for f64 {
+    #[inline]
+    fn of(x: f64) -> Self {
+        x
+    }
+}
