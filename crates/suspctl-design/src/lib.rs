@@ -1,1 +1,16 @@
-//! placeholder
+//! Offline design side of suspctl (std, `f64`): the paper's quarter-car
+//! models, exact discretisation, LQR, Lyapunov equations, pole placement,
+//! controllability checks, and a closed-loop simulator for any control law.
+//!
+//! Units are SI throughout: m, m/s, N, N/m, N s/m, s.
+
+mod check;
+mod error;
+pub mod linalg;
+pub mod model;
+pub mod sim;
+
+pub use error::{DesignError, Result};
+pub use linalg::{c2d, ctrb, dare, dlqr, dlyap, eigenvalues, is_controllable, is_observable, is_stabilisable, lyap, obsv, place, Domain, Lqr, C64};
+pub use model::{Params, QuarterCar, QuarterCar2, QuarterCar4};
+pub use sim::{simulate, Action, ClippedLqr, ControlLaw, Demand, Mode, Passive, Trajectory};

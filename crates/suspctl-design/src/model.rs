@@ -1,0 +1,191 @@
+//! The paper's quarter-car models (§5): 4th order with wheel, 2nd order without.
+
+use crate::{check, linalg, Result};
+use nalgebra::DMatrix;
+use suspctl_core::{Damper, Suspension};
+
+/// Physical and controller parameters of a quarter car. Defaults are the
+/// paper's (§5, §6).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Params {
+    /// Wheel (unsprung) mass `M_w`, kg. Default 28.58.
+    pub wheel_mass: f64,
+    /// Body (sprung) mass `M_s`, kg. Default 288.90.
+    pub body_mass: f64,
+    /// Tyre stiffness `lambda_t`, N/m. Default 155900.
+    pub tyre_stiffness: f64,
+    /// Suspension spring stiffness `lambda_s`, N/m. Default 14345.
+    pub spring_stiffness: f64,
+    /// Controller sample period `T`, s. Default 0.01.
+    pub sample_time: f64,
+    /// Actuator force bound `u_max`, N. Default 3000.
+    pub u_max: f64,
+    /// Smallest damping coefficient `f_min`, N s/m. Default 800.
+    pub f_min: f64,
+    /// Largest damping coefficient `f_max`, N s/m. Default 3000.
+    pub f_max: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        Self {
+            wheel_mass: 28.58,
+            body_mass: 288.90,
+            tyre_stiffness: 155_900.0,
+            spring_stiffness: 14_345.0,
+            sample_time: 0.01,
+            u_max: 3000.0,
+            f_min: 800.0,
+            f_max: 3000.0,
+        }
+    }
+}
+
+impl Params {
+    /// Errors naming the first parameter that is not finite and > 0
+    /// (stiffnesses and `f_min` may be 0), or `f_min > f_max`.
+    pub fn validate(&self) -> Result<()> {
+        check::positive("wheel_mass", self.wheel_mass)?;
+        check::positive("body_mass", self.body_mass)?;
+        check::positive("sample_time", self.sample_time)?;
+        check::positive("u_max", self.u_max)?;
+        check::positive("f_max", self.f_max)?;
+        Damper::new(self.spring_stiffness, self.f_min, self.f_max)?;
+        if !self.tyre_stiffness.is_finite() || self.tyre_stiffness < 0.0 {
+            return Err(crate::DesignError::Invalid { name: "tyre_stiffness", reason: "must be finite and >= 0".into() });
+        }
+        Ok(())
+    }
+
+    /// The semiactive damper of these parameters.
+    pub fn damper(&self) -> Result<Damper<f64>> {
+        Ok(Damper::new(self.spring_stiffness, self.f_min, self.f_max)?)
+    }
+}
+
+/// A quarter-car model as the controllers see it: the *active* model
+/// `x' = A x + B u` (no suspension spring or damper in `A`; the actuator
+/// force `u` replaces them), plus how the deflection is read from `x`.
+pub trait QuarterCar {
+    /// Parameters the model was built from.
+    fn params(&self) -> &Params;
+    /// How deflection and rate are read from the state.
+    fn suspension(&self) -> Suspension;
+    /// Continuous state matrix `A`.
+    fn a(&self) -> DMatrix<f64>;
+    /// Continuous input matrix `B` (n x 1), input in N.
+    fn b(&self) -> DMatrix<f64>;
+    /// The paper's initial state for this model (§6).
+    fn paper_x0(&self) -> Vec<f64>;
+    /// State order n.
+    fn order(&self) -> usize {
+        self.suspension().order()
+    }
+    /// Exact ZOH discretisation `(G, H)` at the sample time (eq. 27).
+    fn discretize(&self) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
+        linalg::c2d(&self.a(), &self.b(), self.params().sample_time)
+    }
+    /// Row vectors `(c_d, c_v)` with deflection `= c_d x` and rate `= c_v x`.
+    fn deflection_rows(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        let n = self.order();
+        let mut cd = DMatrix::zeros(1, n);
+        let mut cv = DMatrix::zeros(1, n);
+        match self.suspension() {
+            Suspension::QuarterCar4 => {
+                cd[1] = 1.0;
+                cd[0] = -1.0;
+                cv[3] = 1.0;
+                cv[2] = -1.0;
+            }
+            Suspension::QuarterCar2 => {
+                cd[0] = 1.0;
+                cv[1] = 1.0;
+            }
+        }
+        (cd, cv)
+    }
+    /// State matrix of the passive plant with the spring and a damper of
+    /// coefficient `f` (N s/m): `A - B (lambda_s c_d + f c_v)`.
+    fn passive_a(&self, f: f64) -> DMatrix<f64> {
+        let (cd, cv) = self.deflection_rows();
+        self.a() - self.b() * (cd * self.params().spring_stiffness + cv * f)
+    }
+}
+
+/// 4th-order quarter car, state `[x_w, x_s, v_w, v_s]` (m, m, m/s, m/s):
+/// wheel and body displacement and velocity (§5.1).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct QuarterCar4 {
+    /// Parameters (defaults: the paper's).
+    pub params: Params,
+}
+
+/// 2nd-order model, state `[x_s, v_s]` (m, m/s): the body on a rigid wheel (§5.2).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct QuarterCar2 {
+    /// Parameters (defaults: the paper's; wheel mass and tyre stiffness unused).
+    pub params: Params,
+}
+
+impl QuarterCar4 {
+    /// A model with the given parameters, validated.
+    pub fn new(params: Params) -> Result<Self> {
+        params.validate()?;
+        Ok(Self { params })
+    }
+
+    /// Measured outputs `C = [1 -1 0 0; 0 0 0 1]`: (minus the) suspension
+    /// deflection (m) and body velocity (m/s), §5.1.1.
+    pub fn c(&self) -> DMatrix<f64> {
+        DMatrix::from_row_slice(2, 4, &[1.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
+    }
+}
+
+impl QuarterCar2 {
+    /// A model with the given parameters, validated.
+    pub fn new(params: Params) -> Result<Self> {
+        params.validate()?;
+        Ok(Self { params })
+    }
+}
+
+impl QuarterCar for QuarterCar4 {
+    fn params(&self) -> &Params {
+        &self.params
+    }
+    fn suspension(&self) -> Suspension {
+        Suspension::QuarterCar4
+    }
+    fn a(&self) -> DMatrix<f64> {
+        let p = &self.params;
+        DMatrix::from_row_slice(
+            4,
+            4,
+            &[0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, -p.tyre_stiffness / p.wheel_mass, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        )
+    }
+    fn b(&self) -> DMatrix<f64> {
+        DMatrix::from_column_slice(4, 1, &[0.0, 0.0, -1.0 / self.params.wheel_mass, 1.0 / self.params.body_mass])
+    }
+    fn paper_x0(&self) -> Vec<f64> {
+        vec![0.015, 0.1, 0.0, 0.0]
+    }
+}
+
+impl QuarterCar for QuarterCar2 {
+    fn params(&self) -> &Params {
+        &self.params
+    }
+    fn suspension(&self) -> Suspension {
+        Suspension::QuarterCar2
+    }
+    fn a(&self) -> DMatrix<f64> {
+        DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0])
+    }
+    fn b(&self) -> DMatrix<f64> {
+        DMatrix::from_column_slice(2, 1, &[0.0, 1.0 / self.params.body_mass])
+    }
+    fn paper_x0(&self) -> Vec<f64> {
+        vec![0.01, 0.1]
+    }
+}

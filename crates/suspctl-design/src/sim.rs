@@ -1,0 +1,174 @@
+//! Closed-loop simulation of a quarter car under any control law.
+
+use crate::model::QuarterCar;
+use crate::{check, linalg, DesignError, Result};
+use nalgebra::{DMatrix, DVector};
+
+/// What a law asks for at one sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Action {
+    /// A target (active) force, N, positive pushing the body up and the wheel down.
+    Force(f64),
+    /// A damping coefficient, N s/m (e.g. a passive damper).
+    Coefficient(f64),
+}
+
+/// A law's output at one sample: the action and, for switching laws, the
+/// 1-based index of the region that chose it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Demand {
+    /// Requested force or coefficient.
+    pub action: Action,
+    /// Active region (1-based), `None` for laws without regions.
+    pub region: Option<usize>,
+}
+
+/// A state-feedback control law evaluated once per sample.
+pub trait ControlLaw {
+    /// The demand at state `x` (the model's state units).
+    fn demand(&self, x: &[f64]) -> Result<Demand>;
+}
+
+/// A passive damper of constant coefficient `f` (N s/m).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Passive {
+    /// Damping coefficient, N s/m.
+    pub f: f64,
+}
+
+impl ControlLaw for Passive {
+    fn demand(&self, _x: &[f64]) -> Result<Demand> {
+        Ok(Demand { action: Action::Coefficient(self.f), region: None })
+    }
+}
+
+/// Linear state feedback `u = -K x` (N); the simulator clips it at `u_max`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ClippedLqr {
+    /// Gain row `K` (1 x n), N per state unit.
+    pub k: DMatrix<f64>,
+}
+
+impl ClippedLqr {
+    /// Discrete LQR on the model's ZOH discretisation with weights `Q` (n x n) and `R` (1 x 1).
+    pub fn design(model: &dyn QuarterCar, q: &DMatrix<f64>, r: &DMatrix<f64>) -> Result<Self> {
+        let (g, h) = model.discretize()?;
+        Ok(Self { k: linalg::dlqr(&g, &h, q, r)?.k })
+    }
+}
+
+impl ControlLaw for ClippedLqr {
+    fn demand(&self, x: &[f64]) -> Result<Demand> {
+        if x.len() != self.k.ncols() {
+            return Err(DesignError::Shape { name: "x", expected: format!("{} states (like K)", self.k.ncols()), found: (x.len(), 1) });
+        }
+        let u = -self.k.row(0).iter().zip(x).map(|(k, x)| k * x).sum::<f64>();
+        Ok(Demand { action: Action::Force(u), region: None })
+    }
+}
+
+/// How the plant realises the law's demand.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// Ideal actuator: force saturated at `u_max` and held over the sample.
+    Active,
+    /// Semiactive damper: the coefficient from the damper rule is held over
+    /// the sample and the plant with spring and damper is integrated exactly,
+    /// so the force varies within the sample as a real damper's does.
+    Semiactive,
+    /// Semiactive, simplified: the damper force at the start of the sample
+    /// is held over the sample (as an active actuator would).
+    SemiactiveForceHeld,
+}
+
+/// A simulated trajectory over `steps` samples.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// Sample times, s (`steps + 1`).
+    pub t: Vec<f64>,
+    /// States at the sample times (`steps + 1` rows of n).
+    pub x: Vec<Vec<f64>>,
+    /// The law's target force per sample, N (for coefficient laws: the force
+    /// that coefficient gives at the sample start).
+    pub u_target: Vec<f64>,
+    /// Force applied at the start of each sample, N (semiactive: spring plus damper).
+    pub u_applied: Vec<f64>,
+    /// Damping coefficient per sample, N s/m; `None` in active mode.
+    pub f: Option<Vec<f64>>,
+    /// Active region per sample (1-based); `None` entries for laws without regions.
+    pub region: Vec<Option<usize>>,
+}
+
+/// Simulates `law` on `model` from `x0` for `steps` samples of the model's period.
+pub fn simulate(model: &dyn QuarterCar, law: &dyn ControlLaw, x0: &[f64], steps: usize, mode: Mode) -> Result<Trajectory> {
+    let n = model.order();
+    let p = *model.params();
+    p.validate()?;
+    if x0.len() != n {
+        return Err(DesignError::Shape { name: "x0", expected: format!("{n} states"), found: (x0.len(), 1) });
+    }
+    check::finite("x0", &DMatrix::from_column_slice(n, 1, x0))?;
+    if steps == 0 || steps > 10_000_000 {
+        return Err(DesignError::Invalid { name: "steps", reason: format!("must be in 1..=10000000, got {steps}") });
+    }
+    let damper = p.damper()?;
+    let (g, h) = model.discretize()?;
+    let susp = model.suspension();
+    let mut x = DVector::from_column_slice(x0);
+    let mut tr = Trajectory {
+        t: (0..=steps).map(|k| k as f64 * p.sample_time).collect(),
+        x: vec![x0.to_vec()],
+        u_target: Vec::with_capacity(steps),
+        u_applied: Vec::with_capacity(steps),
+        f: (mode != Mode::Active).then(|| Vec::with_capacity(steps)),
+        region: Vec::with_capacity(steps),
+    };
+    for k in 0..steps {
+        let demand = law.demand(x.as_slice())?;
+        let (d, v) = susp.deflection(x.as_slice()).ok_or(DesignError::Invalid { name: "x", reason: "too short".into() })?;
+        let target = match demand.action {
+            Action::Force(u) => u,
+            Action::Coefficient(f) => {
+                if !(p.f_min..=p.f_max).contains(&f) {
+                    return Err(DesignError::Invalid {
+                        name: "f (passive law)",
+                        reason: format!("{f} N s/m is outside [f_min, f_max] = [{}, {}]", p.f_min, p.f_max),
+                    });
+                }
+                damper.force(f, d, v)?
+            }
+        };
+        if !target.is_finite() {
+            return Err(DesignError::NonFinite { name: "target force from the control law" });
+        }
+        let u_sat = target.clamp(-p.u_max, p.u_max);
+        let (u_applied, x_next) = match mode {
+            Mode::Active => (u_sat, &g * &x + &h * u_sat),
+            Mode::Semiactive | Mode::SemiactiveForceHeld => {
+                let f = match demand.action {
+                    Action::Coefficient(f) => f,
+                    Action::Force(_) => damper.coefficient(u_sat, d, v)?,
+                };
+                if let Some(fs) = tr.f.as_mut() {
+                    fs.push(f);
+                }
+                let u = damper.force(f, d, v)?;
+                let next = if mode == Mode::Semiactive {
+                    (model.passive_a(f) * p.sample_time).exp() * &x
+                } else {
+                    &g * &x + &h * u
+                };
+                (u, next)
+            }
+        };
+        if !x_next.iter().all(|v| v.is_finite()) {
+            return Err(DesignError::NoConvergence(format!("simulation diverged at step {k}")));
+        }
+        x = x_next;
+        tr.u_target.push(target);
+        tr.u_applied.push(u_applied);
+        tr.region.push(demand.region);
+        tr.x.push(x.as_slice().to_vec());
+    }
+    Ok(tr)
+}

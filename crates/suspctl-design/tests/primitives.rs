@@ -1,0 +1,136 @@
+//! Control primitives against closed forms and residual identities.
+
+use nalgebra::DMatrix;
+use suspctl_design::*;
+
+fn m(r: usize, c: usize, v: &[f64]) -> DMatrix<f64> {
+    DMatrix::from_row_slice(r, c, v)
+}
+
+fn rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    (a - b).norm() / b.norm().max(1e-300)
+}
+
+#[test]
+fn c2d_double_integrator_closed_form() {
+    // x'' = u / M: G = [1 T; 0 1], H = [T^2 / (2M); T / M].
+    let model = QuarterCar2::default();
+    let (g, h) = model.discretize().unwrap();
+    let (t, ms) = (0.01, 288.90);
+    assert!(rel(&g, &m(2, 2, &[1.0, t, 0.0, 1.0])) < 1e-14);
+    assert!(rel(&h, &m(2, 1, &[t * t / (2.0 * ms), t / ms])) < 1e-14);
+}
+
+#[test]
+fn c2d_scalar_closed_form() {
+    // x' = a x + b u: G = e^{aT}, H = b (e^{aT} - 1) / a.
+    let (a, b, t) = (-3.0_f64, 2.0, 0.2);
+    let (g, h) = c2d(&m(1, 1, &[a]), &m(1, 1, &[b]), t).unwrap();
+    assert!((g[0] - (a * t).exp()).abs() < 1e-15);
+    assert!((h[0] - b * ((a * t).exp() - 1.0) / a).abs() < 1e-15);
+}
+
+#[test]
+fn scalar_dare_closed_form() {
+    // a = 1, b = 1: S^2 - q S - q r = 0 -> S = (q + sqrt(q^2 + 4 q r)) / 2.
+    let (q, r) = (2.0_f64, 3.0);
+    let lqr = dlqr(&m(1, 1, &[1.0]), &m(1, 1, &[1.0]), &m(1, 1, &[q]), &m(1, 1, &[r])).unwrap();
+    let s = (q + (q * q + 4.0 * q * r).sqrt()) / 2.0;
+    assert!((lqr.s[0] - s).abs() < 1e-12 * s);
+    assert!((lqr.k[0] - s / (r + s)).abs() < 1e-12);
+    assert!((lqr.e[0].re - (1.0 - s / (r + s))).abs() < 1e-12);
+}
+
+#[test]
+fn dare_residual_on_paper_models() {
+    for (model, q) in [
+        (&QuarterCar4::default() as &dyn QuarterCar, DMatrix::from_diagonal(&nalgebra::dvector![1e6, 1e6, 1e4, 1e4])),
+        (&QuarterCar2::default() as &dyn QuarterCar, DMatrix::from_diagonal(&nalgebra::dvector![1e6, 1e4])),
+    ] {
+        let (g, h) = model.discretize().unwrap();
+        let r = m(1, 1, &[1.0]);
+        let lqr = dlqr(&g, &h, &q, &r).unwrap();
+        let res = linalg::riccati_residual(&g, &h, &q, &r, &lqr.s);
+        assert!(res < 1e-9 * lqr.s.norm(), "residual {res}");
+        assert!(lqr.e.iter().all(|l| l.norm() < 1.0));
+    }
+}
+
+#[test]
+fn lyapunov_residuals() {
+    let a = m(3, 3, &[-1.0, 2.0, 0.0, -2.0, -1.0, 0.5, 0.0, 0.3, -4.0]);
+    let q = m(3, 3, &[2.0, 0.1, 0.0, 0.1, 1.0, 0.2, 0.0, 0.2, 3.0]);
+    let x = lyap(&a, &q).unwrap();
+    assert!((&a * &x + &x * a.transpose() + &q).norm() < 1e-13 * x.norm());
+    let ad = &a * 0.2;
+    let xd = dlyap(&ad, &q).unwrap();
+    assert!((&ad * &xd * ad.transpose() - &xd + &q).norm() < 1e-13 * xd.norm());
+}
+
+#[test]
+fn lyapunov_singular_operator_is_an_error() {
+    let a = m(2, 2, &[0.0, 1.0, 0.0, 0.0]); // eigenvalues 0 + 0 = 0
+    assert!(matches!(lyap(&a, &DMatrix::identity(2, 2)), Err(DesignError::Singular(_))));
+    let a = m(2, 2, &[1.0, 0.0, 0.0, 0.5]); // 1 * 1 = 1
+    assert!(matches!(dlyap(&a, &DMatrix::identity(2, 2)), Err(DesignError::Singular(_))));
+}
+
+#[test]
+fn place_puts_poles_including_at_open_loop_eigenvalues() {
+    let model = QuarterCar4::default();
+    let (a, b) = (model.a(), model.b());
+    let want = [C64::new(-4.5893, 73.7067), C64::new(-4.5893, -73.7067), C64::new(-2.9243, 2.2560), C64::new(-2.9243, -2.2560)];
+    let k = place(&a, &b, &want).unwrap();
+    let mut got = eigenvalues(&(&a - &b * &k));
+    for w in want {
+        let (i, d) = got.iter().enumerate().map(|(i, g)| (i, (g - w).norm())).min_by(|x, y| x.1.total_cmp(&y.1)).unwrap();
+        assert!(d < 1e-9 * w.norm(), "pole {w} missed by {d}");
+        got.remove(i);
+    }
+    // A pole at an open-loop eigenvalue (0 for the double integrator).
+    let m2 = QuarterCar2::default();
+    let k = place(&m2.a(), &m2.b(), &[C64::new(0.0, 0.0), C64::new(-3.0, 0.0)]).unwrap();
+    let e = eigenvalues(&(m2.a() - m2.b() * k));
+    assert!(e.iter().any(|l| l.norm() < 1e-12) && e.iter().any(|l| (l.re + 3.0).abs() < 1e-12));
+}
+
+#[test]
+fn place_rejects_impossible_requests() {
+    let m2 = QuarterCar2::default();
+    let (a, b) = (m2.a(), m2.b());
+    let p = |v: &[(f64, f64)]| v.iter().map(|&(r, i)| C64::new(r, i)).collect::<Vec<_>>();
+    assert!(matches!(place(&a, &b, &p(&[(-1.0, 0.0), (-1.0, 0.0)])), Err(DesignError::PoleRequest(_))));
+    assert!(matches!(place(&a, &b, &p(&[(-1.0, 1.0), (-2.0, 0.0)])), Err(DesignError::PoleRequest(_))));
+    assert!(matches!(place(&a, &b, &p(&[(-1.0, 0.0)])), Err(DesignError::PoleRequest(_))));
+    let unctrb = m(2, 1, &[1.0, 0.0]); // only x1 driven, x2' = 0 untouched
+    assert!(matches!(place(&a, &unctrb, &p(&[(-1.0, 0.0), (-2.0, 0.0)])), Err(DesignError::PoleRequest(_))));
+}
+
+#[test]
+fn controllability_and_observability() {
+    let car = QuarterCar4::default();
+    assert!(is_controllable(&car.a(), &car.b()).unwrap());
+    assert!(is_observable(&car.a(), &car.c()).unwrap());
+    // Body position alone does not see the wheel (no coupling in the active model).
+    assert!(!is_observable(&car.a(), &m(1, 4, &[0.0, 1.0, 0.0, 0.0])).unwrap());
+    let a = m(2, 2, &[2.0, 0.0, 0.0, 0.5]);
+    let b = m(2, 1, &[1.0, 0.0]);
+    assert!(!is_controllable(&a, &b).unwrap());
+    assert!(is_stabilisable(&a, &b, Domain::Discrete).unwrap());
+    assert!(!is_stabilisable(&a, &m(2, 1, &[0.0, 1.0]), Domain::Discrete).unwrap());
+    assert_eq!(ctrb(&a, &b).unwrap(), m(2, 2, &[1.0, 2.0, 0.0, 0.0]));
+}
+
+#[test]
+fn dlqr_errors() {
+    let a = m(2, 2, &[2.0, 0.0, 0.0, 0.5]);
+    let q = DMatrix::identity(2, 2);
+    let r = m(1, 1, &[1.0]);
+    assert!(matches!(dlqr(&a, &m(2, 1, &[0.0, 1.0]), &q, &r), Err(DesignError::NotStabilisable(_))));
+    assert!(matches!(dlqr(&a, &m(3, 1, &[0.0, 1.0, 1.0]), &q, &r), Err(DesignError::Shape { name: "B", .. })));
+    assert!(matches!(dlqr(&a, &m(2, 1, &[1.0, 1.0]), &q, &m(1, 1, &[-1.0])), Err(DesignError::Invalid { name: "R", .. })));
+    assert!(matches!(dlqr(&a, &m(2, 1, &[1.0, f64::NAN]), &q, &r), Err(DesignError::NonFinite { name: "B" })));
+    assert!(matches!(dlqr(&a, &m(2, 1, &[1.0, 1.0]), &m(2, 2, &[1.0, 1.0, 0.0, 1.0]), &r), Err(DesignError::Invalid { name: "Q", .. })));
+    // Q = 0 leaves the unstable mode 2 undetectable.
+    assert!(matches!(dlqr(&a, &m(2, 1, &[1.0, 1.0]), &DMatrix::zeros(2, 2), &r), Err(DesignError::NotStabilisable(_))));
+}

@@ -1,0 +1,67 @@
+//! The simulator against closed forms and its own contract (bounds, records).
+
+use nalgebra::DMatrix;
+use suspctl_design::*;
+
+#[test]
+fn semiactive_passive_matches_damped_oscillator() {
+    // 2nd order with constant f: M x'' + f x' + k x = 0, underdamped closed form.
+    let car = QuarterCar2::default();
+    let (ms, k, f) = (288.90_f64, 14345.0_f64, 1500.0_f64);
+    let x0 = [0.01, 0.1];
+    let tr = simulate(&car, &Passive { f }, &x0, 200, Mode::Semiactive).unwrap();
+    let sigma = f / (2.0 * ms);
+    let wd = (k / ms - sigma * sigma).sqrt();
+    let (c1, c2) = (x0[0], (x0[1] + sigma * x0[0]) / wd);
+    for (t, x) in tr.t.iter().zip(&tr.x) {
+        let e = (-sigma * t).exp();
+        let pos = e * (c1 * (wd * t).cos() + c2 * (wd * t).sin());
+        assert!((x[0] - pos).abs() < 1e-12, "t={t}: {} vs {pos}", x[0]);
+    }
+    assert!(tr.f.unwrap().iter().all(|&v| v == f));
+}
+
+#[test]
+fn lqr_force_and_coefficient_stay_in_bounds() {
+    let q4 = DMatrix::from_diagonal(&nalgebra::dvector![1e11, 1e11, 1e9, 1e9]);
+    let car = QuarterCar4::default();
+    let law = ClippedLqr::design(&car, &q4, &DMatrix::from_element(1, 1, 1.0)).unwrap();
+    for mode in [Mode::Active, Mode::Semiactive, Mode::SemiactiveForceHeld] {
+        let tr = simulate(&car, &law, &car.paper_x0(), 300, mode).unwrap();
+        assert!(tr.u_applied.iter().all(|u| u.abs() <= 3000.0 || mode != Mode::Active));
+        if let Some(f) = &tr.f {
+            assert!(f.iter().all(|&v| (800.0..=3000.0).contains(&v)));
+        }
+        assert_eq!(tr.x.len(), 301);
+        assert_eq!(tr.u_target.len(), 300);
+    }
+    // Active: the clipped LQR saturates at the start (|K x0| > u_max) and settles.
+    let tr = simulate(&car, &law, &car.paper_x0(), 300, Mode::Active).unwrap();
+    assert!(tr.u_target[0].abs() > 3000.0);
+    assert_eq!(tr.u_applied[0].abs(), 3000.0);
+    assert!(tr.x.last().unwrap().iter().all(|v| v.abs() < 1e-3));
+}
+
+#[test]
+fn semiactive_force_held_step_matches_zoh() {
+    let car = QuarterCar2::default();
+    let (g, h) = car.discretize().unwrap();
+    let tr = simulate(&car, &Passive { f: 1000.0 }, &[0.01, 0.1], 1, Mode::SemiactiveForceHeld).unwrap();
+    let u = -(14345.0 * 0.01 + 1000.0 * 0.1);
+    assert!((tr.u_applied[0] - u).abs() < 1e-12);
+    let x1 = &g * DMatrix::from_column_slice(2, 1, &[0.01, 0.1]) + &h * u;
+    assert!((tr.x[1][0] - x1[0]).abs() < 1e-15 && (tr.x[1][1] - x1[1]).abs() < 1e-15);
+}
+
+#[test]
+fn simulate_rejects_bad_input() {
+    let car = QuarterCar2::default();
+    let p = Passive { f: 1500.0 };
+    assert!(matches!(simulate(&car, &p, &[0.0; 3], 10, Mode::Active), Err(DesignError::Shape { name: "x0", .. })));
+    assert!(matches!(simulate(&car, &p, &[f64::NAN, 0.0], 10, Mode::Active), Err(DesignError::NonFinite { name: "x0" })));
+    assert!(matches!(simulate(&car, &p, &[0.0, 0.0], 0, Mode::Active), Err(DesignError::Invalid { name: "steps", .. })));
+    let bad = Passive { f: 100.0 };
+    assert!(matches!(simulate(&car, &bad, &[0.0, 0.0], 10, Mode::Semiactive), Err(DesignError::Invalid { .. })));
+    let params = Params { body_mass: -1.0, ..Params::default() };
+    assert!(matches!(QuarterCar2::new(params), Err(DesignError::Invalid { name: "body_mass", .. })));
+}
