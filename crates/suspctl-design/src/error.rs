@@ -53,5 +53,18 @@ pub enum DesignError {
     Core(#[from] suspctl_core::Error),
 }
 
+impl DesignError {
+    /// The same error with argument name `from` reported as `to` (for
+    /// wrappers whose arguments have other names than the function they call).
+    pub fn renamed(self, from: &str, to: &'static str) -> Self {
+        match self {
+            DesignError::Shape { name, expected, found } if name == from => DesignError::Shape { name: to, expected, found },
+            DesignError::NonFinite { name } if name == from => DesignError::NonFinite { name: to },
+            DesignError::Invalid { name, reason } if name == from => DesignError::Invalid { name: to, reason },
+            e => e,
+        }
+    }
+}
+
 /// Result alias of the design crate.
 pub type Result<T> = std::result::Result<T, DesignError>;

@@ -26,9 +26,45 @@ impl Domain {
     }
 }
 
-/// Eigenvalues of a square matrix (real Schur form, via nalgebra).
-pub fn eigenvalues(a: &DMatrix<f64>) -> Vec<C64> {
-    a.complex_eigenvalues().iter().copied().collect()
+/// Iteration cap of nalgebra's SVD: its default
+/// defaults iterate without bound; these matrices converge in far fewer.
+const MAX_QR_ITER: usize = 10_000;
+
+/// Eigenvalues of a square matrix: faer's Hessenberg-QR (LAPACK-grade
+/// accuracy, bounded iterations).
+pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<C64>> {
+    let m = faer::Mat::<f64>::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)]);
+    m.eigenvalues().map_err(|e| DesignError::NoConvergence(format!("eigenvalues did not converge: {e:?}")))
+}
+
+/// Unit right null vector of a (nearly) singular square complex matrix:
+/// the right singular vector of its smallest singular value.
+fn null_vector(m: DMatrix<C64>) -> Result<DVector<C64>> {
+    let svd = m
+        .try_svd(false, true, f64::EPSILON, MAX_QR_ITER)
+        .ok_or_else(|| DesignError::NoConvergence("SVD did not converge".into()))?;
+    let imin = svd.singular_values.imin();
+    let vt = svd.v_t.ok_or_else(|| DesignError::NoConvergence("SVD returned no V".into()))?;
+    Ok(vt.row(imin).transpose().map(|z| z.conj()))
+}
+
+/// Smallest singular value of a complex matrix.
+fn min_singular_value(m: DMatrix<C64>) -> Result<f64> {
+    m.try_svd(false, false, f64::EPSILON, MAX_QR_ITER)
+        .map(|s| s.singular_values.min())
+        .ok_or_else(|| DesignError::NoConvergence("SVD did not converge".into()))
+}
+
+fn complex(a: &DMatrix<f64>) -> DMatrix<C64> {
+    a.map(|v| C64::new(v, 0.0))
+}
+
+fn shifted(a: &DMatrix<f64>, l: C64) -> DMatrix<C64> {
+    let mut m = complex(a);
+    for i in 0..a.nrows() {
+        m[(i, i)] -= l;
+    }
+    m
 }
 
 /// Exact zero-order-hold discretisation (paper eq. 27):
@@ -53,26 +89,22 @@ pub fn c2d(a: &DMatrix<f64>, b: &DMatrix<f64>, dt: f64) -> Result<(DMatrix<f64>,
 /// returns the first eigenvalue `lambda` of `A` (in `domain`'s unstable
 /// region if `only_unstable`) with `rank [A - lambda I, B] < n`, judged by the
 /// smallest singular value against `1e-9 * max(1, ||[A B]||)`.
-pub fn uncontrollable_mode(a: &DMatrix<f64>, b: &DMatrix<f64>, domain: Domain, only_unstable: bool) -> Option<C64> {
+pub fn uncontrollable_mode(a: &DMatrix<f64>, b: &DMatrix<f64>, domain: Domain, only_unstable: bool) -> Result<Option<C64>> {
     let n = a.nrows();
     let m = b.ncols();
     let scale = a.norm().max(b.norm()).max(1.0);
-    eigenvalues(a).into_iter().find(|&l| {
+    for l in eigenvalues(a)? {
         if only_unstable && !domain.unstable(l) {
-            return false;
+            continue;
         }
         let mut pbh = DMatrix::<C64>::zeros(n, n + m);
-        for i in 0..n {
-            for j in 0..n {
-                pbh[(i, j)] = C64::new(a[(i, j)], 0.0) - if i == j { l } else { C64::new(0.0, 0.0) };
-            }
-            for j in 0..m {
-                pbh[(i, n + j)] = C64::new(b[(i, j)], 0.0);
-            }
+        pbh.view_mut((0, 0), (n, n)).copy_from(&shifted(a, l));
+        pbh.view_mut((0, n), (n, m)).copy_from(&complex(b));
+        if min_singular_value(pbh)? <= 1e-9 * scale {
+            return Ok(Some(l));
         }
-        let sv = pbh.singular_values();
-        sv.min() <= 1e-9 * scale
-    })
+    }
+    Ok(None)
 }
 
 /// Controllability matrix `[B, A B, ..., A^(n-1) B]`.
@@ -102,7 +134,7 @@ pub fn obsv(a: &DMatrix<f64>, c: &DMatrix<f64>) -> Result<DMatrix<f64>> {
 pub fn is_controllable(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<bool> {
     let n = check::square("A", a)?;
     check::rows("B", b, n, "rows like A")?;
-    Ok(uncontrollable_mode(a, b, Domain::Continuous, false).is_none())
+    Ok(uncontrollable_mode(a, b, Domain::Continuous, false)?.is_none())
 }
 
 /// Whether `(A, C)` is observable (PBH test on the dual pair).
@@ -119,7 +151,7 @@ pub fn is_observable(a: &DMatrix<f64>, c: &DMatrix<f64>) -> Result<bool> {
 pub fn is_stabilisable(a: &DMatrix<f64>, b: &DMatrix<f64>, domain: Domain) -> Result<bool> {
     let n = check::square("A", a)?;
     check::rows("B", b, n, "rows like A")?;
-    Ok(uncontrollable_mode(a, b, domain, true).is_none())
+    Ok(uncontrollable_mode(a, b, domain, true)?.is_none())
 }
 
 /// Stabilising solution `S` of the discrete algebraic Riccati equation
@@ -137,12 +169,12 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
     check::shape("R", r, m, m, "one row and column per input")?;
     check::definite("Q", q, false)?;
     check::definite("R", r, true)?;
-    if let Some(l) = uncontrollable_mode(a, b, Domain::Discrete, true) {
+    if let Some(l) = uncontrollable_mode(a, b, Domain::Discrete, true)? {
         return Err(DesignError::NotStabilisable(format!(
             "(A, B) is not stabilisable: the mode at {l:.6} (|lambda| >= 1) is uncontrollable"
         )));
     }
-    if let Some(l) = uncontrollable_mode(&a.transpose(), q, Domain::Discrete, true) {
+    if let Some(l) = uncontrollable_mode(&a.transpose(), q, Domain::Discrete, true)? {
         return Err(DesignError::NotStabilisable(format!(
             "(Q, A) is not detectable: the mode at {l:.6} (|lambda| >= 1) is not weighted by Q"
         )));
@@ -176,7 +208,7 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
     }
     let s = hk;
     let k = lqr_gain(a, b, r, &s)?;
-    let rho = spectral_radius(&(a - b * &k));
+    let rho = spectral_radius(&(a - b * &k))?;
     if rho >= 1.0 {
         return Err(DesignError::NotStabilisable(format!("DARE solution does not stabilise: closed-loop spectral radius {rho}")));
     }
@@ -208,8 +240,8 @@ fn symmetrise(m: &DMatrix<f64>) -> DMatrix<f64> {
 }
 
 /// Largest eigenvalue modulus.
-pub fn spectral_radius(a: &DMatrix<f64>) -> f64 {
-    eigenvalues(a).iter().map(|l| l.norm()).fold(0.0, f64::max)
+pub fn spectral_radius(a: &DMatrix<f64>) -> Result<f64> {
+    Ok(eigenvalues(a)?.iter().map(|l| l.norm()).fold(0.0, f64::max))
 }
 
 /// Discrete LQR result for `u = -K x`.
@@ -223,12 +255,13 @@ pub struct Lqr {
     pub e: Vec<C64>,
 }
 
-/// Discrete LQR for `x+ = G x + H u`, cost `sum x' Q x + u' R u`:
+/// Discrete LQR for `x+ = G x + H u`, cost `sum x' Q x + u' R u`
+/// (errors name the arguments `G`, `H`, `Q`, `R`):
 /// `K = (R + H' S H)^-1 H' S G` with `S` from [`dare`].
 pub fn dlqr(g: &DMatrix<f64>, h: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>) -> Result<Lqr> {
-    let s = dare(g, h, q, r)?;
+    let s = dare(g, h, q, r).map_err(|e| e.renamed("A", "G").renamed("B", "H"))?;
     let k = lqr_gain(g, h, r, &s)?;
-    let e = eigenvalues(&(g - h * &k));
+    let e = eigenvalues(&(g - h * &k))?;
     Ok(Lqr { k, s, e })
 }
 
@@ -241,7 +274,7 @@ pub fn dlqr(g: &DMatrix<f64>, h: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
 pub fn lyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     let n = check::square("A", a)?;
     check::shape("Q", q, n, n, "like A")?;
-    let eig = eigenvalues(a);
+    let eig = eigenvalues(a)?;
     let scale = a.norm().max(1.0);
     for (i, li) in eig.iter().enumerate() {
         for lj in &eig[i..] {
@@ -272,7 +305,7 @@ pub fn lyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>> {
 pub fn dlyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     let n = check::square("A", a)?;
     check::shape("Q", q, n, n, "like A")?;
-    let eig = eigenvalues(a);
+    let eig = eigenvalues(a)?;
     for (i, li) in eig.iter().enumerate() {
         for lj in &eig[i..] {
             if (C64::new(1.0, 0.0) - li * lj).norm() <= 1e-10 {
@@ -313,7 +346,8 @@ fn solve_vec(op: DMatrix<f64>, q: &DMatrix<f64>, n: usize, what: &str) -> Result
 /// Method: for each requested pole `lambda` the closed-loop eigenvector `v`
 /// and `s = K v` span the null space of `[A - lambda I, -B]`, taken from its
 /// SVD (so poles at eigenvalues of `A` are fine); then `K V = S` is solved by
-/// LU with real and imaginary parts for complex pairs. Errors for a `B` with
+/// LU with real and imaginary parts for complex pairs, and refined by up to
+/// three Newton steps on the eigenvalue sensitivities. Errors for a `B` with
 /// more than one column, a pole count other than n, non-conjugate or
 /// repeated poles, and uncontrollable `(A, B)`.
 pub fn place(a: &DMatrix<f64>, b: &DMatrix<f64>, poles: &[C64]) -> Result<DMatrix<f64>> {
@@ -336,7 +370,7 @@ pub fn place(a: &DMatrix<f64>, b: &DMatrix<f64>, poles: &[C64]) -> Result<DMatri
             return Err(DesignError::PoleRequest(format!("pole {p:.6} has no complex-conjugate partner")));
         }
     }
-    if let Some(l) = uncontrollable_mode(a, b, Domain::Continuous, false) {
+    if let Some(l) = uncontrollable_mode(a, b, Domain::Continuous, false)? {
         return Err(DesignError::PoleRequest(format!("(A, B) is not controllable: the mode at {l:.6} cannot be moved")));
     }
     let mut v = DMatrix::<f64>::zeros(n, n);
@@ -346,7 +380,7 @@ pub fn place(a: &DMatrix<f64>, b: &DMatrix<f64>, poles: &[C64]) -> Result<DMatri
         if p.im < 0.0 {
             continue; // its partner with positive imaginary part fills both columns
         }
-        let (vec, sk) = closed_loop_eigenvector(a, b, *p);
+        let (vec, sk) = closed_loop_eigenvector(a, b, *p)?;
         if p.im == 0.0 {
             v.set_column(col, &vec.map(|z| z.re));
             s[col] = sk.re;
@@ -364,27 +398,72 @@ pub fn place(a: &DMatrix<f64>, b: &DMatrix<f64>, poles: &[C64]) -> Result<DMatri
         .full_piv_lu()
         .solve(&s.transpose())
         .ok_or_else(|| DesignError::Singular("place: closed-loop eigenvectors are linearly dependent".into()))?;
-    Ok(kt.transpose())
+    refine_placement(a, b, kt.transpose(), poles)
+}
+
+/// Newton steps on `eig(A - b K) = poles` with the first-order eigenvalue
+/// sensitivity `d lambda_i = -(w_i' b)(dK v_i) / (w_i' v_i)`; a step is kept
+/// only if it lowers the largest pole error, so this never makes `K` worse.
+fn refine_placement(a: &DMatrix<f64>, b: &DMatrix<f64>, k: DMatrix<f64>, poles: &[C64]) -> Result<DMatrix<f64>> {
+    let n = a.nrows();
+    let mut best = (pole_error(&(a - b * &k), poles)?, k);
+    for _ in 0..3 {
+        let acl = a - b * &best.1;
+        let mut jac = DMatrix::<f64>::zeros(2 * n, n);
+        let mut rhs = DVector::<f64>::zeros(2 * n);
+        for (i, (&target, mu)) in poles.iter().zip(matched_eigenvalues(&acl, poles)?).enumerate() {
+            let v = null_vector(shifted(&acl, mu))?;
+            let w = null_vector(shifted(&acl, mu).adjoint())?;
+            let wb: C64 = w.iter().zip(b.iter()).map(|(wi, bi)| wi.conj() * bi).sum();
+            let wv: C64 = w.iter().zip(v.iter()).map(|(wi, vi)| wi.conj() * vi).sum();
+            let coef = -wb / wv;
+            for j in 0..n {
+                let d = coef * v[j];
+                jac[(2 * i, j)] = d.re;
+                jac[(2 * i + 1, j)] = d.im;
+            }
+            rhs[2 * i] = (target - mu).re;
+            rhs[2 * i + 1] = (target - mu).im;
+        }
+        let Some(svd) = jac.try_svd(true, true, f64::EPSILON, MAX_QR_ITER) else { break };
+        let Ok(dk) = svd.solve(&rhs, 1e-14) else { break };
+        let k_new = &best.1 + DMatrix::from_row_slice(1, n, dk.as_slice());
+        let err_new = pole_error(&(a - b * &k_new), poles)?;
+        if !(err_new < best.0) {
+            break;
+        }
+        best = (err_new, k_new);
+    }
+    Ok(best.1)
+}
+
+/// Eigenvalues of `m` in the order of `targets`, each matched greedily to the nearest target.
+fn matched_eigenvalues(m: &DMatrix<f64>, targets: &[C64]) -> Result<Vec<C64>> {
+    let mut got = eigenvalues(m)?;
+    Ok(targets
+        .iter()
+        .map(|t| {
+            let i = (0..got.len()).min_by(|&x, &y| (got[x] - t).norm().total_cmp(&(got[y] - t).norm())).unwrap_or(0);
+            got.swap_remove(i)
+        })
+        .collect())
+}
+
+/// Largest relative distance between the eigenvalues of `m` and `targets`.
+fn pole_error(m: &DMatrix<f64>, targets: &[C64]) -> Result<f64> {
+    Ok(matched_eigenvalues(m, targets)?.iter().zip(targets).map(|(g, t)| (g - t).norm() / t.norm().max(1.0)).fold(0.0, f64::max))
 }
 
 /// Null vector `(v, s)` of `[A - p I, -b]`, phase-normalised so a real `p`
 /// gives a real `v`.
-fn closed_loop_eigenvector(a: &DMatrix<f64>, b: &DMatrix<f64>, p: C64) -> (DVector<C64>, C64) {
+fn closed_loop_eigenvector(a: &DMatrix<f64>, b: &DMatrix<f64>, p: C64) -> Result<(DVector<C64>, C64)> {
     let n = a.nrows();
     // Square (n+1) x (n+1) with a zero last row, so the thin SVD holds the null vector.
     let mut m = DMatrix::<C64>::zeros(n + 1, n + 1);
-    for i in 0..n {
-        for j in 0..n {
-            m[(i, j)] = C64::new(a[(i, j)], 0.0) - if i == j { p } else { C64::new(0.0, 0.0) };
-        }
-        m[(i, n)] = C64::new(-b[i], 0.0);
-    }
-    let svd = m.svd(false, true);
-    let vt = svd.v_t.expect("requested V^H");
-    let imin = svd.singular_values.imin();
-    let null: DVector<C64> = vt.row(imin).transpose().map(|z| z.conj());
+    m.view_mut((0, 0), (n, n)).copy_from(&shifted(a, p));
+    m.view_mut((0, n), (n, 1)).copy_from(&complex(&-b));
+    let null = null_vector(m)?;
     let big = null.iter().copied().max_by(|x, y| x.norm().total_cmp(&y.norm())).unwrap_or(C64::new(1.0, 0.0));
-    let phase = big / big.norm();
-    let null = null.map(|z| z / phase);
-    (null.rows(0, n).into_owned(), null[n])
+    let null = null.map(|z| z * big.norm() / big);
+    Ok((null.rows(0, n).into_owned(), null[n]))
 }

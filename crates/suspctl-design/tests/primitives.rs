@@ -81,7 +81,7 @@ fn place_puts_poles_including_at_open_loop_eigenvalues() {
     let (a, b) = (model.a(), model.b());
     let want = [C64::new(-4.5893, 73.7067), C64::new(-4.5893, -73.7067), C64::new(-2.9243, 2.2560), C64::new(-2.9243, -2.2560)];
     let k = place(&a, &b, &want).unwrap();
-    let mut got = eigenvalues(&(&a - &b * &k));
+    let mut got = eigenvalues(&(&a - &b * &k)).unwrap();
     for w in want {
         let (i, d) = got.iter().enumerate().map(|(i, g)| (i, (g - w).norm())).min_by(|x, y| x.1.total_cmp(&y.1)).unwrap();
         assert!(d < 1e-9 * w.norm(), "pole {w} missed by {d}");
@@ -90,7 +90,7 @@ fn place_puts_poles_including_at_open_loop_eigenvalues() {
     // A pole at an open-loop eigenvalue (0 for the double integrator).
     let m2 = QuarterCar2::default();
     let k = place(&m2.a(), &m2.b(), &[C64::new(0.0, 0.0), C64::new(-3.0, 0.0)]).unwrap();
-    let e = eigenvalues(&(m2.a() - m2.b() * k));
+    let e = eigenvalues(&(m2.a() - m2.b() * k)).unwrap();
     assert!(e.iter().any(|l| l.norm() < 1e-12) && e.iter().any(|l| (l.re + 3.0).abs() < 1e-12));
 }
 
@@ -127,9 +127,9 @@ fn dlqr_errors() {
     let q = DMatrix::identity(2, 2);
     let r = m(1, 1, &[1.0]);
     assert!(matches!(dlqr(&a, &m(2, 1, &[0.0, 1.0]), &q, &r), Err(DesignError::NotStabilisable(_))));
-    assert!(matches!(dlqr(&a, &m(3, 1, &[0.0, 1.0, 1.0]), &q, &r), Err(DesignError::Shape { name: "B", .. })));
+    assert!(matches!(dlqr(&a, &m(3, 1, &[0.0, 1.0, 1.0]), &q, &r), Err(DesignError::Shape { name: "H", .. })));
     assert!(matches!(dlqr(&a, &m(2, 1, &[1.0, 1.0]), &q, &m(1, 1, &[-1.0])), Err(DesignError::Invalid { name: "R", .. })));
-    assert!(matches!(dlqr(&a, &m(2, 1, &[1.0, f64::NAN]), &q, &r), Err(DesignError::NonFinite { name: "B" })));
+    assert!(matches!(dlqr(&a, &m(2, 1, &[1.0, f64::NAN]), &q, &r), Err(DesignError::NonFinite { name: "H" })));
     assert!(matches!(dlqr(&a, &m(2, 1, &[1.0, 1.0]), &m(2, 2, &[1.0, 1.0, 0.0, 1.0]), &r), Err(DesignError::Invalid { name: "Q", .. })));
     // Q = 0 leaves the unstable mode 2 undetectable.
     assert!(matches!(dlqr(&a, &m(2, 1, &[1.0, 1.0]), &DMatrix::zeros(2, 2), &r), Err(DesignError::NotStabilisable(_))));

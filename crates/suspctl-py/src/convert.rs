@@ -1,0 +1,49 @@
+//! numpy <-> nalgebra conversion; the only place arrays change representation.
+
+use crate::errors::DimensionError;
+use nalgebra::DMatrix;
+use numpy::ndarray::{Array1, Array2};
+use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use suspctl_design::C64;
+
+/// A real matrix from any array-like: 0-d gives 1x1, 2-d as is; others are a
+/// `DimensionError` naming `name`.
+pub fn matrix(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<DMatrix<f64>> {
+    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> =
+        obj.extract().map_err(|_| PyTypeError::new_err(format!("{name} must be a real array-like of numbers")))?;
+    let v = arr.as_array();
+    match v.shape() {
+        [] => Ok(DMatrix::from_element(1, 1, v[[]])),
+        &[r, c] => Ok(DMatrix::from_fn(r, c, |i, j| v[[i, j]])),
+        s => Err(DimensionError::new_err(format!("{name} must be a 2-D array (or a scalar), got shape {s:?}"))),
+    }
+}
+
+/// A real vector from any 1-D array-like (or scalar), named `name` in errors.
+pub fn vector(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> =
+        obj.extract().map_err(|_| PyTypeError::new_err(format!("{name} must be a real array-like of numbers")))?;
+    let v = arr.as_array();
+    match v.ndim() {
+        0 | 1 => Ok(v.iter().copied().collect()),
+        _ => Err(DimensionError::new_err(format!("{name} must be a 1-D array, got shape {:?}", v.shape()))),
+    }
+}
+
+/// A matrix as a new 2-D numpy array.
+pub fn to_numpy<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn(m.shape(), |(i, j)| m[(i, j)]).into_pyarray(py)
+}
+
+/// Rows of equal length as a new 2-D numpy array.
+pub fn rows_to_numpy<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> Bound<'py, PyArray2<f64>> {
+    let n = rows.first().map_or(0, Vec::len);
+    Array2::from_shape_fn((rows.len(), n), |(i, j)| rows[i][j]).into_pyarray(py)
+}
+
+/// Complex values as a new 1-D complex numpy array.
+pub fn complex_to_numpy<'py>(py: Python<'py>, v: &[C64]) -> Bound<'py, PyArray1<C64>> {
+    Array1::from(v.to_vec()).into_pyarray(py)
+}

@@ -1,0 +1,218 @@
+//! Python classes for the quarter-car models and the control laws.
+
+use crate::convert::{matrix, to_numpy};
+use crate::errors::py_err;
+use numpy::PyArray2;
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use suspctl_design as design;
+use suspctl_design::{ControlLaw, Params, QuarterCar};
+
+/// Parameters from keyword overrides; `None` keeps the paper's default.
+#[allow(clippy::too_many_arguments)]
+fn params(
+    wheel_mass: Option<f64>,
+    body_mass: Option<f64>,
+    tyre_stiffness: Option<f64>,
+    spring_stiffness: Option<f64>,
+    sample_time: Option<f64>,
+    u_max: Option<f64>,
+    f_min: Option<f64>,
+    f_max: Option<f64>,
+) -> PyResult<Params> {
+    let d = Params::default();
+    let p = Params {
+        wheel_mass: wheel_mass.unwrap_or(d.wheel_mass),
+        body_mass: body_mass.unwrap_or(d.body_mass),
+        tyre_stiffness: tyre_stiffness.unwrap_or(d.tyre_stiffness),
+        spring_stiffness: spring_stiffness.unwrap_or(d.spring_stiffness),
+        sample_time: sample_time.unwrap_or(d.sample_time),
+        u_max: u_max.unwrap_or(d.u_max),
+        f_min: f_min.unwrap_or(d.f_min),
+        f_max: f_max.unwrap_or(d.f_max),
+    };
+    p.validate().map_err(py_err)?;
+    Ok(p)
+}
+
+fn params_dict<'py>(py: Python<'py>, p: &Params) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("wheel_mass", p.wheel_mass)?;
+    d.set_item("body_mass", p.body_mass)?;
+    d.set_item("tyre_stiffness", p.tyre_stiffness)?;
+    d.set_item("spring_stiffness", p.spring_stiffness)?;
+    d.set_item("sample_time", p.sample_time)?;
+    d.set_item("u_max", p.u_max)?;
+    d.set_item("f_min", p.f_min)?;
+    d.set_item("f_max", p.f_max)?;
+    Ok(d)
+}
+
+/// One Python class per model type, sharing every method.
+macro_rules! model_class {
+    ($py:ident, $rust:ty, $name:literal, { $($extra:tt)* }) => {
+        /// Quarter-car model (see the Python docstring).
+        #[pyclass(name = $name, module = "suspctl", frozen)]
+        #[derive(Clone)]
+        pub struct $py {
+            /// The Rust model.
+            pub inner: $rust,
+        }
+
+        #[pymethods]
+        impl $py {
+            #[new]
+            #[pyo3(signature = (*, wheel_mass=None, body_mass=None, tyre_stiffness=None, spring_stiffness=None,
+                                sample_time=None, u_max=None, f_min=None, f_max=None))]
+            #[allow(clippy::too_many_arguments)]
+            fn new(
+                wheel_mass: Option<f64>,
+                body_mass: Option<f64>,
+                tyre_stiffness: Option<f64>,
+                spring_stiffness: Option<f64>,
+                sample_time: Option<f64>,
+                u_max: Option<f64>,
+                f_min: Option<f64>,
+                f_max: Option<f64>,
+            ) -> PyResult<Self> {
+                let p = params(wheel_mass, body_mass, tyre_stiffness, spring_stiffness, sample_time, u_max, f_min, f_max)?;
+                Ok(Self { inner: <$rust>::new(p).map_err(py_err)? })
+            }
+            #[getter(A)]
+            fn a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+                to_numpy(py, &self.inner.a())
+            }
+            #[getter(B)]
+            fn b<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+                to_numpy(py, &self.inner.b())
+            }
+            #[getter]
+            fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+                params_dict(py, &self.inner.params)
+            }
+            #[getter]
+            fn order(&self) -> usize {
+                self.inner.order()
+            }
+            #[getter]
+            fn x0(&self) -> Vec<f64> {
+                self.inner.paper_x0()
+            }
+            fn discretize<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+                let (g, h) = self.inner.discretize().map_err(py_err)?;
+                Ok((to_numpy(py, &g), to_numpy(py, &h)))
+            }
+            fn passive_a<'py>(&self, py: Python<'py>, f: f64) -> Bound<'py, PyArray2<f64>> {
+                to_numpy(py, &self.inner.passive_a(f))
+            }
+            fn __repr__(&self) -> String {
+                let p = &self.inner.params;
+                format!(
+                    "{}(wheel_mass={}, body_mass={}, tyre_stiffness={}, spring_stiffness={}, sample_time={}, u_max={}, f_min={}, f_max={})",
+                    $name, p.wheel_mass, p.body_mass, p.tyre_stiffness, p.spring_stiffness, p.sample_time, p.u_max, p.f_min, p.f_max
+                )
+            }
+            $($extra)*
+        }
+    };
+}
+
+model_class!(PyQuarterCar4, design::QuarterCar4, "QuarterCar4", {
+    #[getter(C)]
+    fn c<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        to_numpy(py, &self.inner.c())
+    }
+});
+model_class!(PyQuarterCar2, design::QuarterCar2, "QuarterCar2", {});
+
+/// A passive damper law of constant coefficient `f` (N s/m).
+#[pyclass(name = "Passive", module = "suspctl", frozen)]
+#[derive(Clone)]
+pub struct PyPassive {
+    inner: design::Passive,
+}
+
+#[pymethods]
+impl PyPassive {
+    #[new]
+    fn new(f: f64) -> Self {
+        Self { inner: design::Passive { f } }
+    }
+    #[getter]
+    fn f(&self) -> f64 {
+        self.inner.f
+    }
+    fn __repr__(&self) -> String {
+        format!("Passive(f={})", self.inner.f)
+    }
+}
+
+/// Linear state feedback u = -K x, clipped at u_max by the simulator.
+#[pyclass(name = "ClippedLqr", module = "suspctl", frozen)]
+#[derive(Clone)]
+pub struct PyClippedLqr {
+    inner: design::ClippedLqr,
+}
+
+#[pymethods]
+impl PyClippedLqr {
+    #[new]
+    fn new(k: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let k = matrix("K", k)?;
+        if k.nrows() != 1 || !k.iter().all(|v| v.is_finite()) {
+            return Err(py_err(design::DesignError::Shape { name: "K", expected: "1xn finite".into(), found: k.shape() }));
+        }
+        Ok(Self { inner: design::ClippedLqr { k } })
+    }
+    /// Discrete LQR on the model's discretisation.
+    #[staticmethod]
+    #[pyo3(name = "design", signature = (model, Q, R))]
+    #[allow(non_snake_case)]
+    fn design_py(py: Python<'_>, model: &Bound<'_, PyAny>, Q: &Bound<'_, PyAny>, R: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let model = extract_model(model)?;
+        let (q, r) = (matrix("Q", Q)?, matrix("R", R)?);
+        let inner = py.detach(|| design::ClippedLqr::design(model.as_ref(), &q, &r)).map_err(py_err)?;
+        Ok(Self { inner })
+    }
+    #[getter(K)]
+    fn k<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        to_numpy(py, &self.inner.k)
+    }
+}
+
+/// A model argument as a Rust trait object.
+pub type ModelBox = Box<dyn QuarterCar + Send + Sync>;
+/// A law argument as a Rust trait object.
+pub type LawBox = Box<dyn ControlLaw + Send + Sync>;
+
+/// Extracts `model` (QuarterCar4 or QuarterCar2).
+pub fn extract_model(obj: &Bound<'_, PyAny>) -> PyResult<ModelBox> {
+    if let Ok(m) = obj.cast::<PyQuarterCar4>() {
+        return Ok(Box::new(m.get().inner));
+    }
+    if let Ok(m) = obj.cast::<PyQuarterCar2>() {
+        return Ok(Box::new(m.get().inner));
+    }
+    Err(PyTypeError::new_err("model must be a suspctl.QuarterCar4 or suspctl.QuarterCar2"))
+}
+
+/// Extracts `law` (any of the law classes).
+pub fn extract_law(obj: &Bound<'_, PyAny>) -> PyResult<LawBox> {
+    if let Ok(l) = obj.cast::<PyPassive>() {
+        return Ok(Box::new(l.get().inner));
+    }
+    if let Ok(l) = obj.cast::<PyClippedLqr>() {
+        return Ok(Box::new(l.get().inner.clone()));
+    }
+    Err(PyTypeError::new_err("law must be a suspctl control law (Passive, ClippedLqr, ...)"))
+}
+
+/// Registers the classes on the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyQuarterCar4>()?;
+    m.add_class::<PyQuarterCar2>()?;
+    m.add_class::<PyPassive>()?;
+    m.add_class::<PyClippedLqr>()?;
+    Ok(())
+}

@@ -1,0 +1,60 @@
+"""suspctl: constrained optimal control of semiactive vehicle suspensions.
+
+Design switching controllers offline (OGS, dVSC, explicit MPC), study them
+in closed loop, and export them to a no_std Rust core that runs in an ECU.
+Units are SI throughout: m, m/s, N, N/m, N s/m, s.
+"""
+
+from ._suspctl import (
+    ClippedLqr,
+    DimensionError,
+    InvalidInputError,
+    NonFiniteError,
+    NotStabilisableError,
+    NumericalError,
+    Passive,
+    PoleRequestError,
+    QuarterCar2,
+    QuarterCar4,
+    c2d,
+    ctrb,
+    damper_coefficient,
+    damper_force,
+    dlqr,
+    dlyap,
+    is_controllable,
+    is_observable,
+    is_stabilisable,
+    lyap,
+    obsv,
+    place,
+)
+from ._sim import Simulation, simulate
+
+__all__ = [
+    "ClippedLqr",
+    "DimensionError",
+    "InvalidInputError",
+    "NonFiniteError",
+    "NotStabilisableError",
+    "NumericalError",
+    "Passive",
+    "PoleRequestError",
+    "QuarterCar2",
+    "QuarterCar4",
+    "Simulation",
+    "c2d",
+    "ctrb",
+    "damper_coefficient",
+    "damper_force",
+    "dlqr",
+    "dlyap",
+    "is_controllable",
+    "is_observable",
+    "is_stabilisable",
+    "lyap",
+    "obsv",
+    "place",
+    "simulate",
+]
+__version__ = "0.1.0"

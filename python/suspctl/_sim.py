@@ -1,0 +1,81 @@
+"""Closed-loop simulation results as named numpy arrays."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional, Sequence
+
+import numpy as np
+
+from . import _suspctl
+
+MODES = ("active", "semiactive", "semiactive_force_held")
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """A simulated closed-loop trajectory.
+
+    Attributes
+    ----------
+    t : (N+1,) ndarray
+        Sample times, s.
+    x : (N+1, n) ndarray
+        States at the sample times (model units: m, m/s).
+    u_target : (N,) ndarray
+        The law's target force per sample, N.
+    u_applied : (N,) ndarray
+        Force applied at the start of each sample, N (semiactive: spring plus damper).
+    f : (N,) ndarray or None
+        Damping coefficient per sample, N s/m; None in active mode.
+    region : (N,) int ndarray
+        Active region per sample (1-based); -1 for laws without regions.
+    mode : str
+        The simulation mode.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    u_target: np.ndarray
+    u_applied: np.ndarray
+    f: Optional[np.ndarray]
+    region: np.ndarray
+    mode: str
+
+
+def simulate(model, law, x0: Sequence[float], steps: int, mode: str = "active") -> Simulation:
+    """Simulate ``law`` on ``model`` from ``x0`` for ``steps`` samples.
+
+    Parameters
+    ----------
+    model : QuarterCar4 or QuarterCar2
+        The plant; its ``sample_time`` is the controller period.
+    law : Passive, ClippedLqr, or a designed controller
+        The control law evaluated once per sample.
+    x0 : (n,) array_like
+        Initial state (m, m/s).
+    steps : int
+        Number of samples (1 to 10,000,000).
+    mode : {"active", "semiactive", "semiactive_force_held"}
+        ``active``: force saturated at u_max and held over the sample.
+        ``semiactive``: damping coefficient from the damper rule held over
+        the sample, plant with spring and damper integrated exactly.
+        ``semiactive_force_held``: the damper force at the sample start held.
+
+    Returns
+    -------
+    Simulation
+
+    Examples
+    --------
+    >>> car = suspctl.QuarterCar2()
+    >>> sim = suspctl.simulate(car, suspctl.Passive(1500.0), car.x0, 100, "semiactive")
+    >>> sim.x.shape, sim.f.shape
+    ((101, 2), (100,))
+    """
+    if not isinstance(steps, (int, np.integer)) or isinstance(steps, bool):
+        raise _suspctl.InvalidInputError(f"steps must be an integer, got {steps!r}")
+    if steps < 1:
+        raise _suspctl.InvalidInputError(f"steps must be in 1..=10000000, got {steps}")
+    out = _suspctl.simulate(model, law, x0, int(steps), mode)
+    return Simulation(mode=mode, **out)

@@ -1,0 +1,91 @@
+"""The ``suspctl`` command line: ``suspctl reproduce --out DIR``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from . import ClippedLqr, Passive, QuarterCar2, QuarterCar4, simulate
+from .plots import plot_time
+
+#: Passive reference damper, N s/m: mid-range of the paper's [800, 3000].
+PASSIVE_F = 1500.0
+#: Clipped-LQR weights: rho * Q with the paper's OGS shapes, R = 1. rho = 1e11
+#: makes the paper's initial states ask for more than u_max, so clipping is exercised.
+LQR_RHO = 1e11
+Q_SHAPE = {2: np.diag([1.0, 0.01]), 4: np.diag([1.0, 1.0, 0.01, 0.01])}
+#: Simulated horizon, samples of T = 0.01 s.
+STEPS = 300
+
+
+def summarize(sim, order: int, u_max: float) -> dict:
+    """Figures of merit of one run (SI units)."""
+    body = 0 if order == 2 else 1
+    xs = sim.x[:, body]
+    acc = np.diff(sim.x[:, body + order // 2]) / np.diff(sim.t)
+    outside = np.nonzero(np.abs(xs) > 1e-3)[0]
+    settle = sim.t[outside[-1] + 1] if outside.size and outside[-1] + 1 < sim.t.size else (0.0 if not outside.size else np.inf)
+    return {
+        "peak |x_body| [mm]": 1e3 * np.max(np.abs(xs)),
+        "settle 1 mm [s]": settle,
+        "rms body acc [m/s^2]": float(np.sqrt(np.mean(acc**2))),
+        "max |u| [N]": float(np.max(np.abs(sim.u_applied))),
+        "saturated samples": int(np.sum(np.abs(sim.u_target) > u_max)),
+        "f range [N s/m]": "-" if sim.f is None else f"{sim.f.min():.0f}..{sim.f.max():.0f}",
+    }
+
+
+def reproduce(out: Path) -> Path:
+    """Simulate the paper's cases and write PNG plots and ``summary.md`` to ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for model in (QuarterCar2(), QuarterCar4()):
+        n = model.order
+        laws = {
+            "passive": Passive(PASSIVE_F),
+            "clipped LQR": ClippedLqr.design(model, LQR_RHO * Q_SHAPE[n], 1.0),
+        }
+        for name, law in laws.items():
+            runs = {mode: simulate(model, law, model.x0, STEPS, mode) for mode in ("active", "semiactive")}
+            slug = f"order{n}_{name.replace(' ', '_').lower()}"
+            plot_time(runs, n, f"{n}th-order quarter car, {name}, x0 = {model.x0}", out / f"{slug}.png")
+            for mode, sim in runs.items():
+                rows.append({"model": f"order {n}", "law": name, "mode": mode, **summarize(sim, n, model.params["u_max"])})
+    path = out / "summary.md"
+    path.write_text(markdown_table(rows))
+    return path
+
+
+def markdown_table(rows: list) -> str:
+    """Rows of equal keys as a Markdown table."""
+    keys = list(rows[0])
+    fmt = lambda v: f"{v:.4g}" if isinstance(v, float) else str(v)  # noqa: E731
+    lines = [
+        "# suspctl reproduce\n",
+        f"Paper initial states, {STEPS} samples of 0.01 s. Passive f = {PASSIVE_F} N s/m; "
+        f"clipped LQR: Q = {LQR_RHO:g} * Q_shape, R = 1.\n",
+        "| " + " | ".join(keys) + " |",
+        "|" + "---|" * len(keys),
+    ]
+    lines += ["| " + " | ".join(fmt(r[k]) for k in keys) + " |" for r in rows]
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    """Entry point of the ``suspctl`` command."""
+    parser = argparse.ArgumentParser(prog="suspctl", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    rep = sub.add_parser("reproduce", help="simulate the paper's cases and write plots and a summary table")
+    rep.add_argument("--out", type=Path, default=Path("report"), help="output directory (default: report)")
+    args = parser.parse_args(argv)
+    if args.command == "reproduce":
+        path = reproduce(args.out)
+        print(f"wrote {path} and plots to {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,201 @@
+"""c2d, dlqr, lyap, dlyap and place against python-control and scipy, plus residuals."""
+
+import control
+import numpy as np
+import pytest
+import scipy.linalg as sla
+from scipy.signal import cont2discrete
+
+import suspctl
+from systems import cases, system
+
+RTOL = 1e-9
+DT = 0.01
+
+
+def rel(a, b):
+    return np.linalg.norm(np.asarray(a) - np.asarray(b)) / max(np.linalg.norm(b), 1e-300)
+
+
+def paper_models():
+    return [suspctl.QuarterCar4(), suspctl.QuarterCar2()]
+
+
+CASES = cases(60)
+
+
+@pytest.mark.parametrize("seed,n,kind", CASES)
+def test_c2d_matches_scipy(seed, n, kind):
+    A, B, _ = system(seed, n, kind)
+    G, H = suspctl.c2d(A, B, DT)
+    Gs, Hs, *_ = cont2discrete((A, B, np.eye(n), np.zeros((n, 1))), DT, method="zoh")
+    assert rel(G, Gs) < RTOL and rel(H, Hs) < RTOL
+    # Identity: G = expm(A dt) independently of the augmented form.
+    assert rel(G, sla.expm(A * DT)) < RTOL
+
+
+@pytest.mark.parametrize("model", paper_models(), ids=["order4", "order2"])
+def test_c2d_paper_models(model):
+    G, H = suspctl.c2d(model.A, model.B, 0.01)
+    Gc = control.c2d(control.ss(model.A, model.B, np.eye(model.order), 0), 0.01, method="zoh")
+    assert rel(G, Gc.A) < RTOL and rel(H, Gc.B) < RTOL
+
+
+def lqr_weights(n, seed):
+    rng = np.random.default_rng(seed)
+    L = rng.standard_normal((n, n))
+    return L @ L.T + 0.1 * np.eye(n), np.array([[rng.uniform(0.1, 10.0)]])
+
+
+def riccati_residual(G, H, Q, R, S):
+    return G.T @ S @ G - S - G.T @ S @ H @ np.linalg.solve(R + H.T @ S @ H, H.T @ S @ G) + Q
+
+
+@pytest.mark.parametrize("seed,n,kind", CASES)
+def test_dlqr_matches_python_control(seed, n, kind):
+    A, B, _ = system(seed, n, kind)
+    G, H = suspctl.c2d(A, B, 0.05)
+    Q, R = lqr_weights(n, seed)
+    K, S, E = suspctl.dlqr(G, H, Q, R)
+    Kc, Sc, Ec = control.dlqr(G, H, Q, R)
+    assert rel(S, Sc) < RTOL and rel(K, Kc) < RTOL
+    # Relative residual, and no worse than scipy's own solution's (up to 10x rounding noise).
+    res = np.linalg.norm(riccati_residual(G, H, Q, R, S))
+    res_scipy = np.linalg.norm(riccati_residual(G, H, Q, R, sla.solve_discrete_are(G, H, Q, R)))
+    assert res < 1e-9 * np.linalg.norm(S) and res <= 10 * res_scipy + 1e-14 * np.linalg.norm(S)
+    assert np.allclose(np.sort_complex(E), np.sort_complex(np.linalg.eigvals(G - H @ K)), atol=1e-12)
+    assert np.all(np.abs(E) < 1)
+
+
+@pytest.mark.parametrize("model", paper_models(), ids=["order4", "order2"])
+def test_dlqr_paper_models(model):
+    G, H = model.discretize()
+    Q = 1e11 * np.diag([1, 1, 0.01, 0.01][: model.order] if model.order == 4 else [1, 0.01])
+    K, S, _ = suspctl.dlqr(G, H, Q, 1.0)
+    Ss = sla.solve_discrete_are(G, H, Q, np.array([[1.0]]))
+    Kc, Sc, _ = control.dlqr(G, H, Q, 1.0)
+    assert rel(S, Ss) < RTOL and rel(S, Sc) < RTOL and rel(K, Kc) < RTOL
+    assert np.linalg.norm(riccati_residual(G, H, Q, np.eye(1), S)) < 1e-10 * np.linalg.norm(S)
+
+
+def scalar_dlqr_closed_form():
+    # a = b = 1: S = (q + sqrt(q^2 + 4 q r)) / 2.
+    q, r = 2.0, 3.0
+    _, S, _ = suspctl.dlqr([[1.0]], [[1.0]], [[q]], r)
+    assert abs(S[0, 0] - (q + np.sqrt(q * q + 4 * q * r)) / 2) < 1e-12
+
+
+def test_scalar_dlqr_closed_form():
+    scalar_dlqr_closed_form()
+
+
+def lyap_solvable(lam, discrete):
+    lam = np.asarray(lam)
+    if discrete:
+        return np.min(np.abs(1 - np.outer(lam, lam))) > 1e-6
+    return np.min(np.abs(lam[:, None] + lam[None, :])) > 1e-6
+
+
+@pytest.mark.parametrize("seed,n,kind", CASES)
+def test_lyap_matches_scipy(seed, n, kind):
+    A, _, lam = system(seed, n, kind)
+    Q, _ = lqr_weights(n, seed)
+    if not lyap_solvable(lam, False):
+        # Marginal systems: lambda_i + lambda_j = 0, no unique solution.
+        with pytest.raises(suspctl.NumericalError, match="lyap"):
+            suspctl.lyap(A, Q)
+        return
+    X = suspctl.lyap(A, Q)
+    assert rel(X, sla.solve_continuous_lyapunov(A, -Q)) < RTOL
+    assert rel(X, control.lyap(A, Q)) < RTOL
+    assert np.linalg.norm(A @ X + X @ A.T + Q) < 1e-10 * np.linalg.norm(X) * np.linalg.norm(A)
+
+
+@pytest.mark.parametrize("seed,n,kind", CASES)
+def test_dlyap_matches_scipy(seed, n, kind):
+    A, B, lam = system(seed, n, kind)
+    G, _ = suspctl.c2d(A, B, 0.05)
+    Q, _ = lqr_weights(n, seed)
+    if not lyap_solvable(np.exp(np.asarray(lam) * 0.05), True):
+        with pytest.raises(suspctl.NumericalError, match="dlyap"):
+            suspctl.dlyap(G, Q)
+        return
+    X = suspctl.dlyap(G, Q)
+    assert rel(X, sla.solve_discrete_lyapunov(G, Q)) < RTOL
+    assert rel(X, control.dlyap(G, Q)) < RTOL
+    assert np.linalg.norm(G @ X @ G.T - X + Q) < 1e-10 * np.linalg.norm(X)
+
+
+def test_lyap_paper_model_identity():
+    # dVSC-style: a stable closed loop of the paper's 2nd-order model.
+    car = suspctl.QuarterCar2()
+    K = suspctl.place(car.A, car.B, [-7.8224 + 7.8224j, -7.8224 - 7.8224j])
+    Acl = car.A - car.B @ K
+    X = suspctl.lyap(Acl.T, np.eye(2))
+    assert rel(X, control.lyap(Acl.T, np.eye(2))) < RTOL
+
+
+def pole_error(A, B, K, poles):
+    got = list(np.linalg.eigvals(A - B @ K))
+    err = 0.0
+    for p in poles:
+        i = int(np.argmin([abs(g - p) for g in got]))
+        err = max(err, abs(got.pop(i) - p) / max(abs(p), 1.0))
+    return err
+
+
+def measurement_floor(Acl, poles):
+    """First-order bound on the error of computed eigenvalues of Acl:
+    eps * ||Acl|| * max eigenvalue condition number (1 / |w' v|, unit vectors),
+    in the units of pole_error."""
+    w, vl, vr = sla.eig(Acl, left=True, right=True)
+    kappa = max(1 / abs(vl[:, i].conj() @ vr[:, i]) for i in range(len(w)))
+    return np.finfo(float).eps * np.linalg.norm(Acl, 2) * kappa / max(1.0, min(abs(np.asarray(poles))))
+
+
+def random_poles(rng, n):
+    poles = []
+    while len(poles) < n:
+        if n - len(poles) >= 2 and rng.random() < 0.5:
+            re, im = -rng.uniform(0.5, 10), rng.uniform(0.5, 10)
+            poles += [complex(re, im), complex(re, -im)]
+        else:
+            poles.append(complex(-rng.uniform(0.5, 10), 0))
+    return np.array(poles)
+
+
+@pytest.mark.parametrize("seed,n,kind", CASES)
+def test_place_at_least_as_accurate_as_python_control(seed, n, kind):
+    A, B, _ = system(seed, n, kind)
+    poles = random_poles(np.random.default_rng(seed + 7), n)
+    K = suspctl.place(A, B, poles)
+    Kc = control.place(A, B, poles)
+    ours, theirs = pole_error(A, B, K, poles), pole_error(A, B, Kc, poles)
+    # At least as accurate, or below what a backward-stable eigensolver can resolve.
+    assert ours <= max(theirs, measurement_floor(A - B @ Kc, poles)), (ours, theirs)
+
+
+@pytest.mark.parametrize("model", paper_models(), ids=["order4", "order2"])
+def test_place_paper_poles(model):
+    poles = (
+        np.array([-4.5893 + 73.7067j, -4.5893 - 73.7067j, -2.9243 + 2.2560j, -2.9243 - 2.2560j])
+        if model.order == 4
+        else np.array([-7.8224 + 7.8224j, -7.8224 - 7.8224j])
+    )
+    K = suspctl.place(model.A, model.B, poles)
+    Kc = control.place(model.A, model.B, poles)
+    floor = measurement_floor(model.A - model.B @ Kc, poles)
+    assert pole_error(model.A, model.B, K, poles) <= max(pole_error(model.A, model.B, Kc, poles), floor)
+    assert rel(K, Kc) < 1e-9
+
+
+def test_controllability_observability():
+    car = suspctl.QuarterCar4()
+    assert suspctl.is_controllable(car.A, car.B)
+    assert suspctl.is_observable(car.A, car.C)
+    assert np.linalg.matrix_rank(suspctl.ctrb(car.A, car.B)) == 4
+    assert np.allclose(suspctl.ctrb(car.A, car.B), control.ctrb(car.A, car.B))
+    assert np.allclose(suspctl.obsv(car.A, car.C), control.obsv(car.A, car.C))
+    assert not suspctl.is_controllable(np.diag([1.0, 2.0]), [[1.0], [0.0]])
+    assert suspctl.is_stabilisable(np.diag([2.0, 0.5]), [[1.0], [0.0]], discrete=True)
+    assert not suspctl.is_stabilisable(np.diag([2.0, 0.5]), [[0.0], [1.0]], discrete=True)
