@@ -139,7 +139,9 @@ pub fn simulate(model: &dyn QuarterCar, law: &dyn ControlLaw, x0: &[f64], steps:
             }
         };
         if !target.is_finite() {
-            return Err(DesignError::NonFinite { name: "target force from the control law" });
+            return Err(DesignError::NoConvergence(format!(
+                "simulation diverged at step {k}: the law returned a non-finite force"
+            )));
         }
         let u_sat = target.clamp(-p.u_max, p.u_max);
         let (u_applied, x_next) = match mode {

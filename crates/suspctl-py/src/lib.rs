@@ -38,7 +38,7 @@ type Mat<'py> = Bound<'py, PyArray2<f64>>;
 /// Examples
 /// --------
 /// >>> G, H = suspctl.c2d([[0, 1], [0, 0]], [[0], [1]], 0.1)
-/// >>> float(H[0, 0])
+/// >>> round(float(H[0, 0]), 12)  # dt^2 / 2
 /// 0.005
 #[pyfunction]
 #[allow(non_snake_case)]

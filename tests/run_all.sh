@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Every test of suspctl, from a clean checkout (the README's test command):
+#   1. Rust tests of the workspace (core, design, benches compile);
+#   2. the no_std core: builds without default features, no std/alloc in its tree;
+#   3. the #![no_std] firmware staticlib under tests/embedded;
+#   4. the wheel built into a fresh virtual environment, and pytest against it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+echo "== 1. cargo test (workspace default members)"
+cargo test --locked --quiet
+cargo bench --locked --no-run --quiet -p suspctl-benches
+
+echo "== 2. no_std core"
+cargo build --locked --quiet -p suspctl-core --no-default-features
+tree=$(cargo tree --locked -p suspctl-core --no-default-features -e features,normal --prefix none)
+if grep -Eq '"(std|alloc)"' <<<"$tree"; then
+    echo "suspctl-core pulls std or alloc without default features:"; echo "$tree"; exit 1
+fi
+
+echo "== 3. no_std firmware staticlib"
+cargo build --quiet --release --manifest-path tests/embedded/Cargo.toml
+
+echo "== 4. wheel into a fresh venv, then pytest"
+venv=$(mktemp -d)/venv
+python3 -m venv "$venv"
+"$venv/bin/python" -m pip install --quiet --upgrade pip
+"$venv/bin/python" -m pip install --quiet ".[test]"
+# Run from tests/ so the source tree's python/ is never imported instead of the wheel.
+(cd tests && "$venv/bin/python" -m pytest -q python)
+echo "== all tests passed"
