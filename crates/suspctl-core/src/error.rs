@@ -21,6 +21,22 @@ pub enum Input {
     FMax,
     /// Zero-rate tolerance, m/s.
     RateTolerance,
+    /// Force bound `u_max`, N.
+    UMax,
+    /// The state vector `x`.
+    State,
+    /// Region facet normals (rows of `H`).
+    Facets,
+    /// Region facet offsets (`h`).
+    Offsets,
+    /// Per-region start indices into the facets.
+    RegionStarts,
+    /// Per-region feedback gains `k`.
+    Gains,
+    /// Ellipsoid shape matrices `R_p`.
+    Shapes,
+    /// Ellipsoid levels `c_p`.
+    Levels,
 }
 
 impl Input {
@@ -35,6 +51,14 @@ impl Input {
             Input::FMin => "f_min (N s/m)",
             Input::FMax => "f_max (N s/m)",
             Input::RateTolerance => "rate_tolerance (m/s)",
+            Input::UMax => "u_max (N)",
+            Input::State => "x (state)",
+            Input::Facets => "facets (H rows)",
+            Input::Offsets => "offsets (h)",
+            Input::RegionStarts => "region starts",
+            Input::Gains => "gains (k, N per state unit)",
+            Input::Shapes => "shapes (R_p)",
+            Input::Levels => "levels (c_p)",
         }
     }
 }
@@ -48,6 +72,12 @@ pub enum Error {
     Negative(Input),
     /// `f_min` exceeds `f_max`.
     BoundsReversed,
+    /// The input has the wrong length for the law's dimensions.
+    Length(Input),
+    /// The input is structurally inconsistent (e.g. region starts not increasing).
+    Inconsistent(Input),
+    /// The law has no regions.
+    NoRegions,
 }
 
 impl fmt::Display for Error {
@@ -56,6 +86,9 @@ impl fmt::Display for Error {
             Error::NonFinite(i) => write!(f, "{} is not finite", i.name()),
             Error::Negative(i) => write!(f, "{} must be >= 0", i.name()),
             Error::BoundsReversed => write!(f, "f_min must not exceed f_max"),
+            Error::Length(i) => write!(f, "{} has the wrong length", i.name()),
+            Error::Inconsistent(i) => write!(f, "{} is inconsistent", i.name()),
+            Error::NoRegions => write!(f, "a switching law needs at least one region"),
         }
     }
 }

@@ -13,8 +13,10 @@ extern crate std as _;
 
 pub mod damper;
 mod error;
+pub mod law;
 mod real;
 
 pub use damper::{Damper, Suspension};
 pub use error::{Error, Input};
+pub use law::{EllipsoidLaw, Evaluation, PolytopeLaw, Status};
 pub use real::Real;

@@ -8,9 +8,11 @@ mod check;
 mod error;
 pub mod linalg;
 pub mod model;
+pub mod polytope;
 pub mod sim;
 
 pub use error::{DesignError, Result};
 pub use linalg::{c2d, ctrb, dare, dlqr, dlyap, eigenvalues, is_controllable, is_observable, is_stabilisable, lyap, obsv, place, Domain, Lqr, C64};
 pub use model::{Params, QuarterCar, QuarterCar2, QuarterCar4};
+pub use polytope::{max_output_admissible, LpMax, MoasSettings, Polytope};
 pub use sim::{simulate, Action, ClippedLqr, ControlLaw, Demand, Mode, Passive, Trajectory};

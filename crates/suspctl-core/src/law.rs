@@ -1,0 +1,187 @@
+//! On-line switching laws: find the region of `x`, return `u = -k' x`.
+//!
+//! Both laws borrow their tables (no heap, no copy) and cost at most one pass
+//! over the table per call: the worst case is fixed by the table's size.
+
+use crate::{Error, Input, Real};
+
+/// Whether the state lay in one of the law's regions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// `x` is in the reported region.
+    Inside,
+    /// `x` is outside every region: the outermost region's gain (region 1)
+    /// is used and its force saturated at `u_max`.
+    Outside,
+}
+
+/// A switching law's output at one state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Evaluation<T> {
+    /// Force `u = -k_i' x`, N (saturated at `u_max` when `Outside`).
+    pub u: T,
+    /// Region index, 1-based (1 when `Outside`).
+    pub region: usize,
+    /// Inside a region, or the flagged fallback.
+    pub status: Status,
+}
+
+fn dot<T: Real>(a: &[T], b: &[T]) -> T {
+    a.iter().zip(b).fold(T::zero(), |s, (x, y)| s + *x * *y)
+}
+
+fn check_state<T: Real>(x: &[T], n: usize) -> Result<(), Error> {
+    if x.len() != n {
+        return Err(Error::Length(Input::State));
+    }
+    if x.iter().any(|v| !v.is_finite()) {
+        return Err(Error::NonFinite(Input::State));
+    }
+    Ok(())
+}
+
+fn check_table<T: Real>(v: &[T], len: usize, what: Input) -> Result<(), Error> {
+    if v.len() != len {
+        return Err(Error::Length(what));
+    }
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(Error::NonFinite(what));
+    }
+    Ok(())
+}
+
+fn check_u_max<T: Real>(u_max: T) -> Result<(), Error> {
+    if !u_max.is_finite() {
+        return Err(Error::NonFinite(Input::UMax));
+    }
+    if u_max <= T::zero() {
+        return Err(Error::Negative(Input::UMax));
+    }
+    Ok(())
+}
+
+/// OGS law (paper §2): regions `Gamma_i = {x : H_i x <= h_i}`, `i = 1..m`,
+/// each with gain `k_i`. On-line: the *highest-index* region containing `x`
+/// (regions are tested, never assumed nested).
+#[derive(Debug, Clone, Copy)]
+pub struct PolytopeLaw<'a, T> {
+    n: usize,
+    u_max: T,
+    facets: &'a [T],
+    offsets: &'a [T],
+    starts: &'a [u32],
+    gains: &'a [T],
+}
+
+impl<'a, T: Real> PolytopeLaw<'a, T> {
+    /// A law over state dimension `n` with force bound `u_max` (N).
+    ///
+    /// `starts` has `m + 1` increasing entries, `starts[0] = 0`: region `i`
+    /// (0-based here) owns facets `starts[i]..starts[i+1]`. `facets` holds
+    /// those rows of `H` row-major (`n` entries each), `offsets` the matching
+    /// `h`, and `gains` the `m` gains `k_i` (`n` entries each, N per state unit).
+    pub fn new(n: usize, u_max: T, facets: &'a [T], offsets: &'a [T], starts: &'a [u32], gains: &'a [T]) -> Result<Self, Error> {
+        check_u_max(u_max)?;
+        let m = starts.len().checked_sub(1).filter(|&m| m > 0).ok_or(Error::NoRegions)?;
+        if starts[0] != 0 || starts.windows(2).any(|w| w[1] < w[0]) {
+            return Err(Error::Inconsistent(Input::RegionStarts));
+        }
+        let rows = starts[m] as usize;
+        check_table(offsets, rows, Input::Offsets)?;
+        check_table(facets, rows.checked_mul(n).ok_or(Error::Length(Input::Facets))?, Input::Facets)?;
+        check_table(gains, m.checked_mul(n).ok_or(Error::Length(Input::Gains))?, Input::Gains)?;
+        Ok(Self { n, u_max, facets, offsets, starts, gains })
+    }
+
+    /// Number of regions `m`.
+    pub fn regions(&self) -> usize {
+        self.starts.len() - 1
+    }
+
+    /// State dimension `n`.
+    pub fn order(&self) -> usize {
+        self.n
+    }
+
+    /// Whether `x` is in region `i` (0-based): every facet `H_j x <= h_j`.
+    #[inline]
+    pub fn contains(&self, i: usize, x: &[T]) -> bool {
+        let (lo, hi) = (self.starts[i] as usize, self.starts[i + 1] as usize);
+        (lo..hi).all(|j| dot(&self.facets[j * self.n..(j + 1) * self.n], x) <= self.offsets[j])
+    }
+
+    /// The force and region for state `x` (length `n`, finite).
+    #[inline]
+    pub fn evaluate(&self, x: &[T]) -> Result<Evaluation<T>, Error> {
+        check_state(x, self.n)?;
+        let found = (0..self.regions()).rev().find(|&i| self.contains(i, x));
+        Ok(finish(found, x, self.gains, self.n, self.u_max))
+    }
+}
+
+/// dVSC law (paper §3): nested ellipsoids `G_p = {x : x' R_p x <= c_p}`,
+/// `p = 1..m`, each with gain `k_p`. On-line: the smallest `G_p` containing
+/// `x`, i.e. the highest index whose ellipsoid contains it.
+#[derive(Debug, Clone, Copy)]
+pub struct EllipsoidLaw<'a, T> {
+    n: usize,
+    u_max: T,
+    shapes: &'a [T],
+    levels: &'a [T],
+    gains: &'a [T],
+}
+
+impl<'a, T: Real> EllipsoidLaw<'a, T> {
+    /// A law over state dimension `n` with force bound `u_max` (N):
+    /// `shapes` holds the `m` matrices `R_p` (`n * n` each, row-major),
+    /// `levels` the `c_p`, `gains` the `k_p` (`n` each, N per state unit).
+    pub fn new(n: usize, u_max: T, shapes: &'a [T], levels: &'a [T], gains: &'a [T]) -> Result<Self, Error> {
+        check_u_max(u_max)?;
+        let m = levels.len();
+        if m == 0 {
+            return Err(Error::NoRegions);
+        }
+        check_table(levels, m, Input::Levels)?;
+        check_table(shapes, m.checked_mul(n * n).ok_or(Error::Length(Input::Shapes))?, Input::Shapes)?;
+        check_table(gains, m.checked_mul(n).ok_or(Error::Length(Input::Gains))?, Input::Gains)?;
+        Ok(Self { n, u_max, shapes, levels, gains })
+    }
+
+    /// Number of ellipsoids `m`.
+    pub fn regions(&self) -> usize {
+        self.levels.len()
+    }
+
+    /// State dimension `n`.
+    pub fn order(&self) -> usize {
+        self.n
+    }
+
+    /// Whether `x' R_p x <= c_p` for ellipsoid `p` (0-based).
+    #[inline]
+    pub fn contains(&self, p: usize, x: &[T]) -> bool {
+        let n = self.n;
+        let r = &self.shapes[p * n * n..(p + 1) * n * n];
+        let q = (0..n).fold(T::zero(), |s, i| s + x[i] * dot(&r[i * n..(i + 1) * n], x));
+        q <= self.levels[p]
+    }
+
+    /// The force and region for state `x` (length `n`, finite).
+    #[inline]
+    pub fn evaluate(&self, x: &[T]) -> Result<Evaluation<T>, Error> {
+        check_state(x, self.n)?;
+        let found = (0..self.regions()).rev().find(|&p| self.contains(p, x));
+        Ok(finish(found, x, self.gains, self.n, self.u_max))
+    }
+}
+
+/// `u = -k' x` for the found region, or the flagged outermost fallback.
+#[inline]
+fn finish<T: Real>(found: Option<usize>, x: &[T], gains: &[T], n: usize, u_max: T) -> Evaluation<T> {
+    let i = found.unwrap_or(0);
+    let u = -dot(&gains[i * n..(i + 1) * n], x);
+    match found {
+        Some(_) => Evaluation { u, region: i + 1, status: Status::Inside },
+        None => Evaluation { u: u.max(-u_max).min(u_max), region: 1, status: Status::Outside },
+    }
+}
