@@ -8,11 +8,15 @@ mod check;
 mod error;
 pub mod linalg;
 pub mod model;
+pub mod dvsc;
+pub mod ogs;
 pub mod polytope;
 pub mod sim;
 
 pub use error::{DesignError, Result};
 pub use linalg::{c2d, ctrb, dare, dlqr, dlyap, eigenvalues, is_controllable, is_observable, is_stabilisable, lyap, obsv, place, Domain, Lqr, C64};
 pub use model::{Params, QuarterCar, QuarterCar2, QuarterCar4};
+pub use dvsc::{design_dvsc, Dvsc, DvscSettings, DvscTime, SampledCheck};
+pub use ogs::{box_vertices, design_ogs, Ogs, OgsSettings, RhoSpec};
 pub use polytope::{max_output_admissible, LpMax, MoasSettings, Polytope};
 pub use sim::{simulate, Action, ClippedLqr, ControlLaw, Demand, Mode, Passive, Trajectory};

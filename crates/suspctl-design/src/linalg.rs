@@ -212,9 +212,11 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
     if rho >= 1.0 {
         return Err(DesignError::NotStabilisable(format!("DARE solution does not stabilise: closed-loop spectral radius {rho}")));
     }
+    // Relative to the size of the equation's terms, which is what rounding scales with.
     let res = riccati_residual(a, b, q, r, &s);
-    if res > 1e-8 * s.norm().max(q.norm()).max(1e-300) {
-        return Err(DesignError::NoConvergence(format!("DARE residual {res:.3e} too large relative to ||S||")));
+    let terms = a.norm().powi(2) * s.norm() + s.norm() + q.norm();
+    if res > 1e-10 * terms.max(1e-300) {
+        return Err(DesignError::NoConvergence(format!("DARE residual {res:.3e} too large relative to its terms ({terms:.3e})")));
     }
     Ok(s)
 }
