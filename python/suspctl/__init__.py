@@ -7,6 +7,8 @@ Units are SI throughout: m, m/s, N, N/m, N s/m, s.
 
 from ._suspctl import (
     ClippedLqr,
+    DvscController,
+    OgsController,
     DimensionError,
     InvalidInputError,
     NonFiniteError,
@@ -29,10 +31,13 @@ from ._suspctl import (
     obsv,
     place,
 )
+from ._design import design_dvsc, design_ogs
 from ._sim import Simulation, simulate
 
 __all__ = [
     "ClippedLqr",
+    "DvscController",
+    "OgsController",
     "DimensionError",
     "InvalidInputError",
     "NonFiniteError",
@@ -47,6 +52,8 @@ __all__ = [
     "ctrb",
     "damper_coefficient",
     "damper_force",
+    "design_dvsc",
+    "design_ogs",
     "dlqr",
     "dlyap",
     "is_controllable",

@@ -208,6 +208,6 @@ impl Dvsc {
 impl ControlLaw for Dvsc {
     fn demand(&self, x: &[f64]) -> Result<Demand> {
         let e = self.evaluate(x)?;
-        Ok(Demand { action: Action::Force(e.u), region: Some(e.region) })
+        Ok(Demand { action: Action::Force(e.u), region: Some(crate::sim::region_index(&e)) })
     }
 }

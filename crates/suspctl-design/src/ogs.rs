@@ -306,7 +306,7 @@ impl Ogs {
 impl ControlLaw for Ogs {
     fn demand(&self, x: &[f64]) -> Result<Demand> {
         let e = self.evaluate(x)?;
-        Ok(Demand { action: Action::Force(e.u), region: Some(e.region) })
+        Ok(Demand { action: Action::Force(e.u), region: Some(crate::sim::region_index(&e)) })
     }
 }
 

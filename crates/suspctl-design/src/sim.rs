@@ -14,13 +14,22 @@ pub enum Action {
 }
 
 /// A law's output at one sample: the action and, for switching laws, the
-/// 1-based index of the region that chose it.
+/// 1-based index of the region that chose it (0: outside every region, the
+/// flagged fallback of the outermost gain saturated at `u_max`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Demand {
     /// Requested force or coefficient.
     pub action: Action,
     /// Active region (1-based), `None` for laws without regions.
     pub region: Option<usize>,
+}
+
+/// The region a switching law reports: 1-based inside, 0 outside every region.
+pub fn region_index(e: &suspctl_core::Evaluation<f64>) -> usize {
+    match e.status {
+        suspctl_core::Status::Inside => e.region,
+        suspctl_core::Status::Outside => 0,
+    }
 }
 
 /// A state-feedback control law evaluated once per sample.

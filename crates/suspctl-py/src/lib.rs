@@ -2,6 +2,7 @@
 //! All logic lives in `suspctl-design` and `suspctl-core`.
 
 mod convert;
+mod controllers;
 mod errors;
 mod models;
 
@@ -388,6 +389,8 @@ fn _suspctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(damper_coefficient, m)?)?;
     m.add_function(wrap_pyfunction!(damper_force, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_py, m)?)?;
+    m.add_function(wrap_pyfunction!(controllers::design_ogs, m)?)?;
+    m.add_function(wrap_pyfunction!(controllers::design_dvsc, m)?)?;
     models::register(m)?;
     Ok(())
 }

@@ -205,7 +205,13 @@ pub fn extract_law(obj: &Bound<'_, PyAny>) -> PyResult<LawBox> {
     if let Ok(l) = obj.cast::<PyClippedLqr>() {
         return Ok(Box::new(l.get().inner.clone()));
     }
-    Err(PyTypeError::new_err("law must be a suspctl control law (Passive, ClippedLqr, ...)"))
+    if let Ok(l) = obj.cast::<crate::controllers::PyOgs>() {
+        return Ok(Box::new(l.get().inner.clone()));
+    }
+    if let Ok(l) = obj.cast::<crate::controllers::PyDvsc>() {
+        return Ok(Box::new(l.get().inner.clone()));
+    }
+    Err(PyTypeError::new_err("law must be a suspctl control law (Passive, ClippedLqr, OgsController, DvscController)"))
 }
 
 /// Registers the classes on the module.
@@ -214,5 +220,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyQuarterCar2>()?;
     m.add_class::<PyPassive>()?;
     m.add_class::<PyClippedLqr>()?;
+    m.add_class::<crate::controllers::PyOgs>()?;
+    m.add_class::<crate::controllers::PyDvsc>()?;
     Ok(())
 }

@@ -1,0 +1,227 @@
+//! Python classes for designed controllers (OGS, dVSC).
+
+use crate::convert::{complex_to_numpy, matrix, rows_to_numpy, to_numpy, vector};
+use crate::errors::py_err;
+use crate::models::extract_model;
+use numpy::PyArray2;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use suspctl_design as design;
+use suspctl_design::{sim::region_index, DvscTime, RhoSpec, C64};
+
+fn vec_rows(v: &[nalgebra::DVector<f64>]) -> Vec<Vec<f64>> {
+    v.iter().map(|k| k.iter().copied().collect()).collect()
+}
+
+fn points(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vec<f64>>> {
+    let m = matrix(name, obj)?;
+    Ok(m.row_iter().map(|r| r.iter().copied().collect()).collect())
+}
+
+/// An OGS controller (see ``suspctl.design_ogs``).
+#[pyclass(name = "OgsController", module = "suspctl", frozen)]
+pub struct PyOgs {
+    /// The Rust design.
+    pub inner: design::Ogs,
+}
+
+#[pymethods]
+impl PyOgs {
+    /// ``(u, region)`` at state ``x``: force in N and the 1-based region
+    /// (0 if ``x`` is outside every region: outermost gain, saturated).
+    fn evaluate(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, usize)> {
+        let e = self.inner.evaluate(&vector("x", x)?).map_err(py_err)?;
+        Ok((e.u, region_index(&e)))
+    }
+    /// Gains ``k_i`` as an (m, n) array (``u = -k_i x``, N per state unit).
+    #[getter]
+    fn gains<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        rows_to_numpy(py, &vec_rows(&self.inner.gains))
+    }
+    /// Weights ``rho_i``.
+    #[getter]
+    fn rhos(&self) -> Vec<f64> {
+        self.inner.rhos.clone()
+    }
+    /// Regions as a list of ``(A, b)`` with ``Gamma_i = {x : A x <= b}`` (unit-norm rows).
+    #[getter]
+    fn regions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let out = PyList::empty(py);
+        for r in &self.inner.regions {
+            out.append((to_numpy(py, &r.a), r.b.iter().copied().collect::<Vec<_>>()))?;
+        }
+        Ok(out)
+    }
+    /// Design report: rows per region, MOAS horizons, consecutive nesting.
+    #[getter]
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("regions", self.inner.regions.len())?;
+        d.set_item("rows", self.inner.regions.iter().map(|r| r.rows()).collect::<Vec<_>>())?;
+        d.set_item("horizons", self.inner.horizons.clone())?;
+        d.set_item("nested", self.inner.nested.clone())?;
+        d.set_item("u_max", self.inner.u_max)?;
+        Ok(d)
+    }
+    /// Vertices (k, 2) of region ``i`` (1-based) cut with the coordinates
+    /// ``fixed`` (dict index -> value) held; 2 free coordinates must remain.
+    #[pyo3(signature = (i, fixed=None))]
+    fn cut_vertices<'py>(&self, py: Python<'py>, i: usize, fixed: Option<Vec<(usize, f64)>>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let r = self.inner.regions.get(i.wrapping_sub(1)).ok_or_else(|| {
+            crate::errors::InvalidInputError::new_err(format!("i must be in 1..={}, got {i}", self.inner.regions.len()))
+        })?;
+        let cut = r.cut(&fixed.unwrap_or_default()).map_err(py_err)?;
+        let v = cut.vertices_2d().map_err(py_err)?;
+        Ok(rows_to_numpy(py, &v.iter().map(|p| p.to_vec()).collect::<Vec<_>>()))
+    }
+}
+
+/// A dVSC controller (see ``suspctl.design_dvsc``).
+#[pyclass(name = "DvscController", module = "suspctl", frozen)]
+pub struct PyDvsc {
+    /// The Rust design.
+    pub inner: design::Dvsc,
+}
+
+#[pymethods]
+impl PyDvsc {
+    /// ``(u, region)`` at state ``x``: force in N and the 1-based ellipsoid
+    /// (0 if ``x`` is outside every ellipsoid: outermost gain, saturated).
+    fn evaluate(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, usize)> {
+        let e = self.inner.evaluate(&vector("x", x)?).map_err(py_err)?;
+        Ok((e.u, region_index(&e)))
+    }
+    /// Gains ``k_p`` as an (m, n) array.
+    #[getter]
+    fn gains<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        rows_to_numpy(py, &vec_rows(&self.inner.gains))
+    }
+    /// Ellipsoid shapes ``R_p`` as a list of (n, n) arrays.
+    #[getter]
+    fn shapes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        PyList::new(py, self.inner.shapes.iter().map(|r| to_numpy(py, r)))
+    }
+    /// Levels ``c_p`` (eq. 20).
+    #[getter]
+    fn levels(&self) -> Vec<f64> {
+        self.inner.levels.clone()
+    }
+    /// ``Q_1`` of the Lyapunov equations.
+    #[getter]
+    fn q1<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        to_numpy(py, &self.inner.q1)
+    }
+    /// Poles of each subcontroller (continuous: s-plane; discrete: z-plane).
+    #[getter]
+    fn poles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        PyList::new(py, self.inner.poles.iter().map(|p| complex_to_numpy(py, p)))
+    }
+    /// Design report: time domain, nesting eigenvalues (22), sampled-loop checks.
+    #[getter]
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("time", if self.inner.time == DvscTime::Continuous { "continuous" } else { "discrete" })?;
+        d.set_item("nesting_min_eig", self.inner.nesting.clone())?;
+        d.set_item("nested", self.inner.nested())?;
+        d.set_item("sampled_spectral_radius", self.inner.sampled.iter().map(|s| s.spectral_radius).collect::<Vec<_>>())?;
+        d.set_item("sampled_lyapunov_increase", self.inner.sampled.iter().map(|s| s.lyapunov_increase).collect::<Vec<_>>())?;
+        d.set_item("sampled_ok", self.inner.sampled.iter().map(|s| s.ok()).collect::<Vec<_>>())?;
+        d.set_item("u_max", self.inner.u_max)?;
+        Ok(d)
+    }
+}
+
+/// Designs OGS (see the Python wrapper ``suspctl.design_ogs`` for the docs).
+#[pyfunction]
+#[pyo3(signature = (model, Q=None, R=None, m=None, rho=None, cover=None, last_cover=None, margin=None, state_constraints=None))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub fn design_ogs(
+    py: Python<'_>,
+    model: &Bound<'_, PyAny>,
+    Q: Option<&Bound<'_, PyAny>>,
+    R: Option<f64>,
+    m: Option<usize>,
+    rho: Option<&Bound<'_, PyAny>>,
+    cover: Option<&Bound<'_, PyAny>>,
+    last_cover: Option<&Bound<'_, PyAny>>,
+    margin: Option<f64>,
+    state_constraints: Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>,
+) -> PyResult<PyOgs> {
+    let model = extract_model(model)?;
+    let mut s = design::OgsSettings::paper(model.as_ref());
+    if let Some(q) = Q {
+        s.q = matrix("Q", q)?;
+    }
+    if let Some(r) = R {
+        s.r = r;
+    }
+    if let Some(m) = m {
+        s.m = m;
+    }
+    if let RhoSpec::Auto { cover: c, last_cover: lc, margin: mg } = &mut s.rho {
+        if let Some(v) = cover {
+            *c = points("cover", v)?;
+        }
+        if let Some(v) = last_cover {
+            *lc = points("last_cover", v)?;
+        }
+        if let Some(v) = margin {
+            *mg = v;
+        }
+    }
+    if let Some(r) = rho {
+        let r = vector("rho", r)?;
+        s.rho = if r.len() == 2 && s.m != 2 { RhoSpec::Ends { rho_1: r[0], rho_m: r[1] } } else { RhoSpec::Explicit(r) };
+    }
+    if let Some((a, b)) = state_constraints {
+        let a = matrix("state_constraints[0]", &a)?;
+        let b = nalgebra::DVector::from_vec(vector("state_constraints[1]", &b)?);
+        s.state_constraints = Some(design::Polytope::new(a, b).map_err(py_err)?);
+    }
+    let inner = py.detach(|| design::design_ogs(model.as_ref(), &s)).map_err(py_err)?;
+    Ok(PyOgs { inner })
+}
+
+/// Designs dVSC (see the Python wrapper ``suspctl.design_dvsc`` for the docs).
+#[pyfunction]
+#[pyo3(signature = (model, poles=None, h=None, m=None, R1=None, time="continuous"))]
+#[allow(non_snake_case)]
+pub fn design_dvsc(
+    py: Python<'_>,
+    model: &Bound<'_, PyAny>,
+    poles: Option<&Bound<'_, PyAny>>,
+    h: Option<f64>,
+    m: Option<usize>,
+    R1: Option<&Bound<'_, PyAny>>,
+    time: &str,
+) -> PyResult<PyDvsc> {
+    let model = extract_model(model)?;
+    let time = match time {
+        "continuous" => DvscTime::Continuous,
+        "discrete" => DvscTime::Discrete,
+        _ => return Err(crate::errors::InvalidInputError::new_err(format!("time must be 'continuous' or 'discrete', got {time:?}"))),
+    };
+    let paper = design::DvscSettings::paper(model.order(), time);
+    let given = poles.is_some() && h.is_some() && m.is_some() && R1.is_some();
+    let mut s = match (paper, given) {
+        (Ok(p), _) => p,
+        (Err(_), true) => design::DvscSettings { poles: vec![], h: 0.0, m: 0, r1: nalgebra::DMatrix::zeros(0, 0), time },
+        (Err(e), false) => return Err(py_err(e)),
+    };
+    if let Some(p) = poles {
+        let p: numpy::PyArrayLikeDyn<'_, C64, numpy::AllowTypeChange> =
+            p.extract().map_err(|_| pyo3::exceptions::PyTypeError::new_err("poles must be an array-like of (complex) numbers"))?;
+        s.poles = p.as_array().iter().copied().collect();
+    }
+    if let Some(h) = h {
+        s.h = h;
+    }
+    if let Some(m) = m {
+        s.m = m;
+    }
+    if let Some(r) = R1 {
+        s.r1 = matrix("R1", r)?;
+    }
+    let inner = py.detach(|| design::design_dvsc(model.as_ref(), &s)).map_err(py_err)?;
+    Ok(PyDvsc { inner })
+}

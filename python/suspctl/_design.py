@@ -1,0 +1,96 @@
+"""Design entry points for the paper's switching controllers."""
+
+from __future__ import annotations
+
+from . import _suspctl
+
+
+def design_ogs(model, Q=None, R=None, m=None, rho=None, cover=None, last_cover=None, margin=None, state_constraints=None):
+    """Design an optimal gain switching (OGS) controller (paper §2).
+
+    A family of discrete LQR gains for weights ``rho_i Q`` and ``R`` whose
+    norms grow by a constant ratio (eq. 9 with exponent 1/(m-1)); region
+    ``Gamma_i`` is the exact maximal output admissible set of
+    ``|k_i (G - H k_i)^t x| <= u_max`` for all t >= 0 (Gilbert & Tan).
+    On-line: the highest-index region containing x (nesting is not assumed).
+
+    Parameters
+    ----------
+    model : QuarterCar4 or QuarterCar2
+    Q : (n, n) array_like, optional
+        State weight shape. Default ``diag(1, 0.01)`` (2nd order) or
+        ``diag(1, 1, 0.01, 0.01)`` (4th order).
+    R : float, optional
+        Input weight, 1/N^2. Default 1.
+    m : int, optional
+        Number of gains. Default 5 (2nd order) or 10 (4th order).
+    rho : array_like, optional
+        Either all ``m`` weights, or ``(rho_1, rho_m)`` with the rest spaced
+        by eq. (9). Default: chosen automatically from ``cover`` and ``last_cover``.
+    cover : (k, n) array_like, optional
+        States region 1 must hold (default: the paper's x0). ``rho_1`` is the
+        largest weight whose region holds them scaled by ``1 + margin``.
+    last_cover : (k, n) array_like, optional
+        States region m must hold (e.g. box vertices; default: the box
+        ``|x_i| <= max(0.1 |x0_i|, 1 mm or 0.01 m/s)``).
+    margin : float, optional
+        Relative margin on ``cover``. Default 0.
+    state_constraints : (S, s), optional
+        Extra constraints ``S x <= s`` on every region.
+
+    Returns
+    -------
+    OgsController
+        With ``evaluate(x) -> (u, region)``, ``gains``, ``rhos``, ``regions``
+        (list of ``(A, b)``), ``report`` and ``cut_vertices``.
+
+    Examples
+    --------
+    >>> ogs = suspctl.design_ogs(suspctl.QuarterCar2())
+    >>> u, region = ogs.evaluate([0.01, 0.1])
+    >>> region
+    1
+    """
+    return _suspctl.design_ogs(model, Q, R, m, rho, cover, last_cover, margin, state_constraints)
+
+
+def design_dvsc(model, poles=None, h=None, m=None, R1=None, time="continuous"):
+    """Design a discrete variable structure controller (dVSC, paper §3).
+
+    Subcontroller p places the poles ``h^(p-1) * poles``; its ellipsoid is
+    ``G_p = {x : x' R_p x <= c_p}`` with ``R_p`` from a Lyapunov equation
+    with ``Q_1 = -(A_1' R_1 + R_1 A_1)`` (must be positive definite) and
+    ``c_p = u_max^2 / (k_p R_p^-1 k_p')`` (eq. 20). The report gives the
+    nesting test (22) per p and whether each subcontroller and ``G_p``
+    survive sampling at the controller period.
+
+    Parameters
+    ----------
+    model : QuarterCar4 or QuarterCar2
+    poles : (n,) array_like of complex, optional
+        Poles of subcontroller 1, 1/s. Default: the paper's §6 data.
+    h : float, optional
+        Pole ratio (> 1). Default: the paper's (1.1 for 4th order, 1.5 for 2nd).
+    m : int, optional
+        Number of subcontrollers. Default: the paper's (10, 5).
+    R1 : (n, n) array_like, optional
+        Shape of G_1. Default: the paper's.
+    time : {"continuous", "discrete"}
+        ``continuous``: the paper's design. ``discrete``: poles mapped by
+        ``z = exp(lambda T)``, placed on the ZOH model, discrete Lyapunov
+        equations with ``Q_1 = T * Q_1^c`` (from the same R1), stable at the
+        controller rate.
+
+    Returns
+    -------
+    DvscController
+        With ``evaluate(x) -> (u, region)``, ``gains``, ``shapes``,
+        ``levels``, ``q1``, ``poles`` and ``report``.
+
+    Examples
+    --------
+    >>> d = suspctl.design_dvsc(suspctl.QuarterCar4(), time="discrete")
+    >>> all(d.report["sampled_ok"])
+    True
+    """
+    return _suspctl.design_dvsc(model, poles, h, m, R1, time)
