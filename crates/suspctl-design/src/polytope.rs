@@ -250,9 +250,9 @@ impl Default for MoasSettings {
 /// which it was finitely determined: constraints up to `t*` are added until
 /// every row of `C A^(t*+1)` is implied (one LP per row).
 ///
-/// Needs `d > 0` (the origin strictly admissible) and a stable `A` for the
-/// set to be finitely determined; otherwise the iteration cap is hit and a
-/// `NoConvergence` error says so.
+/// Needs `d > 0` (the origin strictly admissible) and a Schur-stable `A`
+/// (both checked), which make the set finitely determined; if the horizon
+/// still exceeds `max_steps` a `NoConvergence` error says so.
 pub fn max_output_admissible(a: &DMatrix<f64>, c: &DMatrix<f64>, d: &DVector<f64>, settings: MoasSettings) -> Result<(Polytope, usize)> {
     let n = crate::check::square("A", a)?;
     if c.ncols() != n || c.nrows() != d.len() || c.nrows() == 0 {
@@ -260,6 +260,10 @@ pub fn max_output_admissible(a: &DMatrix<f64>, c: &DMatrix<f64>, d: &DVector<f64
     }
     if d.iter().any(|&v| !(v > 0.0 && v.is_finite())) {
         return Err(DesignError::Invalid { name: "d", reason: "every bound must be finite and > 0 (origin strictly admissible)".into() });
+    }
+    let rho = crate::linalg::spectral_radius(a)?;
+    if rho >= 1.0 {
+        return Err(DesignError::Invalid { name: "A", reason: format!("must be Schur stable for a finitely determined set (spectral radius {rho:.6})") });
     }
     let mut set = Polytope::new(c.clone(), d.clone())?;
     let mut cat = c * a;

@@ -1,0 +1,77 @@
+//! Switching-law lookup on hand-built tables with known answers.
+
+use suspctl_core::{EllipsoidLaw, Error, Input, PolytopeLaw, Status};
+
+// Region 1: box |x_i| <= 2; region 2: box |x_i| <= 1, shifted to x0 in [0, 2]
+// (not nested in region 1 everywhere: x0 = 1.5, x1 = 0 lies in both; x0 = 2.5 in neither).
+const FACETS: [f64; 16] = [1.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0, -1.0, 1.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0, -1.0];
+const OFFSETS: [f64; 8] = [2.0, 2.0, 2.0, 2.0, 2.0, 0.0, 1.0, 1.0];
+const STARTS: [u32; 3] = [0, 4, 8];
+const GAINS: [f64; 4] = [10.0, 1.0, 100.0, 10.0];
+
+fn boxes() -> PolytopeLaw<'static, f64> {
+    PolytopeLaw::new(2, 50.0, &FACETS, &OFFSETS, &STARTS, &GAINS).unwrap()
+}
+
+#[test]
+fn highest_index_region_wins() {
+    let law = boxes();
+    let e = law.evaluate(&[1.5, 0.5]).unwrap();
+    assert_eq!((e.region, e.status), (2, Status::Inside));
+    assert_eq!(e.u, -(100.0 * 1.5 + 10.0 * 0.5));
+    let e = law.evaluate(&[-1.0, 0.5]).unwrap(); // only in region 1
+    assert_eq!((e.region, e.u), (1, -(10.0 * -1.0 + 0.5)));
+    // On a facet counts as inside.
+    assert_eq!(law.evaluate(&[0.0, 1.0]).unwrap().region, 2);
+}
+
+#[test]
+fn outside_every_region_is_flagged_and_saturated() {
+    let law = boxes();
+    // -k1 x = -25 N: outside, but no clipping needed.
+    let e = law.evaluate(&[2.5, 0.0]).unwrap();
+    assert_eq!((e.region, e.status, e.u), (1, Status::Outside, -25.0));
+    // -k1 x = -60 N: clipped to -u_max.
+    assert_eq!(law.evaluate(&[6.0, 0.0]).unwrap().u, -50.0);
+    let e = law.evaluate(&[-3.0, 0.0]).unwrap();
+    assert_eq!(e.u, 30.0); // -k1 x = 30 < u_max: no clipping needed
+}
+
+#[test]
+fn polytope_table_errors() {
+    assert_eq!(PolytopeLaw::new(2, 50.0, &FACETS[..15], &OFFSETS, &STARTS, &GAINS).err(), Some(Error::Length(Input::Facets)));
+    assert_eq!(PolytopeLaw::new(2, 50.0, &FACETS, &OFFSETS, &[0, 5, 4], &GAINS).err(), Some(Error::Inconsistent(Input::RegionStarts)));
+    assert_eq!(PolytopeLaw::new(2, 50.0, &FACETS, &OFFSETS, &[0], &GAINS).err(), Some(Error::NoRegions));
+    assert_eq!(PolytopeLaw::new(2, -1.0, &FACETS, &OFFSETS, &STARTS, &GAINS).err(), Some(Error::Negative(Input::UMax)));
+    let mut bad = OFFSETS;
+    bad[3] = f64::NAN;
+    assert_eq!(PolytopeLaw::new(2, 50.0, &FACETS, &bad, &STARTS, &GAINS).err(), Some(Error::NonFinite(Input::Offsets)));
+    let law = boxes();
+    assert_eq!(law.evaluate(&[0.0]).err(), Some(Error::Length(Input::State)));
+    assert_eq!(law.evaluate(&[0.0, f64::INFINITY]).err(), Some(Error::NonFinite(Input::State)));
+}
+
+#[test]
+fn smallest_ellipsoid_wins() {
+    // G1: x'x <= 4 (radius 2), G2: x'x <= 1 (radius 1), G3: 4 x'x <= 1 (radius 0.5).
+    let shapes = [1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0, 4.0, 0.0, 0.0, 4.0];
+    let levels = [4.0, 1.0, 1.0];
+    let gains = [1.0, 0.0, 2.0, 0.0, 3.0, 0.0];
+    let law = EllipsoidLaw::new(2, 5.0_f32.into(), &shapes, &levels, &gains).unwrap();
+    assert_eq!(law.evaluate(&[0.3, 0.3]).unwrap().region, 3);
+    assert_eq!(law.evaluate(&[0.9, 0.0]).unwrap().region, 2);
+    let e = law.evaluate(&[1.5, 0.0]).unwrap();
+    assert_eq!((e.region, e.u), (1, -1.5));
+    let e = law.evaluate(&[10.0, 0.0]).unwrap();
+    assert_eq!((e.region, e.status, e.u), (1, Status::Outside, -5.0));
+    assert_eq!(EllipsoidLaw::new(2, 5.0, &shapes[..11], &levels, &gains).err(), Some(Error::Length(Input::Shapes)));
+    assert_eq!(EllipsoidLaw::<f64>::new(2, 5.0, &[], &[], &[]).err(), Some(Error::NoRegions));
+}
+
+#[test]
+fn f32_tables_work() {
+    let shapes = [1.0_f32, 0.0, 0.0, 1.0];
+    let law = EllipsoidLaw::new(2, 5.0_f32, &shapes, &[1.0], &[1.0, 1.0]).unwrap();
+    let e = law.evaluate(&[0.5, 0.5]).unwrap();
+    assert_eq!((e.region, e.u), (1, -1.0));
+}
