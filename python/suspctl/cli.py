@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import ClippedLqr, Passive, QuarterCar2, QuarterCar4, simulate
-from .plots import plot_time
+from . import ClippedLqr, Passive, QuarterCar2, QuarterCar4, design_dvsc, design_ogs, simulate
+from .plots import plot_partition, plot_time
 
 #: Passive reference damper, N s/m: mid-range of the paper's [800, 3000].
 PASSIVE_F = 1500.0
@@ -18,7 +18,7 @@ PASSIVE_F = 1500.0
 LQR_RHO = 1e11
 Q_SHAPE = {2: np.diag([1.0, 0.01]), 4: np.diag([1.0, 1.0, 0.01, 0.01])}
 #: Simulated horizon, samples of T = 0.01 s.
-STEPS = 300
+STEPS = 400
 
 
 def summarize(sim, order: int, u_max: float) -> dict:
@@ -41,12 +41,17 @@ def summarize(sim, order: int, u_max: float) -> dict:
 def reproduce(out: Path) -> Path:
     """Simulate the paper's cases and write PNG plots and ``summary.md`` to ``out``."""
     out.mkdir(parents=True, exist_ok=True)
-    rows = []
+    rows, designs = [], []
     for model in (QuarterCar2(), QuarterCar4()):
         n = model.order
+        ogs = design_ogs(model)
+        dvsc = {t: design_dvsc(model, time=t) for t in ("continuous", "discrete")}
         laws = {
             "passive": Passive(PASSIVE_F),
             "clipped LQR": ClippedLqr.design(model, LQR_RHO * Q_SHAPE[n], 1.0),
+            "OGS": ogs,
+            "dVSC": dvsc["continuous"],
+            "dVSC discrete": dvsc["discrete"],
         }
         for name, law in laws.items():
             runs = {mode: simulate(model, law, model.x0, STEPS, mode) for mode in ("active", "semiactive")}
@@ -54,9 +59,43 @@ def reproduce(out: Path) -> Path:
             plot_time(runs, n, f"{n}th-order quarter car, {name}, x0 = {model.x0}", out / f"{slug}.png")
             for mode, sim in runs.items():
                 rows.append({"model": f"order {n}", "law": name, "mode": mode, **summarize(sim, n, model.params["u_max"])})
+            if name in ("OGS", "dVSC", "dVSC discrete"):
+                cut = " (cut x3 = x4 = 0)" if n == 4 else ""
+                plot_partition(law, n, f"{name} regions, order {n}{cut}", out / f"{slug}_partition.png", runs["active"].x)
+        designs.append(design_section(n, ogs, dvsc))
     path = out / "summary.md"
-    path.write_text(markdown_table(rows))
+    path.write_text(markdown_table(rows) + "\n".join(designs))
     return path
+
+
+def design_section(n: int, ogs, dvsc: dict) -> str:
+    """Markdown report of the OGS and dVSC designs of one model."""
+    r = ogs.report
+    lines = [
+        f"\n## Order {n}: designs\n",
+        f"OGS: {r['regions']} regions, rows per region {r['rows']}, MOAS horizons {r['horizons']}, "
+        f"rho = {', '.join(f'{v:.3g}' for v in ogs.rhos)}.",
+        f"Consecutive regions nested (Gamma_(i+1) in Gamma_i): {r['nested']}.\n",
+        "| dVSC design | p | sampled spectral radius | G_p invariant when sampled | nesting (22) min eig |",
+        "|---|---|---|---|---|",
+    ]
+    for t, d in dvsc.items():
+        rep = d.report
+        nest = [f"{v:.3g}" for v in rep["nesting_min_eig"]] + ["-"]
+        for p, (sr, ok, ne) in enumerate(zip(rep["sampled_spectral_radius"], rep["sampled_ok"], nest), start=1):
+            lines.append(f"| {t} | {p} | {sr:.4f}{' UNSTABLE' if sr >= 1 else ''} | {'yes' if ok else 'no'} | {ne} |")
+    lines.append("")
+    for t, d in dvsc.items():
+        rep = d.report
+        unstable = [p for p, sr in enumerate(rep["sampled_spectral_radius"], start=1) if sr >= 1]
+        leaky = [p for p, ok in enumerate(rep["sampled_ok"], start=1) if not ok]
+        lines.append(
+            f"- {t}-time dVSC sampled at T = 0.01 s: "
+            + (f"subcontrollers {unstable} are unstable; " if unstable else "every subcontroller is stable; ")
+            + (f"G_p is not invariant under the sampled loop for p in {leaky}." if leaky else "every G_p is invariant.")
+        )
+    lines.append("")
+    return "\n".join(lines)
 
 
 def markdown_table(rows: list) -> str:
@@ -66,7 +105,7 @@ def markdown_table(rows: list) -> str:
     lines = [
         "# suspctl reproduce\n",
         f"Paper initial states, {STEPS} samples of 0.01 s. Passive f = {PASSIVE_F} N s/m; "
-        f"clipped LQR: Q = {LQR_RHO:g} * Q_shape, R = 1.\n",
+        f"clipped LQR: Q = {LQR_RHO:g} * Q_shape, R = 1. 'settle 1 mm' is inf when the body never stays within 1 mm.\n",
         "| " + " | ".join(keys) + " |",
         "|" + "---|" * len(keys),
     ]

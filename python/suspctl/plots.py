@@ -32,7 +32,8 @@ def plot_time(runs: Mapping[str, Simulation], order: int, title: str = "", path=
 
     names = ["wheel x1", "body x2", "wheel v3", "body v4"] if order == 4 else ["body x1", "body v2"]
     half = order // 2
-    fig, ax = plt.subplots(4, 1, figsize=(8, 10), sharex=True)
+    switching = any(sim.region.max() >= 0 for sim in runs.values())
+    fig, ax = plt.subplots(5 if switching else 4, 1, figsize=(8, 12 if switching else 10), sharex=True)
     for label, sim in runs.items():
         for i in range(half):
             ax[0].plot(sim.t, sim.x[:, i] * 1e3, label=f"{label}: {names[i]}")
@@ -41,6 +42,11 @@ def plot_time(runs: Mapping[str, Simulation], order: int, title: str = "", path=
         if sim.mode != "active":
             ax[2].step(sim.t[:-1], sim.u_target, where="post", linestyle=":", label=f"{label}: target")
             ax[3].step(sim.t[:-1], sim.f, where="post", label=label)
+        if switching:
+            ax[4].step(sim.t[:-1], sim.region, where="post", label=label)
+    if switching:
+        ax[4].set_ylabel("region (0: outside)")
+        ax[4].set_xlabel("time [s]")
     ax[0].set_ylabel("position [mm]")
     ax[1].set_ylabel("velocity [m/s]")
     ax[2].set_ylabel("force [N]")
@@ -51,6 +57,66 @@ def plot_time(runs: Mapping[str, Simulation], order: int, title: str = "", path=
         if a.lines:
             a.legend(fontsize=7, loc="upper right")
     fig.suptitle(title)
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+    return fig
+
+
+def plot_partition(controller, order: int, title: str = "", path=None, trajectory=None):
+    """Regions of an OGS or dVSC controller in the (x1, x2) plane.
+
+    For the 4th-order model the cut is at x3 = x4 = 0 (paper Figs. 5-6).
+
+    Parameters
+    ----------
+    controller : OgsController or DvscController
+    order : {2, 4}
+        Model order.
+    title : str
+        Figure title.
+    path : str or path-like, optional
+        If given, the figure is saved there as PNG and closed.
+    trajectory : (N, n) array_like, optional
+        States to overlay (e.g. ``Simulation.x``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(7, 6))
+    cmap = plt.get_cmap("viridis")
+    fixed = [(2, 0.0), (3, 0.0)] if order == 4 else None
+    if hasattr(controller, "regions"):
+        m = len(controller.regions)
+        for i in range(1, m + 1):
+            v = controller.cut_vertices(i, fixed)
+            if len(v) >= 3:
+                v = np.vstack([v, v[:1]])
+                ax.plot(v[:, 0] * 1e3, v[:, 1] * 1e3 if order == 4 else v[:, 1], color=cmap(i / m), label=f"Gamma_{i}")
+    else:
+        m = len(controller.levels)
+        th = np.linspace(0, 2 * np.pi, 400)
+        circle = np.vstack([np.cos(th), np.sin(th)])
+        for p, (R, c) in enumerate(zip(controller.shapes, controller.levels), start=1):
+            L = np.linalg.cholesky(np.asarray(R)[:2, :2] / c)
+            pts = np.linalg.solve(L.T, circle)
+            ax.plot(pts[0] * 1e3, pts[1] * 1e3 if order == 4 else pts[1], color=cmap(p / m), label=f"G_{p}")
+    if trajectory is not None:
+        x = np.asarray(trajectory)
+        ax.plot(x[:, 0] * 1e3, x[:, 1] * 1e3 if order == 4 else x[:, 1], "k.-", ms=2, lw=0.6, label="trajectory")
+    ax.set_xlabel("x1 [mm]")
+    ax.set_ylabel("x2 [mm]" if order == 4 else "x2 [m/s]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    ax.set_title(title)
     fig.tight_layout()
     if path is not None:
         fig.savefig(path, dpi=110)

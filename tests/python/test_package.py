@@ -31,9 +31,10 @@ def test_reproduce_writes_plots_and_table(tmp_path):
     out = tmp_path / "report"
     subprocess.run([sys.executable, "-m", "suspctl.cli", "reproduce", "--out", str(out)], check=True)
     pngs = sorted(p.name for p in out.glob("*.png"))
-    assert len(pngs) == 4, pngs
+    assert len(pngs) == 2 * 5 + 2 * 3, pngs  # time plots per model and law, partitions
     for p in out.glob("*.png"):
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     table = (out / "summary.md").read_text()
-    assert table.count("\n| order") == 8  # 2 models x 2 laws x 2 modes
+    assert table.count("\n| order") == 20  # 2 models x 5 laws x 2 modes
+    assert "UNSTABLE" in table and "Order 4: designs" in table
     assert "semiactive" in table and "clipped LQR" in table
