@@ -18,6 +18,18 @@ if grep -Eq '"(std|alloc)"' <<<"$tree"; then
     echo "suspctl-core pulls std or alloc without default features:"; echo "$tree"; exit 1
 fi
 
+echo "== 2b. dVSC R_1 search (feature sdp, needs system OpenBLAS + libgfortran)"
+have_sdp=0
+linkable() { [ -e "$(gcc -print-file-name="$1")" ]; }
+if linkable libopenblas.so && linkable libgfortran.so; then have_sdp=1; fi
+if [ "$have_sdp" = 1 ]; then
+    cargo test --locked --quiet -p suspctl-design --features sdp --test r1_search
+elif [ "${SUSPCTL_REQUIRE_SDP:-0}" = 1 ]; then
+    echo "SUSPCTL_REQUIRE_SDP=1 but OpenBLAS/libgfortran are missing (Debian: libopenblas-dev libgfortran-12-dev)"; exit 1
+else
+    echo "skipped: no system OpenBLAS (Debian: apt-get install libopenblas-dev libgfortran-12-dev)"
+fi
+
 echo "== 3. no_std firmware staticlib"
 cargo build --quiet --release --manifest-path tests/embedded/Cargo.toml
 
@@ -28,4 +40,13 @@ python3 -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet ".[test]"
 # Run from tests/ so the source tree's python/ is never imported instead of the wheel.
 (cd tests && "$venv/bin/python" -m pytest -q python)
+
+if [ "$have_sdp" = 1 ]; then
+    echo "== 5. the sdp-feature wheel in its own venv: search_r1 from Python"
+    venv_sdp=$(mktemp -d)/venv
+    python3 -m venv "$venv_sdp"
+    "$venv_sdp/bin/python" -m pip install --quiet --upgrade pip
+    MATURIN_PEP517_ARGS="--features sdp" "$venv_sdp/bin/python" -m pip install --quiet ".[test]"
+    (cd tests && SUSPCTL_EXPECT_SDP=1 "$venv_sdp/bin/python" -m pytest -q python/test_sdp.py)
+fi
 echo "== all tests passed"

@@ -1,18 +1,123 @@
-//! On-line latency of suspctl-core: the damper rule.
+//! On-line latency of suspctl-core: the damper rule and the region lookup of
+//! the paper's OGS and dVSC controllers, f64 and f32, over seeded states.
+//!
+//! Run: `cargo bench -p suspctl-benches --bench online`
 use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::DVector;
 use std::hint::black_box;
-use suspctl_core::Damper;
+use suspctl_core::{Damper, EllipsoidLaw, PolytopeLaw};
+use suspctl_design::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings, QuarterCar, QuarterCar2, QuarterCar4};
+
+/// Number of seeded states cycled through (a power of two).
+const STATES: usize = 1024;
+
+/// xorshift64*: a seeded generator, so every run measures the same states.
+struct Rng(u64);
+impl Rng {
+    fn uniform(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn normal(&mut self) -> f64 {
+        let (u, v) = (self.uniform().max(1e-300), self.uniform());
+        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    }
+}
+
+/// States uniformly along random rays from the origin to the boundary of
+/// `{x : A x <= b}` (rows given flat, `n` per row): all inside the region.
+fn states_in_polytope(n: usize, facets: &[f64], offsets: &[f64], rng: &mut Rng) -> Vec<Vec<f64>> {
+    (0..STATES)
+        .map(|_| {
+            let d: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+            let t = facets
+                .chunks(n)
+                .zip(offsets)
+                .filter_map(|(a, b)| {
+                    let ad: f64 = a.iter().zip(&d).map(|(x, y)| x * y).sum();
+                    (ad > 0.0).then(|| b / ad)
+                })
+                .fold(f64::INFINITY, f64::min);
+            let s = t * rng.uniform();
+            d.iter().map(|v| v * s).collect()
+        })
+        .collect()
+}
+
+fn to_f32(v: &[f64]) -> Vec<f32> {
+    v.iter().map(|&x| x as f32).collect()
+}
+
+fn lookups(c: &mut Criterion) {
+    let models: [(&str, &dyn QuarterCar); 2] = [("order2", &QuarterCar2::default()), ("order4", &QuarterCar4::default())];
+    for (name, model) in models {
+        let n = model.order();
+        let mut rng = Rng(0x5eed_0000 + n as u64);
+        let ogs = design_ogs(model, &OgsSettings::paper(model)).expect("paper OGS");
+        let region1 = ogs.starts[1] as usize;
+        let xs = states_in_polytope(n, &ogs.facets[..region1 * n], &ogs.offsets[..region1], &mut rng);
+        let law = ogs.law().expect("OGS law");
+        let mut i = 0;
+        c.bench_function(&format!("ogs_lookup_{name}_f64"), |b| {
+            b.iter(|| {
+                i = (i + 1) % STATES;
+                law.evaluate(black_box(&xs[i]))
+            })
+        });
+        let (f, o, g) = (to_f32(&ogs.facets), to_f32(&ogs.offsets), to_f32(&ogs.gains_flat));
+        let law32 = PolytopeLaw::new(n, 3000.0_f32, &f, &o, &ogs.starts, &g).expect("f32 OGS law");
+        let xs32: Vec<Vec<f32>> = xs.iter().map(|x| to_f32(x)).collect();
+        c.bench_function(&format!("ogs_lookup_{name}_f32"), |b| {
+            b.iter(|| {
+                i = (i + 1) % STATES;
+                law32.evaluate(black_box(&xs32[i]))
+            })
+        });
+
+        let dvsc = design_dvsc(model, &DvscSettings::paper(n, DvscTime::Discrete).expect("paper data")).expect("paper dVSC");
+        // Inside G_1: x = sqrt(c_1) L^-T z with |z| <= 1 and R_1 = L L'.
+        let l = dvsc.shapes[0].clone().cholesky().expect("R_1 > 0").l();
+        let lt_inv = l.transpose().try_inverse().expect("invertible");
+        let xs: Vec<Vec<f64>> = (0..STATES)
+            .map(|_| {
+                let z = nalgebra_dvec(n, &mut rng);
+                (&lt_inv * z * dvsc.levels[0].sqrt()).iter().copied().collect()
+            })
+            .collect();
+        let law = dvsc.law().expect("dVSC law");
+        c.bench_function(&format!("dvsc_lookup_{name}_f64"), |b| {
+            b.iter(|| {
+                i = (i + 1) % STATES;
+                law.evaluate(black_box(&xs[i]))
+            })
+        });
+        let (r, lv, g) = (to_f32(&dvsc.shapes_flat), to_f32(&dvsc.levels), to_f32(&dvsc.gains_flat));
+        let law32 = EllipsoidLaw::new(n, 3000.0_f32, &r, &lv, &g).expect("f32 dVSC law");
+        let xs32: Vec<Vec<f32>> = xs.iter().map(|x| to_f32(x)).collect();
+        c.bench_function(&format!("dvsc_lookup_{name}_f32"), |b| {
+            b.iter(|| {
+                i = (i + 1) % STATES;
+                law32.evaluate(black_box(&xs32[i]))
+            })
+        });
+    }
+}
+
+/// A random point of the unit ball in R^n.
+fn nalgebra_dvec(n: usize, rng: &mut Rng) -> DVector<f64> {
+    let d = DVector::from_fn(n, |_, _| rng.normal());
+    let r = rng.uniform().powf(1.0 / n as f64);
+    &d / d.norm() * r
+}
 
 fn damper(c: &mut Criterion) {
     let d64 = Damper::new(14345.0_f64, 800.0, 3000.0).expect("paper damper");
     let d32 = Damper::new(14345.0_f32, 800.0, 3000.0).expect("paper damper");
-    c.bench_function("damper_coefficient_f64", |b| {
-        b.iter(|| d64.coefficient(black_box(-250.0), black_box(0.004), black_box(-0.3)))
-    });
-    c.bench_function("damper_coefficient_f32", |b| {
-        b.iter(|| d32.coefficient(black_box(-250.0), black_box(0.004), black_box(-0.3)))
-    });
+    c.bench_function("damper_coefficient_f64", |b| b.iter(|| d64.coefficient(black_box(-250.0), black_box(0.004), black_box(-0.3))));
+    c.bench_function("damper_coefficient_f32", |b| b.iter(|| d32.coefficient(black_box(-250.0), black_box(0.004), black_box(-0.3))));
 }
 
-criterion_group!(benches, damper);
+criterion_group!(benches, damper, lookups);
 criterion_main!(benches);

@@ -31,7 +31,7 @@ from ._suspctl import (
     obsv,
     place,
 )
-from ._design import design_dvsc, design_ogs
+from ._design import design_dvsc, design_ogs, search_r1
 from ._sim import Simulation, simulate
 
 __all__ = [
@@ -62,6 +62,7 @@ __all__ = [
     "lyap",
     "obsv",
     "place",
+    "search_r1",
     "simulate",
 ]
 __version__ = "0.1.0"

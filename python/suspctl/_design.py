@@ -94,3 +94,32 @@ def design_dvsc(model, poles=None, h=None, m=None, R1=None, time="continuous"):
     True
     """
     return _suspctl.design_dvsc(model, poles, h, m, R1, time)
+
+
+def search_r1(model, cover, time="continuous", max_rounds=30):
+    """Search a dVSC ``R_1`` automatically (the paper's hardest step).
+
+    Rounds of semidefinite programs (Clarabel's PSD cone) look for an ``R_1``
+    with ``Q_1 > 0``, every ``cover`` state inside ``G_1`` and every nesting
+    matrix (22) positive definite, for the paper's poles, ``h`` and ``m``.
+    Needs suspctl built with the ``sdp`` feature (system OpenBLAS:
+    ``MATURIN_PEP517_ARGS="--features sdp" pip install .``); otherwise raises
+    NotImplementedError.
+
+    Parameters
+    ----------
+    model : QuarterCar4 or QuarterCar2
+    cover : (k, n) array_like
+        States ``G_1`` must contain (m, m/s).
+    time : {"continuous", "discrete"}
+        Design domain (see ``design_dvsc``).
+    max_rounds : int
+        Largest number of SDP rounds.
+
+    Returns
+    -------
+    dict
+        ``R1`` (ndarray, or None if not found), ``rounds``, and ``reason``
+        (None when found, else why not). Pass ``R1`` to ``design_dvsc``.
+    """
+    return _suspctl.search_r1(model, cover, time, max_rounds)

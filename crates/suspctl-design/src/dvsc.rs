@@ -103,15 +103,96 @@ pub struct Dvsc {
     pub sampled: Vec<SampledCheck>,
     /// Force bound, N.
     pub u_max: f64,
-    shapes_flat: Vec<f64>,
-    gains_flat: Vec<f64>,
+    /// Shapes `R_p`, row-major, concatenated (the core's `EllipsoidLaw` layout).
+    pub shapes_flat: Vec<f64>,
+    /// Gains, `n` per subcontroller, concatenated.
+    pub gains_flat: Vec<f64>,
 }
 
-fn min_eig(m: &DMatrix<f64>) -> Result<f64> {
+pub(crate) fn min_eig(m: &DMatrix<f64>) -> Result<f64> {
     let s = (m + m.transpose()) * 0.5;
     nalgebra::SymmetricEigen::try_new(s, f64::EPSILON, 10_000)
         .map(|e| e.eigenvalues.min())
         .ok_or_else(|| DesignError::NoConvergence("symmetric eigenvalues did not converge".into()))
+}
+
+/// The subcontrollers of a dVSC design, before any `R_1` is chosen: gains,
+/// loop matrices, and the linear maps `R_1 -> Q_1 -> R_p` of the Lyapunov
+/// equations (used by the design and by the automatic `R_1` search).
+pub(crate) struct Subcontrollers {
+    pub(crate) time: DvscTime,
+    pub(crate) poles: Vec<Vec<C64>>,
+    /// `k_p` as 1 x n rows.
+    pub(crate) gains: Vec<DMatrix<f64>>,
+    /// Continuous loop `A_1 = A - B k_1` (defines `Q_1` in both domains).
+    pub(crate) a1: DMatrix<f64>,
+    /// `A_p` (continuous) or `Phi_p` (discrete).
+    pub(crate) loops: Vec<DMatrix<f64>>,
+    /// Sampled loops `G - H k_p`.
+    pub(crate) sampled: Vec<DMatrix<f64>>,
+    pub(crate) sample_time: f64,
+    pub(crate) u_max: f64,
+}
+
+impl Subcontrollers {
+    pub(crate) fn new(model: &dyn QuarterCar, s: &DvscSettings) -> Result<Self> {
+        if !(s.h.is_finite() && s.h > 1.0) {
+            return Err(DesignError::Invalid { name: "h", reason: format!("pole ratio must be > 1, got {}", s.h) });
+        }
+        if s.m == 0 {
+            return Err(DesignError::Invalid { name: "m", reason: "need at least one subcontroller".into() });
+        }
+        let (a, b) = (model.a(), model.b());
+        let (g, hd) = model.discretize()?;
+        let t = model.params().sample_time;
+        let a1 = &a - &b * linalg::place(&a, &b, &s.poles)?;
+        let (mut poles, mut gains, mut loops, mut sampled) = (vec![], vec![], vec![], vec![]);
+        for p in 0..s.m {
+            let lam: Vec<C64> = s.poles.iter().map(|l| l * s.h.powi(p as i32)).collect();
+            let (k, pl, lp) = match s.time {
+                DvscTime::Continuous => {
+                    let k = linalg::place(&a, &b, &lam)?;
+                    let ap = &a - &b * &k;
+                    (k, lam, ap)
+                }
+                DvscTime::Discrete => {
+                    let z: Vec<C64> = lam.iter().map(|l| (l * t).exp()).collect();
+                    let k = linalg::place(&g, &hd, &z)?;
+                    let phi = &g - &hd * &k;
+                    (k, z, phi)
+                }
+            };
+            sampled.push(&g - &hd * &k);
+            poles.push(pl);
+            gains.push(k);
+            loops.push(lp);
+        }
+        Ok(Self { time: s.time, poles, gains, a1, loops, sampled, sample_time: t, u_max: model.params().u_max })
+    }
+
+    /// `Q_1` for a given `R_1`: `-(A_1' R_1 + R_1 A_1)`, times `T` in discrete time.
+    pub(crate) fn q1(&self, r1: &DMatrix<f64>) -> DMatrix<f64> {
+        let q = -(self.a1.transpose() * r1 + r1 * &self.a1);
+        match self.time {
+            DvscTime::Continuous => q,
+            DvscTime::Discrete => q * self.sample_time,
+        }
+    }
+
+    /// `R_p` (0-based `p`) from `Q_1`: `A_p' R + R A_p + Q_1 = 0` or `Phi_p' R Phi_p - R + Q_1 = 0`.
+    pub(crate) fn shape(&self, p: usize, q1: &DMatrix<f64>) -> Result<DMatrix<f64>> {
+        match self.time {
+            DvscTime::Continuous => linalg::lyap(&self.loops[p].transpose(), q1),
+            DvscTime::Discrete => linalg::dlyap(&self.loops[p].transpose(), q1),
+        }
+    }
+
+    /// Level `c_p = u_max^2 / (k_p R_p^-1 k_p')` (eq. 20).
+    pub(crate) fn level(&self, p: usize, r: &DMatrix<f64>) -> Result<f64> {
+        let k = self.gains[p].transpose();
+        let chol = r.clone().cholesky().ok_or_else(|| DesignError::Singular(format!("R_{} is not positive definite", p + 1)))?;
+        Ok(self.u_max * self.u_max / (k.transpose() * chol.solve(&k))[0])
+    }
 }
 
 /// Designs dVSC for `model` from `settings`.
@@ -119,65 +200,33 @@ pub fn design_dvsc(model: &dyn QuarterCar, s: &DvscSettings) -> Result<Dvsc> {
     let n = model.order();
     check::shape("R1", &s.r1, n, n, "like the model's state")?;
     check::symmetric("R1", &s.r1)?;
-    if !(s.h.is_finite() && s.h > 1.0) {
-        return Err(DesignError::Invalid { name: "h", reason: format!("pole ratio must be > 1, got {}", s.h) });
-    }
-    if s.m == 0 {
-        return Err(DesignError::Invalid { name: "m", reason: "need at least one subcontroller".into() });
-    }
-    let (a, b) = (model.a(), model.b());
-    let (g, hd) = model.discretize()?;
-    let t = model.params().sample_time;
-    let u_max = model.params().u_max;
-    let (mut poles, mut gains, mut shapes, mut levels, mut sampled) = (vec![], vec![], vec![], vec![], vec![]);
-    let mut q1 = DMatrix::zeros(n, n);
+    let subs = Subcontrollers::new(model, s)?;
+    let q1 = subs.q1(&s.r1);
+    check_q1(&q1)?;
+    let (mut shapes, mut levels, mut sampled) = (vec![], vec![], vec![]);
     for p in 0..s.m {
-        let lam: Vec<C64> = s.poles.iter().map(|l| l * s.h.powi(p as i32)).collect();
-        let (k, pl, r) = match s.time {
-            DvscTime::Continuous => {
-                let k = linalg::place(&a, &b, &lam)?;
-                let ap = &a - &b * &k;
-                if p == 0 {
-                    q1 = -(ap.transpose() * &s.r1 + &s.r1 * &ap);
-                    check_q1(&q1)?;
-                }
-                (k, lam, linalg::lyap(&ap.transpose(), &q1)?)
-            }
-            DvscTime::Discrete => {
-                let z: Vec<C64> = lam.iter().map(|l| (l * t).exp()).collect();
-                let k = linalg::place(&g, &hd, &z)?;
-                let phi = &g - &hd * &k;
-                if p == 0 {
-                    let a1 = &a - &b * linalg::place(&a, &b, &lam)?;
-                    q1 = -(a1.transpose() * &s.r1 + &s.r1 * &a1) * t;
-                    check_q1(&q1)?;
-                }
-                (k, z, linalg::dlyap(&phi.transpose(), &q1)?)
-            }
-        };
-        let kv = k.row(0).transpose();
-        let rinv = r.clone().cholesky().ok_or_else(|| DesignError::Singular(format!("R_{} is not positive definite", p + 1)))?.inverse();
-        let c = u_max * u_max / (kv.transpose() * &rinv * &kv)[0];
-        let phi = &g - &hd * &k;
+        let r = subs.shape(p, &q1)?;
+        levels.push(subs.level(p, &r)?);
+        let phi = &subs.sampled[p];
         sampled.push(SampledCheck {
-            spectral_radius: linalg::spectral_radius(&phi)?,
-            lyapunov_increase: min_eig(&-(phi.transpose() * &r * &phi - &r))? * -1.0,
+            spectral_radius: linalg::spectral_radius(phi)?,
+            lyapunov_increase: -min_eig(&-(phi.transpose() * &r * phi - &r))?,
         });
-        poles.push(pl);
-        gains.push(kv);
         shapes.push(r);
-        levels.push(c);
     }
-    let mut nesting = Vec::new();
-    for p in 0..s.m.saturating_sub(1) {
-        nesting.push(min_eig(&(&shapes[p + 1] / levels[p + 1] - &shapes[p] / levels[p]))?);
-    }
+    let nesting = nesting(&shapes, &levels)?;
+    let gains: Vec<DVector<f64>> = subs.gains.iter().map(|k| k.row(0).transpose()).collect();
     let shapes_flat = shapes.iter().flat_map(|r| r.transpose().iter().copied().collect::<Vec<_>>()).collect();
     let gains_flat = gains.iter().flat_map(|k| k.iter().copied()).collect();
-    Ok(Dvsc { time: s.time, poles, gains, shapes, levels, q1, nesting, sampled, u_max, shapes_flat, gains_flat })
+    Ok(Dvsc { time: s.time, poles: subs.poles, gains, shapes, levels, q1, nesting, sampled, u_max: subs.u_max, shapes_flat, gains_flat })
 }
 
-fn check_q1(q1: &DMatrix<f64>) -> Result<()> {
+/// Smallest eigenvalue of each nesting matrix `R_{p+1}/c_{p+1} - R_p/c_p` (eq. 22).
+pub(crate) fn nesting(shapes: &[DMatrix<f64>], levels: &[f64]) -> Result<Vec<f64>> {
+    (0..shapes.len().saturating_sub(1)).map(|p| min_eig(&(&shapes[p + 1] / levels[p + 1] - &shapes[p] / levels[p]))).collect()
+}
+
+pub(crate) fn check_q1(q1: &DMatrix<f64>) -> Result<()> {
     let e = min_eig(q1)?;
     if e <= 0.0 {
         return Err(DesignError::Invalid {

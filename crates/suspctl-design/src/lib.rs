@@ -11,6 +11,8 @@ pub mod model;
 pub mod dvsc;
 pub mod ogs;
 pub mod polytope;
+#[cfg(feature = "sdp")]
+pub mod r1_search;
 pub mod sim;
 
 pub use error::{DesignError, Result};
@@ -18,5 +20,7 @@ pub use linalg::{c2d, ctrb, dare, dlqr, dlyap, eigenvalues, is_controllable, is_
 pub use model::{Params, QuarterCar, QuarterCar2, QuarterCar4};
 pub use dvsc::{design_dvsc, Dvsc, DvscSettings, DvscTime, SampledCheck};
 pub use ogs::{box_vertices, design_ogs, Ogs, OgsSettings, RhoSpec};
+#[cfg(feature = "sdp")]
+pub use r1_search::{search_r1, R1Outcome, R1Search};
 pub use polytope::{max_output_admissible, LpMax, MoasSettings, Polytope};
 pub use sim::{simulate, Action, ClippedLqr, ControlLaw, Demand, Mode, Passive, Trajectory};

@@ -95,10 +95,14 @@ pub struct Ogs {
     pub nested: Vec<bool>,
     /// Force bound, N.
     pub u_max: f64,
-    facets: Vec<f64>,
-    offsets: Vec<f64>,
-    starts: Vec<u32>,
-    gains_flat: Vec<f64>,
+    /// All regions' facet rows, row-major (the core's `PolytopeLaw` layout).
+    pub facets: Vec<f64>,
+    /// All regions' facet offsets.
+    pub offsets: Vec<f64>,
+    /// Region `i` owns facets `starts[i]..starts[i+1]`.
+    pub starts: Vec<u32>,
+    /// Gains, `n` per region, concatenated.
+    pub gains_flat: Vec<f64>,
 }
 
 /// Loop data for one weight.

@@ -225,3 +225,44 @@ pub fn design_dvsc(
     let inner = py.detach(|| design::design_dvsc(model.as_ref(), &s)).map_err(py_err)?;
     Ok(PyDvsc { inner })
 }
+
+/// Searches a dVSC ``R_1`` (see the Python wrapper ``suspctl.search_r1``).
+#[pyfunction]
+#[pyo3(signature = (model, cover, time="continuous", max_rounds=30))]
+pub fn search_r1<'py>(py: Python<'py>, model: &Bound<'py, PyAny>, cover: &Bound<'py, PyAny>, time: &str, max_rounds: usize) -> PyResult<Bound<'py, PyDict>> {
+    let model = extract_model(model)?;
+    let cover = points("cover", cover)?;
+    let time = match time {
+        "continuous" => DvscTime::Continuous,
+        "discrete" => DvscTime::Discrete,
+        _ => return Err(crate::errors::InvalidInputError::new_err(format!("time must be 'continuous' or 'discrete', got {time:?}"))),
+    };
+    #[cfg(feature = "sdp")]
+    {
+        let s = design::DvscSettings::paper(model.order(), time).map_err(py_err)?;
+        let search = design::R1Search { cover, max_rounds };
+        let out = py.detach(|| design::search_r1(model.as_ref(), &s, &search)).map_err(py_err)?;
+        let d = PyDict::new(py);
+        match out {
+            design::R1Outcome::Found { r1, rounds } => {
+                d.set_item("R1", to_numpy(py, &r1))?;
+                d.set_item("rounds", rounds)?;
+                d.set_item("reason", py.None())?;
+            }
+            design::R1Outcome::NotFound(why) => {
+                d.set_item("R1", py.None())?;
+                d.set_item("rounds", max_rounds)?;
+                d.set_item("reason", why)?;
+            }
+        }
+        Ok(d)
+    }
+    #[cfg(not(feature = "sdp"))]
+    {
+        let _ = (py, model, cover, time, max_rounds);
+        Err(pyo3::exceptions::PyNotImplementedError::new_err(
+            "search_r1 needs suspctl built with the 'sdp' feature (system OpenBLAS): \
+             MATURIN_PEP517_ARGS='--features sdp' pip install .",
+        ))
+    }
+}

@@ -391,6 +391,7 @@ fn _suspctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_py, m)?)?;
     m.add_function(wrap_pyfunction!(controllers::design_ogs, m)?)?;
     m.add_function(wrap_pyfunction!(controllers::design_dvsc, m)?)?;
+    m.add_function(wrap_pyfunction!(controllers::search_r1, m)?)?;
     models::register(m)?;
     Ok(())
 }
