@@ -11,12 +11,16 @@
 #[cfg(feature = "std")]
 extern crate std as _;
 
+pub mod controller;
 pub mod damper;
 mod error;
 pub mod law;
 mod real;
+pub mod table;
 
 pub use damper::{Damper, Suspension};
 pub use error::{Error, Input};
+pub use controller::{Command, Controller, Law, State, StepStatus};
 pub use law::{EllipsoidLaw, Evaluation, PolytopeLaw, Status};
+pub use table::{DamperMode, LawKind, TableError};
 pub use real::Real;

@@ -6,6 +6,7 @@
 
 mod check;
 mod error;
+pub mod export;
 pub mod linalg;
 pub mod model;
 pub mod dvsc;
@@ -17,6 +18,7 @@ pub mod sim;
 
 pub use error::{DesignError, Result};
 pub use linalg::{c2d, ctrb, dare, dlqr, dlyap, eigenvalues, is_controllable, is_observable, is_stabilisable, lyap, obsv, place, Domain, Lqr, C64};
+pub use export::{kalman_gain, rust_source, write_table, Float, LawTables};
 pub use model::{Params, QuarterCar, QuarterCar2, QuarterCar4};
 pub use dvsc::{design_dvsc, Dvsc, DvscSettings, DvscTime, SampledCheck};
 pub use ogs::{box_vertices, design_ogs, Ogs, OgsSettings, RhoSpec};

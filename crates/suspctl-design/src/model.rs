@@ -77,6 +77,9 @@ pub trait QuarterCar {
     fn b(&self) -> DMatrix<f64>;
     /// The paper's initial state for this model (§6).
     fn paper_x0(&self) -> Vec<f64>;
+    /// Measured outputs `y = C x` (2 x n) the on-line observer uses: 4th
+    /// order the paper's `C` (§5.1.1), 2nd order the identity.
+    fn measurement(&self) -> DMatrix<f64>;
     /// State order n.
     fn order(&self) -> usize {
         self.suspension().order()
@@ -170,6 +173,9 @@ impl QuarterCar for QuarterCar4 {
     fn paper_x0(&self) -> Vec<f64> {
         vec![0.015, 0.1, 0.0, 0.0]
     }
+    fn measurement(&self) -> DMatrix<f64> {
+        self.c()
+    }
 }
 
 impl QuarterCar for QuarterCar2 {
@@ -187,5 +193,8 @@ impl QuarterCar for QuarterCar2 {
     }
     fn paper_x0(&self) -> Vec<f64> {
         vec![0.01, 0.1]
+    }
+    fn measurement(&self) -> DMatrix<f64> {
+        DMatrix::identity(2, 2)
     }
 }

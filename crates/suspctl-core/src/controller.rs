@@ -1,0 +1,244 @@
+//! The on-line controller step: measurement -> observer -> region lookup ->
+//! saturation -> damper rule, on a table borrowed from flash or RAM.
+
+use crate::law::{EllipsoidLaw, Evaluation, PolytopeLaw, Status};
+use crate::table::{header, DamperMode, Header, LawKind, Sections, TableError, HEADER, MAX_STATES, MEASUREMENTS};
+use crate::{Damper, Real, Suspension};
+
+/// The switching law of a table.
+#[derive(Debug, Clone, Copy)]
+pub enum Law<'a, T> {
+    /// OGS polytopes.
+    Polytopes(PolytopeLaw<'a, T>),
+    /// dVSC ellipsoids.
+    Ellipsoids(EllipsoidLaw<'a, T>),
+}
+
+impl<T: Real> Law<'_, T> {
+    /// Evaluates the law at `x`.
+    #[inline]
+    pub fn evaluate(&self, x: &[T]) -> Result<Evaluation<T>, crate::Error> {
+        match self {
+            Law::Polytopes(l) => l.evaluate(x),
+            Law::Ellipsoids(l) => l.evaluate(x),
+        }
+    }
+}
+
+/// The caller-owned mutable part of a controller: the state estimate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct State<T> {
+    /// Predicted state estimate for the coming sample (first `n` entries used).
+    pub x_hat: [T; MAX_STATES],
+}
+
+impl<T: Real> Default for State<T> {
+    fn default() -> Self {
+        Self { x_hat: [T::zero(); MAX_STATES] }
+    }
+}
+
+/// How a step went.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepStatus {
+    /// The estimate was inside a region.
+    Ok,
+    /// The estimate was outside every region: outermost gain, saturated.
+    OutsideRegions,
+    /// A measurement was not finite: fail-safe command (f = f_max, zero
+    /// target force) and a prediction-only observer update.
+    MeasurementFault,
+    /// The estimate overflowed and was reset to zero; fail-safe command.
+    EstimatorReset,
+}
+
+/// One sample's output.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Command<T> {
+    /// Damping coefficient to command, N s/m, always in `[f_min, f_max]`.
+    pub f: T,
+    /// Target force after saturation at `u_max`, N.
+    pub u_target: T,
+    /// Region used (1-based; 0 for the outside and fail-safe cases).
+    pub region: usize,
+    /// Outcome.
+    pub status: StepStatus,
+}
+
+/// A controller read in place from a table (see [`crate::table`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Controller<'a, T> {
+    header: Header,
+    law: Law<'a, T>,
+    damper: Damper<T>,
+    u_max: T,
+    g: &'a [T],
+    h: &'a [T],
+    c: &'a [T],
+    l: &'a [T],
+}
+
+impl<'a, T: Real> Controller<'a, T> {
+    /// Validates `bytes` completely (header, length, checksum, alignment,
+    /// every value finite, bounds) and borrows its arrays; nothing is copied.
+    pub fn from_bytes(bytes: &'a [u8]) -> Result<Self, TableError> {
+        if cfg!(target_endian = "big") {
+            return Err(TableError::BadValue("tables are little-endian; this target is big-endian"));
+        }
+        let hd = header(bytes)?;
+        if hd.float_bytes != T::BYTES {
+            return Err(TableError::FloatType { expected: T::BYTES, found: hd.float_bytes });
+        }
+        if bytes.as_ptr() as usize % 8 != 0 {
+            return Err(TableError::Misaligned);
+        }
+        let n = hd.suspension.order();
+        let (m, rows) = (hd.regions, hd.rows);
+        let mut s = Sections::new(&bytes[HEADER..]);
+        let params = s.floats::<T>(5, "params")?;
+        let (u_max, f_min, f_max, k_s, tol) = (params[0], params[1], params[2], params[3], params[4]);
+        if u_max <= T::zero() {
+            return Err(TableError::BadValue("u_max must be > 0"));
+        }
+        let damper = Damper::with_rate_tolerance(k_s, f_min, f_max, tol).map_err(|_| TableError::BadValue("damper parameters"))?;
+        let g = s.floats(n * n, "observer G")?;
+        let h = s.floats(n, "observer H")?;
+        let c = s.floats(MEASUREMENTS * n, "observer C")?;
+        let l = s.floats(n * MEASUREMENTS, "observer L")?;
+        let law = match hd.kind {
+            LawKind::Polytopes => {
+                let starts: &[u32] = s.take(m + 1)?;
+                if starts.last().map(|&r| r as usize) != Some(rows) {
+                    return Err(TableError::BadDimensions);
+                }
+                let facets = s.floats(rows * n, "facets")?;
+                let offsets = s.floats(rows, "offsets")?;
+                let gains = s.floats(m * n, "gains")?;
+                Law::Polytopes(PolytopeLaw::new(n, u_max, facets, offsets, starts, gains).map_err(|_| TableError::BadDimensions)?)
+            }
+            LawKind::Ellipsoids => {
+                let shapes = s.floats(m * n * n, "shapes")?;
+                let levels = s.floats(m, "levels")?;
+                let gains = s.floats(m * n, "gains")?;
+                Law::Ellipsoids(EllipsoidLaw::new(n, u_max, shapes, levels, gains).map_err(|_| TableError::BadDimensions)?)
+            }
+        };
+        Ok(Self { header: hd, law, damper, u_max, g, h, c, l })
+    }
+
+    /// The table's header.
+    pub fn header(&self) -> &Header {
+        &self.header
+    }
+
+    /// The switching law.
+    pub fn law(&self) -> &Law<'a, T> {
+        &self.law
+    }
+
+    /// The damper configuration.
+    pub fn damper(&self) -> &Damper<T> {
+        &self.damper
+    }
+
+    fn n(&self) -> usize {
+        self.header.suspension.order()
+    }
+
+    /// One sample: `y` = the model's measured outputs `C x` (4th order:
+    /// `[x1 - x2` m, `x4` m/s`]`; 2nd order: `[x1` m, `x2` m/s`]`).
+    ///
+    /// Corrects the predicted estimate with `y` (`x_c = x_hat + L (y - C
+    /// x_hat)`), evaluates the law at `x_c`, saturates at `u_max`, applies the
+    /// damper rule at the estimated deflection and rate (semiactive tables),
+    /// and predicts `x_hat = G x_c + H u` with the force actually applied.
+    /// No heap; the cost is bounded by the table size.
+    pub fn step(&self, state: &mut State<T>, y: [T; MEASUREMENTS]) -> Command<T> {
+        let n = self.n();
+        let x = &mut state.x_hat;
+        if !(y[0].is_finite() && y[1].is_finite()) {
+            let cmd = self.fail_safe(StepStatus::MeasurementFault);
+            let u = self.applied(&cmd, &x[..n]);
+            self.predict(x, u);
+            return cmd;
+        }
+        // Correction.
+        let mut xc = [T::zero(); MAX_STATES];
+        let mut innov = [T::zero(); MEASUREMENTS];
+        for (i, e) in innov.iter_mut().enumerate() {
+            let cx = (0..n).fold(T::zero(), |s, j| s + self.c[i * n + j] * x[j]);
+            *e = y[i] - cx;
+        }
+        for i in 0..n {
+            xc[i] = x[i] + (0..MEASUREMENTS).fold(T::zero(), |s, j| s + self.l[i * MEASUREMENTS + j] * innov[j]);
+        }
+        let cmd = match self.law.evaluate(&xc[..n]) {
+            Ok(e) => self.command(e, &xc[..n]),
+            // Only a non-finite estimate fails here (dimensions were validated).
+            Err(_) => self.fail_safe(StepStatus::EstimatorReset),
+        };
+        let u = self.applied(&cmd, &xc[..n]);
+        *x = xc;
+        self.predict(x, u);
+        if cmd.status == StepStatus::EstimatorReset || x.iter().any(|v| !v.is_finite()) {
+            *x = [T::zero(); MAX_STATES];
+            return self.fail_safe(StepStatus::EstimatorReset);
+        }
+        cmd
+    }
+
+    fn command(&self, e: Evaluation<T>, xc: &[T]) -> Command<T> {
+        if !e.u.is_finite() {
+            return self.fail_safe(StepStatus::EstimatorReset);
+        }
+        let u = e.u.max(-self.u_max).min(self.u_max);
+        let f = match self.header.mode {
+            DamperMode::Active => self.damper.f_max(),
+            DamperMode::Semiactive => {
+                let (d, v) = self.deflection(xc);
+                self.damper.coefficient(u, d, v).unwrap_or(self.damper.f_max())
+            }
+        };
+        let (region, status) = match e.status {
+            Status::Inside => (e.region, StepStatus::Ok),
+            Status::Outside => (0, StepStatus::OutsideRegions),
+        };
+        Command { f, u_target: u, region, status }
+    }
+
+    fn fail_safe(&self, status: StepStatus) -> Command<T> {
+        Command { f: self.damper.f_max(), u_target: T::zero(), region: 0, status }
+    }
+
+    fn deflection(&self, x: &[T]) -> (T, T) {
+        self.header.suspension.deflection(x).unwrap_or((T::zero(), T::zero()))
+    }
+
+    /// The force the plant receives: the saturated target (active) or the
+    /// spring-plus-damper force at the estimate (semiactive).
+    fn applied(&self, cmd: &Command<T>, x: &[T]) -> T {
+        match self.header.mode {
+            DamperMode::Active => cmd.u_target,
+            DamperMode::Semiactive => {
+                let (d, v) = self.deflection(x);
+                self.damper.force(cmd.f, d, v).unwrap_or(T::zero())
+            }
+        }
+    }
+
+    fn predict(&self, x: &mut [T; MAX_STATES], u: T) {
+        let n = self.n();
+        let mut next = [T::zero(); MAX_STATES];
+        for (i, v) in next.iter_mut().enumerate().take(n) {
+            *v = (0..n).fold(self.h[i] * u, |s, j| s + self.g[i * n + j] * x[j]);
+        }
+        *x = next;
+    }
+}
+
+impl Suspension {
+    /// The table-format model code (2 or 4).
+    pub const fn code(self) -> u8 {
+        self.order() as u8
+    }
+}

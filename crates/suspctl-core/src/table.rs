@@ -1,0 +1,285 @@
+//! The controller table: a versioned, self-describing, checksummed byte
+//! blob, read in place (no allocation, no copy) from `&[u8]`.
+//!
+//! Layout (little-endian), version 1:
+//!
+//! | bytes | field |
+//! |---|---|
+//! | 0..8 | magic `b"SUSPCTL\0"` |
+//! | 8..10 | format version (u16) = 1 |
+//! | 10 | float size in bytes: 4 (`f32`) or 8 (`f64`) |
+//! | 11 | law kind: 1 polytopes (OGS), 2 ellipsoids (dVSC); 3 (piecewise-affine with a search tree, eMPC) is reserved |
+//! | 12 | model: 2 or 4 (state layout, [`Suspension`]) |
+//! | 13 | n, state dimension (= model) |
+//! | 14 | measurement count (= 2) |
+//! | 15 | damper mode: 0 active, 1 semiactive |
+//! | 16..20 | regions m (u32) |
+//! | 20..24 | facet rows in all (u32; 0 for ellipsoids) |
+//! | 24..28 | search-tree nodes (u32; 0 in kinds 1-2) |
+//! | 28..32 | flags (u32): bit 0 = regions verified nested |
+//! | 32..36 | payload length in bytes (u32) |
+//! | 36..40 | CRC-32 (IEEE) of bytes 0..36 followed by the payload |
+//! | 40..64 | reserved, zero |
+//!
+//! The payload starts at byte 64; each section is padded to 8 bytes so every
+//! float slice is aligned when the blob is (8-byte aligned blobs only):
+//! `params` = `[u_max, f_min, f_max, spring_stiffness, rate_tolerance]`;
+//! observer `G` (n x n), `H` (n), `C` (2 x n), `L` (n x 2), row-major; then
+//! for polytopes `starts` (m + 1 u32), `facets` (rows x n), `offsets` (rows),
+//! `gains` (m x n); for ellipsoids `shapes` (m x n x n), `levels` (m),
+//! `gains` (m x n).
+
+use crate::{Real, Suspension};
+use core::fmt;
+
+/// Magic bytes at the start of every table.
+pub const MAGIC: [u8; 8] = *b"SUSPCTL\0";
+/// Format version this crate reads and writes.
+pub const VERSION: u16 = 1;
+/// Header size in bytes; the payload starts here.
+pub const HEADER: usize = 64;
+/// Largest state dimension a table may have (the paper's models have 2 and 4).
+pub const MAX_STATES: usize = 4;
+/// Measurements per sample: (suspension deflection, body velocity), §5.1.1.
+pub const MEASUREMENTS: usize = 2;
+
+/// Why a table was rejected.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TableError {
+    /// Shorter than the header, or than the header says.
+    Truncated,
+    /// Longer than the header says.
+    TrailingBytes,
+    /// The magic bytes are wrong: not a suspctl table.
+    BadMagic,
+    /// A format version this build cannot read.
+    UnsupportedVersion(u16),
+    /// The table's float size differs from the requested type.
+    FloatType {
+        /// Bytes per float the caller asked for.
+        expected: u8,
+        /// Bytes per float in the table.
+        found: u8,
+    },
+    /// An unknown or not yet supported law kind.
+    UnsupportedKind(u8),
+    /// Model, dimensions or mode are inconsistent or out of range.
+    BadDimensions,
+    /// The reserved header bytes or flag bits are not zero.
+    Reserved,
+    /// The checksum does not match: the table is corrupted.
+    Checksum {
+        /// CRC-32 stored in the header.
+        stored: u32,
+        /// CRC-32 computed over the table.
+        computed: u32,
+    },
+    /// The blob does not start at an 8-byte aligned address.
+    Misaligned,
+    /// A table entry is NaN or infinite, or a bound is out of range.
+    BadValue(&'static str),
+}
+
+impl TableError {
+    /// A one-line reason, for logs and error messages.
+    pub const fn reason(&self) -> &'static str {
+        match self {
+            TableError::Truncated => "truncated: shorter than its header says",
+            TableError::TrailingBytes => "longer than its header says",
+            TableError::BadMagic => "bad magic: not a suspctl table",
+            TableError::UnsupportedVersion(_) => "unsupported format version",
+            TableError::FloatType { .. } => "float type differs from the one requested",
+            TableError::UnsupportedKind(_) => "unknown or unsupported law kind",
+            TableError::BadDimensions => "inconsistent model, dimensions or mode",
+            TableError::Reserved => "reserved header bytes or flags are not zero",
+            TableError::Checksum { .. } => "checksum mismatch: corrupted table",
+            TableError::Misaligned => "blob is not 8-byte aligned",
+            TableError::BadValue(_) => "a table value is not finite or out of range",
+        }
+    }
+}
+
+impl fmt::Display for TableError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TableError::UnsupportedVersion(v) => write!(f, "{} ({v}, this build reads {VERSION})", self.reason()),
+            TableError::FloatType { expected, found } => write!(f, "{} (table has {found}-byte floats, asked for {expected})", self.reason()),
+            TableError::UnsupportedKind(k) => write!(f, "{} ({k})", self.reason()),
+            TableError::Checksum { stored, computed } => write!(f, "{} (stored {stored:#010x}, computed {computed:#010x})", self.reason()),
+            TableError::BadValue(what) => write!(f, "{}: {what}", self.reason()),
+            _ => f.write_str(self.reason()),
+        }
+    }
+}
+
+impl core::error::Error for TableError {}
+
+/// The law stored in a table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LawKind {
+    /// OGS: polytopes `H_i x <= h_i`, highest index containing `x`.
+    Polytopes = 1,
+    /// dVSC: ellipsoids `x' R_p x <= c_p`, smallest containing `x`.
+    Ellipsoids = 2,
+}
+
+/// Whether the damper force or an ideal actuator realises the target force.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DamperMode {
+    /// Ideal actuator: the saturated force is applied.
+    Active = 0,
+    /// Semiactive damper: the damper rule sets the coefficient.
+    Semiactive = 1,
+}
+
+/// The decoded, validated header.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Header {
+    /// Float size in bytes (4 or 8).
+    pub float_bytes: u8,
+    /// The law.
+    pub kind: LawKind,
+    /// State layout.
+    pub suspension: Suspension,
+    /// Damper mode.
+    pub mode: DamperMode,
+    /// Regions m.
+    pub regions: usize,
+    /// Facet rows in all (polytopes).
+    pub rows: usize,
+    /// Regions verified nested at design time.
+    pub nested: bool,
+    /// Payload length in bytes.
+    pub payload: usize,
+}
+
+/// CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320) over `parts` in turn.
+pub fn crc32(parts: &[&[u8]]) -> u32 {
+    let mut crc = !0u32;
+    for part in parts {
+        for &byte in *part {
+            crc ^= u32::from(byte);
+            for _ in 0..8 {
+                let mask = (crc & 1).wrapping_neg();
+                crc = (crc >> 1) ^ (0xEDB8_8320 & mask);
+            }
+        }
+    }
+    !crc
+}
+
+fn u32_at(b: &[u8], at: usize) -> u32 {
+    u32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]])
+}
+
+/// Bytes a section of `count` items of `size` bytes takes, padded to 8.
+pub const fn padded(count: usize, size: usize) -> usize {
+    (count * size).div_ceil(8) * 8
+}
+
+/// Payload length for the given dimensions (the writer and the reader share it).
+pub fn payload_len(float_bytes: usize, kind: LawKind, n: usize, m: usize, rows: usize) -> usize {
+    let f = float_bytes;
+    let params = padded(5, f);
+    let observer = padded(n * n, f) + padded(n, f) + padded(MEASUREMENTS * n, f) + padded(n * MEASUREMENTS, f);
+    let law = match kind {
+        LawKind::Polytopes => padded(m + 1, 4) + padded(rows * n, f) + padded(rows, f) + padded(m * n, f),
+        LawKind::Ellipsoids => padded(m * n * n, f) + padded(m, f) + padded(m * n, f),
+    };
+    params + observer + law
+}
+
+/// Reads and validates the header of `bytes`, and checks length and checksum.
+pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
+    if bytes.len() < HEADER {
+        return Err(TableError::Truncated);
+    }
+    if bytes[0..8] != MAGIC {
+        return Err(TableError::BadMagic);
+    }
+    let version = u16::from_le_bytes([bytes[8], bytes[9]]);
+    if version != VERSION {
+        return Err(TableError::UnsupportedVersion(version));
+    }
+    let float_bytes = bytes[10];
+    if float_bytes != 4 && float_bytes != 8 {
+        return Err(TableError::BadDimensions);
+    }
+    let kind = match bytes[11] {
+        1 => LawKind::Polytopes,
+        2 => LawKind::Ellipsoids,
+        k => return Err(TableError::UnsupportedKind(k)),
+    };
+    let suspension = match bytes[12] {
+        2 => Suspension::QuarterCar2,
+        4 => Suspension::QuarterCar4,
+        _ => return Err(TableError::BadDimensions),
+    };
+    let n = usize::from(bytes[13]);
+    if n != suspension.order() || n > MAX_STATES || usize::from(bytes[14]) != MEASUREMENTS {
+        return Err(TableError::BadDimensions);
+    }
+    let mode = match bytes[15] {
+        0 => DamperMode::Active,
+        1 => DamperMode::Semiactive,
+        _ => return Err(TableError::BadDimensions),
+    };
+    let regions = u32_at(bytes, 16) as usize;
+    let rows = u32_at(bytes, 20) as usize;
+    let tree = u32_at(bytes, 24);
+    let flags = u32_at(bytes, 28);
+    if tree != 0 || flags & !1 != 0 || bytes[40..HEADER].iter().any(|&b| b != 0) {
+        return Err(TableError::Reserved);
+    }
+    // Bounds keep every size computation far from overflow on 32-bit targets.
+    if regions == 0 || regions > 65_535 || rows > 1 << 20 || (kind == LawKind::Ellipsoids && rows != 0) {
+        return Err(TableError::BadDimensions);
+    }
+    let payload = u32_at(bytes, 32) as usize;
+    if payload != payload_len(usize::from(float_bytes), kind, n, regions, rows) {
+        return Err(TableError::BadDimensions);
+    }
+    match bytes.len().cmp(&(HEADER + payload)) {
+        core::cmp::Ordering::Less => return Err(TableError::Truncated),
+        core::cmp::Ordering::Greater => return Err(TableError::TrailingBytes),
+        core::cmp::Ordering::Equal => {}
+    }
+    let stored = u32_at(bytes, 36);
+    let computed = crc32(&[&bytes[0..36], &bytes[HEADER..]]);
+    if stored != computed {
+        return Err(TableError::Checksum { stored, computed });
+    }
+    Ok(Header { float_bytes, kind, suspension, mode, regions, rows, nested: flags & 1 == 1, payload })
+}
+
+/// Walks the payload section by section.
+pub(crate) struct Sections<'a> {
+    rest: &'a [u8],
+}
+
+impl<'a> Sections<'a> {
+    pub(crate) fn new(payload: &'a [u8]) -> Self {
+        Self { rest: payload }
+    }
+
+    /// The next `count` items of type `E`, as a slice into the blob.
+    pub(crate) fn take<E: bytemuck::Pod>(&mut self, count: usize) -> Result<&'a [E], TableError> {
+        let size = core::mem::size_of::<E>();
+        let len = padded(count, size);
+        if self.rest.len() < len {
+            return Err(TableError::Truncated);
+        }
+        let (head, tail) = self.rest.split_at(len);
+        self.rest = tail;
+        bytemuck::try_cast_slice(&head[..count * size]).map_err(|_| TableError::Misaligned)
+    }
+
+    /// `count` floats, all finite.
+    pub(crate) fn floats<T: Real>(&mut self, count: usize, what: &'static str) -> Result<&'a [T], TableError> {
+        let v: &[T] = self.take(count)?;
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(TableError::BadValue(what));
+        }
+        Ok(v)
+    }
+}

@@ -1,0 +1,231 @@
+//! Tables: round trip through the core's zero-copy reader, rejection of
+//! every corruption, and a property suite over arbitrary bytes and inputs.
+
+use nalgebra::DVector;
+use proptest::prelude::*;
+use suspctl_core::table::{HEADER, MAX_STATES};
+use suspctl_core::{Controller, DamperMode, State, StepStatus, TableError};
+use suspctl_design::*;
+
+/// Copies `bytes` into an 8-byte aligned buffer (as firmware flash or a Python load would).
+fn aligned(bytes: &[u8]) -> Vec<u64> {
+    let mut v = vec![0u64; bytes.len().div_ceil(8)];
+    bytemuck::cast_slice_mut::<u64, u8>(&mut v)[..bytes.len()].copy_from_slice(bytes);
+    v
+}
+
+fn view(buf: &[u64], len: usize) -> &[u8] {
+    &bytemuck::cast_slice::<u64, u8>(buf)[..len]
+}
+
+fn paper_tables(float: Float) -> Vec<(String, Box<dyn QuarterCar>, Vec<u8>)> {
+    let mut out = Vec::new();
+    let models: Vec<Box<dyn QuarterCar>> = vec![Box::new(QuarterCar2::default()), Box::new(QuarterCar4::default())];
+    for model in models {
+        let n = model.order();
+        let l = kalman_gain(model.as_ref(), None, None).unwrap();
+        let ogs = design_ogs(model.as_ref(), &OgsSettings::paper(model.as_ref())).unwrap();
+        let dvsc = design_dvsc(model.as_ref(), &DvscSettings::paper(n, DvscTime::Discrete).unwrap()).unwrap();
+        let a = write_table(model.as_ref(), ogs.tables(), &l, DamperMode::Semiactive, float).unwrap();
+        let b = write_table(model.as_ref(), dvsc.tables(), &l, DamperMode::Active, float).unwrap();
+        out.push((format!("ogs{n}"), model, a));
+        let model: Box<dyn QuarterCar> = if n == 2 { Box::new(QuarterCar2::default()) } else { Box::new(QuarterCar4::default()) };
+        out.push((format!("dvsc{n}"), model, b));
+    }
+    out
+}
+
+#[test]
+fn round_trip_gives_the_design_law() {
+    for (name, model, blob) in paper_tables(Float::F64) {
+        let buf = aligned(&blob);
+        let ctl = Controller::<f64>::from_bytes(view(&buf, blob.len())).unwrap();
+        let n = model.order();
+        let c = model.measurement();
+        // With a perfect prediction the innovation is zero and the law sees x itself.
+        let x0 = model.paper_x0();
+        for scale in [1.0, 0.5, 0.1, 0.01] {
+            let x: Vec<f64> = x0.iter().map(|v| v * scale).collect();
+            let y = &c * DVector::from_column_slice(&x);
+            let mut st = State::<f64>::default();
+            st.x_hat[..n].copy_from_slice(&x);
+            let cmd = ctl.step(&mut st, [y[0], y[1]]);
+            let e = ctl.law().evaluate(&x).unwrap();
+            assert_eq!(cmd.u_target, e.u.clamp(-3000.0, 3000.0), "{name}");
+            assert!((800.0..=3000.0).contains(&cmd.f));
+            assert!(cmd.region >= 1 && cmd.status == StepStatus::Ok, "{name} {cmd:?}");
+        }
+    }
+}
+
+#[test]
+fn observer_converges_in_closed_loop() {
+    // Plant: exact ZOH of the 4th-order model; controller from x_hat = 0.
+    let model = QuarterCar4::default();
+    let (g, h) = model.discretize().unwrap();
+    let c = model.measurement();
+    let l = kalman_gain(&model, None, None).unwrap();
+    let dvsc = design_dvsc(&model, &DvscSettings::paper(4, DvscTime::Discrete).unwrap()).unwrap();
+    let blob = write_table(&model, dvsc.tables(), &l, DamperMode::Active, Float::F64).unwrap();
+    let buf = aligned(&blob);
+    let ctl = Controller::<f64>::from_bytes(view(&buf, blob.len())).unwrap();
+    let mut x = DVector::from_vec(model.paper_x0());
+    let mut st = State::<f64>::default();
+    let mut first_err = None;
+    for k in 0..400 {
+        let y = &c * &x;
+        let xh = DVector::from_column_slice(&st.x_hat[..4]);
+        let err = (&x - xh).norm();
+        first_err.get_or_insert(err);
+        let cmd = ctl.step(&mut st, [y[0], y[1]]);
+        assert!(cmd.u_target.abs() <= 3000.0, "step {k}");
+        x = &g * &x + &h * cmd.u_target;
+    }
+    let xh = DVector::from_column_slice(&st.x_hat[..4]);
+    assert!((&x - xh).norm() < 1e-6 * first_err.unwrap(), "estimate did not converge");
+    assert!(x.norm() < 1e-3, "loop did not settle: {x}");
+}
+
+#[test]
+fn every_truncation_is_rejected() {
+    for (name, _, blob) in paper_tables(Float::F32).into_iter().take(2) {
+        let buf = aligned(&blob);
+        for len in 0..blob.len() {
+            let r = Controller::<f32>::from_bytes(view(&buf, len));
+            assert!(r.is_err(), "{name}: truncation at {len} accepted");
+            if len >= HEADER {
+                assert_eq!(r.err(), Some(TableError::Truncated), "{name} at {len}");
+            }
+        }
+        // One byte too many is rejected too.
+        let mut long = blob.clone();
+        long.push(0);
+        let buf = aligned(&long);
+        assert_eq!(Controller::<f32>::from_bytes(view(&buf, long.len())).err(), Some(TableError::TrailingBytes));
+    }
+}
+
+#[test]
+fn every_header_byte_change_is_rejected() {
+    for (name, _, blob) in paper_tables(Float::F64) {
+        for at in 0..HEADER {
+            for delta in [1u8, 0x80] {
+                let mut bad = blob.clone();
+                bad[at] = bad[at].wrapping_add(delta);
+                let buf = aligned(&bad);
+                let r = Controller::<f64>::from_bytes(view(&buf, bad.len()));
+                assert!(r.is_err(), "{name}: header byte {at} + {delta} accepted");
+            }
+        }
+    }
+}
+
+#[test]
+fn every_payload_bit_flip_is_rejected() {
+    for (name, _, blob) in paper_tables(Float::F32) {
+        // Exhaustive for the small 2nd-order tables, every 61st byte otherwise.
+        let stride = if blob.len() < 4096 { 1 } else { 61 };
+        for at in (HEADER..blob.len()).step_by(stride) {
+            for bit in 0..8 {
+                let mut bad = blob.clone();
+                bad[at] ^= 1 << bit;
+                let buf = aligned(&bad);
+                match Controller::<f32>::from_bytes(view(&buf, bad.len())) {
+                    Err(TableError::Checksum { .. }) => {}
+                    other => panic!("{name}: flip at byte {at} bit {bit}: {other:?}"),
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn wrong_type_and_alignment_are_rejected() {
+    let (_, _, blob) = paper_tables(Float::F32).remove(0);
+    let buf = aligned(&blob);
+    let r = Controller::<f64>::from_bytes(view(&buf, blob.len()));
+    assert_eq!(r.err(), Some(TableError::FloatType { expected: 8, found: 4 }));
+    // Shift by one byte: misaligned.
+    let mut shifted = vec![0u8];
+    shifted.extend_from_slice(&blob);
+    let buf = aligned(&shifted);
+    let r = Controller::<f32>::from_bytes(&view(&buf, shifted.len())[1..]);
+    assert_eq!(r.err(), Some(TableError::Misaligned));
+    let msg = TableError::Checksum { stored: 1, computed: 2 }.to_string();
+    assert!(msg.contains("corrupted"), "{msg}");
+}
+
+#[test]
+fn non_finite_measurements_fail_safe_without_poisoning() {
+    let (_, model, blob) = paper_tables(Float::F64).remove(1);
+    let buf = aligned(&blob);
+    let ctl = Controller::<f64>::from_bytes(view(&buf, blob.len())).unwrap();
+    let mut st = State::<f64>::default();
+    st.x_hat[..2].copy_from_slice(&model.paper_x0());
+    for y in [[f64::NAN, 0.0], [0.0, f64::INFINITY], [f64::NEG_INFINITY, f64::NAN]] {
+        let cmd = ctl.step(&mut st, y);
+        assert_eq!(cmd.status, StepStatus::MeasurementFault);
+        assert_eq!((cmd.f, cmd.u_target, cmd.region), (3000.0, 0.0, 0));
+        assert!(st.x_hat.iter().all(|v| v.is_finite()));
+    }
+    // And the next good measurement is used normally.
+    let cmd = ctl.step(&mut st, [0.0, 0.0]);
+    assert_ne!(cmd.status, StepStatus::MeasurementFault);
+}
+
+#[test]
+fn rust_source_embeds_the_bytes() {
+    let (_, _, blob) = paper_tables(Float::F32).remove(0);
+    let src = rust_source(&blob, "ogs2", Float::F32).unwrap();
+    assert!(src.contains("pub static OGS2: OGS2Aligned") && src.contains("pub fn ogs2()"));
+    assert_eq!(src.matches("0x").count(), blob.len());
+    assert!(rust_source(&blob, "1bad", Float::F32).is_err());
+}
+
+fn sample_blobs() -> Vec<Vec<u8>> {
+    paper_tables(Float::F64).into_iter().map(|(_, _, b)| b).collect()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..600)) {
+        let buf = aligned(&bytes);
+        let _ = Controller::<f64>::from_bytes(view(&buf, bytes.len()));
+        let _ = Controller::<f32>::from_bytes(view(&buf, bytes.len()));
+    }
+
+    #[test]
+    fn mutated_tables_never_panic(which in 0usize..4, at in 0usize..100_000, val in any::<u8>()) {
+        let blobs = BLOBS.with(|b| b.clone());
+        let mut bad = blobs[which].clone();
+        let i = at % bad.len();
+        bad[i] = val;
+        let buf = aligned(&bad);
+        let _ = Controller::<f64>::from_bytes(view(&buf, bad.len()));
+    }
+
+    #[test]
+    fn arbitrary_measurements_give_bounded_commands(
+        which in 0usize..4,
+        ys in proptest::collection::vec((any::<f64>(), any::<f64>()), 1..40),
+        x0 in proptest::collection::vec(-1e3f64..1e3, MAX_STATES),
+    ) {
+        let blobs = BLOBS.with(|b| b.clone());
+        let buf = aligned(&blobs[which]);
+        let ctl = Controller::<f64>::from_bytes(view(&buf, blobs[which].len())).unwrap();
+        let mut st = State::<f64>::default();
+        st.x_hat.copy_from_slice(&x0);
+        for (a, b) in ys {
+            let cmd = ctl.step(&mut st, [a, b]);
+            prop_assert!(cmd.f.is_finite() && (800.0..=3000.0).contains(&cmd.f));
+            prop_assert!(cmd.u_target.is_finite() && cmd.u_target.abs() <= 3000.0);
+            prop_assert!(st.x_hat.iter().all(|v| v.is_finite()));
+        }
+    }
+}
+
+thread_local! {
+    static BLOBS: Vec<Vec<u8>> = sample_blobs();
+}
