@@ -30,7 +30,8 @@ else
     echo "skipped: no system OpenBLAS (Debian: apt-get install libopenblas-dev libgfortran-12-dev)"
 fi
 
-echo "== 3. no_std firmware staticlib"
+echo "== 3. no_std firmware: generated tables, then the staticlib"
+cargo run --locked --quiet --release -p suspctl-design --example export_tables -- tests/embedded/generated
 cargo build --quiet --release --manifest-path tests/embedded/Cargo.toml
 
 echo "== 4. wheel into a fresh venv, then pytest"
@@ -39,7 +40,7 @@ python3 -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet --upgrade pip
 "$venv/bin/python" -m pip install --quiet ".[test]"
 # Run from tests/ so the source tree's python/ is never imported instead of the wheel.
-(cd tests && "$venv/bin/python" -m pytest -q python)
+(cd tests && SUSPCTL_REQUIRE_FIRMWARE=1 "$venv/bin/python" -m pytest -q python)
 
 if [ "$have_sdp" = 1 ]; then
     echo "== 5. the sdp-feature wheel in its own venv: search_r1 from Python"

@@ -18,6 +18,7 @@ from ._suspctl import (
     PoleRequestError,
     QuarterCar2,
     QuarterCar4,
+    TableController,
     c2d,
     ctrb,
     damper_coefficient,
@@ -33,6 +34,7 @@ from ._suspctl import (
 )
 from ._design import design_dvsc, design_ogs, search_r1
 from ._sim import Simulation, simulate
+from ._tables import load_table, simulate_table
 
 __all__ = [
     "ClippedLqr",
@@ -48,6 +50,7 @@ __all__ = [
     "QuarterCar2",
     "QuarterCar4",
     "Simulation",
+    "TableController",
     "c2d",
     "ctrb",
     "damper_coefficient",
@@ -59,10 +62,12 @@ __all__ = [
     "is_controllable",
     "is_observable",
     "is_stabilisable",
+    "load_table",
     "lyap",
     "obsv",
     "place",
     "search_r1",
     "simulate",
+    "simulate_table",
 ]
 __version__ = "0.1.0"

@@ -52,6 +52,19 @@ pub enum StepStatus {
     EstimatorReset,
 }
 
+impl StepStatus {
+    /// Numeric code for logs and foreign interfaces: 0 Ok, 1 OutsideRegions,
+    /// 2 MeasurementFault, 3 EstimatorReset.
+    pub const fn code(self) -> u8 {
+        match self {
+            StepStatus::Ok => 0,
+            StepStatus::OutsideRegions => 1,
+            StepStatus::MeasurementFault => 2,
+            StepStatus::EstimatorReset => 3,
+        }
+    }
+}
+
 /// One sample's output.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Command<T> {

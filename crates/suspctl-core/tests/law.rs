@@ -75,3 +75,9 @@ fn f32_tables_work() {
     let e = law.evaluate(&[0.5, 0.5]).unwrap();
     assert_eq!((e.region, e.u), (1, -1.0));
 }
+
+#[test]
+fn crc32_matches_the_standard_check_value() {
+    // The CRC-32/ISO-HDLC check value of "123456789" (zlib, PNG).
+    assert_eq!(suspctl_core::table::crc32(&[b"1234", b"56789"]), 0xCBF4_3926);
+}

@@ -25,4 +25,4 @@ pub use ogs::{box_vertices, design_ogs, Ogs, OgsSettings, RhoSpec};
 #[cfg(feature = "sdp")]
 pub use r1_search::{search_r1, R1Outcome, R1Search};
 pub use polytope::{max_output_admissible, LpMax, MoasSettings, Polytope};
-pub use sim::{simulate, Action, ClippedLqr, ControlLaw, Demand, Mode, Passive, Trajectory};
+pub use sim::{simulate, simulate_table, Action, ClippedLqr, ControlLaw, Demand, Mode, Passive, Trajectory};

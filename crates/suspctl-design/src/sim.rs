@@ -108,6 +108,67 @@ pub struct Trajectory {
     pub region: Vec<Option<usize>>,
 }
 
+/// One sample of the plant: the saturated force `u_sat` (active) or the
+/// damper at coefficient `f` (semiactive modes); returns the force applied
+/// at the sample start and the next state.
+fn advance(model: &dyn QuarterCar, g: &DMatrix<f64>, h: &DMatrix<f64>, x: &DVector<f64>, mode: Mode, u_sat: f64, f: Option<f64>) -> Result<(f64, DVector<f64>)> {
+    let Some(f) = f.filter(|_| mode != Mode::Active) else {
+        return Ok((u_sat, g * x + h * u_sat));
+    };
+    let (d, v) = model.suspension().deflection(x.as_slice()).ok_or(DesignError::Invalid { name: "x", reason: "too short".into() })?;
+    let u = model.params().damper()?.force(f, d, v)?;
+    let next = if mode == Mode::Semiactive { (model.passive_a(f) * model.params().sample_time).exp() * x } else { g * x + h * u };
+    Ok((u, next))
+}
+
+/// Simulates the on-line controller of a table (the exact bytes a firmware
+/// runs) on `model`: each sample it measures `y = C x` (the model's
+/// `measurement`, noise-free), steps the controller from a zero estimate,
+/// and applies its command. The table's own damper mode decides what it
+/// commands; `mode` decides how the plant realises it.
+pub fn simulate_table(model: &dyn QuarterCar, ctl: &suspctl_core::Controller<'_, f64>, x0: &[f64], steps: usize, mode: Mode) -> Result<Trajectory> {
+    let n = model.order();
+    if ctl.header().suspension != model.suspension() {
+        return Err(DesignError::Invalid { name: "table", reason: format!("made for a model of order {}, not {n}", ctl.header().suspension.order()) });
+    }
+    if x0.len() != n {
+        return Err(DesignError::Shape { name: "x0", expected: format!("{n} states"), found: (x0.len(), 1) });
+    }
+    check::finite("x0", &DMatrix::from_column_slice(n, 1, x0))?;
+    if steps == 0 || steps > 10_000_000 {
+        return Err(DesignError::Invalid { name: "steps", reason: format!("must be in 1..=10000000, got {steps}") });
+    }
+    let (g, h) = model.discretize()?;
+    let c = model.measurement();
+    let mut x = DVector::from_column_slice(x0);
+    let mut st = suspctl_core::State::<f64>::default();
+    let mut tr = Trajectory {
+        t: (0..=steps).map(|k| k as f64 * model.params().sample_time).collect(),
+        x: vec![x0.to_vec()],
+        u_target: Vec::with_capacity(steps),
+        u_applied: Vec::with_capacity(steps),
+        f: (mode != Mode::Active).then(|| Vec::with_capacity(steps)),
+        region: Vec::with_capacity(steps),
+    };
+    for k in 0..steps {
+        let y = &c * &x;
+        let cmd = ctl.step(&mut st, [y[0], y[1]]);
+        if let Some(fs) = tr.f.as_mut() {
+            fs.push(cmd.f);
+        }
+        let (u, next) = advance(model, &g, &h, &x, mode, cmd.u_target, Some(cmd.f))?;
+        if !next.iter().all(|v| v.is_finite()) {
+            return Err(DesignError::NoConvergence(format!("simulation diverged at step {k}")));
+        }
+        x = next;
+        tr.u_target.push(cmd.u_target);
+        tr.u_applied.push(u);
+        tr.region.push(Some(cmd.region));
+        tr.x.push(x.as_slice().to_vec());
+    }
+    Ok(tr)
+}
+
 /// Simulates `law` on `model` from `x0` for `steps` samples of the model's period.
 pub fn simulate(model: &dyn QuarterCar, law: &dyn ControlLaw, x0: &[f64], steps: usize, mode: Mode) -> Result<Trajectory> {
     let n = model.order();
@@ -153,25 +214,15 @@ pub fn simulate(model: &dyn QuarterCar, law: &dyn ControlLaw, x0: &[f64], steps:
             )));
         }
         let u_sat = target.clamp(-p.u_max, p.u_max);
-        let (u_applied, x_next) = match mode {
-            Mode::Active => (u_sat, &g * &x + &h * u_sat),
-            Mode::Semiactive | Mode::SemiactiveForceHeld => {
-                let f = match demand.action {
-                    Action::Coefficient(f) => f,
-                    Action::Force(_) => damper.coefficient(u_sat, d, v)?,
-                };
-                if let Some(fs) = tr.f.as_mut() {
-                    fs.push(f);
-                }
-                let u = damper.force(f, d, v)?;
-                let next = if mode == Mode::Semiactive {
-                    (model.passive_a(f) * p.sample_time).exp() * &x
-                } else {
-                    &g * &x + &h * u
-                };
-                (u, next)
-            }
+        let f = match (mode, demand.action) {
+            (Mode::Active, _) => None,
+            (_, Action::Coefficient(f)) => Some(f),
+            (_, Action::Force(_)) => Some(damper.coefficient(u_sat, d, v)?),
         };
+        if let (Some(fs), Some(f)) = (tr.f.as_mut(), f) {
+            fs.push(f);
+        }
+        let (u_applied, x_next) = advance(model, &g, &h, &x, mode, u_sat, f)?;
         if !x_next.iter().all(|v| v.is_finite()) {
             return Err(DesignError::NoConvergence(format!("simulation diverged at step {k}")));
         }

@@ -5,7 +5,7 @@ use crate::errors::py_err;
 use crate::models::extract_model;
 use numpy::PyArray2;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyBytes, PyDict, PyList};
 use suspctl_design as design;
 use suspctl_design::{sim::region_index, DvscTime, RhoSpec, C64};
 
@@ -23,6 +23,8 @@ fn points(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vec<f64>>> {
 pub struct PyOgs {
     /// The Rust design.
     pub inner: design::Ogs,
+    /// The model it was designed for (order, parameters).
+    pub model: (usize, design::Params),
 }
 
 #[pymethods]
@@ -51,6 +53,21 @@ impl PyOgs {
             out.append((to_numpy(py, &r.a), r.b.iter().copied().collect::<Vec<_>>()))?;
         }
         Ok(out)
+    }
+    /// The controller as a table blob (see ``suspctl.load_table``).
+    #[pyo3(signature = (dtype="f64", mode="semiactive", W=None, V=None))]
+    #[allow(non_snake_case)]
+    fn to_bytes<'py>(&self, py: Python<'py>, dtype: &str, mode: &str, W: Option<&Bound<'py, PyAny>>, V: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyBytes>> {
+        let blob = crate::tables::blob(self.model, self.inner.tables(), dtype, mode, W, V)?;
+        Ok(PyBytes::new(py, &blob))
+    }
+    /// Writes the table as Rust source for a firmware to ``include!``.
+    #[pyo3(signature = (path, name="controller", dtype="f32", mode="semiactive", W=None, V=None))]
+    #[allow(non_snake_case, clippy::too_many_arguments)]
+    fn export_rust(&self, path: std::path::PathBuf, name: &str, dtype: &str, mode: &str, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<std::path::PathBuf> {
+        let blob = crate::tables::blob(self.model, self.inner.tables(), dtype, mode, W, V)?;
+        crate::tables::write_source(&path, &blob, name, dtype)?;
+        Ok(path)
     }
     /// Design report: rows per region, MOAS horizons, consecutive nesting.
     #[getter]
@@ -81,6 +98,8 @@ impl PyOgs {
 pub struct PyDvsc {
     /// The Rust design.
     pub inner: design::Dvsc,
+    /// The model it was designed for (order, parameters).
+    pub model: (usize, design::Params),
 }
 
 #[pymethods]
@@ -115,6 +134,21 @@ impl PyDvsc {
     #[getter]
     fn poles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         PyList::new(py, self.inner.poles.iter().map(|p| complex_to_numpy(py, p)))
+    }
+    /// The controller as a table blob (see ``suspctl.load_table``).
+    #[pyo3(signature = (dtype="f64", mode="semiactive", W=None, V=None))]
+    #[allow(non_snake_case)]
+    fn to_bytes<'py>(&self, py: Python<'py>, dtype: &str, mode: &str, W: Option<&Bound<'py, PyAny>>, V: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyBytes>> {
+        let blob = crate::tables::blob(self.model, self.inner.tables(), dtype, mode, W, V)?;
+        Ok(PyBytes::new(py, &blob))
+    }
+    /// Writes the table as Rust source for a firmware to ``include!``.
+    #[pyo3(signature = (path, name="controller", dtype="f32", mode="semiactive", W=None, V=None))]
+    #[allow(non_snake_case, clippy::too_many_arguments)]
+    fn export_rust(&self, path: std::path::PathBuf, name: &str, dtype: &str, mode: &str, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<std::path::PathBuf> {
+        let blob = crate::tables::blob(self.model, self.inner.tables(), dtype, mode, W, V)?;
+        crate::tables::write_source(&path, &blob, name, dtype)?;
+        Ok(path)
     }
     /// Design report: time domain, nesting eigenvalues (22), sampled-loop checks.
     #[getter]
@@ -179,7 +213,7 @@ pub fn design_ogs(
         s.state_constraints = Some(design::Polytope::new(a, b).map_err(py_err)?);
     }
     let inner = py.detach(|| design::design_ogs(model.as_ref(), &s)).map_err(py_err)?;
-    Ok(PyOgs { inner })
+    Ok(PyOgs { inner, model: (model.order(), *model.params()) })
 }
 
 /// Designs dVSC (see the Python wrapper ``suspctl.design_dvsc`` for the docs).
@@ -223,7 +257,7 @@ pub fn design_dvsc(
         s.r1 = matrix("R1", r)?;
     }
     let inner = py.detach(|| design::design_dvsc(model.as_ref(), &s)).map_err(py_err)?;
-    Ok(PyDvsc { inner })
+    Ok(PyDvsc { inner, model: (model.order(), *model.params()) })
 }
 
 /// Searches a dVSC ``R_1`` (see the Python wrapper ``suspctl.search_r1``).

@@ -5,6 +5,7 @@ mod convert;
 mod controllers;
 mod errors;
 mod models;
+mod tables;
 
 use convert::{complex_to_numpy, matrix, rows_to_numpy, to_numpy, vector};
 use errors::{core_err, py_err};
@@ -333,7 +334,7 @@ fn damper_force(f: f64, deflection: f64, rate: f64, spring_stiffness: f64) -> Py
     d.force(f, deflection, rate).map_err(core_err)
 }
 
-fn parse_mode(mode: &str) -> PyResult<Mode> {
+pub(crate) fn parse_mode(mode: &str) -> PyResult<Mode> {
     match mode {
         "active" => Ok(Mode::Active),
         "semiactive" => Ok(Mode::Semiactive),
@@ -361,6 +362,11 @@ fn simulate_py<'py>(
     let x0 = vector("x0", x0)?;
     let mode = parse_mode(mode)?;
     let tr = py.detach(|| design::simulate(model.as_ref(), law.as_ref(), &x0, steps, mode)).map_err(py_err)?;
+    trajectory_dict(py, tr)
+}
+
+/// A trajectory as a dict of numpy arrays (region -1: law without regions).
+pub(crate) fn trajectory_dict(py: Python<'_>, tr: design::Trajectory) -> PyResult<Bound<'_, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("t", tr.t.into_pyarray(py))?;
     out.set_item("x", rows_to_numpy(py, &tr.x))?;
@@ -393,5 +399,6 @@ fn _suspctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(controllers::design_dvsc, m)?)?;
     m.add_function(wrap_pyfunction!(controllers::search_r1, m)?)?;
     models::register(m)?;
+    tables::register(m)?;
     Ok(())
 }

@@ -186,6 +186,15 @@ pub type ModelBox = Box<dyn QuarterCar + Send + Sync>;
 /// A law argument as a Rust trait object.
 pub type LawBox = Box<dyn ControlLaw + Send + Sync>;
 
+/// A model rebuilt from its order and parameters (kept by designed controllers).
+pub fn model_from(order: usize, params: Params) -> ModelBox {
+    if order == 4 {
+        Box::new(design::QuarterCar4 { params })
+    } else {
+        Box::new(design::QuarterCar2 { params })
+    }
+}
+
 /// Extracts `model` (QuarterCar4 or QuarterCar2).
 pub fn extract_model(obj: &Bound<'_, PyAny>) -> PyResult<ModelBox> {
     if let Ok(m) = obj.cast::<PyQuarterCar4>() {

@@ -1,0 +1,214 @@
+//! Tables from Python: export, load, and a controller that steps the exact bytes.
+
+use crate::convert::{matrix, vector};
+use crate::errors::{py_err, InvalidInputError};
+use crate::models::{extract_model, model_from};
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use suspctl_core::table::{header, MAX_STATES};
+use suspctl_core::{Controller, DamperMode, LawKind, State, TableError};
+use suspctl_design as design;
+
+fn float(dtype: &str) -> PyResult<design::Float> {
+    match dtype {
+        "f32" | "float32" => Ok(design::Float::F32),
+        "f64" | "float64" => Ok(design::Float::F64),
+        _ => Err(InvalidInputError::new_err(format!("dtype must be 'f32' or 'f64', got {dtype:?}"))),
+    }
+}
+
+/// The table bytes of a designed law, with a Kalman observer from `W`, `V`.
+#[allow(non_snake_case)]
+pub fn blob(model: (usize, design::Params), law: design::LawTables<'_>, dtype: &str, mode: &str, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<u8>> {
+    let model = model_from(model.0, model.1);
+    let mode = match mode {
+        "active" => DamperMode::Active,
+        "semiactive" => DamperMode::Semiactive,
+        _ => return Err(InvalidInputError::new_err(format!("mode must be 'active' or 'semiactive', got {mode:?}"))),
+    };
+    let w = W.map(|w| matrix("W", w)).transpose()?;
+    let v = V.map(|v| matrix("V", v)).transpose()?;
+    let l = design::kalman_gain(model.as_ref(), w.as_ref(), v.as_ref()).map_err(py_err)?;
+    design::write_table(model.as_ref(), law, &l, mode, float(dtype)?).map_err(py_err)
+}
+
+/// Writes Rust source for `blob` to `path`.
+pub fn write_source(path: &std::path::Path, blob: &[u8], name: &str, dtype: &str) -> PyResult<()> {
+    let src = design::rust_source(blob, name, float(dtype)?).map_err(py_err)?;
+    std::fs::write(path, src).map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("path {}: {e}", path.display())))
+}
+
+fn table_err(e: TableError) -> PyErr {
+    InvalidInputError::new_err(format!("table rejected: {e}"))
+}
+
+/// A controller over a validated table, stepped from Python (see ``suspctl.load_table``).
+#[pyclass(name = "TableController", module = "suspctl")]
+pub struct PyTable {
+    /// The blob in an 8-byte aligned buffer.
+    buf: Vec<u64>,
+    len: usize,
+    f32: bool,
+    x_hat: [f64; MAX_STATES],
+}
+
+impl PyTable {
+    fn bytes(&self) -> &[u8] {
+        &bytemuck::cast_slice::<u64, u8>(&self.buf)[..self.len]
+    }
+
+    /// Runs `f` with the parsed controller (validated again: cheap next to Python).
+    fn with<R>(&self, f32_run: impl FnOnce(&Controller<'_, f32>) -> R, f64_run: impl FnOnce(&Controller<'_, f64>) -> R) -> PyResult<R> {
+        if self.f32 {
+            Ok(f32_run(&Controller::<f32>::from_bytes(self.bytes()).map_err(table_err)?))
+        } else {
+            Ok(f64_run(&Controller::<f64>::from_bytes(self.bytes()).map_err(table_err)?))
+        }
+    }
+
+    /// Steps through `ys` from the current estimate; rows of (f, u_target, region, status).
+    fn run_rows(&mut self, ys: &[[f64; 2]]) -> PyResult<Vec<[f64; 4]>> {
+        let x = self.x_hat;
+        let (rows, x) = self.with(
+            |c| {
+                let mut st = State { x_hat: x.map(|v| v as f32) };
+                let rows = ys
+                    .iter()
+                    .map(|y| {
+                        let k = c.step(&mut st, [y[0] as f32, y[1] as f32]);
+                        [f64::from(k.f), f64::from(k.u_target), k.region as f64, f64::from(k.status.code())]
+                    })
+                    .collect::<Vec<_>>();
+                (rows, st.x_hat.map(f64::from))
+            },
+            |c| {
+                let mut st = State { x_hat: x };
+                let rows = ys
+                    .iter()
+                    .map(|y| {
+                        let k = c.step(&mut st, *y);
+                        [k.f, k.u_target, k.region as f64, f64::from(k.status.code())]
+                    })
+                    .collect::<Vec<_>>();
+                (rows, st.x_hat)
+            },
+        )?;
+        self.x_hat = x;
+        Ok(rows)
+    }
+}
+
+#[pymethods]
+impl PyTable {
+    /// One sample: ``y`` = (deflection measurement, body velocity) as the
+    /// model's ``C x``. Returns ``(f, u_target, region, status)`` with status
+    /// 0 ok, 1 outside every region, 2 measurement fault, 3 estimator reset.
+    fn step(&mut self, y: &Bound<'_, PyAny>) -> PyResult<(f64, f64, usize, u8)> {
+        let y = vector("y", y)?;
+        if y.len() != 2 {
+            return Err(crate::errors::DimensionError::new_err(format!("y must have 2 entries, got {}", y.len())));
+        }
+        let r = self.run_rows(&[[y[0], y[1]]])?[0];
+        Ok((r[0], r[1], r[2] as usize, r[3] as u8))
+    }
+    /// Steps through the rows of ``Y`` (N, 2); returns a dict of arrays
+    /// ``f``, ``u_target``, ``region``, ``status``.
+    #[allow(non_snake_case)]
+    fn run<'py>(&mut self, py: Python<'py>, Y: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+        let y = matrix("Y", Y)?;
+        if y.ncols() != 2 {
+            return Err(crate::errors::DimensionError::new_err(format!("Y must have shape (N, 2), got {:?}", y.shape())));
+        }
+        let ys: Vec<[f64; 2]> = y.row_iter().map(|r| [r[0], r[1]]).collect();
+        let rows = py.detach(|| self.run_rows(&ys))?;
+        let d = PyDict::new(py);
+        for (i, name) in ["f", "u_target", "region", "status"].iter().enumerate() {
+            let col: Vec<f64> = rows.iter().map(|r| r[i]).collect();
+            if i >= 2 {
+                d.set_item(name, col.iter().map(|&v| v as i64).collect::<Vec<_>>().into_pyarray(py))?;
+            } else {
+                d.set_item(name, col.into_pyarray(py))?;
+            }
+        }
+        Ok(d)
+    }
+    /// Sets the estimate (default zero).
+    #[pyo3(signature = (x_hat=None))]
+    fn reset(&mut self, x_hat: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let n = self.with(|c| c.header().suspension.order(), |c| c.header().suspension.order())?;
+        self.x_hat = [0.0; MAX_STATES];
+        if let Some(x) = x_hat {
+            let x = vector("x_hat", x)?;
+            if x.len() != n || x.iter().any(|v| !v.is_finite()) {
+                return Err(InvalidInputError::new_err(format!("x_hat must hold {n} finite values")));
+            }
+            self.x_hat[..n].copy_from_slice(&x);
+        }
+        Ok(())
+    }
+    /// The current estimate.
+    #[getter]
+    fn x_hat<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let n = self.with(|c| c.header().suspension.order(), |c| c.header().suspension.order())?;
+        Ok(self.x_hat[..n].to_vec().into_pyarray(py))
+    }
+    /// Header fields: dtype, law, order, mode, regions, rows, nested, bytes.
+    #[getter]
+    fn header<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let h = header(self.bytes()).map_err(table_err)?;
+        let d = PyDict::new(py);
+        d.set_item("dtype", if h.float_bytes == 4 { "f32" } else { "f64" })?;
+        d.set_item("law", if h.kind == LawKind::Polytopes { "polytopes" } else { "ellipsoids" })?;
+        d.set_item("order", h.suspension.order())?;
+        d.set_item("mode", if h.mode == DamperMode::Active { "active" } else { "semiactive" })?;
+        d.set_item("regions", h.regions)?;
+        d.set_item("rows", h.rows)?;
+        d.set_item("nested", h.nested)?;
+        d.set_item("bytes", self.len)?;
+        Ok(d)
+    }
+    /// The table bytes.
+    fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, pyo3::types::PyBytes> {
+        pyo3::types::PyBytes::new(py, self.bytes())
+    }
+}
+
+/// Validates a table blob and returns a controller over it (see the Python wrapper).
+#[pyfunction]
+pub fn load_table(data: &[u8]) -> PyResult<PyTable> {
+    let mut buf = vec![0u64; data.len().div_ceil(8)];
+    bytemuck::cast_slice_mut::<u64, u8>(&mut buf)[..data.len()].copy_from_slice(data);
+    let bytes = &bytemuck::cast_slice::<u64, u8>(&buf)[..data.len()];
+    let h = header(bytes).map_err(table_err)?;
+    let f32 = h.float_bytes == 4;
+    if f32 {
+        Controller::<f32>::from_bytes(bytes).map_err(table_err)?;
+    } else {
+        Controller::<f64>::from_bytes(bytes).map_err(table_err)?;
+    }
+    Ok(PyTable { buf, len: data.len(), f32, x_hat: [0.0; MAX_STATES] })
+}
+
+/// Simulates a table controller in closed loop (see the Python wrapper).
+#[pyfunction]
+#[pyo3(signature = (model, table, x0, steps, mode))]
+pub fn simulate_table<'py>(py: Python<'py>, model: &Bound<'py, PyAny>, table: PyRef<'py, PyTable>, x0: &Bound<'py, PyAny>, steps: usize, mode: &str) -> PyResult<Bound<'py, PyDict>> {
+    let model = extract_model(model)?;
+    let x0 = vector("x0", x0)?;
+    let mode = crate::parse_mode(mode)?;
+    if table.f32 {
+        return Err(InvalidInputError::new_err("simulate_table runs f64 tables; export with dtype='f64'"));
+    }
+    let ctl = Controller::<f64>::from_bytes(table.bytes()).map_err(table_err)?;
+    let tr = py.detach(|| design::simulate_table(model.as_ref(), &ctl, &x0, steps, mode)).map_err(py_err)?;
+    crate::trajectory_dict(py, tr)
+}
+
+/// Registers the table functions and class.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyTable>()?;
+    m.add_function(wrap_pyfunction!(load_table, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate_table, m)?)?;
+    Ok(())
+}

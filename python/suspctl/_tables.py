@@ -1,0 +1,69 @@
+"""Controller tables: the exact bytes a firmware runs, loaded and stepped from Python."""
+
+from __future__ import annotations
+
+from . import _suspctl
+from ._sim import Simulation
+
+
+def load_table(data: bytes):
+    """Validate a controller table and return a controller that steps it.
+
+    The table format (magic, version, float type, dimensions, counts,
+    CRC-32) is documented in ``suspctl_core::table``; every load checks all
+    of it. Tables come from ``OgsController.to_bytes`` or
+    ``DvscController.to_bytes``.
+
+    Parameters
+    ----------
+    data : bytes
+        The table blob.
+
+    Returns
+    -------
+    TableController
+        With ``step(y) -> (f, u_target, region, status)``, ``run(Y)``,
+        ``reset(x_hat)``, ``x_hat`` and ``header``.
+
+    Raises
+    ------
+    InvalidInputError
+        If the table is truncated, corrupted or inconsistent (the message says which).
+
+    Examples
+    --------
+    >>> ogs = suspctl.design_ogs(suspctl.QuarterCar2())
+    >>> ctl = suspctl.load_table(ogs.to_bytes(dtype="f32"))
+    >>> ctl.header["dtype"], ctl.header["law"]
+    ('f32', 'polytopes')
+    """
+    return _suspctl.load_table(bytes(data))
+
+
+def simulate_table(model, table, x0, steps: int, mode: str = "semiactive") -> Simulation:
+    """Simulate a table controller in closed loop, as a firmware would run it.
+
+    Each sample the plant's outputs ``y = C x`` (noise-free) go through the
+    table's observer, region lookup, saturation and damper rule, starting
+    from a zero estimate.
+
+    Parameters
+    ----------
+    model : QuarterCar4 or QuarterCar2
+        The plant (must match the table's order).
+    table : TableController
+        From ``load_table`` (f64 tables).
+    x0 : (n,) array_like
+        Initial plant state (m, m/s).
+    steps : int
+        Number of samples.
+    mode : {"active", "semiactive", "semiactive_force_held"}
+        How the plant realises the command (see ``simulate``).
+
+    Returns
+    -------
+    Simulation
+        ``region`` 0 marks samples outside every region or fail-safe.
+    """
+    out = _suspctl.simulate_table(model, table, x0, int(steps), mode)
+    return Simulation(mode=mode, **out)

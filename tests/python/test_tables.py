@@ -1,0 +1,160 @@
+"""Tables from Python: round trip, rejection, the firmware's bit-identical commands, f32 accuracy."""
+
+import ctypes
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import suspctl
+
+ROOT = Path(__file__).resolve().parents[2]
+FIRMWARE = ROOT / "tests" / "embedded" / "target" / "release" / "libsuspctl_embedded_check.so"
+MODELS = {"order2": suspctl.QuarterCar2(), "order4": suspctl.QuarterCar4()}
+
+
+@pytest.fixture(scope="module")
+def designs():
+    out = {}
+    for name, model in MODELS.items():
+        out[f"ogs_{name}"] = (model, suspctl.design_ogs(model))
+        out[f"dvsc_{name}"] = (model, suspctl.design_dvsc(model, time="discrete"))
+    return out
+
+
+def C(model):
+    return np.array([[1.0, -1.0, 0, 0], [0, 0, 0, 1.0]]) if model.order == 4 else np.eye(2)
+
+
+def test_round_trip_and_header(designs):
+    for name, (model, ctrl) in designs.items():
+        for dtype in ("f32", "f64"):
+            t = suspctl.load_table(ctrl.to_bytes(dtype=dtype))
+            h = t.header
+            assert h["dtype"] == dtype and h["order"] == model.order
+            assert h["law"] == ("polytopes" if name.startswith("ogs") else "ellipsoids")
+            assert h["regions"] == (len(ctrl.regions) if name.startswith("ogs") else len(ctrl.levels))
+
+
+def test_step_matches_the_design_law_with_a_perfect_estimate(designs):
+    rng = np.random.default_rng(3)
+    for name, (model, ctrl) in designs.items():
+        t = suspctl.load_table(ctrl.to_bytes(dtype="f64"))
+        for _ in range(50):
+            x = np.array(model.x0) * rng.uniform(-1, 1)
+            t.reset(x)
+            f, u, region, status = t.step(C(model) @ x)
+            u_design, region_design = ctrl.evaluate(x)
+            assert u == pytest.approx(np.clip(u_design, -3000, 3000), abs=1e-9)
+            assert region == region_design and 800 <= f <= 3000
+
+
+def test_corrupt_tables_are_rejected_with_a_reason(designs):
+    blob = bytearray(designs["ogs_order2"][1].to_bytes())
+    with pytest.raises(suspctl.InvalidInputError, match="truncated"):
+        suspctl.load_table(bytes(blob[:-1]))
+    bad = bytearray(blob)
+    bad[100] ^= 0x10
+    with pytest.raises(suspctl.InvalidInputError, match="checksum"):
+        suspctl.load_table(bytes(bad))
+    with pytest.raises(suspctl.InvalidInputError, match="magic"):
+        suspctl.load_table(b"NOTATABL" + bytes(blob[8:]))
+    with pytest.raises(suspctl.InvalidInputError, match="dtype"):
+        designs["ogs_order2"][1].to_bytes(dtype="f16")
+    with pytest.raises(suspctl.DimensionError, match="y"):
+        suspctl.load_table(bytes(blob)).step([0.0, 0.0, 0.0])
+
+
+def test_non_finite_measurement_is_flagged(designs):
+    t = suspctl.load_table(designs["dvsc_order4"][1].to_bytes())
+    f, u, region, status = t.step([np.nan, 0.0])
+    assert (f, u, region, status) == (3000.0, 0.0, 0, 2)
+    assert np.all(np.isfinite(t.x_hat))
+
+
+def test_export_rust_writes_the_bytes(designs, tmp_path):
+    _, ctrl = designs["ogs_order2"]
+    path = ctrl.export_rust(tmp_path / "table.rs", name="ogs2", dtype="f32")
+    src = Path(path).read_text()
+    assert src.count("0x") == len(ctrl.to_bytes(dtype="f32")) and "pub fn ogs2()" in src
+
+
+def test_table_in_the_loop_settles_within_bounds(designs):
+    for name, (model, ctrl) in designs.items():
+        t = suspctl.load_table(ctrl.to_bytes(dtype="f64"))
+        sim = suspctl.simulate_table(model, t, model.x0, 500, "semiactive")
+        assert np.all((sim.f >= 800) & (sim.f <= 3000)) and np.all(np.abs(sim.u_target) <= 3000)
+        assert np.abs(sim.x[-1]).max() < 0.05 * np.abs(sim.x[0]).max(), name
+
+
+def sequences(rng, model, count, length):
+    """Seeded measurement sequences: decaying responses, noise, and a few faults."""
+    base = C(model) @ np.array(model.x0)
+    decay = np.exp(-np.arange(length) / 30.0)[:, None]
+    Y = base[None, None, :] * decay[None] * rng.uniform(-1.5, 1.5, (count, 1, 2))
+    Y = Y + rng.normal(0, [1e-4, 1e-3], (count, length, 2))
+    faults = rng.random((count, length)) < 0.002
+    Y[faults, rng.integers(0, 2, faults.sum())] = np.nan
+    return Y
+
+
+@pytest.mark.skipif(not FIRMWARE.exists() and os.environ.get("SUSPCTL_REQUIRE_FIRMWARE") != "1",
+                    reason="build tests/embedded first (tests/run_all.sh does)")
+def test_firmware_gives_bit_identical_commands(designs):
+    assert FIRMWARE.exists(), f"{FIRMWARE} missing"
+    fw = ctypes.CDLL(str(FIRMWARE))
+    fw.suspctl_fw_run_f64.restype = ctypes.c_int
+    assert fw.suspctl_fw_selftest(ctypes.c_uint32(1000)) == 0
+    rng = np.random.default_rng(2026)
+    total = 0
+    for name, (model, ctrl) in designs.items():
+        blob = ctrl.to_bytes(dtype="f64")
+        buf = (ctypes.c_uint64 * ((len(blob) + 7) // 8))()
+        ctypes.memmove(buf, blob, len(blob))
+        Y = sequences(rng, model, 2500, 40)
+        for seq in Y:
+            py = suspctl.load_table(blob).run(seq)
+            out = np.zeros((len(seq), 4))
+            ys = np.ascontiguousarray(seq, dtype=np.float64)
+            rc = fw.suspctl_fw_run_f64(buf, ctypes.c_size_t(len(blob)), ys.ctypes.data_as(ctypes.c_void_p),
+                                       ctypes.c_size_t(len(seq)), out.ctypes.data_as(ctypes.c_void_p))
+            assert rc == 0
+            got = np.column_stack([py["f"], py["u_target"], py["region"], py["status"]]).astype(np.float64)
+            assert np.array_equal(got.view(np.uint64), out.view(np.uint64)), name
+            total += 1
+    assert total == 10_000
+
+
+def boundary_distance(ctrl, x):
+    """Distance (m, m/s units; relative level for ellipsoids) of x to the nearest region boundary."""
+    if hasattr(ctrl, "regions"):
+        return min(np.min(np.abs(A @ x - np.asarray(b))) for A, b in ctrl.regions)
+    return min(abs(x @ R @ x / c - 1.0) for R, c in zip(ctrl.shapes, ctrl.levels))
+
+
+#: States closer than this to a region boundary may switch region in f32.
+F32_BOUNDARY = 1e-5
+
+
+def test_f32_commands_match_f64_away_from_boundaries(designs):
+    rng = np.random.default_rng(11)
+    report = {}
+    for name, (model, ctrl) in designs.items():
+        t32 = suspctl.load_table(ctrl.to_bytes(dtype="f32"))
+        t64 = suspctl.load_table(ctrl.to_bytes(dtype="f64"))
+        near = 0
+        for _ in range(2000):
+            x = np.array(model.x0) * rng.uniform(-1, 1) + rng.normal(0, 0.002, model.order)
+            y = C(model) @ x
+            for t in (t32, t64):
+                t.reset(x)
+            f32_, u32, r32, _ = t32.step(y)
+            f64_, u64, r64, _ = t64.step(y)
+            if boundary_distance(ctrl, x) < F32_BOUNDARY:
+                near += 1
+                continue
+            assert r32 == r64, name
+            assert abs(u32 - u64) <= 1e-3 * 3000.0, (name, u32, u64)
+        report[name] = near
+    print("states within", F32_BOUNDARY, "of a boundary:", report)
