@@ -5,8 +5,10 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::DVector;
 use std::hint::black_box;
-use suspctl_core::{Damper, EllipsoidLaw, PolytopeLaw};
-use suspctl_design::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings, QuarterCar, QuarterCar2, QuarterCar4};
+use suspctl_core::{Controller, Damper, DamperMode, EllipsoidLaw, PolytopeLaw, Real, State};
+use suspctl_design::{
+    design_dvsc, design_ogs, kalman_gain, write_table, DvscSettings, DvscTime, Float, LawTables, OgsSettings, QuarterCar, QuarterCar2, QuarterCar4,
+};
 
 /// Number of seeded states cycled through (a power of two).
 const STATES: usize = 1024;
@@ -27,8 +29,9 @@ impl Rng {
 }
 
 /// States uniformly along random rays from the origin to the boundary of
-/// `{x : A x <= b}` (rows given flat, `n` per row): all inside the region.
-fn states_in_polytope(n: usize, facets: &[f64], offsets: &[f64], rng: &mut Rng) -> Vec<Vec<f64>> {
+/// `{x : A x <= b}` (rows given flat, `n` per row; `symmetric`: each row
+/// also stands for its mirror): all inside the region.
+fn states_in_polytope(n: usize, facets: &[f64], offsets: &[f64], symmetric: bool, rng: &mut Rng) -> Vec<Vec<f64>> {
     (0..STATES)
         .map(|_| {
             let d: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
@@ -37,6 +40,7 @@ fn states_in_polytope(n: usize, facets: &[f64], offsets: &[f64], rng: &mut Rng) 
                 .zip(offsets)
                 .filter_map(|(a, b)| {
                     let ad: f64 = a.iter().zip(&d).map(|(x, y)| x * y).sum();
+                    let ad = if symmetric { ad.abs() } else { ad };
                     (ad > 0.0).then(|| b / ad)
                 })
                 .fold(f64::INFINITY, f64::min);
@@ -57,7 +61,7 @@ fn lookups(c: &mut Criterion) {
         let mut rng = Rng(0x5eed_0000 + n as u64);
         let ogs = design_ogs(model, &OgsSettings::paper(model)).expect("paper OGS");
         let region1 = ogs.starts[1] as usize;
-        let xs = states_in_polytope(n, &ogs.facets[..region1 * n], &ogs.offsets[..region1], &mut rng);
+        let xs = states_in_polytope(n, &ogs.facets[..region1 * n], &ogs.offsets[..region1], ogs.symmetric, &mut rng);
         let law = ogs.law().expect("OGS law");
         let mut i = 0;
         c.bench_function(&format!("ogs_lookup_{name}_f64"), |b| {
@@ -67,7 +71,7 @@ fn lookups(c: &mut Criterion) {
             })
         });
         let (f, o, g) = (to_f32(&ogs.facets), to_f32(&ogs.offsets), to_f32(&ogs.gains_flat));
-        let law32 = PolytopeLaw::new(n, 3000.0_f32, &f, &o, &ogs.starts, &g).expect("f32 OGS law");
+        let law32 = PolytopeLaw::new(n, 3000.0_f32, &f, &o, &ogs.starts, &g).expect("f32 OGS law").symmetric(ogs.symmetric);
         let xs32: Vec<Vec<f32>> = xs.iter().map(|x| to_f32(x)).collect();
         c.bench_function(&format!("ogs_lookup_{name}_f32"), |b| {
             b.iter(|| {
@@ -82,7 +86,7 @@ fn lookups(c: &mut Criterion) {
         let lt_inv = l.transpose().try_inverse().expect("invertible");
         let xs: Vec<Vec<f64>> = (0..STATES)
             .map(|_| {
-                let z = nalgebra_dvec(n, &mut rng);
+                let z = unit_ball_point(n, &mut rng);
                 (&lt_inv * z * dvsc.levels[0].sqrt()).iter().copied().collect()
             })
             .collect();
@@ -94,7 +98,7 @@ fn lookups(c: &mut Criterion) {
             })
         });
         let (r, lv, g) = (to_f32(&dvsc.shapes_flat), to_f32(&dvsc.levels), to_f32(&dvsc.gains_flat));
-        let law32 = EllipsoidLaw::new(n, 3000.0_f32, &r, &lv, &g).expect("f32 dVSC law");
+        let law32 = EllipsoidLaw::new(n, 3000.0_f32, &r, &lv, &g).expect("f32 dVSC law").assume_nested(dvsc.nested());
         let xs32: Vec<Vec<f32>> = xs.iter().map(|x| to_f32(x)).collect();
         c.bench_function(&format!("dvsc_lookup_{name}_f32"), |b| {
             b.iter(|| {
@@ -102,11 +106,67 @@ fn lookups(c: &mut Criterion) {
                 law32.evaluate(black_box(&xs32[i]))
             })
         });
+
+        // The full controller step over the exported tables, from the same states.
+        let l = kalman_gain(model, None, None).expect("observer");
+        let cm = model.measurement();
+        let ogs_states = states_in_polytope(n, &ogs.facets[..region1 * n], &ogs.offsets[..region1], ogs.symmetric, &mut rng);
+        for (law_name, tables, states) in [("ogs", ogs.tables(), &ogs_states), ("dvsc", dvsc.tables(), &xs)] {
+            let ys: Vec<[f64; 2]> = states
+                .iter()
+                .map(|x| {
+                    let y = &cm * DVector::from_column_slice(x);
+                    [y[0], y[1]]
+                })
+                .collect();
+            bench_step::<f64>(c, &format!("step_{law_name}_{name}_f64"), model, tables, &l, Float::F64, states, &ys);
+            bench_step::<f32>(c, &format!("step_{law_name}_{name}_f32"), model, tables, &l, Float::F32, states, &ys);
+        }
     }
 }
 
+/// Benchmarks `Controller::step` with the estimate set to each seeded state
+/// and the matching measurement (the law sees the state itself).
+#[allow(clippy::too_many_arguments)]
+fn bench_step<T: Real>(
+    c: &mut Criterion,
+    id: &str,
+    model: &dyn QuarterCar,
+    tables: LawTables<'_>,
+    l: &nalgebra::DMatrix<f64>,
+    float: Float,
+    states: &[Vec<f64>],
+    ys: &[[f64; 2]],
+) {
+    let blob = write_table(model, tables, l, DamperMode::Semiactive, float).expect("table");
+    let mut buf = vec![0u64; blob.len().div_ceil(8)];
+    bytemuck::cast_slice_mut::<u64, u8>(&mut buf)[..blob.len()].copy_from_slice(&blob);
+    let bytes = &bytemuck::cast_slice::<u64, u8>(&buf)[..blob.len()];
+    let ctl = Controller::<T>::from_bytes(bytes).expect("valid table");
+    let xs: Vec<[T; 4]> = states
+        .iter()
+        .map(|x| {
+            let mut a = [T::zero(); 4];
+            for (d, s) in a.iter_mut().zip(x) {
+                *d = T::of(*s);
+            }
+            a
+        })
+        .collect();
+    let ys: Vec<[T; 2]> = ys.iter().map(|y| [T::of(y[0]), T::of(y[1])]).collect();
+    let mut i = 0;
+    let mut st = State::<T>::default();
+    c.bench_function(id, |b| {
+        b.iter(|| {
+            i = (i + 1) % STATES;
+            st.x_hat = xs[i];
+            ctl.step(black_box(&mut st), black_box(ys[i]))
+        })
+    });
+}
+
 /// A random point of the unit ball in R^n.
-fn nalgebra_dvec(n: usize, rng: &mut Rng) -> DVector<f64> {
+fn unit_ball_point(n: usize, rng: &mut Rng) -> DVector<f64> {
     let d = DVector::from_fn(n, |_, _| rng.normal());
     let r = rng.uniform().powf(1.0 / n as f64);
     &d / d.norm() * r

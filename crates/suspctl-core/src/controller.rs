@@ -127,13 +127,14 @@ impl<'a, T: Real> Controller<'a, T> {
                 let facets = s.floats(rows * n, "facets")?;
                 let offsets = s.floats(rows, "offsets")?;
                 let gains = s.floats(m * n, "gains")?;
-                Law::Polytopes(PolytopeLaw::new(n, u_max, facets, offsets, starts, gains).map_err(|_| TableError::BadDimensions)?)
+                Law::Polytopes(PolytopeLaw::new(n, u_max, facets, offsets, starts, gains).map_err(|_| TableError::BadDimensions)?.symmetric(hd.symmetric))
             }
             LawKind::Ellipsoids => {
                 let shapes = s.floats(m * n * n, "shapes")?;
                 let levels = s.floats(m, "levels")?;
                 let gains = s.floats(m * n, "gains")?;
-                Law::Ellipsoids(EllipsoidLaw::new(n, u_max, shapes, levels, gains).map_err(|_| TableError::BadDimensions)?)
+                let law = EllipsoidLaw::new(n, u_max, shapes, levels, gains).map_err(|_| TableError::BadDimensions)?;
+                Law::Ellipsoids(law.assume_nested(hd.nested))
             }
         };
         Ok(Self { header: hd, law, damper, u_max, g, h, c, l })

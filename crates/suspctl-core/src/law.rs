@@ -26,8 +26,15 @@ pub struct Evaluation<T> {
     pub status: Status,
 }
 
+/// `a . b` over `min(len)` entries, unrolled for the paper's n = 2 and 4
+/// (one bounds check, no loop) since it is the whole cost of a lookup.
+#[inline(always)]
 fn dot<T: Real>(a: &[T], b: &[T]) -> T {
-    a.iter().zip(b).fold(T::zero(), |s, (x, y)| s + *x * *y)
+    match (a, b) {
+        ([a0, a1, a2, a3], [b0, b1, b2, b3, ..]) => (*a0 * *b0 + *a1 * *b1) + (*a2 * *b2 + *a3 * *b3),
+        ([a0, a1], [b0, b1, ..]) => *a0 * *b0 + *a1 * *b1,
+        _ => a.iter().zip(b).fold(T::zero(), |s, (x, y)| s + *x * *y),
+    }
 }
 
 fn check_state<T: Real>(x: &[T], n: usize) -> Result<(), Error> {
@@ -71,6 +78,7 @@ pub struct PolytopeLaw<'a, T> {
     offsets: &'a [T],
     starts: &'a [u32],
     gains: &'a [T],
+    symmetric: bool,
 }
 
 impl<'a, T: Real> PolytopeLaw<'a, T> {
@@ -90,7 +98,15 @@ impl<'a, T: Real> PolytopeLaw<'a, T> {
         check_table(offsets, rows, Input::Offsets)?;
         check_table(facets, rows.checked_mul(n).ok_or(Error::Length(Input::Facets))?, Input::Facets)?;
         check_table(gains, m.checked_mul(n).ok_or(Error::Length(Input::Gains))?, Input::Gains)?;
-        Ok(Self { n, u_max, facets, offsets, starts, gains })
+        Ok(Self { n, u_max, facets, offsets, starts, gains, symmetric: false })
+    }
+
+    /// Declares every stored facet to stand for the pair `|H_j x| <= h_j`
+    /// (regions symmetric about the origin, as OGS regions without state
+    /// constraints are): half the rows, half the work, the same sets.
+    pub fn symmetric(mut self, symmetric: bool) -> Self {
+        self.symmetric = symmetric;
+        self
     }
 
     /// Number of regions `m`.
@@ -103,11 +119,17 @@ impl<'a, T: Real> PolytopeLaw<'a, T> {
         self.n
     }
 
-    /// Whether `x` is in region `i` (0-based): every facet `H_j x <= h_j`.
+    /// Whether `x` is in region `i` (0-based): every facet `H_j x <= h_j`
+    /// (`|H_j x| <= h_j` if [`PolytopeLaw::symmetric`]).
     #[inline]
     pub fn contains(&self, i: usize, x: &[T]) -> bool {
         let (lo, hi) = (self.starts[i] as usize, self.starts[i + 1] as usize);
-        (lo..hi).all(|j| dot(&self.facets[j * self.n..(j + 1) * self.n], x) <= self.offsets[j])
+        let mut rows = self.facets[lo * self.n..hi * self.n].chunks_exact(self.n).zip(&self.offsets[lo..hi]);
+        if self.symmetric {
+            rows.all(|(a, b)| dot(a, x).abs() <= *b)
+        } else {
+            rows.all(|(a, b)| dot(a, x) <= *b)
+        }
     }
 
     /// The force and region for state `x` (length `n`, finite).
@@ -129,6 +151,7 @@ pub struct EllipsoidLaw<'a, T> {
     shapes: &'a [T],
     levels: &'a [T],
     gains: &'a [T],
+    nested: bool,
 }
 
 impl<'a, T: Real> EllipsoidLaw<'a, T> {
@@ -144,7 +167,15 @@ impl<'a, T: Real> EllipsoidLaw<'a, T> {
         check_table(levels, m, Input::Levels)?;
         check_table(shapes, m.checked_mul(n * n).ok_or(Error::Length(Input::Shapes))?, Input::Shapes)?;
         check_table(gains, m.checked_mul(n).ok_or(Error::Length(Input::Gains))?, Input::Gains)?;
-        Ok(Self { n, u_max, shapes, levels, gains })
+        Ok(Self { n, u_max, shapes, levels, gains, nested: false })
+    }
+
+    /// Declares the ellipsoids nested (`G_(p+1)` inside `G_p`, as the design's
+    /// test (22) verifies): the lookup then bisects, `log2 m` tests instead
+    /// of `m`, with the same answer. Without it every ellipsoid is tested.
+    pub fn assume_nested(mut self, nested: bool) -> Self {
+        self.nested = nested;
+        self
     }
 
     /// Number of ellipsoids `m`.
@@ -162,7 +193,7 @@ impl<'a, T: Real> EllipsoidLaw<'a, T> {
     pub fn contains(&self, p: usize, x: &[T]) -> bool {
         let n = self.n;
         let r = &self.shapes[p * n * n..(p + 1) * n * n];
-        let q = (0..n).fold(T::zero(), |s, i| s + x[i] * dot(&r[i * n..(i + 1) * n], x));
+        let q = r.chunks_exact(n).zip(x).fold(T::zero(), |s, (row, xi)| s + *xi * dot(row, x));
         q <= self.levels[p]
     }
 
@@ -170,7 +201,21 @@ impl<'a, T: Real> EllipsoidLaw<'a, T> {
     #[inline]
     pub fn evaluate(&self, x: &[T]) -> Result<Evaluation<T>, Error> {
         check_state(x, self.n)?;
-        let found = (0..self.regions()).rev().find(|&p| self.contains(p, x));
+        let found = if self.nested {
+            // Invariant: ellipsoids below `lo` contain x, from `hi` on they do not.
+            let (mut lo, mut hi) = (0, self.regions());
+            while lo < hi {
+                let mid = lo + (hi - lo) / 2;
+                if self.contains(mid, x) {
+                    lo = mid + 1;
+                } else {
+                    hi = mid;
+                }
+            }
+            lo.checked_sub(1)
+        } else {
+            (0..self.regions()).rev().find(|&p| self.contains(p, x))
+        };
         Ok(finish(found, x, self.gains, self.n, self.u_max))
     }
 }

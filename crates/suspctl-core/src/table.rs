@@ -16,7 +16,7 @@
 //! | 16..20 | regions m (u32) |
 //! | 20..24 | facet rows in all (u32; 0 for ellipsoids) |
 //! | 24..28 | search-tree nodes (u32; 0 in kinds 1-2) |
-//! | 28..32 | flags (u32): bit 0 = regions verified nested |
+//! | 28..32 | flags (u32): bit 0 = regions verified nested; bit 1 = each facet row stands for `|H_j x| <= h_j` (symmetric polytopes) |
 //! | 32..36 | payload length in bytes (u32) |
 //! | 36..40 | CRC-32 (IEEE) of bytes 0..36 followed by the payload |
 //! | 40..64 | reserved, zero |
@@ -149,6 +149,8 @@ pub struct Header {
     pub rows: usize,
     /// Regions verified nested at design time.
     pub nested: bool,
+    /// Facet rows stand for symmetric pairs `|H_j x| <= h_j`.
+    pub symmetric: bool,
     /// Payload length in bytes.
     pub payload: usize,
 }
@@ -241,7 +243,7 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
     let rows = u32_at(bytes, 20) as usize;
     let tree = u32_at(bytes, 24);
     let flags = u32_at(bytes, 28);
-    if tree != 0 || flags & !1 != 0 || bytes[40..HEADER].iter().any(|&b| b != 0) {
+    if tree != 0 || flags & !3 != 0 || bytes[40..HEADER].iter().any(|&b| b != 0) {
         return Err(TableError::Reserved);
     }
     // Bounds keep every size computation far from overflow on 32-bit targets.
@@ -262,7 +264,7 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
     if stored != computed {
         return Err(TableError::Checksum { stored, computed });
     }
-    Ok(Header { float_bytes, kind, suspension, mode, regions, rows, nested: flags & 1 == 1, payload })
+    Ok(Header { float_bytes, kind, suspension, mode, regions, rows, nested: flags & 1 == 1, symmetric: flags & 2 == 2, payload })
 }
 
 /// Walks the payload section by section.

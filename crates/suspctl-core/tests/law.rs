@@ -81,3 +81,18 @@ fn crc32_matches_the_standard_check_value() {
     // The CRC-32/ISO-HDLC check value of "123456789" (zlib, PNG).
     assert_eq!(suspctl_core::table::crc32(&[b"1234", b"56789"]), 0xCBF4_3926);
 }
+
+#[test]
+fn nested_bisection_agrees_with_the_scan() {
+    // Ten nested circles of radius 10 / (p + 1): bisection and scan agree everywhere.
+    let shapes: Vec<f64> = (0..10).flat_map(|_| [1.0, 0.0, 0.0, 1.0]).collect();
+    let levels: Vec<f64> = (0..10).map(|p| (10.0 / (p as f64 + 1.0)).powi(2)).collect();
+    let gains: Vec<f64> = (0..10).flat_map(|p| [p as f64, 1.0]).collect();
+    let scan = EllipsoidLaw::new(2, 100.0, &shapes, &levels, &gains).unwrap();
+    let bisect = scan.assume_nested(true);
+    for i in 0..400 {
+        let r = i as f64 * 0.03;
+        let x = [r * 0.6, r * 0.8];
+        assert_eq!(scan.evaluate(&x).unwrap(), bisect.evaluate(&x).unwrap(), "r = {r}");
+    }
+}

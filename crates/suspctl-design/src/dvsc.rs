@@ -240,7 +240,7 @@ pub(crate) fn check_q1(q1: &DMatrix<f64>) -> Result<()> {
 impl Dvsc {
     /// The on-line law over this controller's tables (no copy).
     pub fn law(&self) -> Result<EllipsoidLaw<'_, f64>> {
-        Ok(EllipsoidLaw::new(self.gains[0].len(), self.u_max, &self.shapes_flat, &self.levels, &self.gains_flat)?)
+        Ok(EllipsoidLaw::new(self.gains[0].len(), self.u_max, &self.shapes_flat, &self.levels, &self.gains_flat)?.assume_nested(self.nested()))
     }
 
     /// `u` (N) and region at state `x`, as the on-line core computes them.

@@ -31,6 +31,8 @@ pub enum LawTables<'a> {
         gains: &'a [f64],
         /// Regions verified nested.
         nested: bool,
+        /// Each facet row stands for `|a x| <= b`.
+        symmetric: bool,
     },
     /// dVSC ellipsoids.
     Ellipsoids {
@@ -54,6 +56,7 @@ impl Ogs {
             offsets: &self.offsets,
             gains: &self.gains_flat,
             nested: self.nested.iter().all(|&b| b),
+            symmetric: self.symmetric,
         }
     }
 }
@@ -127,9 +130,11 @@ pub fn write_table(model: &dyn QuarterCar, law: LawTables<'_>, l: &DMatrix<f64>,
     let p = model.params();
     let (g, h) = model.discretize()?;
     let c = model.measurement();
-    let (kind, m, rows, nested) = match law {
-        LawTables::Polytopes { starts, nested, .. } => (LawKind::Polytopes, starts.len() - 1, *starts.last().unwrap_or(&0) as usize, nested),
-        LawTables::Ellipsoids { levels, nested, .. } => (LawKind::Ellipsoids, levels.len(), 0, nested),
+    let (kind, m, rows, flags) = match law {
+        LawTables::Polytopes { starts, nested, symmetric, .. } => {
+            (LawKind::Polytopes, starts.len() - 1, *starts.last().unwrap_or(&0) as usize, u32::from(nested) | u32::from(symmetric) << 1)
+        }
+        LawTables::Ellipsoids { levels, nested, .. } => (LawKind::Ellipsoids, levels.len(), 0, u32::from(nested)),
     };
     let fb = float_bytes(float);
     let payload = payload_len(fb, kind, n, m, rows);
@@ -137,7 +142,7 @@ pub fn write_table(model: &dyn QuarterCar, law: LawTables<'_>, l: &DMatrix<f64>,
     out.extend_from_slice(&MAGIC);
     out.extend_from_slice(&VERSION.to_le_bytes());
     out.extend_from_slice(&[fb as u8, kind as u8, model.suspension().code(), n as u8, MEASUREMENTS as u8, mode as u8]);
-    for v in [m as u32, rows as u32, 0, u32::from(nested), payload as u32, 0] {
+    for v in [m as u32, rows as u32, 0, flags, payload as u32, 0] {
         out.extend_from_slice(&v.to_le_bytes());
     }
     out.resize(HEADER, 0);

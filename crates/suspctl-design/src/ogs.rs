@@ -95,6 +95,9 @@ pub struct Ogs {
     pub nested: Vec<bool>,
     /// Force bound, N.
     pub u_max: f64,
+    /// Whether every region is symmetric about the origin, so that the
+    /// tables below keep one row of each pair `+-a x <= b`.
+    pub symmetric: bool,
     /// All regions' facet rows, row-major (the core's `PolytopeLaw` layout).
     pub facets: Vec<f64>,
     /// All regions' facet offsets.
@@ -249,18 +252,40 @@ pub fn design_ogs(model: &dyn QuarterCar, s: &OgsSettings) -> Result<Ogs> {
     for w in regions.windows(2) {
         nested.push(w[0].contains(&w[1])?);
     }
+    let halves: Vec<Option<Vec<usize>>> = regions.iter().map(symmetric_half).collect();
+    let symmetric = halves.iter().all(Option::is_some);
     let mut facets = Vec::new();
     let mut offsets = Vec::new();
     let mut starts = vec![0u32];
-    for r in &regions {
-        for i in 0..r.rows() {
+    for (r, half) in regions.iter().zip(halves) {
+        let rows = if symmetric { half.unwrap_or_default() } else { (0..r.rows()).collect() };
+        for i in rows {
             facets.extend(r.a.row(i).iter());
             offsets.push(r.b[i]);
         }
         starts.push(offsets.len() as u32);
     }
     let gains_flat = gains.iter().flat_map(|k| k.iter().copied()).collect();
-    Ok(Ogs { rhos, gains, regions, horizons, nested, u_max, facets, offsets, starts, gains_flat })
+    Ok(Ogs { rhos, gains, regions, horizons, nested, u_max, symmetric, facets, offsets, starts, gains_flat })
+}
+
+/// One row of each pair `a x <= b`, `-a x <= b` if every row of `p` has its
+/// mirror (to 1e-9), else `None`.
+fn symmetric_half(p: &Polytope) -> Option<Vec<usize>> {
+    let mut paired = vec![false; p.rows()];
+    let mut half = Vec::new();
+    for j in 0..p.rows() {
+        if paired[j] {
+            continue;
+        }
+        let mirror = (j + 1..p.rows()).find(|&k| {
+            !paired[k] && (p.a.row(j) + p.a.row(k)).amax() <= 1e-9 && (p.b[j] - p.b[k]).abs() <= 1e-9 * p.b[j].abs().max(1.0)
+        })?;
+        paired[j] = true;
+        paired[mirror] = true;
+        half.push(j);
+    }
+    Some(half)
 }
 
 /// `m` weights from `rho_1` to `rho_m` whose gain norms grow by a constant
@@ -298,7 +323,7 @@ impl Ogs {
     /// The on-line law over this controller's tables (no copy).
     pub fn law(&self) -> Result<PolytopeLaw<'_, f64>> {
         let n = self.gains[0].len();
-        Ok(PolytopeLaw::new(n, self.u_max, &self.facets, &self.offsets, &self.starts, &self.gains_flat)?)
+        Ok(PolytopeLaw::new(n, self.u_max, &self.facets, &self.offsets, &self.starts, &self.gains_flat)?.symmetric(self.symmetric))
     }
 
     /// `u` (N) and region at state `x`, as the on-line core computes them.
