@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Deterministic instruction counts of Controller::step for every paper
-# controller: valgrind callgrind counts each call of `step_once` over 256
+# controller: valgrind callgrind counts each call of `Controller::step` over 256
 # seeded states separately; prints min / median / worst per controller.
 # Usage: bash scripts/instruction_counts.sh [states]
 set -euo pipefail
@@ -13,7 +13,7 @@ echo "|---|---|---|---|---|"
 for c in ogs2_f32 ogs2_f64 dvsc2_f32 dvsc2_f64 ogs4_f32 ogs4_f64 dvsc4_f32 dvsc4_f64; do
     dir=$(mktemp -d)
     valgrind --tool=callgrind --callgrind-out-file="$dir/cg.out" --collect-atstart=no \
-        --toggle-collect='*step_once*' --dump-after='*step_once*' "$bin" "$c" "$states" >/dev/null 2>&1
+        --toggle-collect='*Controller<T>::step' --dump-after='*Controller<T>::step' "$bin" "$c" "$states" >/dev/null 2>&1
     # Each dump holds one call; its "totals:" line is that call's instruction count.
     grep -h '^totals:' "$dir"/cg.out.* | awk '{print $2}' | sort -n | awk -v c="$c" '
         { v[NR] = $1 } END { printf "| %s | %d | %d | %d | %d |\n", c, NR, v[1], v[int((NR + 1) / 2)], v[NR] }'

@@ -42,7 +42,8 @@ fn run<T: Real>(blob: &[u8], model: &dyn QuarterCar, count: usize) {
 fn main() -> Result<()> {
     let which = std::env::args().nth(1).unwrap_or_else(|| "ogs4_f32".into());
     let count: usize = std::env::args().nth(2).and_then(|s| s.parse().ok()).unwrap_or(256);
-    let model: Box<dyn QuarterCar> = if which.contains('4') { Box::new(QuarterCar4::default()) } else { Box::new(QuarterCar2::default()) };
+    let order4 = which.trim_start_matches(|c: char| c.is_ascii_alphabetic()).starts_with('4');
+    let model: Box<dyn QuarterCar> = if order4 { Box::new(QuarterCar4::default()) } else { Box::new(QuarterCar2::default()) };
     let n = model.order();
     let l = kalman_gain(model.as_ref(), None, None)?;
     let float = if which.ends_with("f32") { Float::F32 } else { Float::F64 };

@@ -25,5 +25,15 @@ fn main() -> Result<()> {
             }
         }
     }
+    use std::mem::size_of;
+    use suspctl_core::{Controller, State};
+    println!();
+    println!(
+        "RAM: State<f32> {} bytes, State<f64> {} bytes; Controller<f32> (borrowing the table) {} bytes, Controller<f64> {} bytes",
+        size_of::<State<f32>>(),
+        size_of::<State<f64>>(),
+        size_of::<Controller<'static, f32>>(),
+        size_of::<Controller<'static, f64>>()
+    );
     Ok(())
 }
