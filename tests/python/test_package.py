@@ -38,3 +38,16 @@ def test_reproduce_writes_plots_and_table(tmp_path):
     assert table.count("\n| order") == 20  # 2 models x 5 laws x 2 modes
     assert "UNSTABLE" in table and "Order 4: designs" in table
     assert "semiactive" in table and "clipped LQR" in table
+
+
+def test_stubs_cover_the_native_module():
+    # Every public name of the native module appears in the hand-kept stub.
+    from pathlib import Path
+
+    from suspctl import _suspctl
+
+    stub = (Path(suspctl.__file__).parent / "_suspctl.pyi").read_text()
+    for name in dir(_suspctl):
+        if not name.startswith("_"):
+            assert f"def {name}(" in stub or f"class {name}" in stub, name
+    assert (Path(suspctl.__file__).parent / "py.typed").exists()
