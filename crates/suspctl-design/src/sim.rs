@@ -108,6 +108,41 @@ pub struct Trajectory {
     pub region: Vec<Option<usize>>,
 }
 
+impl Trajectory {
+    /// Validates the inputs every simulation shares and returns the empty record.
+    fn begin(model: &dyn QuarterCar, x0: &[f64], steps: usize, mode: Mode) -> Result<Self> {
+        let n = model.order();
+        model.params().validate()?;
+        if x0.len() != n {
+            return Err(DesignError::Shape { name: "x0", expected: format!("{n} states"), found: (x0.len(), 1) });
+        }
+        check::finite("x0", &DMatrix::from_column_slice(n, 1, x0))?;
+        if steps == 0 || steps > 10_000_000 {
+            return Err(DesignError::Invalid { name: "steps", reason: format!("must be in 1..=10000000, got {steps}") });
+        }
+        Ok(Self {
+            t: (0..=steps).map(|k| k as f64 * model.params().sample_time).collect(),
+            x: vec![x0.to_vec()],
+            u_target: Vec::with_capacity(steps),
+            u_applied: Vec::with_capacity(steps),
+            f: (mode != Mode::Active).then(|| Vec::with_capacity(steps)),
+            region: Vec::with_capacity(steps),
+        })
+    }
+
+    /// Appends sample `k`; a non-finite next state is divergence.
+    fn record(&mut self, k: usize, target: f64, applied: f64, region: Option<usize>, x: &DVector<f64>) -> Result<()> {
+        if !x.iter().all(|v| v.is_finite()) {
+            return Err(DesignError::NoConvergence(format!("simulation diverged at step {k}")));
+        }
+        self.u_target.push(target);
+        self.u_applied.push(applied);
+        self.region.push(region);
+        self.x.push(x.as_slice().to_vec());
+        Ok(())
+    }
+}
+
 /// One sample of the plant: the saturated force `u_sat` (active) or the
 /// damper at coefficient `f` (semiactive modes); returns the force applied
 /// at the sample start and the next state.
@@ -127,29 +162,17 @@ fn advance(model: &dyn QuarterCar, g: &DMatrix<f64>, h: &DMatrix<f64>, x: &DVect
 /// and applies its command. The table's own damper mode decides what it
 /// commands; `mode` decides how the plant realises it.
 pub fn simulate_table(model: &dyn QuarterCar, ctl: &suspctl_core::Controller<'_, f64>, x0: &[f64], steps: usize, mode: Mode) -> Result<Trajectory> {
-    let n = model.order();
     if ctl.header().suspension != model.suspension() {
-        return Err(DesignError::Invalid { name: "table", reason: format!("made for a model of order {}, not {n}", ctl.header().suspension.order()) });
+        return Err(DesignError::Invalid {
+            name: "table",
+            reason: format!("made for a model of order {}, not {}", ctl.header().suspension.order(), model.order()),
+        });
     }
-    if x0.len() != n {
-        return Err(DesignError::Shape { name: "x0", expected: format!("{n} states"), found: (x0.len(), 1) });
-    }
-    check::finite("x0", &DMatrix::from_column_slice(n, 1, x0))?;
-    if steps == 0 || steps > 10_000_000 {
-        return Err(DesignError::Invalid { name: "steps", reason: format!("must be in 1..=10000000, got {steps}") });
-    }
+    let mut tr = Trajectory::begin(model, x0, steps, mode)?;
     let (g, h) = model.discretize()?;
     let c = model.measurement();
     let mut x = DVector::from_column_slice(x0);
     let mut st = suspctl_core::State::<f64>::default();
-    let mut tr = Trajectory {
-        t: (0..=steps).map(|k| k as f64 * model.params().sample_time).collect(),
-        x: vec![x0.to_vec()],
-        u_target: Vec::with_capacity(steps),
-        u_applied: Vec::with_capacity(steps),
-        f: (mode != Mode::Active).then(|| Vec::with_capacity(steps)),
-        region: Vec::with_capacity(steps),
-    };
     for k in 0..steps {
         let y = &c * &x;
         let cmd = ctl.step(&mut st, [y[0], y[1]]);
@@ -157,42 +180,20 @@ pub fn simulate_table(model: &dyn QuarterCar, ctl: &suspctl_core::Controller<'_,
             fs.push(cmd.f);
         }
         let (u, next) = advance(model, &g, &h, &x, mode, cmd.u_target, Some(cmd.f))?;
-        if !next.iter().all(|v| v.is_finite()) {
-            return Err(DesignError::NoConvergence(format!("simulation diverged at step {k}")));
-        }
         x = next;
-        tr.u_target.push(cmd.u_target);
-        tr.u_applied.push(u);
-        tr.region.push(Some(cmd.region));
-        tr.x.push(x.as_slice().to_vec());
+        tr.record(k, cmd.u_target, u, Some(cmd.region), &x)?;
     }
     Ok(tr)
 }
 
 /// Simulates `law` on `model` from `x0` for `steps` samples of the model's period.
 pub fn simulate(model: &dyn QuarterCar, law: &dyn ControlLaw, x0: &[f64], steps: usize, mode: Mode) -> Result<Trajectory> {
-    let n = model.order();
     let p = *model.params();
-    p.validate()?;
-    if x0.len() != n {
-        return Err(DesignError::Shape { name: "x0", expected: format!("{n} states"), found: (x0.len(), 1) });
-    }
-    check::finite("x0", &DMatrix::from_column_slice(n, 1, x0))?;
-    if steps == 0 || steps > 10_000_000 {
-        return Err(DesignError::Invalid { name: "steps", reason: format!("must be in 1..=10000000, got {steps}") });
-    }
+    let mut tr = Trajectory::begin(model, x0, steps, mode)?;
     let damper = p.damper()?;
     let (g, h) = model.discretize()?;
     let susp = model.suspension();
     let mut x = DVector::from_column_slice(x0);
-    let mut tr = Trajectory {
-        t: (0..=steps).map(|k| k as f64 * p.sample_time).collect(),
-        x: vec![x0.to_vec()],
-        u_target: Vec::with_capacity(steps),
-        u_applied: Vec::with_capacity(steps),
-        f: (mode != Mode::Active).then(|| Vec::with_capacity(steps)),
-        region: Vec::with_capacity(steps),
-    };
     for k in 0..steps {
         let demand = law.demand(x.as_slice())?;
         let (d, v) = susp.deflection(x.as_slice()).ok_or(DesignError::Invalid { name: "x", reason: "too short".into() })?;
@@ -223,14 +224,8 @@ pub fn simulate(model: &dyn QuarterCar, law: &dyn ControlLaw, x0: &[f64], steps:
             fs.push(f);
         }
         let (u_applied, x_next) = advance(model, &g, &h, &x, mode, u_sat, f)?;
-        if !x_next.iter().all(|v| v.is_finite()) {
-            return Err(DesignError::NoConvergence(format!("simulation diverged at step {k}")));
-        }
         x = x_next;
-        tr.u_target.push(target);
-        tr.u_applied.push(u_applied);
-        tr.region.push(demand.region);
-        tr.x.push(x.as_slice().to_vec());
+        tr.record(k, target, u_applied, demand.region, &x)?;
     }
     Ok(tr)
 }
