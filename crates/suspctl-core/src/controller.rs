@@ -102,7 +102,7 @@ impl<'a, T: Real> Controller<'a, T> {
         if hd.float_bytes != T::BYTES {
             return Err(TableError::FloatType { expected: T::BYTES, found: hd.float_bytes });
         }
-        if bytes.as_ptr() as usize % 8 != 0 {
+        if !(bytes.as_ptr() as usize).is_multiple_of(8) {
             return Err(TableError::Misaligned);
         }
         let n = hd.suspension.order();

@@ -431,7 +431,8 @@ fn refine_placement(a: &DMatrix<f64>, b: &DMatrix<f64>, k: DMatrix<f64>, poles: 
         let Ok(dk) = svd.solve(&rhs, 1e-14) else { break };
         let k_new = &best.1 + DMatrix::from_row_slice(1, n, dk.as_slice());
         let err_new = pole_error(&(a - b * &k_new), poles)?;
-        if !(err_new < best.0) {
+        // Also stops on NaN: a step is kept only when it is a strict improvement.
+        if err_new.partial_cmp(&best.0) != Some(std::cmp::Ordering::Less) {
             break;
         }
         best = (err_new, k_new);

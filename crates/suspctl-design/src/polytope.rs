@@ -172,7 +172,7 @@ impl Polytope {
         let mut i = 0;
         while i < keep.len() {
             let row = keep[i];
-            let others: Vec<usize> = keep.iter().copied().collect();
+            let others = keep.clone();
             let a = self.a.select_rows(&others);
             let mut b = DVector::from_iterator(others.len(), others.iter().map(|&j| self.b[j]));
             b[i] += 1.0;
