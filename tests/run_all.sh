@@ -2,7 +2,8 @@
 # Every test of suspctl, from a clean checkout (the README's test command):
 #   1. Rust tests of the workspace (core, design, benches compile);
 #   2. the no_std core: builds without default features, no std/alloc in its tree;
-#   3. the #![no_std] firmware staticlib under tests/embedded;
+#   3. the #![no_std] firmware under tests/embedded (with a generated table),
+#      and a smoke run of the instruction-count script;
 #   4. the wheel built into a fresh virtual environment, and pytest against it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -33,6 +34,9 @@ fi
 echo "== 3. no_std firmware: generated tables, then the staticlib"
 cargo run --locked --quiet --release -p suspctl-design --example export_tables -- tests/embedded/generated
 cargo build --quiet --release --manifest-path tests/embedded/Cargo.toml
+
+echo "== 3b. instruction-count script (smoke run over 8 states)"
+if command -v valgrind >/dev/null; then bash scripts/instruction_counts.sh 8; else echo "skipped: no valgrind"; fi
 
 echo "== 4. wheel into a fresh venv, then pytest"
 venv=$(mktemp -d)/venv
