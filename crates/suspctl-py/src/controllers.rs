@@ -18,6 +18,42 @@ fn points(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vec<f64>>> {
     Ok(m.row_iter().map(|r| r.iter().copied().collect()).collect())
 }
 
+/// The methods every designed controller class shares, plus its own.
+macro_rules! controller_methods {
+    ($ty:ident, { $($extra:tt)* }) => {
+        #[pymethods]
+        impl $ty {
+            /// ``(u, region)`` at state ``x``: force in N and the 1-based region
+            /// (0 if ``x`` is outside every region: outermost gain, saturated).
+            fn evaluate(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, usize)> {
+                let e = self.inner.evaluate(&vector("x", x)?).map_err(py_err)?;
+                Ok((e.u, region_index(&e)))
+            }
+            /// Gains as an (m, n) array (``u = -k x``, N per state unit).
+            #[getter]
+            fn gains<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+                rows_to_numpy(py, &vec_rows(&self.inner.gains))
+            }
+            /// The controller as a table blob (see ``suspctl.load_table``).
+            #[pyo3(signature = (dtype="f64", mode="semiactive", W=None, V=None))]
+            #[allow(non_snake_case)]
+            fn to_bytes<'py>(&self, py: Python<'py>, dtype: &str, mode: &str, W: Option<&Bound<'py, PyAny>>, V: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyBytes>> {
+                let blob = crate::tables::blob(self.model, self.inner.tables(), dtype, mode, W, V)?;
+                Ok(PyBytes::new(py, &blob))
+            }
+            /// Writes the table as Rust source for a firmware to ``include!``.
+            #[pyo3(signature = (path, name="controller", dtype="f32", mode="semiactive", W=None, V=None))]
+            #[allow(non_snake_case, clippy::too_many_arguments)]
+            fn export_rust(&self, path: std::path::PathBuf, name: &str, dtype: &str, mode: &str, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<std::path::PathBuf> {
+                let blob = crate::tables::blob(self.model, self.inner.tables(), dtype, mode, W, V)?;
+                crate::tables::write_source(&path, &blob, name, dtype)?;
+                Ok(path)
+            }
+            $($extra)*
+        }
+    };
+}
+
 /// An OGS controller (see ``suspctl.design_ogs``).
 #[pyclass(name = "OgsController", module = "suspctl", frozen)]
 pub struct PyOgs {
@@ -27,19 +63,7 @@ pub struct PyOgs {
     pub model: (usize, design::Params),
 }
 
-#[pymethods]
-impl PyOgs {
-    /// ``(u, region)`` at state ``x``: force in N and the 1-based region
-    /// (0 if ``x`` is outside every region: outermost gain, saturated).
-    fn evaluate(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, usize)> {
-        let e = self.inner.evaluate(&vector("x", x)?).map_err(py_err)?;
-        Ok((e.u, region_index(&e)))
-    }
-    /// Gains ``k_i`` as an (m, n) array (``u = -k_i x``, N per state unit).
-    #[getter]
-    fn gains<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        rows_to_numpy(py, &vec_rows(&self.inner.gains))
-    }
+controller_methods!(PyOgs, {
     /// Weights ``rho_i``.
     #[getter]
     fn rhos(&self) -> Vec<f64> {
@@ -53,21 +77,6 @@ impl PyOgs {
             out.append((to_numpy(py, &r.a), r.b.iter().copied().collect::<Vec<_>>()))?;
         }
         Ok(out)
-    }
-    /// The controller as a table blob (see ``suspctl.load_table``).
-    #[pyo3(signature = (dtype="f64", mode="semiactive", W=None, V=None))]
-    #[allow(non_snake_case)]
-    fn to_bytes<'py>(&self, py: Python<'py>, dtype: &str, mode: &str, W: Option<&Bound<'py, PyAny>>, V: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyBytes>> {
-        let blob = crate::tables::blob(self.model, self.inner.tables(), dtype, mode, W, V)?;
-        Ok(PyBytes::new(py, &blob))
-    }
-    /// Writes the table as Rust source for a firmware to ``include!``.
-    #[pyo3(signature = (path, name="controller", dtype="f32", mode="semiactive", W=None, V=None))]
-    #[allow(non_snake_case, clippy::too_many_arguments)]
-    fn export_rust(&self, path: std::path::PathBuf, name: &str, dtype: &str, mode: &str, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<std::path::PathBuf> {
-        let blob = crate::tables::blob(self.model, self.inner.tables(), dtype, mode, W, V)?;
-        crate::tables::write_source(&path, &blob, name, dtype)?;
-        Ok(path)
     }
     /// Design report: rows per region, MOAS horizons, consecutive nesting.
     #[getter]
@@ -91,7 +100,7 @@ impl PyOgs {
         let v = cut.vertices_2d().map_err(py_err)?;
         Ok(rows_to_numpy(py, &v.iter().map(|p| p.to_vec()).collect::<Vec<_>>()))
     }
-}
+});
 
 /// A dVSC controller (see ``suspctl.design_dvsc``).
 #[pyclass(name = "DvscController", module = "suspctl", frozen)]
@@ -102,19 +111,7 @@ pub struct PyDvsc {
     pub model: (usize, design::Params),
 }
 
-#[pymethods]
-impl PyDvsc {
-    /// ``(u, region)`` at state ``x``: force in N and the 1-based ellipsoid
-    /// (0 if ``x`` is outside every ellipsoid: outermost gain, saturated).
-    fn evaluate(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, usize)> {
-        let e = self.inner.evaluate(&vector("x", x)?).map_err(py_err)?;
-        Ok((e.u, region_index(&e)))
-    }
-    /// Gains ``k_p`` as an (m, n) array.
-    #[getter]
-    fn gains<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        rows_to_numpy(py, &vec_rows(&self.inner.gains))
-    }
+controller_methods!(PyDvsc, {
     /// Ellipsoid shapes ``R_p`` as a list of (n, n) arrays.
     #[getter]
     fn shapes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
@@ -135,21 +132,6 @@ impl PyDvsc {
     fn poles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         PyList::new(py, self.inner.poles.iter().map(|p| complex_to_numpy(py, p)))
     }
-    /// The controller as a table blob (see ``suspctl.load_table``).
-    #[pyo3(signature = (dtype="f64", mode="semiactive", W=None, V=None))]
-    #[allow(non_snake_case)]
-    fn to_bytes<'py>(&self, py: Python<'py>, dtype: &str, mode: &str, W: Option<&Bound<'py, PyAny>>, V: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyBytes>> {
-        let blob = crate::tables::blob(self.model, self.inner.tables(), dtype, mode, W, V)?;
-        Ok(PyBytes::new(py, &blob))
-    }
-    /// Writes the table as Rust source for a firmware to ``include!``.
-    #[pyo3(signature = (path, name="controller", dtype="f32", mode="semiactive", W=None, V=None))]
-    #[allow(non_snake_case, clippy::too_many_arguments)]
-    fn export_rust(&self, path: std::path::PathBuf, name: &str, dtype: &str, mode: &str, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<std::path::PathBuf> {
-        let blob = crate::tables::blob(self.model, self.inner.tables(), dtype, mode, W, V)?;
-        crate::tables::write_source(&path, &blob, name, dtype)?;
-        Ok(path)
-    }
     /// Design report: time domain, nesting eigenvalues (22), sampled-loop checks.
     #[getter]
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -163,7 +145,7 @@ impl PyDvsc {
         d.set_item("u_max", self.inner.u_max)?;
         Ok(d)
     }
-}
+});
 
 /// Designs OGS (see the Python wrapper ``suspctl.design_ogs`` for the docs).
 #[pyfunction]
