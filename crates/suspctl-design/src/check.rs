@@ -50,12 +50,8 @@ pub fn symmetric(name: &'static str, m: &DMatrix<f64>) -> Result<()> {
 /// Errors unless the symmetric `m` is positive semidefinite (`strict`: definite).
 pub fn definite(name: &'static str, m: &DMatrix<f64>, strict: bool) -> Result<()> {
     symmetric(name, m)?;
-    let sym = (m + m.transpose()) * 0.5;
-    let min = nalgebra::SymmetricEigen::try_new(sym.clone(), f64::EPSILON, 10_000)
-        .ok_or_else(|| DesignError::NoConvergence(format!("{name}: symmetric eigenvalues did not converge")))?
-        .eigenvalues
-        .min();
-    let tol = 1e-12 * sym.amax();
+    let min = crate::linalg::min_eig(m)?;
+    let tol = 1e-12 * m.amax();
     let ok = if strict { min > tol } else { min >= -tol * 1e3 };
     if ok {
         Ok(())

@@ -3,6 +3,7 @@
 
 use crate::model::QuarterCar;
 use crate::sim::{Action, ControlLaw, Demand};
+use crate::linalg::min_eig;
 use crate::{check, linalg, DesignError, Result, C64};
 use nalgebra::{DMatrix, DVector};
 use suspctl_core::{EllipsoidLaw, Evaluation};
@@ -109,12 +110,9 @@ pub struct Dvsc {
     pub gains_flat: Vec<f64>,
 }
 
-pub(crate) fn min_eig(m: &DMatrix<f64>) -> Result<f64> {
-    let s = (m + m.transpose()) * 0.5;
-    nalgebra::SymmetricEigen::try_new(s, f64::EPSILON, 10_000)
-        .map(|e| e.eigenvalues.min())
-        .ok_or_else(|| DesignError::NoConvergence("symmetric eigenvalues did not converge".into()))
-}
+
+/// `(Q_1, [R_p], [c_p])` of one `R_1`.
+pub(crate) type Ellipsoids = (DMatrix<f64>, Vec<DMatrix<f64>>, Vec<f64>);
 
 /// The subcontrollers of a dVSC design, before any `R_1` is chosen: gains,
 /// loop matrices, and the linear maps `R_1 -> Q_1 -> R_p` of the Lyapunov
@@ -187,6 +185,14 @@ impl Subcontrollers {
         }
     }
 
+    /// `Q_1`, every `R_p` and every level `c_p` for a given `R_1`.
+    pub(crate) fn ellipsoids(&self, r1: &DMatrix<f64>) -> Result<Ellipsoids> {
+        let q1 = self.q1(r1);
+        let shapes: Vec<DMatrix<f64>> = (0..self.gains.len()).map(|p| self.shape(p, &q1)).collect::<Result<_>>()?;
+        let levels = shapes.iter().enumerate().map(|(p, r)| self.level(p, r)).collect::<Result<_>>()?;
+        Ok((q1, shapes, levels))
+    }
+
     /// Level `c_p = u_max^2 / (k_p R_p^-1 k_p')` (eq. 20).
     pub(crate) fn level(&self, p: usize, r: &DMatrix<f64>) -> Result<f64> {
         let k = self.gains[p].transpose();
@@ -201,19 +207,18 @@ pub fn design_dvsc(model: &dyn QuarterCar, s: &DvscSettings) -> Result<Dvsc> {
     check::shape("R1", &s.r1, n, n, "like the model's state")?;
     check::symmetric("R1", &s.r1)?;
     let subs = Subcontrollers::new(model, s)?;
-    let q1 = subs.q1(&s.r1);
-    check_q1(&q1)?;
-    let (mut shapes, mut levels, mut sampled) = (vec![], vec![], vec![]);
-    for p in 0..s.m {
-        let r = subs.shape(p, &q1)?;
-        levels.push(subs.level(p, &r)?);
-        let phi = &subs.sampled[p];
-        sampled.push(SampledCheck {
-            spectral_radius: linalg::spectral_radius(phi)?,
-            lyapunov_increase: -min_eig(&-(phi.transpose() * &r * phi - &r))?,
-        });
-        shapes.push(r);
-    }
+    check_q1(&subs.q1(&s.r1))?;
+    let (q1, shapes, levels) = subs.ellipsoids(&s.r1)?;
+    let sampled = shapes
+        .iter()
+        .zip(&subs.sampled)
+        .map(|(r, phi)| {
+            Ok(SampledCheck {
+                spectral_radius: linalg::spectral_radius(phi)?,
+                lyapunov_increase: -min_eig(&-(phi.transpose() * r * phi - r))?,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
     let nesting = nesting(&shapes, &levels)?;
     let gains: Vec<DVector<f64>> = subs.gains.iter().map(|k| k.row(0).transpose()).collect();
     let shapes_flat = shapes.iter().flat_map(|r| r.transpose().iter().copied().collect::<Vec<_>>()).collect();

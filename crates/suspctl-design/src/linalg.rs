@@ -37,6 +37,14 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<C64>> {
     m.eigenvalues().map_err(|e| DesignError::NoConvergence(format!("eigenvalues did not converge: {e:?}")))
 }
 
+/// Smallest eigenvalue of the symmetric part of `m` (symmetric QR, capped).
+pub(crate) fn min_eig(m: &DMatrix<f64>) -> Result<f64> {
+    let s = (m + m.transpose()) * 0.5;
+    nalgebra::SymmetricEigen::try_new(s, f64::EPSILON, MAX_QR_ITER)
+        .map(|e| e.eigenvalues.min())
+        .ok_or_else(|| DesignError::NoConvergence("symmetric eigenvalues did not converge".into()))
+}
+
 /// Unit right null vector of a (nearly) singular square complex matrix:
 /// the right singular vector of its smallest singular value.
 fn null_vector(m: DMatrix<C64>) -> Result<DVector<C64>> {

@@ -133,11 +133,12 @@ fn lqr_loop(g: &DMatrix<f64>, h: &DMatrix<f64>, s: &OgsSettings, rho: f64, u_max
     Ok(Loop { k, acl, c, d })
 }
 
-/// Exact membership of `x` in the maximal admissible set of a loop, without
-/// building it: simulate until `x` enters the invariant ellipsoid
-/// `{x' P x <= gamma}` inside every constraint (`P` from the discrete
-/// Lyapunov equation of the loop), failing at the first violated constraint.
-fn admissible(l: &Loop, x: &[f64]) -> Result<bool> {
+/// Exact membership of every point of `pts` in the maximal admissible set
+/// of a loop, without building it: simulate until a point enters the
+/// invariant ellipsoid `{x' P x <= gamma}` inside every constraint (`P`
+/// from the discrete Lyapunov equation of the loop, solved once), failing
+/// at the first violated constraint.
+fn admissible(l: &Loop, pts: impl IntoIterator<Item = Vec<f64>>) -> Result<bool> {
     let n = l.acl.nrows();
     let p = linalg::dlyap(&l.acl.transpose(), &DMatrix::identity(n, n))?;
     let pinv = p.clone().try_inverse().ok_or_else(|| DesignError::Singular("Lyapunov matrix of the loop is singular".into()))?;
@@ -147,17 +148,20 @@ fn admissible(l: &Loop, x: &[f64]) -> Result<bool> {
             l.d[i] * l.d[i] / (ci * &pinv * ci.transpose())[0]
         })
         .fold(f64::INFINITY, f64::min);
-    let mut x = DVector::from_column_slice(x);
-    for _ in 0..1_000_000 {
-        if (&l.c * &x - &l.d).iter().any(|&s| s > 1e-12 * l.d.amax()) {
-            return Ok(false);
+    'points: for x in pts {
+        let mut x = DVector::from_vec(x);
+        for _ in 0..1_000_000 {
+            if (&l.c * &x - &l.d).iter().any(|&s| s > 1e-12 * l.d.amax()) {
+                return Ok(false);
+            }
+            if (x.transpose() * &p * &x)[0] <= gamma {
+                continue 'points;
+            }
+            x = &l.acl * x;
         }
-        if (x.transpose() * &p * &x)[0] <= gamma {
-            return Ok(true);
-        }
-        x = &l.acl * x;
+        return Err(DesignError::NoConvergence("admissibility test: the loop did not converge in 1e6 steps".into()));
     }
-    Err(DesignError::NoConvergence("admissibility test: the loop did not converge in 1e6 steps".into()))
+    Ok(true)
 }
 
 /// Largest `rho` in `[lo, hi]` (log-bisection) for which `ok(rho)` holds,
@@ -211,13 +215,7 @@ pub fn design_ogs(model: &dyn QuarterCar, s: &OgsSettings) -> Result<Ogs> {
             }
             let covers = |pts: &[Vec<f64>], scale: f64, rho: f64| -> Result<bool> {
                 let l = lqr_loop(&g, &h, s, rho, u_max)?;
-                for p in pts {
-                    let x: Vec<f64> = p.iter().map(|v| v * scale).collect();
-                    if !admissible(&l, &x)? {
-                        return Ok(false);
-                    }
-                }
-                Ok(true)
+                admissible(&l, pts.iter().map(|p| p.iter().map(|v| v * scale).collect()))
             };
             let rho_1 = largest_rho(RHO_RANGE.0, RHO_RANGE.1, |r| covers(cover, 1.0 + margin, r), "region 1 must hold the cover set")?;
             let mut rho_m = largest_rho(RHO_RANGE.0, RHO_RANGE.1, |r| covers(last_cover, 1.0, r), "region m must hold the last cover set")?;

@@ -15,7 +15,8 @@
 //! the best margin is not positive (no `R_1` near the iterate exists), or at
 //! the round cap.
 
-use crate::dvsc::{min_eig, nesting, DvscSettings, Subcontrollers};
+use crate::dvsc::{nesting, DvscSettings, Subcontrollers};
+use crate::linalg::min_eig;
 use crate::model::QuarterCar;
 use crate::{linalg, DesignError, Result};
 use clarabel::algebra::CscMatrix;
@@ -68,21 +69,19 @@ struct Lmi {
     fi: Vec<DMatrix<f64>>,
 }
 
-/// Checks the three conditions exactly; `None` if they hold, else the first failure.
-fn violation(subs: &Subcontrollers, r1: &DMatrix<f64>, cover: &[Vec<f64>]) -> Result<Option<String>> {
-    let q1 = subs.q1(r1);
-    if min_eig(&q1)? <= 0.0 {
+/// Checks the three conditions exactly for the ellipsoids of one `R_1`;
+/// `None` if they hold, else the first failure.
+fn violation(q1: &DMatrix<f64>, shapes: &[DMatrix<f64>], levels: &[f64], cover: &[Vec<f64>]) -> Result<Option<String>> {
+    if min_eig(q1)? <= 0.0 {
         return Ok(Some("Q_1 is not positive definite".into()));
     }
-    let shapes: Vec<DMatrix<f64>> = (0..subs.gains.len()).map(|p| subs.shape(p, &q1)).collect::<Result<_>>()?;
-    let levels: Vec<f64> = shapes.iter().enumerate().map(|(p, r)| subs.level(p, r)).collect::<Result<_>>()?;
     for x in cover {
         let x = DVector::from_column_slice(x);
         if (x.transpose() * &shapes[0] * &x)[0] > levels[0] {
             return Ok(Some("a cover state is outside G_1".into()));
         }
     }
-    if let Some((p, e)) = nesting(&shapes, &levels)?.into_iter().enumerate().find(|(_, e)| *e <= 0.0) {
+    if let Some((p, e)) = nesting(shapes, levels)?.into_iter().enumerate().find(|(_, e)| *e <= 0.0) {
         return Ok(Some(format!("nesting (22) fails at p = {} (min eigenvalue {e:.3e})", p + 1)));
     }
     Ok(None)
@@ -105,16 +104,14 @@ pub fn search_r1(model: &dyn QuarterCar, settings: &DvscSettings, search: &R1Sea
     // Start: Q_1 = I (continuous A_1 is stable, so this R_1 exists).
     let mut r1 = linalg::lyap(&subs.a1.transpose(), &DMatrix::identity(n, n))?;
     for round in 0..=search.max_rounds {
-        let why = match violation(&subs, &r1, &search.cover)? {
+        let (q1, shapes, levels) = subs.ellipsoids(&r1)?;
+        let why = match violation(&q1, &shapes, &levels, &search.cover)? {
             None => return Ok(R1Outcome::Found { r1, rounds: round }),
             Some(why) => why,
         };
         if round == search.max_rounds {
             return Ok(R1Outcome::NotFound(format!("no valid R_1 after {round} SDP rounds: {why}")));
         }
-        let q1 = subs.q1(&r1);
-        let shapes: Vec<DMatrix<f64>> = (0..m).map(|p| subs.shape(p, &q1)).collect::<Result<_>>()?;
-        let levels: Vec<f64> = shapes.iter().enumerate().map(|(p, r)| subs.level(p, r)).collect::<Result<_>>()?;
         let mut lmis = Vec::new();
         let q_scale = q1.norm();
         lmis.push(Lmi { f0: DMatrix::zeros(n, n), fi: q1_basis.iter().map(|q| q / q_scale).collect() });

@@ -147,6 +147,14 @@ controller_methods!(PyDvsc, {
     }
 });
 
+fn parse_time(time: &str) -> PyResult<DvscTime> {
+    match time {
+        "continuous" => Ok(DvscTime::Continuous),
+        "discrete" => Ok(DvscTime::Discrete),
+        _ => Err(crate::errors::InvalidInputError::new_err(format!("time must be 'continuous' or 'discrete', got {time:?}"))),
+    }
+}
+
 /// Designs OGS (see the Python wrapper ``suspctl.design_ogs`` for the docs).
 #[pyfunction]
 #[pyo3(signature = (model, Q=None, R=None, m=None, rho=None, cover=None, last_cover=None, margin=None, state_constraints=None))]
@@ -212,11 +220,7 @@ pub fn design_dvsc(
     time: &str,
 ) -> PyResult<PyDvsc> {
     let model = extract_model(model)?;
-    let time = match time {
-        "continuous" => DvscTime::Continuous,
-        "discrete" => DvscTime::Discrete,
-        _ => return Err(crate::errors::InvalidInputError::new_err(format!("time must be 'continuous' or 'discrete', got {time:?}"))),
-    };
+    let time = parse_time(time)?;
     let paper = design::DvscSettings::paper(model.order(), time);
     let given = poles.is_some() && h.is_some() && m.is_some() && R1.is_some();
     let mut s = match (paper, given) {
@@ -248,11 +252,7 @@ pub fn design_dvsc(
 pub fn search_r1<'py>(py: Python<'py>, model: &Bound<'py, PyAny>, cover: &Bound<'py, PyAny>, time: &str, max_rounds: usize) -> PyResult<Bound<'py, PyDict>> {
     let model = extract_model(model)?;
     let cover = points("cover", cover)?;
-    let time = match time {
-        "continuous" => DvscTime::Continuous,
-        "discrete" => DvscTime::Discrete,
-        _ => return Err(crate::errors::InvalidInputError::new_err(format!("time must be 'continuous' or 'discrete', got {time:?}"))),
-    };
+    let time = parse_time(time)?;
     #[cfg(feature = "sdp")]
     {
         let s = design::DvscSettings::paper(model.order(), time).map_err(py_err)?;

@@ -50,6 +50,7 @@ pub struct PyTable {
     buf: Vec<u64>,
     len: usize,
     f32: bool,
+    order: usize,
     x_hat: [f64; MAX_STATES],
 }
 
@@ -136,7 +137,7 @@ impl PyTable {
     /// Sets the estimate (default zero).
     #[pyo3(signature = (x_hat=None))]
     fn reset(&mut self, x_hat: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        let n = self.with(|c| c.header().suspension.order(), |c| c.header().suspension.order())?;
+        let n = self.order;
         self.x_hat = [0.0; MAX_STATES];
         if let Some(x) = x_hat {
             let x = vector("x_hat", x)?;
@@ -149,9 +150,8 @@ impl PyTable {
     }
     /// The current estimate.
     #[getter]
-    fn x_hat<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let n = self.with(|c| c.header().suspension.order(), |c| c.header().suspension.order())?;
-        Ok(self.x_hat[..n].to_vec().into_pyarray(py))
+    fn x_hat<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.x_hat[..self.order].to_vec().into_pyarray(py)
     }
     /// Header fields: dtype, law, order, mode, regions, rows, nested, bytes.
     #[getter]
@@ -187,7 +187,7 @@ pub fn load_table(data: &[u8]) -> PyResult<PyTable> {
     } else {
         Controller::<f64>::from_bytes(bytes).map_err(table_err)?;
     }
-    Ok(PyTable { buf, len: data.len(), f32, x_hat: [0.0; MAX_STATES] })
+    Ok(PyTable { buf, len: data.len(), f32, order: h.suspension.order(), x_hat: [0.0; MAX_STATES] })
 }
 
 /// Simulates a table controller in closed loop (see the Python wrapper).
