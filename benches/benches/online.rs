@@ -5,47 +5,24 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::DVector;
 use std::hint::black_box;
-use suspctl_core::{Controller, Damper, DamperMode, EllipsoidLaw, PolytopeLaw, Real, State};
-use suspctl_design::{
-    design_dvsc, design_ogs, kalman_gain, write_table, DvscSettings, DvscTime, Float, LawTables, OgsSettings, QuarterCar, QuarterCar2, QuarterCar4,
-};
+use suspctl_core::table::MAX_STATES;
+use suspctl_core::{Controller, Damper, EllipsoidLaw, Mode, PolytopeLaw, Real, State};
+use suspctl_design::export::{observer_gain, write_table, AlignedBytes, Float, LawTables};
+use suspctl_design::geometry::Polytope;
+use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings};
+use suspctl_design::{Model, QuarterCar2, QuarterCar4, Rng};
 
 /// Number of seeded states cycled through (a power of two).
 const STATES: usize = 1024;
 
-/// xorshift64*: a seeded generator, so every run measures the same states.
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (u, v) = (self.uniform().max(1e-300), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    }
-}
-
-/// States uniformly along random rays from the origin to the boundary of
-/// `{x : A x <= b}` (rows given flat, `n` per row; `symmetric`: each row
-/// also stands for its mirror): all inside the region.
-fn states_in_polytope(n: usize, facets: &[f64], offsets: &[f64], symmetric: bool, rng: &mut Rng) -> Vec<Vec<f64>> {
+/// States uniformly along random rays from the origin (inside `p`) to the
+/// boundary of `p`: all inside the region.
+fn states_in_polytope(p: &Polytope, rng: &mut Rng) -> Vec<Vec<f64>> {
     (0..STATES)
         .map(|_| {
-            let d: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
-            let t = facets
-                .chunks(n)
-                .zip(offsets)
-                .filter_map(|(a, b)| {
-                    let ad: f64 = a.iter().zip(&d).map(|(x, y)| x * y).sum();
-                    let ad = if symmetric { ad.abs() } else { ad };
-                    (ad > 0.0).then(|| b / ad)
-                })
-                .fold(f64::INFINITY, f64::min);
-            let s = t * rng.uniform();
-            d.iter().map(|v| v * s).collect()
+            let d = DVector::from_fn(p.dim(), |_, _| rng.normal());
+            let t = (p.a() * &d).iter().zip(p.b().iter()).filter(|(ad, _)| **ad > 0.0).map(|(ad, b)| b / ad).fold(f64::INFINITY, f64::min);
+            (d * (t * rng.uniform())).iter().copied().collect()
         })
         .collect()
 }
@@ -55,13 +32,13 @@ fn to_f32(v: &[f64]) -> Vec<f32> {
 }
 
 fn lookups(c: &mut Criterion) {
-    let models: [(&str, &dyn QuarterCar); 2] = [("order2", &QuarterCar2::default()), ("order4", &QuarterCar4::default())];
+    let models: [(&str, &dyn Model); 2] = [("order2", &QuarterCar2::default()), ("order4", &QuarterCar4::default())];
     for (name, model) in models {
         let n = model.order();
-        let mut rng = Rng(0x5eed_0000 + n as u64);
-        let ogs = design_ogs(model, &OgsSettings::paper(model)).expect("paper OGS");
-        let region1 = ogs.starts[1] as usize;
-        let xs = states_in_polytope(n, &ogs.facets[..region1 * n], &ogs.offsets[..region1], ogs.symmetric, &mut rng);
+        let mut rng = Rng::new(0x5eed_0000 + n as u64);
+        let ogs = design_ogs(model, &OgsSettings::defaults(model)).expect("paper OGS");
+        let region1 = &ogs.regions()[0];
+        let xs = states_in_polytope(region1, &mut rng);
         let law = ogs.law().expect("OGS law");
         let mut i = 0;
         c.bench_function(&format!("ogs_lookup_{name}_f64"), |b| {
@@ -70,8 +47,9 @@ fn lookups(c: &mut Criterion) {
                 law.evaluate(black_box(&xs[i]))
             })
         });
-        let (f, o, g) = (to_f32(&ogs.facets), to_f32(&ogs.offsets), to_f32(&ogs.gains_flat));
-        let law32 = PolytopeLaw::new(n, 3000.0_f32, &f, &o, &ogs.starts, &g).expect("f32 OGS law").symmetric(ogs.symmetric);
+        let LawTables::Polytopes { starts, facets, offsets, gains, symmetric, .. } = ogs.tables() else { unreachable!("OGS has polytopes") };
+        let (f, o, g) = (to_f32(facets), to_f32(offsets), to_f32(gains));
+        let law32 = PolytopeLaw::new(n, 3000.0_f32, &f, &o, starts, &g).expect("f32 OGS law").symmetric(symmetric);
         let xs32: Vec<Vec<f32>> = xs.iter().map(|x| to_f32(x)).collect();
         c.bench_function(&format!("ogs_lookup_{name}_f32"), |b| {
             b.iter(|| {
@@ -80,14 +58,14 @@ fn lookups(c: &mut Criterion) {
             })
         });
 
-        let dvsc = design_dvsc(model, &DvscSettings::paper(n, DvscTime::Discrete).expect("paper data")).expect("paper dVSC");
+        let dvsc = design_dvsc(model, &DvscSettings::paper(model, DvscTime::Discrete).expect("paper data")).expect("paper dVSC");
         // Inside G_1: x = sqrt(c_1) L^-T z with |z| <= 1 and R_1 = L L'.
-        let l = dvsc.shapes[0].clone().cholesky().expect("R_1 > 0").l();
+        let l = dvsc.shapes()[0].clone().cholesky().expect("R_1 > 0").l();
         let lt_inv = l.transpose().try_inverse().expect("invertible");
         let xs: Vec<Vec<f64>> = (0..STATES)
             .map(|_| {
                 let z = unit_ball_point(n, &mut rng);
-                (&lt_inv * z * dvsc.levels[0].sqrt()).iter().copied().collect()
+                (&lt_inv * z * dvsc.levels()[0].sqrt()).iter().copied().collect()
             })
             .collect();
         let law = dvsc.law().expect("dVSC law");
@@ -97,7 +75,8 @@ fn lookups(c: &mut Criterion) {
                 law.evaluate(black_box(&xs[i]))
             })
         });
-        let (r, lv, g) = (to_f32(&dvsc.shapes_flat), to_f32(&dvsc.levels), to_f32(&dvsc.gains_flat));
+        let LawTables::Ellipsoids { shapes, levels, gains, .. } = dvsc.tables() else { unreachable!("dVSC has ellipsoids") };
+        let (r, lv, g) = (to_f32(shapes), to_f32(levels), to_f32(gains));
         let law32 = EllipsoidLaw::new(n, 3000.0_f32, &r, &lv, &g).expect("f32 dVSC law").assume_nested(dvsc.nested());
         let xs32: Vec<Vec<f32>> = xs.iter().map(|x| to_f32(x)).collect();
         c.bench_function(&format!("dvsc_lookup_{name}_f32"), |b| {
@@ -108,9 +87,9 @@ fn lookups(c: &mut Criterion) {
         });
 
         // The full controller step over the exported tables, from the same states.
-        let l = kalman_gain(model, None, None).expect("observer");
-        let cm = model.measurement();
-        let ogs_states = states_in_polytope(n, &ogs.facets[..region1 * n], &ogs.offsets[..region1], ogs.symmetric, &mut rng);
+        let l = observer_gain(model, None, None).expect("observer");
+        let cm = model.c();
+        let ogs_states = states_in_polytope(region1, &mut rng);
         for (law_name, tables, states) in [("ogs", ogs.tables(), &ogs_states), ("dvsc", dvsc.tables(), &xs)] {
             let ys: Vec<[f64; 2]> = states
                 .iter()
@@ -131,22 +110,19 @@ fn lookups(c: &mut Criterion) {
 fn bench_step<T: Real>(
     c: &mut Criterion,
     id: &str,
-    model: &dyn QuarterCar,
+    model: &dyn Model,
     tables: LawTables<'_>,
     l: &nalgebra::DMatrix<f64>,
     float: Float,
     states: &[Vec<f64>],
     ys: &[[f64; 2]],
 ) {
-    let blob = write_table(model, tables, l, DamperMode::Semiactive, float).expect("table");
-    let mut buf = vec![0u64; blob.len().div_ceil(8)];
-    bytemuck::cast_slice_mut::<u64, u8>(&mut buf)[..blob.len()].copy_from_slice(&blob);
-    let bytes = &bytemuck::cast_slice::<u64, u8>(&buf)[..blob.len()];
-    let ctl = Controller::<T>::from_bytes(bytes).expect("valid table");
-    let xs: Vec<[T; 4]> = states
+    let blob = AlignedBytes::new(&write_table(model, tables, l, Mode::Semiactive, float).expect("table"));
+    let ctl = Controller::<T>::from_bytes(&blob).expect("valid table");
+    let xs: Vec<[T; MAX_STATES]> = states
         .iter()
         .map(|x| {
-            let mut a = [T::zero(); 4];
+            let mut a = [T::zero(); MAX_STATES];
             for (d, s) in a.iter_mut().zip(x) {
                 *d = T::of(*s);
             }

@@ -1,9 +1,9 @@
 //! The on-line controller step: measurement -> observer -> region lookup ->
 //! saturation -> damper rule, on a table borrowed from flash or RAM.
 
-use crate::law::{EllipsoidLaw, Evaluation, PolytopeLaw, Status};
-use crate::table::{header, DamperMode, Header, LawKind, Sections, TableError, HEADER, MAX_STATES, MEASUREMENTS};
-use crate::{Damper, Real, Suspension};
+use crate::law::{dot, EllipsoidLaw, Evaluation, PolytopeLaw, Status};
+use crate::table::{header, Header, LawKind, Sections, TableError, HEADER, MAX_STATES, MEASUREMENTS};
+use crate::{Damper, Real, OUTSIDE};
 
 /// The switching law of a table.
 #[derive(Debug, Clone, Copy)]
@@ -72,7 +72,7 @@ pub struct Command<T> {
     pub f: T,
     /// Target force after saturation at `u_max`, N.
     pub u_target: T,
-    /// Region used (1-based; 0 for the outside and fail-safe cases).
+    /// Region used (1-based; [`OUTSIDE`] (0) outside every region and in the fail-safe cases).
     pub region: usize,
     /// Outcome.
     pub status: StepStatus,
@@ -85,6 +85,7 @@ pub struct Controller<'a, T> {
     law: Law<'a, T>,
     damper: Damper<T>,
     u_max: T,
+    deflection: &'a [T],
     g: &'a [T],
     h: &'a [T],
     c: &'a [T],
@@ -105,7 +106,7 @@ impl<'a, T: Real> Controller<'a, T> {
         if !(bytes.as_ptr() as usize).is_multiple_of(8) {
             return Err(TableError::Misaligned);
         }
-        let n = hd.suspension.order();
+        let n = hd.n;
         let (m, rows) = (hd.regions, hd.rows);
         let mut s = Sections::new(&bytes[HEADER..]);
         let params = s.floats::<T>(5, "params")?;
@@ -114,6 +115,7 @@ impl<'a, T: Real> Controller<'a, T> {
             return Err(TableError::BadValue("u_max must be > 0"));
         }
         let damper = Damper::with_rate_tolerance(k_s, f_min, f_max, tol).map_err(|_| TableError::BadValue("damper parameters"))?;
+        let deflection = s.floats(2 * n, "deflection rows")?;
         let g = s.floats(n * n, "observer G")?;
         let h = s.floats(n, "observer H")?;
         let c = s.floats(MEASUREMENTS * n, "observer C")?;
@@ -137,7 +139,7 @@ impl<'a, T: Real> Controller<'a, T> {
                 Law::Ellipsoids(law.assume_nested(hd.nested))
             }
         };
-        Ok(Self { header: hd, law, damper, u_max, g, h, c, l })
+        Ok(Self { header: hd, law, damper, u_max, deflection, g, h, c, l })
     }
 
     /// The table's header.
@@ -156,7 +158,14 @@ impl<'a, T: Real> Controller<'a, T> {
     }
 
     fn n(&self) -> usize {
-        self.header.suspension.order()
+        self.header.n
+    }
+
+    /// `(deflection m, rate m/s)` of state `x` by the table's rows `c_d`, `c_v`.
+    #[inline]
+    pub fn deflection(&self, x: &[T]) -> (T, T) {
+        let (cd, cv) = self.deflection.split_at(self.n());
+        (dot(cd, x), dot(cv, x))
     }
 
     /// One sample: `y` = the model's measured outputs `C x` (4th order:
@@ -206,37 +215,32 @@ impl<'a, T: Real> Controller<'a, T> {
             return self.fail_safe(StepStatus::EstimatorReset);
         }
         let u = e.u.max(-self.u_max).min(self.u_max);
-        let f = match self.header.mode {
-            DamperMode::Active => self.damper.f_max(),
-            DamperMode::Semiactive => {
-                let (d, v) = self.deflection(xc);
-                self.damper.coefficient(u, d, v).unwrap_or(self.damper.f_max())
-            }
+        let f = if self.header.mode.is_semiactive() {
+            let (d, v) = self.deflection(xc);
+            self.damper.coefficient(u, d, v).unwrap_or(self.damper.f_max())
+        } else {
+            self.damper.f_max()
         };
-        let (region, status) = match e.status {
-            Status::Inside => (e.region, StepStatus::Ok),
-            Status::Outside => (0, StepStatus::OutsideRegions),
+        let status = match e.status {
+            Status::Inside => StepStatus::Ok,
+            Status::Outside => StepStatus::OutsideRegions,
         };
+        let region = e.region;
         Command { f, u_target: u, region, status }
     }
 
     fn fail_safe(&self, status: StepStatus) -> Command<T> {
-        Command { f: self.damper.f_max(), u_target: T::zero(), region: 0, status }
-    }
-
-    fn deflection(&self, x: &[T]) -> (T, T) {
-        self.header.suspension.deflection(x).unwrap_or((T::zero(), T::zero()))
+        Command { f: self.damper.f_max(), u_target: T::zero(), region: OUTSIDE, status }
     }
 
     /// The force the plant receives: the saturated target (active) or the
     /// spring-plus-damper force at the estimate (semiactive).
     fn applied(&self, cmd: &Command<T>, x: &[T]) -> T {
-        match self.header.mode {
-            DamperMode::Active => cmd.u_target,
-            DamperMode::Semiactive => {
-                let (d, v) = self.deflection(x);
-                self.damper.force(cmd.f, d, v).unwrap_or(T::zero())
-            }
+        if self.header.mode.is_semiactive() {
+            let (d, v) = self.deflection(x);
+            self.damper.force(cmd.f, d, v).unwrap_or(T::zero())
+        } else {
+            cmd.u_target
         }
     }
 
@@ -247,12 +251,5 @@ impl<'a, T: Real> Controller<'a, T> {
             *v = (0..n).fold(self.h[i] * u, |s, j| s + self.g[i * n + j] * x[j]);
         }
         *x = next;
-    }
-}
-
-impl Suspension {
-    /// The table-format model code (2 or 4).
-    pub const fn code(self) -> u8 {
-        self.order() as u8
     }
 }

@@ -10,43 +10,6 @@
 
 use crate::{Error, Input, Real};
 
-/// Which state vector layout the deflection is read from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Suspension {
-    /// 4th-order quarter car `[x_w, x_s, v_w, v_s]` (m, m, m/s, m/s):
-    /// deflection `x2 - x1`, rate `x4 - x3`.
-    QuarterCar4,
-    /// 2nd-order model `[x_s, v_s]` (m, m/s), wheel rigid on the road:
-    /// deflection `x1`, rate `x2`.
-    QuarterCar2,
-}
-
-impl Suspension {
-    /// State dimension of the model.
-    pub const fn order(self) -> usize {
-        match self {
-            Suspension::QuarterCar4 => 4,
-            Suspension::QuarterCar2 => 2,
-        }
-    }
-
-    /// `(deflection m, rate m/s)` of a state; `None` if `x` is shorter than
-    /// [`Suspension::order`].
-    #[inline]
-    pub fn deflection<T: Real>(self, x: &[T]) -> Option<(T, T)> {
-        match self {
-            Suspension::QuarterCar4 => match x {
-                [x1, x2, x3, x4, ..] => Some((*x2 - *x1, *x4 - *x3)),
-                _ => None,
-            },
-            Suspension::QuarterCar2 => match x {
-                [x1, x2, ..] => Some((*x1, *x2)),
-                _ => None,
-            },
-        }
-    }
-}
-
 /// A controllable damper in parallel with a linear spring.
 ///
 /// Immutable configuration; validated once by [`Damper::new`].

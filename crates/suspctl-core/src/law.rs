@@ -10,17 +10,25 @@ use crate::{Error, Input, Real};
 pub enum Status {
     /// `x` is in the reported region.
     Inside,
-    /// `x` is outside every region: the outermost region's gain (region 1)
-    /// is used and its force saturated at `u_max`.
+    /// `x` is outside every region: the outermost region's gain is used,
+    /// its force saturated at `u_max`, and the region reported is
+    /// [`OUTSIDE`].
     Outside,
 }
+
+/// The region number that means "no region chose the force": the state is
+/// outside every region, the law has no regions, or a fail-safe acted.
+/// Regions inside are numbered from 1. The same rule holds in
+/// [`Evaluation`], [`crate::Command`], the design crate's simulation records
+/// and Python.
+pub const OUTSIDE: usize = 0;
 
 /// A switching law's output at one state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Evaluation<T> {
     /// Force `u = -k_i' x`, N (saturated at `u_max` when `Outside`).
     pub u: T,
-    /// Region index, 1-based (1 when `Outside`).
+    /// Region index, 1-based; [`OUTSIDE`] (0) when `Outside`.
     pub region: usize,
     /// Inside a region, or the flagged fallback.
     pub status: Status,
@@ -29,7 +37,7 @@ pub struct Evaluation<T> {
 /// `a . b` over `min(len)` entries, unrolled for the paper's n = 2 and 4
 /// (one bounds check, no loop) since it is the whole cost of a lookup.
 #[inline(always)]
-fn dot<T: Real>(a: &[T], b: &[T]) -> T {
+pub(crate) fn dot<T: Real>(a: &[T], b: &[T]) -> T {
     match (a, b) {
         ([a0, a1, a2, a3], [b0, b1, b2, b3, ..]) => (*a0 * *b0 + *a1 * *b1) + (*a2 * *b2 + *a3 * *b3),
         ([a0, a1], [b0, b1, ..]) => *a0 * *b0 + *a1 * *b1,
@@ -38,15 +46,10 @@ fn dot<T: Real>(a: &[T], b: &[T]) -> T {
 }
 
 fn check_state<T: Real>(x: &[T], n: usize) -> Result<(), Error> {
-    if x.len() != n {
-        return Err(Error::Length(Input::State));
-    }
-    if x.iter().any(|v| !v.is_finite()) {
-        return Err(Error::NonFinite(Input::State));
-    }
-    Ok(())
+    check_table(x, n, Input::State)
 }
 
+/// Errors unless `v` has `len` entries, all finite (`what` names it).
 fn check_table<T: Real>(v: &[T], len: usize, what: Input) -> Result<(), Error> {
     if v.len() != len {
         return Err(Error::Length(what));
@@ -220,13 +223,14 @@ impl<'a, T: Real> EllipsoidLaw<'a, T> {
     }
 }
 
-/// `u = -k' x` for the found region, or the flagged outermost fallback.
+/// `u = -k' x` for the found region, or the flagged fallback: the
+/// outermost gain (region 1's), saturated, reported as [`OUTSIDE`].
 #[inline]
 fn finish<T: Real>(found: Option<usize>, x: &[T], gains: &[T], n: usize, u_max: T) -> Evaluation<T> {
     let i = found.unwrap_or(0);
     let u = -dot(&gains[i * n..(i + 1) * n], x);
     match found {
         Some(_) => Evaluation { u, region: i + 1, status: Status::Inside },
-        None => Evaluation { u: u.max(-u_max).min(u_max), region: 1, status: Status::Outside },
+        None => Evaluation { u: u.max(-u_max).min(u_max), region: OUTSIDE, status: Status::Outside },
     }
 }

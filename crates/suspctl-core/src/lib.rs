@@ -5,22 +5,29 @@
 //! this crate only evaluates them.
 //!
 //! Units are SI throughout: m, m/s, N, N s/m.
+//!
+//! Every item has one path: the root for the on-line API ([`Controller`],
+//! [`Damper`], the laws, [`Mode`]), [`table`] for the byte format.
+//!
+//! Regions are numbered from 1; [`OUTSIDE`] (0) means no region chose the
+//! force (outside every region, a fail-safe, or a law without regions).
 #![no_std]
 #![forbid(unsafe_code)]
 
 #[cfg(feature = "std")]
 extern crate std as _;
 
-pub mod controller;
-pub mod damper;
+mod controller;
+mod damper;
 mod error;
-pub mod law;
+mod law;
+mod mode;
 mod real;
 pub mod table;
 
-pub use damper::{Damper, Suspension};
-pub use error::{Error, Input};
 pub use controller::{Command, Controller, Law, State, StepStatus};
-pub use law::{EllipsoidLaw, Evaluation, PolytopeLaw, Status};
-pub use table::{DamperMode, LawKind, TableError};
+pub use damper::Damper;
+pub use error::{Error, Input};
+pub use law::{EllipsoidLaw, Evaluation, PolytopeLaw, Status, OUTSIDE};
+pub use mode::Mode;
 pub use real::Real;

@@ -1,18 +1,18 @@
 //! The controller table: a versioned, self-describing, checksummed byte
 //! blob, read in place (no allocation, no copy) from `&[u8]`.
 //!
-//! Layout (little-endian), version 1:
+//! Layout (little-endian), version 2:
 //!
 //! | bytes | field |
 //! |---|---|
 //! | 0..8 | magic `b"SUSPCTL\0"` |
-//! | 8..10 | format version (u16) = 1 |
+//! | 8..10 | format version (u16) = 2 |
 //! | 10 | float size in bytes: 4 (`f32`) or 8 (`f64`) |
 //! | 11 | law kind: 1 polytopes (OGS), 2 ellipsoids (dVSC); 3 (piecewise-affine with a search tree, eMPC) is reserved |
-//! | 12 | model: 2 or 4 (state layout, [`Suspension`]) |
-//! | 13 | n, state dimension (= model) |
+//! | 12 | reserved, zero (version 1: the model code) |
+//! | 13 | n, state dimension, 1..=[`MAX_STATES`] |
 //! | 14 | measurement count (= 2) |
-//! | 15 | damper mode: 0 active, 1 semiactive |
+//! | 15 | mode ([`Mode`] code): 0 active, 1 semiactive, 2 semiactive with the force held |
 //! | 16..20 | regions m (u32) |
 //! | 20..24 | facet rows in all (u32; 0 for ellipsoids) |
 //! | 24..28 | search-tree nodes (u32; 0 in kinds 1-2) |
@@ -24,22 +24,24 @@
 //! The payload starts at byte 64; each section is padded to 8 bytes so every
 //! float slice is aligned when the blob is (8-byte aligned blobs only):
 //! `params` = `[u_max, f_min, f_max, spring_stiffness, rate_tolerance]`;
-//! observer `G` (n x n), `H` (n), `C` (2 x n), `L` (n x 2), row-major; then
+//! `deflection` (2 x n): the rows `c_d`, `c_v` with deflection `= c_d x` (m)
+//! and rate `= c_v x` (m/s); observer `G` (n x n), `H` (n), `C` (2 x n), `L` (n x 2), row-major; then
 //! for polytopes `starts` (m + 1 u32), `facets` (rows x n), `offsets` (rows),
 //! `gains` (m x n); for ellipsoids `shapes` (m x n x n), `levels` (m),
 //! `gains` (m x n).
 
-use crate::{Real, Suspension};
+use crate::{Mode, Real};
 use core::fmt;
 
 /// Magic bytes at the start of every table.
 pub const MAGIC: [u8; 8] = *b"SUSPCTL\0";
 /// Format version this crate reads and writes.
-pub const VERSION: u16 = 1;
+pub const VERSION: u16 = 2;
 /// Header size in bytes; the payload starts here.
 pub const HEADER: usize = 64;
-/// Largest state dimension a table may have (the paper's models have 2 and 4).
-pub const MAX_STATES: usize = 4;
+/// Largest state dimension a table may have: the paper's models have 2 and
+/// 4; a quarter car with damper dynamics or a half car has 5 to 8.
+pub const MAX_STATES: usize = 8;
 /// Measurements per sample: (suspension deflection, body velocity), §5.1.1.
 pub const MEASUREMENTS: usize = 2;
 
@@ -63,7 +65,7 @@ pub enum TableError {
     },
     /// An unknown or not yet supported law kind.
     UnsupportedKind(u8),
-    /// Model, dimensions or mode are inconsistent or out of range.
+    /// Dimensions or mode are inconsistent or out of range.
     BadDimensions,
     /// The reserved header bytes or flag bits are not zero.
     Reserved,
@@ -90,7 +92,7 @@ impl TableError {
             TableError::UnsupportedVersion(_) => "unsupported format version",
             TableError::FloatType { .. } => "float type differs from the one requested",
             TableError::UnsupportedKind(_) => "unknown or unsupported law kind",
-            TableError::BadDimensions => "inconsistent model, dimensions or mode",
+            TableError::BadDimensions => "inconsistent dimensions or mode",
             TableError::Reserved => "reserved header bytes or flags are not zero",
             TableError::Checksum { .. } => "checksum mismatch: corrupted table",
             TableError::Misaligned => "blob is not 8-byte aligned",
@@ -123,15 +125,6 @@ pub enum LawKind {
     Ellipsoids = 2,
 }
 
-/// Whether the damper force or an ideal actuator realises the target force.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum DamperMode {
-    /// Ideal actuator: the saturated force is applied.
-    Active = 0,
-    /// Semiactive damper: the damper rule sets the coefficient.
-    Semiactive = 1,
-}
-
 /// The decoded, validated header.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Header {
@@ -139,10 +132,10 @@ pub struct Header {
     pub float_bytes: u8,
     /// The law.
     pub kind: LawKind,
-    /// State layout.
-    pub suspension: Suspension,
-    /// Damper mode.
-    pub mode: DamperMode,
+    /// State dimension n.
+    pub n: usize,
+    /// How the target force is realised.
+    pub mode: Mode,
     /// Regions m.
     pub regions: usize,
     /// Facet rows in all (polytopes).
@@ -195,7 +188,7 @@ pub const fn padded(count: usize, size: usize) -> usize {
 /// Payload length for the given dimensions (the writer and the reader share it).
 pub fn payload_len(float_bytes: usize, kind: LawKind, n: usize, m: usize, rows: usize) -> usize {
     let f = float_bytes;
-    let params = padded(5, f);
+    let params = padded(5, f) + padded(2 * n, f);
     let observer = padded(n * n, f) + padded(n, f) + padded(MEASUREMENTS * n, f) + padded(n * MEASUREMENTS, f);
     let law = match kind {
         LawKind::Polytopes => padded(m + 1, 4) + padded(rows * n, f) + padded(rows, f) + padded(m * n, f),
@@ -225,25 +218,16 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
         2 => LawKind::Ellipsoids,
         k => return Err(TableError::UnsupportedKind(k)),
     };
-    let suspension = match bytes[12] {
-        2 => Suspension::QuarterCar2,
-        4 => Suspension::QuarterCar4,
-        _ => return Err(TableError::BadDimensions),
-    };
     let n = usize::from(bytes[13]);
-    if n != suspension.order() || n > MAX_STATES || usize::from(bytes[14]) != MEASUREMENTS {
+    if n == 0 || n > MAX_STATES || usize::from(bytes[14]) != MEASUREMENTS {
         return Err(TableError::BadDimensions);
     }
-    let mode = match bytes[15] {
-        0 => DamperMode::Active,
-        1 => DamperMode::Semiactive,
-        _ => return Err(TableError::BadDimensions),
-    };
+    let mode = Mode::from_code(bytes[15]).ok_or(TableError::BadDimensions)?;
     let regions = u32_at(bytes, 16) as usize;
     let rows = u32_at(bytes, 20) as usize;
     let tree = u32_at(bytes, 24);
     let flags = u32_at(bytes, 28);
-    if tree != 0 || flags & !3 != 0 || bytes[40..HEADER].iter().any(|&b| b != 0) {
+    if bytes[12] != 0 || tree != 0 || flags & !3 != 0 || bytes[40..HEADER].iter().any(|&b| b != 0) {
         return Err(TableError::Reserved);
     }
     // Bounds keep every size computation far from overflow on 32-bit targets.
@@ -264,7 +248,7 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
     if stored != computed {
         return Err(TableError::Checksum { stored, computed });
     }
-    Ok(Header { float_bytes, kind, suspension, mode, regions, rows, nested: flags & 1 == 1, symmetric: flags & 2 == 2, payload })
+    Ok(Header { float_bytes, kind, n, mode, regions, rows, nested: flags & 1 == 1, symmetric: flags & 2 == 2, payload })
 }
 
 /// Walks the payload section by section.

@@ -1,7 +1,7 @@
 //! The damper rule against hand-computed values (paper parameters:
 //! lambda_s = 14345 N/m, f in [800, 3000] N s/m).
 
-use suspctl_core::{Damper, Error, Input, Suspension};
+use suspctl_core::{Damper, Error, Input};
 
 const LS: f64 = 14345.0;
 
@@ -17,8 +17,7 @@ fn close(a: f64, b: f64) {
 fn second_order_inside_range() {
     // x = [0.01 m, 0.1 m/s]: lambda_s d = 143.45 N; u = -343.45 N
     // -> f* = -(-343.45 + 143.45) / 0.1 = 2000 N s/m.
-    let (d, v) = Suspension::QuarterCar2.deflection(&[0.01, 0.1]).unwrap();
-    assert_eq!((d, v), (0.01, 0.1));
+    let (d, v) = (0.01, 0.1);
     close(paper().coefficient(-343.45, d, v).unwrap(), 2000.0);
 }
 
@@ -26,7 +25,8 @@ fn second_order_inside_range() {
 fn fourth_order_inside_range() {
     // x = [0.005, 0.015, -0.2, 0.1]: d = x2 - x1 = 0.01 m, v = x4 - x3 = 0.3 m/s;
     // u = -743.45 N -> f* = 600 / 0.3 = 2000 N s/m.
-    let (d, v) = Suspension::QuarterCar4.deflection(&[0.005, 0.015, -0.2, 0.1]).unwrap();
+    let x = [0.005, 0.015, -0.2, 0.1];
+    let (d, v) = (x[1] - x[0], x[3] - x[2]);
     close(d, 0.01);
     close(v, 0.3);
     close(paper().coefficient(-743.45, d, v).unwrap(), 2000.0);
@@ -86,12 +86,6 @@ fn invalid_configuration_is_rejected() {
     assert_eq!(Damper::with_rate_tolerance(LS, 800.0, 3000.0, -1.0), Err(Error::Negative(Input::RateTolerance)));
     let msg = Error::NonFinite(Input::DeflectionRate).to_string();
     assert!(msg.contains("rate"), "{msg}");
-}
-
-#[test]
-fn short_state_has_no_deflection() {
-    assert_eq!(Suspension::QuarterCar4.deflection(&[0.0_f64; 3]), None);
-    assert_eq!(Suspension::QuarterCar2.deflection(&[0.0_f64; 1]), None);
 }
 
 #[test]

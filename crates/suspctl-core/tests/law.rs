@@ -1,6 +1,6 @@
 //! Switching-law lookup on hand-built tables with known answers.
 
-use suspctl_core::{EllipsoidLaw, Error, Input, PolytopeLaw, Status};
+use suspctl_core::{EllipsoidLaw, Error, Input, PolytopeLaw, Status, OUTSIDE};
 
 // Region 1: box |x_i| <= 2; region 2: box |x_i| <= 1, shifted to x0 in [0, 2]
 // (not nested in region 1 everywhere: x0 = 1.5, x1 = 0 lies in both; x0 = 2.5 in neither).
@@ -30,7 +30,9 @@ fn outside_every_region_is_flagged_and_saturated() {
     let law = boxes();
     // -k1 x = -25 N: outside, but no clipping needed.
     let e = law.evaluate(&[2.5, 0.0]).unwrap();
-    assert_eq!((e.region, e.status, e.u), (1, Status::Outside, -25.0));
+    // Reported as OUTSIDE (0), never as region 1, although region 1's gain acts.
+    assert_eq!((e.region, e.status, e.u), (OUTSIDE, Status::Outside, -25.0));
+    assert_eq!(OUTSIDE, 0);
     // -k1 x = -60 N: clipped to -u_max.
     assert_eq!(law.evaluate(&[6.0, 0.0]).unwrap().u, -50.0);
     let e = law.evaluate(&[-3.0, 0.0]).unwrap();
@@ -63,7 +65,7 @@ fn smallest_ellipsoid_wins() {
     let e = law.evaluate(&[1.5, 0.0]).unwrap();
     assert_eq!((e.region, e.u), (1, -1.5));
     let e = law.evaluate(&[10.0, 0.0]).unwrap();
-    assert_eq!((e.region, e.status, e.u), (1, Status::Outside, -5.0));
+    assert_eq!((e.region, e.status, e.u), (OUTSIDE, Status::Outside, -5.0));
     assert_eq!(EllipsoidLaw::new(2, 5.0, &shapes[..11], &levels, &gains).err(), Some(Error::Length(Input::Shapes)));
     assert_eq!(EllipsoidLaw::<f64>::new(2, 5.0, &[], &[], &[]).err(), Some(Error::NoRegions));
 }

@@ -50,7 +50,7 @@ pub fn symmetric(name: &'static str, m: &DMatrix<f64>) -> Result<()> {
 /// Errors unless the symmetric `m` is positive semidefinite (`strict`: definite).
 pub fn definite(name: &'static str, m: &DMatrix<f64>, strict: bool) -> Result<()> {
     symmetric(name, m)?;
-    let min = crate::linalg::min_eig(m)?;
+    let min = crate::control::linalg::min_eig(m)?;
     let tol = 1e-12 * m.amax();
     let ok = if strict { min > tol } else { min >= -tol * 1e3 };
     if ok {

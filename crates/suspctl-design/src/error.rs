@@ -48,6 +48,10 @@ pub enum DesignError {
     /// An iteration did not converge within its cap.
     #[error("{0}")]
     NoConvergence(String),
+    /// The solver rejected the problem data it was built from: a bug in
+    /// suspctl, not in the input (please report it).
+    #[error("{0} (a bug in suspctl; please report it)")]
+    SolverSetup(String),
     /// An error from the on-line core (damper rule).
     #[error(transparent)]
     Core(#[from] suspctl_core::Error),

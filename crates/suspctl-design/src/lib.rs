@@ -1,28 +1,38 @@
-//! Offline design side of suspctl (std, `f64`): the paper's quarter-car
-//! models, exact discretisation, LQR, Lyapunov equations, pole placement,
-//! controllability checks, and a closed-loop simulator for any control law.
+//! Offline design side of suspctl (std, `f64`): models, control primitives,
+//! geometry, the paper's switching laws, export to the on-line tables, and
+//! a closed-loop simulator that runs the same `suspctl_core` code a
+//! firmware runs.
 //!
-//! Units are SI throughout: m, m/s, N, N/m, N s/m, s.
+//! The crate is in wings; each item has exactly one public path:
+//!
+//! | wing | what is in it |
+//! |---|---|
+//! | root | [`Model`] and the paper's [`QuarterCar4`], [`QuarterCar2`] with their [`Params`]; [`DesignError`]; the seeded [`Rng`] |
+//! | [`control`] | `c2d`, `dare`/`dlqr`, `lyap`/`dlyap`, `place`, PBH tests, `kalman_gain` |
+//! | [`geometry`] | [`geometry::Polytope`] and the maximal output admissible set |
+//! | [`solver`] | the one door to Clarabel: LP, QP, SDP, one status map |
+//! | [`laws`] | the [`laws::ControlLaw`] trait, passive, clipped LQR, OGS, dVSC (and its `R_1` search with the `sdp` feature), explicit MPC (to come) |
+//! | [`mpqp`] | multi-parametric QP, free of suspension types (to come) |
+//! | [`export`] | tables for `suspctl_core` (bytes, Rust source), the observer gain |
+//! | [`sim`] | closed-loop simulation of a law or of a table |
+//!
+//! Conventions (also in `ARCHITECTURE.md`): SI units (m, m/s, N, N/m,
+//! N s/m, s); the paper's state order; regions numbered from 1 with
+//! `suspctl_core::OUTSIDE` (0) for "no region"; one `suspctl_core::Mode`,
+//! default semiactive.
 
 mod check;
+pub mod control;
 mod error;
 pub mod export;
-pub mod linalg;
-pub mod model;
-pub mod dvsc;
-pub mod ogs;
-pub mod polytope;
-#[cfg(feature = "sdp")]
-pub mod r1_search;
+pub mod geometry;
+pub mod laws;
+mod model;
+pub mod mpqp;
+mod rng;
 pub mod sim;
+pub mod solver;
 
 pub use error::{DesignError, Result};
-pub use linalg::{c2d, ctrb, dare, dlqr, dlyap, eigenvalues, is_controllable, is_observable, is_stabilisable, lyap, obsv, place, Domain, Lqr, C64};
-pub use export::{kalman_gain, rust_source, write_table, Float, LawTables};
-pub use model::{Params, QuarterCar, QuarterCar2, QuarterCar4};
-pub use dvsc::{design_dvsc, Dvsc, DvscSettings, DvscTime, SampledCheck};
-pub use ogs::{box_vertices, design_ogs, Ogs, OgsSettings, RhoSpec};
-#[cfg(feature = "sdp")]
-pub use r1_search::{search_r1, R1Outcome, R1Search};
-pub use polytope::{max_output_admissible, LpMax, MoasSettings, Polytope};
-pub use sim::{simulate, simulate_table, Action, ClippedLqr, ControlLaw, Demand, Mode, Passive, Trajectory};
+pub use model::{Model, Params, QuarterCar2, QuarterCar4};
+pub use rng::Rng;

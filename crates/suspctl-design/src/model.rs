@@ -1,8 +1,9 @@
-//! The paper's quarter-car models (§5): 4th order with wheel, 2nd order without.
+//! The plant as the controllers see it ([`Model`]) and the paper's
+//! quarter-car models (§5): 4th order with wheel, 2nd order without.
 
-use crate::{check, linalg, Result};
+use crate::{check, control, Result};
 use nalgebra::DMatrix;
-use suspctl_core::{Damper, Suspension};
+use suspctl_core::Damper;
 
 /// Physical and controller parameters of a quarter car. Defaults are the
 /// paper's (§5, §6).
@@ -63,49 +64,39 @@ impl Params {
     }
 }
 
-/// A quarter-car model as the controllers see it: the *active* model
-/// `x' = A x + B u` (no suspension spring or damper in `A`; the actuator
-/// force `u` replaces them), plus how the deflection is read from `x`.
-pub trait QuarterCar {
+/// A plant as the controllers see it: the *active* model `x' = A x + B u`
+/// (no suspension spring or damper in `A`; the actuator force `u`, N,
+/// replaces them), its measurements `y = C x`, and the rows that read the
+/// suspension deflection and its rate from `x`. The paper's models are
+/// [`QuarterCar4`] and [`QuarterCar2`]; any linear plant with one force
+/// input and up to `suspctl_core::table::MAX_STATES` states can implement it.
+pub trait Model {
     /// Parameters the model was built from.
     fn params(&self) -> &Params;
-    /// How deflection and rate are read from the state.
-    fn suspension(&self) -> Suspension;
-    /// Continuous state matrix `A`.
+    /// Continuous state matrix `A` (n x n).
     fn a(&self) -> DMatrix<f64>;
     /// Continuous input matrix `B` (n x 1), input in N.
     fn b(&self) -> DMatrix<f64>;
-    /// The paper's initial state for this model (§6).
-    fn paper_x0(&self) -> Vec<f64>;
-    /// Measured outputs `y = C x` (2 x n) the on-line observer uses: 4th
-    /// order the paper's `C` (§5.1.1), 2nd order the identity.
-    fn measurement(&self) -> DMatrix<f64>;
+    /// Measured outputs `y = C x` (2 x n) the on-line observer uses.
+    fn c(&self) -> DMatrix<f64>;
+    /// Row vectors `(c_d, c_v)` (1 x n each): deflection `= c_d x` (m) and
+    /// its rate `= c_v x` (m/s).
+    fn deflection_rows(&self) -> (DMatrix<f64>, DMatrix<f64>);
+    /// The initial state of the paper's runs for this model (§6), m and m/s.
+    fn x0(&self) -> Vec<f64>;
     /// State order n.
     fn order(&self) -> usize {
-        self.suspension().order()
+        self.a().nrows()
     }
     /// Exact ZOH discretisation `(G, H)` at the sample time (eq. 27).
     fn discretize(&self) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
-        linalg::c2d(&self.a(), &self.b(), self.params().sample_time)
+        control::c2d(&self.a(), &self.b(), self.params().sample_time)
     }
-    /// Row vectors `(c_d, c_v)` with deflection `= c_d x` and rate `= c_v x`.
-    fn deflection_rows(&self) -> (DMatrix<f64>, DMatrix<f64>) {
-        let n = self.order();
-        let mut cd = DMatrix::zeros(1, n);
-        let mut cv = DMatrix::zeros(1, n);
-        match self.suspension() {
-            Suspension::QuarterCar4 => {
-                cd[1] = 1.0;
-                cd[0] = -1.0;
-                cv[3] = 1.0;
-                cv[2] = -1.0;
-            }
-            Suspension::QuarterCar2 => {
-                cd[0] = 1.0;
-                cv[1] = 1.0;
-            }
-        }
-        (cd, cv)
+    /// `(deflection m, rate m/s)` of state `x` (length n).
+    fn deflection(&self, x: &[f64]) -> (f64, f64) {
+        let (cd, cv) = self.deflection_rows();
+        let dot = |r: &DMatrix<f64>| r.iter().zip(x).map(|(a, b)| a * b).sum();
+        (dot(&cd), dot(&cv))
     }
     /// State matrix of the passive plant with the spring and a damper of
     /// coefficient `f` (N s/m): `A - B (lambda_s c_d + f c_v)`.
@@ -136,12 +127,6 @@ impl QuarterCar4 {
         params.validate()?;
         Ok(Self { params })
     }
-
-    /// Measured outputs `C = [1 -1 0 0; 0 0 0 1]`: (minus the) suspension
-    /// deflection (m) and body velocity (m/s), §5.1.1.
-    pub fn c(&self) -> DMatrix<f64> {
-        DMatrix::from_row_slice(2, 4, &[1.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
-    }
 }
 
 impl QuarterCar2 {
@@ -152,12 +137,9 @@ impl QuarterCar2 {
     }
 }
 
-impl QuarterCar for QuarterCar4 {
+impl Model for QuarterCar4 {
     fn params(&self) -> &Params {
         &self.params
-    }
-    fn suspension(&self) -> Suspension {
-        Suspension::QuarterCar4
     }
     fn a(&self) -> DMatrix<f64> {
         let p = &self.params;
@@ -170,20 +152,23 @@ impl QuarterCar for QuarterCar4 {
     fn b(&self) -> DMatrix<f64> {
         DMatrix::from_column_slice(4, 1, &[0.0, 0.0, -1.0 / self.params.wheel_mass, 1.0 / self.params.body_mass])
     }
-    fn paper_x0(&self) -> Vec<f64> {
-        vec![0.015, 0.1, 0.0, 0.0]
+    /// `C = [1 -1 0 0; 0 0 0 1]`: (minus the) suspension deflection (m)
+    /// and body velocity (m/s), §5.1.1.
+    fn c(&self) -> DMatrix<f64> {
+        DMatrix::from_row_slice(2, 4, &[1.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
     }
-    fn measurement(&self) -> DMatrix<f64> {
-        self.c()
+    /// Deflection `x2 - x1`, rate `x4 - x3`.
+    fn deflection_rows(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        (DMatrix::from_row_slice(1, 4, &[-1.0, 1.0, 0.0, 0.0]), DMatrix::from_row_slice(1, 4, &[0.0, 0.0, -1.0, 1.0]))
+    }
+    fn x0(&self) -> Vec<f64> {
+        vec![0.015, 0.1, 0.0, 0.0]
     }
 }
 
-impl QuarterCar for QuarterCar2 {
+impl Model for QuarterCar2 {
     fn params(&self) -> &Params {
         &self.params
-    }
-    fn suspension(&self) -> Suspension {
-        Suspension::QuarterCar2
     }
     fn a(&self) -> DMatrix<f64> {
         DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0])
@@ -191,10 +176,15 @@ impl QuarterCar for QuarterCar2 {
     fn b(&self) -> DMatrix<f64> {
         DMatrix::from_column_slice(2, 1, &[0.0, 1.0 / self.params.body_mass])
     }
-    fn paper_x0(&self) -> Vec<f64> {
-        vec![0.01, 0.1]
-    }
-    fn measurement(&self) -> DMatrix<f64> {
+    /// `C = I`: body displacement (m) and velocity (m/s).
+    fn c(&self) -> DMatrix<f64> {
         DMatrix::identity(2, 2)
+    }
+    /// Deflection `x1` (the wheel rigid on the road), rate `x2`.
+    fn deflection_rows(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        (DMatrix::from_row_slice(1, 2, &[1.0, 0.0]), DMatrix::from_row_slice(1, 2, &[0.0, 1.0]))
+    }
+    fn x0(&self) -> Vec<f64> {
+        vec![0.01, 0.1]
     }
 }

@@ -1,94 +1,10 @@
-//! Closed-loop simulation of a quarter car under any control law.
+//! Closed-loop simulation of a model under any control law, or under the
+//! on-line controller of a table (the exact code a firmware runs).
 
-use crate::model::QuarterCar;
-use crate::{check, linalg, DesignError, Result};
+use crate::laws::{Action, ControlLaw};
+use crate::{check, DesignError, Model, Result};
 use nalgebra::{DMatrix, DVector};
-
-/// What a law asks for at one sample.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Action {
-    /// A target (active) force, N, positive pushing the body up and the wheel down.
-    Force(f64),
-    /// A damping coefficient, N s/m (e.g. a passive damper).
-    Coefficient(f64),
-}
-
-/// A law's output at one sample: the action and, for switching laws, the
-/// 1-based index of the region that chose it (0: outside every region, the
-/// flagged fallback of the outermost gain saturated at `u_max`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Demand {
-    /// Requested force or coefficient.
-    pub action: Action,
-    /// Active region (1-based), `None` for laws without regions.
-    pub region: Option<usize>,
-}
-
-/// The region a switching law reports: 1-based inside, 0 outside every region.
-pub fn region_index(e: &suspctl_core::Evaluation<f64>) -> usize {
-    match e.status {
-        suspctl_core::Status::Inside => e.region,
-        suspctl_core::Status::Outside => 0,
-    }
-}
-
-/// A state-feedback control law evaluated once per sample.
-pub trait ControlLaw {
-    /// The demand at state `x` (the model's state units).
-    fn demand(&self, x: &[f64]) -> Result<Demand>;
-}
-
-/// A passive damper of constant coefficient `f` (N s/m).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Passive {
-    /// Damping coefficient, N s/m.
-    pub f: f64,
-}
-
-impl ControlLaw for Passive {
-    fn demand(&self, _x: &[f64]) -> Result<Demand> {
-        Ok(Demand { action: Action::Coefficient(self.f), region: None })
-    }
-}
-
-/// Linear state feedback `u = -K x` (N); the simulator clips it at `u_max`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ClippedLqr {
-    /// Gain row `K` (1 x n), N per state unit.
-    pub k: DMatrix<f64>,
-}
-
-impl ClippedLqr {
-    /// Discrete LQR on the model's ZOH discretisation with weights `Q` (n x n) and `R` (1 x 1).
-    pub fn design(model: &dyn QuarterCar, q: &DMatrix<f64>, r: &DMatrix<f64>) -> Result<Self> {
-        let (g, h) = model.discretize()?;
-        Ok(Self { k: linalg::dlqr(&g, &h, q, r)?.k })
-    }
-}
-
-impl ControlLaw for ClippedLqr {
-    fn demand(&self, x: &[f64]) -> Result<Demand> {
-        if x.len() != self.k.ncols() {
-            return Err(DesignError::Shape { name: "x", expected: format!("{} states (like K)", self.k.ncols()), found: (x.len(), 1) });
-        }
-        let u = -self.k.row(0).iter().zip(x).map(|(k, x)| k * x).sum::<f64>();
-        Ok(Demand { action: Action::Force(u), region: None })
-    }
-}
-
-/// How the plant realises the law's demand.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Mode {
-    /// Ideal actuator: force saturated at `u_max` and held over the sample.
-    Active,
-    /// Semiactive damper: the coefficient from the damper rule is held over
-    /// the sample and the plant with spring and damper is integrated exactly,
-    /// so the force varies within the sample as a real damper's does.
-    Semiactive,
-    /// Semiactive, simplified: the damper force at the start of the sample
-    /// is held over the sample (as an active actuator would).
-    SemiactiveForceHeld,
-}
+use suspctl_core::Mode;
 
 /// A simulated trajectory over `steps` samples.
 #[derive(Debug, Clone, PartialEq)]
@@ -104,13 +20,14 @@ pub struct Trajectory {
     pub u_applied: Vec<f64>,
     /// Damping coefficient per sample, N s/m; `None` in active mode.
     pub f: Option<Vec<f64>>,
-    /// Active region per sample (1-based); `None` entries for laws without regions.
-    pub region: Vec<Option<usize>>,
+    /// Region per sample, 1-based; `suspctl_core::OUTSIDE` (0) outside every
+    /// region, in a table's fail-safe, and for laws without regions.
+    pub region: Vec<usize>,
 }
 
 impl Trajectory {
     /// Validates the inputs every simulation shares and returns the empty record.
-    fn begin(model: &dyn QuarterCar, x0: &[f64], steps: usize, mode: Mode) -> Result<Self> {
+    fn begin(model: &dyn Model, x0: &[f64], steps: usize, mode: Mode) -> Result<Self> {
         let n = model.order();
         model.params().validate()?;
         if x0.len() != n {
@@ -131,7 +48,7 @@ impl Trajectory {
     }
 
     /// Appends sample `k`; a non-finite next state is divergence.
-    fn record(&mut self, k: usize, target: f64, applied: f64, region: Option<usize>, x: &DVector<f64>) -> Result<()> {
+    fn record(&mut self, k: usize, target: f64, applied: f64, region: usize, x: &DVector<f64>) -> Result<()> {
         if !x.iter().all(|v| v.is_finite()) {
             return Err(DesignError::NoConvergence(format!("simulation diverged at step {k}")));
         }
@@ -146,31 +63,29 @@ impl Trajectory {
 /// One sample of the plant: the saturated force `u_sat` (active) or the
 /// damper at coefficient `f` (semiactive modes); returns the force applied
 /// at the sample start and the next state.
-fn advance(model: &dyn QuarterCar, g: &DMatrix<f64>, h: &DMatrix<f64>, x: &DVector<f64>, mode: Mode, u_sat: f64, f: Option<f64>) -> Result<(f64, DVector<f64>)> {
-    let Some(f) = f.filter(|_| mode != Mode::Active) else {
+fn advance(model: &dyn Model, g: &DMatrix<f64>, h: &DMatrix<f64>, x: &DVector<f64>, mode: Mode, u_sat: f64, f: Option<f64>) -> Result<(f64, DVector<f64>)> {
+    let Some(f) = f.filter(|_| mode.is_semiactive()) else {
         return Ok((u_sat, g * x + h * u_sat));
     };
-    let (d, v) = model.suspension().deflection(x.as_slice()).ok_or(DesignError::Invalid { name: "x", reason: "too short".into() })?;
+    let (d, v) = model.deflection(x.as_slice());
     let u = model.params().damper()?.force(f, d, v)?;
     let next = if mode == Mode::Semiactive { (model.passive_a(f) * model.params().sample_time).exp() * x } else { g * x + h * u };
     Ok((u, next))
 }
 
 /// Simulates the on-line controller of a table (the exact bytes a firmware
-/// runs) on `model`: each sample it measures `y = C x` (the model's
-/// `measurement`, noise-free), steps the controller from a zero estimate,
-/// and applies its command. The table's own damper mode decides what it
-/// commands; `mode` decides how the plant realises it.
-pub fn simulate_table(model: &dyn QuarterCar, ctl: &suspctl_core::Controller<'_, f64>, x0: &[f64], steps: usize, mode: Mode) -> Result<Trajectory> {
-    if ctl.header().suspension != model.suspension() {
-        return Err(DesignError::Invalid {
-            name: "table",
-            reason: format!("made for a model of order {}, not {}", ctl.header().suspension.order(), model.order()),
-        });
+/// runs) on `model`: each sample it measures `y = C x` (the model's `C`,
+/// noise-free), steps the controller from a zero estimate, and applies its
+/// command. The table's mode decides both what it commands and how the
+/// plant realises it.
+pub fn simulate_table(model: &dyn Model, ctl: &suspctl_core::Controller<'_, f64>, x0: &[f64], steps: usize) -> Result<Trajectory> {
+    if ctl.header().n != model.order() {
+        return Err(DesignError::Invalid { name: "table", reason: format!("made for {} states, the model has {}", ctl.header().n, model.order()) });
     }
+    let mode = ctl.header().mode;
     let mut tr = Trajectory::begin(model, x0, steps, mode)?;
     let (g, h) = model.discretize()?;
-    let c = model.measurement();
+    let c = model.c();
     let mut x = DVector::from_column_slice(x0);
     let mut st = suspctl_core::State::<f64>::default();
     for k in 0..steps {
@@ -181,22 +96,23 @@ pub fn simulate_table(model: &dyn QuarterCar, ctl: &suspctl_core::Controller<'_,
         }
         let (u, next) = advance(model, &g, &h, &x, mode, cmd.u_target, Some(cmd.f))?;
         x = next;
-        tr.record(k, cmd.u_target, u, Some(cmd.region), &x)?;
+        tr.record(k, cmd.u_target, u, cmd.region, &x)?;
     }
     Ok(tr)
 }
 
-/// Simulates `law` on `model` from `x0` for `steps` samples of the model's period.
-pub fn simulate(model: &dyn QuarterCar, law: &dyn ControlLaw, x0: &[f64], steps: usize, mode: Mode) -> Result<Trajectory> {
+/// Simulates `law` on `model` from `x0` for `steps` samples of the model's
+/// period; `mode` (default [`Mode::Semiactive`]) decides how the plant
+/// realises the law's demand.
+pub fn simulate(model: &dyn Model, law: &dyn ControlLaw, x0: &[f64], steps: usize, mode: Mode) -> Result<Trajectory> {
     let p = *model.params();
     let mut tr = Trajectory::begin(model, x0, steps, mode)?;
     let damper = p.damper()?;
     let (g, h) = model.discretize()?;
-    let susp = model.suspension();
     let mut x = DVector::from_column_slice(x0);
     for k in 0..steps {
         let demand = law.demand(x.as_slice())?;
-        let (d, v) = susp.deflection(x.as_slice()).ok_or(DesignError::Invalid { name: "x", reason: "too short".into() })?;
+        let (d, v) = model.deflection(x.as_slice());
         let target = match demand.action {
             Action::Force(u) => u,
             Action::Coefficient(f) => {

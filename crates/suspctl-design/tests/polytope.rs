@@ -1,6 +1,7 @@
 //! Polytope LPs and the maximal output admissible set against closed forms.
 
 use nalgebra::{dmatrix, dvector, DMatrix};
+use suspctl_design::geometry::*;
 use suspctl_design::*;
 
 #[test]
@@ -32,8 +33,11 @@ fn cut_and_vertices() {
     for corner in [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]] {
         assert!(v.iter().any(|p| (p[0] - corner[0]).abs() < 1e-12 && (p[1] - corner[1]).abs() < 1e-12));
     }
-    // Cut outside the cube is empty.
-    assert_eq!(cube.cut(&[(2, 2.0)]).unwrap().rows(), 0);
+    // A cut outside the cube is the empty set (not a polytope without rows,
+    // which would be the whole plane), and has no vertices.
+    let empty = cube.cut(&[(2, 2.0)]).unwrap();
+    assert!(empty.is_empty().unwrap() && !empty.contains_point(&[0.5, 0.5], 1e-9));
+    assert!(empty.vertices_2d().unwrap().is_empty());
 }
 
 #[test]

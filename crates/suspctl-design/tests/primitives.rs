@@ -1,6 +1,7 @@
 //! Control primitives against closed forms and residual identities.
 
 use nalgebra::DMatrix;
+use suspctl_design::control::*;
 use suspctl_design::*;
 
 fn m(r: usize, c: usize, v: &[f64]) -> DMatrix<f64> {
@@ -44,13 +45,13 @@ fn scalar_dare_closed_form() {
 #[test]
 fn dare_residual_on_paper_models() {
     for (model, q) in [
-        (&QuarterCar4::default() as &dyn QuarterCar, DMatrix::from_diagonal(&nalgebra::dvector![1e6, 1e6, 1e4, 1e4])),
-        (&QuarterCar2::default() as &dyn QuarterCar, DMatrix::from_diagonal(&nalgebra::dvector![1e6, 1e4])),
+        (&QuarterCar4::default() as &dyn Model, DMatrix::from_diagonal(&nalgebra::dvector![1e6, 1e6, 1e4, 1e4])),
+        (&QuarterCar2::default() as &dyn Model, DMatrix::from_diagonal(&nalgebra::dvector![1e6, 1e4])),
     ] {
         let (g, h) = model.discretize().unwrap();
         let r = m(1, 1, &[1.0]);
         let lqr = dlqr(&g, &h, &q, &r).unwrap();
-        let res = linalg::riccati_residual(&g, &h, &q, &r, &lqr.s);
+        let res = riccati_residual(&g, &h, &q, &r, &lqr.s);
         assert!(res < 1e-9 * lqr.s.norm(), "residual {res}");
         assert!(lqr.e.iter().all(|l| l.norm() < 1.0));
     }

@@ -1,7 +1,10 @@
 //! The simulator against closed forms and its own contract (bounds, records).
 
 use nalgebra::DMatrix;
-use suspctl_design::*;
+use suspctl_core::Mode;
+use suspctl_design::laws::{ClippedLqr, Passive};
+use suspctl_design::sim::simulate;
+use suspctl_design::{DesignError, Model, Params, QuarterCar2, QuarterCar4};
 
 #[test]
 fn semiactive_passive_matches_damped_oscillator() {
@@ -9,7 +12,7 @@ fn semiactive_passive_matches_damped_oscillator() {
     let car = QuarterCar2::default();
     let (ms, k, f) = (288.90_f64, 14345.0_f64, 1500.0_f64);
     let x0 = [0.01, 0.1];
-    let tr = simulate(&car, &Passive { f }, &x0, 200, Mode::Semiactive).unwrap();
+    let tr = simulate(&car, &Passive::new(f).unwrap(), &x0, 200, Mode::Semiactive).unwrap();
     let sigma = f / (2.0 * ms);
     let wd = (k / ms - sigma * sigma).sqrt();
     let (c1, c2) = (x0[0], (x0[1] + sigma * x0[0]) / wd);
@@ -26,17 +29,38 @@ fn lqr_force_and_coefficient_stay_in_bounds() {
     let q4 = DMatrix::from_diagonal(&nalgebra::dvector![1e11, 1e11, 1e9, 1e9]);
     let car = QuarterCar4::default();
     let law = ClippedLqr::design(&car, &q4, &DMatrix::from_element(1, 1, 1.0)).unwrap();
-    for mode in [Mode::Active, Mode::Semiactive, Mode::SemiactiveForceHeld] {
-        let tr = simulate(&car, &law, &car.paper_x0(), 300, mode).unwrap();
-        assert!(tr.u_applied.iter().all(|u| u.abs() <= 3000.0 || mode != Mode::Active));
-        if let Some(f) = &tr.f {
-            assert!(f.iter().all(|&v| (800.0..=3000.0).contains(&v)));
-        }
+    for mode in Mode::ALL {
+        let tr = simulate(&car, &law, &car.x0(), 300, mode).unwrap();
         assert_eq!(tr.x.len(), 301);
         assert_eq!(tr.u_target.len(), 300);
+        // The target is the unclipped LQR force of the recorded state.
+        for (x, u) in tr.x.iter().zip(&tr.u_target) {
+            let lqr: f64 = -law.k().iter().zip(x).map(|(k, x)| k * x).sum::<f64>();
+            assert!((u - lqr).abs() <= 1e-9 * lqr.abs().max(1.0), "{mode:?}");
+        }
+        match &tr.f {
+            None => {
+                assert_eq!(mode, Mode::Active);
+                // Active: the target saturated at u_max is what the plant gets.
+                for (a, u) in tr.u_applied.iter().zip(&tr.u_target) {
+                    assert_eq!(*a, u.clamp(-3000.0, 3000.0));
+                }
+            }
+            Some(f) => {
+                assert_ne!(mode, Mode::Active);
+                // Semiactive: f in range, and the force applied at the sample start
+                // is the spring-plus-damper force -(k_s d + f v) of the state.
+                for ((x, fk), a) in tr.x.iter().zip(f).zip(&tr.u_applied) {
+                    assert!((800.0..=3000.0).contains(fk), "{mode:?}: f = {fk}");
+                    let (d, v) = (x[1] - x[0], x[3] - x[2]);
+                    let force = -(14345.0 * d + fk * v);
+                    assert!((a - force).abs() <= 1e-9 * force.abs().max(1.0), "{mode:?}: {a} vs {force}");
+                }
+            }
+        }
     }
     // Active: the clipped LQR saturates at the start (|K x0| > u_max) and settles.
-    let tr = simulate(&car, &law, &car.paper_x0(), 300, Mode::Active).unwrap();
+    let tr = simulate(&car, &law, &car.x0(), 300, Mode::Active).unwrap();
     assert!(tr.u_target[0].abs() > 3000.0);
     assert_eq!(tr.u_applied[0].abs(), 3000.0);
     assert!(tr.x.last().unwrap().iter().all(|v| v.abs() < 1e-3));
@@ -46,7 +70,7 @@ fn lqr_force_and_coefficient_stay_in_bounds() {
 fn semiactive_force_held_step_matches_zoh() {
     let car = QuarterCar2::default();
     let (g, h) = car.discretize().unwrap();
-    let tr = simulate(&car, &Passive { f: 1000.0 }, &[0.01, 0.1], 1, Mode::SemiactiveForceHeld).unwrap();
+    let tr = simulate(&car, &Passive::new(1000.0).unwrap(), &[0.01, 0.1], 1, Mode::SemiactiveForceHeld).unwrap();
     let u = -(14345.0 * 0.01 + 1000.0 * 0.1);
     assert!((tr.u_applied[0] - u).abs() < 1e-12);
     let x1 = &g * DMatrix::from_column_slice(2, 1, &[0.01, 0.1]) + &h * u;
@@ -56,11 +80,11 @@ fn semiactive_force_held_step_matches_zoh() {
 #[test]
 fn simulate_rejects_bad_input() {
     let car = QuarterCar2::default();
-    let p = Passive { f: 1500.0 };
+    let p = Passive::new(1500.0).unwrap();
     assert!(matches!(simulate(&car, &p, &[0.0; 3], 10, Mode::Active), Err(DesignError::Shape { name: "x0", .. })));
     assert!(matches!(simulate(&car, &p, &[f64::NAN, 0.0], 10, Mode::Active), Err(DesignError::NonFinite { name: "x0" })));
     assert!(matches!(simulate(&car, &p, &[0.0, 0.0], 0, Mode::Active), Err(DesignError::Invalid { name: "steps", .. })));
-    let bad = Passive { f: 100.0 };
+    let bad = Passive::new(100.0).unwrap();
     assert!(matches!(simulate(&car, &bad, &[0.0, 0.0], 10, Mode::Semiactive), Err(DesignError::Invalid { .. })));
     let params = Params { body_mass: -1.0, ..Params::default() };
     assert!(matches!(QuarterCar2::new(params), Err(DesignError::Invalid { name: "body_mass", .. })));

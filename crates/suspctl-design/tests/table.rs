@@ -4,32 +4,24 @@
 use nalgebra::DVector;
 use proptest::prelude::*;
 use suspctl_core::table::{HEADER, MAX_STATES};
-use suspctl_core::{Controller, DamperMode, State, StepStatus, TableError};
-use suspctl_design::*;
+use suspctl_core::table::TableError;
+use suspctl_core::{Controller, Mode, State, StepStatus};
+use suspctl_design::export::{observer_gain, rust_source, write_table, AlignedBytes, Float};
+use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings};
+use suspctl_design::{Model, QuarterCar2, QuarterCar4};
 
-/// Copies `bytes` into an 8-byte aligned buffer (as firmware flash or a Python load would).
-fn aligned(bytes: &[u8]) -> Vec<u64> {
-    let mut v = vec![0u64; bytes.len().div_ceil(8)];
-    bytemuck::cast_slice_mut::<u64, u8>(&mut v)[..bytes.len()].copy_from_slice(bytes);
-    v
-}
-
-fn view(buf: &[u64], len: usize) -> &[u8] {
-    &bytemuck::cast_slice::<u64, u8>(buf)[..len]
-}
-
-fn paper_tables(float: Float) -> Vec<(String, Box<dyn QuarterCar>, Vec<u8>)> {
+fn paper_tables(float: Float) -> Vec<(String, Box<dyn Model>, Vec<u8>)> {
     let mut out = Vec::new();
-    let models: Vec<Box<dyn QuarterCar>> = vec![Box::new(QuarterCar2::default()), Box::new(QuarterCar4::default())];
+    let models: Vec<Box<dyn Model>> = vec![Box::new(QuarterCar2::default()), Box::new(QuarterCar4::default())];
     for model in models {
         let n = model.order();
-        let l = kalman_gain(model.as_ref(), None, None).unwrap();
-        let ogs = design_ogs(model.as_ref(), &OgsSettings::paper(model.as_ref())).unwrap();
-        let dvsc = design_dvsc(model.as_ref(), &DvscSettings::paper(n, DvscTime::Discrete).unwrap()).unwrap();
-        let a = write_table(model.as_ref(), ogs.tables(), &l, DamperMode::Semiactive, float).unwrap();
-        let b = write_table(model.as_ref(), dvsc.tables(), &l, DamperMode::Active, float).unwrap();
+        let l = observer_gain(model.as_ref(), None, None).unwrap();
+        let ogs = design_ogs(model.as_ref(), &OgsSettings::defaults(model.as_ref())).unwrap();
+        let dvsc = design_dvsc(model.as_ref(), &DvscSettings::paper(model.as_ref(), DvscTime::Discrete).unwrap()).unwrap();
+        let a = write_table(model.as_ref(), ogs.tables(), &l, Mode::Semiactive, float).unwrap();
+        let b = write_table(model.as_ref(), dvsc.tables(), &l, Mode::Active, float).unwrap();
         out.push((format!("ogs{n}"), model, a));
-        let model: Box<dyn QuarterCar> = if n == 2 { Box::new(QuarterCar2::default()) } else { Box::new(QuarterCar4::default()) };
+        let model: Box<dyn Model> = if n == 2 { Box::new(QuarterCar2::default()) } else { Box::new(QuarterCar4::default()) };
         out.push((format!("dvsc{n}"), model, b));
     }
     out
@@ -38,12 +30,12 @@ fn paper_tables(float: Float) -> Vec<(String, Box<dyn QuarterCar>, Vec<u8>)> {
 #[test]
 fn round_trip_gives_the_design_law() {
     for (name, model, blob) in paper_tables(Float::F64) {
-        let buf = aligned(&blob);
-        let ctl = Controller::<f64>::from_bytes(view(&buf, blob.len())).unwrap();
+        let buf = AlignedBytes::new(&blob);
+        let ctl = Controller::<f64>::from_bytes(&buf).unwrap();
         let n = model.order();
-        let c = model.measurement();
+        let c = model.c();
         // With a perfect prediction the innovation is zero and the law sees x itself.
-        let x0 = model.paper_x0();
+        let x0 = model.x0();
         for scale in [1.0, 0.5, 0.1, 0.01] {
             let x: Vec<f64> = x0.iter().map(|v| v * scale).collect();
             let y = &c * DVector::from_column_slice(&x);
@@ -63,13 +55,13 @@ fn observer_converges_in_closed_loop() {
     // Plant: exact ZOH of the 4th-order model; controller from x_hat = 0.
     let model = QuarterCar4::default();
     let (g, h) = model.discretize().unwrap();
-    let c = model.measurement();
-    let l = kalman_gain(&model, None, None).unwrap();
-    let dvsc = design_dvsc(&model, &DvscSettings::paper(4, DvscTime::Discrete).unwrap()).unwrap();
-    let blob = write_table(&model, dvsc.tables(), &l, DamperMode::Active, Float::F64).unwrap();
-    let buf = aligned(&blob);
-    let ctl = Controller::<f64>::from_bytes(view(&buf, blob.len())).unwrap();
-    let mut x = DVector::from_vec(model.paper_x0());
+    let c = model.c();
+    let l = observer_gain(&model, None, None).unwrap();
+    let dvsc = design_dvsc(&model, &DvscSettings::paper(&model, DvscTime::Discrete).unwrap()).unwrap();
+    let blob = write_table(&model, dvsc.tables(), &l, Mode::Active, Float::F64).unwrap();
+    let buf = AlignedBytes::new(&blob);
+    let ctl = Controller::<f64>::from_bytes(&buf).unwrap();
+    let mut x = DVector::from_vec(model.x0());
     let mut st = State::<f64>::default();
     let mut first_err = None;
     for k in 0..400 {
@@ -89,9 +81,9 @@ fn observer_converges_in_closed_loop() {
 #[test]
 fn every_truncation_is_rejected() {
     for (name, _, blob) in paper_tables(Float::F32).into_iter().take(2) {
-        let buf = aligned(&blob);
+        let buf = AlignedBytes::new(&blob);
         for len in 0..blob.len() {
-            let r = Controller::<f32>::from_bytes(view(&buf, len));
+            let r = Controller::<f32>::from_bytes(&buf[..len]);
             assert!(r.is_err(), "{name}: truncation at {len} accepted");
             if len >= HEADER {
                 assert_eq!(r.err(), Some(TableError::Truncated), "{name} at {len}");
@@ -100,8 +92,8 @@ fn every_truncation_is_rejected() {
         // One byte too many is rejected too.
         let mut long = blob.clone();
         long.push(0);
-        let buf = aligned(&long);
-        assert_eq!(Controller::<f32>::from_bytes(view(&buf, long.len())).err(), Some(TableError::TrailingBytes));
+        let buf = AlignedBytes::new(&long);
+        assert_eq!(Controller::<f32>::from_bytes(&buf).err(), Some(TableError::TrailingBytes));
     }
 }
 
@@ -112,8 +104,8 @@ fn every_header_byte_change_is_rejected() {
             for delta in [1u8, 0x80] {
                 let mut bad = blob.clone();
                 bad[at] = bad[at].wrapping_add(delta);
-                let buf = aligned(&bad);
-                let r = Controller::<f64>::from_bytes(view(&buf, bad.len()));
+                let buf = AlignedBytes::new(&bad);
+                let r = Controller::<f64>::from_bytes(&buf);
                 assert!(r.is_err(), "{name}: header byte {at} + {delta} accepted");
             }
         }
@@ -129,8 +121,8 @@ fn every_payload_bit_flip_is_rejected() {
             for bit in 0..8 {
                 let mut bad = blob.clone();
                 bad[at] ^= 1 << bit;
-                let buf = aligned(&bad);
-                match Controller::<f32>::from_bytes(view(&buf, bad.len())) {
+                let buf = AlignedBytes::new(&bad);
+                match Controller::<f32>::from_bytes(&buf) {
                     Err(TableError::Checksum { .. }) => {}
                     other => panic!("{name}: flip at byte {at} bit {bit}: {other:?}"),
                 }
@@ -142,14 +134,14 @@ fn every_payload_bit_flip_is_rejected() {
 #[test]
 fn wrong_type_and_alignment_are_rejected() {
     let (_, _, blob) = paper_tables(Float::F32).remove(0);
-    let buf = aligned(&blob);
-    let r = Controller::<f64>::from_bytes(view(&buf, blob.len()));
+    let buf = AlignedBytes::new(&blob);
+    let r = Controller::<f64>::from_bytes(&buf);
     assert_eq!(r.err(), Some(TableError::FloatType { expected: 8, found: 4 }));
     // Shift by one byte: misaligned.
     let mut shifted = vec![0u8];
     shifted.extend_from_slice(&blob);
-    let buf = aligned(&shifted);
-    let r = Controller::<f32>::from_bytes(&view(&buf, shifted.len())[1..]);
+    let buf = AlignedBytes::new(&shifted);
+    let r = Controller::<f32>::from_bytes(&buf[1..]);
     assert_eq!(r.err(), Some(TableError::Misaligned));
     let msg = TableError::Checksum { stored: 1, computed: 2 }.to_string();
     assert!(msg.contains("corrupted"), "{msg}");
@@ -158,10 +150,10 @@ fn wrong_type_and_alignment_are_rejected() {
 #[test]
 fn non_finite_measurements_fail_safe_without_poisoning() {
     let (_, model, blob) = paper_tables(Float::F64).remove(1);
-    let buf = aligned(&blob);
-    let ctl = Controller::<f64>::from_bytes(view(&buf, blob.len())).unwrap();
+    let buf = AlignedBytes::new(&blob);
+    let ctl = Controller::<f64>::from_bytes(&buf).unwrap();
     let mut st = State::<f64>::default();
-    st.x_hat[..2].copy_from_slice(&model.paper_x0());
+    st.x_hat[..2].copy_from_slice(&model.x0());
     for y in [[f64::NAN, 0.0], [0.0, f64::INFINITY], [f64::NEG_INFINITY, f64::NAN]] {
         let cmd = ctl.step(&mut st, y);
         assert_eq!(cmd.status, StepStatus::MeasurementFault);
@@ -192,9 +184,9 @@ proptest! {
 
     #[test]
     fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..600)) {
-        let buf = aligned(&bytes);
-        let _ = Controller::<f64>::from_bytes(view(&buf, bytes.len()));
-        let _ = Controller::<f32>::from_bytes(view(&buf, bytes.len()));
+        let buf = AlignedBytes::new(&bytes);
+        let _ = Controller::<f64>::from_bytes(&buf);
+        let _ = Controller::<f32>::from_bytes(&buf);
     }
 
     #[test]
@@ -203,8 +195,8 @@ proptest! {
         let mut bad = blobs[which].clone();
         let i = at % bad.len();
         bad[i] = val;
-        let buf = aligned(&bad);
-        let _ = Controller::<f64>::from_bytes(view(&buf, bad.len()));
+        let buf = AlignedBytes::new(&bad);
+        let _ = Controller::<f64>::from_bytes(&buf);
     }
 
     #[test]
@@ -214,8 +206,8 @@ proptest! {
         x0 in proptest::collection::vec(-1e3f64..1e3, MAX_STATES),
     ) {
         let blobs = BLOBS.with(|b| b.clone());
-        let buf = aligned(&blobs[which]);
-        let ctl = Controller::<f64>::from_bytes(view(&buf, blobs[which].len())).unwrap();
+        let buf = AlignedBytes::new(&blobs[which]);
+        let ctl = Controller::<f64>::from_bytes(&buf).unwrap();
         let mut st = State::<f64>::default();
         st.x_hat.copy_from_slice(&x0);
         for (a, b) in ys {

@@ -15,12 +15,13 @@
 //! the best margin is not positive (no `R_1` near the iterate exists), or at
 //! the round cap.
 
-use crate::dvsc::{nesting, DvscSettings, Subcontrollers};
-use crate::linalg::min_eig;
-use crate::model::QuarterCar;
-use crate::{linalg, DesignError, Result};
+use super::{nesting, DvscSettings, Subcontrollers};
+use crate::control::linalg::min_eig;
+use crate::control::lyap;
+use crate::solver::{csc, solve, Cone, Outcome};
+use crate::{DesignError, Model, Result};
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, PSDTriangleConeT, SolverStatus, SupportedConeT, ZeroConeT};
+use clarabel::solver::{NonnegativeConeT, PSDTriangleConeT, ZeroConeT};
 use nalgebra::{DMatrix, DVector};
 
 /// Settings of [`search_r1`].
@@ -63,7 +64,7 @@ fn svec(m: &DMatrix<f64>) -> Vec<f64> {
     triangle(m.nrows()).into_iter().map(|(i, j)| if i == j { m[(i, j)] } else { m[(i, j)] * std::f64::consts::SQRT_2 }).collect()
 }
 
-/// Rows of `A y + slack = b` for one LMI `F0 + sum y_i F_i >= 0`.
+/// One linear matrix inequality `F0 + sum y_i F_i >= 0` in the variables `y`.
 struct Lmi {
     f0: DMatrix<f64>,
     fi: Vec<DMatrix<f64>>,
@@ -90,7 +91,7 @@ fn violation(q1: &DMatrix<f64>, shapes: &[DMatrix<f64>], levels: &[f64], cover: 
 /// Searches an `R_1` for the dVSC of `settings` (its `r1` is ignored) that
 /// makes `Q_1 > 0`, puts every `cover` state inside `G_1` and nests every
 /// `G_{p+1}` in `G_p`, starting from the `R_1` whose `Q_1` is the identity.
-pub fn search_r1(model: &dyn QuarterCar, settings: &DvscSettings, search: &R1Search) -> Result<R1Outcome> {
+pub fn search_r1(model: &dyn Model, settings: &DvscSettings, search: &R1Search) -> Result<R1Outcome> {
     let n = model.order();
     if search.cover.iter().any(|x| x.len() != n || x.iter().any(|v| !v.is_finite())) {
         return Err(DesignError::Invalid { name: "cover", reason: format!("every state needs {n} finite entries") });
@@ -102,7 +103,7 @@ pub fn search_r1(model: &dyn QuarterCar, settings: &DvscSettings, search: &R1Sea
     let q1_basis: Vec<DMatrix<f64>> = tri.iter().map(|&ij| subs.q1(&basis(n, ij))).collect();
     let r_basis: Vec<Vec<DMatrix<f64>>> = (0..m).map(|p| q1_basis.iter().map(|q| subs.shape(p, q)).collect::<Result<_>>()).collect::<Result<_>>()?;
     // Start: Q_1 = I (continuous A_1 is stable, so this R_1 exists).
-    let mut r1 = linalg::lyap(&subs.a1.transpose(), &DMatrix::identity(n, n))?;
+    let mut r1 = lyap(&subs.a1.transpose(), &DMatrix::identity(n, n))?;
     for round in 0..=search.max_rounds {
         let (q1, shapes, levels) = subs.ellipsoids(&r1)?;
         let why = match violation(&q1, &shapes, &levels, &search.cover)? {
@@ -152,7 +153,7 @@ fn solve_round(n: usize, tri: &[(usize, usize)], margin: &[Lmi], slab: &[Lmi], c
     let nvar = nv + 1;
     let mut rows: Vec<Vec<f64>> = Vec::new();
     let mut b: Vec<f64> = Vec::new();
-    let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
+    let mut cones: Vec<Cone> = Vec::new();
     // trace(R_1) = trace of the iterate (fixes the scale).
     rows.push((0..nvar).map(|i| if i < nv && tri[i].0 == tri[i].1 { 1.0 } else { 0.0 }).collect());
     b.push(trace);
@@ -183,21 +184,13 @@ fn solve_round(n: usize, tri: &[(usize, usize)], margin: &[Lmi], slab: &[Lmi], c
         }
         cones.push(PSDTriangleConeT(k));
     }
-    let a = CscMatrix::from(rows.iter().map(|r| r.as_slice()));
+    let a = csc(&DMatrix::from_row_iterator(rows.len(), nvar, rows.iter().flatten().copied()));
     let p = CscMatrix::<f64>::zeros((nvar, nvar));
     let mut q = vec![0.0; nvar];
     q[nv] = -1.0;
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .max_iter(300)
-        .build()
-        .map_err(|e| DesignError::NoConvergence(format!("Clarabel settings: {e:?}")))?;
-    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| DesignError::NoConvergence(format!("Clarabel setup: {e:?}")))?;
-    solver.solve();
-    let sol = &solver.solution;
-    match sol.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(Some((sol.x[..nv].to_vec(), sol.x[nv]))),
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Ok(None),
-        s => Err(DesignError::NoConvergence(format!("R_1 search SDP not solved: Clarabel status {s:?}"))),
+    match solve(&p, &q, &a, &b, &cones, 300, "R_1 search SDP")? {
+        Outcome::Solved { x, .. } => Ok(Some((x[..nv].to_vec(), x[nv]))),
+        Outcome::Infeasible => Ok(None),
+        Outcome::Unbounded => Err(DesignError::NoConvergence("R_1 search SDP unbounded despite s <= 1".into())),
     }
 }

@@ -1,9 +1,7 @@
-//! H-polytopes `{x : A x <= b}` and the LPs on them (Clarabel), and the
-//! maximal output admissible set of Gilbert & Tan (1991).
+//! H-polytopes `{x : A x <= b}` with unit-norm rows, and the LPs on them.
 
+use crate::solver::{lp_max, LpMax};
 use crate::{DesignError, Result};
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus};
 use nalgebra::{DMatrix, DVector};
 
 /// Absolute slack, after row normalisation, below which an LP bound counts
@@ -11,47 +9,13 @@ use nalgebra::{DMatrix, DVector};
 pub const LP_TOL: f64 = 1e-7;
 
 /// A convex polytope (possibly unbounded polyhedron) `{x : A x <= b}`.
+///
+/// Invariant: every row of `A` has unit Euclidean norm, so slacks and
+/// tolerances are distances. The fields are private to keep it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Polytope {
-    /// Facet normals, one row per inequality.
-    pub a: DMatrix<f64>,
-    /// Facet offsets.
-    pub b: DVector<f64>,
-}
-
-/// The outcome of maximising `c' x` over a polyhedron.
-#[derive(Debug, Clone, PartialEq)]
-pub enum LpMax {
-    /// Attained at `x` with value `c' x`.
-    Optimal(f64, DVector<f64>),
-    /// The polyhedron is empty.
-    Infeasible,
-    /// `c' x` is unbounded above.
-    Unbounded,
-}
-
-/// Maximises `c' x` subject to `A x <= b` with Clarabel.
-pub fn lp_max(c: &DVector<f64>, a: &DMatrix<f64>, b: &DVector<f64>) -> Result<LpMax> {
-    let n = c.len();
-    let p = CscMatrix::<f64>::zeros((n, n));
-    let q: Vec<f64> = c.iter().map(|v| -v).collect();
-    let am = CscMatrix::from(a.row_iter().map(|r| r.iter().copied().collect::<Vec<_>>()).collect::<Vec<_>>().iter().map(|r| r.as_slice()));
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .max_iter(200)
-        .build()
-        .map_err(|e| DesignError::NoConvergence(format!("Clarabel settings: {e:?}")))?;
-    let cones = [NonnegativeConeT(a.nrows())];
-    let mut solver = DefaultSolver::new(&p, &q, &am, b.as_slice(), &cones, settings)
-        .map_err(|e| DesignError::NoConvergence(format!("Clarabel setup: {e:?}")))?;
-    solver.solve();
-    let sol = &solver.solution;
-    match sol.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(LpMax::Optimal(-sol.obj_val, DVector::from_column_slice(&sol.x))),
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => Ok(LpMax::Infeasible),
-        SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => Ok(LpMax::Unbounded),
-        s => Err(DesignError::NoConvergence(format!("LP not solved: Clarabel status {s:?}"))),
-    }
+    a: DMatrix<f64>,
+    b: DVector<f64>,
 }
 
 impl Polytope {
@@ -78,6 +42,15 @@ impl Polytope {
         Ok(Self { a, b })
     }
 
+    /// The empty set in n dimensions, as the two rows `x_1 <= -1`, `-x_1 <= -1`
+    /// (no rows at all would be the whole space).
+    fn empty_set(n: usize) -> Self {
+        let mut a = DMatrix::zeros(2, n);
+        a[(0, 0)] = 1.0;
+        a[(1, 0)] = -1.0;
+        Polytope { a, b: DVector::from_element(2, -1.0) }
+    }
+
     /// The box `lo <= x <= hi`.
     pub fn from_box(lo: &[f64], hi: &[f64]) -> Result<Self> {
         let n = lo.len();
@@ -93,6 +66,16 @@ impl Polytope {
             b[2 * i + 1] = -lo[i];
         }
         Self::new(a, b)
+    }
+
+    /// Facet normals, one unit-norm row per inequality.
+    pub fn a(&self) -> &DMatrix<f64> {
+        &self.a
+    }
+
+    /// Facet offsets (distances from the origin along the normals).
+    pub fn b(&self) -> &DVector<f64> {
+        &self.b
     }
 
     /// Space dimension n.
@@ -180,7 +163,7 @@ impl Polytope {
                 LpMax::Optimal(v, _) if v <= self.b[row] + LP_TOL => {
                     keep.remove(i);
                 }
-                LpMax::Infeasible => return Ok(Polytope { a: DMatrix::zeros(0, self.dim()), b: DVector::zeros(0) }),
+                LpMax::Infeasible => return Ok(Polytope::empty_set(self.dim())),
                 _ => i += 1,
             }
         }
@@ -200,7 +183,7 @@ impl Polytope {
         // Rows that vanish in the cut are either always true or make it empty.
         let live: Vec<usize> = (0..a.nrows()).filter(|&r| a.row(r).norm() > 1e-12).collect();
         if (0..a.nrows()).any(|r| !live.contains(&r) && b[r] < -LP_TOL) {
-            return Ok(Polytope { a: DMatrix::zeros(0, free.len()), b: DVector::zeros(0) });
+            return Ok(Polytope::empty_set(free.len()));
         }
         Polytope::new(a.select_rows(&live), DVector::from_iterator(live.len(), live.iter().map(|&r| b[r])))
     }
@@ -227,70 +210,4 @@ impl Polytope {
         v.sort_by(|p, q| (p[1] - cy).atan2(p[0] - cx).total_cmp(&(q[1] - cy).atan2(q[0] - cx)));
         Ok(v)
     }
-}
-
-/// Settings of [`max_output_admissible`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct MoasSettings {
-    /// Slack (after row normalisation) within which a new constraint counts
-    /// as implied. Default [`LP_TOL`].
-    pub tol: f64,
-    /// Largest horizon `t` tried before giving up with an error. Default 2000.
-    pub max_steps: usize,
-}
-
-impl Default for MoasSettings {
-    fn default() -> Self {
-        Self { tol: LP_TOL, max_steps: 2000 }
-    }
-}
-
-/// The maximal output admissible set `O = {x : C A^t x <= d for all t >= 0}`
-/// of `x+ = A x` (Gilbert & Tan 1991), irredundant, with the horizon `t*` at
-/// which it was finitely determined: constraints up to `t*` are added until
-/// every row of `C A^(t*+1)` is implied (one LP per row).
-///
-/// Needs `d > 0` (the origin strictly admissible) and a Schur-stable `A`
-/// (both checked), which make the set finitely determined; if the horizon
-/// still exceeds `max_steps` a `NoConvergence` error says so.
-pub fn max_output_admissible(a: &DMatrix<f64>, c: &DMatrix<f64>, d: &DVector<f64>, settings: MoasSettings) -> Result<(Polytope, usize)> {
-    let n = crate::check::square("A", a)?;
-    if c.ncols() != n || c.nrows() != d.len() || c.nrows() == 0 {
-        return Err(DesignError::Shape { name: "C", expected: format!("px{n} with p = len(d)"), found: c.shape() });
-    }
-    if d.iter().any(|&v| !(v > 0.0 && v.is_finite())) {
-        return Err(DesignError::Invalid { name: "d", reason: "every bound must be finite and > 0 (origin strictly admissible)".into() });
-    }
-    let rho = crate::linalg::spectral_radius(a)?;
-    if rho >= 1.0 {
-        return Err(DesignError::Invalid { name: "A", reason: format!("must be Schur stable for a finitely determined set (spectral radius {rho:.6})") });
-    }
-    let mut set = Polytope::new(c.clone(), d.clone())?;
-    let mut cat = c * a;
-    for t in 1..=settings.max_steps {
-        let next = Polytope::new(cat.clone(), d.clone())?;
-        let mut implied = true;
-        for i in 0..next.rows() {
-            match set.maximize(&next.a.row(i).transpose())? {
-                LpMax::Optimal(v, _) if v <= next.b[i] + settings.tol => {}
-                LpMax::Infeasible => return Err(DesignError::Invalid { name: "d", reason: "the constraint set is empty".into() }),
-                _ => {
-                    implied = false;
-                    break;
-                }
-            }
-        }
-        if implied {
-            return Ok((set.minimal()?, t - 1));
-        }
-        set = set.intersect(&next)?;
-        if t % 25 == 0 {
-            set = set.minimal()?; // keep the LPs small on long horizons
-        }
-        cat = &cat * a;
-    }
-    Err(DesignError::NoConvergence(format!(
-        "maximal output admissible set not finitely determined within {} steps (is the loop stable?)",
-        settings.max_steps
-    )))
 }

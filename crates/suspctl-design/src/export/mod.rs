@@ -1,11 +1,12 @@
-//! Export of designed controllers to the on-line table format of
-//! `suspctl_core::table`, as bytes or as Rust source, with the observer.
+//! The on-line tables of `suspctl_core::table`: writing them from a law and
+//! a model (with its observer), Rust source for a firmware to `include!`,
+//! and the 8-byte aligned buffer the core reads them from.
 
-use crate::model::QuarterCar;
-use crate::{check, linalg, DesignError, Dvsc, Ogs, Result};
-use nalgebra::DMatrix;
-use suspctl_core::table::{crc32, padded, payload_len, HEADER, MAGIC, MEASUREMENTS, VERSION};
-use suspctl_core::{DamperMode, Damper, LawKind};
+use crate::control::kalman_gain;
+use crate::{check, DesignError, Model, Result};
+use nalgebra::{DMatrix, DVector};
+use suspctl_core::table::{crc32, padded, payload_len, LawKind, HEADER, MAGIC, MAX_STATES, MEASUREMENTS, VERSION};
+use suspctl_core::{Damper, Mode};
 
 /// Float type of an exported table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -14,6 +15,33 @@ pub enum Float {
     F32,
     /// 8-byte IEEE floats.
     F64,
+}
+
+impl Float {
+    /// Bytes per float.
+    pub const fn bytes(self) -> usize {
+        match self {
+            Float::F32 => 4,
+            Float::F64 => 8,
+        }
+    }
+
+    /// The Rust type name (`f32`, `f64`), also the Python `dtype` name.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Float::F32 => "f32",
+            Float::F64 => "f64",
+        }
+    }
+
+    /// The float type of a name (`f32`/`float32`, `f64`/`float64`).
+    pub fn from_name(name: &str) -> Result<Self> {
+        match name {
+            "f32" | "float32" => Ok(Float::F32),
+            "f64" | "float64" => Ok(Float::F64),
+            _ => Err(DesignError::Invalid { name: "dtype", reason: format!("must be 'f32' or 'f64', got {name:?}") }),
+        }
+    }
 }
 
 /// The arrays of a switching law, in the core's layouts.
@@ -47,58 +75,50 @@ pub enum LawTables<'a> {
     },
 }
 
-impl Ogs {
-    /// The law arrays for export.
-    pub fn tables(&self) -> LawTables<'_> {
-        LawTables::Polytopes {
-            starts: &self.starts,
-            facets: &self.facets,
-            offsets: &self.offsets,
-            gains: &self.gains_flat,
-            nested: self.nested.iter().all(|&b| b),
-            symmetric: self.symmetric,
-        }
-    }
-}
-
-impl Dvsc {
-    /// The law arrays for export.
-    pub fn tables(&self) -> LawTables<'_> {
-        LawTables::Ellipsoids { shapes: &self.shapes_flat, levels: &self.levels, gains: &self.gains_flat, nested: self.nested() }
-    }
-}
-
 /// Default measurement noise std: deflection 0.1 mm, body velocity 1 mm/s.
 pub const DEFAULT_MEASUREMENT_STD: [f64; 2] = [1e-4, 1e-3];
 /// Default process noise: a force disturbance of 100 N std through `H`.
 pub const DEFAULT_FORCE_STD: f64 = 100.0;
 
-/// Steady-state Kalman gain in filter form, `L = P C' (C P C' + V)^-1`,
-/// with `P` the stabilising solution of the filter DARE for `(G', C', W, V)`.
-/// `w` (n x n, PSD) and `v` (2 x 2, PD) are the process and measurement
-/// noise covariances; `None` takes the documented defaults.
-pub fn kalman_gain(model: &dyn QuarterCar, w: Option<&DMatrix<f64>>, v: Option<&DMatrix<f64>>) -> Result<DMatrix<f64>> {
+/// The observer gain of a table: [`kalman_gain`] on the model's ZOH
+/// discretisation and measurement `C`, with process noise `W` (n x n) and
+/// measurement noise `V` (2 x 2); `None` takes the documented defaults
+/// ([`DEFAULT_FORCE_STD`] through `H`, plus 1e-14 I; [`DEFAULT_MEASUREMENT_STD`]).
+pub fn observer_gain(model: &dyn Model, w: Option<&DMatrix<f64>>, v: Option<&DMatrix<f64>>) -> Result<DMatrix<f64>> {
     let n = model.order();
     let (g, h) = model.discretize()?;
-    let c = model.measurement();
-    let w = match w {
-        Some(w) => {
-            check::shape("W", w, n, n, "like the state")?;
-            w.clone()
-        }
-        None => &h * h.transpose() * DEFAULT_FORCE_STD.powi(2) + DMatrix::identity(n, n) * 1e-14,
-    };
-    let v = match v {
-        Some(v) => {
-            check::shape("V", v, MEASUREMENTS, MEASUREMENTS, "one per measurement")?;
-            v.clone()
-        }
-        None => DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(2, DEFAULT_MEASUREMENT_STD.iter().map(|s| s * s))),
-    };
-    let p = linalg::dare(&g.transpose(), &c.transpose(), &w, &v).map_err(|e| e.renamed("Q", "W").renamed("R", "V"))?;
-    let s = &c * &p * c.transpose() + &v;
-    let sinv = s.try_inverse().ok_or_else(|| DesignError::Singular("C P C' + V is singular".into()))?;
-    Ok(&p * c.transpose() * sinv)
+    let w = w.cloned().unwrap_or_else(|| &h * h.transpose() * DEFAULT_FORCE_STD.powi(2) + DMatrix::identity(n, n) * 1e-14);
+    let v = v.cloned().unwrap_or_else(|| DMatrix::from_diagonal(&DVector::from_iterator(2, DEFAULT_MEASUREMENT_STD.iter().map(|s| s * s))));
+    kalman_gain(&g, &model.c(), &w, &v)
+}
+
+/// A table's bytes in an 8-byte aligned buffer, as the core reads them (a
+/// firmware's flash is aligned by the generated `#[repr(align(8))]`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct AlignedBytes {
+    words: Vec<u64>,
+    len: usize,
+}
+
+impl AlignedBytes {
+    /// A copy of `bytes`, 8-byte aligned.
+    pub fn new(bytes: &[u8]) -> Self {
+        let mut words = vec![0u64; bytes.len().div_ceil(8)];
+        bytemuck::cast_slice_mut::<u64, u8>(&mut words)[..bytes.len()].copy_from_slice(bytes);
+        Self { words, len: bytes.len() }
+    }
+
+    /// The bytes (aligned to 8).
+    pub fn as_bytes(&self) -> &[u8] {
+        &bytemuck::cast_slice::<u64, u8>(&self.words)[..self.len]
+    }
+}
+
+impl std::ops::Deref for AlignedBytes {
+    type Target = [u8];
+    fn deref(&self) -> &[u8] {
+        self.as_bytes()
+    }
 }
 
 fn put(out: &mut Vec<u8>, v: &[f64], float: Float) {
@@ -109,45 +129,45 @@ fn put(out: &mut Vec<u8>, v: &[f64], float: Float) {
             Float::F64 => out.extend_from_slice(&x.to_le_bytes()),
         }
     }
-    out.resize(start + padded(v.len(), float_bytes(float)), 0);
-}
-
-fn float_bytes(f: Float) -> usize {
-    match f {
-        Float::F32 => 4,
-        Float::F64 => 8,
-    }
+    out.resize(start + padded(v.len(), float.bytes()), 0);
 }
 
 fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
     m.transpose().iter().copied().collect()
 }
 
-/// Writes a table for `law` on `model` with observer gain `l` (n x 2).
-pub fn write_table(model: &dyn QuarterCar, law: LawTables<'_>, l: &DMatrix<f64>, mode: DamperMode, float: Float) -> Result<Vec<u8>> {
+/// Writes a table (`suspctl_core::table` layout) for `law` on `model` with
+/// observer gain `l` (n x 2, e.g. [`observer_gain`]) and the given mode.
+pub fn write_table(model: &dyn Model, law: LawTables<'_>, l: &DMatrix<f64>, mode: Mode, float: Float) -> Result<Vec<u8>> {
     let n = model.order();
+    if n == 0 || n > MAX_STATES {
+        return Err(DesignError::Invalid { name: "model", reason: format!("tables hold 1 to {MAX_STATES} states, the model has {n}") });
+    }
     check::shape("L", l, n, MEASUREMENTS, "observer gain, n x 2")?;
     let p = model.params();
     let (g, h) = model.discretize()?;
-    let c = model.measurement();
+    let c = model.c();
+    check::shape("C (model measurement)", &c, MEASUREMENTS, n, "2 measurements")?;
+    let (cd, cv) = model.deflection_rows();
     let (kind, m, rows, flags) = match law {
         LawTables::Polytopes { starts, nested, symmetric, .. } => {
             (LawKind::Polytopes, starts.len() - 1, *starts.last().unwrap_or(&0) as usize, u32::from(nested) | u32::from(symmetric) << 1)
         }
         LawTables::Ellipsoids { levels, nested, .. } => (LawKind::Ellipsoids, levels.len(), 0, u32::from(nested)),
     };
-    let fb = float_bytes(float);
+    let fb = float.bytes();
     let payload = payload_len(fb, kind, n, m, rows);
     let mut out = Vec::with_capacity(HEADER + payload);
     out.extend_from_slice(&MAGIC);
     out.extend_from_slice(&VERSION.to_le_bytes());
-    out.extend_from_slice(&[fb as u8, kind as u8, model.suspension().code(), n as u8, MEASUREMENTS as u8, mode as u8]);
+    out.extend_from_slice(&[fb as u8, kind as u8, 0, n as u8, MEASUREMENTS as u8, mode as u8]);
     for v in [m as u32, rows as u32, 0, flags, payload as u32, 0] {
         out.extend_from_slice(&v.to_le_bytes());
     }
     out.resize(HEADER, 0);
     let tol = Damper::<f64>::DEFAULT_RATE_TOLERANCE;
     put(&mut out, &[p.u_max, p.f_min, p.f_max, p.spring_stiffness, tol], float);
+    put(&mut out, &[cd.as_slice(), cv.as_slice()].concat(), float);
     put(&mut out, &row_major(&g), float);
     put(&mut out, h.as_slice(), float);
     put(&mut out, &row_major(&c), float);
@@ -182,10 +202,7 @@ pub fn rust_source(bytes: &[u8], name: &str, float: Float) -> Result<String> {
     if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') || name.starts_with(|c: char| c.is_ascii_digit()) {
         return Err(DesignError::Invalid { name: "name", reason: format!("{name:?} is not a Rust identifier") });
     }
-    let ty = match float {
-        Float::F32 => "f32",
-        Float::F64 => "f64",
-    };
+    let ty = float.name();
     let upper = name.to_ascii_uppercase();
     let mut s = format!(
         "// Generated by suspctl {}: a controller table ({} bytes, {ty}). Do not edit.\n\
@@ -208,7 +225,7 @@ pub fn rust_source(bytes: &[u8], name: &str, float: Float) -> Result<String> {
     s.push_str(&format!(
         "]);\n\
          /// The controller over the table (validated on every call; cheap to keep).\n\
-         pub fn {name}() -> Result<suspctl_core::Controller<'static, {ty}>, suspctl_core::TableError> {{\n    \
+         pub fn {name}() -> Result<suspctl_core::Controller<'static, {ty}>, suspctl_core::table::TableError> {{\n    \
          suspctl_core::Controller::from_bytes(&{upper}.0)\n}}\n"
     ));
     Ok(s)

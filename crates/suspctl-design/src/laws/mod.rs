@@ -1,0 +1,65 @@
+//! Control laws the simulator and the exporter take: the [`ControlLaw`]
+//! trait, a passive damper, clipped LQR, and the paper's switching laws:
+//! OGS (§2), dVSC with its automatic `R_1` search (§3), and, to come,
+//! explicit MPC (§4, [`empc`]).
+//!
+//! Region rule (the same in `suspctl_core`, the simulator and Python):
+//! regions are numbered from 1, and [`OUTSIDE`] (0) means no region chose
+//! the force: the state is outside every region, or the law has none.
+
+mod basic;
+mod dvsc;
+pub mod empc;
+mod ogs;
+
+pub use basic::{ClippedLqr, Passive};
+pub use dvsc::{design_dvsc, Dvsc, DvscOptions, DvscSettings, DvscTime, SampledCheck};
+#[cfg(feature = "sdp")]
+pub use dvsc::{search_r1, R1Outcome, R1Search};
+pub use ogs::{box_vertices, design_ogs, Ogs, OgsOptions, OgsSettings, RhoSpec};
+pub use suspctl_core::OUTSIDE;
+
+use crate::Result;
+use suspctl_core::Evaluation;
+
+/// What a law asks for at one sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Action {
+    /// A target (active) force, N, positive pushing the body up and the wheel down.
+    Force(f64),
+    /// A damping coefficient, N s/m (e.g. a passive damper).
+    Coefficient(f64),
+}
+
+/// A law's output at one sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Demand {
+    /// Requested force or coefficient.
+    pub action: Action,
+    /// Region that chose it, 1-based; [`OUTSIDE`] (0) outside every region
+    /// and for laws without regions.
+    pub region: usize,
+}
+
+/// A state-feedback control law evaluated once per sample.
+pub trait ControlLaw {
+    /// The demand at state `x` (the model's state units).
+    fn demand(&self, x: &[f64]) -> Result<Demand>;
+}
+
+/// A switching law's on-line evaluation as a demand.
+fn switching_demand(e: Evaluation<f64>) -> Demand {
+    Demand { action: Action::Force(e.u), region: e.region }
+}
+
+/// The laws whose on-line form is a `suspctl_core` law: evaluate it.
+macro_rules! switching_law {
+    ($($ty:ty),*) => {$(
+        impl ControlLaw for $ty {
+            fn demand(&self, x: &[f64]) -> Result<Demand> {
+                Ok(switching_demand(self.evaluate(x)?))
+            }
+        }
+    )*};
+}
+switching_law!(Ogs, Dvsc);
