@@ -1,8 +1,10 @@
 """suspctl: constrained optimal control of semiactive vehicle suspensions.
 
-Design switching controllers offline (OGS, dVSC, explicit MPC), study them
-in closed loop, and export them to a no_std Rust core that runs in an ECU.
-Units are SI throughout: m, m/s, N, N/m, N s/m, s.
+Design the paper's switching controllers offline (OGS and dVSC; explicit
+MPC is planned), study them in closed loop, and export them to a no_std
+Rust core that runs in an ECU. Units are SI throughout: m, m/s, N, N/m,
+N s/m, s. Regions are numbered from 1; region 0 means no region chose the
+force. Every ``mode=`` defaults to ``"semiactive"``.
 """
 
 from ._suspctl import (
@@ -33,10 +35,11 @@ from ._suspctl import (
     place,
 )
 from ._design import design_dvsc, design_ogs, search_r1
-from ._sim import Simulation, simulate
+from ._sim import MODES, Simulation, simulate
 from ._tables import load_table, simulate_table
 
 __all__ = [
+    "MODES",
     "ClippedLqr",
     "DvscController",
     "OgsController",

@@ -2,10 +2,26 @@
 
 from __future__ import annotations
 
+from typing import Any, Dict, Optional, Tuple
+
+import numpy.typing as npt
+
 from . import _suspctl
+from ._sim import Model
 
 
-def design_ogs(model, Q=None, R=None, m=None, rho=None, cover=None, last_cover=None, margin=None, state_constraints=None):
+def design_ogs(
+    model: Model,
+    Q: Optional[npt.ArrayLike] = None,
+    R: Optional[float] = None,
+    m: Optional[int] = None,
+    rho: Optional[npt.ArrayLike] = None,
+    rho_range: Optional[Tuple[float, float]] = None,
+    cover: Optional[npt.ArrayLike] = None,
+    last_cover: Optional[npt.ArrayLike] = None,
+    margin: Optional[float] = None,
+    state_constraints: Optional[Tuple[npt.ArrayLike, npt.ArrayLike]] = None,
+) -> "_suspctl.OgsController":
     """Design an optimal gain switching (OGS) controller (paper §2).
 
     A family of discrete LQR gains for weights ``rho_i Q`` and ``R`` whose
@@ -24,12 +40,16 @@ def design_ogs(model, Q=None, R=None, m=None, rho=None, cover=None, last_cover=N
         Input weight, 1/N^2. Default 1.
     m : int, optional
         Number of gains. Default 5 (2nd order) or 10 (4th order).
-    rho : array_like, optional
-        Either all ``m`` weights, or ``(rho_1, rho_m)`` with the rest spaced
-        by eq. (9). Default: chosen automatically from ``cover`` and ``last_cover``.
+    rho : (m,) array_like, optional
+        All ``m`` weights, increasing (sets ``m``). Default: chosen
+        automatically from ``cover`` and ``last_cover``.
+    rho_range : (float, float), optional
+        ``(rho_1, rho_m)``; the weights between are spaced by eq. (9).
     cover : (k, n) array_like, optional
         States region 1 must hold (default: the paper's x0). ``rho_1`` is the
-        largest weight whose region holds them scaled by ``1 + margin``.
+        largest weight whose region holds them scaled by ``1 + margin``;
+        each test is exact and bounded (``InvalidInputError`` when states are
+        too large for any region, or too slow to decide).
     last_cover : (k, n) array_like, optional
         States region m must hold (e.g. box vertices; default: the box
         ``|x_i| <= max(0.1 |x0_i|, 1 mm or 0.01 m/s)``).
@@ -51,10 +71,17 @@ def design_ogs(model, Q=None, R=None, m=None, rho=None, cover=None, last_cover=N
     >>> region
     1
     """
-    return _suspctl.design_ogs(model, Q, R, m, rho, cover, last_cover, margin, state_constraints)
+    return _suspctl.design_ogs(model, Q, R, m, rho, rho_range, cover, last_cover, margin, state_constraints)
 
 
-def design_dvsc(model, poles=None, h=None, m=None, R1=None, time="continuous"):
+def design_dvsc(
+    model: Model,
+    poles: Optional[npt.ArrayLike] = None,
+    h: Optional[float] = None,
+    m: Optional[int] = None,
+    R1: Optional[npt.ArrayLike] = None,
+    time: str = "continuous",
+) -> "_suspctl.DvscController":
     """Design a discrete variable structure controller (dVSC, paper §3).
 
     Subcontroller p places the poles ``h^(p-1) * poles``; its ellipsoid is
@@ -68,7 +95,8 @@ def design_dvsc(model, poles=None, h=None, m=None, R1=None, time="continuous"):
     ----------
     model : QuarterCar4 or QuarterCar2
     poles : (n,) array_like of complex, optional
-        Poles of subcontroller 1, 1/s. Default: the paper's §6 data.
+        Poles of subcontroller 1, 1/s, continuous time, with Re < 0 (also
+        for ``time="discrete"``, which maps them). Default: the paper's §6 data.
     h : float, optional
         Pole ratio (> 1). Default: the paper's (1.1 for 4th order, 1.5 for 2nd).
     m : int, optional
@@ -96,7 +124,7 @@ def design_dvsc(model, poles=None, h=None, m=None, R1=None, time="continuous"):
     return _suspctl.design_dvsc(model, poles, h, m, R1, time)
 
 
-def search_r1(model, cover, time="continuous", max_rounds=30):
+def search_r1(model: Model, cover: npt.ArrayLike, time: str = "continuous", max_rounds: int = 30) -> Dict[str, Any]:
     """Search a dVSC ``R_1`` automatically (the paper's hardest step).
 
     Rounds of semidefinite programs (Clarabel's PSD cone) look for an ``R_1``

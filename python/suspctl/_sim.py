@@ -3,13 +3,25 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional, Sequence
+from typing import Any, Optional, Union
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _suspctl
 
+#: The modes, as named in ``mode=`` arguments; the default is ``"semiactive"``.
 MODES = ("active", "semiactive", "semiactive_force_held")
+
+Model = Union["_suspctl.QuarterCar4", "_suspctl.QuarterCar2"]
+
+
+def check_steps(steps: Any) -> None:
+    """Raise ``InvalidInputError`` unless ``steps`` is an integer >= 1."""
+    if not isinstance(steps, (int, np.integer)) or isinstance(steps, bool):
+        raise _suspctl.InvalidInputError(f"steps must be an integer, got {steps!r}")
+    if steps < 1:
+        raise _suspctl.InvalidInputError(f"steps must be in 1..=10000000, got {steps}")
 
 
 @dataclass(frozen=True)
@@ -29,7 +41,8 @@ class Simulation:
     f : (N,) ndarray or None
         Damping coefficient per sample, N s/m; None in active mode.
     region : (N,) int ndarray
-        Active region per sample (1-based); -1 for laws without regions.
+        Region per sample, 1-based; 0 when no region chose the force
+        (outside every region, a table's fail-safe, or a law without regions).
     mode : str
         The simulation mode.
     """
@@ -43,7 +56,7 @@ class Simulation:
     mode: str
 
 
-def simulate(model, law, x0: Sequence[float], steps: int, mode: str = "active") -> Simulation:
+def simulate(model: Model, law: Any, x0: npt.ArrayLike, steps: int, mode: Optional[str] = None) -> Simulation:
     """Simulate ``law`` on ``model`` from ``x0`` for ``steps`` samples.
 
     Parameters
@@ -56,7 +69,8 @@ def simulate(model, law, x0: Sequence[float], steps: int, mode: str = "active") 
         Initial state (m, m/s).
     steps : int
         Number of samples (1 to 10,000,000).
-    mode : {"active", "semiactive", "semiactive_force_held"}
+    mode : {"semiactive", "active", "semiactive_force_held"}, optional
+        Default ``semiactive``, as everywhere in suspctl.
         ``active``: force saturated at u_max and held over the sample.
         ``semiactive``: damping coefficient from the damper rule held over
         the sample, plant with spring and damper integrated exactly.
@@ -69,13 +83,9 @@ def simulate(model, law, x0: Sequence[float], steps: int, mode: str = "active") 
     Examples
     --------
     >>> car = suspctl.QuarterCar2()
-    >>> sim = suspctl.simulate(car, suspctl.Passive(1500.0), car.x0, 100, "semiactive")
-    >>> sim.x.shape, sim.f.shape
-    ((101, 2), (100,))
+    >>> sim = suspctl.simulate(car, suspctl.Passive(1500.0), car.x0, 100)
+    >>> sim.x.shape, sim.f.shape, sim.mode
+    ((101, 2), (100,), 'semiactive')
     """
-    if not isinstance(steps, (int, np.integer)) or isinstance(steps, bool):
-        raise _suspctl.InvalidInputError(f"steps must be an integer, got {steps!r}")
-    if steps < 1:
-        raise _suspctl.InvalidInputError(f"steps must be in 1..=10000000, got {steps}")
-    out = _suspctl.simulate(model, law, x0, int(steps), mode)
-    return Simulation(mode=mode, **out)
+    check_steps(steps)
+    return Simulation(**_suspctl.simulate(model, law, x0, int(steps), mode))

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import numpy.typing as npt
+
 from . import _suspctl
-from ._sim import Simulation
+from ._sim import Model, Simulation, check_steps
 
 
-def load_table(data: bytes):
+def load_table(data: bytes) -> "_suspctl.TableController":
     """Validate a controller table and return a controller that steps it.
 
     The table format (magic, version, float type, dimensions, counts,
@@ -40,12 +42,13 @@ def load_table(data: bytes):
     return _suspctl.load_table(bytes(data))
 
 
-def simulate_table(model, table, x0, steps: int, mode: str = "semiactive") -> Simulation:
+def simulate_table(model: Model, table: "_suspctl.TableController", x0: "npt.ArrayLike", steps: int) -> Simulation:
     """Simulate a table controller in closed loop, as a firmware would run it.
 
     Each sample the plant's outputs ``y = C x`` (noise-free) go through the
     table's observer, region lookup, saturation and damper rule, starting
-    from a zero estimate.
+    from a zero estimate. The table's mode (chosen at ``to_bytes``) decides
+    both what it commands and how the plant realises it.
 
     Parameters
     ----------
@@ -57,13 +60,18 @@ def simulate_table(model, table, x0, steps: int, mode: str = "semiactive") -> Si
         Initial plant state (m, m/s).
     steps : int
         Number of samples.
-    mode : {"active", "semiactive", "semiactive_force_held"}
-        How the plant realises the command (see ``simulate``).
 
     Returns
     -------
     Simulation
         ``region`` 0 marks samples outside every region or fail-safe.
+
+    Examples
+    --------
+    >>> car = suspctl.QuarterCar2()
+    >>> table = suspctl.load_table(suspctl.design_ogs(car).to_bytes())
+    >>> suspctl.simulate_table(car, table, car.x0, 50).mode
+    'semiactive'
     """
-    out = _suspctl.simulate_table(model, table, x0, int(steps), mode)
-    return Simulation(mode=mode, **out)
+    check_steps(steps)
+    return Simulation(**_suspctl.simulate_table(model, table, x0, int(steps)))

@@ -5,10 +5,12 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any, Optional, Sequence
 
 import numpy as np
 
 from . import ClippedLqr, Passive, QuarterCar2, QuarterCar4, design_dvsc, design_ogs, simulate
+from ._sim import Simulation
 from .plots import plot_partition, plot_time
 
 #: Passive reference damper, N s/m: mid-range of the paper's [800, 3000].
@@ -19,9 +21,10 @@ LQR_RHO = 1e11
 Q_SHAPE = {2: np.diag([1.0, 0.01]), 4: np.diag([1.0, 1.0, 0.01, 0.01])}
 #: Simulated horizon, samples of T = 0.01 s.
 STEPS = 400
+ORDINAL = {2: "2nd", 4: "4th"}
 
 
-def summarize(sim, order: int, u_max: float) -> dict:
+def summarize(sim: Simulation, order: int, u_max: float) -> dict:
     """Figures of merit of one run (SI units)."""
     body = 0 if order == 2 else 1
     xs = sim.x[:, body]
@@ -56,7 +59,7 @@ def reproduce(out: Path) -> Path:
         for name, law in laws.items():
             runs = {mode: simulate(model, law, model.x0, STEPS, mode) for mode in ("active", "semiactive")}
             slug = f"order{n}_{name.replace(' ', '_').lower()}"
-            plot_time(runs, n, f"{n}th-order quarter car, {name}, x0 = {model.x0}", out / f"{slug}.png")
+            plot_time(runs, n, f"{ORDINAL[n]}-order quarter car, {name}, x0 = {model.x0}", out / f"{slug}.png")
             for mode, sim in runs.items():
                 rows.append({"model": f"order {n}", "law": name, "mode": mode, **summarize(sim, n, model.params["u_max"])})
             if name in ("OGS", "dVSC", "dVSC discrete"):
@@ -68,7 +71,7 @@ def reproduce(out: Path) -> Path:
     return path
 
 
-def design_section(n: int, ogs, dvsc: dict) -> str:
+def design_section(n: int, ogs: Any, dvsc: dict) -> str:
     """Markdown report of the OGS and dVSC designs of one model."""
     r = ogs.report
     lines = [
@@ -113,13 +116,16 @@ def markdown_table(rows: list) -> str:
     return "\n".join(lines) + "\n"
 
 
-def main(argv=None) -> int:
+def main(argv: Optional[Sequence[str]] = None) -> int:
     """Entry point of the ``suspctl`` command."""
     parser = argparse.ArgumentParser(prog="suspctl", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     rep = sub.add_parser("reproduce", help="simulate the paper's cases and write plots and a summary table")
     rep.add_argument("--out", type=Path, default=Path("report"), help="output directory (default: report)")
     args = parser.parse_args(argv)
+    import matplotlib
+
+    matplotlib.use("Agg")  # the command writes files; it needs no display
     if args.command == "reproduce":
         path = reproduce(args.out)
         print(f"wrote {path} and plots to {args.out}")

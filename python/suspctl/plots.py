@@ -1,13 +1,15 @@
-"""Plot helpers. matplotlib is imported inside each function, never at package import."""
+"""Plot helpers. matplotlib is imported inside each function, never at
+package import, and its backend is left as the caller set it."""
 
 from __future__ import annotations
 
-from typing import Mapping
+from os import PathLike
+from typing import Any, Mapping, Optional, Union
 
 from ._sim import Simulation
 
 
-def plot_time(runs: Mapping[str, Simulation], order: int, title: str = "", path=None):
+def plot_time(runs: Mapping[str, Simulation], order: int, title: str = "", path: Optional[Union[str, PathLike]] = None) -> Any:
     """Time plots of several runs: positions, velocities, forces and f.
 
     Parameters
@@ -25,14 +27,11 @@ def plot_time(runs: Mapping[str, Simulation], order: int, title: str = "", path=
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     names = ["wheel x1", "body x2", "wheel v3", "body v4"] if order == 4 else ["body x1", "body v2"]
     half = order // 2
-    switching = any(sim.region.max() >= 0 for sim in runs.values())
+    switching = any(sim.region.max() > 0 for sim in runs.values())
     fig, ax = plt.subplots(5 if switching else 4, 1, figsize=(8, 12 if switching else 10), sharex=True)
     for label, sim in runs.items():
         for i in range(half):
@@ -64,7 +63,9 @@ def plot_time(runs: Mapping[str, Simulation], order: int, title: str = "", path=
     return fig
 
 
-def plot_partition(controller, order: int, title: str = "", path=None, trajectory=None):
+def plot_partition(
+    controller: Any, order: int, title: str = "", path: Optional[Union[str, PathLike]] = None, trajectory: Optional[Any] = None
+) -> Any:
     """Regions of an OGS or dVSC controller in the (x1, x2) plane.
 
     For the 4th-order model the cut is at x3 = x4 = 0 (paper Figs. 5-6).
@@ -85,9 +86,6 @@ def plot_partition(controller, order: int, title: str = "", path=None, trajector
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     import numpy as np
 

@@ -58,26 +58,45 @@ def test_semiactive_passive_is_the_exact_passive_plant():
     for k in range(50):
         x = Phi @ x
     assert np.allclose(sim.x[-1], x, rtol=1e-10, atol=1e-13)
-    assert np.all(sim.f == f) and sim.region.tolist() == [-1] * 50
+    assert np.all(sim.f == f) and sim.region.tolist() == [0] * 50  # no regions: 0
+
+
+def independent_plant(order):
+    """(A, B, deflection row, rate row) written out from Newton's law, not taken from suspctl."""
+    Mw, Ms = 28.58, 288.90
+    if order == 2:
+        return np.array([[0, 1], [0, 0.0]]), np.array([[0], [1 / Ms]]), np.array([1.0, 0]), np.array([0, 1.0])
+    A = np.array([[0, 0, 1, 0], [0, 0, 0, 1], [-155900.0 / Mw, 0, 0, 0], [0, 0, 0, 0]])
+    return A, np.array([[0], [0], [-1 / Mw], [1 / Ms]]), np.array([-1.0, 1, 0, 0]), np.array([0, 0, -1.0, 1])
 
 
 @pytest.mark.parametrize("model", [suspctl.QuarterCar2(), suspctl.QuarterCar4()], ids=["order2", "order4"])
 @pytest.mark.parametrize("mode", ["active", "semiactive", "semiactive_force_held"])
-def test_clipped_lqr_respects_bounds(model, mode):
+def test_clipped_lqr_trajectory_matches_an_independent_simulation(model, mode):
+    # The whole trajectory, re-simulated with scipy's expm and the damper rule
+    # written out here (eq. 28-29): a wrong plant, rule or mode fails.
     shape = np.diag([1, 0.01]) if model.order == 2 else np.diag([1, 1, 0.01, 0.01])
-    law = suspctl.ClippedLqr.design(model, 1e11 * shape, 1.0)
     K, _, _ = suspctl.dlqr(*model.discretize(), 1e11 * shape, 1.0)
-    assert np.allclose(law.K, K)
-    sim = suspctl.simulate(model, law, model.x0, 300, mode)
-    assert np.allclose(sim.u_target, -(sim.x[:-1] @ K.T).ravel())
-    if mode == "active":
-        assert np.all(np.abs(sim.u_applied) <= 3000.0)
-        assert np.any(np.abs(sim.u_target) > 3000.0)  # clipping is exercised
-        assert sim.f is None
-    else:
-        assert np.all((sim.f >= 800.0) & (sim.f <= 3000.0))
-        # The applied force is the spring+damper force of the chosen f.
-        d, v = (sim.x[:-1, 0], sim.x[:-1, 1]) if model.order == 2 else (
-            sim.x[:-1, 1] - sim.x[:-1, 0], sim.x[:-1, 3] - sim.x[:-1, 2])
-        assert np.allclose(sim.u_applied, -(14345.0 * d + sim.f * v))
-    assert np.abs(sim.x[-1]).max() < np.abs(sim.x[0]).max()
+    sim = suspctl.simulate(model, suspctl.ClippedLqr(K), model.x0, 300, mode)
+    A, B, cd, cv = independent_plant(model.order)
+    n, T = model.order, 0.01
+    M = sla.expm(np.block([[A, B], [np.zeros((1, n + 1))]]) * T)
+    G, H = M[:n, :n], M[:n, n:]
+    x = np.array(model.x0, dtype=float)
+    saturated = False
+    for k in range(300):
+        u = float(-(K @ x)[0])
+        saturated |= abs(u) > 3000.0
+        if mode == "active":
+            x = G @ x + H[:, 0] * np.clip(u, -3000.0, 3000.0)
+        else:
+            d, v = cd @ x, cv @ x
+            f = 3000.0 if abs(v) <= 1e-6 else float(np.clip(-(np.clip(u, -3000, 3000) + LS * d) / v, 800.0, 3000.0))
+            assert sim.f[k] == pytest.approx(f, rel=1e-9), k
+            if mode == "semiactive":
+                x = sla.expm((A - B @ (LS * cd + f * cv)[None, :]) * T) @ x
+            else:
+                x = G @ x + H[:, 0] * -(LS * d + f * v)
+        assert np.allclose(sim.x[k + 1], x, rtol=1e-8, atol=1e-12), (k, sim.x[k + 1], x)
+    assert saturated, "the run must exercise the u_max clip"
+    assert (sim.f is None) == (mode == "active")

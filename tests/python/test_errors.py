@@ -55,7 +55,17 @@ def test_exception_hierarchy():
         (lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.Passive(1500.0), [0.0, 0.0], 10, "hybrid"), suspctl.InvalidInputError, "mode"),
         (lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.Passive(100.0), [0.0, 0.0], 10, "semiactive"), suspctl.InvalidInputError, "passive"),
         (lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.ClippedLqr([[1.0, 2.0, 3.0]]), [0.0, 0.0], 10), suspctl.DimensionError, "x"),
-        (lambda: suspctl.ClippedLqr([[np.nan, 1.0]]), suspctl.DimensionError, "K"),
+        (lambda: suspctl.ClippedLqr([[np.nan, 1.0]]), suspctl.NonFiniteError, "K"),
+        (lambda: suspctl.ClippedLqr([[1.0, 2.0], [3.0, 4.0]]), suspctl.DimensionError, "K"),
+        (lambda: suspctl.Passive(-5.0), suspctl.InvalidInputError, "f (passive damping"),
+        (lambda: suspctl.Passive(np.nan), suspctl.NonFiniteError, "f (passive damping"),
+        (lambda: suspctl.design_dvsc(suspctl.QuarterCar2(), poles=[1.0 + 2j, 1.0 - 2j]), suspctl.PoleRequestError, "left half-plane"),
+        (lambda: suspctl.design_dvsc(suspctl.QuarterCar2(), poles=[0.0, -1.0], time="discrete"), suspctl.PoleRequestError, "Re < 0"),
+        (lambda: suspctl.design_ogs(suspctl.QuarterCar2(), rho=[1e9, 1e10], rho_range=(1e9, 1e10)), suspctl.InvalidInputError, "rho"),
+        (lambda: suspctl.design_ogs(suspctl.QuarterCar2(), rho=[1e9, 1e10], cover=[[0.01, 0.1]]), suspctl.InvalidInputError, "cover"),
+        (lambda: suspctl.design_ogs(suspctl.QuarterCar2(), m=3, rho=[1e9, 1e10]), suspctl.InvalidInputError, "rho"),
+        (lambda: suspctl.design_ogs(suspctl.QuarterCar2()).to_bytes(mode="hybrid"), suspctl.InvalidInputError, "mode"),
+        (lambda: suspctl.design_ogs(suspctl.QuarterCar2()).to_bytes(dtype="f16"), suspctl.InvalidInputError, "dtype"),
     ],
 )
 def test_bad_input_raises_named_error(call, exc, name):
@@ -79,3 +89,15 @@ def test_diverging_simulation_is_a_numerical_error():
     car = suspctl.QuarterCar2(u_max=1e300)
     with pytest.raises(suspctl.NumericalError, match="diverged"):
         suspctl.simulate(car, law, [0.01, 0.1], 100000, "active")
+
+
+def test_huge_cover_is_refused_quickly_with_the_reason():
+    # Once an unbounded 80 s search: now every admissibility test is capped at
+    # moas.max_steps samples and the answer names the cover and the remedy.
+    import time
+
+    t0 = time.perf_counter()
+    with pytest.raises(suspctl.InvalidInputError, match="cover") as info:
+        suspctl.design_ogs(suspctl.QuarterCar4(), cover=[[10, 10, 10, 10]])
+    assert time.perf_counter() - t0 < 20.0, "the bounded search should end in seconds"
+    assert "smaller states" in str(info.value) or "not possible" in str(info.value)

@@ -139,10 +139,17 @@ def test_outside_every_region_is_flagged():
 
 def test_explicit_rhos_and_errors():
     model = MODELS["order2"]
-    ogs = suspctl.design_ogs(model, m=3, rho=[1e9, 1e10, 1e11])
+    ogs = suspctl.design_ogs(model, rho=[1e9, 1e10, 1e11])
     assert ogs.rhos == [1e9, 1e10, 1e11] and ogs.report["regions"] == 3
+    # Two weights are two weights (once read as a range when m != 2).
+    assert suspctl.design_ogs(model, rho=[1e9, 1e11]).rhos == [1e9, 1e11]
+    # A range spaces the weights between by eq. (9): gain norms in geometric progression.
+    ranged = suspctl.design_ogs(model, m=4, rho_range=(1e9, 1e11))
+    norms = np.linalg.norm(ranged.gains, axis=1)
+    assert ranged.rhos[0] == 1e9 and ranged.rhos[-1] == 1e11
+    assert np.allclose(norms[1:] / norms[:-1], (norms[-1] / norms[0]) ** (1 / 3), rtol=1e-6)
     with pytest.raises(suspctl.InvalidInputError, match="rho"):
-        suspctl.design_ogs(model, m=3, rho=[1e10, 1e9, 1e11])
+        suspctl.design_ogs(model, rho=[1e10, 1e9, 1e11])
     with pytest.raises(suspctl.DimensionError, match="Q"):
         suspctl.design_ogs(model, Q=np.eye(3))
     with pytest.raises(suspctl.InvalidInputError, match="last_cover"):
@@ -155,7 +162,7 @@ def test_state_constraints_shrink_the_regions():
     model = MODELS["order2"]
     S = np.array([[1.0, 0.0], [-1.0, 0.0]])
     s = np.array([0.005, 0.005])
-    ogs = suspctl.design_ogs(model, m=2, rho=[1e10, 1e11], state_constraints=(S, s))
+    ogs = suspctl.design_ogs(model, rho=[1e10, 1e11], state_constraints=(S, s))
     for A, b in ogs.regions:
         for x1 in (0.0051, -0.0051):
             assert not np.all(A @ np.array([x1, 0.0]) <= np.asarray(b))

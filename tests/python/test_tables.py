@@ -83,7 +83,8 @@ def test_export_rust_writes_the_bytes(designs, tmp_path):
 def test_table_in_the_loop_settles_within_bounds(designs):
     for name, (model, ctrl) in designs.items():
         t = suspctl.load_table(ctrl.to_bytes(dtype="f64"))
-        sim = suspctl.simulate_table(model, t, model.x0, 500, "semiactive")
+        sim = suspctl.simulate_table(model, t, model.x0, 500)
+        assert sim.mode == "semiactive" == t.header["mode"]
         assert np.all((sim.f >= 800) & (sim.f <= 3000)) and np.all(np.abs(sim.u_target) <= 3000)
         assert np.abs(sim.x[-1]).max() < 0.05 * np.abs(sim.x[0]).max(), name
 

@@ -1,21 +1,16 @@
-//! Python classes for designed controllers (OGS, dVSC).
+//! Python classes for designed controllers (OGS, dVSC): conversion only.
 
-use crate::convert::{complex_to_numpy, matrix, rows_to_numpy, to_numpy, vector};
+use crate::convert::{complex_to_numpy, matrix, points, rows_to_numpy, to_numpy, vector};
 use crate::errors::py_err;
-use crate::models::extract_model;
+use crate::models::{extract_model, ModelArc};
 use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
-use suspctl_design as design;
-use suspctl_design::{sim::region_index, DvscTime, RhoSpec, C64};
+use suspctl_design::geometry::Polytope;
+use suspctl_design::laws::{self, DvscOptions, DvscTime, OgsOptions};
 
 fn vec_rows(v: &[nalgebra::DVector<f64>]) -> Vec<Vec<f64>> {
     v.iter().map(|k| k.iter().copied().collect()).collect()
-}
-
-fn points(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vec<f64>>> {
-    let m = matrix(name, obj)?;
-    Ok(m.row_iter().map(|r| r.iter().copied().collect()).collect())
 }
 
 /// The methods every designed controller class shares, plus its own.
@@ -27,25 +22,25 @@ macro_rules! controller_methods {
             /// (0 if ``x`` is outside every region: outermost gain, saturated).
             fn evaluate(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, usize)> {
                 let e = self.inner.evaluate(&vector("x", x)?).map_err(py_err)?;
-                Ok((e.u, region_index(&e)))
+                Ok((e.u, e.region))
             }
             /// Gains as an (m, n) array (``u = -k x``, N per state unit).
             #[getter]
             fn gains<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-                rows_to_numpy(py, &vec_rows(&self.inner.gains))
+                rows_to_numpy(py, &vec_rows(self.inner.gains()))
             }
             /// The controller as a table blob (see ``suspctl.load_table``).
-            #[pyo3(signature = (dtype="f64", mode="semiactive", W=None, V=None))]
+            #[pyo3(signature = (dtype="f64", mode=None, W=None, V=None))]
             #[allow(non_snake_case)]
-            fn to_bytes<'py>(&self, py: Python<'py>, dtype: &str, mode: &str, W: Option<&Bound<'py, PyAny>>, V: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyBytes>> {
-                let blob = crate::tables::blob(self.model, self.inner.tables(), dtype, mode, W, V)?;
+            fn to_bytes<'py>(&self, py: Python<'py>, dtype: &str, mode: Option<&str>, W: Option<&Bound<'py, PyAny>>, V: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyBytes>> {
+                let blob = crate::tables::blob(self.model.as_ref(), self.inner.tables(), dtype, mode, W, V)?;
                 Ok(PyBytes::new(py, &blob))
             }
             /// Writes the table as Rust source for a firmware to ``include!``.
-            #[pyo3(signature = (path, name="controller", dtype="f32", mode="semiactive", W=None, V=None))]
+            #[pyo3(signature = (path, name="controller", dtype="f32", mode=None, W=None, V=None))]
             #[allow(non_snake_case, clippy::too_many_arguments)]
-            fn export_rust(&self, path: std::path::PathBuf, name: &str, dtype: &str, mode: &str, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<std::path::PathBuf> {
-                let blob = crate::tables::blob(self.model, self.inner.tables(), dtype, mode, W, V)?;
+            fn export_rust(&self, path: std::path::PathBuf, name: &str, dtype: &str, mode: Option<&str>, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<std::path::PathBuf> {
+                let blob = crate::tables::blob(self.model.as_ref(), self.inner.tables(), dtype, mode, W, V)?;
                 crate::tables::write_source(&path, &blob, name, dtype)?;
                 Ok(path)
             }
@@ -58,23 +53,23 @@ macro_rules! controller_methods {
 #[pyclass(name = "OgsController", module = "suspctl", frozen)]
 pub struct PyOgs {
     /// The Rust design.
-    pub inner: design::Ogs,
-    /// The model it was designed for (order, parameters).
-    pub model: (usize, design::Params),
+    pub inner: laws::Ogs,
+    /// The model it was designed for.
+    pub model: ModelArc,
 }
 
 controller_methods!(PyOgs, {
     /// Weights ``rho_i``.
     #[getter]
     fn rhos(&self) -> Vec<f64> {
-        self.inner.rhos.clone()
+        self.inner.rhos().to_vec()
     }
     /// Regions as a list of ``(A, b)`` with ``Gamma_i = {x : A x <= b}`` (unit-norm rows).
     #[getter]
     fn regions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let out = PyList::empty(py);
-        for r in &self.inner.regions {
-            out.append((to_numpy(py, &r.a), r.b.iter().copied().collect::<Vec<_>>()))?;
+        for r in self.inner.regions() {
+            out.append((to_numpy(py, r.a()), r.b().iter().copied().collect::<Vec<_>>()))?;
         }
         Ok(out)
     }
@@ -82,20 +77,21 @@ controller_methods!(PyOgs, {
     #[getter]
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        d.set_item("regions", self.inner.regions.len())?;
-        d.set_item("rows", self.inner.regions.iter().map(|r| r.rows()).collect::<Vec<_>>())?;
-        d.set_item("horizons", self.inner.horizons.clone())?;
-        d.set_item("nested", self.inner.nested.clone())?;
-        d.set_item("u_max", self.inner.u_max)?;
+        d.set_item("regions", self.inner.regions().len())?;
+        d.set_item("rows", self.inner.regions().iter().map(Polytope::rows).collect::<Vec<_>>())?;
+        d.set_item("horizons", self.inner.horizons().to_vec())?;
+        d.set_item("nested", self.inner.nested().to_vec())?;
+        d.set_item("u_max", self.inner.u_max())?;
         Ok(d)
     }
     /// Vertices (k, 2) of region ``i`` (1-based) cut with the coordinates
     /// ``fixed`` (dict index -> value) held; 2 free coordinates must remain.
     #[pyo3(signature = (i, fixed=None))]
     fn cut_vertices<'py>(&self, py: Python<'py>, i: usize, fixed: Option<Vec<(usize, f64)>>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let r = self.inner.regions.get(i.wrapping_sub(1)).ok_or_else(|| {
-            crate::errors::InvalidInputError::new_err(format!("i must be in 1..={}, got {i}", self.inner.regions.len()))
-        })?;
+        let regions = self.inner.regions();
+        let r = regions
+            .get(i.wrapping_sub(1))
+            .ok_or_else(|| crate::errors::InvalidInputError::new_err(format!("i must be in 1..={}, got {i}", regions.len())))?;
         let cut = r.cut(&fixed.unwrap_or_default()).map_err(py_err)?;
         let v = cut.vertices_2d().map_err(py_err)?;
         Ok(rows_to_numpy(py, &v.iter().map(|p| p.to_vec()).collect::<Vec<_>>()))
@@ -106,58 +102,51 @@ controller_methods!(PyOgs, {
 #[pyclass(name = "DvscController", module = "suspctl", frozen)]
 pub struct PyDvsc {
     /// The Rust design.
-    pub inner: design::Dvsc,
-    /// The model it was designed for (order, parameters).
-    pub model: (usize, design::Params),
+    pub inner: laws::Dvsc,
+    /// The model it was designed for.
+    pub model: ModelArc,
 }
 
 controller_methods!(PyDvsc, {
     /// Ellipsoid shapes ``R_p`` as a list of (n, n) arrays.
     #[getter]
     fn shapes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        PyList::new(py, self.inner.shapes.iter().map(|r| to_numpy(py, r)))
+        PyList::new(py, self.inner.shapes().iter().map(|r| to_numpy(py, r)))
     }
     /// Levels ``c_p`` (eq. 20).
     #[getter]
     fn levels(&self) -> Vec<f64> {
-        self.inner.levels.clone()
+        self.inner.levels().to_vec()
     }
     /// ``Q_1`` of the Lyapunov equations.
     #[getter]
     fn q1<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        to_numpy(py, &self.inner.q1)
+        to_numpy(py, self.inner.q1())
     }
     /// Poles of each subcontroller (continuous: s-plane; discrete: z-plane).
     #[getter]
     fn poles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        PyList::new(py, self.inner.poles.iter().map(|p| complex_to_numpy(py, p)))
+        PyList::new(py, self.inner.poles().iter().map(|p| complex_to_numpy(py, p)))
     }
     /// Design report: time domain, nesting eigenvalues (22), sampled-loop checks.
     #[getter]
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        d.set_item("time", if self.inner.time == DvscTime::Continuous { "continuous" } else { "discrete" })?;
-        d.set_item("nesting_min_eig", self.inner.nesting.clone())?;
+        let sampled = self.inner.sampled();
+        d.set_item("time", self.inner.time().name())?;
+        d.set_item("nesting_min_eig", self.inner.nesting().to_vec())?;
         d.set_item("nested", self.inner.nested())?;
-        d.set_item("sampled_spectral_radius", self.inner.sampled.iter().map(|s| s.spectral_radius).collect::<Vec<_>>())?;
-        d.set_item("sampled_lyapunov_increase", self.inner.sampled.iter().map(|s| s.lyapunov_increase).collect::<Vec<_>>())?;
-        d.set_item("sampled_ok", self.inner.sampled.iter().map(|s| s.ok()).collect::<Vec<_>>())?;
-        d.set_item("u_max", self.inner.u_max)?;
+        d.set_item("sampled_spectral_radius", sampled.iter().map(|s| s.spectral_radius).collect::<Vec<_>>())?;
+        d.set_item("sampled_lyapunov_increase", sampled.iter().map(|s| s.lyapunov_increase).collect::<Vec<_>>())?;
+        d.set_item("sampled_ok", sampled.iter().map(|s| s.ok()).collect::<Vec<_>>())?;
+        d.set_item("u_max", self.inner.u_max())?;
         Ok(d)
     }
 });
 
-fn parse_time(time: &str) -> PyResult<DvscTime> {
-    match time {
-        "continuous" => Ok(DvscTime::Continuous),
-        "discrete" => Ok(DvscTime::Discrete),
-        _ => Err(crate::errors::InvalidInputError::new_err(format!("time must be 'continuous' or 'discrete', got {time:?}"))),
-    }
-}
-
 /// Designs OGS (see the Python wrapper ``suspctl.design_ogs`` for the docs).
 #[pyfunction]
-#[pyo3(signature = (model, Q=None, R=None, m=None, rho=None, cover=None, last_cover=None, margin=None, state_constraints=None))]
+#[pyo3(signature = (model, Q=None, R=None, m=None, rho=None, rho_range=None, cover=None, last_cover=None, margin=None, state_constraints=None))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn design_ogs(
     py: Python<'_>,
@@ -166,44 +155,35 @@ pub fn design_ogs(
     R: Option<f64>,
     m: Option<usize>,
     rho: Option<&Bound<'_, PyAny>>,
+    rho_range: Option<(f64, f64)>,
     cover: Option<&Bound<'_, PyAny>>,
     last_cover: Option<&Bound<'_, PyAny>>,
     margin: Option<f64>,
     state_constraints: Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>,
 ) -> PyResult<PyOgs> {
     let model = extract_model(model)?;
-    let mut s = design::OgsSettings::paper(model.as_ref());
-    if let Some(q) = Q {
-        s.q = matrix("Q", q)?;
-    }
-    if let Some(r) = R {
-        s.r = r;
-    }
-    if let Some(m) = m {
-        s.m = m;
-    }
-    if let RhoSpec::Auto { cover: c, last_cover: lc, margin: mg } = &mut s.rho {
-        if let Some(v) = cover {
-            *c = points("cover", v)?;
+    let state_constraints = match state_constraints {
+        Some((a, b)) => {
+            let a = matrix("state_constraints[0]", &a)?;
+            let b = nalgebra::DVector::from_vec(vector("state_constraints[1]", &b)?);
+            Some(Polytope::new(a, b).map_err(py_err)?)
         }
-        if let Some(v) = last_cover {
-            *lc = points("last_cover", v)?;
-        }
-        if let Some(v) = margin {
-            *mg = v;
-        }
-    }
-    if let Some(r) = rho {
-        let r = vector("rho", r)?;
-        s.rho = if r.len() == 2 && s.m != 2 { RhoSpec::Ends { rho_1: r[0], rho_m: r[1] } } else { RhoSpec::Explicit(r) };
-    }
-    if let Some((a, b)) = state_constraints {
-        let a = matrix("state_constraints[0]", &a)?;
-        let b = nalgebra::DVector::from_vec(vector("state_constraints[1]", &b)?);
-        s.state_constraints = Some(design::Polytope::new(a, b).map_err(py_err)?);
-    }
-    let inner = py.detach(|| design::design_ogs(model.as_ref(), &s)).map_err(py_err)?;
-    Ok(PyOgs { inner, model: (model.order(), *model.params()) })
+        None => None,
+    };
+    let options = OgsOptions {
+        q: Q.map(|q| matrix("Q", q)).transpose()?,
+        r: R,
+        m,
+        rho: rho.map(|r| vector("rho", r)).transpose()?,
+        rho_range,
+        cover: cover.map(|c| points("cover", c)).transpose()?,
+        last_cover: last_cover.map(|c| points("last_cover", c)).transpose()?,
+        margin,
+        state_constraints,
+    };
+    let settings = options.settings(model.as_ref()).map_err(py_err)?;
+    let inner = py.detach(|| laws::design_ogs(model.as_ref(), &settings)).map_err(py_err)?;
+    Ok(PyOgs { inner, model })
 }
 
 /// Designs dVSC (see the Python wrapper ``suspctl.design_dvsc`` for the docs).
@@ -220,30 +200,16 @@ pub fn design_dvsc(
     time: &str,
 ) -> PyResult<PyDvsc> {
     let model = extract_model(model)?;
-    let time = parse_time(time)?;
-    let paper = design::DvscSettings::paper(model.order(), time);
-    let given = poles.is_some() && h.is_some() && m.is_some() && R1.is_some();
-    let mut s = match (paper, given) {
-        (Ok(p), _) => p,
-        (Err(_), true) => design::DvscSettings { poles: vec![], h: 0.0, m: 0, r1: nalgebra::DMatrix::zeros(0, 0), time },
-        (Err(e), false) => return Err(py_err(e)),
+    let options = DvscOptions {
+        poles: poles.map(crate::convert::complex_vector).transpose()?,
+        h,
+        m,
+        r1: R1.map(|r| matrix("R1", r)).transpose()?,
+        time: Some(DvscTime::from_name(time).map_err(py_err)?),
     };
-    if let Some(p) = poles {
-        let p: numpy::PyArrayLikeDyn<'_, C64, numpy::AllowTypeChange> =
-            p.extract().map_err(|_| pyo3::exceptions::PyTypeError::new_err("poles must be an array-like of (complex) numbers"))?;
-        s.poles = p.as_array().iter().copied().collect();
-    }
-    if let Some(h) = h {
-        s.h = h;
-    }
-    if let Some(m) = m {
-        s.m = m;
-    }
-    if let Some(r) = R1 {
-        s.r1 = matrix("R1", r)?;
-    }
-    let inner = py.detach(|| design::design_dvsc(model.as_ref(), &s)).map_err(py_err)?;
-    Ok(PyDvsc { inner, model: (model.order(), *model.params()) })
+    let settings = options.settings(model.as_ref()).map_err(py_err)?;
+    let inner = py.detach(|| laws::design_dvsc(model.as_ref(), &settings)).map_err(py_err)?;
+    Ok(PyDvsc { inner, model })
 }
 
 /// Searches a dVSC ``R_1`` (see the Python wrapper ``suspctl.search_r1``).
@@ -252,20 +218,20 @@ pub fn design_dvsc(
 pub fn search_r1<'py>(py: Python<'py>, model: &Bound<'py, PyAny>, cover: &Bound<'py, PyAny>, time: &str, max_rounds: usize) -> PyResult<Bound<'py, PyDict>> {
     let model = extract_model(model)?;
     let cover = points("cover", cover)?;
-    let time = parse_time(time)?;
+    let time = DvscTime::from_name(time).map_err(py_err)?;
     #[cfg(feature = "sdp")]
     {
-        let s = design::DvscSettings::paper(model.order(), time).map_err(py_err)?;
-        let search = design::R1Search { cover, max_rounds };
-        let out = py.detach(|| design::search_r1(model.as_ref(), &s, &search)).map_err(py_err)?;
+        let s = laws::DvscSettings::paper(model.as_ref(), time).map_err(py_err)?;
+        let search = laws::R1Search { cover, max_rounds };
+        let out = py.detach(|| laws::search_r1(model.as_ref(), &s, &search)).map_err(py_err)?;
         let d = PyDict::new(py);
         match out {
-            design::R1Outcome::Found { r1, rounds } => {
+            laws::R1Outcome::Found { r1, rounds } => {
                 d.set_item("R1", to_numpy(py, &r1))?;
                 d.set_item("rounds", rounds)?;
                 d.set_item("reason", py.None())?;
             }
-            design::R1Outcome::NotFound(why) => {
+            laws::R1Outcome::NotFound(why) => {
                 d.set_item("R1", py.None())?;
                 d.set_item("rounds", max_rounds)?;
                 d.set_item("reason", why)?;

@@ -6,7 +6,7 @@ use numpy::ndarray::{Array1, Array2};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
-use suspctl_design::C64;
+use suspctl_design::control::C64;
 
 /// A real matrix from any array-like: 0-d gives 1x1, 2-d as is; others are a
 /// `DimensionError` naming `name`.
@@ -30,6 +30,18 @@ pub fn vector(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
         0 | 1 => Ok(v.iter().copied().collect()),
         _ => Err(DimensionError::new_err(format!("{name} must be a 1-D array, got shape {:?}", v.shape()))),
     }
+}
+
+/// Points as the rows of a 2-D array-like, named `name` in errors.
+pub fn points(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vec<f64>>> {
+    let m = matrix(name, obj)?;
+    Ok(m.row_iter().map(|r| r.iter().copied().collect()).collect())
+}
+
+/// Complex values from any array-like of numbers (`poles`).
+pub fn complex_vector(obj: &Bound<'_, PyAny>) -> PyResult<Vec<C64>> {
+    let p: PyArrayLikeDyn<'_, C64, AllowTypeChange> = obj.extract().map_err(|_| PyTypeError::new_err("poles must be an array-like of (complex) numbers"))?;
+    Ok(p.as_array().iter().copied().collect())
 }
 
 /// A matrix as a new 2-D numpy array.

@@ -23,7 +23,7 @@ pub fn py_err(e: DesignError) -> PyErr {
         DesignError::Invalid { .. } => InvalidInputError::new_err(msg),
         DesignError::NotStabilisable(_) => NotStabilisableError::new_err(msg),
         DesignError::PoleRequest(_) => PoleRequestError::new_err(msg),
-        DesignError::Singular(_) | DesignError::NoConvergence(_) => NumericalError::new_err(msg),
+        DesignError::Singular(_) | DesignError::NoConvergence(_) | DesignError::SolverSetup(_) => NumericalError::new_err(msg),
         DesignError::Core(c) => core_err(c),
     }
 }

@@ -14,9 +14,8 @@ use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use suspctl_core::Damper;
-use suspctl_design as design;
-use suspctl_design::{Mode, C64};
+use suspctl_core::{Damper, Mode};
+use suspctl_design::control::{self as control, C64};
 
 type Mat<'py> = Bound<'py, PyArray2<f64>>;
 
@@ -47,7 +46,7 @@ type Mat<'py> = Bound<'py, PyArray2<f64>>;
 #[pyo3(name = "c2d")]
 fn c2d_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, B: &Bound<'py, PyAny>, dt: f64) -> PyResult<(Mat<'py>, Mat<'py>)> {
     let (a, b) = (matrix("A", A)?, matrix("B", B)?);
-    let (g, h) = py.detach(|| design::c2d(&a, &b, dt)).map_err(py_err)?;
+    let (g, h) = py.detach(|| control::c2d(&a, &b, dt)).map_err(py_err)?;
     Ok((to_numpy(py, &g), to_numpy(py, &h)))
 }
 
@@ -97,7 +96,7 @@ fn dlqr_py<'py>(
     R: &Bound<'py, PyAny>,
 ) -> PyResult<(Mat<'py>, Mat<'py>, Bound<'py, PyArray1<C64>>)> {
     let (g, h, q, r) = (matrix("G", G)?, matrix("H", H)?, matrix("Q", Q)?, matrix("R", R)?);
-    let lqr = py.detach(|| design::dlqr(&g, &h, &q, &r)).map_err(py_err)?;
+    let lqr = py.detach(|| control::dlqr(&g, &h, &q, &r)).map_err(py_err)?;
     Ok((to_numpy(py, &lqr.k), to_numpy(py, &lqr.s), complex_to_numpy(py, &lqr.e)))
 }
 
@@ -122,7 +121,7 @@ fn dlqr_py<'py>(
 #[pyo3(name = "lyap")]
 fn lyap_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, Q: &Bound<'py, PyAny>) -> PyResult<Mat<'py>> {
     let (a, q) = (matrix("A", A)?, matrix("Q", Q)?);
-    let x = py.detach(|| design::lyap(&a, &q)).map_err(py_err)?;
+    let x = py.detach(|| control::lyap(&a, &q)).map_err(py_err)?;
     Ok(to_numpy(py, &x))
 }
 
@@ -147,7 +146,7 @@ fn lyap_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, Q: &Bound<'py, PyAny>) -
 #[pyo3(name = "dlyap")]
 fn dlyap_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, Q: &Bound<'py, PyAny>) -> PyResult<Mat<'py>> {
     let (a, q) = (matrix("A", A)?, matrix("Q", Q)?);
-    let x = py.detach(|| design::dlyap(&a, &q)).map_err(py_err)?;
+    let x = py.detach(|| control::dlyap(&a, &q)).map_err(py_err)?;
     Ok(to_numpy(py, &x))
 }
 
@@ -182,7 +181,7 @@ fn place_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, B: &Bound<'py, PyAny>, 
     let p: PyArrayLikeDyn<'_, C64, AllowTypeChange> =
         poles.extract().map_err(|_| PyTypeError::new_err("poles must be an array-like of (complex) numbers"))?;
     let p: Vec<C64> = p.as_array().iter().copied().collect();
-    let k = py.detach(|| design::place(&a, &b, &p)).map_err(py_err)?;
+    let k = py.detach(|| control::place(&a, &b, &p)).map_err(py_err)?;
     Ok(to_numpy(py, &k))
 }
 
@@ -200,7 +199,7 @@ fn place_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, B: &Bound<'py, PyAny>, 
 #[allow(non_snake_case)]
 #[pyo3(name = "ctrb")]
 fn ctrb_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, B: &Bound<'py, PyAny>) -> PyResult<Mat<'py>> {
-    Ok(to_numpy(py, &design::ctrb(&matrix("A", A)?, &matrix("B", B)?).map_err(py_err)?))
+    Ok(to_numpy(py, &control::ctrb(&matrix("A", A)?, &matrix("B", B)?).map_err(py_err)?))
 }
 
 /// Observability matrix ``[C; C A; ...; C A^(n-1)]``.
@@ -217,7 +216,7 @@ fn ctrb_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, B: &Bound<'py, PyAny>) -
 #[allow(non_snake_case)]
 #[pyo3(name = "obsv")]
 fn obsv_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, C: &Bound<'py, PyAny>) -> PyResult<Mat<'py>> {
-    Ok(to_numpy(py, &design::obsv(&matrix("A", A)?, &matrix("C", C)?).map_err(py_err)?))
+    Ok(to_numpy(py, &control::obsv(&matrix("A", A)?, &matrix("C", C)?).map_err(py_err)?))
 }
 
 /// Whether (A, B) is controllable (PBH rank test via SVD).
@@ -234,7 +233,7 @@ fn obsv_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, C: &Bound<'py, PyAny>) -
 #[allow(non_snake_case)]
 #[pyo3(name = "is_controllable")]
 fn is_controllable_py(A: &Bound<'_, PyAny>, B: &Bound<'_, PyAny>) -> PyResult<bool> {
-    design::is_controllable(&matrix("A", A)?, &matrix("B", B)?).map_err(py_err)
+    control::is_controllable(&matrix("A", A)?, &matrix("B", B)?).map_err(py_err)
 }
 
 /// Whether (A, C) is observable (PBH rank test on the dual pair).
@@ -251,7 +250,7 @@ fn is_controllable_py(A: &Bound<'_, PyAny>, B: &Bound<'_, PyAny>) -> PyResult<bo
 #[allow(non_snake_case)]
 #[pyo3(name = "is_observable")]
 fn is_observable_py(A: &Bound<'_, PyAny>, C: &Bound<'_, PyAny>) -> PyResult<bool> {
-    design::is_observable(&matrix("A", A)?, &matrix("C", C)?).map_err(py_err)
+    control::is_observable(&matrix("A", A)?, &matrix("C", C)?).map_err(py_err)
 }
 
 /// Whether every unstable mode of (A, B) is controllable (PBH test).
@@ -270,8 +269,8 @@ fn is_observable_py(A: &Bound<'_, PyAny>, C: &Bound<'_, PyAny>) -> PyResult<bool
 #[allow(non_snake_case)]
 #[pyo3(name = "is_stabilisable", signature = (A, B, discrete))]
 fn is_stabilisable_py(A: &Bound<'_, PyAny>, B: &Bound<'_, PyAny>, discrete: bool) -> PyResult<bool> {
-    let domain = if discrete { design::Domain::Discrete } else { design::Domain::Continuous };
-    design::is_stabilisable(&matrix("A", A)?, &matrix("B", B)?, domain).map_err(py_err)
+    let domain = if discrete { control::Domain::Discrete } else { control::Domain::Continuous };
+    control::is_stabilisable(&matrix("A", A)?, &matrix("B", B)?, domain).map_err(py_err)
 }
 
 /// Semiactive damper rule (paper eq. 28-29).
@@ -334,47 +333,46 @@ fn damper_force(f: f64, deflection: f64, rate: f64, spring_stiffness: f64) -> Py
     d.force(f, deflection, rate).map_err(core_err)
 }
 
-pub(crate) fn parse_mode(mode: &str) -> PyResult<Mode> {
-    match mode {
-        "active" => Ok(Mode::Active),
-        "semiactive" => Ok(Mode::Semiactive),
-        "semiactive_force_held" => Ok(Mode::SemiactiveForceHeld),
-        _ => Err(errors::InvalidInputError::new_err(format!(
-            "mode must be 'active', 'semiactive' or 'semiactive_force_held', got {mode:?}"
-        ))),
-    }
+/// The one mode parser: a name of `suspctl_core::Mode`, or its default for `None`.
+pub(crate) fn mode(name: Option<&str>) -> PyResult<Mode> {
+    let Some(name) = name else { return Ok(Mode::default()) };
+    Mode::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = Mode::ALL.iter().map(|m| m.name()).collect();
+        errors::InvalidInputError::new_err(format!("mode must be one of {names:?}, got {name:?}"))
+    })
 }
 
 /// Closed-loop simulation; returns a dict of arrays (see ``suspctl.simulate``).
 #[pyfunction]
 #[allow(non_snake_case)]
-#[pyo3(name = "simulate", signature = (model, law, x0, steps, mode))]
+#[pyo3(name = "simulate", signature = (model, law, x0, steps, mode=None))]
 fn simulate_py<'py>(
     py: Python<'py>,
     model: &Bound<'py, PyAny>,
     law: &Bound<'py, PyAny>,
     x0: &Bound<'py, PyAny>,
     steps: usize,
-    mode: &str,
+    mode: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let model = models::extract_model(model)?;
     let law = models::extract_law(law)?;
     let x0 = vector("x0", x0)?;
-    let mode = parse_mode(mode)?;
-    let tr = py.detach(|| design::simulate(model.as_ref(), law.as_ref(), &x0, steps, mode)).map_err(py_err)?;
-    trajectory_dict(py, tr)
+    let mode = self::mode(mode)?;
+    let tr = py.detach(|| suspctl_design::sim::simulate(model.as_ref(), law.as_ref(), &x0, steps, mode)).map_err(py_err)?;
+    trajectory_dict(py, tr, mode)
 }
 
-/// A trajectory as a dict of numpy arrays (region -1: law without regions).
-pub(crate) fn trajectory_dict(py: Python<'_>, tr: design::Trajectory) -> PyResult<Bound<'_, PyDict>> {
+/// A trajectory as a dict of numpy arrays, with the mode's name.
+pub(crate) fn trajectory_dict(py: Python<'_>, tr: suspctl_design::sim::Trajectory, mode: Mode) -> PyResult<Bound<'_, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("t", tr.t.into_pyarray(py))?;
     out.set_item("x", rows_to_numpy(py, &tr.x))?;
     out.set_item("u_target", tr.u_target.into_pyarray(py))?;
     out.set_item("u_applied", tr.u_applied.into_pyarray(py))?;
     out.set_item("f", tr.f.map(|f| f.into_pyarray(py)))?;
-    let region: Array1<i64> = tr.region.iter().map(|r| r.map_or(-1, |r| r as i64)).collect();
+    let region: Array1<i64> = tr.region.iter().map(|&r| r as i64).collect();
     out.set_item("region", region.into_pyarray(py))?;
+    out.set_item("mode", mode.name())?;
     Ok(out)
 }
 

@@ -6,8 +6,10 @@ use numpy::PyArray2;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::sync::Arc;
 use suspctl_design as design;
-use suspctl_design::{ControlLaw, Params, QuarterCar};
+use suspctl_design::laws::ControlLaw;
+use suspctl_design::{Model, Params};
 
 /// Parameters from keyword overrides; `None` keeps the paper's default.
 #[allow(clippy::too_many_arguments)]
@@ -87,6 +89,10 @@ macro_rules! model_class {
             fn b<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
                 to_numpy(py, &self.inner.b())
             }
+            #[getter(C)]
+            fn c<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+                to_numpy(py, &self.inner.c())
+            }
             #[getter]
             fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
                 params_dict(py, &self.inner.params)
@@ -97,7 +103,7 @@ macro_rules! model_class {
             }
             #[getter]
             fn x0(&self) -> Vec<f64> {
-                self.inner.paper_x0()
+                self.inner.x0()
             }
             fn discretize<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
                 let (g, h) = self.inner.discretize().map_err(py_err)?;
@@ -118,33 +124,28 @@ macro_rules! model_class {
     };
 }
 
-model_class!(PyQuarterCar4, design::QuarterCar4, "QuarterCar4", {
-    #[getter(C)]
-    fn c<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        to_numpy(py, &self.inner.c())
-    }
-});
+model_class!(PyQuarterCar4, design::QuarterCar4, "QuarterCar4", {});
 model_class!(PyQuarterCar2, design::QuarterCar2, "QuarterCar2", {});
 
 /// A passive damper law of constant coefficient `f` (N s/m).
 #[pyclass(name = "Passive", module = "suspctl", frozen)]
 #[derive(Clone)]
 pub struct PyPassive {
-    inner: design::Passive,
+    inner: design::laws::Passive,
 }
 
 #[pymethods]
 impl PyPassive {
     #[new]
-    fn new(f: f64) -> Self {
-        Self { inner: design::Passive { f } }
+    fn new(f: f64) -> PyResult<Self> {
+        Ok(Self { inner: design::laws::Passive::new(f).map_err(py_err)? })
     }
     #[getter]
     fn f(&self) -> f64 {
-        self.inner.f
+        self.inner.f()
     }
     fn __repr__(&self) -> String {
-        format!("Passive(f={})", self.inner.f)
+        format!("Passive(f={})", self.inner.f())
     }
 }
 
@@ -152,18 +153,14 @@ impl PyPassive {
 #[pyclass(name = "ClippedLqr", module = "suspctl", frozen)]
 #[derive(Clone)]
 pub struct PyClippedLqr {
-    inner: design::ClippedLqr,
+    inner: design::laws::ClippedLqr,
 }
 
 #[pymethods]
 impl PyClippedLqr {
     #[new]
     fn new(k: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let k = matrix("K", k)?;
-        if k.nrows() != 1 || !k.iter().all(|v| v.is_finite()) {
-            return Err(py_err(design::DesignError::Shape { name: "K", expected: "1xn finite".into(), found: k.shape() }));
-        }
-        Ok(Self { inner: design::ClippedLqr { k } })
+        Ok(Self { inner: design::laws::ClippedLqr::new(matrix("K", k)?).map_err(py_err)? })
     }
     /// Discrete LQR on the model's discretisation.
     #[staticmethod]
@@ -172,36 +169,27 @@ impl PyClippedLqr {
     fn design_py(py: Python<'_>, model: &Bound<'_, PyAny>, Q: &Bound<'_, PyAny>, R: &Bound<'_, PyAny>) -> PyResult<Self> {
         let model = extract_model(model)?;
         let (q, r) = (matrix("Q", Q)?, matrix("R", R)?);
-        let inner = py.detach(|| design::ClippedLqr::design(model.as_ref(), &q, &r)).map_err(py_err)?;
+        let inner = py.detach(|| design::laws::ClippedLqr::design(model.as_ref(), &q, &r)).map_err(py_err)?;
         Ok(Self { inner })
     }
     #[getter(K)]
     fn k<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        to_numpy(py, &self.inner.k)
+        to_numpy(py, self.inner.k())
     }
 }
 
-/// A model argument as a Rust trait object.
-pub type ModelBox = Box<dyn QuarterCar + Send + Sync>;
+/// A model argument: the typed model, shared (designed controllers keep it).
+pub type ModelArc = Arc<dyn Model + Send + Sync>;
 /// A law argument as a Rust trait object.
 pub type LawBox = Box<dyn ControlLaw + Send + Sync>;
 
-/// A model rebuilt from its order and parameters (kept by designed controllers).
-pub fn model_from(order: usize, params: Params) -> ModelBox {
-    if order == 4 {
-        Box::new(design::QuarterCar4 { params })
-    } else {
-        Box::new(design::QuarterCar2 { params })
-    }
-}
-
 /// Extracts `model` (QuarterCar4 or QuarterCar2).
-pub fn extract_model(obj: &Bound<'_, PyAny>) -> PyResult<ModelBox> {
+pub fn extract_model(obj: &Bound<'_, PyAny>) -> PyResult<ModelArc> {
     if let Ok(m) = obj.cast::<PyQuarterCar4>() {
-        return Ok(Box::new(m.get().inner));
+        return Ok(Arc::new(m.get().inner));
     }
     if let Ok(m) = obj.cast::<PyQuarterCar2>() {
-        return Ok(Box::new(m.get().inner));
+        return Ok(Arc::new(m.get().inner));
     }
     Err(PyTypeError::new_err("model must be a suspctl.QuarterCar4 or suspctl.QuarterCar2"))
 }

@@ -2,40 +2,28 @@
 
 use crate::convert::{matrix, vector};
 use crate::errors::{py_err, InvalidInputError};
-use crate::models::{extract_model, model_from};
+use crate::models::extract_model;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use suspctl_core::table::{header, MAX_STATES};
-use suspctl_core::{Controller, DamperMode, LawKind, State, TableError};
-use suspctl_design as design;
-
-fn float(dtype: &str) -> PyResult<design::Float> {
-    match dtype {
-        "f32" | "float32" => Ok(design::Float::F32),
-        "f64" | "float64" => Ok(design::Float::F64),
-        _ => Err(InvalidInputError::new_err(format!("dtype must be 'f32' or 'f64', got {dtype:?}"))),
-    }
-}
+use suspctl_core::table::{header, LawKind, TableError, MAX_STATES};
+use suspctl_core::{Controller, State};
+use suspctl_design::export::{observer_gain, rust_source, write_table, AlignedBytes, Float, LawTables};
+use suspctl_design::Model;
 
 /// The table bytes of a designed law, with a Kalman observer from `W`, `V`.
 #[allow(non_snake_case)]
-pub fn blob(model: (usize, design::Params), law: design::LawTables<'_>, dtype: &str, mode: &str, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<u8>> {
-    let model = model_from(model.0, model.1);
-    let mode = match mode {
-        "active" => DamperMode::Active,
-        "semiactive" => DamperMode::Semiactive,
-        _ => return Err(InvalidInputError::new_err(format!("mode must be 'active' or 'semiactive', got {mode:?}"))),
-    };
+pub fn blob(model: &dyn Model, law: LawTables<'_>, dtype: &str, mode: Option<&str>, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<u8>> {
+    let mode = crate::mode(mode)?;
     let w = W.map(|w| matrix("W", w)).transpose()?;
     let v = V.map(|v| matrix("V", v)).transpose()?;
-    let l = design::kalman_gain(model.as_ref(), w.as_ref(), v.as_ref()).map_err(py_err)?;
-    design::write_table(model.as_ref(), law, &l, mode, float(dtype)?).map_err(py_err)
+    let l = observer_gain(model, w.as_ref(), v.as_ref()).map_err(py_err)?;
+    write_table(model, law, &l, mode, Float::from_name(dtype).map_err(py_err)?).map_err(py_err)
 }
 
 /// Writes Rust source for `blob` to `path`.
 pub fn write_source(path: &std::path::Path, blob: &[u8], name: &str, dtype: &str) -> PyResult<()> {
-    let src = design::rust_source(blob, name, float(dtype)?).map_err(py_err)?;
+    let src = rust_source(blob, name, Float::from_name(dtype).map_err(py_err)?).map_err(py_err)?;
     std::fs::write(path, src).map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("path {}: {e}", path.display())))
 }
 
@@ -46,9 +34,8 @@ fn table_err(e: TableError) -> PyErr {
 /// A controller over a validated table, stepped from Python (see ``suspctl.load_table``).
 #[pyclass(name = "TableController", module = "suspctl")]
 pub struct PyTable {
-    /// The blob in an 8-byte aligned buffer.
-    buf: Vec<u64>,
-    len: usize,
+    /// The blob, 8-byte aligned.
+    bytes: AlignedBytes,
     f32: bool,
     order: usize,
     x_hat: [f64; MAX_STATES],
@@ -56,7 +43,7 @@ pub struct PyTable {
 
 impl PyTable {
     fn bytes(&self) -> &[u8] {
-        &bytemuck::cast_slice::<u64, u8>(&self.buf)[..self.len]
+        &self.bytes
     }
 
     /// Runs `f` with the parsed controller (validated again: cheap next to Python).
@@ -160,12 +147,12 @@ impl PyTable {
         let d = PyDict::new(py);
         d.set_item("dtype", if h.float_bytes == 4 { "f32" } else { "f64" })?;
         d.set_item("law", if h.kind == LawKind::Polytopes { "polytopes" } else { "ellipsoids" })?;
-        d.set_item("order", h.suspension.order())?;
-        d.set_item("mode", if h.mode == DamperMode::Active { "active" } else { "semiactive" })?;
+        d.set_item("order", h.n)?;
+        d.set_item("mode", h.mode.name())?;
         d.set_item("regions", h.regions)?;
         d.set_item("rows", h.rows)?;
         d.set_item("nested", h.nested)?;
-        d.set_item("bytes", self.len)?;
+        d.set_item("bytes", self.bytes.len())?;
         Ok(d)
     }
     /// The table bytes.
@@ -177,32 +164,29 @@ impl PyTable {
 /// Validates a table blob and returns a controller over it (see the Python wrapper).
 #[pyfunction]
 pub fn load_table(data: &[u8]) -> PyResult<PyTable> {
-    let mut buf = vec![0u64; data.len().div_ceil(8)];
-    bytemuck::cast_slice_mut::<u64, u8>(&mut buf)[..data.len()].copy_from_slice(data);
-    let bytes = &bytemuck::cast_slice::<u64, u8>(&buf)[..data.len()];
-    let h = header(bytes).map_err(table_err)?;
+    let bytes = AlignedBytes::new(data);
+    let h = header(&bytes).map_err(table_err)?;
     let f32 = h.float_bytes == 4;
     if f32 {
-        Controller::<f32>::from_bytes(bytes).map_err(table_err)?;
+        Controller::<f32>::from_bytes(&bytes).map_err(table_err)?;
     } else {
-        Controller::<f64>::from_bytes(bytes).map_err(table_err)?;
+        Controller::<f64>::from_bytes(&bytes).map_err(table_err)?;
     }
-    Ok(PyTable { buf, len: data.len(), f32, order: h.suspension.order(), x_hat: [0.0; MAX_STATES] })
+    Ok(PyTable { bytes, f32, order: h.n, x_hat: [0.0; MAX_STATES] })
 }
 
 /// Simulates a table controller in closed loop (see the Python wrapper).
 #[pyfunction]
-#[pyo3(signature = (model, table, x0, steps, mode))]
-pub fn simulate_table<'py>(py: Python<'py>, model: &Bound<'py, PyAny>, table: PyRef<'py, PyTable>, x0: &Bound<'py, PyAny>, steps: usize, mode: &str) -> PyResult<Bound<'py, PyDict>> {
+#[pyo3(signature = (model, table, x0, steps))]
+pub fn simulate_table<'py>(py: Python<'py>, model: &Bound<'py, PyAny>, table: PyRef<'py, PyTable>, x0: &Bound<'py, PyAny>, steps: usize) -> PyResult<Bound<'py, PyDict>> {
     let model = extract_model(model)?;
     let x0 = vector("x0", x0)?;
-    let mode = crate::parse_mode(mode)?;
     if table.f32 {
         return Err(InvalidInputError::new_err("simulate_table runs f64 tables; export with dtype='f64'"));
     }
     let ctl = Controller::<f64>::from_bytes(table.bytes()).map_err(table_err)?;
-    let tr = py.detach(|| design::simulate_table(model.as_ref(), &ctl, &x0, steps, mode)).map_err(py_err)?;
-    crate::trajectory_dict(py, tr)
+    let tr = py.detach(|| suspctl_design::sim::simulate_table(model.as_ref(), &ctl, &x0, steps)).map_err(py_err)?;
+    crate::trajectory_dict(py, tr, ctl.header().mode)
 }
 
 /// Registers the table functions and class.

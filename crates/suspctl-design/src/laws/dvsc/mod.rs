@@ -27,6 +27,24 @@ pub enum DvscTime {
     Discrete,
 }
 
+impl DvscTime {
+    /// The domain's name in Python: `continuous` or `discrete`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            DvscTime::Continuous => "continuous",
+            DvscTime::Discrete => "discrete",
+        }
+    }
+
+    /// The domain of a name given by [`DvscTime::name`].
+    pub fn from_name(name: &str) -> Result<Self> {
+        [DvscTime::Continuous, DvscTime::Discrete]
+            .into_iter()
+            .find(|t| t.name() == name)
+            .ok_or_else(|| DesignError::Invalid { name: "time", reason: format!("must be 'continuous' or 'discrete', got {name:?}") })
+    }
+}
+
 /// dVSC design settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DvscSettings {
