@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every test of suspctl, from a clean checkout (the README's test command):
 #   1. Rust tests of the workspace (core, design, benches compile);
-#   2. the no_std core: builds without default features, no std/alloc in its tree;
+#   2. the no_std core: builds without default features, no std/alloc in its
+#      tree, and as the dependency of a user's crate the README's way;
 #   3. the #![no_std] firmware under tests/embedded (with a generated table),
 #      and a smoke run of the instruction-count script;
 #   4. the wheel built into a fresh virtual environment, and pytest against it.
@@ -18,6 +19,9 @@ tree=$(cargo tree --locked -p suspctl-core --no-default-features -e features,nor
 if grep -Eq '"(std|alloc)"' <<<"$tree"; then
     echo "suspctl-core pulls std or alloc without default features:"; echo "$tree"; exit 1
 fi
+
+echo "== 2a. the README's dependency lines in a user's crate (path and git, no_std)"
+bash tests/dependency/check.sh
 
 echo "== 2b. dVSC R_1 search (feature sdp, needs system OpenBLAS + libgfortran)"
 have_sdp=0

@@ -7,19 +7,46 @@ import sys
 import suspctl
 
 
-def test_every_public_function_is_documented():
+def numpydoc_names(section):
+    """Parameter names of a numpydoc section; ``f_min, f_max : float`` gives two."""
+    return [n.strip() for p in section for n in p.name.split(",")]
+
+
+def signature_names(obj):
+    params = inspect.signature(obj).parameters.values()
+    return [p.name for p in params if p.name != "self" and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
+
+
+def test_every_public_name_has_a_numpydoc_docstring_that_matches_its_signature():
+    from numpydoc.docscrape import ClassDoc, FunctionDoc
+
     for name in suspctl.__all__:
         obj = getattr(suspctl, name)
-        doc = inspect.getdoc(obj) or ""
-        assert len(doc) > 20, f"{name} has no docstring"
-        if callable(obj) and not isinstance(obj, type):
-            assert "Parameters" in doc and "Returns" in doc, f"{name} docstring lacks numpydoc sections"
+        if name == "MODES":
+            assert suspctl.MODES[1] == "semiactive"
+            continue
+        assert len(inspect.getdoc(obj) or "") > 20, f"{name} has no docstring"
+        if isinstance(obj, type):
+            if issubclass(obj, Exception) or name in ("Simulation",):
+                continue
+            doc = ClassDoc(obj)
+            try:
+                sig = signature_names(obj)
+            except (TypeError, ValueError):
+                sig = None  # made by a function, not constructed
+            if sig is not None and sig:
+                assert numpydoc_names(doc["Parameters"]) == sig, f"{name}: {numpydoc_names(doc['Parameters'])} vs {sig}"
+        else:
+            doc = FunctionDoc(obj)
+            assert numpydoc_names(doc["Parameters"]) == signature_names(obj), f"{name}: {numpydoc_names(doc['Parameters'])} vs {signature_names(obj)}"
+            assert doc["Returns"], f"{name} docstring has no Returns section"
 
 
 def test_docstring_examples_run():
     import doctest
 
-    for name in ("c2d", "dlqr", "lyap", "dlyap", "place", "damper_coefficient", "simulate"):
+    for name in ("c2d", "dlqr", "lyap", "dlyap", "place", "damper_coefficient", "simulate", "simulate_table",
+                 "load_table", "design_ogs", "design_dvsc", "QuarterCar4", "QuarterCar2", "Passive", "ClippedLqr"):
         obj = getattr(suspctl, name)
         parser = doctest.DocTestParser()
         test = parser.get_doctest(inspect.getdoc(obj), {"suspctl": suspctl}, name, None, 0)
@@ -40,14 +67,81 @@ def test_reproduce_writes_plots_and_table(tmp_path):
     assert "semiactive" in table and "clipped LQR" in table
 
 
-def test_stubs_cover_the_native_module():
-    # Every public name of the native module appears in the hand-kept stub.
+def test_stubs_match_the_native_signatures():
+    # The hand-kept stub must name every public function and method of the
+    # native module with the same parameters, or type checks would lie.
+    import ast
     from pathlib import Path
 
     from suspctl import _suspctl
 
-    stub = (Path(suspctl.__file__).parent / "_suspctl.pyi").read_text()
-    for name in dir(_suspctl):
-        if not name.startswith("_"):
-            assert f"def {name}(" in stub or f"class {name}" in stub, name
+    tree = ast.parse((Path(suspctl.__file__).parent / "_suspctl.pyi").read_text())
+    stub_funcs = {f.name: f for f in tree.body if isinstance(f, ast.FunctionDef)}
+    stub_classes = {c.name: c for c in tree.body if isinstance(c, ast.ClassDef)}
+
+    def stub_args(f):
+        return [a.arg for a in f.args.posonlyargs + f.args.args + f.args.kwonlyargs if a.arg != "self"]
+
+    def methods(cls):
+        out = {}
+        for c in [cls] + [stub_classes[b.id] for b in cls.bases if isinstance(b, ast.Name) and b.id in stub_classes]:
+            out.update({f.name: f for f in c.body if isinstance(f, ast.FunctionDef)})
+        return out
+
+    for name in (n for n in dir(_suspctl) if not n.startswith("_")):
+        obj = getattr(_suspctl, name)
+        if isinstance(obj, type):
+            assert name in stub_classes, f"class {name} missing from the stub"
+            if issubclass(obj, Exception):
+                continue
+            stub = methods(stub_classes[name])
+            for attr, member in vars(obj).items():
+                if attr.startswith("_") or not callable(member):
+                    continue
+                assert attr in stub, f"{name}.{attr} missing from the stub"
+                assert stub_args(stub[attr]) == signature_names(getattr(obj, attr)), f"{name}.{attr}"
+            if "__init__" in stub:
+                assert stub_args(stub["__init__"]) == signature_names(obj), f"{name}.__init__"
+        else:
+            assert name in stub_funcs, f"function {name} missing from the stub"
+            assert stub_args(stub_funcs[name]) == signature_names(obj), f"{name}: stub {stub_args(stub_funcs[name])} vs {signature_names(obj)}"
     assert (Path(suspctl.__file__).parent / "py.typed").exists()
+
+
+GOOD_EXAMPLE = """
+import numpy as np
+import suspctl
+
+car = suspctl.QuarterCar4(body_mass=300.0)
+G, H = suspctl.c2d(car.A, car.B, 0.01)
+K, S, E = suspctl.dlqr(G, H, np.eye(4), 1.0)
+ogs = suspctl.design_ogs(car, rho_range=(1e9, 1e11))
+u, region = ogs.evaluate(car.x0)
+sim = suspctl.simulate(car, ogs, car.x0, 100)
+peak: float = float(np.max(np.abs(sim.x)))
+table = suspctl.load_table(ogs.to_bytes(dtype="f32"))
+f, u_target, reg, status = table.step([0.0, 0.0])
+"""
+
+BAD_EXAMPLE = """
+import suspctl
+
+car = suspctl.QuarterCar2()
+suspctl.c2d(car.A, car.B, "0.01")
+sim = suspctl.simulate(car, suspctl.Passive(1500.0), car.x0, steps="100")
+"""
+
+
+def test_stubs_type_check_user_code(tmp_path):
+    # mypy accepts correct use of the public API and rejects wrong argument types.
+    for name, code in (("good.py", GOOD_EXAMPLE), ("bad.py", BAD_EXAMPLE)):
+        (tmp_path / name).write_text(code)
+    run = lambda f: subprocess.run(  # noqa: E731
+        [sys.executable, "-m", "mypy", "--no-incremental", "--ignore-missing-imports", str(tmp_path / f)],
+        capture_output=True, text=True, cwd=tmp_path)
+    good = run("good.py")
+    assert good.returncode == 0, good.stdout + good.stderr
+    bad = run("bad.py")
+    assert bad.returncode == 1, bad.stdout + bad.stderr
+    assert 'Argument 3 to "c2d" has incompatible type "str"' in bad.stdout, bad.stdout
+    assert '"steps"' in bad.stdout and "incompatible type" in bad.stdout, bad.stdout

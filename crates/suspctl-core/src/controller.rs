@@ -5,6 +5,9 @@ use crate::law::{dot, EllipsoidLaw, Evaluation, PolytopeLaw, Status};
 use crate::table::{header, Header, LawKind, Sections, TableError, HEADER, MAX_STATES, MEASUREMENTS};
 use crate::{Damper, Real, OUTSIDE};
 
+// The correction below is written out for two measurements.
+const _: () = assert!(MEASUREMENTS == 2);
+
 /// The switching law of a table.
 #[derive(Debug, Clone, Copy)]
 pub enum Law<'a, T> {
@@ -177,23 +180,36 @@ impl<'a, T: Real> Controller<'a, T> {
     /// and predicts `x_hat = G x_c + H u` with the force actually applied.
     /// No heap; the cost is bounded by the table size.
     pub fn step(&self, state: &mut State<T>, y: [T; MEASUREMENTS]) -> Command<T> {
-        let n = self.n();
-        let x = &mut state.x_hat;
+        // The paper's orders get their own copy with the loop bounds known at
+        // compile time (unrolled, as fast as a fixed-size controller); others
+        // share the general one.
+        match self.n() {
+            2 => self.step_n::<2>(state, y),
+            4 => self.step_n::<4>(state, y),
+            _ => self.step_n::<MAX_STATES>(state, y),
+        }
+    }
+
+    /// [`Controller::step`] with the estimate held in `[T; N]`, `N >= n`.
+    #[inline(always)]
+    fn step_n<const N: usize>(&self, state: &mut State<T>, y: [T; MEASUREMENTS]) -> Command<T> {
+        let n = if N == MAX_STATES { self.n() } else { N };
+        let mut x = [T::zero(); N];
+        x[..n].copy_from_slice(&state.x_hat[..n]);
         if !(y[0].is_finite() && y[1].is_finite()) {
             let cmd = self.fail_safe(StepStatus::MeasurementFault);
             let u = self.applied(&cmd, &x[..n]);
-            self.predict(x, u);
+            state.x_hat[..n].copy_from_slice(&self.predict(&x, n, u)[..n]);
             return cmd;
         }
         // Correction.
-        let mut xc = [T::zero(); MAX_STATES];
         let mut innov = [T::zero(); MEASUREMENTS];
         for (i, e) in innov.iter_mut().enumerate() {
-            let cx = (0..n).fold(T::zero(), |s, j| s + self.c[i * n + j] * x[j]);
-            *e = y[i] - cx;
+            *e = y[i] - dot(&self.c[i * n..(i + 1) * n], &x[..n]);
         }
+        let mut xc = [T::zero(); N];
         for i in 0..n {
-            xc[i] = x[i] + (0..MEASUREMENTS).fold(T::zero(), |s, j| s + self.l[i * MEASUREMENTS + j] * innov[j]);
+            xc[i] = x[i] + self.l[i * MEASUREMENTS] * innov[0] + self.l[i * MEASUREMENTS + 1] * innov[1];
         }
         let cmd = match self.law.evaluate(&xc[..n]) {
             Ok(e) => self.command(e, &xc[..n]),
@@ -201,12 +217,12 @@ impl<'a, T: Real> Controller<'a, T> {
             Err(_) => self.fail_safe(StepStatus::EstimatorReset),
         };
         let u = self.applied(&cmd, &xc[..n]);
-        *x = xc;
-        self.predict(x, u);
-        if cmd.status == StepStatus::EstimatorReset || x.iter().any(|v| !v.is_finite()) {
-            *x = [T::zero(); MAX_STATES];
+        let next = self.predict(&xc, n, u);
+        if cmd.status == StepStatus::EstimatorReset || next[..n].iter().any(|v| !v.is_finite()) {
+            state.x_hat = [T::zero(); MAX_STATES];
             return self.fail_safe(StepStatus::EstimatorReset);
         }
+        state.x_hat[..n].copy_from_slice(&next[..n]);
         cmd
     }
 
@@ -244,12 +260,13 @@ impl<'a, T: Real> Controller<'a, T> {
         }
     }
 
-    fn predict(&self, x: &mut [T; MAX_STATES], u: T) {
-        let n = self.n();
-        let mut next = [T::zero(); MAX_STATES];
+    /// `G x + H u` over the first `n` entries.
+    #[inline(always)]
+    fn predict<const N: usize>(&self, x: &[T; N], n: usize, u: T) -> [T; N] {
+        let mut next = [T::zero(); N];
         for (i, v) in next.iter_mut().enumerate().take(n) {
-            *v = (0..n).fold(self.h[i] * u, |s, j| s + self.g[i * n + j] * x[j]);
+            *v = self.h[i] * u + dot(&self.g[i * n..(i + 1) * n], &x[..n]);
         }
-        *x = next;
+        next
     }
 }

@@ -126,8 +126,21 @@ impl<'a, T: Real> PolytopeLaw<'a, T> {
     /// (`|H_j x| <= h_j` if [`PolytopeLaw::symmetric`]).
     #[inline]
     pub fn contains(&self, i: usize, x: &[T]) -> bool {
+        self.contains_n::<0>(i, x)
+    }
+
+    /// The highest region holding `x`, rows of length `N` (0: `n`, at run time).
+    #[inline(always)]
+    fn find<const N: usize>(&self, x: &[T]) -> Option<usize> {
+        (0..self.regions()).rev().find(|&i| self.contains_n::<N>(i, x))
+    }
+
+    #[inline(always)]
+    fn contains_n<const N: usize>(&self, i: usize, x: &[T]) -> bool {
+        let n = if N == 0 { self.n } else { N };
+        let x = &x[..n];
         let (lo, hi) = (self.starts[i] as usize, self.starts[i + 1] as usize);
-        let mut rows = self.facets[lo * self.n..hi * self.n].chunks_exact(self.n).zip(&self.offsets[lo..hi]);
+        let mut rows = self.facets[lo * n..hi * n].chunks_exact(n).zip(&self.offsets[lo..hi]);
         if self.symmetric {
             rows.all(|(a, b)| dot(a, x).abs() <= *b)
         } else {
@@ -139,7 +152,13 @@ impl<'a, T: Real> PolytopeLaw<'a, T> {
     #[inline]
     pub fn evaluate(&self, x: &[T]) -> Result<Evaluation<T>, Error> {
         check_state(x, self.n)?;
-        let found = (0..self.regions()).rev().find(|&i| self.contains(i, x));
+        // The paper's orders get the search with the row length known at
+        // compile time (unrolled); others share the general one.
+        let found = match self.n {
+            2 => self.find::<2>(x),
+            4 => self.find::<4>(x),
+            _ => self.find::<0>(x),
+        };
         Ok(finish(found, x, self.gains, self.n, self.u_max))
     }
 }

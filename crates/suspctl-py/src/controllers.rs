@@ -49,7 +49,11 @@ macro_rules! controller_methods {
     };
 }
 
-/// An OGS controller (see ``suspctl.design_ogs``).
+/// An optimal gain switching controller, made by ``suspctl.design_ogs``.
+///
+/// ``evaluate(x)`` gives ``(u, region)`` as the on-line core computes them;
+/// ``gains``, ``rhos``, ``regions`` and ``report`` describe the design;
+/// ``to_bytes`` and ``export_rust`` give its table for a firmware.
 #[pyclass(name = "OgsController", module = "suspctl", frozen)]
 pub struct PyOgs {
     /// The Rust design.
@@ -98,7 +102,11 @@ controller_methods!(PyOgs, {
     }
 });
 
-/// A dVSC controller (see ``suspctl.design_dvsc``).
+/// A discrete variable structure controller, made by ``suspctl.design_dvsc``.
+///
+/// ``evaluate(x)`` gives ``(u, region)`` as the on-line core computes them;
+/// ``gains``, ``shapes``, ``levels``, ``q1``, ``poles`` and ``report``
+/// describe the design; ``to_bytes`` and ``export_rust`` give its table.
 #[pyclass(name = "DvscController", module = "suspctl", frozen)]
 pub struct PyDvsc {
     /// The Rust design.

@@ -53,8 +53,8 @@ fn params_dict<'py>(py: Python<'py>, p: &Params) -> PyResult<Bound<'py, PyDict>>
 
 /// One Python class per model type, sharing every method.
 macro_rules! model_class {
-    ($py:ident, $rust:ty, $name:literal, { $($extra:tt)* }) => {
-        /// Quarter-car model (see the Python docstring).
+    ($py:ident, $rust:ty, $name:literal, $doc:expr, { $($extra:tt)* }) => {
+        #[doc = $doc]
         #[pyclass(name = $name, module = "suspctl", frozen)]
         #[derive(Clone)]
         pub struct $py {
@@ -124,10 +124,75 @@ macro_rules! model_class {
     };
 }
 
-model_class!(PyQuarterCar4, design::QuarterCar4, "QuarterCar4", {});
-model_class!(PyQuarterCar2, design::QuarterCar2, "QuarterCar2", {});
+model_class!(PyQuarterCar4, design::QuarterCar4, "QuarterCar4", r#"4th-order quarter car (paper §5.1), state ``[x_w, x_s, v_w, v_s]`` (m, m, m/s, m/s).
 
-/// A passive damper law of constant coefficient `f` (N s/m).
+The active model ``x' = A x + B u``: the actuator force ``u`` (N) stands
+in for spring and damper. Measurements ``y = C x`` are (minus the)
+deflection ``x_w - x_s`` and the body velocity; the deflection is
+``x_s - x_w``, its rate ``v_s - v_w``.
+
+Parameters
+----------
+wheel_mass : float, optional
+    Unsprung mass M_w, kg (default 28.58).
+body_mass : float, optional
+    Sprung mass M_s, kg (default 288.90).
+tyre_stiffness : float, optional
+    lambda_t, N/m (default 155900).
+spring_stiffness : float, optional
+    Suspension spring lambda_s, N/m (default 14345).
+sample_time : float, optional
+    Controller period T, s (default 0.01).
+u_max : float, optional
+    Actuator force bound, N (default 3000).
+f_min, f_max : float, optional
+    Damping coefficient range, N s/m (default 800 and 3000).
+
+Examples
+--------
+>>> suspctl.QuarterCar4().x0
+[0.015, 0.1, 0.0, 0.0]
+"#, {});
+model_class!(PyQuarterCar2, design::QuarterCar2, "QuarterCar2", r#"2nd-order model (paper §5.2): the body on a rigid wheel, state ``[x_s, v_s]`` (m, m/s).
+
+The active model ``x' = A x + B u``; ``C`` is the identity; the deflection
+is ``x_s``, its rate ``v_s``. Wheel mass and tyre stiffness are unused.
+
+Parameters
+----------
+wheel_mass : float, optional
+    Unsprung mass M_w, kg (default 28.58).
+body_mass : float, optional
+    Sprung mass M_s, kg (default 288.90).
+tyre_stiffness : float, optional
+    lambda_t, N/m (default 155900).
+spring_stiffness : float, optional
+    Suspension spring lambda_s, N/m (default 14345).
+sample_time : float, optional
+    Controller period T, s (default 0.01).
+u_max : float, optional
+    Actuator force bound, N (default 3000).
+f_min, f_max : float, optional
+    Damping coefficient range, N s/m (default 800 and 3000).
+
+Examples
+--------
+>>> float(suspctl.QuarterCar2(body_mass=300.0).B[1, 0]) * 300.0
+1.0
+"#, {});
+
+/// A passive damper of constant coefficient ``f``.
+///
+/// Parameters
+/// ----------
+/// f : float
+///     Damping coefficient, N s/m (finite, >= 0; ``simulate`` also checks
+///     it against the model's ``[f_min, f_max]``).
+///
+/// Examples
+/// --------
+/// >>> suspctl.Passive(1500.0).f
+/// 1500.0
 #[pyclass(name = "Passive", module = "suspctl", frozen)]
 #[derive(Clone)]
 pub struct PyPassive {
@@ -149,7 +214,17 @@ impl PyPassive {
     }
 }
 
-/// Linear state feedback u = -K x, clipped at u_max by the simulator.
+/// Linear state feedback ``u = -K x`` (N), clipped at ``u_max`` by the simulator.
+///
+/// Parameters
+/// ----------
+/// K : (1, n) array_like
+///     Gain row, N per state unit (finite).
+///
+/// Examples
+/// --------
+/// >>> suspctl.ClippedLqr([[2.0, 3.0]]).K.tolist()
+/// [[2.0, 3.0]]
 #[pyclass(name = "ClippedLqr", module = "suspctl", frozen)]
 #[derive(Clone)]
 pub struct PyClippedLqr {
@@ -159,8 +234,9 @@ pub struct PyClippedLqr {
 #[pymethods]
 impl PyClippedLqr {
     #[new]
-    fn new(k: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Ok(Self { inner: design::laws::ClippedLqr::new(matrix("K", k)?).map_err(py_err)? })
+    #[allow(non_snake_case)]
+    fn new(K: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Ok(Self { inner: design::laws::ClippedLqr::new(matrix("K", K)?).map_err(py_err)? })
     }
     /// Discrete LQR on the model's discretisation.
     #[staticmethod]

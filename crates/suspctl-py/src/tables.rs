@@ -31,7 +31,11 @@ fn table_err(e: TableError) -> PyErr {
     InvalidInputError::new_err(format!("table rejected: {e}"))
 }
 
-/// A controller over a validated table, stepped from Python (see ``suspctl.load_table``).
+/// A controller over a validated table, made by ``suspctl.load_table``.
+///
+/// ``step(y)`` runs one sample of the exact on-line code a firmware runs
+/// (observer, lookup, saturation, damper rule); ``run(Y)`` many;
+/// ``reset``, ``x_hat``, ``header`` and ``to_bytes`` inspect it.
 #[pyclass(name = "TableController", module = "suspctl")]
 pub struct PyTable {
     /// The blob, 8-byte aligned.

@@ -51,6 +51,12 @@ impl Polytope {
         Polytope { a, b: DVector::from_element(2, -1.0) }
     }
 
+    /// `{x : A x <= b}` from rows already of unit norm (not checked again).
+    pub(crate) fn from_unit_rows(a: DMatrix<f64>, b: DVector<f64>) -> Self {
+        debug_assert!((0..a.nrows()).all(|i| (a.row(i).norm() - 1.0).abs() < 1e-9));
+        Polytope { a, b }
+    }
+
     /// The box `lo <= x <= hi`.
     pub fn from_box(lo: &[f64], hi: &[f64]) -> Result<Self> {
         let n = lo.len();

@@ -1,6 +1,339 @@
-//! Explicit MPC (paper §4), to come: the finite-horizon constrained LQ
-//! problem of a model condensed into a multi-parametric QP in the state,
-//! solved by [`crate::mpqp`], and the resulting piecewise-affine law with a
-//! point-location tree (table kind 3 in `suspctl_core::table`). This module
-//! is the place for the suspension-specific half: horizon, weights, input
-//! bound, state box, terminal set and the condensing.
+//! Explicit MPC (paper §4, after Bemporad et al.): the finite-horizon
+//! constrained LQ problem of a model, condensed into a multi-parametric QP
+//! in the state and solved exactly by [`crate::mpqp`].
+//!
+//! Conventions (MPT's, `shared/benchmarks/README.md`): cost
+//! `sum_{k<N} (x_k' Q x_k + u_k' R u_k) + x_N' P x_N` with `P` from the DARE
+//! of `(G, H, Q, R)`; `|u_k| <= u_max` for `k < N`; the state box on
+//! `x_1 .. x_N`; stage constraints `E x_k + L u_k <= M` (eq. 1) for `k < N`;
+//! the parameter `x_0` ranges over the same box. Terminal `None` is MPT's
+//! `Tconstraint=0`; `LqrInvariant` puts `x_N` in the maximal admissible set
+//! of the LQR loop under the input bound and the state box (`Tconstraint=1`).
+
+use crate::control::{dare, dlqr};
+use crate::geometry::{max_output_admissible, MoasSettings, Polytope};
+use crate::mpqp::{self, CriticalRegion, Mpqp, Progress, Solution};
+use crate::{check, DesignError, Model, Result};
+use nalgebra::{DMatrix, DVector};
+use suspctl_core::{Evaluation, Status, OUTSIDE};
+
+/// The terminal constraint of the finite-horizon problem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Terminal {
+    /// No terminal constraint (MPT's `Tconstraint=0`).
+    None,
+    /// `x_N` in the maximal admissible set of the LQR loop (`Tconstraint=1`).
+    LqrInvariant,
+}
+
+impl Terminal {
+    /// The name in Python: `none` or `lqr_invariant`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Terminal::None => "none",
+            Terminal::LqrInvariant => "lqr_invariant",
+        }
+    }
+
+    /// The terminal option of a name given by [`Terminal::name`].
+    pub fn from_name(name: &str) -> Result<Self> {
+        [Terminal::None, Terminal::LqrInvariant]
+            .into_iter()
+            .find(|t| t.name() == name)
+            .ok_or_else(|| DesignError::Invalid { name: "terminal", reason: format!("must be 'none' or 'lqr_invariant', got {name:?}") })
+    }
+}
+
+/// Stage constraints `E x_k + L u_k <= M`, `k = 0..N-1` (eq. 1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StageConstraints {
+    /// `E` (r x n).
+    pub e: DMatrix<f64>,
+    /// `L` (r x 1), per N.
+    pub l: DMatrix<f64>,
+    /// `M` (r).
+    pub m: DVector<f64>,
+}
+
+/// Settings of an explicit MPC design.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EmpcSettings {
+    /// Horizon N (>= 1).
+    pub horizon: usize,
+    /// State weight `Q` (n x n, PSD).
+    pub q: DMatrix<f64>,
+    /// Input weight `R` (> 0), 1/N^2.
+    pub r: f64,
+    /// Terminal constraint.
+    pub terminal: Terminal,
+    /// Half widths of the state box `|x_i| <= box_i` (model units, > 0).
+    pub state_box: Vec<f64>,
+    /// Optional stage constraints.
+    pub stage: Option<StageConstraints>,
+    /// Settings of the mpQP solver (bounds, coverage check).
+    pub mpqp: mpqp::Settings,
+}
+
+impl EmpcSettings {
+    /// The benchmark problems' conventions (`shared/benchmarks`): `Q` the
+    /// OGS default shape (`diag(1, 0.01)` or `diag(1, 1, 0.01, 0.01)`),
+    /// `R = 1e-10` (the OGS `R = 1` over `rho_max = 1e10`, §6), the box
+    /// `|x_i| <= 1`.
+    pub fn benchmark(model: &dyn Model, horizon: usize, terminal: Terminal) -> Self {
+        let n = model.order();
+        let q = super::OgsSettings::defaults(model).q;
+        Self { horizon, q, r: 1e-10, terminal, state_box: vec![1.0; n], stage: None, mpqp: mpqp::Settings::default() }
+    }
+}
+
+/// The condensed problem and what is needed to read its solution.
+#[derive(Debug, Clone)]
+pub struct Condensed {
+    /// The mpQP in `th = x_0`, `z = (u_0, .., u_{N-1})` in N.
+    pub problem: Mpqp,
+    /// Terminal cost `P` (DARE solution).
+    pub p: DMatrix<f64>,
+    /// Rows of the terminal set `T x_N <= t` (empty for `Terminal::None`).
+    pub terminal_rows: usize,
+}
+
+/// Condenses the MPC problem of `model` into an mpQP (`x_k = G^k x_0 +
+/// sum_j G^(k-1-j) H u_j`): `H = 2 (S_u' Qbar S_u + Rbar)`, `F = 2 S_u'
+/// Qbar S_x`, `f = 0`, with the constraints stacked as `A U <= b + B x_0`.
+pub fn condense(model: &dyn Model, s: &EmpcSettings) -> Result<Condensed> {
+    let n = model.order();
+    let nn = s.horizon;
+    if nn == 0 || nn > 100 {
+        return Err(DesignError::Invalid { name: "N", reason: format!("horizon must be in 1..=100, got {nn}") });
+    }
+    check::shape("Q", &s.q, n, n, "like the model's state")?;
+    check::definite("Q", &s.q, false)?;
+    check::positive("R", s.r)?;
+    if s.state_box.len() != n || s.state_box.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+        return Err(DesignError::Invalid { name: "state_box", reason: format!("need {n} finite half widths > 0") });
+    }
+    let (g, h) = model.discretize()?;
+    let u_max = model.params().u_max;
+    let r = DMatrix::from_element(1, 1, s.r);
+    let p = dare(&g, &h, &s.q, &r)?;
+    // Powers G^k and the prediction blocks.
+    let mut gk = vec![DMatrix::identity(n, n)];
+    for k in 1..=nn {
+        gk.push(&g * &gk[k - 1]);
+    }
+    let sx = |k: usize| gk[k].clone();
+    let su = |k: usize| {
+        let mut m = DMatrix::zeros(n, nn);
+        for j in 0..k {
+            m.set_column(j, &(&gk[k - 1 - j] * &h).column(0));
+        }
+        m
+    };
+    let mut hq = DMatrix::from_diagonal_element(nn, nn, s.r);
+    let mut fq = DMatrix::zeros(nn, n);
+    for k in 1..=nn {
+        let w = if k == nn { &p } else { &s.q };
+        let (a, b) = (su(k), sx(k));
+        hq += a.transpose() * w * &a;
+        fq += a.transpose() * w * &b;
+    }
+    let hq = (&hq + hq.transpose()) * 2.0 * 0.5;
+    let fq = fq * 2.0;
+    // Constraints, as rows of A U <= b + B x0.
+    let (mut a_rows, mut b_rows, mut bth_rows): (Vec<Vec<f64>>, Vec<f64>, Vec<Vec<f64>>) = (vec![], vec![], vec![]);
+    let mut add = |a: Vec<f64>, b: f64, bt: Vec<f64>| {
+        a_rows.push(a);
+        b_rows.push(b);
+        bth_rows.push(bt);
+    };
+    for k in 0..nn {
+        for sign in [1.0, -1.0] {
+            let mut a = vec![0.0; nn];
+            a[k] = sign;
+            add(a, u_max, vec![0.0; n]);
+        }
+    }
+    for k in 1..=nn {
+        let (a, b) = (su(k), sx(k));
+        for i in 0..n {
+            for sign in [1.0, -1.0] {
+                add(a.row(i).iter().map(|v| sign * v).collect(), s.state_box[i], b.row(i).iter().map(|v| -sign * v).collect());
+            }
+        }
+    }
+    if let Some(st) = &s.stage {
+        let rows = st.e.nrows();
+        check::shape("E", &st.e, rows, n, "stage constraints, one column per state")?;
+        check::shape("L", &st.l, rows, 1, "stage constraints, one column (the force)")?;
+        check::shape("M", &DMatrix::from_column_slice(st.m.len(), 1, st.m.as_slice()), rows, 1, "one bound per row of E")?;
+        for k in 0..nn {
+            let (a, b) = (su(k), sx(k));
+            for i in 0..rows {
+                // E (Sx_k x0 + Su_k U) + L u_k <= M.
+                let mut row: Vec<f64> = (st.e.row(i) * &a).iter().copied().collect();
+                row[k] += st.l[(i, 0)];
+                add(row, st.m[i], (-(st.e.row(i) * &b)).iter().copied().collect());
+            }
+        }
+    }
+    let mut terminal_rows = 0;
+    if s.terminal == Terminal::LqrInvariant {
+        let set = terminal_set(&g, &h, &s.q, &r, u_max, &s.state_box)?;
+        terminal_rows = set.rows();
+        let (a, b) = (su(nn), sx(nn));
+        for i in 0..set.rows() {
+            let t = set.a().row(i);
+            add((t * &a).iter().copied().collect(), set.b()[i], (-(t * &b)).iter().copied().collect());
+        }
+    }
+    let m = b_rows.len();
+    let a = DMatrix::from_row_iterator(m, nn, a_rows.into_iter().flatten());
+    let b_th = DMatrix::from_row_iterator(m, n, bth_rows.into_iter().flatten());
+    let hi: Vec<f64> = s.state_box.clone();
+    let lo: Vec<f64> = hi.iter().map(|v| -v).collect();
+    let problem = Mpqp::new(hq, DVector::zeros(nn), fq, a, DVector::from_vec(b_rows), b_th, Polytope::from_box(&lo, &hi)?)?;
+    Ok(Condensed { problem, p, terminal_rows })
+}
+
+/// The maximal admissible set of `x+ = (G - H K) x` under `|K x| <= u_max`
+/// and the state box, `K` the LQR gain of `(G, H, Q, R)`.
+pub fn terminal_set(g: &DMatrix<f64>, h: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>, u_max: f64, state_box: &[f64]) -> Result<Polytope> {
+    let n = g.nrows();
+    let lqr = dlqr(g, h, q, r)?;
+    let acl = g - h * &lqr.k;
+    let mut c = DMatrix::zeros(2 + 2 * n, n);
+    let mut d = DVector::zeros(2 + 2 * n);
+    c.row_mut(0).copy_from(&lqr.k.row(0));
+    c.row_mut(1).copy_from(&(-lqr.k.row(0)));
+    d[0] = u_max;
+    d[1] = u_max;
+    for i in 0..n {
+        c[(2 + 2 * i, i)] = 1.0;
+        c[(3 + 2 * i, i)] = -1.0;
+        d[2 + 2 * i] = state_box[i];
+        d[3 + 2 * i] = state_box[i];
+    }
+    Ok(max_output_admissible(&acl, &c, &d, MoasSettings::default())?.0)
+}
+
+/// A designed explicit MPC controller: the exact partition of the feasible
+/// states and, per region, the affine first move `u_0 = k' x + k_0` (N).
+#[derive(Debug, Clone)]
+pub struct Empc {
+    solution: Solution,
+    condensed: Condensed,
+    settings: EmpcSettings,
+    u_max: f64,
+    seconds: f64,
+}
+
+/// Fallback outside the feasible set: the nearest region's law (the least
+/// violated region), saturated at `u_max`, reported as [`OUTSIDE`].
+fn nearest(regions: &[CriticalRegion], x: &[f64]) -> usize {
+    let xv = DVector::from_column_slice(x);
+    let violation = |r: &CriticalRegion| (r.polytope.a() * &xv - r.polytope.b()).max();
+    (0..regions.len()).min_by(|&a, &b| violation(&regions[a]).total_cmp(&violation(&regions[b]))).unwrap_or(0)
+}
+
+/// Designs the explicit MPC of `model`: condenses and solves the mpQP;
+/// `progress` sees the search (about every 0.2 s).
+pub fn design_empc(model: &dyn Model, settings: &EmpcSettings, progress: &mut dyn FnMut(&Progress)) -> Result<Empc> {
+    let t0 = std::time::Instant::now();
+    let condensed = condense(model, settings)?;
+    let solution = mpqp::solve_mpqp(&condensed.problem, &settings.mpqp, progress)?;
+    if solution.regions.is_empty() {
+        return Err(DesignError::NoConvergence("explicit MPC: no critical region found".into()));
+    }
+    Ok(Empc { solution, condensed, settings: settings.clone(), u_max: model.params().u_max, seconds: t0.elapsed().as_secs_f64() })
+}
+
+/// What [`Empc::verify`] found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Verification {
+    /// Feasible states drawn.
+    pub samples: usize,
+    /// Largest `|u_explicit - u_QP|` over them, N.
+    pub max_error: f64,
+    /// Drawn feasible states in no region.
+    pub uncovered: usize,
+    /// Drawn states in two regions whose first moves differ by more than 1e-6 u_max.
+    pub conflicts: usize,
+}
+
+impl Empc {
+    /// The mpQP solution (every region, its active set and full optimiser).
+    pub fn solution(&self) -> &Solution {
+        &self.solution
+    }
+
+    /// The condensed problem.
+    pub fn condensed(&self) -> &Condensed {
+        &self.condensed
+    }
+
+    /// The design settings.
+    pub fn settings(&self) -> &EmpcSettings {
+        &self.settings
+    }
+
+    /// Offline time, s (condensing, terminal set and mpQP).
+    pub fn seconds(&self) -> f64 {
+        self.seconds
+    }
+
+    /// Force bound, N.
+    pub fn u_max(&self) -> f64 {
+        self.u_max
+    }
+
+    /// First move `(k, k_0)` of region `i` (0-based): `u_0 = k' x + k_0`, N.
+    pub fn first_move(&self, i: usize) -> (DVector<f64>, f64) {
+        let r = &self.solution.regions[i];
+        (r.k_th.row(0).transpose(), r.k_0[0])
+    }
+
+    /// `u` (N) and region at state `x` by sequential search, under the
+    /// project's region rule: inside, the first region holding `x` (1-based);
+    /// outside the feasible set, the nearest region's law saturated at
+    /// `u_max`, region [`OUTSIDE`] and `Status::Outside`.
+    pub fn evaluate(&self, x: &[f64]) -> Result<Evaluation<f64>> {
+        let n = self.condensed.problem.parameters();
+        if x.len() != n {
+            return Err(DesignError::Shape { name: "x", expected: format!("{n} states"), found: (x.len(), 1) });
+        }
+        check::finite("x", &DMatrix::from_column_slice(n, 1, x))?;
+        let regions = &self.solution.regions;
+        Ok(match regions.iter().position(|r| r.contains(x, 1e-9)) {
+            Some(i) => Evaluation { u: regions[i].optimiser(x)[0].clamp(-self.u_max, self.u_max), region: i + 1, status: Status::Inside },
+            None => {
+                let i = nearest(regions, x);
+                Evaluation { u: regions[i].optimiser(x)[0].clamp(-self.u_max, self.u_max), region: OUTSIDE, status: Status::Outside }
+            }
+        })
+    }
+
+    /// Checks the partition at `samples` seeded states drawn uniformly in the
+    /// feasible set (hit-and-run in the joint state-input polytope): each is
+    /// solved directly as a QP (dense active set, independent of the
+    /// regions) and compared with the explicit law.
+    pub fn verify(&self, samples: usize, seed: u64) -> Result<Verification> {
+        let p = &self.condensed.problem;
+        let direct = p.direct()?;
+        let mut out = Verification { samples: 0, max_error: 0.0, uncovered: 0, conflicts: 0 };
+        for x in mpqp::sample_feasible(p, samples, seed)? {
+            out.samples += 1;
+            let Some(z) = direct.solve(x.as_slice())? else { continue };
+            let found = self.solution.locate_all(x.as_slice(), 1e-9);
+            let Some(&first) = found.first() else {
+                out.uncovered += 1;
+                continue;
+            };
+            let u0 = |i: usize| self.solution.regions[i].optimiser(x.as_slice())[0];
+            out.max_error = out.max_error.max((u0(first) - z[0]).abs());
+            if found.iter().any(|&i| (u0(i) - u0(first)).abs() > 1e-6 * self.u_max) {
+                out.conflicts += 1;
+            }
+        }
+        Ok(out)
+    }
+}

@@ -62,4 +62,4 @@ macro_rules! switching_law {
         }
     )*};
 }
-switching_law!(Ogs, Dvsc);
+switching_law!(Ogs, Dvsc, empc::Empc);

@@ -1,0 +1,53 @@
+//! Solves the explicit-MPC benchmark problems of `shared/benchmarks/empc.json`
+//! (their definitions are repeated here: model, N, terminal) and prints region
+//! counts, offline times and the search report; `verify` with `--verify K`.
+//! Run: `cargo run --release -p suspctl-design --example empc_benchmarks -- [--verify 10000] [names...]`
+use std::time::Instant;
+use suspctl_design::laws::empc::{design_empc, EmpcSettings, Terminal};
+use suspctl_design::{Model, QuarterCar2, QuarterCar4, Result};
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let verify = args.iter().position(|a| a == "--verify").and_then(|i| args.get(i + 1)).and_then(|v| v.parse().ok()).unwrap_or(0usize);
+    let names: Vec<&String> = args.iter().filter(|a| a.starts_with('B')).collect();
+    let problems = [
+        ("B2-N5-T1", 2, 5, Terminal::LqrInvariant),
+        ("B2-N10-T1", 2, 10, Terminal::LqrInvariant),
+        ("B4-N3-T0", 4, 3, Terminal::None),
+        ("B4-N5-T0", 4, 5, Terminal::None),
+        ("B4-N5-T1", 4, 5, Terminal::LqrInvariant),
+        ("B4-N10-T0", 4, 10, Terminal::None),
+        ("B4-N10-T1", 4, 10, Terminal::LqrInvariant),
+        ("B4-N15-T0", 4, 15, Terminal::None),
+        ("B4-N15-T1", 4, 15, Terminal::LqrInvariant),
+    ];
+    println!("| problem | regions | offline s | candidates | LPs | LICQ fail | lower-dim | repairs | pruned | max err N | uncovered | conflicts |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for (name, order, n, terminal) in problems {
+        if !names.is_empty() && !names.iter().any(|s| s.as_str() == name) {
+            continue;
+        }
+        let model: Box<dyn Model> = if order == 2 { Box::new(QuarterCar2::default()) } else { Box::new(QuarterCar4::default()) };
+        let s = EmpcSettings::benchmark(model.as_ref(), n, terminal);
+        let t = Instant::now();
+        let e = design_empc(model.as_ref(), &s, &mut |_| {})?;
+        let secs = t.elapsed().as_secs_f64();
+        let r = &e.solution().report;
+        let v = if verify > 0 { Some(e.verify(verify, 7)?) } else { None };
+        println!(
+            "| {name} | {} | {secs:.3} | {} | {} | {} | {} | {} | {} | {} | {} | {} |{}",
+            r.regions,
+            r.candidates,
+            r.lps,
+            r.licq_failures,
+            r.lower_dimensional,
+            r.repairs,
+            r.redundant_constraints,
+            v.map_or("-".into(), |v| format!("{:.2e}", v.max_error)),
+            v.map_or("-".into(), |v| v.uncovered.to_string()),
+            v.map_or("-".into(), |v| v.conflicts.to_string()),
+            r.partial.as_ref().map_or(String::new(), |p| format!(" PARTIAL: {p}")),
+        );
+    }
+    Ok(())
+}

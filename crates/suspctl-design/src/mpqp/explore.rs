@@ -1,0 +1,384 @@
+//! The search over active sets by combinatorial adjacency, its bounds and
+//! progress, the coverage repair, and feasible-parameter sampling.
+
+use super::lp::{dot, Rows};
+use super::region::{chebyshev, facets, factor, Candidate, Origin};
+use super::{qp, CriticalRegion, Mpqp, Report, Scaled, Solution};
+use crate::geometry::Polytope;
+use crate::{DesignError, Result, Rng};
+use nalgebra::{DMatrix, DVector};
+use std::collections::{HashSet, VecDeque};
+use std::time::{Duration, Instant};
+
+/// Settings of [`super::solve_mpqp`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    /// Stop after this many regions (the result is then partial). Default none.
+    pub max_regions: Option<usize>,
+    /// Stop after this wall time (the result is then partial). Default none.
+    pub max_time: Option<Duration>,
+    /// Regions whose largest inscribed ball is smaller (units of `th`) are
+    /// taken as lower-dimensional. Default 1e-9.
+    pub radius_tol: f64,
+    /// Feasible parameters drawn after the search to check coverage and
+    /// seed it again where a hole is found (0: no check). Default 512.
+    pub repair_samples: usize,
+    /// Seed of that sampling. Default 1.
+    pub seed: u64,
+    /// Drop constraints redundant in `(z, th)` before the search. Default true.
+    pub prune: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self { max_regions: None, max_time: None, radius_tol: 1e-9, repair_samples: 512, seed: 1, prune: true }
+    }
+}
+
+/// A progress report of a running search.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Regions found so far.
+    pub regions: usize,
+    /// Active sets waiting to be examined.
+    pub pending: usize,
+    /// Active sets examined.
+    pub candidates: usize,
+    /// Seconds since the start.
+    pub seconds: f64,
+}
+
+/// Containment and facet slack, units of `th` on unit-norm rows.
+const TOL: f64 = 1e-9;
+
+struct Search<'a> {
+    p: &'a Scaled,
+    settings: &'a Settings,
+    queue: VecDeque<(Vec<usize>, Vec<f64>)>,
+    seen: HashSet<Vec<usize>>,
+    regions: Vec<CriticalRegion>,
+    report: Report,
+    start: Instant,
+    last_progress: Instant,
+}
+
+impl Search<'_> {
+    /// Queues `set` (sorted) unless seen; a dependent set is replaced by its
+    /// independent exchanges `set - {j}`, `j` not the newly added `added`.
+    fn offer(&mut self, set: Vec<usize>, near: &[f64], added: Option<usize>) {
+        if !self.seen.insert(set.clone()) {
+            return;
+        }
+        if factor(self.p, &set).is_some() {
+            self.queue.push_back((set, near.to_vec()));
+            return;
+        }
+        self.report.licq_failures += 1;
+        if let Some(i) = added {
+            for &j in set.iter().filter(|&&j| j != i) {
+                let swap: Vec<usize> = set.iter().copied().filter(|&x| x != j).collect();
+                if self.seen.insert(swap.clone()) && factor(self.p, &swap).is_some() {
+                    self.queue.push_back((swap, near.to_vec()));
+                }
+            }
+        }
+    }
+
+    fn bound_hit(&self) -> Option<String> {
+        if let Some(max) = self.settings.max_regions {
+            if self.regions.len() >= max {
+                return Some(format!("stopped at max_regions = {max}"));
+            }
+        }
+        if let Some(t) = self.settings.max_time {
+            if self.start.elapsed() >= t {
+                return Some(format!("stopped at max_time = {:.1} s", t.as_secs_f64()));
+            }
+        }
+        None
+    }
+
+    fn run_queue(&mut self, progress: &mut dyn FnMut(&Progress)) {
+        while let Some((set, near)) = self.queue.pop_front() {
+            if let Some(why) = self.bound_hit() {
+                self.report.partial = Some(why);
+                self.queue.clear();
+                return;
+            }
+            self.report.candidates += 1;
+            self.examine(&set, &near);
+            if self.last_progress.elapsed() >= Duration::from_millis(200) {
+                self.last_progress = Instant::now();
+                progress(&self.progress());
+            }
+        }
+    }
+
+    fn progress(&self) -> Progress {
+        Progress { regions: self.regions.len(), pending: self.queue.len(), candidates: self.report.candidates, seconds: self.start.elapsed().as_secs_f64() }
+    }
+
+    /// The region of `set`: stored and expanded if full-dimensional.
+    fn examine(&mut self, set: &[usize], near: &[f64]) {
+        let Some(l) = factor(self.p, set) else {
+            self.report.licq_failures += 1;
+            return;
+        };
+        let Some(cand) = Candidate::new(self.p, set, &l) else {
+            self.report.empty += 1;
+            return;
+        };
+        self.report.lps += 1;
+        let Some((c, r)) = chebyshev(&cand.g_mat, &cand.g, near, 1.0) else {
+            self.report.empty += 1;
+            return;
+        };
+        if r <= self.settings.radius_tol {
+            if r > -TOL {
+                self.report.lower_dimensional += 1;
+            } else {
+                self.report.empty += 1;
+            }
+            return;
+        }
+        let fac = facets(&cand.g_mat, &cand.g, &c, TOL);
+        self.report.lps += cand.g.len();
+        for &i in &fac {
+            match cand.origin[i] {
+                Origin::Primal(j) => {
+                    let mut next = set.to_vec();
+                    next.push(j);
+                    next.sort_unstable();
+                    self.offer(next, &c, Some(j));
+                }
+                Origin::Dual(j) => {
+                    let next: Vec<usize> = set.iter().copied().filter(|&x| x != j).collect();
+                    self.offer(next, &c, None);
+                }
+                Origin::Theta(_) => {}
+            }
+        }
+        let region = self.region(set, &cand, &fac, c, r);
+        self.regions.push(region);
+    }
+
+    /// The stored region in the original variables.
+    fn region(&self, set: &[usize], cand: &Candidate, fac: &[usize], c: Vec<f64>, r: f64) -> CriticalRegion {
+        let p = self.p;
+        let (n, nz) = (p.n, p.nz);
+        // y = -H^-1 (F th + f + A_act' lambda(th)), lambda = l_th th + l_0.
+        let mut rhs_th = DMatrix::from_row_slice(nz, n, &p.f_th);
+        let mut rhs_0 = DVector::from_column_slice(&p.f);
+        for (r_i, &j) in set.iter().enumerate() {
+            let aj = p.a.row(j);
+            for a in 0..nz {
+                for b in 0..n {
+                    rhs_th[(a, b)] += aj[a] * cand.l_th[r_i * n + b];
+                }
+                rhs_0[a] += aj[a] * cand.l_0[r_i];
+            }
+        }
+        let h_inv = DMatrix::from_row_slice(nz, nz, &p.h_inv);
+        let dm = DMatrix::from_diagonal(&DVector::from_column_slice(&p.d));
+        let k_th = -(&dm * &h_inv * rhs_th);
+        let k_0 = -(&dm * &h_inv * rhs_0);
+        let mut a = DMatrix::zeros(fac.len(), n);
+        let mut b = DVector::zeros(fac.len());
+        for (row, &i) in fac.iter().enumerate() {
+            a.row_mut(row).copy_from_slice(cand.g_mat.row(i));
+            b[row] = cand.g[i];
+        }
+        CriticalRegion {
+            active: set.iter().map(|&i| p.index[i]).collect(),
+            polytope: Polytope::from_unit_rows(a, b),
+            k_th,
+            k_0,
+            value_q: DMatrix::zeros(n, n),
+            value_l: DVector::zeros(n),
+            value_c: 0.0,
+            centre: DVector::from_vec(c),
+            radius: r,
+        }
+    }
+}
+
+/// Drops constraints implied by the others and the parameter set in the
+/// joint space `(th, y)`; returns the problem and how many were dropped.
+fn prune(s: Scaled, p: &Mpqp) -> Result<(Scaled, usize)> {
+    let (joint, rhs) = joint_rows(&s);
+    let start = vec![0.0; s.n + s.nz];
+    let Some((c, r)) = chebyshev(&joint, &rhs, &start, 1.0) else {
+        return Err(DesignError::Invalid { name: "A", reason: "the constraints admit no (z, th) with th in theta".into() });
+    };
+    if r <= TOL {
+        return Err(DesignError::Invalid { name: "A", reason: "the feasible set of (z, th) has no interior".into() });
+    }
+    let keep: Vec<usize> = facets(&joint, &rhs, &c, TOL).into_iter().filter(|&i| i < s.m).collect();
+    if keep.len() == s.m {
+        return Ok((s, 0));
+    }
+    let dropped = s.m - keep.len();
+    let idx: Vec<usize> = keep.iter().map(|&i| s.index[i]).collect();
+    let sub = Mpqp {
+        a: p.a.select_rows(&idx),
+        b: DVector::from_iterator(idx.len(), idx.iter().map(|&i| p.b[i])),
+        b_th: p.b_th.select_rows(&idx),
+        ..p.clone()
+    };
+    let mut t = Scaled::new(&sub)?;
+    t.index = idx;
+    Ok((t, dropped))
+}
+
+/// The joint polytope `[-B A] (th, y) <= b`, then the `th` rows (unit norm).
+fn joint_rows(s: &Scaled) -> (Rows, Vec<f64>) {
+    let (n, nz) = (s.n, s.nz);
+    let mut rows = Rows::new(n + nz);
+    let mut rhs = Vec::new();
+    let mut row = vec![0.0; n + nz];
+    for i in 0..s.m {
+        for c in 0..n {
+            row[c] = -s.b_th[i * n + c];
+        }
+        row[n..].copy_from_slice(s.a.row(i));
+        rows.push(&row);
+        rhs.push(s.b[i]);
+    }
+    for t in 0..s.theta_b.len() {
+        row.iter_mut().for_each(|v| *v = 0.0);
+        row[..n].copy_from_slice(s.theta_a.row(t));
+        rows.push(&row);
+        rhs.push(s.theta_b[t]);
+    }
+    (rows, rhs)
+}
+
+/// Hit-and-run in the joint polytope from its Chebyshev centre: `count`
+/// parameters, `n + nz` steps apart, seeded.
+pub(crate) fn sample(s: &Scaled, count: usize, seed: u64) -> Vec<Vec<f64>> {
+    let (rows, rhs) = joint_rows(s);
+    let dim = s.n + s.nz;
+    let Some((mut x, r)) = chebyshev(&rows, &rhs, &vec![0.0; dim], 1.0) else { return Vec::new() };
+    if r <= TOL {
+        return Vec::new();
+    }
+    let mut rng = Rng::new(seed);
+    let mut out = Vec::with_capacity(count);
+    let thin = dim.max(4);
+    while out.len() < count {
+        for _ in 0..thin {
+            let d: Vec<f64> = (0..dim).map(|_| rng.normal()).collect();
+            let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+            for i in 0..rhs.len() {
+                let ad = dot(rows.row(i), &d);
+                let slack = rhs[i] - dot(rows.row(i), &x);
+                if ad > 1e-14 {
+                    hi = hi.min(slack / ad);
+                } else if ad < -1e-14 {
+                    lo = lo.max(slack / ad);
+                }
+            }
+            if lo.is_finite() && hi.is_finite() && hi > lo {
+                let t = rng.range(lo, hi);
+                x.iter_mut().zip(&d).for_each(|(xi, di)| *xi += t * di);
+            }
+        }
+        out.push(x[..s.n].to_vec());
+    }
+    out
+}
+
+pub(super) fn run(problem: &Mpqp, settings: &Settings, progress: &mut dyn FnMut(&Progress)) -> Result<Solution> {
+    if !(settings.radius_tol.is_finite() && settings.radius_tol > 0.0) {
+        return Err(DesignError::Invalid { name: "radius_tol", reason: format!("must be finite and > 0, got {}", settings.radius_tol) });
+    }
+    let start = Instant::now();
+    let mut s = Scaled::new(problem)?;
+    let mut dropped = 0;
+    if settings.prune {
+        (s, dropped) = prune(s, problem)?;
+    }
+    let mut search = Search {
+        p: &s,
+        settings,
+        queue: VecDeque::new(),
+        seen: HashSet::new(),
+        regions: Vec::new(),
+        report: Report { redundant_constraints: dropped, ..Report::default() },
+        start,
+        last_progress: start,
+    };
+    // Seeds: the optimal active set at the joint Chebyshev centre, and the empty set.
+    let seeds = sample(&s, 1, settings.seed);
+    for th in &seeds {
+        if let qp::Direct::Solved(_, mut act) = qp::solve(&s, th) {
+            act.sort_unstable();
+            search.offer(act, th, None);
+        }
+    }
+    search.offer(Vec::new(), seeds.first().map_or(&[][..], |v| v.as_slice()), None);
+    search.run_queue(progress);
+    // Coverage check: locate sampled feasible parameters; solve the holes directly.
+    if settings.repair_samples > 0 && search.report.partial.is_none() {
+        for round in 0..8 {
+            let mut holes = 0;
+            for th in sample(&s, settings.repair_samples, settings.seed.wrapping_add(round + 1)) {
+                if search.regions.iter().any(|r| r.contains(&th, TOL)) {
+                    continue;
+                }
+                if let qp::Direct::Solved(_, mut act) = qp::solve(&s, &th) {
+                    act.sort_unstable();
+                    holes += 1;
+                    search.seen.remove(&act);
+                    search.offer(act, &th, None);
+                }
+            }
+            search.report.repairs += holes;
+            if holes == 0 {
+                break;
+            }
+            search.run_queue(progress);
+        }
+    }
+    let Search { regions, mut report, .. } = search;
+    let regions: Vec<CriticalRegion> = regions.into_iter().map(|r| with_value(problem, r)).collect();
+    report.regions = regions.len();
+    report.seconds = start.elapsed().as_secs_f64();
+    progress(&Progress { regions: regions.len(), pending: 0, candidates: report.candidates, seconds: report.seconds });
+    Ok(Solution { regions, report })
+}
+
+/// Fills in the value function `1/2 z'Hz + (F th + f)'z` at `z = K th + k`.
+fn with_value(p: &Mpqp, mut r: CriticalRegion) -> CriticalRegion {
+    let (k, k0) = (&r.k_th, &r.k_0);
+    let q = k.transpose() * &p.h * k + p.f_th.transpose() * k + k.transpose() * &p.f_th;
+    r.value_q = (&q + q.transpose()) * 0.5;
+    r.value_l = k.transpose() * &p.h * k0 + p.f_th.transpose() * k0 + k.transpose() * &p.f;
+    r.value_c = 0.5 * (k0.transpose() * &p.h * k0)[0] + p.f.dot(k0);
+    r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sampling_stays_inside_the_joint_polytope() {
+        // z in [-1, 1], th in [-2, 2], z <= th: feasible th in [-1, 2].
+        let p = Mpqp::new(
+            DMatrix::identity(1, 1),
+            DVector::zeros(1),
+            DMatrix::zeros(1, 1),
+            DMatrix::from_column_slice(3, 1, &[1.0, -1.0, 1.0]),
+            DVector::from_column_slice(&[1.0, 1.0, 0.0]),
+            DMatrix::from_column_slice(3, 1, &[0.0, 0.0, 1.0]),
+            Polytope::from_box(&[-2.0], &[2.0]).unwrap(),
+        )
+        .unwrap();
+        let xs = super::super::sample_feasible(&p, 2000, 3).unwrap();
+        assert!(xs.iter().all(|x| (-1.0 - 1e-9..=2.0 + 1e-9).contains(&x[0])));
+        let low = xs.iter().filter(|x| x[0] < 0.0).count() as f64 / 2000.0;
+        // Uniform in the joint set: area 4, of which 1/2 has th < 0.
+        assert!(low > 0.05 && low < 0.25, "{low}");
+    }
+}

@@ -1,0 +1,175 @@
+//! Small dense LPs, `max c'x s.t. G x <= g`, from a feasible point: the
+//! workhorse of the mpQP solver, which asks tens of thousands of them with
+//! at most a few dozen rows in at most ~20 variables. A primal active-set
+//! (simplex-like) method: ascend along the projected gradient, block at the
+//! first row, drop the row of the most negative multiplier at a vertex.
+//! Each call costs microseconds where an interior-point solve costs a
+//! millisecond (see the benchmark note of `mpqp`).
+
+/// Dense rows, row-major: `rows x cols`.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Rows {
+    pub(crate) cols: usize,
+    pub(crate) data: Vec<f64>,
+}
+
+impl Rows {
+    pub(crate) fn new(cols: usize) -> Self {
+        Self { cols, data: Vec::new() }
+    }
+
+    pub(crate) fn row(&self, i: usize) -> &[f64] {
+        &self.data[i * self.cols..(i + 1) * self.cols]
+    }
+
+    pub(crate) fn push(&mut self, row: &[f64]) {
+        debug_assert_eq!(row.len(), self.cols);
+        self.data.extend_from_slice(row);
+    }
+}
+
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The end of an LP.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Lp {
+    /// Optimal point and value.
+    Optimal(Vec<f64>, f64),
+    /// The objective grows without bound.
+    Unbounded,
+    /// The iteration cap was hit (cycling on a degenerate vertex).
+    Stalled,
+}
+
+/// Relative size below which a projected gradient or a step counts as zero.
+const EPS: f64 = 1e-12;
+
+/// The working rows and an orthonormal basis of their span, kept by
+/// Gram-Schmidt: `q_j` (rows of `q`) and `r[j][k] = q_j . G_{work[k]}`.
+struct Basis {
+    n: usize,
+    work: Vec<usize>,
+    q: Vec<f64>,
+    r: Vec<f64>,
+}
+
+impl Basis {
+    fn new(n: usize) -> Self {
+        Self { n, work: Vec::with_capacity(n), q: vec![0.0; n * n], r: vec![0.0; n * n] }
+    }
+
+    /// Appends row `k`; `false` if it depends on the working rows.
+    fn push(&mut self, gm: &Rows, k: usize) -> bool {
+        let (n, b) = (self.n, self.work.len());
+        if b == n {
+            return false;
+        }
+        let a = gm.row(k);
+        let (done, rest) = self.q.split_at_mut(b * n);
+        let v = &mut rest[..n];
+        v.copy_from_slice(a);
+        for j in 0..b {
+            let qj = &done[j * n..(j + 1) * n];
+            let s = dot(qj, a);
+            self.r[j * n + b] = s;
+            v.iter_mut().zip(qj).for_each(|(vi, qi)| *vi -= s * qi);
+        }
+        let nv = dot(v, v).sqrt();
+        if nv <= 1e-10 {
+            return false;
+        }
+        v.iter_mut().for_each(|x| *x /= nv);
+        self.r[b * n + b] = nv;
+        self.work.push(k);
+        true
+    }
+
+    /// Removes the `i`-th working row and rebuilds the basis.
+    fn remove(&mut self, gm: &Rows, i: usize) {
+        let mut rows = std::mem::take(&mut self.work);
+        rows.remove(i);
+        for k in rows {
+            self.push(gm, k);
+        }
+    }
+
+    /// `d = c - sum_j (q_j . c) q_j`, and `qc_j = q_j . c`.
+    fn project(&self, c: &[f64], d: &mut [f64], qc: &mut [f64]) {
+        let n = self.n;
+        d.copy_from_slice(c);
+        for j in 0..self.work.len() {
+            let qj = &self.q[j * n..(j + 1) * n];
+            qc[j] = dot(qj, c);
+            d.iter_mut().zip(qj).for_each(|(di, qi)| *di -= qc[j] * qi);
+        }
+    }
+
+    /// Multipliers `mu` with `sum_k mu_k G_{work[k]} = c` for `c` in the span:
+    /// back substitution in `r mu = qc`.
+    fn multipliers(&self, qc: &[f64], mu: &mut [f64]) {
+        let (n, b) = (self.n, self.work.len());
+        for j in (0..b).rev() {
+            let s = qc[j] - (j + 1..b).map(|k| self.r[j * n + k] * mu[k]).sum::<f64>();
+            mu[j] = s / self.r[j * n + j];
+        }
+    }
+}
+
+/// Maximises `c'x` subject to `G x <= g` over the rows in `rows` (indices
+/// into `g`/`gm`; all rows when `None`), starting from `x0`, which must
+/// satisfy them (a small violation is clipped in the ratio test).
+pub(crate) fn maximize(c: &[f64], gm: &Rows, g: &[f64], rows: Option<&[usize]>, x0: &[f64]) -> Lp {
+    let n = c.len();
+    let count = rows.map_or(g.len(), <[usize]>::len);
+    let row_at = |i: usize| rows.map_or(i, |r| r[i]);
+    let mut x = x0.to_vec();
+    let mut basis = Basis::new(n);
+    let (mut d, mut qc, mut mu) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let cnorm = dot(c, c).sqrt().max(f64::MIN_POSITIVE);
+    for _ in 0..20 * (count + n) + 50 {
+        basis.project(c, &mut d, &mut qc);
+        let dn = dot(&d, &d).sqrt();
+        if dn <= EPS * cnorm || basis.work.len() == n {
+            // c lies in the span of the working rows: optimal iff every
+            // multiplier is >= 0; else leave the row of the most negative.
+            let b = basis.work.len();
+            basis.multipliers(&qc[..b], &mut mu[..b]);
+            match mu[..b].iter().enumerate().filter(|(_, &m)| m < -EPS * cnorm).min_by(|a, b| a.1.total_cmp(b.1)) {
+                None => {
+                    let v = dot(c, &x);
+                    return Lp::Optimal(x, v);
+                }
+                Some((k, _)) => {
+                    basis.remove(gm, k);
+                    continue;
+                }
+            }
+        }
+        // Ratio test over the rows not in the working set.
+        let mut step = f64::INFINITY;
+        let mut block = None;
+        for i in 0..count {
+            let k = row_at(i);
+            if basis.work.contains(&k) {
+                continue;
+            }
+            let a = gm.row(k);
+            let ad = dot(a, &d);
+            if ad > EPS * dn {
+                let t = (g[k] - dot(a, &x)).max(0.0) / ad;
+                if t < step {
+                    step = t;
+                    block = Some(k);
+                }
+            }
+        }
+        let Some(k) = block else { return Lp::Unbounded };
+        x.iter_mut().zip(&d).for_each(|(xi, di)| *xi += step * di);
+        if !basis.push(gm, k) {
+            return Lp::Stalled;
+        }
+    }
+    Lp::Stalled
+}

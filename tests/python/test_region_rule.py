@@ -1,0 +1,53 @@
+"""One region rule everywhere: regions count from 1, and 0 means no region
+chose the force (outside every region, a table fail-safe, a law without
+regions). A state outside every region never looks like region 1."""
+
+import numpy as np
+import pytest
+
+import suspctl
+
+CARS = {"order2": suspctl.QuarterCar2(), "order4": suspctl.QuarterCar4()}
+
+
+@pytest.mark.parametrize("name", CARS)
+@pytest.mark.parametrize("kind", ["ogs", "dvsc"])
+def test_outside_every_region_is_zero_in_design_simulation_and_table(name, kind):
+    car = CARS[name]
+    ctrl = suspctl.design_ogs(car) if kind == "ogs" else suspctl.design_dvsc(car, time="discrete")
+    far = 50.0 * np.asarray(car.x0)
+    # Outside: checked here independently of the controller's own lookup.
+    if kind == "ogs":
+        A, b = ctrl.regions[0]
+        assert np.max(A @ far - np.asarray(b)) > 0
+    else:
+        assert far @ ctrl.shapes[0] @ far > ctrl.levels[0]
+    u, region = ctrl.evaluate(far)
+    assert region == 0 and abs(u) <= car.params["u_max"]
+    assert suspctl.simulate(car, ctrl, far, 1, "active").region[0] == 0
+    table = suspctl.load_table(ctrl.to_bytes(dtype="f64", mode="active"))
+    table.reset(far)
+    f, u_target, region, status = table.step(car.C @ far)  # no innovation: the law sees far
+    assert (region, status) == (0, 1)
+    assert suspctl.simulate_table(car, table, far, 1).region[0] == 0
+    # Inside the innermost region the index is the region count.
+    u, region = ctrl.evaluate(np.zeros(car.order))
+    assert region == (len(ctrl.regions) if kind == "ogs" else len(ctrl.levels))
+
+
+def test_laws_without_regions_report_zero():
+    car = CARS["order2"]
+    for law in (suspctl.Passive(1500.0), suspctl.ClippedLqr([[1e4, 1e3]])):
+        assert np.all(suspctl.simulate(car, law, car.x0, 20).region == 0)
+
+
+def test_one_mode_default_everywhere():
+    car = CARS["order2"]
+    ogs = suspctl.design_ogs(car)
+    assert suspctl.simulate(car, ogs, car.x0, 5).mode == "semiactive"
+    table = suspctl.load_table(ogs.to_bytes())
+    assert table.header["mode"] == "semiactive"
+    assert suspctl.simulate_table(car, table, car.x0, 5).mode == "semiactive"
+    assert suspctl.MODES == ("active", "semiactive", "semiactive_force_held")
+    for mode in suspctl.MODES:
+        assert suspctl.load_table(ogs.to_bytes(mode=mode)).header["mode"] == mode
