@@ -1,8 +1,8 @@
 """suspctl: constrained optimal control of semiactive vehicle suspensions.
 
-Design the paper's switching controllers offline (OGS and dVSC; explicit
-MPC is planned), study them in closed loop, and export them to a no_std
-Rust core that runs in an ECU. Units are SI throughout: m, m/s, N, N/m,
+Design the paper's switching controllers offline (OGS, dVSC and explicit
+MPC by an exact mpQP solver), study them in closed loop, and export OGS and
+dVSC to a no_std Rust core that runs in an ECU (eMPC tables are to come). Units are SI throughout: m, m/s, N, N/m,
 N s/m, s. Regions are numbered from 1; region 0 means no region chose the
 force. Every ``mode=`` defaults to ``"semiactive"``.
 """
@@ -10,6 +10,8 @@ force. Every ``mode=`` defaults to ``"semiactive"``.
 from ._suspctl import (
     ClippedLqr,
     DvscController,
+    EmpcController,
+    MpqpSolution,
     OgsController,
     DimensionError,
     InvalidInputError,
@@ -35,6 +37,7 @@ from ._suspctl import (
     place,
 )
 from ._design import design_dvsc, design_ogs, search_r1
+from ._empc import design_empc, progress_bar, solve_mpqp
 from ._sim import MODES, Simulation, simulate
 from ._tables import load_table, simulate_table
 
@@ -42,6 +45,8 @@ __all__ = [
     "MODES",
     "ClippedLqr",
     "DvscController",
+    "EmpcController",
+    "MpqpSolution",
     "OgsController",
     "DimensionError",
     "InvalidInputError",
@@ -59,6 +64,7 @@ __all__ = [
     "damper_coefficient",
     "damper_force",
     "design_dvsc",
+    "design_empc",
     "design_ogs",
     "dlqr",
     "dlyap",
@@ -69,8 +75,10 @@ __all__ = [
     "lyap",
     "obsv",
     "place",
+    "progress_bar",
     "search_r1",
     "simulate",
     "simulate_table",
+    "solve_mpqp",
 ]
 __version__ = "0.1.0"

@@ -3,6 +3,7 @@
 
 mod convert;
 mod controllers;
+mod empc;
 mod errors;
 mod models;
 mod tables;
@@ -398,5 +399,6 @@ fn _suspctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(controllers::search_r1, m)?)?;
     models::register(m)?;
     tables::register(m)?;
+    empc::register(m)?;
     Ok(())
 }

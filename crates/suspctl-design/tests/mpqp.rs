@@ -1,0 +1,317 @@
+//! The mpQP solver against closed forms, brute-force enumeration of active
+//! sets (with an independent KKT formula and Clarabel LPs), Clarabel QPs,
+//! and the explicit MPC against its own simulation and a direct QP.
+
+use nalgebra::{dmatrix, dvector, DMatrix, DVector};
+use std::collections::BTreeSet;
+use suspctl_design::geometry::Polytope;
+use suspctl_design::laws::empc::{condense, design_empc, EmpcSettings, Terminal};
+use suspctl_design::mpqp::{sample_feasible, solve_mpqp, Mpqp, Settings, Solution};
+use suspctl_design::solver::{qp, Outcome};
+use suspctl_design::{DesignError, Model, QuarterCar2, QuarterCar4, Rng};
+
+fn solve(p: &Mpqp) -> Solution {
+    solve_mpqp(p, &Settings::default(), &mut |_| {}).unwrap()
+}
+
+fn boxed(n: usize, half: f64) -> Polytope {
+    Polytope::from_box(&vec![-half; n], &vec![half; n]).unwrap()
+}
+
+/// `min 1/2 z'z + th'z s.t. |z_i| <= 1`: `z = clip(-th)`, 3^n regions on `|th_i| <= 2`.
+fn clipped(n: usize) -> Mpqp {
+    let mut a = DMatrix::zeros(2 * n, n);
+    for i in 0..n {
+        a[(2 * i, i)] = 1.0;
+        a[(2 * i + 1, i)] = -1.0;
+    }
+    Mpqp::new(DMatrix::identity(n, n), DVector::zeros(n), DMatrix::identity(n, n), a, DVector::from_element(2 * n, 1.0), DMatrix::zeros(2 * n, n), boxed(n, 2.0)).unwrap()
+}
+
+#[test]
+fn clipped_identity_has_the_closed_form_partition() {
+    for n in [1, 2] {
+        let sol = solve(&clipped(n));
+        assert_eq!(sol.regions.len(), 3usize.pow(n as u32), "n = {n}");
+        let mut rng = Rng::new(1);
+        for _ in 0..2000 {
+            let th: Vec<f64> = (0..n).map(|_| rng.range(-2.0, 2.0)).collect();
+            let (i, z) = sol.evaluate(&th).expect("the whole box is feasible");
+            for k in 0..n {
+                assert!((z[k] - (-th[k]).clamp(-1.0, 1.0)).abs() < 1e-12, "{th:?} -> {z}");
+            }
+            // Value function 1/2 z'z + th'z.
+            let r = &sol.regions[i];
+            let t = DVector::from_column_slice(&th);
+            let v = 0.5 * (t.transpose() * &r.value_q * &t)[0] + r.value_l.dot(&t) + r.value_c;
+            let exact = 0.5 * z.norm_squared() + t.dot(&z);
+            assert!((v - exact).abs() < 1e-12, "{v} vs {exact}");
+        }
+        // The regions of the 1-D case are the intervals [-2,-1], [-1,1], [1,2].
+        if n == 1 {
+            let mut ends: Vec<(f64, f64)> = sol.regions.iter().map(|r| interval(&r.polytope)).collect();
+            ends.sort_by(|a, b| a.0.total_cmp(&b.0));
+            for (got, want) in ends.iter().zip([(-2.0, -1.0), (-1.0, 1.0), (1.0, 2.0)]) {
+                assert!((got.0 - want.0).abs() < 1e-12 && (got.1 - want.1).abs() < 1e-12, "{ends:?}");
+            }
+        }
+    }
+}
+
+fn interval(p: &Polytope) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for i in 0..p.rows() {
+        let (a, b) = (p.a()[(i, 0)], p.b()[i]);
+        if a > 0.0 {
+            hi = hi.min(b / a);
+        } else {
+            lo = lo.max(b / a);
+        }
+    }
+    (lo, hi)
+}
+
+/// A random mpQP; `degenerate` adds a duplicated row and a row that is the
+/// sum of two others through their common point.
+fn random(seed: u64, degenerate: bool) -> Mpqp {
+    let mut r = Rng::new(seed);
+    let (nz, m, n) = (3, 6, 2);
+    let g = DMatrix::from_fn(nz, nz, |_, _| r.normal());
+    let h = &g * g.transpose() + DMatrix::identity(nz, nz) * 0.5;
+    let f_th = DMatrix::from_fn(nz, n, |_, _| r.normal());
+    let mut a = DMatrix::from_fn(m, nz, |_, _| r.normal());
+    let mut b = DVector::from_fn(m, |_, _| r.range(0.2, 1.0));
+    let mut b_th = DMatrix::from_fn(m, n, |_, _| 0.5 * r.normal());
+    if degenerate {
+        let extra = 2;
+        a = a.insert_rows(m, extra, 0.0);
+        b = b.insert_rows(m, extra, 0.0);
+        b_th = b_th.insert_rows(m, extra, 0.0);
+        let (a0, b0, t0) = (a.row(0).into_owned(), b[0], b_th.row(0).into_owned());
+        a.set_row(m, &a0);
+        b[m] = b0;
+        b_th.set_row(m, &t0);
+        let (s, sb, st) = (a.row(1) + a.row(2), b[1] + b[2], b_th.row(1) + b_th.row(2));
+        a.set_row(m + 1, &s);
+        b[m + 1] = sb;
+        b_th.set_row(m + 1, &st);
+    }
+    Mpqp::new(h, DVector::zeros(nz), f_th, a, b, b_th, boxed(n, 1.5)).unwrap()
+}
+
+/// Every active set of at most nz rows whose region, by the KKT formula
+/// written out here and Clarabel's Chebyshev LP, has a ball of radius > `r_min`.
+fn brute_force(p: &Mpqp, h: &DMatrix<f64>, f_th: &DMatrix<f64>, a: &DMatrix<f64>, b: &DVector<f64>, b_th: &DMatrix<f64>, r_min: f64) -> BTreeSet<Vec<usize>> {
+    let (nz, m, n) = (h.nrows(), a.nrows(), p.parameters());
+    let hinv = h.clone().try_inverse().unwrap();
+    let mut out = BTreeSet::new();
+    for mask in 0u32..(1 << m) {
+        let act: Vec<usize> = (0..m).filter(|i| mask >> i & 1 == 1).collect();
+        if act.len() > nz {
+            continue;
+        }
+        let aa = a.select_rows(&act);
+        if aa.nrows() > 0 && aa.clone().svd(false, false).singular_values.min() < 1e-8 {
+            continue; // LICQ fails
+        }
+        // lambda(th) = -(A_a H^-1 A_a')^-1 (A_a H^-1 F th + b_a + B_a th) (f = 0).
+        let (lt, l0, z_th, z_0) = if act.is_empty() {
+            (DMatrix::zeros(0, n), DVector::zeros(0), -(&hinv * f_th), DVector::zeros(nz))
+        } else {
+            let minv = (&aa * &hinv * aa.transpose()).try_inverse().unwrap();
+            let lt = -(&minv * (&aa * &hinv * f_th + b_th.select_rows(&act)));
+            let l0 = -(&minv * DVector::from_iterator(act.len(), act.iter().map(|&i| b[i])));
+            let z_th = -(&hinv * (f_th + aa.transpose() * &lt));
+            let z_0 = -(&hinv * (aa.transpose() * &l0));
+            (lt, l0, z_th, z_0)
+        };
+        // Rows: primal A_i z <= b_i + B_i th for i not active; lambda >= 0; the box.
+        let mut rows: Vec<(Vec<f64>, f64)> = Vec::new();
+        for i in (0..m).filter(|i| !act.contains(i)) {
+            let row = a.row(i) * &z_th - b_th.row(i);
+            rows.push((row.iter().copied().collect(), b[i] - (a.row(i) * &z_0)[0]));
+        }
+        for k in 0..act.len() {
+            rows.push(((-lt.row(k)).iter().copied().collect(), l0[k]));
+        }
+        for i in 0..p.theta().rows() {
+            rows.push((p.theta().a().row(i).iter().copied().collect(), p.theta().b()[i]));
+        }
+        let rows: Vec<(Vec<f64>, f64)> = rows.into_iter().filter(|(r, _)| r.iter().map(|v| v * v).sum::<f64>() > 1e-20).collect();
+        let am = DMatrix::from_row_iterator(rows.len(), n, rows.iter().flat_map(|r| r.0.clone()));
+        let bm = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1));
+        if let Ok(poly) = Polytope::new(am, bm) {
+            if let Some((_, r)) = poly.chebyshev(10.0).unwrap() {
+                if r > r_min {
+                    out.insert(act);
+                }
+            }
+        }
+    }
+    out
+}
+
+fn clarabel_at(p: &Mpqp, th: &[f64]) -> Option<DVector<f64>> {
+    let (h, f, a, b) = p.qp_at(th);
+    match qp(&h, &f, &a, &b).unwrap() {
+        Outcome::Solved { x, .. } => Some(DVector::from_vec(x)),
+        _ => None,
+    }
+}
+
+#[test]
+fn random_mpqps_match_brute_force_and_clarabel_including_degenerate_ones() {
+    for seed in 1..=12 {
+        for degenerate in [false, true] {
+            let p = random(seed, degenerate);
+            let (h, _, a, b) = p.qp_at(&[0.0, 0.0]);
+            // Recover F and B from two more evaluations (qp_at is affine in th).
+            let (_, f1, _, b1) = p.qp_at(&[1.0, 0.0]);
+            let (_, f2, _, b2) = p.qp_at(&[0.0, 1.0]);
+            let f_th = DMatrix::from_columns(&[f1.clone(), f2.clone()]);
+            let b_th = DMatrix::from_columns(&[&b1 - &b, &b2 - &b]);
+            let sol = solve(&p);
+            let found: BTreeSet<Vec<usize>> = sol.regions.iter().map(|r| r.active.clone()).collect();
+            // Every region found is a region by brute force. Without degeneracy
+            // every region with a clear interior is found; with it, several
+            // active sets can describe one region (the solver drops the
+            // duplicated and the implied rows), so each brute-force region
+            // must instead be covered, with the same optimiser, at its centre.
+            let clear = brute_force(&p, &h, &f_th, &a, &b, &b_th, 1e-6);
+            let any = brute_force(&p, &h, &f_th, &a, &b, &b_th, 1e-10);
+            assert!(found.is_subset(&any), "seed {seed} degenerate {degenerate}: spurious {:?}", found.difference(&any).collect::<Vec<_>>());
+            if !degenerate {
+                assert!(clear.is_subset(&found), "seed {seed}: missing {:?}", clear.difference(&found).collect::<Vec<_>>());
+            }
+            // Coverage, and the optimiser against the direct active-set QP
+            // (sharp) and Clarabel (interior point, to its 1e-8 tolerance).
+            let direct = p.direct().unwrap();
+            for th in sample_feasible(&p, 300, seed).unwrap() {
+                let zc = clarabel_at(&p, th.as_slice()).expect("sampled parameters are feasible");
+                let z = direct.solve(th.as_slice()).unwrap().expect("feasible");
+                assert!((&zc - &z).amax() < 1e-3 * (1.0 + z.amax()), "seed {seed}: Clarabel {zc} vs direct {z}");
+                let (_, ze) = sol.evaluate(th.as_slice()).unwrap_or_else(|| {
+                    let near: Vec<(Vec<usize>, f64)> = sol.regions.iter().map(|r| (r.active.clone(), (r.polytope.a() * &th - r.polytope.b()).max())).filter(|x| x.1 < 1e-3).collect();
+                    panic!("seed {seed} degenerate {degenerate}: {th} uncovered; z {z}; near {near:?}; brute {any:?}; found {found:?}")
+                });
+                assert!((&ze - &z).amax() < 1e-9 * (1.0 + z.amax()), "seed {seed}: {ze} vs {z}");
+            }
+        }
+    }
+}
+
+#[test]
+fn bounds_give_a_partial_result_that_says_so() {
+    let p = clipped(2);
+    let mut calls = 0;
+    let s = Settings { max_regions: Some(4), ..Settings::default() };
+    let sol = solve_mpqp(&p, &s, &mut |_| calls += 1).unwrap();
+    assert!(sol.regions.len() <= 4 && sol.report.partial.as_deref().is_some_and(|w| w.contains("max_regions")), "{:?}", sol.report);
+    assert!(calls >= 1, "progress is reported at least at the end");
+    assert!(solve(&p).report.partial.is_none());
+}
+
+#[test]
+fn bad_problems_are_named_errors() {
+    let th = boxed(1, 1.0);
+    let e = Mpqp::new(dmatrix![1.0, 0.0; 0.0, -1.0], dvector![0.0, 0.0], DMatrix::zeros(2, 1), DMatrix::zeros(0, 2), DVector::zeros(0), DMatrix::zeros(0, 1), th.clone()).unwrap_err();
+    assert!(matches!(e, DesignError::Invalid { name: "H", .. }), "{e}");
+    let e = Mpqp::new(dmatrix![1.0], dvector![0.0], DMatrix::zeros(1, 2), DMatrix::zeros(0, 1), DVector::zeros(0), DMatrix::zeros(0, 1), th.clone()).unwrap_err();
+    assert!(matches!(e, DesignError::Shape { name: "F", .. }), "{e}");
+    // No z satisfies z <= -1 and -z <= -1.
+    let e = Mpqp::new(dmatrix![1.0], dvector![0.0], dmatrix![0.0], dmatrix![1.0; -1.0], dvector![-1.0, -1.0], DMatrix::zeros(2, 1), th).unwrap();
+    assert!(matches!(solve_mpqp(&e, &Settings::default(), &mut |_| {}), Err(DesignError::Invalid { .. })));
+}
+
+/// Closed-loop cost and states of a model under the input sequence `u` from `x0`.
+fn simulate_cost(model: &dyn Model, s: &EmpcSettings, p: &DMatrix<f64>, x0: &[f64], u: &[f64]) -> (f64, Vec<DVector<f64>>) {
+    let (g, h) = model.discretize().unwrap();
+    let mut x = DVector::from_column_slice(x0);
+    let (mut cost, mut xs) = (0.0, Vec::new());
+    for &uk in u {
+        cost += (x.transpose() * &s.q * &x)[0] + s.r * uk * uk;
+        x = &g * &x + &h * uk;
+        xs.push(x.clone());
+    }
+    cost += (x.transpose() * p * &x)[0];
+    (cost, xs)
+}
+
+#[test]
+fn condensing_matches_the_simulated_cost_and_constraints() {
+    let model = QuarterCar4::default();
+    let s = EmpcSettings::benchmark(&model, 4, Terminal::None);
+    let c = condense(&model, &s).unwrap();
+    let mut rng = Rng::new(5);
+    let x0: Vec<f64> = (0..4).map(|_| rng.range(-0.05, 0.05)).collect();
+    let (h, f, a, b) = c.problem.qp_at(&x0);
+    let us: Vec<Vec<f64>> = (0..3).map(|_| (0..4).map(|_| rng.range(-3000.0, 3000.0)).collect()).collect();
+    let q = |u: &[f64]| {
+        let u = DVector::from_column_slice(u);
+        0.5 * (u.transpose() * &h * &u)[0] + f.dot(&u)
+    };
+    // The condensed objective equals the simulated cost up to a constant in U.
+    let (j0, _) = simulate_cost(&model, &s, &c.p, &x0, &us[0]);
+    for u in &us[1..] {
+        let (j, xs) = simulate_cost(&model, &s, &c.p, &x0, u);
+        assert!(((j - j0) - (q(u) - q(&us[0]))).abs() <= 1e-9 * j.abs().max(1e-12), "{} vs {}", j - j0, q(u) - q(&us[0]));
+        // Rows 8.. are the state box on x_1..x_N: slack = 1 - |x_k,i|, signed.
+        let slack = &b - &a * DVector::from_column_slice(u);
+        for (k, x) in xs.iter().enumerate() {
+            for i in 0..4 {
+                let row = 2 * 4 + (k * 4 + i) * 2;
+                assert!((slack[row] - (1.0 - x[i])).abs() < 1e-9 && (slack[row + 1] - (1.0 + x[i])).abs() < 1e-9);
+            }
+        }
+    }
+}
+
+#[test]
+fn explicit_mpc_equals_the_direct_qp_at_feasible_states() {
+    for (model, n, terminal) in [(&QuarterCar2::default() as &dyn Model, 5, Terminal::LqrInvariant), (&QuarterCar4::default(), 3, Terminal::None)] {
+        let e = design_empc(model, &EmpcSettings::benchmark(model, n, terminal), &mut |_| {}).unwrap();
+        let v = e.verify(10_000, 11).unwrap();
+        assert_eq!((v.samples, v.uncovered, v.conflicts), (10_000, 0, 0), "{v:?}");
+        assert!(v.max_error <= 1e-6 * e.u_max(), "{v:?}");
+        // And against Clarabel (a different method) at a few of those states.
+        for x in sample_feasible(&e.condensed().problem, 200, 12).unwrap() {
+            let z = clarabel_at(&e.condensed().problem, x.as_slice()).unwrap();
+            let u = e.evaluate(x.as_slice()).unwrap();
+            // With R = 1e-10 the cost is tiny next to Clarabel's gap tolerance:
+            // it lands within ~1 N (seen: 0.6 N); the active-set QP above is the sharp check.
+            assert!((u.u - z[0].clamp(-3000.0, 3000.0)).abs() < 1e-3 * e.u_max(), "{} vs {}", u.u, z[0]);
+        }
+    }
+}
+
+#[test]
+fn the_partition_does_not_depend_on_the_force_unit() {
+    let model = QuarterCar2::default();
+    let c = condense(&model, &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant)).unwrap();
+    let p = &c.problem;
+    let (h, f, a, b) = p.qp_at(&[0.0, 0.0]);
+    let (_, f1, _, b1) = p.qp_at(&[1.0, 0.0]);
+    let (_, f2, _, b2) = p.qp_at(&[0.0, 1.0]);
+    let f_th = DMatrix::from_columns(&[&f1 - &f, &f2 - &f]);
+    let b_th = DMatrix::from_columns(&[&b1 - &b, &b2 - &b]);
+    // u in kN: z' = z / 1000.
+    let kn = Mpqp::new(&h * 1e6, &f * 1e3, &f_th * 1e3, &a * 1e3, b.clone(), b_th.clone(), p.theta().clone()).unwrap();
+    let (s_n, s_kn) = (solve(p), solve(&kn));
+    assert_eq!(s_n.regions.len(), s_kn.regions.len());
+    for (r, q) in s_n.regions.iter().zip(&s_kn.regions) {
+        assert_eq!(r.active, q.active);
+        assert!((&r.centre - &q.centre).amax() < 1e-9 && (r.radius - q.radius).abs() < 1e-9);
+        let (u, v) = (r.optimiser(r.centre.as_slice()), q.optimiser(r.centre.as_slice()) * 1e3);
+        assert!((&u - &v).amax() <= 1e-9 * 3000.0, "{u} vs {v}");
+    }
+}
+
+#[test]
+fn with_the_terminal_set_a_longer_horizon_keeps_every_feasible_state() {
+    let model = QuarterCar2::default();
+    let short = design_empc(&model, &EmpcSettings::benchmark(&model, 10, Terminal::LqrInvariant), &mut |_| {}).unwrap();
+    let long = design_empc(&model, &EmpcSettings::benchmark(&model, 15, Terminal::LqrInvariant), &mut |_| {}).unwrap();
+    for x in sample_feasible(&short.condensed().problem, 5000, 3).unwrap() {
+        assert_eq!(long.evaluate(x.as_slice()).unwrap().status, suspctl_core::Status::Inside, "{x} feasible at N = 10, not covered at 15");
+    }
+}

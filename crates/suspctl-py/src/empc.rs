@@ -1,0 +1,266 @@
+//! Python classes for explicit MPC and the raw mpQP solver: conversion only.
+
+use crate::convert::{matrix, rows_to_numpy, to_numpy, vector};
+use crate::errors::{py_err, InvalidInputError};
+use crate::models::{extract_model, ModelArc};
+use numpy::PyArray2;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::time::Duration;
+use suspctl_design::geometry::Polytope;
+use suspctl_design::laws::empc::{self, EmpcSettings, Terminal};
+use suspctl_design::mpqp::{self, Mpqp, Progress, Solution};
+
+/// Calls the Python `progress(dict)` from the search (taking the GIL back).
+fn reporter(cb: Option<Py<PyAny>>) -> impl FnMut(&Progress) {
+    move |p: &Progress| {
+        if let Some(cb) = &cb {
+            Python::attach(|py| {
+                let d = PyDict::new(py);
+                let _ = d.set_item("regions", p.regions);
+                let _ = d.set_item("pending", p.pending);
+                let _ = d.set_item("candidates", p.candidates);
+                let _ = d.set_item("seconds", p.seconds);
+                // A failing callback must not stop the search; Python shows its error.
+                if let Err(e) = cb.call1(py, (d,)) {
+                    e.print(py);
+                }
+            });
+        }
+    }
+}
+
+fn settings(max_regions: Option<usize>, max_time: Option<f64>) -> PyResult<mpqp::Settings> {
+    if let Some(t) = max_time {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(InvalidInputError::new_err(format!("max_time must be a finite number of seconds > 0, got {t}")));
+        }
+    }
+    Ok(mpqp::Settings { max_regions, max_time: max_time.map(Duration::from_secs_f64), ..mpqp::Settings::default() })
+}
+
+fn report<'py>(py: Python<'py>, s: &Solution) -> PyResult<Bound<'py, PyDict>> {
+    let r = &s.report;
+    let d = PyDict::new(py);
+    d.set_item("regions", r.regions)?;
+    d.set_item("candidates", r.candidates)?;
+    d.set_item("licq_failures", r.licq_failures)?;
+    d.set_item("lower_dimensional", r.lower_dimensional)?;
+    d.set_item("empty", r.empty)?;
+    d.set_item("lps", r.lps)?;
+    d.set_item("repairs", r.repairs)?;
+    d.set_item("redundant_constraints", r.redundant_constraints)?;
+    d.set_item("seconds", r.seconds)?;
+    d.set_item("partial", r.partial.clone())?;
+    Ok(d)
+}
+
+fn regions<'py>(py: Python<'py>, s: &Solution) -> PyResult<Bound<'py, PyList>> {
+    let out = PyList::empty(py);
+    for r in &s.regions {
+        let d = PyDict::new(py);
+        d.set_item("active", r.active.clone())?;
+        d.set_item("A", to_numpy(py, r.polytope.a()))?;
+        d.set_item("b", r.polytope.b().iter().copied().collect::<Vec<_>>())?;
+        d.set_item("K", to_numpy(py, &r.k_th))?;
+        d.set_item("k", r.k_0.iter().copied().collect::<Vec<_>>())?;
+        d.set_item("centre", r.centre.iter().copied().collect::<Vec<_>>())?;
+        d.set_item("radius", r.radius)?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+fn cut(s: &Solution, i: usize, fixed: Option<Vec<(usize, f64)>>) -> PyResult<Vec<Vec<f64>>> {
+    let r = s
+        .regions
+        .get(i.wrapping_sub(1))
+        .ok_or_else(|| InvalidInputError::new_err(format!("i must be in 1..={}, got {i}", s.regions.len())))?;
+    let c = r.polytope.cut(&fixed.unwrap_or_default()).map_err(py_err)?;
+    Ok(c.vertices_2d().map_err(py_err)?.iter().map(|p| p.to_vec()).collect())
+}
+
+/// An explicit MPC controller, made by ``suspctl.design_empc``.
+///
+/// ``evaluate(x)`` gives ``(u, region)`` (region 0 outside the feasible
+/// set: the nearest region's law, saturated); ``regions``, ``report`` and
+/// ``first_moves`` describe the partition; ``verify`` checks it against
+/// direct QP solutions; ``cut_vertices`` gives 2-D cuts for plots.
+#[pyclass(name = "EmpcController", module = "suspctl", frozen)]
+pub struct PyEmpc {
+    inner: empc::Empc,
+    /// The model it was designed for.
+    #[allow(dead_code)]
+    model: ModelArc,
+}
+
+#[pymethods]
+impl PyEmpc {
+    /// ``(u, region)`` at state ``x``: force in N (saturated) and the 1-based
+    /// region, 0 outside the feasible set.
+    fn evaluate(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, usize)> {
+        let e = self.inner.evaluate(&vector("x", x)?).map_err(py_err)?;
+        Ok((e.u, e.region))
+    }
+    /// Regions as a list of dicts: ``active``, ``A``, ``b`` (``A x <= b``),
+    /// ``K``, ``k`` (the whole input sequence ``U = K x + k``, N),
+    /// ``centre``, ``radius``.
+    #[getter]
+    fn regions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        regions(py, self.inner.solution())
+    }
+    /// First moves as an (m, n + 1) array: row i is ``[k_i, k_0i]`` with ``u = k_i x + k_0i`` (N).
+    #[getter]
+    fn first_moves<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let rows: Vec<Vec<f64>> = (0..self.inner.solution().regions.len())
+            .map(|i| {
+                let (k, k0) = self.inner.first_move(i);
+                k.iter().copied().chain([k0]).collect()
+            })
+            .collect();
+        rows_to_numpy(py, &rows)
+    }
+    /// Design report: region count, offline time, candidates explored,
+    /// degenerate cases met, and ``partial`` (None, or why the search stopped).
+    #[getter]
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = report(py, self.inner.solution())?;
+        d.set_item("offline_seconds", self.inner.seconds())?;
+        d.set_item("horizon", self.inner.settings().horizon)?;
+        d.set_item("terminal", self.inner.settings().terminal.name())?;
+        d.set_item("terminal_rows", self.inner.condensed().terminal_rows)?;
+        d.set_item("constraints", self.inner.condensed().problem.constraints())?;
+        d.set_item("u_max", self.inner.u_max())?;
+        Ok(d)
+    }
+    /// Checks the partition at ``samples`` seeded feasible states against
+    /// direct QP solutions: ``max_error`` (N), ``uncovered``, ``conflicts``.
+    #[pyo3(signature = (samples=10000, seed=1))]
+    fn verify<'py>(&self, py: Python<'py>, samples: usize, seed: u64) -> PyResult<Bound<'py, PyDict>> {
+        let v = py.detach(|| self.inner.verify(samples, seed)).map_err(py_err)?;
+        let d = PyDict::new(py);
+        d.set_item("samples", v.samples)?;
+        d.set_item("max_error", v.max_error)?;
+        d.set_item("uncovered", v.uncovered)?;
+        d.set_item("conflicts", v.conflicts)?;
+        Ok(d)
+    }
+    /// Vertices (k, 2) of region ``i`` (1-based) cut with the coordinates
+    /// ``fixed`` (index, value) held; 2 free coordinates must remain.
+    #[pyo3(signature = (i, fixed=None))]
+    fn cut_vertices<'py>(&self, py: Python<'py>, i: usize, fixed: Option<Vec<(usize, f64)>>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        Ok(rows_to_numpy(py, &cut(self.inner.solution(), i, fixed)?))
+    }
+}
+
+/// Designs explicit MPC (see the Python wrapper ``suspctl.design_empc``).
+#[pyfunction]
+#[pyo3(signature = (model, N, Q=None, R=None, terminal="none", state_box=None, max_regions=None, max_time=None, progress=None))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub fn design_empc(
+    py: Python<'_>,
+    model: &Bound<'_, PyAny>,
+    N: usize,
+    Q: Option<&Bound<'_, PyAny>>,
+    R: Option<f64>,
+    terminal: &str,
+    state_box: Option<&Bound<'_, PyAny>>,
+    max_regions: Option<usize>,
+    max_time: Option<f64>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<PyEmpc> {
+    let model = extract_model(model)?;
+    let mut s = EmpcSettings::benchmark(model.as_ref(), N, Terminal::from_name(terminal).map_err(py_err)?);
+    if let Some(q) = Q {
+        s.q = matrix("Q", q)?;
+    }
+    if let Some(r) = R {
+        s.r = r;
+    }
+    if let Some(b) = state_box {
+        let v = vector("state_box", b)?;
+        s.state_box = if v.len() == 1 { vec![v[0]; model.order()] } else { v };
+    }
+    s.mpqp = settings(max_regions, max_time)?;
+    let mut cb = reporter(progress);
+    let inner = py.detach(|| empc::design_empc(model.as_ref(), &s, &mut cb)).map_err(py_err)?;
+    Ok(PyEmpc { inner, model })
+}
+
+/// The explicit solution of an mpQP (see ``suspctl.solve_mpqp``).
+#[pyclass(name = "MpqpSolution", module = "suspctl", frozen)]
+pub struct PyMpqp {
+    inner: Solution,
+}
+
+#[pymethods]
+impl PyMpqp {
+    /// ``(region, z)`` at ``th``: the 0-based index of the first region
+    /// holding it and the optimiser, or ``(None, None)`` if none does.
+    fn evaluate<'py>(&self, py: Python<'py>, th: &Bound<'py, PyAny>) -> PyResult<(Option<usize>, Option<Bound<'py, PyAny>>)> {
+        let th = vector("th", th)?;
+        Ok(match self.inner.evaluate(&th) {
+            Some((i, z)) => (Some(i), Some(numpy::IntoPyArray::into_pyarray(z.iter().copied().collect::<Vec<_>>(), py).into_any())),
+            None => (None, None),
+        })
+    }
+    /// Regions as a list of dicts: ``active``, ``A``, ``b``, ``K``, ``k``, ``centre``, ``radius``.
+    #[getter]
+    fn regions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        regions(py, &self.inner)
+    }
+    /// The search report (see ``EmpcController.report``).
+    #[getter]
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        report(py, &self.inner)
+    }
+}
+
+/// Solves an mpQP explicitly (see the Python wrapper ``suspctl.solve_mpqp``).
+#[pyfunction]
+#[pyo3(signature = (H, f, F, A, b, B, th_box, max_regions=None, max_time=None, progress=None))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub fn solve_mpqp(
+    py: Python<'_>,
+    H: &Bound<'_, PyAny>,
+    f: &Bound<'_, PyAny>,
+    F: &Bound<'_, PyAny>,
+    A: &Bound<'_, PyAny>,
+    b: &Bound<'_, PyAny>,
+    B: &Bound<'_, PyAny>,
+    th_box: &Bound<'_, PyAny>,
+    max_regions: Option<usize>,
+    max_time: Option<f64>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<PyMpqp> {
+    let bx = matrix("th_box", th_box)?;
+    if bx.ncols() != 2 {
+        return Err(crate::errors::DimensionError::new_err(format!("th_box must have shape (n, 2) of (low, high), got {:?}", bx.shape())));
+    }
+    let lo: Vec<f64> = bx.column(0).iter().copied().collect();
+    let hi: Vec<f64> = bx.column(1).iter().copied().collect();
+    let theta = Polytope::from_box(&lo, &hi).map_err(py_err)?;
+    let p = Mpqp::new(
+        matrix("H", H)?,
+        nalgebra::DVector::from_vec(vector("f", f)?),
+        matrix("F", F)?,
+        matrix("A", A)?,
+        nalgebra::DVector::from_vec(vector("b", b)?),
+        matrix("B", B)?,
+        theta,
+    )
+    .map_err(py_err)?;
+    let s = settings(max_regions, max_time)?;
+    let mut cb = reporter(progress);
+    let inner = py.detach(|| mpqp::solve_mpqp(&p, &s, &mut cb)).map_err(py_err)?;
+    Ok(PyMpqp { inner })
+}
+
+/// Registers the eMPC classes and functions.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyEmpc>()?;
+    m.add_class::<PyMpqp>()?;
+    m.add_function(wrap_pyfunction!(design_empc, m)?)?;
+    m.add_function(wrap_pyfunction!(solve_mpqp, m)?)?;
+    Ok(())
+}

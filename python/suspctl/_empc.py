@@ -1,0 +1,160 @@
+"""Explicit MPC and the raw mpQP solver, with a progress line for long runs."""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any, Callable, Dict, Optional, Tuple
+
+import numpy.typing as npt
+
+from . import _suspctl
+from ._sim import Model
+
+Progress = Callable[[Dict[str, Any]], None]
+
+
+def progress_bar(stream: Any = None, after: float = 1.0) -> Progress:
+    """A progress callback that redraws one line on ``stream`` (default stderr).
+
+    Parameters
+    ----------
+    stream : file-like, optional
+        Where to write (default ``sys.stderr``).
+    after : float
+        Seconds of search before the first line is drawn, s.
+
+    Returns
+    -------
+    callable
+        ``progress(dict)`` for ``design_empc`` and ``solve_mpqp``: it shows
+        the regions found, the active sets pending and the time elapsed.
+    """
+    out = stream if stream is not None else sys.stderr
+    shown = [False]
+
+    def draw(p: Dict[str, Any]) -> None:
+        if p["seconds"] < after:
+            return
+        done = p["pending"] == 0
+        out.write(f"\rmpQP: {p['regions']:>7} regions, {p['pending']:>6} pending, {p['seconds']:6.1f} s" + ("\n" if done else ""))
+        out.flush()
+        shown[0] = not done
+
+    return draw
+
+
+def _resolve(progress: Any) -> Optional[Progress]:
+    if progress is True:
+        return progress_bar()
+    if progress is False or progress is None:
+        return None
+    return progress
+
+
+def design_empc(
+    model: Model,
+    N: int,
+    Q: Optional[npt.ArrayLike] = None,
+    R: Optional[float] = None,
+    terminal: str = "none",
+    state_box: Optional[npt.ArrayLike] = None,
+    max_regions: Optional[int] = None,
+    max_time: Optional[float] = None,
+    progress: Any = True,
+) -> "_suspctl.EmpcController":
+    """Design an explicit MPC controller (paper §4): the exact mpQP partition.
+
+    The finite-horizon problem ``min sum_{k<N} x_k' Q x_k + R u_k^2 + x_N' P x_N``
+    (``P`` from the DARE), ``|u_k| <= u_max``, the state box on ``x_1..x_N``
+    and, with ``terminal="lqr_invariant"``, ``x_N`` in the maximal admissible
+    set of the LQR loop, is condensed into a multi-parametric QP in
+    ``x_0`` and solved exactly by combinatorial adjacency over active sets.
+
+    Parameters
+    ----------
+    model : QuarterCar4 or QuarterCar2
+    N : int
+        Horizon, samples (1 to 100).
+    Q : (n, n) array_like, optional
+        State weight. Default the OGS shape, ``diag(1, 0.01)`` or ``diag(1, 1, 0.01, 0.01)``.
+    R : float, optional
+        Input weight, 1/N^2. Default 1e-10 (the paper's R / rho_max).
+    terminal : {"none", "lqr_invariant"}
+        MPT's Tconstraint=0 or Tconstraint=1.
+    state_box : float or (n,) array_like, optional
+        Half widths of the state box ``|x_i| <= box_i`` (m, m/s). Default 1.
+    max_regions : int, optional
+        Stop after this many regions; the report then says ``partial``.
+    max_time : float, optional
+        Stop after this many seconds, s; the report then says ``partial``.
+    progress : bool or callable
+        True (default) draws a progress line on stderr for runs over 1 s;
+        a callable receives dicts ``regions``, ``pending``, ``candidates``, ``seconds``.
+
+    Returns
+    -------
+    EmpcController
+        With ``evaluate(x) -> (u, region)``, ``regions``, ``first_moves``,
+        ``report``, ``verify(samples, seed)`` and ``cut_vertices``.
+
+    Examples
+    --------
+    >>> e = suspctl.design_empc(suspctl.QuarterCar2(), 5, terminal="lqr_invariant")
+    >>> e.report["regions"], e.report["partial"]
+    (133, None)
+    """
+    return _suspctl.design_empc(model, N, Q, R, terminal, state_box, max_regions, max_time, _resolve(progress))
+
+
+def solve_mpqp(
+    H: npt.ArrayLike,
+    f: npt.ArrayLike,
+    F: npt.ArrayLike,
+    A: npt.ArrayLike,
+    b: npt.ArrayLike,
+    B: npt.ArrayLike,
+    th_box: npt.ArrayLike,
+    max_regions: Optional[int] = None,
+    max_time: Optional[float] = None,
+    progress: Any = True,
+) -> "_suspctl.MpqpSolution":
+    """Solve ``min 1/2 z'Hz + (F th + f)'z s.t. A z <= b + B th`` explicitly.
+
+    Every full-dimensional critical region over the parameter box, each with
+    its active set and the affine optimiser ``z = K th + k`` (all of z).
+
+    Parameters
+    ----------
+    H : (nz, nz) array_like
+        Symmetric positive definite.
+    f : (nz,) array_like
+    F : (nz, n) array_like
+    A : (m, nz) array_like
+    b : (m,) array_like
+    B : (m, n) array_like
+    th_box : (n, 2) array_like
+        Lower and upper bound of each parameter.
+    max_regions : int, optional
+        Stop after this many regions (the report says ``partial``).
+    max_time : float, optional
+        Stop after this many seconds, s.
+    progress : bool or callable
+        As in ``design_empc``.
+
+    Returns
+    -------
+    MpqpSolution
+        With ``regions`` (dicts: ``active``, ``A``, ``b``, ``K``, ``k``),
+        ``report`` and ``evaluate(th) -> (region, z)``.
+
+    Examples
+    --------
+    >>> s = suspctl.solve_mpqp([[1.0]], [0.0], [[1.0]], [[1.0], [-1.0]], [1.0, 1.0], [[0.0], [0.0]], [[-2.0, 2.0]])
+    >>> len(s.regions), float(s.evaluate([0.5])[1][0])
+    (3, -0.5)
+    """
+    return _suspctl.solve_mpqp(H, f, F, A, b, B, th_box, max_regions, max_time, _resolve(progress))
+
+
+__all__: Tuple[str, ...] = ("design_empc", "solve_mpqp", "progress_bar")
