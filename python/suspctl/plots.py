@@ -120,3 +120,50 @@ def plot_partition(
         fig.savefig(path, dpi=110)
         plt.close(fig)
     return fig
+
+
+def plot_regions(controller: Any, fixed: Optional[Any] = None, title: str = "", path: Optional[Union[str, PathLike]] = None, trajectory: Optional[Any] = None) -> Any:
+    """Regions of an explicit MPC controller (or an mpQP solution) in a 2-D cut.
+
+    Parameters
+    ----------
+    controller : EmpcController
+        Its ``cut_vertices(i, fixed)`` gives each region's polygon.
+    fixed : sequence of (index, value), optional
+        Coordinates held (4th order: ``[(2, 0.0), (3, 0.0)]``, the paper's
+        cut at x3 = x4 = 0); two free coordinates must remain.
+    title : str
+        Figure title.
+    path : str or path-like, optional
+        If given, the figure is saved there as PNG and closed.
+    trajectory : (N, n) array_like, optional
+        States to overlay, the free coordinates drawn.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(7, 6))
+    m = len(controller.regions)
+    cmap = plt.get_cmap("tab20")
+    for i in range(1, m + 1):
+        v = controller.cut_vertices(i, fixed)
+        if len(v) >= 3:
+            ax.fill(v[:, 0], v[:, 1], color=cmap(i % 20), alpha=0.6, lw=0.3, ec="k")
+    free = [j for j in range(len(controller.regions[0]["A"][0])) if j not in dict(fixed or [])]
+    if trajectory is not None:
+        x = np.asarray(trajectory)
+        ax.plot(x[:, free[0]], x[:, free[1]], "k.-", ms=2, lw=0.6, label="trajectory")
+        ax.legend(fontsize=7)
+    ax.set_xlabel(f"x{free[0] + 1}")
+    ax.set_ylabel(f"x{free[1] + 1}")
+    ax.set_title(title or f"{m} regions")
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    if path is not None:
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+    return fig

@@ -88,7 +88,8 @@ fn cut(s: &Solution, i: usize, fixed: Option<Vec<(usize, f64)>>) -> PyResult<Vec
 /// direct QP solutions; ``cut_vertices`` gives 2-D cuts for plots.
 #[pyclass(name = "EmpcController", module = "suspctl", frozen)]
 pub struct PyEmpc {
-    inner: empc::Empc,
+    /// The Rust design.
+    pub inner: empc::Empc,
     /// The model it was designed for.
     #[allow(dead_code)]
     model: ModelArc,
@@ -131,6 +132,24 @@ impl PyEmpc {
         d.set_item("terminal_rows", self.inner.condensed().terminal_rows)?;
         d.set_item("constraints", self.inner.condensed().problem.constraints())?;
         d.set_item("u_max", self.inner.u_max())?;
+        Ok(d)
+    }
+    /// The condensed mpQP as a dict ``H, f, F, A, b, B`` (``min 1/2 z'Hz +
+    /// (F x + f)'z s.t. A z <= b + B x``, z the inputs in N) and the state box
+    /// ``theta_A, theta_b``: to hand the same problem to another solver.
+    #[getter]
+    fn problem<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let p = &self.inner.condensed().problem;
+        let (h, f, f_th, a, b, b_th) = p.data();
+        let d = PyDict::new(py);
+        d.set_item("H", to_numpy(py, h))?;
+        d.set_item("f", f.iter().copied().collect::<Vec<_>>())?;
+        d.set_item("F", to_numpy(py, f_th))?;
+        d.set_item("A", to_numpy(py, a))?;
+        d.set_item("b", b.iter().copied().collect::<Vec<_>>())?;
+        d.set_item("B", to_numpy(py, b_th))?;
+        d.set_item("theta_A", to_numpy(py, p.theta().a()))?;
+        d.set_item("theta_b", p.theta().b().iter().copied().collect::<Vec<_>>())?;
         Ok(d)
     }
     /// Checks the partition at ``samples`` seeded feasible states against

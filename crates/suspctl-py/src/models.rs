@@ -284,7 +284,10 @@ pub fn extract_law(obj: &Bound<'_, PyAny>) -> PyResult<LawBox> {
     if let Ok(l) = obj.cast::<crate::controllers::PyDvsc>() {
         return Ok(Box::new(l.get().inner.clone()));
     }
-    Err(PyTypeError::new_err("law must be a suspctl control law (Passive, ClippedLqr, OgsController, DvscController)"))
+    if let Ok(l) = obj.cast::<crate::empc::PyEmpc>() {
+        return Ok(Box::new(l.get().inner.clone()));
+    }
+    Err(PyTypeError::new_err("law must be a suspctl control law (Passive, ClippedLqr, OgsController, DvscController, EmpcController)"))
 }
 
 /// Registers the classes on the module.

@@ -18,8 +18,11 @@
 //! violated beyond it) gives `A + {i}`, a dual facet (the multiplier of `j`
 //! would turn negative) gives `A - {j}`. No step across a facet is taken,
 //! so the result does not depend on a step size. Each candidate costs one
-//! small factorisation and a few small dense LPs ([`lp`]): the Chebyshev
-//! ball decides full dimension, Clarkson's method finds the facets.
+//! small factorisation and a few small dense LPs (module `lp`): the
+//! Chebyshev ball decides full dimension, Clarkson's method (with a
+//! bounding-box prefilter) finds the facets. Profiled on B4-N5-T1, the
+//! search spends about half its time in these LPs; an interior-point LP
+//! (Clarabel, ~0.5 ms a call) would cost minutes for the 2.4e5 LPs there.
 //!
 //! # Degeneracy
 //!
@@ -36,8 +39,8 @@
 //!   rows equal to a facet row name neighbours too.
 //! - *Overlaps*: two regions may share a full-dimensional piece only where
 //!   both active sets are optimal, and the optimiser is unique, so their
-//!   laws agree there. [`Solution::verify`]-style checks (in `design_empc`
-//!   and the tests) confirm it.
+//!   laws agree there. `Empc::verify` and the tests confirm it at sampled
+//!   states (two regions claiming a state with different laws: none).
 //! - *Coverage*: after the adjacency search, [`Settings::repair_samples`]
 //!   feasible parameters drawn by hit-and-run are located; an uncovered one
 //!   is solved directly and its optimal active set seeds a new search. The
@@ -97,6 +100,11 @@ impl Mpqp {
             return Err(DesignError::Invalid { name: "theta", reason: "the parameter set has no interior".into() });
         }
         Ok(Self { h, f, f_th, a, b, b_th, theta })
+    }
+
+    /// The data `(H, f, F, A, b, B)` as given.
+    pub fn data(&self) -> (&DMatrix<f64>, &DVector<f64>, &DMatrix<f64>, &DMatrix<f64>, &DVector<f64>, &DMatrix<f64>) {
+        (&self.h, &self.f, &self.f_th, &self.a, &self.b, &self.b_th)
     }
 
     /// Parameter dimension n.

@@ -1,5 +1,5 @@
 //! The one door to Clarabel: every LP, QP and SDP of the design crate goes
-//! through [`solve`], with one settings builder and one status map that
+//! through one function (`solve`), with one settings builder and one status map that
 //! tells bad problem data (a bug here: [`DesignError::SolverSetup`]) from
 //! non-convergence ([`DesignError::NoConvergence`]) from an infeasible or
 //! unbounded problem (an [`Outcome`] the caller decides on).

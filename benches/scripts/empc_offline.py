@@ -1,0 +1,149 @@
+"""Offline benchmark of explicit MPC on shared/benchmarks/empc.json.
+
+For every problem: region count, offline time, peak memory, candidates
+explored and verify's figures (10,000 seeded feasible states by default),
+written to a JSON file and a Markdown table. With ``--ppopt`` the same
+condensed problems are also solved with PPOPT's graph algorithm in the same
+run (an optional dependency: ``pip install ppopt``), each with a time cap,
+and the ratios printed. Every problem runs in its own process, so peak
+memory is that problem's.
+
+Run: python benches/scripts/empc_offline.py [--samples 10000] [--ppopt] [--cap 600] [--only B2-N5-T1 ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+DEFAULT_SPEC = ROOT.parent / "shared" / "benchmarks" / "empc.json"
+
+
+def model_of(spec: dict, name: str):
+    import suspctl
+
+    order = spec["models"][name]["order"]
+    return suspctl.QuarterCar4() if order == 4 else suspctl.QuarterCar2()
+
+
+def run_one(spec_path: str, name: str, samples: int) -> dict:
+    """One problem with suspctl, in this process (the child)."""
+    import resource
+
+    import numpy as np
+    import suspctl
+
+    spec = json.loads(Path(spec_path).read_text())
+    prob = next(p for p in spec["problems"] if p["name"] == name)
+    car = model_of(spec, prob["model"])
+    Q = np.diag(spec["weights"][prob["model"]]["Q"])
+    t0 = time.perf_counter()
+    e = suspctl.design_empc(car, prob["N"], Q=Q, R=spec["common"]["R"], terminal=prob["terminal"],
+                            state_box=spec["common"]["state_box"], progress=False)
+    seconds = time.perf_counter() - t0
+    v = e.verify(samples, seed=2026) if samples else {}
+    rep = e.report
+    return {
+        "name": name, "regions": rep["regions"], "offline_seconds": seconds, "candidates": rep["candidates"],
+        "licq_failures": rep["licq_failures"], "lower_dimensional": rep["lower_dimensional"], "repairs": rep["repairs"],
+        "partial": rep["partial"], "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, **{f"verify_{k}": x for k, x in v.items()},
+    }
+
+
+def ppopt_one(spec_path: str, name: str) -> dict:
+    """The same condensed problem with PPOPT's graph algorithm (the child)."""
+    import numpy as np
+    import suspctl
+    from ppopt.mpqp_program import MPQP_Program
+    from ppopt.mp_solvers.solve_mpqp import mpqp_algorithm, solve_mpqp
+
+    spec = json.loads(Path(spec_path).read_text())
+    prob = next(p for p in spec["problems"] if p["name"] == name)
+    car = model_of(spec, prob["model"])
+    Q = np.diag(spec["weights"][prob["model"]]["Q"])
+    e = suspctl.design_empc(car, prob["N"], Q=Q, R=spec["common"]["R"], terminal=prob["terminal"],
+                            state_box=spec["common"]["state_box"], max_regions=1, progress=False)
+    p = e.problem
+    # PPOPT: min 1/2 x'Qx + th'H'x + c'x  s.t.  A x <= b + F th,  A_t th <= b_t
+    # (its H is our F, its Q our H, its F our B); its default solver, Gurobi.
+    col = lambda v: np.asarray(v, dtype=float).reshape(-1, 1)  # noqa: E731
+    prog = MPQP_Program(np.asarray(p["A"]), col(p["b"]), col(p["f"]), np.asarray(p["F"]), np.asarray(p["H"]),
+                        np.asarray(p["theta_A"]), col(p["theta_b"]), np.asarray(p["B"]))
+    t0 = time.perf_counter()
+    sol = solve_mpqp(prog, mpqp_algorithm.graph)
+    return {"name": name, "ppopt_regions": len(sol.critical_regions), "ppopt_seconds": time.perf_counter() - t0}
+
+
+def child(kind: str, spec: str, name: str, samples: int, cap: float):
+    cmd = [sys.executable, __file__, "--child", kind, "--spec", spec, "--samples", str(samples), name]
+    try:
+        out = subprocess.run(cmd, capture_output=True, text=True, timeout=cap)
+    except subprocess.TimeoutExpired:
+        return {"name": name, f"{kind}_timeout": cap}
+    if out.returncode != 0:
+        return {"name": name, f"{kind}_error": out.stderr.strip().splitlines()[-1] if out.stderr.strip() else f"exit {out.returncode}"}
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def markdown(rows: list, ppopt: bool) -> str:
+    head = "| problem | regions | offline s | peak MB | candidates | LICQ fail | lower-dim | repairs | max err N | uncovered | conflicts |"
+    sep = "|---|---|---|---|---|---|---|---|---|---|---|"
+    if ppopt:
+        head += " PPOPT regions | PPOPT s | ratio |"
+        sep += "---|---|---|"
+    lines = [head, sep]
+    for r in rows:
+        if "regions" not in r:
+            lines.append(f"| {r['name']} | {r.get('suspctl_error', r.get('suspctl_timeout', '?'))} |")
+            continue
+        line = (f"| {r['name']} | {r['regions']}{' (partial)' if r['partial'] else ''} | {r['offline_seconds']:.3f} | {r['peak_rss_mb']:.0f} | "
+                f"{r['candidates']} | {r['licq_failures']} | {r['lower_dimensional']} | {r['repairs']} | "
+                f"{r.get('verify_max_error', float('nan')):.1e} | {r.get('verify_uncovered', '-')} | {r.get('verify_conflicts', '-')} |")
+        if ppopt:
+            if "ppopt_seconds" in r:
+                line += f" {r['ppopt_regions']} | {r['ppopt_seconds']:.1f} | {r['ppopt_seconds'] / r['offline_seconds']:.0f}x |"
+            else:
+                why = f"not done in {r['ppopt_timeout']:.0f} s" if "ppopt_timeout" in r else r.get("ppopt_error", "-")
+                line += f" - | {why} | - |"
+        lines.append(line)
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--spec", default=str(DEFAULT_SPEC), help="benchmark definitions (default: ../shared/benchmarks/empc.json)")
+    ap.add_argument("--samples", type=int, default=10000, help="verify samples per problem (0: none)")
+    ap.add_argument("--ppopt", action="store_true", help="also solve with PPOPT (graph algorithm) and print the ratios")
+    ap.add_argument("--cap", type=float, default=600.0, help="time cap per problem and tool, s")
+    ap.add_argument("--out", default="empc_offline", help="output stem: writes STEM.json and STEM.md")
+    ap.add_argument("--child", choices=["suspctl", "ppopt"], help=argparse.SUPPRESS)
+    ap.add_argument("names", nargs="*", help="problems to run (default: all)")
+    a = ap.parse_args(argv)
+    if a.child:
+        fn = run_one if a.child == "suspctl" else ppopt_one
+        args = (a.spec, a.names[0], a.samples) if a.child == "suspctl" else (a.spec, a.names[0])
+        print(json.dumps(fn(*args)))
+        return 0
+    spec = json.loads(Path(a.spec).read_text())
+    rows = []
+    for prob in spec["problems"]:
+        if a.names and prob["name"] not in a.names:
+            continue
+        row = child("suspctl", a.spec, prob["name"], a.samples, a.cap)
+        if a.ppopt:
+            row.update({k: v for k, v in child("ppopt", a.spec, prob["name"], 0, a.cap).items() if k != "name"})
+        rows.append(row)
+        print(markdown([row], a.ppopt).splitlines()[-1], flush=True)
+    Path(a.out + ".json").write_text(json.dumps(rows, indent=1))
+    Path(a.out + ".md").write_text(markdown(rows, a.ppopt))
+    print(f"wrote {a.out}.json and {a.out}.md")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
