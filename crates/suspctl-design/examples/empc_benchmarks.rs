@@ -1,9 +1,12 @@
 //! Solves the explicit-MPC benchmark problems of `shared/benchmarks/empc.json`
 //! (their definitions are repeated here: model, N, terminal) and prints region
 //! counts, offline times and the search report; `verify` with `--verify K`.
-//! Run: `cargo run --release -p suspctl-design --example empc_benchmarks -- [--verify 10000] [names...]`
+//! With `--monotonic`, checks that every state feasible at N = 10 is covered
+//! at N = 15 with the terminal set, for both models (10,000 seeded states).
+//! Run: `cargo run --release -p suspctl-design --example empc_benchmarks -- [--verify 10000] [--monotonic] [names...]`
 use std::time::Instant;
 use suspctl_design::laws::empc::{design_empc, EmpcSettings, Terminal};
+use suspctl_design::mpqp::sample_feasible;
 use suspctl_design::{Model, QuarterCar2, QuarterCar4, Result};
 
 fn main() -> Result<()> {
@@ -21,8 +24,18 @@ fn main() -> Result<()> {
         ("B4-N15-T0", 4, 15, Terminal::None),
         ("B4-N15-T1", 4, 15, Terminal::LqrInvariant),
     ];
-    println!("| problem | regions | offline s | candidates | LPs | LICQ fail | lower-dim | repairs | pruned | max err N | uncovered | conflicts |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
+    if args.iter().any(|a| a == "--monotonic") {
+        for model in [&QuarterCar2::default() as &dyn Model, &QuarterCar4::default()] {
+            let design = |n| design_empc(model, &EmpcSettings::benchmark(model, n, Terminal::LqrInvariant), &mut |_| {});
+            let (short, long) = (design(10)?, design(15)?);
+            let xs = sample_feasible(&short.condensed().problem, 10_000, 2026)?;
+            let lost = xs.iter().filter(|x| long.evaluate(x.as_slice()).map_or(true, |e| e.region == 0)).count();
+            println!("order {}: {} states feasible at N = 10, {lost} not covered at N = 15", model.order(), xs.len());
+        }
+        return Ok(());
+    }
+    println!("| problem | regions | offline s | candidates | LPs | LICQ fail | lower-dim | repairs | pruned | neighbour pairs | overlaps | overlap conflicts | max err N | uncovered | conflicts |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (name, order, n, terminal) in problems {
         if !names.is_empty() && !names.iter().any(|s| s.as_str() == name) {
             continue;
@@ -35,7 +48,7 @@ fn main() -> Result<()> {
         let r = &e.solution().report;
         let v = if verify > 0 { Some(e.verify(verify, 7)?) } else { None };
         println!(
-            "| {name} | {} | {secs:.3} | {} | {} | {} | {} | {} | {} | {} | {} | {} |{}",
+            "| {name} | {} | {secs:.3} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |{}",
             r.regions,
             r.candidates,
             r.lps,
@@ -43,6 +56,9 @@ fn main() -> Result<()> {
             r.lower_dimensional,
             r.repairs,
             r.redundant_constraints,
+            r.neighbour_pairs,
+            r.overlaps,
+            r.overlap_conflicts,
             v.map_or("-".into(), |v| format!("{:.2e}", v.max_error)),
             v.map_or("-".into(), |v| v.uncovered.to_string()),
             v.map_or("-".into(), |v| v.conflicts.to_string()),

@@ -57,6 +57,11 @@ struct Search<'a> {
     queue: VecDeque<(Vec<usize>, Vec<f64>)>,
     seen: HashSet<Vec<usize>>,
     regions: Vec<CriticalRegion>,
+    /// Per region, its active set (scaled indices) and the sets offered
+    /// from its facets (its neighbours).
+    sets: Vec<Vec<usize>>,
+    neighbours: Vec<Vec<Vec<usize>>>,
+    offered: Vec<Vec<usize>>,
     report: Report,
     start: Instant,
     last_progress: Instant,
@@ -66,6 +71,7 @@ impl Search<'_> {
     /// Queues `set` (sorted) unless seen; a dependent set is replaced by its
     /// independent exchanges `set - {j}`, `j` not the newly added `added`.
     fn offer(&mut self, set: Vec<usize>, near: &[f64], added: Option<usize>) {
+        self.offered.push(set.clone());
         if !self.seen.insert(set.clone()) {
             return;
         }
@@ -77,6 +83,7 @@ impl Search<'_> {
         if let Some(i) = added {
             for &j in set.iter().filter(|&&j| j != i) {
                 let swap: Vec<usize> = set.iter().copied().filter(|&x| x != j).collect();
+                self.offered.push(swap.clone());
                 if self.seen.insert(swap.clone()) && factor(self.p, &swap).is_some() {
                     self.queue.push_back((swap, near.to_vec()));
                 }
@@ -143,6 +150,7 @@ impl Search<'_> {
         }
         let fac = facets(&cand.g_mat, &cand.g, &c, TOL);
         self.report.lps += cand.g.len();
+        self.offered.clear();
         for &i in &fac {
             match cand.origin[i] {
                 Origin::Primal(j) => {
@@ -160,6 +168,48 @@ impl Search<'_> {
         }
         let region = self.region(set, &cand, &fac, c, r);
         self.regions.push(region);
+        self.neighbours.push(std::mem::take(&mut self.offered));
+        self.sets.push(set.to_vec());
+    }
+
+    /// Checks every pair of neighbouring regions by LP: a shared interior
+    /// (Chebyshev radius above the tolerance) is an overlap, a conflict if
+    /// the optimisers differ there. Returns (pairs, overlaps, conflicts).
+    fn overlaps(&self) -> (usize, usize, usize) {
+        let index: std::collections::HashMap<&Vec<usize>, usize> = self.sets.iter().enumerate().map(|(i, s)| (s, i)).collect();
+        let (mut pairs, mut overlaps, mut conflicts) = (0, 0, 0);
+        let n = self.p.n;
+        for (i, sets) in self.neighbours.iter().enumerate() {
+            let mut js: Vec<usize> = sets.iter().filter_map(|s| index.get(s).copied()).filter(|&j| j != i).collect();
+            js.sort_unstable();
+            js.dedup();
+            // Each pair once: from the region found first.
+            for j in js.into_iter().filter(|&j| j > i || !self.neighbours[j].iter().any(|s| index.get(s) == Some(&i))) {
+                pairs += 1;
+                let (ri, rj) = (&self.regions[i], &self.regions[j]);
+                let mut rows = Rows::new(n);
+                let mut rhs = Vec::new();
+                for r in [ri, rj] {
+                    for k in 0..r.polytope.rows() {
+                        rows.push(&r.polytope.a().row(k).iter().copied().collect::<Vec<_>>());
+                        rhs.push(r.polytope.b()[k]);
+                    }
+                }
+                if let Some((c, rad)) = chebyshev(&rows, &rhs, ri.centre.as_slice(), 1.0) {
+                    // The ball must really be inside both (the dense LP can end
+                    // at an infeasible point on degenerate vertices; see the note).
+                    let inside = (0..rhs.len()).all(|q| dot(rows.row(q), &c) <= rhs[q] - 0.5 * rad);
+                    if rad > self.settings.radius_tol && inside {
+                        overlaps += 1;
+                        let (zi, zj) = (ri.optimiser(&c), rj.optimiser(&c));
+                        if (&zi - &zj).amax() > 1e-9 * (1.0 + zi.amax()) {
+                            conflicts += 1;
+                        }
+                    }
+                }
+            }
+        }
+        (pairs, overlaps, conflicts)
     }
 
     /// The stored region in the original variables.
@@ -304,6 +354,9 @@ pub(super) fn run(problem: &Mpqp, settings: &Settings, progress: &mut dyn FnMut(
         queue: VecDeque::new(),
         seen: HashSet::new(),
         regions: Vec::new(),
+        sets: Vec::new(),
+        neighbours: Vec::new(),
+        offered: Vec::new(),
         report: Report { redundant_constraints: dropped, ..Report::default() },
         start,
         last_progress: start,
@@ -340,6 +393,7 @@ pub(super) fn run(problem: &Mpqp, settings: &Settings, progress: &mut dyn FnMut(
             search.run_queue(progress);
         }
     }
+    (search.report.neighbour_pairs, search.report.overlaps, search.report.overlap_conflicts) = search.overlaps();
     let Search { regions, mut report, .. } = search;
     let regions: Vec<CriticalRegion> = regions.into_iter().map(|r| with_value(problem, r)).collect();
     report.regions = regions.len();

@@ -311,6 +311,12 @@ pub struct Report {
     pub repairs: usize,
     /// Constraints dropped before the search as redundant in `(z, th)`.
     pub redundant_constraints: usize,
+    /// Pairs of neighbouring regions checked by LP for a shared interior.
+    pub neighbour_pairs: usize,
+    /// Of those, pairs that share an interior (degenerate, same law expected).
+    pub overlaps: usize,
+    /// Of those, pairs whose optimisers differ there (must be 0).
+    pub overlap_conflicts: usize,
     /// Wall time, s.
     pub seconds: f64,
     /// `Some(reason)` when a bound stopped the search: the partition is partial.
