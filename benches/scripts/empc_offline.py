@@ -51,7 +51,7 @@ def run_one(spec_path: str, name: str, samples: int) -> dict:
     return {
         "name": name, "regions": rep["regions"], "offline_seconds": seconds, "candidates": rep["candidates"],
         "licq_failures": rep["licq_failures"], "lower_dimensional": rep["lower_dimensional"], "repairs": rep["repairs"],
-        "partial": rep["partial"], "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, **{f"verify_{k}": x for k, x in v.items()},
+        "partial": rep["partial"], "neighbour_pairs": rep["neighbour_pairs"], "overlap_conflicts": rep["overlap_conflicts"], "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, **{f"verify_{k}": x for k, x in v.items()},
     }
 
 
@@ -91,8 +91,8 @@ def child(kind: str, spec: str, name: str, samples: int, cap: float):
 
 
 def markdown(rows: list, ppopt: bool) -> str:
-    head = "| problem | regions | offline s | peak MB | candidates | LICQ fail | lower-dim | repairs | max err N | uncovered | conflicts |"
-    sep = "|---|---|---|---|---|---|---|---|---|---|---|"
+    head = "| problem | regions | offline s | peak MB | candidates | LICQ fail | lower-dim | repairs | neighbour overlaps with other law | max err N | uncovered | conflicts |"
+    sep = "|---|---|---|---|---|---|---|---|---|---|---|---|"
     if ppopt:
         head += " PPOPT regions | PPOPT s | ratio |"
         sep += "---|---|---|"
@@ -102,7 +102,7 @@ def markdown(rows: list, ppopt: bool) -> str:
             lines.append(f"| {r['name']} | {r.get('suspctl_error', r.get('suspctl_timeout', '?'))} |")
             continue
         line = (f"| {r['name']} | {r['regions']}{' (partial)' if r['partial'] else ''} | {r['offline_seconds']:.3f} | {r['peak_rss_mb']:.0f} | "
-                f"{r['candidates']} | {r['licq_failures']} | {r['lower_dimensional']} | {r['repairs']} | "
+                f"{r['candidates']} | {r['licq_failures']} | {r['lower_dimensional']} | {r['repairs']} | {r['overlap_conflicts']} of {r['neighbour_pairs']} | "
                 f"{r.get('verify_max_error', float('nan')):.1e} | {r.get('verify_uncovered', '-')} | {r.get('verify_conflicts', '-')} |")
         if ppopt:
             if "ppopt_seconds" in r:

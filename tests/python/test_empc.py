@@ -36,6 +36,7 @@ def test_smallest_benchmark_matches_the_published_count_and_verifies(empc2):
     v = empc2.verify(2000, seed=4)
     assert v["samples"] == 2000 and v["uncovered"] == 0 and v["conflicts"] == 0
     assert v["max_error"] <= 1e-6 * 3000.0, v
+    assert rep["neighbour_pairs"] > 100 and rep["overlap_conflicts"] == 0
 
 
 def test_evaluate_follows_the_region_rule(empc2):

@@ -272,6 +272,9 @@ fn explicit_mpc_equals_the_direct_qp_at_feasible_states() {
         let e = design_empc(model, &EmpcSettings::benchmark(model, n, terminal), &mut |_| {}).unwrap();
         let v = e.verify(10_000, 11).unwrap();
         assert_eq!((v.samples, v.uncovered, v.conflicts), (10_000, 0, 0), "{v:?}");
+        // Neighbours checked by LP: no shared interior with another law.
+        let r = &e.solution().report;
+        assert!(r.neighbour_pairs > 100 && r.overlap_conflicts == 0, "{r:?}");
         assert!(v.max_error <= 1e-6 * e.u_max(), "{v:?}");
         // And against Clarabel (a different method) at a few of those states.
         for x in sample_feasible(&e.condensed().problem, 200, 12).unwrap() {

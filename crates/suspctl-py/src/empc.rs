@@ -50,6 +50,9 @@ fn report<'py>(py: Python<'py>, s: &Solution) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("lps", r.lps)?;
     d.set_item("repairs", r.repairs)?;
     d.set_item("redundant_constraints", r.redundant_constraints)?;
+    d.set_item("neighbour_pairs", r.neighbour_pairs)?;
+    d.set_item("overlaps", r.overlaps)?;
+    d.set_item("overlap_conflicts", r.overlap_conflicts)?;
     d.set_item("seconds", r.seconds)?;
     d.set_item("partial", r.partial.clone())?;
     Ok(d)
