@@ -71,3 +71,11 @@ pub fn positive(name: &'static str, v: f64) -> Result<()> {
     }
     Ok(())
 }
+
+/// The option of `all` whose `name` is `given`, or an error on `arg` listing the names.
+pub fn named<T: Copy>(arg: &'static str, all: &[T], name: impl Fn(T) -> &'static str, given: &str) -> Result<T> {
+    all.iter().copied().find(|&t| name(t) == given).ok_or_else(|| {
+        let names: Vec<String> = all.iter().map(|&t| format!("'{}'", name(t))).collect();
+        DesignError::Invalid { name: arg, reason: format!("must be one of {}, got {given:?}", names.join(", ")) }
+    })
+}

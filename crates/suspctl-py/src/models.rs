@@ -124,62 +124,52 @@ macro_rules! model_class {
     };
 }
 
-model_class!(PyQuarterCar4, design::QuarterCar4, "QuarterCar4", r#"4th-order quarter car (paper §5.1), state ``[x_w, x_s, v_w, v_s]`` (m, m, m/s, m/s).
+/// The numpydoc Parameters section both model classes share.
+macro_rules! model_parameters_doc {
+    () => {
+        r#"
+Parameters
+----------
+wheel_mass : float, optional
+    Unsprung mass M_w, kg (default 28.58).
+body_mass : float, optional
+    Sprung mass M_s, kg (default 288.90).
+tyre_stiffness : float, optional
+    lambda_t, N/m (default 155900).
+spring_stiffness : float, optional
+    Suspension spring lambda_s, N/m (default 14345).
+sample_time : float, optional
+    Controller period T, s (default 0.01).
+u_max : float, optional
+    Actuator force bound, N (default 3000).
+f_min, f_max : float, optional
+    Damping coefficient range, N s/m (default 800 and 3000).
+"#
+    };
+}
+
+model_class!(PyQuarterCar4, design::QuarterCar4, "QuarterCar4", concat!(r#"4th-order quarter car (paper §5.1), state ``[x_w, x_s, v_w, v_s]`` (m, m, m/s, m/s).
 
 The active model ``x' = A x + B u``: the actuator force ``u`` (N) stands
 in for spring and damper. Measurements ``y = C x`` are (minus the)
 deflection ``x_w - x_s`` and the body velocity; the deflection is
 ``x_s - x_w``, its rate ``v_s - v_w``.
-
-Parameters
-----------
-wheel_mass : float, optional
-    Unsprung mass M_w, kg (default 28.58).
-body_mass : float, optional
-    Sprung mass M_s, kg (default 288.90).
-tyre_stiffness : float, optional
-    lambda_t, N/m (default 155900).
-spring_stiffness : float, optional
-    Suspension spring lambda_s, N/m (default 14345).
-sample_time : float, optional
-    Controller period T, s (default 0.01).
-u_max : float, optional
-    Actuator force bound, N (default 3000).
-f_min, f_max : float, optional
-    Damping coefficient range, N s/m (default 800 and 3000).
-
+"#, model_parameters_doc!(), r#"
 Examples
 --------
 >>> suspctl.QuarterCar4().x0
 [0.015, 0.1, 0.0, 0.0]
-"#, {});
-model_class!(PyQuarterCar2, design::QuarterCar2, "QuarterCar2", r#"2nd-order model (paper §5.2): the body on a rigid wheel, state ``[x_s, v_s]`` (m, m/s).
+"#), {});
+model_class!(PyQuarterCar2, design::QuarterCar2, "QuarterCar2", concat!(r#"2nd-order model (paper §5.2): the body on a rigid wheel, state ``[x_s, v_s]`` (m, m/s).
 
 The active model ``x' = A x + B u``; ``C`` is the identity; the deflection
 is ``x_s``, its rate ``v_s``. Wheel mass and tyre stiffness are unused.
-
-Parameters
-----------
-wheel_mass : float, optional
-    Unsprung mass M_w, kg (default 28.58).
-body_mass : float, optional
-    Sprung mass M_s, kg (default 288.90).
-tyre_stiffness : float, optional
-    lambda_t, N/m (default 155900).
-spring_stiffness : float, optional
-    Suspension spring lambda_s, N/m (default 14345).
-sample_time : float, optional
-    Controller period T, s (default 0.01).
-u_max : float, optional
-    Actuator force bound, N (default 3000).
-f_min, f_max : float, optional
-    Damping coefficient range, N s/m (default 800 and 3000).
-
+"#, model_parameters_doc!(), r#"
 Examples
 --------
 >>> float(suspctl.QuarterCar2(body_mass=300.0).B[1, 0]) * 300.0
 1.0
-"#, {});
+"#), {});
 
 /// A passive damper of constant coefficient ``f``.
 ///

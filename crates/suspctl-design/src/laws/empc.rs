@@ -37,10 +37,7 @@ impl Terminal {
 
     /// The terminal option of a name given by [`Terminal::name`].
     pub fn from_name(name: &str) -> Result<Self> {
-        [Terminal::None, Terminal::LqrInvariant]
-            .into_iter()
-            .find(|t| t.name() == name)
-            .ok_or_else(|| DesignError::Invalid { name: "terminal", reason: format!("must be 'none' or 'lqr_invariant', got {name:?}") })
+        check::named("terminal", &[Terminal::None, Terminal::LqrInvariant], Terminal::name, name)
     }
 }
 

@@ -38,10 +38,7 @@ impl DvscTime {
 
     /// The domain of a name given by [`DvscTime::name`].
     pub fn from_name(name: &str) -> Result<Self> {
-        [DvscTime::Continuous, DvscTime::Discrete]
-            .into_iter()
-            .find(|t| t.name() == name)
-            .ok_or_else(|| DesignError::Invalid { name: "time", reason: format!("must be 'continuous' or 'discrete', got {name:?}") })
+        check::named("time", &[DvscTime::Continuous, DvscTime::Discrete], DvscTime::name, name)
     }
 }
 
