@@ -70,11 +70,19 @@ impl Basis {
         let (done, rest) = self.q.split_at_mut(b * n);
         let v = &mut rest[..n];
         v.copy_from_slice(a);
+        // Gram-Schmidt twice ("twice is enough", Giraud et al. 2005): one pass
+        // leaves the new direction off by eps / |residual| for a nearly
+        // dependent row, and a step along it then crosses that row.
         for j in 0..b {
-            let qj = &done[j * n..(j + 1) * n];
-            let s = dot(qj, a);
-            self.r[j * n + b] = s;
-            v.iter_mut().zip(qj).for_each(|(vi, qi)| *vi -= s * qi);
+            self.r[j * n + b] = 0.0;
+        }
+        for _ in 0..2 {
+            for j in 0..b {
+                let qj = &done[j * n..(j + 1) * n];
+                let s = dot(qj, v);
+                self.r[j * n + b] += s;
+                v.iter_mut().zip(qj).for_each(|(vi, qi)| *vi -= s * qi);
+            }
         }
         let nv = dot(v, v).sqrt();
         if nv <= 1e-10 {
@@ -99,10 +107,15 @@ impl Basis {
     fn project(&self, c: &[f64], d: &mut [f64], qc: &mut [f64]) {
         let n = self.n;
         d.copy_from_slice(c);
-        for j in 0..self.work.len() {
-            let qj = &self.q[j * n..(j + 1) * n];
-            qc[j] = dot(qj, c);
-            d.iter_mut().zip(qj).for_each(|(di, qi)| *di -= qc[j] * qi);
+        qc.iter_mut().for_each(|v| *v = 0.0);
+        // Twice, as in `push`, so `d` is orthogonal to the working rows to rounding.
+        for _ in 0..2 {
+            for j in 0..self.work.len() {
+                let qj = &self.q[j * n..(j + 1) * n];
+                let s = dot(qj, d);
+                qc[j] += s;
+                d.iter_mut().zip(qj).for_each(|(di, qi)| *di -= s * qi);
+            }
         }
     }
 
