@@ -134,7 +134,8 @@ pub fn condense(model: &dyn Model, s: &EmpcSettings) -> Result<Condensed> {
         hq += a.transpose() * w * &a;
         fq += a.transpose() * w * &b;
     }
-    let hq = (&hq + hq.transpose()) * 2.0 * 0.5;
+    // H = 2 (Su' Qbar Su + Rbar), symmetrised against rounding.
+    let hq = &hq + hq.transpose();
     let fq = fq * 2.0;
     // Constraints, as rows of A U <= b + B x0.
     let (mut a_rows, mut b_rows, mut bth_rows): (Vec<Vec<f64>>, Vec<f64>, Vec<Vec<f64>>) = (vec![], vec![], vec![]);

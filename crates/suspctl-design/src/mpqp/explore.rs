@@ -177,34 +177,34 @@ impl Search<'_> {
     /// the optimisers differ there. Returns (pairs, overlaps, conflicts).
     fn overlaps(&self) -> (usize, usize, usize) {
         let index: std::collections::HashMap<&Vec<usize>, usize> = self.sets.iter().enumerate().map(|(i, s)| (s, i)).collect();
-        let (mut pairs, mut overlaps, mut conflicts) = (0, 0, 0);
-        let n = self.p.n;
+        // Each unordered pair of neighbours once, in a deterministic order.
+        let mut neighbour_pairs = std::collections::BTreeSet::new();
         for (i, sets) in self.neighbours.iter().enumerate() {
-            let mut js: Vec<usize> = sets.iter().filter_map(|s| index.get(s).copied()).filter(|&j| j != i).collect();
-            js.sort_unstable();
-            js.dedup();
-            // Each pair once: from the region found first.
-            for j in js.into_iter().filter(|&j| j > i || !self.neighbours[j].iter().any(|s| index.get(s) == Some(&i))) {
-                pairs += 1;
-                let (ri, rj) = (&self.regions[i], &self.regions[j]);
-                let mut rows = Rows::new(n);
-                let mut rhs = Vec::new();
-                for r in [ri, rj] {
-                    for k in 0..r.polytope.rows() {
-                        rows.push(&r.polytope.a().row(k).iter().copied().collect::<Vec<_>>());
-                        rhs.push(r.polytope.b()[k]);
-                    }
+            for j in sets.iter().filter_map(|s| index.get(s).copied()).filter(|&j| j != i) {
+                neighbour_pairs.insert((i.min(j), i.max(j)));
+            }
+        }
+        let (pairs, mut overlaps, mut conflicts) = (neighbour_pairs.len(), 0, 0);
+        let n = self.p.n;
+        for (i, j) in neighbour_pairs {
+            let (ri, rj) = (&self.regions[i], &self.regions[j]);
+            let mut rows = Rows::new(n);
+            let mut rhs = Vec::new();
+            for r in [ri, rj] {
+                for k in 0..r.polytope.rows() {
+                    rows.push(&r.polytope.a().row(k).iter().copied().collect::<Vec<_>>());
+                    rhs.push(r.polytope.b()[k]);
                 }
-                if let Some((c, rad)) = chebyshev(&rows, &rhs, ri.centre.as_slice(), 1.0) {
-                    // The ball must really be inside both (the dense LP can end
-                    // at an infeasible point on degenerate vertices; see the note).
-                    let inside = (0..rhs.len()).all(|q| dot(rows.row(q), &c) <= rhs[q] - 0.5 * rad);
-                    if rad > self.settings.radius_tol && inside {
-                        overlaps += 1;
-                        let (zi, zj) = (ri.optimiser(&c), rj.optimiser(&c));
-                        if (&zi - &zj).amax() > 1e-9 * (1.0 + zi.amax()) {
-                            conflicts += 1;
-                        }
+            }
+            if let Some((c, rad)) = chebyshev(&rows, &rhs, ri.centre.as_slice(), 1.0) {
+                // The ball must really be inside both (the dense LP can end
+                // at an infeasible point on degenerate vertices; see the note).
+                let inside = (0..rhs.len()).all(|q| dot(rows.row(q), &c) <= rhs[q] - 0.5 * rad);
+                if rad > self.settings.radius_tol && inside {
+                    overlaps += 1;
+                    let (zi, zj) = (ri.optimiser(&c), rj.optimiser(&c));
+                    if (&zi - &zj).amax() > 1e-9 * (1.0 + zi.amax()) {
+                        conflicts += 1;
                     }
                 }
             }
