@@ -61,6 +61,7 @@ def design_empc(
     state_box: Optional[npt.ArrayLike] = None,
     max_regions: Optional[int] = None,
     max_time: Optional[float] = None,
+    threads: int = 1,
     progress: Any = True,
 ) -> "_suspctl.EmpcController":
     """Design an explicit MPC controller (paper §4): the exact mpQP partition.
@@ -88,6 +89,9 @@ def design_empc(
         Stop after this many regions; the report then says ``partial``.
     max_time : float, optional
         Stop after this many seconds, s; the report then says ``partial``.
+    threads : int
+        Threads that examine active sets (default 1). Every count gives the
+        same partition in the same order.
     progress : bool or callable
         True (default) draws a progress line on stderr for runs over 1 s;
         a callable receives dicts ``regions``, ``pending``, ``candidates``, ``seconds``.
@@ -104,7 +108,7 @@ def design_empc(
     >>> e.report["regions"], e.report["partial"]
     (133, None)
     """
-    return _suspctl.design_empc(model, N, Q, R, terminal, state_box, max_regions, max_time, _resolve(progress))
+    return _suspctl.design_empc(model, N, Q, R, terminal, state_box, max_regions, max_time, threads, _resolve(progress))
 
 
 def solve_mpqp(
@@ -117,6 +121,7 @@ def solve_mpqp(
     th_box: npt.ArrayLike,
     max_regions: Optional[int] = None,
     max_time: Optional[float] = None,
+    threads: int = 1,
     progress: Any = True,
 ) -> "_suspctl.MpqpSolution":
     """Solve ``min 1/2 z'Hz + (F th + f)'z s.t. A z <= b + B th`` explicitly.
@@ -139,6 +144,8 @@ def solve_mpqp(
         Stop after this many regions (the report says ``partial``).
     max_time : float, optional
         Stop after this many seconds, s.
+    threads : int
+        As in ``design_empc``.
     progress : bool or callable
         As in ``design_empc``.
 
@@ -154,7 +161,7 @@ def solve_mpqp(
     >>> len(s.regions), float(s.evaluate([0.5])[1][0])
     (3, -0.5)
     """
-    return _suspctl.solve_mpqp(H, f, F, A, b, B, th_box, max_regions, max_time, _resolve(progress))
+    return _suspctl.solve_mpqp(H, f, F, A, b, B, th_box, max_regions, max_time, threads, _resolve(progress))
 
 
 __all__: Tuple[str, ...] = ("design_empc", "solve_mpqp", "progress_bar")

@@ -61,6 +61,7 @@ def design_empc(
     state_box: Optional[ArrayLike] = ...,
     max_regions: Optional[int] = ...,
     max_time: Optional[float] = ...,
+    threads: int = ...,
     progress: Any = ...,
 ) -> "EmpcController": ...
 def solve_mpqp(
@@ -73,6 +74,7 @@ def solve_mpqp(
     th_box: ArrayLike,
     max_regions: Optional[int] = ...,
     max_time: Optional[float] = ...,
+    threads: int = ...,
     progress: Any = ...,
 ) -> "MpqpSolution": ...
 

@@ -55,6 +55,12 @@ def test_closed_loop_from_the_paper_state_settles(empc2):
     assert np.abs(sim.x[-1]).max() < 1e-3 * np.abs(sim.x[0]).max()
 
 
+def test_two_threads_give_the_same_partition(empc2):
+    e = suspctl.design_empc(CAR2, 5, terminal="lqr_invariant", threads=2, progress=False)
+    assert np.array_equal(e.first_moves, empc2.first_moves)
+    assert [r["active"] for r in e.regions] == [r["active"] for r in empc2.regions]
+
+
 def test_bounds_and_progress():
     seen = []
     e = suspctl.design_empc(CAR2, 10, terminal="lqr_invariant", max_regions=20, progress=seen.append)
@@ -70,6 +76,7 @@ def test_bounds_and_progress():
         (lambda: suspctl.design_empc(CAR2, 5, R=-1.0), suspctl.InvalidInputError, "R"),
         (lambda: suspctl.design_empc(CAR2, 5, state_box=[1.0, 0.0]), suspctl.InvalidInputError, "state_box"),
         (lambda: suspctl.design_empc(CAR2, 5, max_time=-1.0), suspctl.InvalidInputError, "max_time"),
+        (lambda: suspctl.design_empc(CAR2, 5, threads=0), suspctl.InvalidInputError, "threads"),
         (lambda: suspctl.solve_mpqp(np.eye(2), [0, 0], np.eye(2), np.eye(3), [1, 1, 1], np.zeros((3, 2)), [[-1, 1], [-1, 1]]), suspctl.DimensionError, "A"),
         (lambda: suspctl.solve_mpqp(-np.eye(1), [0], [[1]], [[1]], [1], [[0]], [[-1, 1]]), suspctl.InvalidInputError, "H"),
         (lambda: suspctl.solve_mpqp(np.eye(1), [0], [[1]], [[1]], [1], [[0]], [-1, 1]), suspctl.DimensionError, "th_box"),

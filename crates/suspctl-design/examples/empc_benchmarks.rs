@@ -1,9 +1,10 @@
 //! Solves the explicit-MPC benchmark problems of `shared/benchmarks/empc.json`
 //! (their definitions are repeated here: model, N, terminal) and prints region
-//! counts, offline times and the search report; `verify` with `--verify K`.
+//! counts, offline times and the search report; `verify` with `--verify K`,
+//! the search on K threads with `--threads K`.
 //! With `--monotonic`, checks that every state feasible at N = 10 is covered
 //! at N = 15 with the terminal set, for both models (10,000 seeded states).
-//! Run: `cargo run --release -p suspctl-design --example empc_benchmarks -- [--verify 10000] [--monotonic] [names...]`
+//! Run: `cargo run --release -p suspctl-design --example empc_benchmarks -- [--verify 10000] [--threads 2] [--monotonic] [names...]`
 use std::time::Instant;
 use suspctl_design::laws::empc::{design_empc, EmpcSettings, Terminal};
 use suspctl_design::mpqp::sample_feasible;
@@ -12,6 +13,7 @@ use suspctl_design::{Model, QuarterCar2, QuarterCar4, Result};
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let verify = args.iter().position(|a| a == "--verify").and_then(|i| args.get(i + 1)).and_then(|v| v.parse().ok()).unwrap_or(0usize);
+    let threads = args.iter().position(|a| a == "--threads").and_then(|i| args.get(i + 1)).and_then(|v| v.parse().ok()).unwrap_or(1usize);
     let names: Vec<&String> = args.iter().filter(|a| a.starts_with('B')).collect();
     let problems = [
         ("B2-N5-T1", 2, 5, Terminal::LqrInvariant),
@@ -41,7 +43,8 @@ fn main() -> Result<()> {
             continue;
         }
         let model: Box<dyn Model> = if order == 2 { Box::new(QuarterCar2::default()) } else { Box::new(QuarterCar4::default()) };
-        let s = EmpcSettings::benchmark(model.as_ref(), n, terminal);
+        let mut s = EmpcSettings::benchmark(model.as_ref(), n, terminal);
+        s.mpqp.threads = threads;
         let t = Instant::now();
         let e = design_empc(model.as_ref(), &s, &mut |_| {})?;
         let secs = t.elapsed().as_secs_f64();

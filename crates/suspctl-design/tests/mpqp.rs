@@ -200,6 +200,40 @@ fn random_mpqps_match_brute_force_and_clarabel_including_degenerate_ones() {
     }
 }
 
+/// A QP whose optimiser `z*` is known by construction (KKT): `2 nz` rows
+/// through `z*` (so LICQ fails there), one duplicated, some with a zero
+/// multiplier (weakly active), and rows with slack; `q = -H z* - A_S' lambda`.
+#[test]
+fn the_direct_qp_solves_primal_degenerate_vertices_exactly() {
+    for seed in 1..=40 {
+        let mut r = Rng::new(seed);
+        let nz = 2 + (seed as usize % 5);
+        let g = DMatrix::from_fn(nz, nz, |_, _| r.normal());
+        let h = &g * g.transpose() + DMatrix::identity(nz, nz) * 0.1;
+        let z_star = DVector::from_fn(nz, |_, _| r.normal());
+        let (through, loose) = (2 * nz, 6);
+        let mut a = DMatrix::from_fn(through + loose, nz, |_, _| r.normal());
+        let row1 = a.row(1).into_owned();
+        a.set_row(0, &row1);
+        let lambda = DVector::from_fn(through, |i, _| if i % 3 == 2 { 0.0 } else { r.range(0.1, 2.0) });
+        let b = DVector::from_fn(through + loose, |i, _| (a.row(i) * &z_star)[0] + if i < through { 0.0 } else { r.range(0.1, 1.0) });
+        let q = -(&h * &z_star) - a.rows(0, through).transpose() * &lambda;
+        let th = boxed(1, 1.0);
+        let p = Mpqp::new(h, q, DMatrix::zeros(nz, 1), a.clone(), b, DMatrix::zeros(through + loose, 1), th).unwrap();
+        let z = p.solve_at(&[0.0]).unwrap().expect("feasible by construction");
+        assert!((&z - &z_star).amax() < 1e-9 * (1.0 + z_star.amax()), "seed {seed}: {z} vs {z_star}");
+        // The same rows shifted so that two of them contradict: infeasible.
+        let (h, q, _, mut b) = p.qp_at(&[0.0]);
+        let (ai, bi) = (a.row(3).into_owned(), b[3]);
+        let mut a2 = a.insert_row(0, 0.0);
+        a2.set_row(0, &(-ai));
+        b = b.insert_row(0, -bi - 0.5);
+        let m = a2.nrows();
+        let p = Mpqp::new(h, q, DMatrix::zeros(nz, 1), a2, b, DMatrix::zeros(m, 1), boxed(1, 1.0)).unwrap();
+        assert_eq!(p.solve_at(&[0.0]).unwrap(), None, "seed {seed}: a_3 z <= b_3 and a_3 z >= b_3 + 0.5 cannot both hold");
+    }
+}
+
 #[test]
 fn bounds_give_a_partial_result_that_says_so() {
     let p = clipped(2);
@@ -317,4 +351,19 @@ fn with_the_terminal_set_a_longer_horizon_keeps_every_feasible_state() {
     for x in sample_feasible(&short.condensed().problem, 5000, 3).unwrap() {
         assert_eq!(long.evaluate(x.as_slice()).unwrap().status, suspctl_core::Status::Inside, "{x} feasible at N = 10, not covered at 15");
     }
+}
+
+#[test]
+fn threads_give_the_identical_partition_in_the_same_order() {
+    let model = QuarterCar4::default();
+    let mut s = EmpcSettings::benchmark(&model, 3, Terminal::None);
+    let serial = design_empc(&model, &s, &mut |_| {}).unwrap();
+    s.mpqp.threads = 2;
+    let parallel = design_empc(&model, &s, &mut |_| {}).unwrap();
+    assert!(serial.solution().regions.len() > 100);
+    assert!(serial.solution().regions == parallel.solution().regions, "regions differ between 1 and 2 threads");
+    let seconds_free = |e: &suspctl_design::laws::empc::Empc| suspctl_design::mpqp::Report { seconds: 0.0, ..e.solution().report.clone() };
+    assert_eq!(seconds_free(&serial), seconds_free(&parallel));
+    s.mpqp.threads = 0;
+    assert!(matches!(design_empc(&model, &s, &mut |_| {}), Err(DesignError::Invalid { name: "threads", .. })));
 }

@@ -30,13 +30,13 @@ fn reporter(cb: Option<Py<PyAny>>) -> impl FnMut(&Progress) {
     }
 }
 
-fn settings(max_regions: Option<usize>, max_time: Option<f64>) -> PyResult<mpqp::Settings> {
+fn settings(max_regions: Option<usize>, max_time: Option<f64>, threads: usize) -> PyResult<mpqp::Settings> {
     if let Some(t) = max_time {
         if !(t.is_finite() && t > 0.0) {
             return Err(InvalidInputError::new_err(format!("max_time must be a finite number of seconds > 0, got {t}")));
         }
     }
-    Ok(mpqp::Settings { max_regions, max_time: max_time.map(Duration::from_secs_f64), ..mpqp::Settings::default() })
+    Ok(mpqp::Settings { max_regions, max_time: max_time.map(Duration::from_secs_f64), threads, ..mpqp::Settings::default() })
 }
 
 fn report<'py>(py: Python<'py>, s: &Solution) -> PyResult<Bound<'py, PyDict>> {
@@ -177,7 +177,7 @@ impl PyEmpc {
 
 /// Designs explicit MPC (see the Python wrapper ``suspctl.design_empc``).
 #[pyfunction]
-#[pyo3(signature = (model, N, Q=None, R=None, terminal="none", state_box=None, max_regions=None, max_time=None, progress=None))]
+#[pyo3(signature = (model, N, Q=None, R=None, terminal="none", state_box=None, max_regions=None, max_time=None, threads=1, progress=None))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn design_empc(
     py: Python<'_>,
@@ -189,6 +189,7 @@ pub fn design_empc(
     state_box: Option<&Bound<'_, PyAny>>,
     max_regions: Option<usize>,
     max_time: Option<f64>,
+    threads: usize,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<PyEmpc> {
     let model = extract_model(model)?;
@@ -203,7 +204,7 @@ pub fn design_empc(
         let v = vector("state_box", b)?;
         s.state_box = if v.len() == 1 { vec![v[0]; model.order()] } else { v };
     }
-    s.mpqp = settings(max_regions, max_time)?;
+    s.mpqp = settings(max_regions, max_time, threads)?;
     let mut cb = reporter(progress);
     let inner = py.detach(|| empc::design_empc(model.as_ref(), &s, &mut cb)).map_err(py_err)?;
     Ok(PyEmpc { inner, model })
@@ -240,7 +241,7 @@ impl PyMpqp {
 
 /// Solves an mpQP explicitly (see the Python wrapper ``suspctl.solve_mpqp``).
 #[pyfunction]
-#[pyo3(signature = (H, f, F, A, b, B, th_box, max_regions=None, max_time=None, progress=None))]
+#[pyo3(signature = (H, f, F, A, b, B, th_box, max_regions=None, max_time=None, threads=1, progress=None))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn solve_mpqp(
     py: Python<'_>,
@@ -253,6 +254,7 @@ pub fn solve_mpqp(
     th_box: &Bound<'_, PyAny>,
     max_regions: Option<usize>,
     max_time: Option<f64>,
+    threads: usize,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<PyMpqp> {
     let bx = matrix("th_box", th_box)?;
@@ -272,7 +274,7 @@ pub fn solve_mpqp(
         theta,
     )
     .map_err(py_err)?;
-    let s = settings(max_regions, max_time)?;
+    let s = settings(max_regions, max_time, threads)?;
     let mut cb = reporter(progress);
     let inner = py.detach(|| mpqp::solve_mpqp(&p, &s, &mut cb)).map_err(py_err)?;
     Ok(PyMpqp { inner })

@@ -254,7 +254,8 @@ pub struct Verification {
     pub max_error: f64,
     /// Drawn feasible states in no region.
     pub uncovered: usize,
-    /// Drawn states in two regions whose first moves differ by more than 1e-6 u_max.
+    /// Drawn states in two regions whose first moves differ by more than
+    /// [`mpqp::LAW_TOL`] u_max.
     pub conflicts: usize,
 }
 
@@ -328,7 +329,7 @@ impl Empc {
             };
             let u0 = |i: usize| self.solution.regions[i].optimiser(x.as_slice())[0];
             out.max_error = out.max_error.max((u0(first) - z[0]).abs());
-            if found.iter().any(|&i| (u0(i) - u0(first)).abs() > 1e-6 * self.u_max) {
+            if found.iter().any(|&i| (u0(i) - u0(first)).abs() > mpqp::LAW_TOL * self.u_max) {
                 out.conflicts += 1;
             }
         }

@@ -3,10 +3,11 @@
 
 use super::lp::{dot, Rows};
 use super::region::{chebyshev, facets, factor, Candidate, Origin};
-use super::{qp, CriticalRegion, Mpqp, Report, Scaled, Solution};
+use super::{qp, CriticalRegion, Mpqp, Report, Scaled, Solution, LAW_TOL};
 use crate::geometry::Polytope;
 use crate::{DesignError, Result, Rng};
 use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
 use std::collections::{HashSet, VecDeque};
 use std::time::{Duration, Instant};
 
@@ -27,11 +28,14 @@ pub struct Settings {
     pub seed: u64,
     /// Drop constraints redundant in `(z, th)` before the search. Default true.
     pub prune: bool,
+    /// Threads that examine candidates and check neighbours (1: serial).
+    /// Every count gives the same partition in the same order. Default 1.
+    pub threads: usize,
 }
 
 impl Default for Settings {
     fn default() -> Self {
-        Self { max_regions: None, max_time: None, radius_tol: 1e-9, repair_samples: 512, seed: 1, prune: true }
+        Self { max_regions: None, max_time: None, radius_tol: 1e-9, repair_samples: 512, seed: 1, prune: true, threads: 1 }
     }
 }
 
@@ -65,6 +69,8 @@ struct Search<'a> {
     report: Report,
     start: Instant,
     last_progress: Instant,
+    /// The worker threads when `settings.threads > 1`.
+    pool: Option<rayon::ThreadPool>,
 }
 
 impl Search<'_> {
@@ -105,15 +111,26 @@ impl Search<'_> {
         None
     }
 
+    /// Examines the queue in batches (in parallel with `threads > 1`) and
+    /// applies the results in queue order, so every thread count gives the
+    /// same partition.
     fn run_queue(&mut self, progress: &mut dyn FnMut(&Progress)) {
-        while let Some((set, near)) = self.queue.pop_front() {
-            if let Some(why) = self.bound_hit() {
-                self.report.partial = Some(why);
-                self.queue.clear();
-                return;
+        while !self.queue.is_empty() {
+            let batch: Vec<(Vec<usize>, Vec<f64>)> = self.queue.drain(..self.queue.len().min(BATCH)).collect();
+            let (p, settings) = (self.p, self.settings);
+            let assess_all = || -> Vec<Assessed> { batch.par_iter().map(|(set, near)| assess(p, settings, set, near)).collect() };
+            let found = match &self.pool {
+                Some(pool) => pool.install(assess_all),
+                None => batch.iter().map(|(set, near)| assess(p, settings, set, near)).collect(),
+            };
+            for ((set, _), f) in batch.into_iter().zip(found) {
+                if let Some(why) = self.bound_hit() {
+                    self.report.partial = Some(why);
+                    self.queue.clear();
+                    return;
+                }
+                self.apply(set, f);
             }
-            self.report.candidates += 1;
-            self.examine(&set, &near);
             if self.last_progress.elapsed() >= Duration::from_millis(200) {
                 self.last_progress = Instant::now();
                 progress(&self.progress());
@@ -125,56 +142,30 @@ impl Search<'_> {
         Progress { regions: self.regions.len(), pending: self.queue.len(), candidates: self.report.candidates, seconds: self.start.elapsed().as_secs_f64() }
     }
 
-    /// The region of `set`: stored and expanded if full-dimensional.
-    fn examine(&mut self, set: &[usize], near: &[f64]) {
-        let Some(l) = factor(self.p, set) else {
-            self.report.licq_failures += 1;
-            return;
+    /// Applies the assessment of one candidate: counts it, and stores and
+    /// expands its region if full-dimensional.
+    fn apply(&mut self, set: Vec<usize>, found: Assessed) {
+        self.report.candidates += 1;
+        self.report.lps += found.lps;
+        let (region, offers) = match found.kind {
+            Kind::LicqFailure => return self.report.licq_failures += 1,
+            Kind::Empty => return self.report.empty += 1,
+            Kind::LowerDimensional => return self.report.lower_dimensional += 1,
+            Kind::Region(region, offers) => (region, offers),
         };
-        let Some(cand) = Candidate::new(self.p, set, &l) else {
-            self.report.empty += 1;
-            return;
-        };
-        self.report.lps += 1;
-        let Some((c, r)) = chebyshev(&cand.g_mat, &cand.g, near, 1.0) else {
-            self.report.empty += 1;
-            return;
-        };
-        if r <= self.settings.radius_tol {
-            if r > -TOL {
-                self.report.lower_dimensional += 1;
-            } else {
-                self.report.empty += 1;
-            }
-            return;
-        }
-        let fac = facets(&cand.g_mat, &cand.g, &c, TOL);
-        self.report.lps += cand.g.len();
         self.offered.clear();
-        for &i in &fac {
-            match cand.origin[i] {
-                Origin::Primal(j) => {
-                    let mut next = set.to_vec();
-                    next.push(j);
-                    next.sort_unstable();
-                    self.offer(next, &c, Some(j));
-                }
-                Origin::Dual(j) => {
-                    let next: Vec<usize> = set.iter().copied().filter(|&x| x != j).collect();
-                    self.offer(next, &c, None);
-                }
-                Origin::Theta(_) => {}
-            }
+        for (next, added) in offers {
+            self.offer(next, region.centre.as_slice(), added);
         }
-        let region = self.region(set, &cand, &fac, c, r);
-        self.regions.push(region);
+        self.regions.push(*region);
         self.neighbours.push(std::mem::take(&mut self.offered));
-        self.sets.push(set.to_vec());
+        self.sets.push(set);
     }
 
     /// Checks every pair of neighbouring regions by LP: a shared interior
     /// (Chebyshev radius above the tolerance) is an overlap, a conflict if
-    /// the optimisers differ there. Returns (pairs, overlaps, conflicts).
+    /// the optimisers differ there by more than [`LAW_TOL`]. Returns
+    /// (pairs, overlaps, conflicts).
     fn overlaps(&self) -> (usize, usize, usize) {
         let index: std::collections::HashMap<&Vec<usize>, usize> = self.sets.iter().enumerate().map(|(i, s)| (s, i)).collect();
         // Each unordered pair of neighbours once, in a deterministic order.
@@ -184,9 +175,9 @@ impl Search<'_> {
                 neighbour_pairs.insert((i.min(j), i.max(j)));
             }
         }
-        let (pairs, mut overlaps, mut conflicts) = (neighbour_pairs.len(), 0, 0);
         let n = self.p.n;
-        for (i, j) in neighbour_pairs {
+        // Per pair: (shared interior, optimisers differ there).
+        let check = |&(i, j): &(usize, usize)| -> (bool, bool) {
             let (ri, rj) = (&self.regions[i], &self.regions[j]);
             let mut rows = Rows::new(n);
             let mut rhs = Vec::new();
@@ -196,60 +187,109 @@ impl Search<'_> {
                     rhs.push(r.polytope.b()[k]);
                 }
             }
-            if let Some((c, rad)) = chebyshev(&rows, &rhs, ri.centre.as_slice(), 1.0) {
-                // The ball must really be inside both (the dense LP can end
-                // at an infeasible point on degenerate vertices; see the note).
-                let inside = (0..rhs.len()).all(|q| dot(rows.row(q), &c) <= rhs[q] - 0.5 * rad);
-                if rad > self.settings.radius_tol && inside {
-                    overlaps += 1;
-                    let (zi, zj) = (ri.optimiser(&c), rj.optimiser(&c));
-                    if (&zi - &zj).amax() > 1e-9 * (1.0 + zi.amax()) {
-                        conflicts += 1;
-                    }
-                }
+            let Some((c, rad)) = chebyshev(&rows, &rhs, ri.centre.as_slice(), 1.0) else { return (false, false) };
+            // The ball must really be inside both (the dense LP can end at an
+            // infeasible point on degenerate vertices; see the note).
+            let inside = (0..rhs.len()).all(|q| dot(rows.row(q), &c) <= rhs[q] - 0.5 * rad);
+            if !(rad > self.settings.radius_tol && inside) {
+                return (false, false);
             }
-        }
-        (pairs, overlaps, conflicts)
+            let (zi, zj) = (ri.optimiser(&c), rj.optimiser(&c));
+            (true, (&zi - &zj).amax() > LAW_TOL * (1.0 + zi.amax()))
+        };
+        let pairs: Vec<(usize, usize)> = neighbour_pairs.into_iter().collect();
+        let found: Vec<(bool, bool)> = match &self.pool {
+            Some(pool) => pool.install(|| pairs.par_iter().map(check).collect()),
+            None => pairs.iter().map(check).collect(),
+        };
+        let count = |k: fn(&(bool, bool)) -> bool| found.iter().filter(|f| k(f)).count();
+        (pairs.len(), count(|f| f.0), count(|f| f.1))
     }
+}
 
-    /// The stored region in the original variables.
-    fn region(&self, set: &[usize], cand: &Candidate, fac: &[usize], c: Vec<f64>, r: f64) -> CriticalRegion {
-        let p = self.p;
-        let (n, nz) = (p.n, p.nz);
-        // y = -H^-1 (F th + f + A_act' lambda(th)), lambda = l_th th + l_0.
-        let mut rhs_th = DMatrix::from_row_slice(nz, n, &p.f_th);
-        let mut rhs_0 = DVector::from_column_slice(&p.f);
-        for (r_i, &j) in set.iter().enumerate() {
-            let aj = p.a.row(j);
-            for a in 0..nz {
-                for b in 0..n {
-                    rhs_th[(a, b)] += aj[a] * cand.l_th[r_i * n + b];
-                }
-                rhs_0[a] += aj[a] * cand.l_0[r_i];
+/// The stored region in the original variables.
+fn region(p: &Scaled, set: &[usize], cand: &Candidate, fac: &[usize], c: Vec<f64>, r: f64) -> CriticalRegion {
+    let (n, nz) = (p.n, p.nz);
+    // y = -H^-1 (F th + f + A_act' lambda(th)), lambda = l_th th + l_0.
+    let mut rhs_th = DMatrix::from_row_slice(nz, n, &p.f_th);
+    let mut rhs_0 = DVector::from_column_slice(&p.f);
+    for (r_i, &j) in set.iter().enumerate() {
+        let aj = p.a.row(j);
+        for a in 0..nz {
+            for b in 0..n {
+                rhs_th[(a, b)] += aj[a] * cand.l_th[r_i * n + b];
             }
-        }
-        let h_inv = DMatrix::from_row_slice(nz, nz, &p.h_inv);
-        let dm = DMatrix::from_diagonal(&DVector::from_column_slice(&p.d));
-        let k_th = -(&dm * &h_inv * rhs_th);
-        let k_0 = -(&dm * &h_inv * rhs_0);
-        let mut a = DMatrix::zeros(fac.len(), n);
-        let mut b = DVector::zeros(fac.len());
-        for (row, &i) in fac.iter().enumerate() {
-            a.row_mut(row).copy_from_slice(cand.g_mat.row(i));
-            b[row] = cand.g[i];
-        }
-        CriticalRegion {
-            active: set.iter().map(|&i| p.index[i]).collect(),
-            polytope: Polytope::from_unit_rows(a, b),
-            k_th,
-            k_0,
-            value_q: DMatrix::zeros(n, n),
-            value_l: DVector::zeros(n),
-            value_c: 0.0,
-            centre: DVector::from_vec(c),
-            radius: r,
+            rhs_0[a] += aj[a] * cand.l_0[r_i];
         }
     }
+    let h_inv = DMatrix::from_row_slice(nz, nz, &p.h_inv);
+    let dm = DMatrix::from_diagonal(&DVector::from_column_slice(&p.d));
+    let k_th = -(&dm * &h_inv * rhs_th);
+    let k_0 = -(&dm * &h_inv * rhs_0);
+    let mut a = DMatrix::zeros(fac.len(), n);
+    let mut b = DVector::zeros(fac.len());
+    for (row, &i) in fac.iter().enumerate() {
+        a.row_mut(row).copy_from_slice(cand.g_mat.row(i));
+        b[row] = cand.g[i];
+    }
+    CriticalRegion {
+        active: set.iter().map(|&i| p.index[i]).collect(),
+        polytope: Polytope::from_unit_rows(a, b),
+        k_th,
+        k_0,
+        value_q: DMatrix::zeros(n, n),
+        value_l: DVector::zeros(n),
+        value_c: 0.0,
+        centre: DVector::from_vec(c),
+        radius: r,
+    }
+}
+
+/// Candidates examined per batch: fixed, so that bounds and the partition
+/// do not depend on the thread count.
+const BATCH: usize = 256;
+
+/// What one candidate active set turned out to be.
+struct Assessed {
+    lps: usize,
+    kind: Kind,
+}
+
+enum Kind {
+    LicqFailure,
+    Empty,
+    LowerDimensional,
+    /// A full-dimensional region and the sets its facets name, each with
+    /// the row added (for the LICQ exchanges).
+    Region(Box<CriticalRegion>, Vec<(Vec<usize>, Option<usize>)>),
+}
+
+/// The region of `set` (a pure function of the set and the point near it,
+/// so candidates can be assessed in any order or in parallel).
+fn assess(p: &Scaled, settings: &Settings, set: &[usize], near: &[f64]) -> Assessed {
+    let done = |lps, kind| Assessed { lps, kind };
+    let Some(l) = factor(p, set) else { return done(0, Kind::LicqFailure) };
+    let Some(cand) = Candidate::new(p, set, &l) else { return done(0, Kind::Empty) };
+    let Some((c, r)) = chebyshev(&cand.g_mat, &cand.g, near, 1.0) else { return done(1, Kind::Empty) };
+    if r <= settings.radius_tol {
+        return done(1, if r > -TOL { Kind::LowerDimensional } else { Kind::Empty });
+    }
+    let fac = facets(&cand.g_mat, &cand.g, &c, TOL);
+    let mut offers = Vec::with_capacity(fac.len());
+    for &i in &fac {
+        match cand.origin[i] {
+            Origin::Primal(j) => {
+                let mut next = set.to_vec();
+                next.push(j);
+                next.sort_unstable();
+                offers.push((next, Some(j)));
+            }
+            Origin::Dual(j) => offers.push((set.iter().copied().filter(|&x| x != j).collect(), None)),
+            Origin::Theta(_) => {}
+        }
+    }
+    let region = region(p, set, &cand, &fac, c, r);
+    done(1 + cand.g.len(), Kind::Region(Box::new(region), offers))
 }
 
 /// Drops constraints implied by the others and the parameter set in the
@@ -342,6 +382,13 @@ pub(super) fn run(problem: &Mpqp, settings: &Settings, progress: &mut dyn FnMut(
     if !(settings.radius_tol.is_finite() && settings.radius_tol > 0.0) {
         return Err(DesignError::Invalid { name: "radius_tol", reason: format!("must be finite and > 0, got {}", settings.radius_tol) });
     }
+    if settings.threads == 0 {
+        return Err(DesignError::Invalid { name: "threads", reason: "must be at least 1".into() });
+    }
+    let pool = match settings.threads {
+        1 => None,
+        t => Some(rayon::ThreadPoolBuilder::new().num_threads(t).build().map_err(|e| DesignError::Invalid { name: "threads", reason: format!("no thread pool of {t}: {e}") })?),
+    };
     let start = Instant::now();
     let mut s = Scaled::new(problem)?;
     let mut dropped = 0;
@@ -360,6 +407,7 @@ pub(super) fn run(problem: &Mpqp, settings: &Settings, progress: &mut dyn FnMut(
         report: Report { redundant_constraints: dropped, ..Report::default() },
         start,
         last_progress: start,
+        pool,
     };
     // Seeds: the optimal active set at the joint Chebyshev centre, and the empty set.
     let seeds = sample(&s, 1, settings.seed);

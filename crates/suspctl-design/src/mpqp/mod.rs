@@ -24,6 +24,15 @@
 //! search spends about half its time in these LPs; an interior-point LP
 //! (Clarabel, ~0.5 ms a call) would cost minutes for the 2.4e5 LPs there.
 //!
+//! With [`Settings::threads`] above 1, batches of queued candidates are
+//! assessed in parallel (rayon) and their results applied in queue order,
+//! so the partition, its order and the report are those of one thread.
+//!
+//! The direct QP at one parameter ([`Mpqp::solve_at`], the reference of
+//! verification and the seed of the search) is the dual active-set method
+//! of Goldfarb & Idnani: no phase 1, an active set that stays linearly
+//! independent on degenerate vertices, and no cycling.
+//!
 //! # Degeneracy
 //!
 //! - *LICQ fails* (the active rows are linearly dependent, e.g. `A + {i}`
@@ -39,8 +48,12 @@
 //!   rows equal to a facet row name neighbours too.
 //! - *Overlaps*: two regions may share a full-dimensional piece only where
 //!   both active sets are optimal, and the optimiser is unique, so their
-//!   laws agree there. `Empc::verify` and the tests confirm it at sampled
-//!   states (two regions claiming a state with different laws: none).
+//!   laws agree there. Every pair of neighbours is checked by LP for a
+//!   shared ball wider than [`Settings::radius_tol`]; at its centre the two
+//!   optimisers must agree to [`LAW_TOL`]. Slivers of radius ~2e-9 between
+//!   regions of radius ~2e-8 do occur (10 pairs on B4-N15-T1), with laws 1e-8
+//!   apart (relative): rounding of the facets, not a second law.
+//!   `Empc::verify` also checks sampled states claimed by two regions.
 //! - *Coverage*: after the adjacency search, [`Settings::repair_samples`]
 //!   feasible parameters drawn by hit-and-run are located; an uncovered one
 //!   is solved directly and its optimal active set seeds a new search. The
@@ -52,8 +65,10 @@
 //! (so `H` has unit diagonal) and every row of `[A D | -B]` to unit norm.
 //! The partition therefore does not depend on the units of `z` or of the
 //! constraints. Tolerances, in the scaled problem and in units of `th`:
-//! LICQ pivot `1e-10` (relative), region radius [`Settings::radius_tol`]
-//! (default 1e-9), facet and containment slack 1e-9.
+//! LICQ pivot `1e-10` (relative; also the dependence test of the direct
+//! QP), region radius [`Settings::radius_tol`] (default 1e-9), facet and
+//! containment slack 1e-9, direct-QP feasibility 1e-10, and [`LAW_TOL`]
+//! (1e-6 relative) for two optimisers to count as different laws.
 
 #![allow(clippy::needless_range_loop)] // dense index loops read as the formulas they are
 
@@ -63,6 +78,12 @@ mod qp;
 mod region;
 
 pub use explore::{Progress, Settings};
+
+/// Relative difference (`|z_1 - z_2|_inf <= LAW_TOL (1 + |z_1|_inf)`) below
+/// which two optimisers are one law: where two regions share a sliver no
+/// wider than their facets' rounding (about 1e-9 in `th`), their laws differ
+/// by that width times the gain, 1e-8 relative on B4-N15-T1, far below this.
+pub const LAW_TOL: f64 = 1e-6;
 
 use crate::geometry::Polytope;
 use crate::{check, DesignError, Result};
@@ -133,8 +154,8 @@ impl Mpqp {
         (self.h.clone(), &self.f_th * &t + &self.f, self.a.clone(), &self.b + &self.b_th * &t)
     }
 
-    /// Solves the QP at one parameter directly (a dense primal active-set
-    /// method on the scaled problem, from a feasible point found by LP):
+    /// Solves the QP at one parameter directly (the dual active-set method
+    /// of Goldfarb & Idnani on the scaled problem):
     /// the optimiser `z`, or `None` if `th` is infeasible. For many
     /// parameters, [`Mpqp::direct`] scales once.
     pub fn solve_at(&self, th: &[f64]) -> Result<Option<DVector<f64>>> {
@@ -152,7 +173,7 @@ pub struct Direct(Scaled);
 
 impl Direct {
     /// The optimiser `z` at `th`, or `None` if `th` is infeasible; an error
-    /// if the active-set method fails (iteration cap, rounding).
+    /// if the active-set method hits its iteration cap.
     pub fn solve(&self, th: &[f64]) -> Result<Option<DVector<f64>>> {
         match qp::solve(&self.0, th) {
             qp::Direct::Solved(y, _) => Ok(Some(self.0.unscale(&y))),
@@ -315,7 +336,7 @@ pub struct Report {
     pub neighbour_pairs: usize,
     /// Of those, pairs that share an interior (degenerate, same law expected).
     pub overlaps: usize,
-    /// Of those, pairs whose optimisers differ there (must be 0).
+    /// Of those, pairs whose optimisers differ there by more than [`LAW_TOL`] (must be 0).
     pub overlap_conflicts: usize,
     /// Wall time, s.
     pub seconds: f64,

@@ -1,9 +1,17 @@
-//! The QP at one parameter, solved directly: a dense primal active-set
-//! method on the scaled problem from a feasible point found by LP. It is
-//! independent of the explicit solution (no region is used), so it serves
-//! as the reference that verifies it, and it seeds the search.
+//! The QP at one parameter, solved directly by the dual active-set method
+//! of Goldfarb & Idnani (Math. Programming 27, 1983). It is independent of
+//! the explicit solution (no region is used), so it serves as the reference
+//! that verifies it, and it seeds the search.
+//!
+//! Why this method: it starts from the unconstrained optimum (no phase 1),
+//! it only ever adds a constraint that is independent of the active ones (a
+//! dependent one is made room for by dropping, the "partial step"), so the
+//! active set stays linearly independent however degenerate the problem, and
+//! the dual objective rises at every step, so it cannot cycle. A primal
+//! active-set method failed on a degenerate state of B4-N10-T0.
 
-use super::lp::{dot, maximize, Lp, Rows};
+use super::lp::dot;
+use super::region::LICQ_TOL;
 use super::Scaled;
 
 /// The direct solution at one parameter.
@@ -13,111 +21,152 @@ pub(crate) enum Direct {
     Solved(Vec<f64>, Vec<usize>),
     /// No `y` satisfies the constraints at this parameter.
     Infeasible,
-    /// The iteration cap was hit or the end point is not feasible (rounding).
+    /// The iteration cap was hit (rounding; not met on any benchmark problem).
     Failed,
 }
 
-/// Solves the scaled QP at `th`.
+/// Violation (scaled rows, units of the joint space) that counts as infeasible.
+const FEAS_TOL: f64 = 1e-10;
+
+/// The factors of the method: `J` (nz x nz, row-major, `J J' = H^-1` with
+/// its first `q` columns spanning `H^-1` times the active normals) and the
+/// upper triangular `R` (q x q, column `k` in `r[k]`), `J' N_A = [R; 0]`.
+struct Factors {
+    nz: usize,
+    j: Vec<f64>,
+    r: Vec<Vec<f64>>,
+}
+
+impl Factors {
+    /// `J = L^-T` from `H = L L'`.
+    fn new(s: &Scaled) -> Option<Self> {
+        let nz = s.nz;
+        let h = nalgebra::DMatrix::from_row_slice(nz, nz, &s.h);
+        let l = h.cholesky()?.l();
+        let j = l.transpose().try_inverse()?;
+        Some(Self { nz, j: j.transpose().iter().copied().collect(), r: Vec::new() })
+    }
+
+    /// `J' v`.
+    fn jt(&self, v: &[f64]) -> Vec<f64> {
+        let nz = self.nz;
+        (0..nz).map(|c| (0..nz).map(|i| self.j[i * nz + c] * v[i]).sum()).collect()
+    }
+
+    /// Rotates columns `c` and `c + 1` of `J` so that `(d[c], d[c+1])`
+    /// becomes `(hypot, 0)`.
+    fn rotate(&mut self, d: &mut [f64], c: usize) {
+        let (a, b) = (d[c], d[c + 1]);
+        let h = a.hypot(b);
+        if h == 0.0 {
+            return;
+        }
+        let (cs, sn) = (a / h, b / h);
+        (d[c], d[c + 1]) = (h, 0.0);
+        let nz = self.nz;
+        for i in 0..nz {
+            let (x, y) = (self.j[i * nz + c], self.j[i * nz + c + 1]);
+            self.j[i * nz + c] = cs * x + sn * y;
+            self.j[i * nz + c + 1] = -sn * x + cs * y;
+        }
+    }
+
+    /// Adds the normal with `d = J' n`: rotates `d[q..]` into `d[q]`.
+    fn add(&mut self, mut d: Vec<f64>) {
+        let q = self.r.len();
+        for c in (q..self.nz - 1).rev() {
+            self.rotate(&mut d, c);
+        }
+        d.truncate(q + 1);
+        self.r.push(d);
+    }
+
+    /// Drops active constraint `k` and restores `R` to triangular form.
+    fn drop(&mut self, k: usize) {
+        self.r.remove(k);
+        for c in k..self.r.len() {
+            // Column c has entries down to row c + 1: rotate rows c, c + 1.
+            let (a, b) = (self.r[c][c], self.r[c][c + 1]);
+            let h = a.hypot(b);
+            let (cs, sn) = if h == 0.0 { (1.0, 0.0) } else { (a / h, b / h) };
+            for col in &mut self.r[c..] {
+                let (x, y) = (col[c], col[c + 1]);
+                col[c] = cs * x + sn * y;
+                col[c + 1] = -sn * x + cs * y;
+            }
+            self.r[c].truncate(c + 1);
+            let nz = self.nz;
+            for i in 0..nz {
+                let (x, y) = (self.j[i * nz + c], self.j[i * nz + c + 1]);
+                self.j[i * nz + c] = cs * x + sn * y;
+                self.j[i * nz + c + 1] = -sn * x + cs * y;
+            }
+        }
+    }
+
+    /// The primal step `z = J_2 d_2` and the dual step `R^-1 d_1`.
+    fn steps(&self, d: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let (nz, q) = (self.nz, self.r.len());
+        let z: Vec<f64> = (0..nz).map(|i| (q..nz).map(|c| self.j[i * nz + c] * d[c]).sum()).collect();
+        let mut r = d[..q].to_vec();
+        for k in (0..q).rev() {
+            r[k] = (r[k] - (k + 1..q).map(|c| self.r[c][k] * r[c]).sum::<f64>()) / self.r[k][k];
+        }
+        (z, r)
+    }
+}
+
+/// Solves the scaled QP `min 1/2 y'Hy + q'y s.t. A y <= rhs` at `th`.
 pub(crate) fn solve(s: &Scaled, th: &[f64]) -> Direct {
     let (nz, m, n) = (s.nz, s.m, s.n);
     let rhs: Vec<f64> = (0..m).map(|i| s.b[i] + dot(&s.b_th[i * n..(i + 1) * n], th)).collect();
-    // Phase 1: max -t s.t. A y - t <= rhs, t >= 0, from y = 0 and a large t.
-    let mut rows = Rows::new(nz + 1);
-    let mut g = Vec::with_capacity(m + 1);
-    for (i, r) in rhs.iter().enumerate() {
-        let mut row = s.a.row(i).to_vec();
-        row.push(-1.0);
-        rows.push(&row);
-        g.push(*r);
-    }
-    let mut row = vec![0.0; nz + 1];
-    row[nz] = -1.0;
-    rows.push(&row);
-    g.push(0.0);
-    let mut x0 = vec![0.0; nz];
-    x0.push(rhs.iter().fold(0.0_f64, |a, &v| a.max(-v)) + 1.0);
-    let mut c = vec![0.0; nz + 1];
-    c[nz] = -1.0;
-    let y = match maximize(&c, &rows, &g, None, &x0) {
-        Lp::Optimal(x, v) if -v <= 1e-9 => x[..nz].to_vec(),
-        Lp::Optimal(..) => return Direct::Infeasible,
-        Lp::Unbounded | Lp::Stalled => return Direct::Failed,
-    };
     let q: Vec<f64> = (0..nz).map(|i| s.f[i] + dot(&s.f_th[i * n..(i + 1) * n], th)).collect();
-    let Some((y, act)) = active_set(s, y, &rhs, &q) else { return Direct::Failed };
-    // The end point must be feasible (unit-norm rows), else rounding failed it.
-    let viol = (0..m).map(|i| dot(s.a.row(i), &y) - rhs[i]).fold(0.0, f64::max);
-    if viol > 1e-8 {
-        return Direct::Failed;
-    }
-    Direct::Solved(y, act)
-}
-
-/// `H^-1 v` (scaled).
-fn h_inv(s: &Scaled, v: &[f64]) -> Vec<f64> {
-    (0..s.nz).map(|i| dot(&s.h_inv[i * s.nz..(i + 1) * s.nz], v)).collect()
-}
-
-/// Primal active set from the feasible `y` (Nocedal & Wright, alg. 16.3).
-fn active_set(s: &Scaled, mut y: Vec<f64>, rhs: &[f64], q: &[f64]) -> Option<(Vec<f64>, Vec<usize>)> {
-    let (nz, m) = (s.nz, s.m);
-    let h = &s.h;
-    let mut work: Vec<usize> = Vec::new();
-    for _ in 0..20 * (m + nz) + 50 {
-        // Gradient H y + q, and the step p of the equality-constrained QP on `work`.
-        let grad: Vec<f64> = (0..nz).map(|i| dot(&h[i * nz..(i + 1) * nz], &y) + q[i]).collect();
-        let hg = h_inv(s, &grad);
-        let k = work.len();
-        let mut mu = vec![0.0; k];
-        if k > 0 {
-            let mut gm = nalgebra::DMatrix::zeros(k, k);
-            let mut r = nalgebra::DVector::zeros(k);
-            for (i, &a) in work.iter().enumerate() {
-                r[i] = -dot(s.a.row(a), &hg);
-                for (j, &b) in work.iter().enumerate() {
-                    gm[(i, j)] = s.gram[a * m + b];
+    let Some(mut fac) = Factors::new(s) else { return Direct::Failed };
+    // The unconstrained optimum; constraints are `n_i' y >= -rhs_i` with `n_i = -a_i`.
+    let mut y: Vec<f64> = (0..nz).map(|i| -dot(&s.h_inv[i * nz..(i + 1) * nz], &q)).collect();
+    let (mut act, mut u): (Vec<usize>, Vec<f64>) = (Vec::new(), Vec::new());
+    let slack = |y: &[f64], i: usize| rhs[i] - dot(s.a.row(i), y);
+    for _ in 0..10 * (m + nz) + 50 {
+        // Step 1: the most violated constraint, or optimal.
+        let Some((p, _)) = (0..m).map(|i| (i, slack(&y, i))).filter(|&(i, v)| v < -FEAS_TOL && !act.contains(&i)).min_by(|a, b| a.1.total_cmp(&b.1)) else {
+            return Direct::Solved(y, act);
+        };
+        let normal: Vec<f64> = s.a.row(p).iter().map(|v| -v).collect();
+        let mut u_p = 0.0;
+        // Step 2: move toward satisfying p, dropping what blocks.
+        loop {
+            let d = fac.jt(&normal);
+            let (z, r) = fac.steps(&d);
+            let q = act.len();
+            // Partial step: the largest before an active multiplier reaches 0.
+            let (mut t1, mut drop) = (f64::INFINITY, None);
+            for (k, &rk) in r.iter().enumerate() {
+                if rk > 0.0 && u[k] / rk < t1 {
+                    (t1, drop) = (u[k] / rk, Some(k));
                 }
             }
-            if let Some(sol) = gm.lu().solve(&r) {
-                mu = sol.iter().copied().collect();
+            // Full step: the one that makes p active; none if `n_p` depends on the active normals.
+            let t2 = if dot(&d[q..], &d[q..]).sqrt() > LICQ_TOL * dot(&d, &d).sqrt() { slack(&y, p).abs() / dot(&z, &normal) } else { f64::INFINITY };
+            let t = t1.min(t2);
+            if t.is_infinite() {
+                return Direct::Infeasible;
             }
-        }
-        let mut full = grad.clone();
-        for (i, &a) in work.iter().enumerate() {
-            full.iter_mut().zip(s.a.row(a)).for_each(|(f, ai)| *f += mu[i] * ai);
-        }
-        let p: Vec<f64> = h_inv(s, &full).iter().map(|v| -v).collect();
-        let pn = dot(&p, &p).sqrt();
-        if pn <= 1e-13 * (1.0 + dot(&y, &y).sqrt()) {
-            match mu.iter().enumerate().filter(|(_, &v)| v < -1e-13).min_by(|a, b| a.1.total_cmp(b.1)) {
-                None => return Some((y, work)),
-                Some((i, _)) => {
-                    work.remove(i);
-                    continue;
-                }
+            if t2.is_finite() {
+                y.iter_mut().zip(&z).for_each(|(yi, zi)| *yi += t * zi);
             }
-        }
-        let mut step = 1.0;
-        let mut block = None;
-        for i in 0..m {
-            if work.contains(&i) {
-                continue;
+            u.iter_mut().zip(&r).for_each(|(uk, rk)| *uk -= t * rk);
+            u_p += t;
+            if t2 <= t1 {
+                fac.add(d);
+                act.push(p);
+                u.push(u_p);
+                break;
             }
-            let ap = dot(s.a.row(i), &p);
-            // A row dependent on the working rows has A_i p = 0 up to rounding;
-            // only a clear angle blocks, so the working rows stay independent.
-            if ap > 1e-10 * pn {
-                let t = (rhs[i] - dot(s.a.row(i), &y)).max(0.0) / ap;
-                if t < step {
-                    step = t;
-                    block = Some(i);
-                }
-            }
-        }
-        y.iter_mut().zip(&p).for_each(|(yi, pi)| *yi += step * pi);
-        if let Some(i) = block {
-            work.push(i);
+            let k = drop.expect("a finite partial step names its constraint");
+            act.remove(k);
+            u.remove(k);
+            fac.drop(k);
         }
     }
-    None
+    Direct::Failed
 }
