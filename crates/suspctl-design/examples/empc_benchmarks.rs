@@ -36,8 +36,8 @@ fn main() -> Result<()> {
         }
         return Ok(());
     }
-    println!("| problem | regions | offline s | candidates | LPs | LICQ fail | lower-dim | repairs | pruned | neighbour pairs | overlaps | overlap conflicts | max err N | uncovered | conflicts |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| problem | regions | offline s | candidates | LPs | LICQ fail | lower-dim | repairs | pruned | neighbour pairs | overlaps | overlap conflicts | max err N | uncovered | conflicts | merged | merge s |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for (name, order, n, terminal) in problems {
         if !names.is_empty() && !names.iter().any(|s| s.as_str() == name) {
             continue;
@@ -50,8 +50,9 @@ fn main() -> Result<()> {
         let secs = t.elapsed().as_secs_f64();
         let r = &e.solution().report;
         let v = if verify > 0 { Some(e.verify(verify, 7)?) } else { None };
+        let (_, merge) = e.merged()?;
         println!(
-            "| {name} | {} | {secs:.3} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |{}",
+            "| {name} | {} | {secs:.3} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} |{}",
             r.regions,
             r.candidates,
             r.lps,
@@ -65,6 +66,8 @@ fn main() -> Result<()> {
             v.map_or("-".into(), |v| format!("{:.2e}", v.max_error)),
             v.map_or("-".into(), |v| v.uncovered.to_string()),
             v.map_or("-".into(), |v| v.conflicts.to_string()),
+            merge.after,
+            merge.seconds,
             r.partial.as_ref().map_or(String::new(), |p| format!(" PARTIAL: {p}")),
         );
     }

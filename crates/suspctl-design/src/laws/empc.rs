@@ -12,7 +12,7 @@
 
 use crate::control::{dare, dlqr};
 use crate::geometry::{max_output_admissible, MoasSettings, Polytope};
-use crate::mpqp::{self, CriticalRegion, Mpqp, Progress, Solution};
+use crate::mpqp::{self, CriticalRegion, MergeReport, Mpqp, Progress, Pwa, Solution};
 use crate::{check, DesignError, Model, Result};
 use nalgebra::{DMatrix, DVector};
 use suspctl_core::{Evaluation, Status, OUTSIDE};
@@ -214,6 +214,11 @@ pub fn terminal_set(g: &DMatrix<f64>, h: &DMatrix<f64>, q: &DMatrix<f64>, r: &DM
     Ok(max_output_admissible(&acl, &c, &d, MoasSettings::default())?.0)
 }
 
+/// Relative tolerance (of `u_max`, over the state box) within which two
+/// regions' first moves count as one law for merging: the merged law is
+/// then within 1e-10 u_max of the exact one everywhere.
+pub const MERGE_TOL: f64 = 1e-10;
+
 /// A designed explicit MPC controller: the exact partition of the feasible
 /// states and, per region, the affine first move `u_0 = k' x + k_0` (N).
 #[derive(Debug, Clone)]
@@ -283,6 +288,18 @@ impl Empc {
     /// Force bound, N.
     pub fn u_max(&self) -> f64 {
         self.u_max
+    }
+
+    /// The first move as a piecewise-affine law, `u_0 = c_i - k_i' x` (N).
+    pub fn law(&self) -> Pwa {
+        Pwa::from_solution(&self.solution, 0).expect("an MPC optimiser has at least one move")
+    }
+
+    /// The first-move law with neighbouring regions of the same law merged
+    /// where their union is convex: laws equal to [`MERGE_TOL`] u_max over
+    /// the state box.
+    pub fn merged(&self) -> Result<(Pwa, MergeReport)> {
+        self.law().merge(MERGE_TOL * self.u_max, &self.settings.state_box)
     }
 
     /// First move `(k, k_0)` of region `i` (0-based): `u_0 = k' x + k_0`, N.

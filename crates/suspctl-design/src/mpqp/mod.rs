@@ -74,10 +74,12 @@
 
 mod explore;
 mod lp;
+mod pwa;
 mod qp;
 mod region;
 
 pub use explore::{Progress, Settings};
+pub use pwa::{MergeReport, Piece, Pwa};
 
 /// Relative difference (`|z_1 - z_2|_inf <= LAW_TOL (1 + |z_1|_inf)`) below
 /// which two optimisers are one law: where two regions share a sliver no

@@ -260,7 +260,7 @@ pub(crate) fn facets(gm: &Rows, g: &[f64], c: &[f64], tol: f64) -> Vec<usize> {
 
 /// The box `[lo, hi]` of `{G_S th <= g_S}` by 2n LPs from the interior
 /// point `c`; `None` if it is unbounded.
-fn bounding_box(gm: &Rows, g: &[f64], rows: &[usize], c: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
+pub(crate) fn bounding_box(gm: &Rows, g: &[f64], rows: &[usize], c: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
     let n = gm.cols;
     let (mut lo, mut hi) = (vec![0.0; n], vec![0.0; n]);
     let mut e = vec![0.0; n];

@@ -1,0 +1,259 @@
+//! A scalar piecewise-affine law on a polyhedral partition (one entry of an
+//! explicit solution, e.g. the first move of an MPC) and the merging of its
+//! regions.
+//!
+//! Merging (after Bemporad, Fukuda & Torrisi, "Convexity recognition of the
+//! union of polyhedra", 2001): two neighbouring regions with the same law
+//! are joined when their union is convex. The candidate is their envelope
+//! `E` (the rows of each region valid on the other); the union is convex iff
+//! `E` lies in it, i.e. iff for every row `i` of the first region dropped
+//! from `E` and every dropped row `j` of the second, `a_j x <= b_j` holds on
+//! `E ∩ {a_i x >= b_i}` (one small LP per pair). Regions are visited in
+//! index order and each absorbs its neighbours greedily, lowest index
+//! first, so the result is deterministic; a merged region keeps the law of
+//! its lowest-index part.
+
+use super::lp::{dot, maximize, Lp, Rows};
+use super::region::{bounding_box, chebyshev, facets};
+use super::Solution;
+use crate::geometry::Polytope;
+use crate::{DesignError, Result};
+use nalgebra::{DMatrix, DVector};
+use std::collections::{BTreeSet, HashMap};
+
+/// Slack (units of the parameter, unit-norm rows) within which a row holds.
+const TOL: f64 = 1e-9;
+
+/// One region of a [`Pwa`] law.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Piece {
+    /// The region `{x : A x <= b}`, irredundant, unit-norm rows.
+    pub polytope: Polytope,
+    /// Gain `k`: `u = c - k' x` (units of u per unit of x).
+    pub gain: DVector<f64>,
+    /// Offset `c` (units of u).
+    pub offset: f64,
+    /// A point well inside (the Chebyshev centre) and the radius of the
+    /// largest ball there.
+    pub centre: DVector<f64>,
+    /// Radius, units of x.
+    pub radius: f64,
+}
+
+impl Piece {
+    /// `u = c - k' x`.
+    pub fn value(&self, x: &[f64]) -> f64 {
+        self.offset - dot(self.gain.as_slice(), x)
+    }
+}
+
+/// A scalar piecewise-affine law `u = c_i - k_i' x` on regions `i`, with the
+/// convention of the core's laws (`u = -k' x` plus an offset).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pwa {
+    /// The regions, in order.
+    pub pieces: Vec<Piece>,
+}
+
+/// What [`Pwa::merge`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MergeReport {
+    /// Regions before and after.
+    pub before: usize,
+    /// Regions after merging.
+    pub after: usize,
+    /// Pairs of neighbours with the same law whose union was tested.
+    pub tested: usize,
+    /// Wall time, s.
+    pub seconds: f64,
+}
+
+impl Pwa {
+    /// Entry `row` of the optimiser of `solution` (`0`: the first move).
+    pub fn from_solution(solution: &Solution, row: usize) -> Result<Self> {
+        let nz = solution.regions.first().map_or(0, |r| r.k_0.len());
+        if row >= nz {
+            return Err(DesignError::Invalid { name: "row", reason: format!("the optimiser has {nz} entries, asked for entry {row}") });
+        }
+        let pieces = solution
+            .regions
+            .iter()
+            .map(|r| Piece { polytope: r.polytope.clone(), gain: -r.k_th.row(row).transpose(), offset: r.k_0[row], centre: r.centre.clone(), radius: r.radius })
+            .collect();
+        Ok(Self { pieces })
+    }
+
+    /// The first region holding `x` (within 1e-9) and its value.
+    pub fn evaluate(&self, x: &[f64]) -> Option<(usize, f64)> {
+        self.pieces.iter().position(|p| p.polytope.contains_point(x, TOL)).map(|i| (i, self.pieces[i].value(x)))
+    }
+
+    /// Pairs of regions sharing a facet: rows `(a, b)` and `(-a, -b)` equal
+    /// to 1e-7 (compared after rounding, so a pair may be missed at a
+    /// rounding boundary; that only leaves a merge undone).
+    pub fn neighbours(&self) -> Vec<BTreeSet<usize>> {
+        let key = |a: &[f64], b: f64, sign: f64| -> Vec<i64> { a.iter().chain([b].iter()).map(|v| (sign * v * 1e7).round() as i64).collect() };
+        let mut by_row: HashMap<Vec<i64>, Vec<usize>> = HashMap::new();
+        for (i, p) in self.pieces.iter().enumerate() {
+            for r in 0..p.polytope.rows() {
+                let a: Vec<f64> = p.polytope.a().row(r).iter().copied().collect();
+                by_row.entry(key(&a, p.polytope.b()[r], 1.0)).or_default().push(i);
+            }
+        }
+        let mut out = vec![BTreeSet::new(); self.pieces.len()];
+        for (i, p) in self.pieces.iter().enumerate() {
+            for r in 0..p.polytope.rows() {
+                let a: Vec<f64> = p.polytope.a().row(r).iter().copied().collect();
+                for &j in by_row.get(&key(&a, p.polytope.b()[r], -1.0)).into_iter().flatten() {
+                    if j != i {
+                        out[i].insert(j);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Joins neighbouring regions whose laws differ by at most `tol` (units
+    /// of u) anywhere in `bound` (`|x_i| <= bound_i`, e.g. the state box)
+    /// where their union is convex (see the module note). The merged law
+    /// equals the original one to `tol` at every state.
+    pub fn merge(&self, tol: f64, bound: &[f64]) -> Result<(Pwa, MergeReport)> {
+        let start = std::time::Instant::now();
+        let n = self.pieces.first().map_or(0, |p| p.gain.len());
+        if bound.len() != n || bound.iter().any(|b| !(b.is_finite() && *b > 0.0)) {
+            return Err(DesignError::Invalid { name: "bound", reason: format!("needs {n} finite half widths > 0") });
+        }
+        if !(tol.is_finite() && tol >= 0.0) {
+            return Err(DesignError::Invalid { name: "tol", reason: format!("must be finite and >= 0, got {tol}") });
+        }
+        let same = |a: &Piece, b: &Piece| (a.offset - b.offset).abs() + a.gain.iter().zip(&b.gain).zip(bound).map(|((x, y), w)| (x - y).abs() * w).sum::<f64>() <= tol;
+        let mut cells: Vec<Cell> = self.pieces.iter().map(Cell::of).collect();
+        let mut alive = vec![true; cells.len()];
+        let mut nbrs = self.neighbours();
+        let mut tested = 0;
+        for i in 0..cells.len() {
+            while alive[i] {
+                let mut joined = None;
+                for &j in &nbrs[i] {
+                    if alive[j] && j != i && same(&self.pieces[i], &self.pieces[j]) {
+                        tested += 1;
+                        if let Some(env) = convex_union(&cells[i], &cells[j]) {
+                            joined = Some((j, env));
+                            break;
+                        }
+                    }
+                }
+                let Some((j, env)) = joined else { break };
+                cells[i] = env;
+                alive[j] = false;
+                let theirs = std::mem::take(&mut nbrs[j]);
+                for &k in &theirs {
+                    nbrs[k].remove(&j);
+                    if k != i {
+                        nbrs[k].insert(i);
+                        nbrs[i].insert(k);
+                    }
+                }
+                nbrs[i].remove(&j);
+                nbrs[i].remove(&i);
+            }
+        }
+        let pieces: Vec<Piece> = (0..cells.len()).filter(|&i| alive[i]).map(|i| cells[i].piece(&self.pieces[i])).collect();
+        let report = MergeReport { before: self.pieces.len(), after: pieces.len(), tested, seconds: start.elapsed().as_secs_f64() };
+        Ok((Pwa { pieces }, report))
+    }
+}
+
+/// A region in the dense form the small LPs use.
+#[derive(Debug, Clone)]
+struct Cell {
+    rows: Rows,
+    rhs: Vec<f64>,
+    centre: Vec<f64>,
+    radius: f64,
+}
+
+impl Cell {
+    fn of(p: &Piece) -> Self {
+        let mut rows = Rows::new(p.polytope.dim());
+        for r in 0..p.polytope.rows() {
+            rows.push(&p.polytope.a().row(r).iter().copied().collect::<Vec<_>>());
+        }
+        Self { rows, rhs: p.polytope.b().iter().copied().collect(), centre: p.centre.iter().copied().collect(), radius: p.radius }
+    }
+
+    fn piece(&self, law: &Piece) -> Piece {
+        let n = self.rows.cols;
+        let a = DMatrix::from_row_slice(self.rhs.len(), n, &self.rows.data);
+        Piece { polytope: Polytope::from_unit_rows(a, DVector::from_column_slice(&self.rhs)), gain: law.gain.clone(), offset: law.offset, centre: DVector::from_column_slice(&self.centre), radius: self.radius }
+    }
+
+    /// `max a' x` over the cell.
+    fn max(&self, a: &[f64]) -> Option<f64> {
+        match maximize(a, &self.rows, &self.rhs, None, &self.centre) {
+            Lp::Optimal(_, v) => Some(v),
+            Lp::Unbounded | Lp::Stalled => None,
+        }
+    }
+}
+
+/// The union of `p` and `q` as one cell if it is convex, else `None`.
+fn convex_union(p: &Cell, q: &Cell) -> Option<Cell> {
+    let n = p.rows.cols;
+    // Rows of each valid on the other make the envelope; the rest are dropped.
+    let split = |a: &Cell, b: &Cell| -> Option<(Vec<usize>, Vec<usize>)> {
+        let (mut keep, mut drop) = (Vec::new(), Vec::new());
+        for r in 0..a.rhs.len() {
+            if b.max(a.rows.row(r))? <= a.rhs[r] + TOL {
+                keep.push(r);
+            } else {
+                drop.push(r);
+            }
+        }
+        Some((keep, drop))
+    };
+    let (keep_p, drop_p) = split(p, q)?;
+    let (keep_q, drop_q) = split(q, p)?;
+    let mut env = Rows::new(n);
+    let mut rhs = Vec::new();
+    for (c, rows) in [(p, &keep_p), (q, &keep_q)] {
+        for &r in rows {
+            env.push(c.rows.row(r));
+            rhs.push(c.rhs[r]);
+        }
+    }
+    // E \ p lies in q: on E ∩ {a_i x >= b_i} every dropped row j of q holds.
+    for &i in &drop_p {
+        let mut rows = env.clone();
+        let mut g = rhs.clone();
+        rows.push(&p.rows.row(i).iter().map(|v| -v).collect::<Vec<_>>());
+        g.push(-p.rhs[i]);
+        let Some((c, r)) = chebyshev(&rows, &g, &p.centre, 1.0) else { return None };
+        if r < -TOL {
+            continue; // that piece of E is empty
+        }
+        for &j in &drop_q {
+            match maximize(q.rows.row(j), &rows, &g, None, &c) {
+                Lp::Optimal(_, v) if v <= q.rhs[j] + TOL => {}
+                _ => return None,
+            }
+        }
+    }
+    let (c, r) = chebyshev(&env, &rhs, &p.centre, 1.0)?;
+    // Facets, each once (both regions may carry the same boundary row).
+    let mut fac: Vec<usize> = Vec::new();
+    for f in facets(&env, &rhs, &c, TOL) {
+        if !fac.iter().any(|&g| (rhs[g] - rhs[f]).abs() <= TOL && env.row(g).iter().zip(env.row(f)).all(|(a, b)| (a - b).abs() <= TOL)) {
+            fac.push(f);
+        }
+    }
+    let mut rows = Rows::new(n);
+    for &f in &fac {
+        rows.push(env.row(f));
+    }
+    let g: Vec<f64> = fac.iter().map(|&f| rhs[f]).collect();
+    // A bounded envelope is a polytope; unbounded cannot be a union of two.
+    bounding_box(&rows, &g, &(0..fac.len()).collect::<Vec<_>>(), &c)?;
+    Some(Cell { rows, rhs: g, centre: c, radius: r })
+}
