@@ -50,7 +50,9 @@ fn main() -> Result<()> {
         let secs = t.elapsed().as_secs_f64();
         let r = &e.solution().report;
         let v = if verify > 0 { Some(e.verify(verify, 7)?) } else { None };
-        let (_, merge) = e.merged()?;
+        let (merged, merge) = e.merged()?;
+        let (_, tree) = suspctl_design::mpqp::Tree::build(&merged, &Default::default())?;
+        eprintln!("{name}: tree {tree:?}");
         println!(
             "| {name} | {} | {secs:.3} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} |{}",
             r.regions,

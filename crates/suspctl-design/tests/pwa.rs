@@ -56,3 +56,46 @@ fn merging_an_explicit_mpc_keeps_its_law_and_its_domain() {
         assert_eq!(law.evaluate(&x).is_some(), merged.evaluate(&x).is_some(), "{x:?}");
     }
 }
+
+/// The region the core's sequential rule picks: the first whose rows all
+/// hold exactly (no tolerance), written out here.
+fn sequential(law: &Pwa, x: &[f64]) -> Option<usize> {
+    law.pieces.iter().position(|p| (0..p.polytope.rows()).all(|r| p.polytope.a().row(r).iter().zip(x).map(|(a, v)| a * v).sum::<f64>() <= p.polytope.b()[r]))
+}
+
+#[test]
+fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
+    use suspctl_design::mpqp::{Child, Tree, TreeSettings};
+    use suspctl_design::QuarterCar4;
+    let car4 = QuarterCar4::default();
+    let car2 = QuarterCar2::default();
+    for (model, n, terminal, draws, anywhere) in [(&car2 as &dyn suspctl_design::Model, 10, Terminal::LqrInvariant, 2_000, 18_000), (&car4, 3, Terminal::None, 5_000, 95_000)] {
+        let e = design_empc(model, &EmpcSettings::benchmark(model, n, terminal), &mut |_| {}).unwrap();
+        let (law, _) = e.merged().unwrap();
+        let (tree, rep) = Tree::build(&law, &TreeSettings::default()).unwrap();
+        assert_eq!((rep.nodes, rep.leaves), (tree.nodes.len(), tree.leaves.len()));
+        assert!(rep.nodes > 10 && rep.depth <= 64, "{rep:?}");
+        // Breadth first: children after parents; leaves list real regions, increasing.
+        for (i, node) in tree.nodes.iter().enumerate() {
+            for c in [node.left, node.right] {
+                match c {
+                    Child::Node(j) => assert!(j > i && j < tree.nodes.len()),
+                    Child::Leaf(l) => assert!(l < tree.leaves.len()),
+                }
+            }
+        }
+        assert!(tree.leaves.iter().all(|l| l.windows(2).all(|w| w[0] < w[1]) && l.iter().all(|&i| i < law.pieces.len())));
+        // Drawn inside the feasible set (hit-and-run), and anywhere in the box:
+        // 100,000 states for the 4th-order partition.
+        let mut xs: Vec<Vec<f64>> = sample_feasible(&e.condensed().problem, draws, 21).unwrap().iter().map(|x| x.iter().copied().collect()).collect();
+        let mut rng = Rng::new(22);
+        xs.extend((0..anywhere).map(|_| (0..model.order()).map(|_| rng.range(-1.0, 1.0)).collect::<Vec<f64>>()));
+        let mut inside = 0;
+        for x in &xs {
+            let s = sequential(&law, x);
+            inside += usize::from(s.is_some());
+            assert_eq!(tree.locate(&law, x), s, "{x:?}");
+        }
+        assert!(inside >= draws, "the feasible draws are all inside: {inside}");
+    }
+}
