@@ -179,6 +179,13 @@ impl Search<'_> {
         // Per pair: (shared interior, optimisers differ there).
         let check = |&(i, j): &(usize, usize)| -> (bool, bool) {
             let (ri, rj) = (&self.regions[i], &self.regions[j]);
+            // A facet of one that is a facet of the other, facing away, puts
+            // them on two sides of one hyperplane: no shared interior, no LP.
+            let (pi, pj) = (&ri.polytope, &rj.polytope);
+            let opposite = |a: usize, b: usize| (pi.b()[a] + pj.b()[b]).abs() <= TOL && (0..n).all(|c| (pi.a()[(a, c)] + pj.a()[(b, c)]).abs() <= TOL);
+            if (0..pi.rows()).any(|a| (0..pj.rows()).any(|b| opposite(a, b))) {
+                return (false, false);
+            }
             let mut rows = Rows::new(n);
             let mut rhs = Vec::new();
             for r in [ri, rj] {

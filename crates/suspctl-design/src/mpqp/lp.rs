@@ -51,13 +51,22 @@ const EPS: f64 = 1e-12;
 struct Basis {
     n: usize,
     work: Vec<usize>,
+    spare: Vec<usize>,
     q: Vec<f64>,
     r: Vec<f64>,
 }
 
 impl Basis {
     fn new(n: usize) -> Self {
-        Self { n, work: Vec::with_capacity(n), q: vec![0.0; n * n], r: vec![0.0; n * n] }
+        Self { n, work: Vec::with_capacity(n), spare: Vec::with_capacity(n), q: vec![0.0; n * n], r: vec![0.0; n * n] }
+    }
+
+    /// Empties the basis for `n` columns, keeping the buffers.
+    fn reset(&mut self, n: usize) {
+        self.n = n;
+        self.work.clear();
+        self.q.resize(n * n, 0.0);
+        self.r.resize(n * n, 0.0);
     }
 
     /// Appends row `k`; `false` if it depends on the working rows.
@@ -96,11 +105,14 @@ impl Basis {
 
     /// Removes the `i`-th working row and rebuilds the basis.
     fn remove(&mut self, gm: &Rows, i: usize) {
-        let mut rows = std::mem::take(&mut self.work);
-        rows.remove(i);
-        for k in rows {
+        let mut rows = std::mem::take(&mut self.spare);
+        rows.clear();
+        rows.extend(self.work.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, &k)| k));
+        self.work.clear();
+        for &k in &rows {
             self.push(gm, k);
         }
+        self.spare = rows;
     }
 
     /// `d = c - sum_j (q_j . c) q_j`, and `qc_j = q_j . c`.
@@ -134,16 +146,36 @@ impl Basis {
 /// into `g`/`gm`; all rows when `None`), starting from `x0`, which must
 /// satisfy them (a small violation is clipped in the ratio test).
 pub(crate) fn maximize(c: &[f64], gm: &Rows, g: &[f64], rows: Option<&[usize]>, x0: &[f64]) -> Lp {
+    // Hundreds of thousands of calls: the buffers are kept per thread
+    // (profiled: allocation was ~15 % of the search).
+    SPACE.with_borrow_mut(|space| {
+        let n = c.len();
+        space.0.reset(n);
+        for v in [&mut space.1, &mut space.2, &mut space.3] {
+            v.clear();
+            v.resize(n, 0.0);
+        }
+        let (basis, d, qc, mu) = space;
+        solve(c, gm, g, rows, x0, basis, d, qc, mu)
+    })
+}
+
+type Space = (Basis, Vec<f64>, Vec<f64>, Vec<f64>);
+
+thread_local! {
+    static SPACE: std::cell::RefCell<Space> = std::cell::RefCell::new((Basis::new(0), Vec::new(), Vec::new(), Vec::new()));
+}
+
+#[allow(clippy::too_many_arguments)]
+fn solve(c: &[f64], gm: &Rows, g: &[f64], rows: Option<&[usize]>, x0: &[f64], basis: &mut Basis, d: &mut [f64], qc: &mut [f64], mu: &mut [f64]) -> Lp {
     let n = c.len();
     let count = rows.map_or(g.len(), <[usize]>::len);
     let row_at = |i: usize| rows.map_or(i, |r| r[i]);
     let mut x = x0.to_vec();
-    let mut basis = Basis::new(n);
-    let (mut d, mut qc, mut mu) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let cnorm = dot(c, c).sqrt().max(f64::MIN_POSITIVE);
     for _ in 0..20 * (count + n) + 50 {
-        basis.project(c, &mut d, &mut qc);
-        let dn = dot(&d, &d).sqrt();
+        basis.project(c, d, qc);
+        let dn = dot(d, d).sqrt();
         if dn <= EPS * cnorm || basis.work.len() == n {
             // c lies in the span of the working rows: optimal iff every
             // multiplier is >= 0; else leave the row of the most negative.
@@ -169,7 +201,7 @@ pub(crate) fn maximize(c: &[f64], gm: &Rows, g: &[f64], rows: Option<&[usize]>, 
                 continue;
             }
             let a = gm.row(k);
-            let ad = dot(a, &d);
+            let ad = dot(a, d);
             if ad > EPS * dn {
                 let t = (g[k] - dot(a, &x)).max(0.0) / ad;
                 if t < step {
@@ -179,7 +211,7 @@ pub(crate) fn maximize(c: &[f64], gm: &Rows, g: &[f64], rows: Option<&[usize]>, 
             }
         }
         let Some(k) = block else { return Lp::Unbounded };
-        x.iter_mut().zip(&d).for_each(|(xi, di)| *xi += step * di);
+        x.iter_mut().zip(d.iter()).for_each(|(xi, di)| *xi += step * di);
         if !basis.push(gm, k) {
             return Lp::Stalled;
         }
