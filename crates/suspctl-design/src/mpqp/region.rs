@@ -91,7 +91,9 @@ impl Candidate {
         }
         let mut l_0: Vec<f64> = active.iter().map(|&i| -p.w_0[i]).collect();
         chol_solve(l, k, &mut l_0);
-        let mut out = Self { g_mat: Rows::new(n), g: Vec::new(), origin: Vec::new(), l_th, l_0 };
+        let rows = m + p.theta_b.len();
+        let g_mat = Rows { cols: n, data: Vec::with_capacity(rows * n) };
+        let mut out = Self { g_mat, g: Vec::with_capacity(rows), origin: Vec::with_capacity(rows), l_th, l_0 };
         let mut row = vec![0.0; n];
         // Inactive constraints: slack_i = w_i + W_i th + Gram[i, A] lambda >= 0.
         let mut is_active = vec![false; m];
@@ -151,7 +153,7 @@ impl Candidate {
 /// norm), radius capped at `cap`, from the feasible start `(th0, min slack)`.
 pub(crate) fn chebyshev(gm: &Rows, g: &[f64], th0: &[f64], cap: f64) -> Option<(Vec<f64>, f64)> {
     let n = gm.cols;
-    let mut aug = Rows::new(n + 1);
+    let mut aug = Rows { cols: n + 1, data: Vec::with_capacity((g.len() + 1) * (n + 1)) };
     let mut rhs = Vec::with_capacity(g.len() + 1);
     let mut row = vec![0.0; n + 1];
     for (i, &gi) in g.iter().enumerate() {
