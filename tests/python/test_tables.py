@@ -159,3 +159,66 @@ def test_f32_commands_match_f64_away_from_boundaries(designs):
             assert abs(u32 - u64) <= 1e-3 * 3000.0, (name, u32, u64)
         report[name] = near
     print("states within", F32_BOUNDARY, "of a boundary:", report)
+
+
+@pytest.fixture(scope="module")
+def empcs():
+    """Explicit MPCs of B2-N5-T1 and B4-N3-T0 (shared/benchmarks)."""
+    return {
+        "empc_order2": (MODELS["order2"], suspctl.design_empc(MODELS["order2"], 5, terminal="lqr_invariant", progress=False)),
+        "empc_order4": (MODELS["order4"], suspctl.design_empc(MODELS["order4"], 3, progress=False)),
+    }
+
+
+def test_table_evaluate_is_the_design_law_for_every_kind(designs, empcs):
+    rng = np.random.default_rng(8)
+    for name, (model, ctrl) in {**designs, **empcs}.items():
+        t = suspctl.load_table(ctrl.to_bytes(dtype="f64"))
+        kind = {"ogs": "polytopes", "dvs": "ellipsoids", "emp": "piecewise_affine"}[name[:3]]
+        assert t.header["law"] == kind
+        scale = np.abs(np.array(model.x0)) + (0.05 if model.order == 4 else 0.3)
+        for _ in range(300):
+            x = rng.uniform(-1, 1, model.order) * scale
+            u, region = t.evaluate(x)
+            u_design, region_design = ctrl.evaluate(x)
+            assert (region == 0) == (region_design == 0), (name, x)
+            if name.startswith("empc"):
+                # The table holds the merged partition (other region numbers), the same law.
+                assert u == pytest.approx(u_design, abs=1e-9 * 3000.0), (name, x)
+            else:
+                assert (u, region) == (u_design, region_design), (name, x)
+
+
+def test_empc_table_reports_its_merging_and_tree(empcs):
+    for name, (model, e) in empcs.items():
+        on = e.online
+        assert on["regions_after"] <= on["regions_before"] == e.report["regions"]
+        assert on["tree_nodes"] >= 1 and on["tree_depth"] >= 1 and on["max_leaf"] >= 1
+        h = suspctl.load_table(e.to_bytes(dtype="f32")).header
+        assert (h["regions"], h["tree_nodes"], h["tree_leaves"]) == (on["regions_after"], on["tree_nodes"], on["tree_leaves"])
+
+
+@pytest.mark.skipif(not FIRMWARE.exists() and os.environ.get("SUSPCTL_REQUIRE_FIRMWARE") != "1",
+                    reason="build tests/embedded first (tests/run_all.sh does)")
+def test_firmware_gives_bit_identical_commands_for_explicit_mpc(empcs):
+    fw = ctypes.CDLL(str(FIRMWARE))
+    fw.suspctl_fw_run_f64.restype = ctypes.c_int
+    rng = np.random.default_rng(2027)
+    total = 0
+    for name, (model, e) in empcs.items():
+        blob = e.to_bytes(dtype="f64")
+        buf = (ctypes.c_uint64 * ((len(blob) + 7) // 8))()
+        ctypes.memmove(buf, blob, len(blob))
+        table = suspctl.load_table(blob)
+        for seq in sequences(rng, model, 5000, 40):
+            table.reset()
+            py = table.run(seq)
+            out = np.zeros((len(seq), 4))
+            ys = np.ascontiguousarray(seq, dtype=np.float64)
+            rc = fw.suspctl_fw_run_f64(buf, ctypes.c_size_t(len(blob)), ys.ctypes.data_as(ctypes.c_void_p),
+                                       ctypes.c_size_t(len(seq)), out.ctypes.data_as(ctypes.c_void_p))
+            assert rc == 0
+            got = np.column_stack([py["f"], py["u_target"], py["region"], py["status"]]).astype(np.float64)
+            assert np.array_equal(got.view(np.uint64), out.view(np.uint64)), name
+            total += 1
+    assert total == 10_000

@@ -2,6 +2,7 @@
 //! saturation -> damper rule, on a table borrowed from flash or RAM.
 
 use crate::law::{dot, EllipsoidLaw, Evaluation, PolytopeLaw, Status};
+use crate::pwa::{PwaLaw, Tree};
 use crate::table::{header, Header, LawKind, Sections, TableError, HEADER, MAX_STATES, MEASUREMENTS};
 use crate::{Damper, Real, OUTSIDE};
 
@@ -15,6 +16,8 @@ pub enum Law<'a, T> {
     Polytopes(PolytopeLaw<'a, T>),
     /// dVSC ellipsoids.
     Ellipsoids(EllipsoidLaw<'a, T>),
+    /// Explicit MPC: piecewise affine with a search tree.
+    PiecewiseAffine(PwaLaw<'a, T>),
 }
 
 impl<T: Real> Law<'_, T> {
@@ -24,6 +27,7 @@ impl<T: Real> Law<'_, T> {
         match self {
             Law::Polytopes(l) => l.evaluate(x),
             Law::Ellipsoids(l) => l.evaluate(x),
+            Law::PiecewiseAffine(l) => l.evaluate(x),
         }
     }
 }
@@ -46,7 +50,7 @@ impl<T: Real> Default for State<T> {
 pub enum StepStatus {
     /// The estimate was inside a region.
     Ok,
-    /// The estimate was outside every region: outermost gain, saturated.
+    /// The estimate was outside every region: the fallback gain, saturated.
     OutsideRegions,
     /// A measurement was not finite: fail-safe command (f = f_max, zero
     /// target force) and a prediction-only observer update.
@@ -123,16 +127,25 @@ impl<'a, T: Real> Controller<'a, T> {
         let h = s.floats(n, "observer H")?;
         let c = s.floats(MEASUREMENTS * n, "observer C")?;
         let l = s.floats(n * MEASUREMENTS, "observer L")?;
+        let polytopes = |s: &mut Sections<'a>| -> Result<PolytopeLaw<'a, T>, TableError> {
+            let starts: &[u32] = s.take(m + 1)?;
+            if starts.last().map(|&r| r as usize) != Some(rows) {
+                return Err(TableError::BadDimensions);
+            }
+            let facets = s.floats(rows * n, "facets")?;
+            let offsets = s.floats(rows, "offsets")?;
+            let gains = s.floats(m * n, "gains")?;
+            Ok(PolytopeLaw::new(n, u_max, facets, offsets, starts, gains).map_err(|_| TableError::BadDimensions)?.symmetric(hd.symmetric))
+        };
         let law = match hd.kind {
-            LawKind::Polytopes => {
-                let starts: &[u32] = s.take(m + 1)?;
-                if starts.last().map(|&r| r as usize) != Some(rows) {
-                    return Err(TableError::BadDimensions);
-                }
-                let facets = s.floats(rows * n, "facets")?;
-                let offsets = s.floats(rows, "offsets")?;
-                let gains = s.floats(m * n, "gains")?;
-                Law::Polytopes(PolytopeLaw::new(n, u_max, facets, offsets, starts, gains).map_err(|_| TableError::BadDimensions)?.symmetric(hd.symmetric))
+            LawKind::Polytopes => Law::Polytopes(polytopes(&mut s)?),
+            LawKind::PiecewiseAffine => {
+                let regions = polytopes(&mut s)?;
+                let affine = s.floats(m, "affine offsets")?;
+                let fallback = s.floats(n + 1, "fallback law")?;
+                let t = hd.tree;
+                let tree = Tree { planes: s.floats(t.nodes * n, "tree planes")?, offsets: s.floats(t.nodes, "tree offsets")?, children: s.take(2 * t.nodes)?, starts: s.take(t.leaves + 1)?, regions: s.take(t.entries)? };
+                Law::PiecewiseAffine(PwaLaw::new(regions, affine, fallback, tree).map_err(|_| TableError::BadValue("search tree: an index is out of range, a child precedes its parent, or leaves are out of order"))?)
             }
             LawKind::Ellipsoids => {
                 let shapes = s.floats(m * n * n, "shapes")?;

@@ -37,6 +37,12 @@ pub enum Input {
     Shapes,
     /// Ellipsoid levels `c_p`.
     Levels,
+    /// Per-region force offsets `c_i` of a piecewise-affine law, N.
+    AffineOffsets,
+    /// The fallback law `(k_f, c_f)` of a piecewise-affine law.
+    Fallback,
+    /// The search tree of a piecewise-affine law (planes, children, leaves).
+    Tree,
 }
 
 impl Input {
@@ -59,6 +65,9 @@ impl Input {
             Input::Gains => "gains (k, N per state unit)",
             Input::Shapes => "shapes (R_p)",
             Input::Levels => "levels (c_p)",
+            Input::AffineOffsets => "affine offsets (c_i, N)",
+            Input::Fallback => "fallback law (k_f, c_f)",
+            Input::Tree => "search tree",
         }
     }
 }

@@ -10,8 +10,9 @@ use crate::{Error, Input, Real};
 pub enum Status {
     /// `x` is in the reported region.
     Inside,
-    /// `x` is outside every region: the outermost region's gain is used,
-    /// its force saturated at `u_max`, and the region reported is
+    /// `x` is outside every region: the fallback gain is used (the
+    /// outermost region's for OGS and dVSC, the stored LQR law for explicit
+    /// MPC), its force saturated at `u_max`, and the region reported is
     /// [`OUTSIDE`].
     Outside,
 }
@@ -45,7 +46,7 @@ pub(crate) fn dot<T: Real>(a: &[T], b: &[T]) -> T {
     }
 }
 
-fn check_state<T: Real>(x: &[T], n: usize) -> Result<(), Error> {
+pub(crate) fn check_state<T: Real>(x: &[T], n: usize) -> Result<(), Error> {
     check_table(x, n, Input::State)
 }
 
@@ -120,6 +121,17 @@ impl<'a, T: Real> PolytopeLaw<'a, T> {
     /// State dimension `n`.
     pub fn order(&self) -> usize {
         self.n
+    }
+
+    /// Force bound `u_max`, N.
+    pub fn u_max(&self) -> T {
+        self.u_max
+    }
+
+    /// Gain `k_i` of region `i` (0-based), `n` entries.
+    #[inline]
+    pub fn gain(&self, i: usize) -> &'a [T] {
+        &self.gains[i * self.n..(i + 1) * self.n]
     }
 
     /// Whether `x` is in region `i` (0-based): every facet `H_j x <= h_j`
@@ -250,6 +262,12 @@ fn finish<T: Real>(found: Option<usize>, x: &[T], gains: &[T], n: usize, u_max: 
     let u = -dot(&gains[i * n..(i + 1) * n], x);
     match found {
         Some(_) => Evaluation { u, region: i + 1, status: Status::Inside },
-        None => Evaluation { u: u.max(-u_max).min(u_max), region: OUTSIDE, status: Status::Outside },
+        None => finish_outside(u, u_max),
     }
+}
+
+/// The fallback's evaluation: `u` saturated at `u_max`, [`OUTSIDE`].
+#[inline]
+pub(crate) fn finish_outside<T: Real>(u: T, u_max: T) -> Evaluation<T> {
+    Evaluation { u: u.max(-u_max).min(u_max), region: OUTSIDE, status: Status::Outside }
 }

@@ -22,6 +22,7 @@ mod damper;
 mod error;
 mod law;
 mod mode;
+mod pwa;
 mod real;
 pub mod table;
 
@@ -30,4 +31,5 @@ pub use damper::Damper;
 pub use error::{Error, Input};
 pub use law::{EllipsoidLaw, Evaluation, PolytopeLaw, Status, OUTSIDE};
 pub use mode::Mode;
+pub use pwa::{PwaLaw, Tree};
 pub use real::Real;

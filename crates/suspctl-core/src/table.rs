@@ -8,7 +8,7 @@
 //! | 0..8 | magic `b"SUSPCTL\0"` |
 //! | 8..10 | format version (u16) = 2 |
 //! | 10 | float size in bytes: 4 (`f32`) or 8 (`f64`) |
-//! | 11 | law kind: 1 polytopes (OGS), 2 ellipsoids (dVSC); 3 (piecewise-affine with a search tree, eMPC) is reserved |
+//! | 11 | law kind: 1 polytopes (OGS), 2 ellipsoids (dVSC), 3 piecewise affine with a search tree (explicit MPC) |
 //! | 12 | reserved, zero (version 1: the model code) |
 //! | 13 | n, state dimension, 1..=[`MAX_STATES`] |
 //! | 14 | measurement count (= 2) |
@@ -19,7 +19,9 @@
 //! | 28..32 | flags (u32): bit 0 = regions verified nested; bit 1 = each facet row stands for `|H_j x| <= h_j` (symmetric polytopes) |
 //! | 32..36 | payload length in bytes (u32) |
 //! | 36..40 | CRC-32 (IEEE) of bytes 0..36 followed by the payload |
-//! | 40..64 | reserved, zero |
+//! | 40..44 | search-tree leaves (u32; kind 3, >= 1; 0 in kinds 1-2) |
+//! | 44..48 | candidate entries in all leaves (u32; kind 3; 0 in kinds 1-2) |
+//! | 48..64 | reserved, zero |
 //!
 //! The payload starts at byte 64; each section is padded to 8 bytes so every
 //! float slice is aligned when the blob is (8-byte aligned blobs only):
@@ -28,7 +30,11 @@
 //! and rate `= c_v x` (m/s); observer `G` (n x n), `H` (n), `C` (2 x n), `L` (n x 2), row-major; then
 //! for polytopes `starts` (m + 1 u32), `facets` (rows x n), `offsets` (rows),
 //! `gains` (m x n); for ellipsoids `shapes` (m x n x n), `levels` (m),
-//! `gains` (m x n).
+//! `gains` (m x n); for kind 3 the polytope sections, then `affine` (m,
+//! `u = c_i - k_i' x`), `fallback` (n + 1: `k_f`, `c_f`), the tree's
+//! `planes` (nodes x n), `plane offsets` (nodes), `children` (2 nodes u32),
+//! `leaf starts` (leaves + 1 u32) and `leaf regions` (entries u32); see
+//! [`crate::Tree`] for their meaning.
 
 use crate::{Mode, Real};
 use core::fmt;
@@ -123,6 +129,30 @@ pub enum LawKind {
     Polytopes = 1,
     /// dVSC: ellipsoids `x' R_p x <= c_p`, smallest containing `x`.
     Ellipsoids = 2,
+    /// Explicit MPC: polytopes with affine laws, located by a search tree.
+    PiecewiseAffine = 3,
+}
+
+impl LawKind {
+    /// The law's name in reports and Python: `polytopes`, `ellipsoids`, `piecewise_affine`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            LawKind::Polytopes => "polytopes",
+            LawKind::Ellipsoids => "ellipsoids",
+            LawKind::PiecewiseAffine => "piecewise_affine",
+        }
+    }
+}
+
+/// Sizes of a kind-3 search tree (all zero in kinds 1-2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct TreeSize {
+    /// Internal nodes.
+    pub nodes: usize,
+    /// Leaves.
+    pub leaves: usize,
+    /// Candidate regions in all leaves.
+    pub entries: usize,
 }
 
 /// The decoded, validated header.
@@ -144,6 +174,8 @@ pub struct Header {
     pub nested: bool,
     /// Facet rows stand for symmetric pairs `|H_j x| <= h_j`.
     pub symmetric: bool,
+    /// The search tree's sizes (kind 3).
+    pub tree: TreeSize,
     /// Payload length in bytes.
     pub payload: usize,
 }
@@ -186,13 +218,18 @@ pub const fn padded(count: usize, size: usize) -> usize {
 }
 
 /// Payload length for the given dimensions (the writer and the reader share it).
-pub fn payload_len(float_bytes: usize, kind: LawKind, n: usize, m: usize, rows: usize) -> usize {
+pub fn payload_len(float_bytes: usize, kind: LawKind, n: usize, m: usize, rows: usize, tree: TreeSize) -> usize {
     let f = float_bytes;
     let params = padded(5, f) + padded(2 * n, f);
     let observer = padded(n * n, f) + padded(n, f) + padded(MEASUREMENTS * n, f) + padded(n * MEASUREMENTS, f);
+    let polytopes = padded(m + 1, 4) + padded(rows * n, f) + padded(rows, f) + padded(m * n, f);
     let law = match kind {
-        LawKind::Polytopes => padded(m + 1, 4) + padded(rows * n, f) + padded(rows, f) + padded(m * n, f),
+        LawKind::Polytopes => polytopes,
         LawKind::Ellipsoids => padded(m * n * n, f) + padded(m, f) + padded(m * n, f),
+        LawKind::PiecewiseAffine => {
+            let t = tree;
+            polytopes + padded(m, f) + padded(n + 1, f) + padded(t.nodes * n, f) + padded(t.nodes, f) + padded(2 * t.nodes, 4) + padded(t.leaves + 1, 4) + padded(t.entries, 4)
+        }
     };
     params + observer + law
 }
@@ -216,6 +253,7 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
     let kind = match bytes[11] {
         1 => LawKind::Polytopes,
         2 => LawKind::Ellipsoids,
+        3 => LawKind::PiecewiseAffine,
         k => return Err(TableError::UnsupportedKind(k)),
     };
     let n = usize::from(bytes[13]);
@@ -225,17 +263,21 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
     let mode = Mode::from_code(bytes[15]).ok_or(TableError::BadDimensions)?;
     let regions = u32_at(bytes, 16) as usize;
     let rows = u32_at(bytes, 20) as usize;
-    let tree = u32_at(bytes, 24);
+    let tree = TreeSize { nodes: u32_at(bytes, 24) as usize, leaves: u32_at(bytes, 40) as usize, entries: u32_at(bytes, 44) as usize };
     let flags = u32_at(bytes, 28);
-    if bytes[12] != 0 || tree != 0 || flags & !3 != 0 || bytes[40..HEADER].iter().any(|&b| b != 0) {
+    let has_tree = kind == LawKind::PiecewiseAffine;
+    if bytes[12] != 0 || flags & !3 != 0 || bytes[48..HEADER].iter().any(|&b| b != 0) || (!has_tree && tree != TreeSize::default()) {
         return Err(TableError::Reserved);
     }
     // Bounds keep every size computation far from overflow on 32-bit targets.
-    if regions == 0 || regions > 65_535 || rows > 1 << 20 || (kind == LawKind::Ellipsoids && rows != 0) {
+    if regions == 0 || regions > 1 << 20 || rows > 1 << 22 || (kind == LawKind::Ellipsoids && rows != 0) {
+        return Err(TableError::BadDimensions);
+    }
+    if has_tree && (tree.leaves == 0 || tree.nodes > 1 << 22 || tree.leaves > 1 << 22 || tree.entries > 1 << 24) {
         return Err(TableError::BadDimensions);
     }
     let payload = u32_at(bytes, 32) as usize;
-    if payload != payload_len(usize::from(float_bytes), kind, n, regions, rows) {
+    if payload != payload_len(usize::from(float_bytes), kind, n, regions, rows, tree) {
         return Err(TableError::BadDimensions);
     }
     match bytes.len().cmp(&(HEADER + payload)) {
@@ -248,7 +290,7 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
     if stored != computed {
         return Err(TableError::Checksum { stored, computed });
     }
-    Ok(Header { float_bytes, kind, n, mode, regions, rows, nested: flags & 1 == 1, symmetric: flags & 2 == 2, payload })
+    Ok(Header { float_bytes, kind, n, mode, regions, rows, nested: flags & 1 == 1, symmetric: flags & 2 == 2, tree, payload })
 }
 
 /// Walks the payload section by section.

@@ -98,3 +98,46 @@ fn nested_bisection_agrees_with_the_scan() {
         assert_eq!(scan.evaluate(&x).unwrap(), bisect.evaluate(&x).unwrap(), "r = {r}");
     }
 }
+
+mod pwa {
+    use suspctl_core::{Error, Input, PolytopeLaw, PwaLaw, Status, Tree, OUTSIDE};
+
+    // 1-D: region 1 = [-2, 0] with u = 1 - 3 x, region 2 = [0, 2] with u = 1 + x
+    // (continuous at 0); one node x <= 0 (left leaf 0 = {1}, right leaf 1 = {2});
+    // fallback u = 0 - 100 x, saturated at 50.
+    const FACETS: [f64; 4] = [1.0, -1.0, 1.0, -1.0];
+    const OFFSETS: [f64; 4] = [0.0, 2.0, 2.0, 0.0];
+    const STARTS: [u32; 3] = [0, 2, 4];
+    const GAINS: [f64; 2] = [3.0, -1.0];
+    const AFFINE: [f64; 2] = [1.0, 1.0];
+    const FALLBACK: [f64; 2] = [100.0, 0.0];
+
+    fn law<'a>(children: &'a [u32], starts: &'a [u32], regions: &'a [u32]) -> Result<PwaLaw<'a, f64>, Error> {
+        let polys = PolytopeLaw::new(1, 50.0, &FACETS, &OFFSETS, &STARTS, &GAINS).unwrap();
+        PwaLaw::new(polys, &AFFINE, &FALLBACK, Tree { planes: &[1.0], offsets: &[0.0], children, starts, regions })
+    }
+
+    #[test]
+    fn the_tree_walk_and_leaf_check_give_the_affine_law() {
+        let l = law(&[1, 2], &[0, 1, 2], &[0, 1]).unwrap();
+        for (x, u, region) in [(-1.5, 5.5, 1), (-0.0, 1.0, 1), (0.5, 1.5, 2), (2.0, 3.0, 2)] {
+            let e = l.evaluate(&[x]).unwrap();
+            assert_eq!((e.u, e.region, e.status), (u, region, Status::Inside), "x = {x}");
+        }
+        // Outside both: the fallback, saturated, region 0.
+        let e = l.evaluate(&[3.0]).unwrap();
+        assert_eq!((e.u, e.region, e.status), (-50.0, OUTSIDE, Status::Outside));
+        assert_eq!(l.evaluate(&[f64::NAN]), Err(Error::NonFinite(Input::State)));
+        assert_eq!(l.evaluate(&[0.0, 1.0]), Err(Error::Length(Input::State)));
+    }
+
+    #[test]
+    fn a_broken_tree_is_refused() {
+        let bad = Err(Error::Inconsistent(Input::Tree));
+        assert_eq!(law(&[0, 2], &[0, 1, 2], &[0, 1]).map(|_| ()), bad, "a node child at or before its parent");
+        assert_eq!(law(&[1, 3], &[0, 1, 2], &[0, 1]).map(|_| ()), bad, "a leaf beyond the last");
+        assert_eq!(law(&[1, 2], &[0, 2, 1], &[0, 1]).map(|_| ()), bad, "leaf ranges decreasing");
+        assert_eq!(law(&[1, 2], &[0, 1, 2], &[0, 2]).map(|_| ()), bad, "a leaf naming region 3 of 2");
+        assert_eq!(law(&[1, 2], &[0, 1, 3], &[0, 1]).map(|_| ()), bad, "leaf ranges past the entries");
+    }
+}

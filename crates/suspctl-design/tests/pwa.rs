@@ -99,3 +99,23 @@ fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
         assert!(inside >= draws, "the feasible draws are all inside: {inside}");
     }
 }
+
+#[test]
+fn the_on_line_form_gives_the_design_force_inside_and_the_lqr_fallback_outside() {
+    use suspctl_core::Status;
+    let model = QuarterCar2::default();
+    let e = design_empc(&model, &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant), &mut |_| {}).unwrap();
+    let online = e.online(&suspctl_design::mpqp::TreeSettings::default()).unwrap();
+    assert!(online.merge.after < online.merge.before && online.tree.nodes > 0);
+    for x in sample_feasible(&e.condensed().problem, 2000, 8).unwrap() {
+        let (a, b) = (e.evaluate(x.as_slice()).unwrap(), online.evaluate(x.as_slice()).unwrap());
+        assert!(a.status == Status::Inside && b.status == Status::Inside, "{x}");
+        assert!((a.u - b.u).abs() <= 1e-9 * e.u_max(), "{x}: {} vs {}", a.u, b.u);
+    }
+    // Far outside: both use the LQR law of the same Q, R, saturated.
+    let x = [0.9, -0.9];
+    let (a, b) = (e.evaluate(&x).unwrap(), online.evaluate(&x).unwrap());
+    let lqr = -(e.fallback()[0] * x[0] + e.fallback()[1] * x[1]);
+    assert_eq!((a.status, b.status), (Status::Outside, Status::Outside));
+    assert_eq!((a.u, b.u), (lqr.clamp(-3000.0, 3000.0), lqr.clamp(-3000.0, 3000.0)));
+}

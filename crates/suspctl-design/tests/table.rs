@@ -7,8 +7,31 @@ use suspctl_core::table::{HEADER, MAX_STATES};
 use suspctl_core::table::TableError;
 use suspctl_core::{Controller, Mode, State, StepStatus};
 use suspctl_design::export::{observer_gain, rust_source, write_table, AlignedBytes, Float};
+use std::sync::OnceLock;
+use suspctl_design::laws::empc::{design_empc, EmpcSettings, EmpcTables, Terminal};
 use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings};
+use suspctl_design::mpqp::TreeSettings;
 use suspctl_design::{Model, QuarterCar2, QuarterCar4};
+
+/// The explicit MPCs of B2-N5-T1 and B4-N3-T0 in on-line form, designed once.
+fn empc_online() -> &'static [(usize, EmpcTables)] {
+    static ONLINE: OnceLock<Vec<(usize, EmpcTables)>> = OnceLock::new();
+    ONLINE.get_or_init(|| {
+        let (car2, car4) = (QuarterCar2::default(), QuarterCar4::default());
+        [(&car2 as &dyn Model, 5, Terminal::LqrInvariant), (&car4, 3, Terminal::None)]
+            .into_iter()
+            .map(|(model, n, t)| (model.order(), design_empc(model, &EmpcSettings::benchmark(model, n, t), &mut |_| {}).unwrap().online(&TreeSettings::default()).unwrap()))
+            .collect()
+    })
+}
+
+fn model_of(order: usize) -> Box<dyn Model> {
+    if order == 2 {
+        Box::new(QuarterCar2::default())
+    } else {
+        Box::new(QuarterCar4::default())
+    }
+}
 
 fn paper_tables(float: Float) -> Vec<(String, Box<dyn Model>, Vec<u8>)> {
     let mut out = Vec::new();
@@ -24,12 +47,18 @@ fn paper_tables(float: Float) -> Vec<(String, Box<dyn Model>, Vec<u8>)> {
         let model: Box<dyn Model> = if n == 2 { Box::new(QuarterCar2::default()) } else { Box::new(QuarterCar4::default()) };
         out.push((format!("dvsc{n}"), model, b));
     }
+    for (order, online) in empc_online() {
+        let model = model_of(*order);
+        let l = observer_gain(model.as_ref(), None, None).unwrap();
+        let t = write_table(model.as_ref(), online.tables(), &l, Mode::Semiactive, float).unwrap();
+        out.push((format!("empc{order}"), model, t));
+    }
     out
 }
 
 #[test]
 fn round_trip_gives_the_design_law() {
-    for (name, model, blob) in paper_tables(Float::F64) {
+    for (name, model, blob) in paper_tables(Float::F64).into_iter().filter(|t| !t.0.starts_with("empc")) {
         let buf = AlignedBytes::new(&blob);
         let ctl = Controller::<f64>::from_bytes(&buf).unwrap();
         let n = model.order();
@@ -190,7 +219,7 @@ proptest! {
     }
 
     #[test]
-    fn mutated_tables_never_panic(which in 0usize..4, at in 0usize..100_000, val in any::<u8>()) {
+    fn mutated_tables_never_panic(which in 0usize..6, at in 0usize..100_000, val in any::<u8>()) {
         let blobs = BLOBS.with(|b| b.clone());
         let mut bad = blobs[which].clone();
         let i = at % bad.len();
@@ -201,7 +230,7 @@ proptest! {
 
     #[test]
     fn arbitrary_measurements_give_bounded_commands(
-        which in 0usize..4,
+        which in 0usize..6,
         ys in proptest::collection::vec((any::<f64>(), any::<f64>()), 1..40),
         x0 in proptest::collection::vec(-1e3f64..1e3, MAX_STATES),
     ) {
@@ -221,4 +250,52 @@ proptest! {
 
 thread_local! {
     static BLOBS: Vec<Vec<u8>> = sample_blobs();
+}
+
+#[test]
+fn explicit_mpc_tables_give_the_design_law_bit_for_bit_in_f64() {
+    for (order, online) in empc_online() {
+        let model = model_of(*order);
+        let l = observer_gain(model.as_ref(), None, None).unwrap();
+        let (b64, b32) = (write_table(model.as_ref(), online.tables(), &l, Mode::Semiactive, Float::F64).unwrap(), write_table(model.as_ref(), online.tables(), &l, Mode::Semiactive, Float::F32).unwrap());
+        let (buf64, buf32) = (AlignedBytes::new(&b64), AlignedBytes::new(&b32));
+        let (c64, c32) = (Controller::<f64>::from_bytes(&buf64).unwrap(), Controller::<f32>::from_bytes(&buf32).unwrap());
+        let hd = c64.header();
+        assert_eq!((hd.regions, hd.tree.nodes, hd.tree.leaves), (online.merge.after, online.tree.nodes, online.tree.leaves));
+        let mut rng = suspctl_design::Rng::new(5);
+        let scale = if *order == 2 { 0.3 } else { 0.05 };
+        for _ in 0..2000 {
+            let x: Vec<f64> = (0..*order).map(|_| rng.range(-scale, scale)).collect();
+            let e = online.evaluate(&x).unwrap();
+            assert_eq!(c64.law().evaluate(&x).unwrap(), e, "{x:?}");
+            // f32: the same law to float rounding (the law is continuous inside).
+            let x32: Vec<f32> = x.iter().map(|&v| v as f32).collect();
+            let e32 = c32.law().evaluate(&x32).unwrap();
+            assert!((f64::from(e32.u) - e.u).abs() <= 1e-3 * 3000.0 && e32.status == e.status, "{x:?}: {e32:?} vs {e:?}");
+        }
+    }
+}
+
+#[test]
+fn explicit_mpc_tables_with_a_broken_tree_are_rejected_with_a_reason() {
+    let (order, online) = &empc_online()[1];
+    let model = model_of(*order);
+    let l = observer_gain(model.as_ref(), None, None).unwrap();
+    let suspctl_design::export::LawTables::PiecewiseAffine { starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions } = online.tables() else { panic!("kind 3") };
+    let nodes = plane_offsets.len() as u32;
+    let leaves = leaf_starts.len() as u32 - 1;
+    // Each corruption keeps the sizes (so the checksum is valid) and breaks one rule.
+    let cycle = { let mut c = children.to_vec(); c[3] = 0; c };
+    let beyond = { let mut c = children.to_vec(); c[0] = nodes + leaves; c };
+    let no_region = { let mut r = leaf_regions.to_vec(); r[0] = starts.len() as u32 - 1; r };
+    let unordered = { let mut s = leaf_starts.to_vec(); s.swap(1, 2); if s[1] == s[2] { s[1] += 1; } s };
+    for (what, children, leaf_starts, leaf_regions) in [("cycle", &cycle[..], leaf_starts, leaf_regions), ("child out of range", &beyond[..], leaf_starts, leaf_regions), ("leaf names no region", children, leaf_starts, &no_region[..]), ("leaf ranges out of order", children, &unordered[..], leaf_regions)] {
+        let law = suspctl_design::export::LawTables::PiecewiseAffine { starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions };
+        let blob = write_table(model.as_ref(), law, &l, Mode::Semiactive, Float::F64).unwrap();
+        let buf = AlignedBytes::new(&blob);
+        match Controller::<f64>::from_bytes(&buf) {
+            Err(TableError::BadValue(why)) => assert!(why.contains("search tree"), "{what}: {why}"),
+            other => panic!("{what}: {other:?}"),
+        }
+    }
 }

@@ -5,11 +5,11 @@ use crate::errors::{py_err, InvalidInputError};
 use crate::models::{extract_model, ModelArc};
 use numpy::PyArray2;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyBytes, PyDict, PyList};
 use std::time::Duration;
 use suspctl_design::geometry::Polytope;
 use suspctl_design::laws::empc::{self, EmpcSettings, Terminal};
-use suspctl_design::mpqp::{self, Mpqp, Progress, Solution};
+use suspctl_design::mpqp::{self, Mpqp, Progress, Solution, TreeSettings};
 
 /// Calls the Python `progress(dict)` from the search (taking the GIL back).
 fn reporter(cb: Option<Py<PyAny>>) -> impl FnMut(&Progress) {
@@ -86,16 +86,29 @@ fn cut(s: &Solution, i: usize, fixed: Option<Vec<(usize, f64)>>) -> PyResult<Vec
 /// An explicit MPC controller, made by ``suspctl.design_empc``.
 ///
 /// ``evaluate(x)`` gives ``(u, region)`` (region 0 outside the feasible
-/// set: the nearest region's law, saturated); ``regions``, ``report`` and
+/// set: the LQR law, saturated); ``regions``, ``report`` and
 /// ``first_moves`` describe the partition; ``verify`` checks it against
-/// direct QP solutions; ``cut_vertices`` gives 2-D cuts for plots.
+/// direct QP solutions; ``cut_vertices`` gives 2-D cuts for plots;
+/// ``online`` describes the merged law and search tree that ``to_bytes``
+/// and ``export_rust`` write as a table.
 #[pyclass(name = "EmpcController", module = "suspctl", frozen)]
 pub struct PyEmpc {
     /// The Rust design.
     pub inner: empc::Empc,
     /// The model it was designed for.
-    #[allow(dead_code)]
     model: ModelArc,
+    /// The on-line form, built on first use (merging and the tree take a while).
+    online: std::sync::OnceLock<empc::EmpcTables>,
+}
+
+impl PyEmpc {
+    fn online(&self, py: Python<'_>) -> PyResult<&empc::EmpcTables> {
+        if let Some(t) = self.online.get() {
+            return Ok(t);
+        }
+        let t = py.detach(|| self.inner.online(&TreeSettings::default())).map_err(py_err)?;
+        Ok(self.online.get_or_init(|| t))
+    }
 }
 
 #[pymethods]
@@ -167,6 +180,40 @@ impl PyEmpc {
         d.set_item("conflicts", v.conflicts)?;
         Ok(d)
     }
+    /// The on-line form: ``regions_before``/``regions_after`` merging,
+    /// ``tree_nodes``, ``tree_leaves``, ``tree_depth``, ``max_leaf``,
+    /// ``leaf_entries``, ``merge_seconds``, ``tree_seconds``.
+    #[getter(online)]
+    fn online_report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let t = self.online(py)?;
+        let d = PyDict::new(py);
+        d.set_item("regions_before", t.merge.before)?;
+        d.set_item("regions_after", t.merge.after)?;
+        d.set_item("tree_nodes", t.tree.nodes)?;
+        d.set_item("tree_leaves", t.tree.leaves)?;
+        d.set_item("tree_depth", t.tree.depth)?;
+        d.set_item("max_leaf", t.tree.max_leaf)?;
+        d.set_item("leaf_entries", t.tree.entries)?;
+        d.set_item("merge_seconds", t.merge.seconds)?;
+        d.set_item("tree_seconds", t.tree.seconds)?;
+        Ok(d)
+    }
+    /// The controller as a table blob (kind 3: merged regions, search tree,
+    /// LQR fallback; see ``suspctl.load_table``).
+    #[pyo3(signature = (dtype="f64", mode=None, W=None, V=None))]
+    #[allow(non_snake_case)]
+    fn to_bytes<'py>(&self, py: Python<'py>, dtype: &str, mode: Option<&str>, W: Option<&Bound<'py, PyAny>>, V: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyBytes>> {
+        let blob = crate::tables::blob(self.model.as_ref(), self.online(py)?.tables(), dtype, mode, W, V)?;
+        Ok(PyBytes::new(py, &blob))
+    }
+    /// Writes the table as Rust source for a firmware to ``include!``.
+    #[pyo3(signature = (path, name="controller", dtype="f32", mode=None, W=None, V=None))]
+    #[allow(non_snake_case, clippy::too_many_arguments)]
+    fn export_rust(&self, py: Python<'_>, path: std::path::PathBuf, name: &str, dtype: &str, mode: Option<&str>, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<std::path::PathBuf> {
+        let blob = crate::tables::blob(self.model.as_ref(), self.online(py)?.tables(), dtype, mode, W, V)?;
+        crate::tables::write_source(&path, &blob, name, dtype)?;
+        Ok(path)
+    }
     /// Vertices (k, 2) of region ``i`` (1-based) cut with the coordinates
     /// ``fixed`` (index, value) held; 2 free coordinates must remain.
     #[pyo3(signature = (i, fixed=None))]
@@ -207,7 +254,7 @@ pub fn design_empc(
     s.mpqp = settings(max_regions, max_time, threads)?;
     let mut cb = reporter(progress);
     let inner = py.detach(|| empc::design_empc(model.as_ref(), &s, &mut cb)).map_err(py_err)?;
-    Ok(PyEmpc { inner, model })
+    Ok(PyEmpc { inner, model, online: std::sync::OnceLock::new() })
 }
 
 /// The explicit solution of an mpQP (see ``suspctl.solve_mpqp``).

@@ -6,7 +6,7 @@ use crate::models::extract_model;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use suspctl_core::table::{header, LawKind, TableError, MAX_STATES};
+use suspctl_core::table::{header, TableError, MAX_STATES};
 use suspctl_core::{Controller, State};
 use suspctl_design::export::{observer_gain, rust_source, write_table, AlignedBytes, Float, LawTables};
 use suspctl_design::Model;
@@ -144,18 +144,32 @@ impl PyTable {
     fn x_hat<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         self.x_hat[..self.order].to_vec().into_pyarray(py)
     }
-    /// Header fields: dtype, law, order, mode, regions, rows, nested, bytes.
+    /// ``(u, region)`` of the table's law at state ``x`` (no observer): the
+    /// force in N before the damper rule and the 1-based region (0 outside
+    /// every region, the fallback), computed by the exact on-line code.
+    fn evaluate(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, usize)> {
+        let x = vector("x", x)?;
+        let e = self.with(
+            |c| c.law().evaluate(&x.iter().map(|&v| v as f32).collect::<Vec<_>>()).map(|e| (f64::from(e.u), e.region)),
+            |c| c.law().evaluate(&x).map(|e| (e.u, e.region)),
+        )?;
+        e.map_err(|e| InvalidInputError::new_err(format!("x: {e}")))
+    }
+    /// Header fields: dtype, law, order, mode, regions, rows, nested,
+    /// tree_nodes, tree_leaves, bytes.
     #[getter]
     fn header<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let h = header(self.bytes()).map_err(table_err)?;
         let d = PyDict::new(py);
         d.set_item("dtype", if h.float_bytes == 4 { "f32" } else { "f64" })?;
-        d.set_item("law", if h.kind == LawKind::Polytopes { "polytopes" } else { "ellipsoids" })?;
+        d.set_item("law", h.kind.name())?;
         d.set_item("order", h.n)?;
         d.set_item("mode", h.mode.name())?;
         d.set_item("regions", h.regions)?;
         d.set_item("rows", h.rows)?;
         d.set_item("nested", h.nested)?;
+        d.set_item("tree_nodes", h.tree.nodes)?;
+        d.set_item("tree_leaves", h.tree.leaves)?;
         d.set_item("bytes", self.bytes.len())?;
         Ok(d)
     }

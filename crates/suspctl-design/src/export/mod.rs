@@ -5,7 +5,7 @@
 use crate::control::kalman_gain;
 use crate::{check, DesignError, Model, Result};
 use nalgebra::{DMatrix, DVector};
-use suspctl_core::table::{crc32, padded, payload_len, LawKind, HEADER, MAGIC, MAX_STATES, MEASUREMENTS, VERSION};
+use suspctl_core::table::{crc32, padded, payload_len, LawKind, TreeSize, HEADER, MAGIC, MAX_STATES, MEASUREMENTS, VERSION};
 use suspctl_core::{Damper, Mode};
 
 /// Float type of an exported table.
@@ -73,6 +73,32 @@ pub enum LawTables<'a> {
         /// Ellipsoids verified nested.
         nested: bool,
     },
+    /// Explicit MPC: polytopes with affine laws and a search tree (see
+    /// `suspctl_core::PwaLaw` and `suspctl_core::Tree` for each array).
+    PiecewiseAffine {
+        /// Region facet ranges (m + 1).
+        starts: &'a [u32],
+        /// Facet rows, row-major.
+        facets: &'a [f64],
+        /// Facet offsets.
+        offsets: &'a [f64],
+        /// Gains `k_i`, n per region.
+        gains: &'a [f64],
+        /// Offsets `c_i` (N): `u = c_i - k_i' x`.
+        affine: &'a [f64],
+        /// Fallback `[k_f, c_f]` (n + 1).
+        fallback: &'a [f64],
+        /// Tree hyperplanes (nodes x n).
+        planes: &'a [f64],
+        /// Tree hyperplane offsets (nodes).
+        plane_offsets: &'a [f64],
+        /// Children, 2 per node.
+        children: &'a [u32],
+        /// Leaf ranges (leaves + 1).
+        leaf_starts: &'a [u32],
+        /// Leaf candidate regions.
+        leaf_regions: &'a [u32],
+    },
 }
 
 /// Default measurement noise std: deflection 0.1 mm, body velocity 1 mm/s.
@@ -132,6 +158,14 @@ fn put(out: &mut Vec<u8>, v: &[f64], float: Float) {
     out.resize(start + padded(v.len(), float.bytes()), 0);
 }
 
+fn put_u32(out: &mut Vec<u8>, v: &[u32]) {
+    let start = out.len();
+    for x in v {
+        out.extend_from_slice(&x.to_le_bytes());
+    }
+    out.resize(start + padded(v.len(), 4), 0);
+}
+
 fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
     m.transpose().iter().copied().collect()
 }
@@ -149,19 +183,24 @@ pub fn write_table(model: &dyn Model, law: LawTables<'_>, l: &DMatrix<f64>, mode
     let c = model.c();
     check::shape("C (model measurement)", &c, MEASUREMENTS, n, "2 measurements")?;
     let (cd, cv) = model.deflection_rows();
+    let mut tree = TreeSize::default();
     let (kind, m, rows, flags) = match law {
         LawTables::Polytopes { starts, nested, symmetric, .. } => {
             (LawKind::Polytopes, starts.len() - 1, *starts.last().unwrap_or(&0) as usize, u32::from(nested) | u32::from(symmetric) << 1)
         }
         LawTables::Ellipsoids { levels, nested, .. } => (LawKind::Ellipsoids, levels.len(), 0, u32::from(nested)),
+        LawTables::PiecewiseAffine { starts, plane_offsets, leaf_starts, leaf_regions, .. } => {
+            tree = TreeSize { nodes: plane_offsets.len(), leaves: leaf_starts.len() - 1, entries: leaf_regions.len() };
+            (LawKind::PiecewiseAffine, starts.len() - 1, *starts.last().unwrap_or(&0) as usize, 0)
+        }
     };
     let fb = float.bytes();
-    let payload = payload_len(fb, kind, n, m, rows);
+    let payload = payload_len(fb, kind, n, m, rows, tree);
     let mut out = Vec::with_capacity(HEADER + payload);
     out.extend_from_slice(&MAGIC);
     out.extend_from_slice(&VERSION.to_le_bytes());
     out.extend_from_slice(&[fb as u8, kind as u8, 0, n as u8, MEASUREMENTS as u8, mode as u8]);
-    for v in [m as u32, rows as u32, 0, flags, payload as u32, 0] {
+    for v in [m as u32, rows as u32, tree.nodes as u32, flags, payload as u32, 0, tree.leaves as u32, tree.entries as u32] {
         out.extend_from_slice(&v.to_le_bytes());
     }
     out.resize(HEADER, 0);
@@ -174,14 +213,19 @@ pub fn write_table(model: &dyn Model, law: LawTables<'_>, l: &DMatrix<f64>, mode
     put(&mut out, &row_major(l), float);
     match law {
         LawTables::Polytopes { starts, facets, offsets, gains, .. } => {
-            let s = out.len();
-            for v in starts {
-                out.extend_from_slice(&v.to_le_bytes());
-            }
-            out.resize(s + padded(starts.len(), 4), 0);
+            put_u32(&mut out, starts);
             put(&mut out, facets, float);
             put(&mut out, offsets, float);
             put(&mut out, gains, float);
+        }
+        LawTables::PiecewiseAffine { starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions } => {
+            put_u32(&mut out, starts);
+            for v in [facets, offsets, gains, affine, fallback, planes, plane_offsets] {
+                put(&mut out, v, float);
+            }
+            for v in [children, leaf_starts, leaf_regions] {
+                put_u32(&mut out, v);
+            }
         }
         LawTables::Ellipsoids { shapes, levels, gains, .. } => {
             put(&mut out, shapes, float);

@@ -12,7 +12,10 @@
 
 use crate::control::{dare, dlqr};
 use crate::geometry::{max_output_admissible, MoasSettings, Polytope};
-use crate::mpqp::{self, CriticalRegion, MergeReport, Mpqp, Progress, Pwa, Solution};
+use crate::mpqp::{self, MergeReport, Mpqp, Progress, Pwa, Solution};
+
+mod online;
+pub use online::EmpcTables;
 use crate::{check, DesignError, Model, Result};
 use nalgebra::{DMatrix, DVector};
 use suspctl_core::{Evaluation, Status, OUTSIDE};
@@ -227,15 +230,9 @@ pub struct Empc {
     condensed: Condensed,
     settings: EmpcSettings,
     u_max: f64,
+    /// LQR gain `k_f` of the fallback `u = -k_f' x` outside the feasible set.
+    fallback: DVector<f64>,
     seconds: f64,
-}
-
-/// Fallback outside the feasible set: the nearest region's law (the least
-/// violated region), saturated at `u_max`, reported as [`OUTSIDE`].
-fn nearest(regions: &[CriticalRegion], x: &[f64]) -> usize {
-    let xv = DVector::from_column_slice(x);
-    let violation = |r: &CriticalRegion| (r.polytope.a() * &xv - r.polytope.b()).max();
-    (0..regions.len()).min_by(|&a, &b| violation(&regions[a]).total_cmp(&violation(&regions[b]))).unwrap_or(0)
 }
 
 /// Designs the explicit MPC of `model`: condenses and solves the mpQP;
@@ -247,7 +244,10 @@ pub fn design_empc(model: &dyn Model, settings: &EmpcSettings, progress: &mut dy
     if solution.regions.is_empty() {
         return Err(DesignError::NoConvergence("explicit MPC: no critical region found".into()));
     }
-    Ok(Empc { solution, condensed, settings: settings.clone(), u_max: model.params().u_max, seconds: t0.elapsed().as_secs_f64() })
+    let (g, h) = model.discretize()?;
+    let lqr = dlqr(&g, &h, &settings.q, &DMatrix::from_element(1, 1, settings.r))?;
+    let fallback = lqr.k.row(0).transpose();
+    Ok(Empc { solution, condensed, settings: settings.clone(), u_max: model.params().u_max, fallback, seconds: t0.elapsed().as_secs_f64() })
 }
 
 /// What [`Empc::verify`] found.
@@ -290,6 +290,13 @@ impl Empc {
         self.u_max
     }
 
+    /// The LQR gain `k_f` (N per state unit) of the fallback `u = -k_f' x`
+    /// used outside the feasible set (the unconstrained optimum of the same
+    /// `Q`, `R`: the terminal law).
+    pub fn fallback(&self) -> &DVector<f64> {
+        &self.fallback
+    }
+
     /// The first move as a piecewise-affine law, `u_0 = c_i - k_i' x` (N).
     pub fn law(&self) -> Pwa {
         Pwa::from_solution(&self.solution, 0).expect("an MPC optimiser has at least one move")
@@ -310,8 +317,9 @@ impl Empc {
 
     /// `u` (N) and region at state `x` by sequential search, under the
     /// project's region rule: inside, the first region holding `x` (1-based);
-    /// outside the feasible set, the nearest region's law saturated at
-    /// `u_max`, region [`OUTSIDE`] and `Status::Outside`.
+    /// outside the feasible set, the core's fallback for explicit MPC, the
+    /// LQR law `u = -k_f' x` ([`Empc::fallback`]) saturated at `u_max`,
+    /// region [`OUTSIDE`] and `Status::Outside`.
     pub fn evaluate(&self, x: &[f64]) -> Result<Evaluation<f64>> {
         let n = self.condensed.problem.parameters();
         if x.len() != n {
@@ -321,10 +329,7 @@ impl Empc {
         let regions = &self.solution.regions;
         Ok(match regions.iter().position(|r| r.contains(x, 1e-9)) {
             Some(i) => Evaluation { u: regions[i].optimiser(x)[0].clamp(-self.u_max, self.u_max), region: i + 1, status: Status::Inside },
-            None => {
-                let i = nearest(regions, x);
-                Evaluation { u: regions[i].optimiser(x)[0].clamp(-self.u_max, self.u_max), region: OUTSIDE, status: Status::Outside }
-            }
+            None => Evaluation { u: (-self.fallback.dot(&DVector::from_column_slice(x))).clamp(-self.u_max, self.u_max), region: OUTSIDE, status: Status::Outside },
         })
     }
 
