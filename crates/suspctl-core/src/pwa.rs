@@ -87,6 +87,12 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         self.regions.order()
     }
 
+    /// The regions and gains (the sequential search's reference:
+    /// the first region `i` with `polytopes().contains(i, x)`).
+    pub fn polytopes(&self) -> &PolytopeLaw<'a, T> {
+        &self.regions
+    }
+
     /// The search tree.
     pub fn tree(&self) -> &Tree<'a, T> {
         &self.tree

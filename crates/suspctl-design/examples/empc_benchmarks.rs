@@ -1,12 +1,12 @@
 //! Solves the explicit-MPC benchmark problems of `shared/benchmarks/empc.json`
-//! (their definitions are repeated here: model, N, terminal) and prints region
+//! (`laws::empc::BENCHMARKS`: model, N, terminal) and prints region
 //! counts, offline times and the search report; `verify` with `--verify K`,
 //! the search on K threads with `--threads K`.
 //! With `--monotonic`, checks that every state feasible at N = 10 is covered
 //! at N = 15 with the terminal set, for both models (10,000 seeded states).
 //! Run: `cargo run --release -p suspctl-design --example empc_benchmarks -- [--verify 10000] [--threads 2] [--monotonic] [names...]`
 use std::time::Instant;
-use suspctl_design::laws::empc::{design_empc, EmpcSettings, Terminal};
+use suspctl_design::laws::empc::{design_empc, EmpcSettings, Terminal, BENCHMARKS};
 use suspctl_design::mpqp::sample_feasible;
 use suspctl_design::{Model, QuarterCar2, QuarterCar4, Result};
 
@@ -15,17 +15,6 @@ fn main() -> Result<()> {
     let verify = args.iter().position(|a| a == "--verify").and_then(|i| args.get(i + 1)).and_then(|v| v.parse().ok()).unwrap_or(0usize);
     let threads = args.iter().position(|a| a == "--threads").and_then(|i| args.get(i + 1)).and_then(|v| v.parse().ok()).unwrap_or(1usize);
     let names: Vec<&String> = args.iter().filter(|a| a.starts_with('B')).collect();
-    let problems = [
-        ("B2-N5-T1", 2, 5, Terminal::LqrInvariant),
-        ("B2-N10-T1", 2, 10, Terminal::LqrInvariant),
-        ("B4-N3-T0", 4, 3, Terminal::None),
-        ("B4-N5-T0", 4, 5, Terminal::None),
-        ("B4-N5-T1", 4, 5, Terminal::LqrInvariant),
-        ("B4-N10-T0", 4, 10, Terminal::None),
-        ("B4-N10-T1", 4, 10, Terminal::LqrInvariant),
-        ("B4-N15-T0", 4, 15, Terminal::None),
-        ("B4-N15-T1", 4, 15, Terminal::LqrInvariant),
-    ];
     if args.iter().any(|a| a == "--monotonic") {
         for model in [&QuarterCar2::default() as &dyn Model, &QuarterCar4::default()] {
             let design = |n| design_empc(model, &EmpcSettings::benchmark(model, n, Terminal::LqrInvariant), &mut |_| {});
@@ -38,7 +27,7 @@ fn main() -> Result<()> {
     }
     println!("| problem | regions | offline s | candidates | LPs | LICQ fail | lower-dim | repairs | pruned | neighbour pairs | overlaps | overlap conflicts | max err N | uncovered | conflicts | merged | merge s |");
     println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
-    for (name, order, n, terminal) in problems {
+    for (name, order, n, terminal) in BENCHMARKS {
         if !names.is_empty() && !names.iter().any(|s| s.as_str() == name) {
             continue;
         }

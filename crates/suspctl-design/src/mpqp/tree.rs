@@ -200,20 +200,23 @@ fn sides(r: &Region, cell: &[(Vec<f64>, f64)], a: &[f64], b: f64) -> (bool, bool
     if lo > b {
         return (false, true);
     }
-    let mut rows = r.rows.clone();
-    let mut g = r.rhs.clone();
+    // Region, cell and the plane in one set of rows; the plane's sign flips for the right side.
+    let mut rows = Rows { cols: r.rows.cols, data: Vec::with_capacity(r.rows.data.len() + (cell.len() + 1) * a.len()) };
+    rows.data.extend_from_slice(&r.rows.data);
+    let mut g = Vec::with_capacity(r.rhs.len() + cell.len() + 1);
+    g.extend_from_slice(&r.rhs);
     for (row, rhs) in cell {
         rows.push(row);
         g.push(*rhs);
     }
-    let side = |sign: f64| {
-        let mut rows = rows.clone();
-        rows.push(&a.iter().map(|v| sign * v).collect::<Vec<_>>());
-        let mut g = g.clone();
-        g.push(sign * b);
-        chebyshev(&rows, &g, &r.centre, 1.0).is_some_and(|(_, rad)| rad > RADIUS_TOL)
-    };
-    (side(1.0), side(-1.0))
+    rows.push(a);
+    g.push(b);
+    let last = g.len() - 1;
+    let left = chebyshev(&rows, &g, &r.centre, 1.0).is_some_and(|(_, rad)| rad > RADIUS_TOL);
+    rows.data[last * a.len()..].iter_mut().for_each(|v| *v = -*v);
+    g[last] = -b;
+    let right = chebyshev(&rows, &g, &r.centre, 1.0).is_some_and(|(_, rad)| rad > RADIUS_TOL);
+    (left, right)
 }
 
 /// The range of `a' x` over the box of `r`.

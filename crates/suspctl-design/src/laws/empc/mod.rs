@@ -86,6 +86,21 @@ impl EmpcSettings {
     }
 }
 
+/// The explicit-MPC benchmark problems of `shared/benchmarks/empc.json`:
+/// name, model order (2 or 4), horizon N, terminal option; all with
+/// [`EmpcSettings::benchmark`].
+pub const BENCHMARKS: [(&str, usize, usize, Terminal); 9] = [
+    ("B2-N5-T1", 2, 5, Terminal::LqrInvariant),
+    ("B2-N10-T1", 2, 10, Terminal::LqrInvariant),
+    ("B4-N3-T0", 4, 3, Terminal::None),
+    ("B4-N5-T0", 4, 5, Terminal::None),
+    ("B4-N5-T1", 4, 5, Terminal::LqrInvariant),
+    ("B4-N10-T0", 4, 10, Terminal::None),
+    ("B4-N10-T1", 4, 10, Terminal::LqrInvariant),
+    ("B4-N15-T0", 4, 15, Terminal::None),
+    ("B4-N15-T1", 4, 15, Terminal::LqrInvariant),
+];
+
 /// The condensed problem and what is needed to read its solution.
 #[derive(Debug, Clone)]
 pub struct Condensed {
