@@ -4,7 +4,9 @@
 use std::mem::size_of;
 use suspctl_core::{Controller, Mode, State};
 use suspctl_design::export::{observer_gain, rust_source, write_table, Float};
+use suspctl_design::laws::empc::{design_empc, EmpcSettings, BENCHMARKS};
 use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings};
+use suspctl_design::mpqp::TreeSettings;
 use suspctl_design::{DesignError, Model, QuarterCar2, QuarterCar4, Result};
 
 fn main() -> Result<()> {
@@ -26,6 +28,19 @@ fn main() -> Result<()> {
                 std::fs::write(format!("{dir}/{name}.rs"), rust_source(&blob, &name, float)?).map_err(io)?;
                 println!("| {law} order {n} | {} | {} |", float.name(), blob.len());
             }
+        }
+    }
+    // Explicit MPC (table kind 3): the smallest 2nd-order and the paper-sized 4th-order problem.
+    for problem in ["B2-N5-T1", "B4-N5-T1"] {
+        let &(_, order, horizon, terminal) = BENCHMARKS.iter().find(|b| b.0 == problem).expect("a benchmark problem");
+        let model = models[usize::from(order == 4)];
+        let l = observer_gain(model, None, None)?;
+        let online = design_empc(model, &EmpcSettings::benchmark(model, horizon, terminal), &mut |_| {})?.online(&TreeSettings::default())?;
+        for float in [Float::F32, Float::F64] {
+            let blob = write_table(model, online.tables(), &l, Mode::Semiactive, float)?;
+            let name = format!("empc{order}_{}", float.name());
+            std::fs::write(format!("{dir}/{name}.rs"), rust_source(&blob, &name, float)?).map_err(io)?;
+            println!("| empc {problem} ({} regions merged from {}, tree of {} nodes) | {} | {} |", online.merge.after, online.merge.before, online.tree.nodes, float.name(), blob.len());
         }
     }
     println!();
