@@ -369,6 +369,28 @@ impl Solution {
     }
 }
 
+/// `max c' th` over the intersection of `parts` (the small dense LPs), or
+/// `None` if the intersection holds no ball of radius 1e-9 (units of `th`).
+pub fn max_over(parts: &[&Polytope], c: &[f64], near: &[f64]) -> Option<f64> {
+    let mut rows = lp::Rows::new(c.len());
+    let mut g = Vec::new();
+    for p in parts {
+        for r in 0..p.rows() {
+            rows.push(&p.a().row(r).iter().copied().collect::<Vec<_>>());
+            g.push(p.b()[r]);
+        }
+    }
+    let (centre, radius) = region::chebyshev(&rows, &g, near, 1.0)?;
+    if radius <= 1e-9 {
+        return None;
+    }
+    match lp::maximize(c, &rows, &g, None, &centre) {
+        lp::Lp::Optimal(_, v) => Some(v),
+        lp::Lp::Unbounded => Some(f64::INFINITY),
+        lp::Lp::Stalled => Some(f64::NAN),
+    }
+}
+
 /// Solves `problem` explicitly. `progress` is called about every 0.2 s (and
 /// at the end) with the regions found, candidates left and time elapsed.
 pub fn solve_mpqp(problem: &Mpqp, settings: &Settings, progress: &mut dyn FnMut(&Progress)) -> Result<Solution> {

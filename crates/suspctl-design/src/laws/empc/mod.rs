@@ -14,7 +14,9 @@ use crate::control::{dare, dlqr};
 use crate::geometry::{max_output_admissible, MoasSettings, Polytope};
 use crate::mpqp::{self, MergeReport, Mpqp, Progress, Pwa, Solution};
 
+mod itoc;
 mod online;
+pub use itoc::{design_itoc, Itoc};
 pub use online::EmpcTables;
 use crate::{check, DesignError, Model, Result};
 use nalgebra::{DMatrix, DVector};
