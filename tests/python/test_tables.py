@@ -110,21 +110,24 @@ def test_firmware_gives_bit_identical_commands(designs):
     rng = np.random.default_rng(2026)
     total = 0
     for name, (model, ctrl) in designs.items():
-        blob = ctrl.to_bytes(dtype="f64")
-        buf = (ctypes.c_uint64 * ((len(blob) + 7) // 8))()
-        ctypes.memmove(buf, blob, len(blob))
-        Y = sequences(rng, model, 2500, 40)
-        for seq in Y:
-            py = suspctl.load_table(blob).run(seq)
-            out = np.zeros((len(seq), 4))
-            ys = np.ascontiguousarray(seq, dtype=np.float64)
-            rc = fw.suspctl_fw_run_f64(buf, ctypes.c_size_t(len(blob)), ys.ctypes.data_as(ctypes.c_void_p),
-                                       ctypes.c_size_t(len(seq)), out.ctypes.data_as(ctypes.c_void_p))
-            assert rc == 0
-            got = np.column_stack([py["f"], py["u_target"], py["region"], py["status"]]).astype(np.float64)
-            assert np.array_equal(got.view(np.uint64), out.view(np.uint64)), name
-            total += 1
+        total += firmware_matches(fw, ctrl.to_bytes(dtype="f64"), sequences(rng, model, 2500, 40), name)
     assert total == 10_000
+
+
+def firmware_matches(fw, blob, seqs, name):
+    """Runs every sequence through the firmware and the Python TableController; bit-identical rows."""
+    buf = (ctypes.c_uint64 * ((len(blob) + 7) // 8))()
+    ctypes.memmove(buf, blob, len(blob))
+    for seq in seqs:
+        py = suspctl.load_table(blob).run(seq)
+        out = np.zeros((len(seq), 4))
+        ys = np.ascontiguousarray(seq, dtype=np.float64)
+        rc = fw.suspctl_fw_run_f64(buf, ctypes.c_size_t(len(blob)), ys.ctypes.data_as(ctypes.c_void_p),
+                                   ctypes.c_size_t(len(seq)), out.ctypes.data_as(ctypes.c_void_p))
+        assert rc == 0
+        got = np.column_stack([py["f"], py["u_target"], py["region"], py["status"]]).astype(np.float64)
+        assert np.array_equal(got.view(np.uint64), out.view(np.uint64)), name
+    return len(seqs)
 
 
 def boundary_distance(ctrl, x):
@@ -206,19 +209,5 @@ def test_firmware_gives_bit_identical_commands_for_explicit_mpc(empcs):
     rng = np.random.default_rng(2027)
     total = 0
     for name, (model, e) in empcs.items():
-        blob = e.to_bytes(dtype="f64")
-        buf = (ctypes.c_uint64 * ((len(blob) + 7) // 8))()
-        ctypes.memmove(buf, blob, len(blob))
-        table = suspctl.load_table(blob)
-        for seq in sequences(rng, model, 5000, 40):
-            table.reset()
-            py = table.run(seq)
-            out = np.zeros((len(seq), 4))
-            ys = np.ascontiguousarray(seq, dtype=np.float64)
-            rc = fw.suspctl_fw_run_f64(buf, ctypes.c_size_t(len(blob)), ys.ctypes.data_as(ctypes.c_void_p),
-                                       ctypes.c_size_t(len(seq)), out.ctypes.data_as(ctypes.c_void_p))
-            assert rc == 0
-            got = np.column_stack([py["f"], py["u_target"], py["region"], py["status"]]).astype(np.float64)
-            assert np.array_equal(got.view(np.uint64), out.view(np.uint64)), name
-            total += 1
+        total += firmware_matches(fw, e.to_bytes(dtype="f64"), sequences(rng, model, 5000, 40), name)
     assert total == 10_000
