@@ -188,12 +188,8 @@ impl Search<'_> {
             }
             let mut rows = Rows::new(n);
             let mut rhs = Vec::new();
-            for r in [ri, rj] {
-                for k in 0..r.polytope.rows() {
-                    rows.push(&r.polytope.a().row(k).iter().copied().collect::<Vec<_>>());
-                    rhs.push(r.polytope.b()[k]);
-                }
-            }
+            rows.append(pi, &mut rhs);
+            rows.append(pj, &mut rhs);
             let Some((c, rad)) = chebyshev(&rows, &rhs, ri.centre.as_slice(), 1.0) else { return (false, false) };
             // The ball must really be inside both (the dense LP can end at an
             // infeasible point on degenerate vertices; see the note).

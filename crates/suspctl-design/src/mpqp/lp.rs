@@ -26,6 +26,14 @@ impl Rows {
         debug_assert_eq!(row.len(), self.cols);
         self.data.extend_from_slice(row);
     }
+
+    /// Appends the rows of `p` here and its offsets to `rhs`.
+    pub(crate) fn append(&mut self, p: &crate::geometry::Polytope, rhs: &mut Vec<f64>) {
+        for r in 0..p.rows() {
+            self.data.extend(p.a().row(r).iter());
+            rhs.push(p.b()[r]);
+        }
+    }
 }
 
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {

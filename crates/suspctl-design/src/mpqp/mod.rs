@@ -375,10 +375,7 @@ pub fn max_over(parts: &[&Polytope], c: &[f64], near: &[f64]) -> Option<f64> {
     let mut rows = lp::Rows::new(c.len());
     let mut g = Vec::new();
     for p in parts {
-        for r in 0..p.rows() {
-            rows.push(&p.a().row(r).iter().copied().collect::<Vec<_>>());
-            g.push(p.b()[r]);
-        }
+        rows.append(p, &mut g);
     }
     let (centre, radius) = region::chebyshev(&rows, &g, near, 1.0)?;
     if radius <= 1e-9 {

@@ -176,11 +176,9 @@ struct Cell {
 
 impl Cell {
     fn of(p: &Piece) -> Self {
-        let mut rows = Rows::new(p.polytope.dim());
-        for r in 0..p.polytope.rows() {
-            rows.push(&p.polytope.a().row(r).iter().copied().collect::<Vec<_>>());
-        }
-        Self { rows, rhs: p.polytope.b().iter().copied().collect(), centre: p.centre.iter().copied().collect(), radius: p.radius }
+        let (mut rows, mut rhs) = (Rows::new(p.polytope.dim()), Vec::new());
+        rows.append(&p.polytope, &mut rhs);
+        Self { rows, rhs, centre: p.centre.iter().copied().collect(), radius: p.radius }
     }
 
     fn piece(&self, law: &Piece) -> Piece {

@@ -180,11 +180,8 @@ impl Tree {
 
 fn region(i: usize, p: &super::pwa::Piece) -> Result<Region> {
     let n = p.polytope.dim();
-    let mut rows = Rows::new(n);
-    for r in 0..p.polytope.rows() {
-        rows.push(&p.polytope.a().row(r).iter().copied().collect::<Vec<_>>());
-    }
-    let rhs: Vec<f64> = p.polytope.b().iter().copied().collect();
+    let (mut rows, mut rhs) = (Rows::new(n), Vec::new());
+    rows.append(&p.polytope, &mut rhs);
     let centre: Vec<f64> = p.centre.iter().copied().collect();
     let all: Vec<usize> = (0..rhs.len()).collect();
     let (lo, hi) = bounding_box(&rows, &rhs, &all, &centre).ok_or_else(|| DesignError::Invalid { name: "law", reason: format!("region {i} is unbounded") })?;
