@@ -136,7 +136,7 @@ impl Pwa {
             while alive[i] {
                 let mut joined = None;
                 for &j in &nbrs[i] {
-                    if alive[j] && j != i && same(&self.pieces[i], &self.pieces[j]) {
+                    if alive[j] && j != i && same(&self.pieces[i], &self.pieces[j]) && !gap_between(&cells[i], &cells[j]) {
                         tested += 1;
                         if let Some(env) = convex_union(&cells[i], &cells[j]) {
                             joined = Some((j, env));
@@ -194,6 +194,38 @@ impl Cell {
             Lp::Unbounded | Lp::Stalled => None,
         }
     }
+}
+
+/// Whether a segment from a point of `p` to a point of `q` visibly leaves
+/// `p ∪ q` (so the union is not convex): the centres and the points at
+/// 0.9 radius along each axis, joined to the other centre, sampled at
+/// eighths. Arithmetic only: it rejects most non-convex pairs before the
+/// LPs of [`convex_union`], and never a convex one (1e-7 margin).
+fn gap_between(p: &Cell, q: &Cell) -> bool {
+    let n = p.rows.cols;
+    let outside = |c: &Cell, x: &[f64]| (0..c.rhs.len()).any(|r| c.rows.row(r).iter().zip(x).map(|(a, v)| a * v).sum::<f64>() > c.rhs[r] + 1e-7);
+    let ends = |c: &Cell| {
+        let mut pts = vec![c.centre.clone()];
+        for i in 0..n {
+            for s in [-0.9, 0.9] {
+                let mut x = c.centre.clone();
+                x[i] += s * c.radius;
+                pts.push(x);
+            }
+        }
+        pts
+    };
+    let mut x = vec![0.0; n];
+    let leaves = |a: &[f64], b: &[f64], x: &mut Vec<f64>| {
+        (1..8).any(|t| {
+            let t = f64::from(t) / 8.0;
+            for ((x, a), b) in x.iter_mut().zip(a).zip(b) {
+                *x = a + t * (b - a);
+            }
+            outside(p, x) && outside(q, x)
+        })
+    };
+    ends(p).iter().any(|a| leaves(a, &q.centre, &mut x)) || ends(q).iter().any(|b| leaves(&p.centre, b, &mut x))
 }
 
 /// The union of `p` and `q` as one cell if it is convex, else `None`.
