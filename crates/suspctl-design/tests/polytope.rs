@@ -1,6 +1,6 @@
 //! Polytope LPs and the maximal output admissible set against closed forms.
 
-use nalgebra::{dmatrix, dvector, DMatrix};
+use nalgebra::{dmatrix, dvector, DMatrix, DVector};
 use suspctl_design::geometry::*;
 use suspctl_design::*;
 
@@ -38,6 +38,39 @@ fn cut_and_vertices() {
     let empty = cube.cut(&[(2, 2.0)]).unwrap();
     assert!(empty.is_empty().unwrap() && !empty.contains_point(&[0.5, 0.5], 1e-9));
     assert!(empty.vertices_2d().unwrap().is_empty());
+}
+
+#[test]
+fn vertices_2d_recovers_a_hexagon_from_its_edges_with_repeated_redundant_and_degenerate_rows() {
+    // Known corners; the edges as rows, one repeated, one redundant row
+    // through a corner, one far redundant row.
+    let corners: Vec<[f64; 2]> = (0..6).map(|k| f64::from(k) * std::f64::consts::PI / 3.0 + 0.2).map(|t| [2.0 + 1e-3 * t.cos(), -1.0 + 5e-2 * t.sin()]).collect();
+    let mut rows = Vec::new();
+    for k in 0..6 {
+        let (p, q) = (corners[k], corners[(k + 1) % 6]);
+        let a = [q[1] - p[1], p[0] - q[0]]; // outward normal of a CCW polygon
+        rows.push((a, a[0] * p[0] + a[1] * p[1]));
+    }
+    rows.push(rows[2]);
+    let top = corners.iter().map(|v| v[0] + v[1]).fold(f64::MIN, f64::max);
+    rows.push(([1.0, 1.0], top));
+    rows.push(([0.0, 1.0], 100.0));
+    let a = DMatrix::from_row_iterator(rows.len(), 2, rows.iter().flat_map(|r| r.0));
+    let b = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1));
+    let v = Polytope::new(a, b).unwrap().vertices_2d().unwrap();
+    for c in &corners {
+        assert!(v.iter().any(|p| (p[0] - c[0]).hypot(p[1] - c[1]) < 1e-12), "corner {c:?} missing from {v:?}");
+    }
+    assert_eq!(v.len(), 6, "no extra vertex from the repeated or redundant rows: {v:?}");
+    // Counter-clockwise: positive shoelace area.
+    let area: f64 = (0..v.len()).map(|i| v[i][0] * v[(i + 1) % v.len()][1] - v[(i + 1) % v.len()][0] * v[i][1]).sum();
+    assert!(area > 0.0);
+    // A segment (two opposite rows meeting) has no area and no vertices.
+    let flat = Polytope::from_box(&[0.0, 1.0], &[1.0, 1.0]).unwrap();
+    assert!(flat.vertices_2d().unwrap().is_empty());
+    // An unbounded set is an error, not a huge polygon.
+    let half = Polytope::new(DMatrix::from_row_slice(1, 2, &[1.0, 0.0]), DVector::from_element(1, 1.0)).unwrap();
+    assert!(half.vertices_2d().is_err());
 }
 
 #[test]

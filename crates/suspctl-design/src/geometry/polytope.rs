@@ -194,26 +194,69 @@ impl Polytope {
         Polytope::new(a.select_rows(&live), DVector::from_iterator(live.len(), live.iter().map(|&r| b[r])))
     }
 
-    /// Vertices of a bounded 2-D polytope in counter-clockwise order (for plots).
+    /// Vertices of a bounded 2-D polytope in counter-clockwise order (for
+    /// plots); none if it is empty or has no area. A square is clipped by
+    /// each half-plane in turn (no LP, so empty and degenerate cuts need no
+    /// special case), then each vertex is solved again from its two lines.
     pub fn vertices_2d(&self) -> Result<Vec<[f64; 2]>> {
         if self.dim() != 2 {
             return Err(DesignError::Invalid { name: "polytope", reason: format!("vertices_2d needs dimension 2, got {}", self.dim()) });
         }
-        let p = self.minimal()?;
-        let mut v: Vec<[f64; 2]> = Vec::new();
-        for i in 0..p.rows() {
-            for j in i + 1..p.rows() {
-                let m = nalgebra::Matrix2::new(p.a[(i, 0)], p.a[(i, 1)], p.a[(j, 0)], p.a[(j, 1)]);
-                if let Some(x) = m.try_inverse().map(|inv| inv * nalgebra::Vector2::new(p.b[i], p.b[j])) {
-                    if p.contains_point(&[x[0], x[1]], 1e-9) && !v.iter().any(|w| (w[0] - x[0]).hypot(w[1] - x[1]) < 1e-12) {
-                        v.push([x[0], x[1]]);
-                    }
+        // Rows are unit-norm, so a bounded set lies well inside this square;
+        // its sides are lines m..m+4 after the m rows.
+        let (m, l) = (self.rows(), 1e4 * (1.0 + self.b.amax()));
+        let line = |k: usize| -> ([f64; 2], f64) {
+            match k.checked_sub(m) {
+                None => ([self.a[(k, 0)], self.a[(k, 1)]], self.b[k]),
+                Some(s) => ([[0.0, -1.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0]][s], l),
+            }
+        };
+        // Each vertex with the line of the edge that leaves it.
+        let mut v: Vec<([f64; 2], usize)> = vec![([-l, -l], m), ([l, -l], m + 1), ([l, l], m + 2), ([-l, l], m + 3)];
+        for r in 0..m {
+            let (a, b) = line(r);
+            let slack = |p: &[f64; 2]| b - a[0] * p[0] - a[1] * p[1];
+            let mut out = Vec::with_capacity(v.len() + 1);
+            for (i, &(p, e)) in v.iter().enumerate() {
+                let q = v[(i + 1) % v.len()].0;
+                let (sp, sq) = (slack(&p), slack(&q));
+                let cross = || {
+                    let t = sp / (sp - sq);
+                    [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]
+                };
+                match (sp >= 0.0, sq >= 0.0) {
+                    (true, true) => out.push((p, e)),
+                    (true, false) => out.extend([(p, e), (cross(), r)]),
+                    (false, true) => out.push((cross(), e)),
+                    (false, false) => {}
                 }
             }
+            v = out;
+            if v.len() < 3 {
+                return Ok(Vec::new());
+            }
         }
-        let cx = v.iter().map(|p| p[0]).sum::<f64>() / v.len().max(1) as f64;
-        let cy = v.iter().map(|p| p[1]).sum::<f64>() / v.len().max(1) as f64;
-        v.sort_by(|p, q| (p[1] - cy).atan2(p[0] - cx).total_cmp(&(q[1] - cy).atan2(q[0] - cx)));
-        Ok(v)
+        if v.iter().any(|&(_, e)| e >= m) {
+            return Err(DesignError::Invalid { name: "polytope", reason: "vertices_2d needs a bounded polytope".into() });
+        }
+        let mut pts: Vec<[f64; 2]> = (0..v.len())
+            .map(|i| {
+                let ((a, b), (c, d)) = (line(v[(i + v.len() - 1) % v.len()].1), line(v[i].1));
+                let det = a[0] * c[1] - a[1] * c[0];
+                // Parallel lines (a repeated row) keep the clipped point.
+                if det.abs() < 1e-9 {
+                    v[i].0
+                } else {
+                    [(b * c[1] - a[1] * d) / det, (a[0] * d - b * c[0]) / det]
+                }
+            })
+            .collect();
+        let scale = 1.0 + pts.iter().map(|p| p[0].abs().max(p[1].abs())).fold(0.0, f64::max);
+        pts.dedup_by(|p, q| (p[0] - q[0]).hypot(p[1] - q[1]) <= 1e-12 * scale);
+        while pts.len() > 1 && (pts[0][0] - pts[pts.len() - 1][0]).hypot(pts[0][1] - pts[pts.len() - 1][1]) <= 1e-12 * scale {
+            pts.pop();
+        }
+        let area: f64 = (0..pts.len()).map(|i| pts[i][0] * pts[(i + 1) % pts.len()][1] - pts[(i + 1) % pts.len()][0] * pts[i][1]).sum();
+        Ok(if pts.len() < 3 || area <= 0.0 { Vec::new() } else { pts })
     }
 }
