@@ -4,8 +4,9 @@
 //! the search on K threads with `--threads K`.
 //! With `--monotonic`, checks that every state feasible at N = 10 is covered
 //! at N = 15 with the terminal set, for both models (10,000 seeded states).
-//! With `--itoc`, the 2nd-order infinite-horizon controller (`design_itoc`).
-//! Run: `cargo run --release -p suspctl-design --example empc_benchmarks -- [--verify 10000] [--threads 2] [--monotonic | --itoc] [names...]`
+//! With `--itoc N0`, the infinite-horizon controller of both models
+//! (`design_itoc` from N0, default 10, up to 40).
+//! Run: `cargo run --release -p suspctl-design --example empc_benchmarks -- [--verify 10000] [--threads 2] [--monotonic | --itoc N0] [names...]`
 use std::time::Instant;
 use suspctl_design::laws::empc::{design_empc, EmpcSettings, Terminal, BENCHMARKS};
 use suspctl_design::mpqp::sample_feasible;
@@ -17,11 +18,13 @@ fn main() -> Result<()> {
     let threads = args.iter().position(|a| a == "--threads").and_then(|i| args.get(i + 1)).and_then(|v| v.parse().ok()).unwrap_or(1usize);
     let names: Vec<&String> = args.iter().filter(|a| a.starts_with('B')).collect();
     if args.iter().any(|a| a == "--itoc") {
-        // The 2nd-order model; initial states X0 = feasible set of lqr_invariant at N0 = 10.
-        let model = QuarterCar2::default();
-        let t = Instant::now();
-        let it = suspctl_design::laws::empc::design_itoc(&model, &EmpcSettings::benchmark(&model, 10, Terminal::None), 40, &mut |_| {})?;
-        println!("order 2: horizon {} ({:?}) in {:.2} s; tried (N, regions, escaping) {:?}", it.horizon(), it.partial, t.elapsed().as_secs_f64(), it.tried);
+        // Initial states X0 = feasible set of lqr_invariant at N0.
+        let n0 = args.iter().position(|a| a == "--itoc").and_then(|i| args.get(i + 1)).and_then(|v| v.parse().ok()).unwrap_or(10usize);
+        for model in [&QuarterCar2::default() as &dyn Model, &QuarterCar4::default()] {
+            let t = Instant::now();
+            let it = suspctl_design::laws::empc::design_itoc(model, &EmpcSettings::benchmark(model, n0, Terminal::None), 40, &mut |_| {})?;
+            println!("order {}: horizon {} ({:?}) in {:.2} s; tried (N, regions, escaping) {:?}", model.order(), it.horizon(), it.partial, t.elapsed().as_secs_f64(), it.tried);
+        }
         return Ok(());
     }
     if args.iter().any(|a| a == "--monotonic") {

@@ -369,10 +369,12 @@ impl Solution {
     }
 }
 
-/// `max c' th` over the intersection of `parts` (the small dense LPs), or
-/// `None` if the intersection holds no ball of radius 1e-9 (units of `th`).
-pub fn max_over(parts: &[&Polytope], c: &[f64], near: &[f64]) -> Option<f64> {
-    let mut rows = lp::Rows::new(c.len());
+/// `max c' th` for each `c` of `cs` over the intersection of `parts` (the
+/// small dense LPs, from one Chebyshev centre), or `None` if the
+/// intersection holds no ball of radius 1e-9 (units of `th`). An unbounded
+/// maximum is `+inf`, a stalled LP `NaN` (so a `<=` test of it fails).
+pub fn max_each(parts: &[&Polytope], cs: &[Vec<f64>], near: &[f64]) -> Option<Vec<f64>> {
+    let mut rows = lp::Rows::new(near.len());
     let mut g = Vec::new();
     for p in parts {
         rows.append(p, &mut g);
@@ -381,11 +383,15 @@ pub fn max_over(parts: &[&Polytope], c: &[f64], near: &[f64]) -> Option<f64> {
     if radius <= 1e-9 {
         return None;
     }
-    match lp::maximize(c, &rows, &g, None, &centre) {
-        lp::Lp::Optimal(_, v) => Some(v),
-        lp::Lp::Unbounded => Some(f64::INFINITY),
-        lp::Lp::Stalled => Some(f64::NAN),
-    }
+    Some(
+        cs.iter()
+            .map(|c| match lp::maximize(c, &rows, &g, None, &centre) {
+                lp::Lp::Optimal(_, v) => v,
+                lp::Lp::Unbounded => f64::INFINITY,
+                lp::Lp::Stalled => f64::NAN,
+            })
+            .collect(),
+    )
 }
 
 /// Solves `problem` explicitly. `progress` is called about every 0.2 s (and

@@ -16,13 +16,15 @@
 //!
 //! The check is exact: `x_N = (G^N + Gamma K) x + Gamma k` is affine on a
 //! region, so `t' x_N <= t_0` holds on its part in `X0` iff the LP maximum
-//! of `t' (G^N + Gamma K) x` over the region intersected with each region
-//! of `X0` is at most `t_0 - t' Gamma k` (1e-9 slack, unit-norm rows).
+//! of `t' (G^N + Gamma K) x` over the region intersected with `X0` (an LP
+//! over states and the inputs that make them feasible at N0) is at most
+//! `t_0 - t' Gamma k` (1e-9 slack, unit-norm rows).
 
 use super::{design_empc, terminal_set, Empc, EmpcSettings, Terminal};
-use crate::mpqp::{max_over, Progress};
+use crate::geometry::Polytope;
+use crate::mpqp::{max_each, Mpqp, Progress};
 use crate::{DesignError, Model, Result};
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 /// The infinite-horizon controller and how it was reached.
 #[derive(Debug, Clone)]
@@ -43,8 +45,12 @@ impl Itoc {
 }
 
 /// Regions of `e` whose optimal `x_N` can leave `o_inf` (`T x <= t`) from
-/// a state of `x0` (the union of its regions).
-fn escaping(model: &dyn Model, e: &Empc, o_inf: &crate::geometry::Polytope, x0: &Empc) -> Result<usize> {
+/// a state of `X0`, the feasible set of `x0` (the lqr_invariant mpQP at
+/// N0). A row that holds on the whole region needs nothing more; the rest
+/// are maximised over the joint set of (x in the region, inputs feasible
+/// for `x0` from x), inputs scaled by `u_max` so both parts are O(1): one
+/// LP per region and row, with no pairing of regions.
+fn escaping(model: &dyn Model, e: &Empc, o_inf: &Polytope, x0: &Mpqp, u_max: f64) -> Result<usize> {
     let n = model.order();
     let nn = e.settings().horizon;
     let (g, h) = model.discretize()?;
@@ -55,19 +61,39 @@ fn escaping(model: &dyn Model, e: &Empc, o_inf: &crate::geometry::Polytope, x0: 
         gamma.set_column(j, &(&gn * &h).column(0));
         gn = &g * &gn;
     }
+    let (_, _, _, a, b, b_th) = x0.data();
+    let (nz, box_rows) = (a.ncols(), x0.theta().rows());
+    let mut ja = DMatrix::zeros(a.nrows() + box_rows, n + nz);
+    ja.view_mut((0, 0), (a.nrows(), n)).copy_from(&(-b_th));
+    ja.view_mut((0, n), (a.nrows(), nz)).copy_from(&(a * u_max));
+    ja.view_mut((a.nrows(), 0), (box_rows, n)).copy_from(x0.theta().a());
+    let jb = DVector::from_iterator(ja.nrows(), b.iter().chain(x0.theta().b().iter()).copied());
+    let joint = Polytope::new(ja, jb)?;
     let mut count = 0;
     for r in &e.solution().regions {
         let lin = &gn + &gamma * &r.k_th;
         let off = &gamma * &r.k_0;
-        let leaves = x0.solution().regions.iter().any(|q| {
-            (0..o_inf.rows()).any(|i| {
+        let rows: Vec<(Vec<f64>, f64)> = (0..o_inf.rows())
+            .map(|i| {
                 let t = o_inf.a().row(i);
-                let c: Vec<f64> = (t * &lin).iter().copied().collect();
-                let bound = o_inf.b()[i] - (t * &off)[0];
-                max_over(&[&r.polytope, &q.polytope], &c, r.centre.as_slice()).is_some_and(|v| !(v <= bound + 1e-9))
+                ((t * &lin).iter().copied().collect(), o_inf.b()[i] - (t * &off)[0])
             })
-        });
-        count += usize::from(leaves);
+            .collect();
+        let cs: Vec<Vec<f64>> = rows.iter().map(|r| r.0.clone()).collect();
+        let alone = max_each(&[&r.polytope], &cs, r.centre.as_slice()).unwrap_or_else(|| vec![f64::NEG_INFINITY; cs.len()]);
+        let open: Vec<usize> = (0..rows.len()).filter(|&i| !(alone[i] <= rows[i].1 + 1e-9)).collect();
+        if open.is_empty() {
+            continue;
+        }
+        let mut la = DMatrix::zeros(r.polytope.rows(), n + nz);
+        la.view_mut((0, 0), (r.polytope.rows(), n)).copy_from(r.polytope.a());
+        let lifted = Polytope::new(la, r.polytope.b().clone())?;
+        let lift = |c: &[f64]| c.iter().copied().chain(std::iter::repeat_n(0.0, nz)).collect::<Vec<f64>>();
+        let near = lift(r.centre.as_slice());
+        let cs: Vec<Vec<f64>> = open.iter().map(|&i| lift(&rows[i].0)).collect();
+        if let Some(v) = max_each(&[&lifted, &joint], &cs, &near) {
+            count += usize::from(open.iter().zip(&v).any(|(&i, v)| !(*v <= rows[i].1 + 1e-9)));
+        }
     }
     Ok(count)
 }
@@ -90,7 +116,7 @@ pub fn design_itoc(model: &dyn Model, settings: &EmpcSettings, max_horizon: usiz
         if let Some(why) = &e.solution().report.partial {
             return Ok(Itoc { empc: e.clone(), tried, partial: Some(format!("the mpQP at N = {} is partial: {why}", s.horizon)) });
         }
-        let bad = escaping(model, &e, &o_inf, &x0)?;
+        let bad = escaping(model, &e, &o_inf, &x0.condensed().problem, model.params().u_max)?;
         tried.push((s.horizon, e.solution().regions.len(), bad));
         if bad == 0 {
             return Ok(Itoc { empc: e, tried, partial: None });
