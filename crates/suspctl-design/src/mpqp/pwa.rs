@@ -90,9 +90,24 @@ impl Pwa {
 
     /// Pairs of regions sharing a facet: rows `(a, b)` and `(-a, -b)` equal
     /// to 1e-7 (compared after rounding, so a pair may be missed at a
-    /// rounding boundary; that only leaves a merge undone).
+    /// rounding boundary; that only leaves a merge undone), with bounding
+    /// boxes that touch (1e-7): a plane shared by k regions a side, far
+    /// apart, would otherwise give k^2 pairs (6.5 GB on B4-N15-T1).
     pub fn neighbours(&self) -> Vec<BTreeSet<usize>> {
         let key = |a: &[f64], b: f64, sign: f64| -> Vec<i64> { a.iter().chain([b].iter()).map(|v| (sign * v * 1e7).round() as i64).collect() };
+        let boxes: Vec<Option<(Vec<f64>, Vec<f64>)>> = self
+            .pieces
+            .iter()
+            .map(|p| {
+                let c = Cell::of(p);
+                bounding_box(&c.rows, &c.rhs, &(0..c.rhs.len()).collect::<Vec<_>>(), &c.centre)
+            })
+            .collect();
+        // An unbounded region (no box) touches everything.
+        let touch = |i: usize, j: usize| match (&boxes[i], &boxes[j]) {
+            (Some((li, hi)), Some((lj, hj))) => li.iter().zip(hi).zip(lj.iter().zip(hj)).all(|((li, hi), (lj, hj))| *li <= hj + 1e-7 && *lj <= hi + 1e-7),
+            _ => true,
+        };
         let mut by_row: HashMap<Vec<i64>, Vec<usize>> = HashMap::new();
         for (i, p) in self.pieces.iter().enumerate() {
             for r in 0..p.polytope.rows() {
@@ -105,7 +120,7 @@ impl Pwa {
             for r in 0..p.polytope.rows() {
                 let a: Vec<f64> = p.polytope.a().row(r).iter().copied().collect();
                 for &j in by_row.get(&key(&a, p.polytope.b()[r], -1.0)).into_iter().flatten() {
-                    if j != i {
+                    if j != i && touch(i, j) {
                         out[i].insert(j);
                     }
                 }
