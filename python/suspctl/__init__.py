@@ -37,7 +37,7 @@ from ._suspctl import (
     place,
 )
 from ._design import design_dvsc, design_ogs, search_r1
-from ._empc import design_empc, progress_bar, solve_mpqp
+from ._empc import design_empc, design_itoc, progress_bar, solve_mpqp
 from ._sim import MODES, Simulation, simulate
 from ._tables import load_table, simulate_table
 
@@ -65,6 +65,7 @@ __all__ = [
     "damper_force",
     "design_dvsc",
     "design_empc",
+    "design_itoc",
     "design_ogs",
     "dlqr",
     "dlyap",

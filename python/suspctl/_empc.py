@@ -111,6 +111,58 @@ def design_empc(
     return _suspctl.design_empc(model, N, Q, R, terminal, state_box, max_regions, max_time, threads, _resolve(progress))
 
 
+def design_itoc(
+    model: Model,
+    N0: int = 10,
+    max_horizon: int = 30,
+    Q: Optional[npt.ArrayLike] = None,
+    R: Optional[float] = None,
+    state_box: Optional[npt.ArrayLike] = None,
+    max_time: Optional[float] = None,
+    threads: int = 1,
+    progress: Any = True,
+) -> "_suspctl.EmpcController":
+    """Design the constrained infinite-horizon LQR (ITOC) explicitly.
+
+    Over ``X0``, the states of the state box that reach the LQR maximal
+    admissible set ``O_inf`` within ``N0`` steps, the finite-horizon problem
+    with the DARE terminal cost and no terminal constraint is solved for
+    N = N0, N0 + 1, ... until on every region the optimal ``x_N`` stays in
+    ``O_inf``: there the finite solution is the infinite-horizon one
+    (Chmielewski & Manousiouthakis 1996; Grieder et al. 2004).
+
+    Parameters
+    ----------
+    model : QuarterCar4 or QuarterCar2
+    N0 : int
+        Starting horizon, samples; also defines ``X0``.
+    max_horizon : int
+        Largest horizon tried, samples; reaching it marks the result partial.
+    Q, R, state_box
+        As in ``design_empc``.
+    max_time : float, optional
+        Bound on each mpQP, s; an mpQP that hits it makes the result partial.
+    threads, progress
+        As in ``design_empc``.
+
+    Returns
+    -------
+    EmpcController
+        The controller at the horizon that sufficed; ``report["horizon"]``
+        is that horizon, ``report["itoc_tried"]`` lists ``(N, regions,
+        regions whose x_N can leave O_inf)`` per horizon, and
+        ``report["partial"]`` says why when no horizon up to
+        ``max_horizon`` sufficed.
+
+    Examples
+    --------
+    >>> it = suspctl.design_itoc(suspctl.QuarterCar2(), N0=10)
+    >>> it.report["horizon"], it.report["partial"]
+    (12, None)
+    """
+    return _suspctl.design_itoc(model, N0, max_horizon, Q, R, state_box, max_time, threads, _resolve(progress))
+
+
 def solve_mpqp(
     H: npt.ArrayLike,
     f: npt.ArrayLike,
@@ -164,4 +216,4 @@ def solve_mpqp(
     return _suspctl.solve_mpqp(H, f, F, A, b, B, th_box, max_regions, max_time, threads, _resolve(progress))
 
 
-__all__: Tuple[str, ...] = ("design_empc", "solve_mpqp", "progress_bar")
+__all__: Tuple[str, ...] = ("design_empc", "design_itoc", "solve_mpqp", "progress_bar")

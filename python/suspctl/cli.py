@@ -10,6 +10,7 @@ from typing import Any, Optional, Sequence
 import numpy as np
 
 from . import ClippedLqr, Passive, QuarterCar2, QuarterCar4, design_dvsc, design_ogs, simulate
+from ._report_empc import FULL, QUICK, empc_report, table, timed
 from ._sim import Simulation
 from .plots import plot_partition, plot_time
 
@@ -41,14 +42,21 @@ def summarize(sim: Simulation, order: int, u_max: float) -> dict:
     }
 
 
-def reproduce(out: Path) -> Path:
-    """Simulate the paper's cases and write PNG plots and ``summary.md`` to ``out``."""
+def reproduce(out: Path, quick: bool = False) -> Path:
+    """Simulate and design the paper's cases; write PNG plots and ``summary.md`` to ``out``.
+
+    ``quick`` designs the explicit MPC at smaller horizons (the same report in under two minutes).
+    """
     out.mkdir(parents=True, exist_ok=True)
-    rows, designs = [], []
+    rows, designs, classical = [], [], {}
     for model in (QuarterCar2(), QuarterCar4()):
         n = model.order
-        ogs = design_ogs(model)
-        dvsc = {t: design_dvsc(model, time=t) for t in ("continuous", "discrete")}
+        ogs, ogs_s = timed(lambda: design_ogs(model))
+        dvsc_s = {}
+        dvsc = {}
+        for t in ("continuous", "discrete"):
+            dvsc[t], dvsc_s[t] = timed(lambda: design_dvsc(model, time=t))
+        classical[n] = {"OGS": (ogs, ogs_s), "dVSC": (dvsc["continuous"], dvsc_s["continuous"])}
         laws = {
             "passive": Passive(PASSIVE_F),
             "clipped LQR": ClippedLqr.design(model, LQR_RHO * Q_SHAPE[n], 1.0),
@@ -66,8 +74,9 @@ def reproduce(out: Path) -> Path:
                 cut = " (cut x3 = x4 = 0)" if n == 4 else ""
                 plot_partition(law, n, f"{name} regions, order {n}{cut}", out / f"{slug}_partition.png", runs["active"].x)
         designs.append(design_section(n, ogs, dvsc))
+    empc = empc_report(out, classical, QUICK if quick else FULL, STEPS, summarize)
     path = out / "summary.md"
-    path.write_text(markdown_table(rows) + "\n".join(designs))
+    path.write_text(markdown_table(rows) + "\n".join(designs) + empc)
     return path
 
 
@@ -103,31 +112,27 @@ def design_section(n: int, ogs: Any, dvsc: dict) -> str:
 
 def markdown_table(rows: list) -> str:
     """Rows of equal keys as a Markdown table."""
-    keys = list(rows[0])
-    fmt = lambda v: f"{v:.4g}" if isinstance(v, float) else str(v)  # noqa: E731
-    lines = [
-        "# suspctl reproduce\n",
+    return (
+        "# suspctl reproduce\n\n"
         f"Paper initial states, {STEPS} samples of 0.01 s. Passive f = {PASSIVE_F} N s/m; "
-        f"clipped LQR: Q = {LQR_RHO:g} * Q_shape, R = 1. 'settle 1 mm' is inf when the body never stays within 1 mm.\n",
-        "| " + " | ".join(keys) + " |",
-        "|" + "---|" * len(keys),
-    ]
-    lines += ["| " + " | ".join(fmt(r[k]) for k in keys) + " |" for r in rows]
-    return "\n".join(lines) + "\n"
+        f"clipped LQR: Q = {LQR_RHO:g} * Q_shape, R = 1. 'settle 1 mm' is inf when the body never stays within 1 mm.\n\n"
+        + table(rows)
+    )
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Entry point of the ``suspctl`` command."""
     parser = argparse.ArgumentParser(prog="suspctl", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    rep = sub.add_parser("reproduce", help="simulate the paper's cases and write plots and a summary table")
+    rep = sub.add_parser("reproduce", help="design and simulate the paper's cases; write plots and a summary")
     rep.add_argument("--out", type=Path, default=Path("report"), help="output directory (default: report)")
+    rep.add_argument("--quick", action="store_true", help="explicit MPC at smaller horizons (under two minutes)")
     args = parser.parse_args(argv)
     import matplotlib
 
     matplotlib.use("Agg")  # the command writes files; it needs no display
     if args.command == "reproduce":
-        path = reproduce(args.out)
+        path = reproduce(args.out, args.quick)
         print(f"wrote {path} and plots to {args.out}")
     return 0
 

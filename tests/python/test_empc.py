@@ -99,3 +99,70 @@ def test_partition_plot_of_the_4th_order_cut(tmp_path):
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     polygons = [e.cut_vertices(i, [(2, 0.0), (3, 0.0)]) for i in range(1, len(e.regions) + 1)]
     assert sum(len(p) >= 3 for p in polygons) >= 10
+
+
+def test_cuts_cover_exactly_the_states_the_partition_covers():
+    # Independent of the cut code: grid points of the plane x3 = x4 = 0 inside
+    # some drawn polygon (matplotlib's point-in-polygon) are the points the
+    # partition covers; B4-N10-T1 once made a cut stop with an LP error.
+    from matplotlib.path import Path
+
+    e = suspctl.design_empc(suspctl.QuarterCar4(), 5, terminal="lqr_invariant", progress=False)
+    cut = [(2, 0.0), (3, 0.0)]
+    paths = [Path(v) for v in (e.cut_vertices(i, cut) for i in range(1, len(e.regions) + 1)) if len(v) >= 3]
+    assert paths
+    lo, hi = np.min([p.vertices.min(0) for p in paths], 0), np.max([p.vertices.max(0) for p in paths], 0)
+    g = np.stack(np.meshgrid(np.linspace(lo[0], hi[0], 41), np.linspace(lo[1], hi[1], 37)), -1).reshape(-1, 2)
+    drawn = np.any([p.contains_points(g, radius=-1e-9) for p in paths], 0)
+    covered = np.array([e.evaluate([x, y, 0.0, 0.0])[1] > 0 for x, y in g])
+    # Points on a drawn edge may fall either way; none deep inside may differ.
+    edge = np.any([p.contains_points(g, radius=1e-6) != p.contains_points(g, radius=-1e-6) for p in paths], 0)
+    assert drawn.sum() > 50
+    assert np.all(drawn[~edge] == covered[~edge])
+
+
+def test_feasible_samples_admit_an_input_sequence_by_lp():
+    from scipy.optimize import linprog
+
+    e = suspctl.design_empc(CAR2, 10, terminal="lqr_invariant", progress=False)
+    p = e.problem
+    xs = e.sample_feasible(200, seed=3)
+    assert xs.shape == (200, 2) and len({tuple(x) for x in xs}) == 200
+    for x in xs[::10]:
+        lp = linprog(np.zeros(p["A"].shape[1]), A_ub=p["A"], b_ub=np.asarray(p["b"]) + p["B"] @ x, bounds=(None, None))
+        assert lp.status == 0, x
+        assert np.all(p["theta_A"] @ x <= np.asarray(p["theta_b"]) + 1e-12)
+    assert all(e.evaluate(x)[1] > 0 for x in xs)
+
+
+def test_merging_keeps_the_law_and_reports_counts():
+    e = suspctl.design_empc(suspctl.QuarterCar4(), 5, progress=False)
+    m = e.merge
+    assert m["regions_before"] == e.report["regions"] >= m["regions_after"] > 0
+    t = suspctl.load_table(e.to_bytes("f64"))
+    assert t.header["regions"] == m["regions_after"] == e.online["regions_after"]
+    u_max = e.report["u_max"]
+    for x in e.sample_feasible(500, seed=5):
+        assert abs(t.evaluate(x)[0] - e.evaluate(x)[0]) <= 1e-9 * u_max
+
+
+def test_itoc_reports_its_horizon_and_a_partial_result():
+    it = suspctl.design_itoc(CAR2, N0=10, progress=False)
+    r = it.report
+    assert r["partial"] is None and r["terminal"] == "none"
+    assert r["itoc_tried"][-1][0] == r["horizon"] and r["itoc_tried"][-1][2] == 0
+    assert all(esc > 0 for _, _, esc in r["itoc_tried"][:-1])
+    short = suspctl.design_itoc(CAR2, N0=10, max_horizon=10, progress=False)
+    assert short.report["horizon"] == 10 and "max_horizon" in short.report["partial"]
+    with pytest.raises(suspctl.InvalidInputError, match="max_horizon"):
+        suspctl.design_itoc(CAR2, N0=10, max_horizon=5)
+
+
+def test_table_latency_is_measured_and_checks_its_input(empc2):
+    t = suspctl.load_table(empc2.to_bytes("f32"))
+    ns = t.latency(empc2.sample_feasible(100, seed=1), repeats=3)
+    assert np.isfinite(ns) and ns > 0
+    with pytest.raises(suspctl.InvalidInputError, match="X"):
+        t.latency(np.zeros((0, 2)))
+    with pytest.raises(suspctl.InvalidInputError, match="X"):
+        t.latency(np.zeros((3, 3)))

@@ -46,7 +46,8 @@ def test_docstring_examples_run():
     import doctest
 
     for name in ("c2d", "dlqr", "lyap", "dlyap", "place", "damper_coefficient", "simulate", "simulate_table",
-                 "load_table", "design_ogs", "design_dvsc", "QuarterCar4", "QuarterCar2", "Passive", "ClippedLqr"):
+                 "load_table", "design_ogs", "design_dvsc", "design_empc", "design_itoc", "solve_mpqp",
+                 "QuarterCar4", "QuarterCar2", "Passive", "ClippedLqr"):
         obj = getattr(suspctl, name)
         parser = doctest.DocTestParser()
         test = parser.get_doctest(inspect.getdoc(obj), {"suspctl": suspctl}, name, None, 0)
@@ -54,17 +55,22 @@ def test_docstring_examples_run():
         assert result.failed == 0, name
 
 
-def test_reproduce_writes_plots_and_table(tmp_path):
+def test_reproduce_quick_writes_plots_and_tables(tmp_path):
     out = tmp_path / "report"
-    subprocess.run([sys.executable, "-m", "suspctl.cli", "reproduce", "--out", str(out)], check=True)
+    subprocess.run([sys.executable, "-m", "suspctl.cli", "reproduce", "--quick", "--out", str(out)], check=True)
     pngs = sorted(p.name for p in out.glob("*.png"))
-    assert len(pngs) == 2 * 5 + 2 * 3, pngs  # time plots per model and law, partitions
+    # Time plots per model and law, OGS/dVSC partitions, eMPC partitions (1 + 4), ITOC (2), Figs. 7-9.
+    assert len(pngs) == 2 * 5 + 2 * 3 + 5 + 2 + 3, pngs
     for p in out.glob("*.png"):
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     table = (out / "summary.md").read_text()
-    assert table.count("\n| order") == 20  # 2 models x 5 laws x 2 modes
+    assert table.count("\n| order") == 20 + 5 + 2 + 6  # laws x modes; eMPC designs; ITOC; comparison
     assert "UNSTABLE" in table and "Order 4: designs" in table
     assert "semiactive" in table and "clipped LQR" in table
+    assert "## Comparison of the three methods" in table and "| lqr_invariant |" in table
+    growth = table[table.index("## Feasible-set growth"):]
+    assert "| lqr_invariant | 2000 | 0 |" in growth  # the terminal set never loses a state
+    assert table.count("PARTIAL") == 0
 
 
 def test_stubs_match_the_native_signatures():

@@ -99,6 +99,8 @@ pub struct PyEmpc {
     model: ModelArc,
     /// The on-line form, built on first use (merging and the tree take a while).
     online: std::sync::OnceLock<empc::EmpcTables>,
+    /// For an ITOC design: horizons tried and why it is partial, if it is.
+    itoc: Option<(Vec<(usize, usize, usize)>, Option<String>)>,
 }
 
 impl PyEmpc {
@@ -148,6 +150,13 @@ impl PyEmpc {
         d.set_item("terminal_rows", self.inner.condensed().terminal_rows)?;
         d.set_item("constraints", self.inner.condensed().problem.constraints())?;
         d.set_item("u_max", self.inner.u_max())?;
+        if let Some((tried, partial)) = &self.itoc {
+            let rows: Vec<(usize, usize, usize)> = tried.clone();
+            d.set_item("itoc_tried", rows)?;
+            if partial.is_some() {
+                d.set_item("partial", partial.clone())?;
+            }
+        }
         Ok(d)
     }
     /// The condensed mpQP as a dict ``H, f, F, A, b, B`` (``min 1/2 z'Hz +
@@ -178,6 +187,28 @@ impl PyEmpc {
         d.set_item("max_error", v.max_error)?;
         d.set_item("uncovered", v.uncovered)?;
         d.set_item("conflicts", v.conflicts)?;
+        Ok(d)
+    }
+    /// ``count`` seeded states inside the feasible set as a (count, n) array
+    /// (m, m/s): hit-and-run in the joint polytope of states and input
+    /// sequences, so uniform there however small the set is in the box.
+    #[pyo3(signature = (count, seed=1))]
+    fn sample_feasible<'py>(&self, py: Python<'py>, count: usize, seed: u64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let xs = py.detach(|| mpqp::sample_feasible(&self.inner.condensed().problem, count, seed)).map_err(py_err)?;
+        Ok(rows_to_numpy(py, &xs.iter().map(|x| x.iter().copied().collect()).collect::<Vec<Vec<f64>>>()))
+    }
+    /// Merging alone (no search tree, so fast on the largest partitions):
+    /// ``regions_before``, ``regions_after`` and ``seconds``.
+    #[getter]
+    fn merge<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let r = match self.online.get() {
+            Some(t) => t.merge.clone(),
+            None => py.detach(|| self.inner.merged()).map_err(py_err)?.1,
+        };
+        let d = PyDict::new(py);
+        d.set_item("regions_before", r.before)?;
+        d.set_item("regions_after", r.after)?;
+        d.set_item("seconds", r.seconds)?;
         Ok(d)
     }
     /// The on-line form: ``regions_before``/``regions_after`` merging,
@@ -222,6 +253,23 @@ impl PyEmpc {
     }
 }
 
+/// The benchmark settings with the caller's overrides.
+fn empc_settings(model: &dyn suspctl_design::Model, n: usize, terminal: Terminal, q: Option<&Bound<'_, PyAny>>, r: Option<f64>, state_box: Option<&Bound<'_, PyAny>>, mpqp: mpqp::Settings) -> PyResult<EmpcSettings> {
+    let mut s = EmpcSettings::benchmark(model, n, terminal);
+    if let Some(q) = q {
+        s.q = matrix("Q", q)?;
+    }
+    if let Some(r) = r {
+        s.r = r;
+    }
+    if let Some(b) = state_box {
+        let v = vector("state_box", b)?;
+        s.state_box = if v.len() == 1 { vec![v[0]; model.order()] } else { v };
+    }
+    s.mpqp = mpqp;
+    Ok(s)
+}
+
 /// Designs explicit MPC (see the Python wrapper ``suspctl.design_empc``).
 #[pyfunction]
 #[pyo3(signature = (model, N, Q=None, R=None, terminal="none", state_box=None, max_regions=None, max_time=None, threads=1, progress=None))]
@@ -240,21 +288,33 @@ pub fn design_empc(
     progress: Option<Py<PyAny>>,
 ) -> PyResult<PyEmpc> {
     let model = extract_model(model)?;
-    let mut s = EmpcSettings::benchmark(model.as_ref(), N, Terminal::from_name(terminal).map_err(py_err)?);
-    if let Some(q) = Q {
-        s.q = matrix("Q", q)?;
-    }
-    if let Some(r) = R {
-        s.r = r;
-    }
-    if let Some(b) = state_box {
-        let v = vector("state_box", b)?;
-        s.state_box = if v.len() == 1 { vec![v[0]; model.order()] } else { v };
-    }
-    s.mpqp = settings(max_regions, max_time, threads)?;
+    let s = empc_settings(model.as_ref(), N, Terminal::from_name(terminal).map_err(py_err)?, Q, R, state_box, settings(max_regions, max_time, threads)?)?;
     let mut cb = reporter(progress);
     let inner = py.detach(|| empc::design_empc(model.as_ref(), &s, &mut cb)).map_err(py_err)?;
-    Ok(PyEmpc { inner, model, online: std::sync::OnceLock::new() })
+    Ok(PyEmpc { inner, model, online: std::sync::OnceLock::new(), itoc: None })
+}
+
+/// Designs the infinite-horizon controller (see ``suspctl.design_itoc``).
+#[pyfunction]
+#[pyo3(signature = (model, N0=10, max_horizon=30, Q=None, R=None, state_box=None, max_time=None, threads=1, progress=None))]
+#[allow(non_snake_case, clippy::too_many_arguments)]
+pub fn design_itoc(
+    py: Python<'_>,
+    model: &Bound<'_, PyAny>,
+    N0: usize,
+    max_horizon: usize,
+    Q: Option<&Bound<'_, PyAny>>,
+    R: Option<f64>,
+    state_box: Option<&Bound<'_, PyAny>>,
+    max_time: Option<f64>,
+    threads: usize,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<PyEmpc> {
+    let model = extract_model(model)?;
+    let s = empc_settings(model.as_ref(), N0, Terminal::None, Q, R, state_box, settings(None, max_time, threads)?)?;
+    let mut cb = reporter(progress);
+    let it = py.detach(|| empc::design_itoc(model.as_ref(), &s, max_horizon, &mut cb)).map_err(py_err)?;
+    Ok(PyEmpc { inner: it.empc, model, online: std::sync::OnceLock::new(), itoc: Some((it.tried, it.partial)) })
 }
 
 /// The explicit solution of an mpQP (see ``suspctl.solve_mpqp``).
@@ -332,6 +392,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyEmpc>()?;
     m.add_class::<PyMpqp>()?;
     m.add_function(wrap_pyfunction!(design_empc, m)?)?;
+    m.add_function(wrap_pyfunction!(design_itoc, m)?)?;
     m.add_function(wrap_pyfunction!(solve_mpqp, m)?)?;
     Ok(())
 }

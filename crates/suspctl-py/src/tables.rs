@@ -155,6 +155,27 @@ impl PyTable {
         )?;
         e.map_err(|e| InvalidInputError::new_err(format!("x: {e}")))
     }
+    /// Median time of one law lookup (``evaluate``) over the rows of ``X``,
+    /// ns: ``repeats`` timed passes over every row in Rust (no Python in the
+    /// loop), the median pass divided by the row count. Indicative; the
+    /// criterion benchmarks give the project's latency figures.
+    #[pyo3(signature = (X, repeats=21))]
+    #[allow(non_snake_case)]
+    fn latency(&self, py: Python<'_>, X: &Bound<'_, PyAny>, repeats: usize) -> PyResult<f64> {
+        let xs = matrix("X", X)?;
+        if xs.nrows() == 0 || repeats == 0 {
+            return Err(InvalidInputError::new_err("latency needs at least one state (a row of X) and repeats >= 1"));
+        }
+        let rows: Vec<Vec<f64>> = xs.row_iter().map(|r| r.iter().copied().collect()).collect();
+        let narrow: Vec<Vec<f32>> = rows.iter().map(|r| r.iter().map(|&v| v as f32).collect()).collect();
+        let passes = self.with(
+            |c| py.detach(|| time_passes(repeats, || narrow.iter().try_fold(0, |n, x| c.law().evaluate(x).map(|e| n + e.region)))),
+            |c| py.detach(|| time_passes(repeats, || rows.iter().try_fold(0, |n, x| c.law().evaluate(x).map(|e| n + e.region)))),
+        )?;
+        let mut ns = passes.map_err(|e| InvalidInputError::new_err(format!("X: {e}")))?;
+        ns.sort_by(f64::total_cmp);
+        Ok(ns[ns.len() / 2] / rows.len() as f64)
+    }
     /// Header fields: dtype, law, order, mode, regions, rows, nested,
     /// tree_nodes, tree_leaves, bytes.
     #[getter]
@@ -213,4 +234,15 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(load_table, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_table, m)?)?;
     Ok(())
+}
+
+/// Wall time of each of `repeats` runs of `pass`, ns; the first error ends it.
+fn time_passes<E>(repeats: usize, pass: impl Fn() -> Result<usize, E>) -> Result<Vec<f64>, E> {
+    (0..repeats)
+        .map(|_| {
+            let t = std::time::Instant::now();
+            std::hint::black_box(pass()?);
+            Ok(t.elapsed().as_nanos() as f64)
+        })
+        .collect()
 }

@@ -1,0 +1,186 @@
+"""The explicit-MPC part of ``suspctl reproduce`` (paper §6): the partitions
+(Figs. 2-5), merging, the feasible-set growth check, the ITOC, the
+trajectories of OGS, dVSC and eMPC (Figs. 7-9) and a comparison table of
+the three methods."""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from time import perf_counter
+from typing import Any, Callable, Dict, List, Tuple
+
+import numpy as np
+
+from . import QuarterCar2, QuarterCar4, design_empc, design_itoc, load_table, simulate
+from .plots import plot_regions, plot_time
+
+#: The paper's cut through the 4th-order partitions (Figs. 2, 3, 5).
+CUT = [(2, 0.0), (3, 0.0)]
+TERMINALS = ("none", "lqr_invariant")
+
+
+@dataclass(frozen=True)
+class Plan:
+    """Horizons (samples) the eMPC report designs; the quick plan takes smaller ones."""
+
+    #: 2nd-order FTOC with terminal lqr_invariant (the paper's Fig. 4c: N = 10).
+    order2: int
+    #: 4th-order FTOC horizons (short, long), both terminal options (Fig. 2: 10, 15).
+    order4: Tuple[int, int]
+    #: Starting horizon of the ITOC per model order (its X0 is the lqr_invariant set there).
+    itoc: Dict[int, int]
+    #: Largest ITOC horizon tried before the result is reported partial.
+    itoc_max: int
+    #: Seeded feasible states for the growth check and the latency.
+    samples: int
+
+
+FULL = Plan(order2=10, order4=(10, 15), itoc={2: 10, 4: 10}, itoc_max=40, samples=10_000)
+QUICK = Plan(order2=5, order4=(3, 5), itoc={2: 10, 4: 3}, itoc_max=40, samples=2_000)
+
+
+def say(text: str) -> None:
+    """One progress line on stderr (the report's long steps)."""
+    print(text, file=sys.stderr, flush=True)
+
+
+def timed(fn: Callable[[], Any]) -> Tuple[Any, float]:
+    """``fn()`` and its wall time, s."""
+    t = perf_counter()
+    value = fn()
+    return value, perf_counter() - t
+
+
+def lost(short: Any, long: Any, samples: int) -> Tuple[int, int]:
+    """Seeded states feasible for ``short`` and outside ``long``'s partition."""
+    xs = short.sample_feasible(samples, seed=2026)
+    return len(xs), sum(long.evaluate(x)[1] == 0 for x in xs)
+
+
+def latency_ns(ctrl: Any, states: np.ndarray) -> Tuple[float, int]:
+    """Median lookup time of the f32 table over ``states`` (ns) and the table's bytes."""
+    table = load_table(ctrl.to_bytes("f32"))
+    return table.latency(states), len(table.to_bytes())
+
+
+def empc_report(out: Path, classical: Dict[int, Dict[str, Tuple[Any, float]]], plan: Plan, steps: int, summarize: Callable) -> str:
+    """Design, plot and compare; returns the report's Markdown section.
+
+    ``classical[order]`` maps "OGS" and "dVSC" to (controller, design s).
+    """
+    lines = ["\n# Explicit MPC (paper §6)\n"]
+    designs: List[Dict[str, Any]] = []
+
+    def design(model: Any, N: int, terminal: str) -> Any:
+        say(f"eMPC: order {model.order}, N = {N}, terminal {terminal} ...")
+        e, s = timed(lambda: design_empc(model, N, terminal=terminal))
+        m = e.merge
+        designs.append({"model": f"order {model.order}", "N": N, "terminal": terminal, "regions": e.report["regions"],
+                        "merged": m["regions_after"], "design s": s, "merge s": m["seconds"], "partial": e.report["partial"] or "-"})
+        return e
+
+    # 2nd order: FTOC (Fig. 4c) and ITOC.
+    car2, car4 = QuarterCar2(), QuarterCar4()
+    e2 = design(car2, plan.order2, "lqr_invariant")
+    sim2 = simulate(car2, e2, car2.x0, steps, "active")
+    plot_regions(e2, None, f"order 2, FTOC N = {plan.order2}, lqr_invariant: {e2.report['regions']} regions",
+                 out / "empc_order2_partition.png", sim2.x)
+    itoc = {}
+    for model in (car2, car4):
+        n0 = plan.itoc[model.order]
+        say(f"ITOC: order {model.order} from N0 = {n0} (up to {plan.itoc_max}) ...")
+        it, s = timed(lambda: design_itoc(model, N0=n0, max_horizon=plan.itoc_max, max_time=600.0))
+        itoc[model.order] = (it, s)
+    # 4th order: FTOC at two horizons, both terminal options (Fig. 2), and the growth check.
+    e4 = {(N, t): design(car4, N, t) for t in TERMINALS for N in plan.order4}
+    for k, ((N, t), e) in enumerate(e4.items()):
+        plot_regions(e, CUT, f"order 4, FTOC N = {N}, {t}: {e.report['regions']} regions, cut x3 = x4 = 0",
+                     out / f"empc_order4_N{N}_{t}.png")
+    for order, (it, _) in itoc.items():
+        r = it.report
+        plot_regions(it, CUT if order == 4 else None,
+                     f"ITOC, order {order}: N = {r['horizon']}, {r['regions']} regions" + (" (PARTIAL)" if r["partial"] else ""),
+                     out / f"itoc_order{order}.png")
+
+    lines += ["## Partitions, merging and offline time\n",
+              "Regions of the exact partition, regions after merging neighbours with the same law "
+              "(u unchanged), and the design time on this machine. Figures: `empc_order2_partition.png` "
+              "(Fig. 4c), `empc_order4_N*_*.png` (Fig. 2, cut at x3 = x4 = 0), `itoc_order*.png` (Fig. 3).\n",
+              table(designs)]
+
+    lines += ["## Feasible-set growth (§6.1)\n",
+              f"{plan.samples} seeded states feasible at the shorter horizon, checked at the longer one. With the "
+              "lqr_invariant terminal set the feasible set can only grow with N (none may be lost); without it, it "
+              "shrinks towards the controllable set from the outside (the paper's Fig. 2a-b).\n",
+              "| terminal | feasible at N = %d | not feasible at N = %d |" % plan.order4, "|---|---|---|"]
+    for t in TERMINALS:
+        n, k = lost(e4[(plan.order4[0], t)], e4[(plan.order4[1], t)], plan.samples)
+        lines.append(f"| {t} | {n} | {k} |")
+
+    lines += ["\n## Infinite horizon (ITOC)\n",
+              "Horizons grow from N0 until on every region the optimal x_N stays in the LQR maximal "
+              "admissible set, over X0 = the lqr_invariant feasible set at N0 "
+              f"(N0 = {plan.itoc[2]} for order 2, {plan.itoc[4]} for order 4). The controller is the FTOC "
+              "without terminal set at that horizon; it is the infinite-horizon one on X0.\n",
+              "| model | horizon | regions | tried (N, regions, escaping) | design s | partial |", "|---|---|---|---|---|---|"]
+    for order, (it, s) in itoc.items():
+        r = it.report
+        tried = ", ".join(f"({a}, {b}, {c})" for a, b, c in r["itoc_tried"])
+        lines.append(f"| order {order} | {r['horizon']} | {r['regions']} | {tried} | {s:.1f} | {r['partial'] or '-'} |")
+    # The ITOC law is the infinite-horizon one on X0: 5 more steps change no move.
+    it2 = itoc[2][0]
+    h = it2.report["horizon"]
+    longer = design_empc(car2, h + 5, progress=False)
+    xs = design_empc(car2, plan.itoc[2], terminal="lqr_invariant", progress=False).sample_feasible(plan.samples, seed=7)
+    gap = max(abs(it2.evaluate(x)[0] - longer.evaluate(x)[0]) for x in xs)
+    lines.append(f"\nOrder 2: at {len(xs)} seeded states of X0 the ITOC law (N = {h}) and the FTOC law at N = {h + 5} "
+                 f"differ by at most {gap:.2e} N (u_max = {it2.report['u_max']:g} N).\n")
+
+    # Trajectories (Figs. 7-9) and the comparison of the three methods.
+    e4_run = e4[(plan.order4[0], "lqr_invariant")]
+    name4 = f"eMPC N = {plan.order4[0]}, lqr_invariant"
+    runs = {}
+    for order, model, e in ((2, car2, e2), (4, car4, e4_run)):
+        laws = {"OGS": classical[order]["OGS"][0], "dVSC": classical[order]["dVSC"][0], "eMPC": e}
+        runs[order] = {(law, mode): simulate(model, c, model.x0, steps, mode) for law, c in laws.items() for mode in ("active", "semiactive")}
+    r2, r4 = runs[2], runs[4]
+    plot_time({law: r2[(law, "active")] for law in ("OGS", "dVSC", "eMPC")}, 2,
+              f"Fig. 7: active suspension, order 2, x0 = {car2.x0}", out / "fig7_order2_active.png")
+    for fig, other in ((8, "OGS"), (9, "dVSC")):
+        plot_time({f"{law} {mode}": r4[(law, mode)] for law in (other, "eMPC") for mode in ("active", "semiactive")}, 4,
+                  f"Fig. {fig}: order 4, {other} and {name4}, x0 = {car4.x0}", out / f"fig{fig}_order4_{other.lower()}_empc.png")
+
+    rows = []
+    for order, model, e in ((2, car2, e2), (4, car4, e4_run)):
+        states = e.sample_feasible(plan.samples, seed=11)
+        entries = [("OGS", *classical[order]["OGS"]), ("dVSC", *classical[order]["dVSC"]),
+                   (f"eMPC N = {e.report['horizon']}", e, designs_time(designs, order, e))]
+        for name, ctrl, secs in entries:
+            ns, size = latency_ns(ctrl, states)
+            regions = e.merge["regions_after"] if ctrl is e else len(getattr(ctrl, "regions", getattr(ctrl, "levels", [])))
+            s = summarize(runs[order][(name.split(" ")[0], "semiactive")], order, model.params["u_max"])
+            rows.append({"model": f"order {order}", "method": name, "regions": regions, "offline s": secs,
+                         "lookup ns (f32 table)": ns, "table bytes (f32)": size,
+                         "settle 1 mm [s]": s["settle 1 mm [s]"], "max |u| [N]": s["max |u| [N]"]})
+    lines += ["## Comparison of the three methods\n",
+              f"Semiactive runs from the paper's x0 ({steps} samples of 0.01 s); eMPC regions after merging. Lookup: "
+              f"median over {plan.samples} seeded states feasible for the eMPC, timed in Rust on the f32 table "
+              "(`TableController.latency`; the criterion benches give the project's figures). Figures: "
+              "`fig7_order2_active.png`, `fig8_order4_ogs_empc.png`, `fig9_order4_dvsc_empc.png`.\n",
+              table(rows)]
+    return "\n".join(lines) + "\n"
+
+
+def designs_time(designs: List[Dict[str, Any]], order: int, e: Any) -> float:
+    """Design time (s) recorded for ``e``."""
+    r = e.report
+    return next(d["design s"] for d in designs if d["model"] == f"order {order}" and d["N"] == r["horizon"] and d["terminal"] == r["terminal"])
+
+
+def table(rows: List[Dict[str, Any]]) -> str:
+    """Rows of equal keys as a Markdown table."""
+    keys = list(rows[0])
+    fmt = lambda v: f"{v:.4g}" if isinstance(v, float) else str(v)  # noqa: E731
+    return "\n".join(["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)] + ["| " + " | ".join(fmt(r[k]) for k in keys) + " |" for r in rows]) + "\n"
