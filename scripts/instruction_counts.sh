@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Deterministic instruction counts of Controller::step for every paper
-# controller: valgrind callgrind counts each call of `Controller::step` over 256
-# seeded states separately; prints min / median / worst per controller.
+# controller (eMPC: B2-N5-T1 and B4-N5-T1, table kind 3, from states in its
+# feasible set): valgrind callgrind counts each call of `Controller::step`
+# over 256 seeded states separately; prints min / median / worst per controller.
 # Usage: bash scripts/instruction_counts.sh [states]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -10,7 +11,7 @@ cargo build --locked --quiet --release -p suspctl-benches --bin step_count
 bin=target/release/step_count
 echo "| controller | states | min Ir | median Ir | worst Ir |"
 echo "|---|---|---|---|---|"
-for c in ogs2_f32 ogs2_f64 dvsc2_f32 dvsc2_f64 ogs4_f32 ogs4_f64 dvsc4_f32 dvsc4_f64; do
+for c in ogs2_f32 ogs2_f64 dvsc2_f32 dvsc2_f64 ogs4_f32 ogs4_f64 dvsc4_f32 dvsc4_f64 empc2_f32 empc2_f64 empc4_f32 empc4_f64; do
     dir=$(mktemp -d)
     valgrind --tool=callgrind --callgrind-out-file="$dir/cg.out" --collect-atstart=no \
         --toggle-collect='*Controller<T>::step' --dump-after='*Controller<T>::step' "$bin" "$c" "$states" >/dev/null 2>&1

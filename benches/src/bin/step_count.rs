@@ -1,12 +1,16 @@
 //! Runs `Controller::step` of one paper controller over seeded states, one
 //! call per state through `step_once`, for `scripts/instruction_counts.sh`
-//! (valgrind callgrind counts the instructions of each call).
+//! (valgrind callgrind counts the instructions of each call). OGS and dVSC
+//! run from the paper's x0 scaled and perturbed; eMPC (B2-N5-T1 or
+//! B4-N5-T1, table kind 3) from seeded states inside its feasible set.
 //!
-//! Usage: `step_count <ogs|dvsc><2|4>_<f32|f64> [states]`
+//! Usage: `step_count <ogs|dvsc|empc><2|4>_<f32|f64> [states]`
 use std::hint::black_box;
 use suspctl_core::{Command, Controller, Mode, Real, State};
 use suspctl_design::export::{observer_gain, write_table, AlignedBytes, Float};
+use suspctl_design::laws::empc::{design_empc, EmpcSettings, Terminal};
 use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings};
+use suspctl_design::mpqp::{sample_feasible, TreeSettings};
 use suspctl_design::{Model, QuarterCar2, QuarterCar4, Result, Rng};
 
 /// One controller step; never inlined so callgrind can isolate it.
@@ -15,18 +19,13 @@ fn step_once<T: Real>(ctl: &Controller<'_, T>, st: &mut State<T>, y: [T; 2]) -> 
     ctl.step(st, y)
 }
 
-fn run<T: Real>(blob: &AlignedBytes, model: &dyn Model, count: usize) {
+fn run<T: Real>(blob: &AlignedBytes, model: &dyn Model, states: &[Vec<f64>]) {
     let ctl = Controller::<T>::from_bytes(blob).expect("valid table");
     let c = model.c();
-    let x0 = model.x0();
-    let mut rng = Rng::new(0x5eed);
-    for _ in 0..count {
-        // Seeded states: the paper's x0 scaled and perturbed.
-        let s = rng.range(-1.0, 1.0);
-        let x: Vec<f64> = x0.iter().map(|v| v * s + 0.01 * rng.range(-1.0, 1.0)).collect();
-        let y = &c * nalgebra::DVector::from_column_slice(&x);
+    for x in states {
+        let y = &c * nalgebra::DVector::from_column_slice(x);
         let mut st = State::<T>::default();
-        for (d, v) in st.x_hat.iter_mut().zip(&x) {
+        for (d, v) in st.x_hat.iter_mut().zip(x) {
             *d = T::of(*v);
         }
         black_box(step_once(&ctl, &mut st, [T::of(y[0]), T::of(y[1])]));
@@ -41,17 +40,27 @@ fn main() -> Result<()> {
     let model = model.as_ref();
     let l = observer_gain(model, None, None)?;
     let float = if which.ends_with("f32") { Float::F32 } else { Float::F64 };
-    let tables_of = |law: &str| -> Result<Vec<u8>> {
-        if law.starts_with("ogs") {
-            write_table(model, design_ogs(model, &OgsSettings::defaults(model))?.tables(), &l, Mode::Semiactive, float)
-        } else {
-            write_table(model, design_dvsc(model, &DvscSettings::paper(model, DvscTime::Discrete)?)?.tables(), &l, Mode::Semiactive, float)
-        }
+    // Seeded states: the paper's x0 scaled and perturbed.
+    let mut rng = Rng::new(0x5eed);
+    let mut states: Vec<Vec<f64>> = (0..count)
+        .map(|_| {
+            let s = rng.range(-1.0, 1.0);
+            model.x0().iter().map(|v| v * s + 0.01 * rng.range(-1.0, 1.0)).collect()
+        })
+        .collect();
+    let table = if which.starts_with("ogs") {
+        write_table(model, design_ogs(model, &OgsSettings::defaults(model))?.tables(), &l, Mode::Semiactive, float)?
+    } else if which.starts_with("dvsc") {
+        write_table(model, design_dvsc(model, &DvscSettings::paper(model, DvscTime::Discrete)?)?.tables(), &l, Mode::Semiactive, float)?
+    } else {
+        let e = design_empc(model, &EmpcSettings::benchmark(model, 5, Terminal::LqrInvariant), &mut |_| {})?;
+        states = sample_feasible(&e.condensed().problem, count, 0x5eed)?.iter().map(|x| x.iter().copied().collect()).collect();
+        write_table(model, e.online(&TreeSettings::default())?.tables(), &l, Mode::Semiactive, float)?
     };
-    let blob = AlignedBytes::new(&tables_of(&which)?);
+    let blob = AlignedBytes::new(&table);
     match float {
-        Float::F32 => run::<f32>(&blob, model, count),
-        Float::F64 => run::<f64>(&blob, model, count),
+        Float::F32 => run::<f32>(&blob, model, &states),
+        Float::F64 => run::<f64>(&blob, model, &states),
     }
     Ok(())
 }
