@@ -1,12 +1,13 @@
 //! Solves the explicit-MPC benchmark problems of `shared/benchmarks/empc.json`
 //! (`laws::empc::BENCHMARKS`: model, N, terminal) and prints region
 //! counts, offline times and the search report; `verify` with `--verify K`,
-//! the search on K threads with `--threads K`.
+//! the search on K threads with `--threads K`, the search tree of the
+//! merged law with `--tree` (slow and large past ~10,000 regions).
 //! With `--monotonic`, checks that every state feasible at N = 10 is covered
 //! at N = 15 with the terminal set, for both models (10,000 seeded states).
 //! With `--itoc N0`, the infinite-horizon controller of both models
 //! (`design_itoc` from N0, default 10, up to 40).
-//! Run: `cargo run --release -p suspctl-design --example empc_benchmarks -- [--verify 10000] [--threads 2] [--monotonic | --itoc N0] [names...]`
+//! Run: `cargo run --release -p suspctl-design --example empc_benchmarks -- [--verify 10000] [--threads 2] [--tree] [--monotonic | --itoc N0] [names...]`
 use std::time::Instant;
 use suspctl_design::laws::empc::{design_empc, EmpcSettings, Terminal, BENCHMARKS};
 use suspctl_design::mpqp::sample_feasible;
@@ -52,8 +53,10 @@ fn main() -> Result<()> {
         let r = &e.solution().report;
         let v = if verify > 0 { Some(e.verify(verify, 7)?) } else { None };
         let (merged, merge) = e.merged()?;
-        let (_, tree) = suspctl_design::mpqp::Tree::build(&merged, &Default::default())?;
-        eprintln!("{name}: tree {tree:?}");
+        if args.iter().any(|a| a == "--tree") {
+            let (_, tree) = suspctl_design::mpqp::Tree::build(&merged, &Default::default())?;
+            eprintln!("{name}: tree {tree:?}");
+        }
         println!(
             "| {name} | {} | {secs:.3} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} |{}",
             r.regions,
