@@ -113,7 +113,7 @@ def empc_report(out: Path, classical: Dict[int, Dict[str, Tuple[Any, float]]], p
     lines += ["## Feasible-set growth (§6.1)\n",
               f"{plan.samples} seeded states feasible at the shorter horizon, checked at the longer one. With the "
               "lqr_invariant terminal set the feasible set can only grow with N (none may be lost); without it, it "
-              "shrinks towards the controllable set from the outside (the paper's Fig. 2a-b).\n",
+              "can only shrink towards the controllable set from the outside (the paper's Fig. 2a-b).\n",
               "| terminal | feasible at N = %d | not feasible at N = %d |" % plan.order4, "|---|---|---|"]
     for t in TERMINALS:
         n, k = lost(e4[(plan.order4[0], t)], e4[(plan.order4[1], t)], plan.samples)
