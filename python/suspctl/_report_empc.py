@@ -98,11 +98,18 @@ def empc_report(out: Path, classical: Dict[int, Dict[str, Tuple[Any, float]]], p
     for k, ((N, t), e) in enumerate(e4.items()):
         plot_regions(e, CUT, f"order 4, FTOC N = {N}, {t}: {e.report['regions']} regions, cut x3 = x4 = 0",
                      out / f"empc_order4_N{N}_{t}.png")
+    # X0 of each ITOC (the lqr_invariant set at N0), outlined: the ITOC holds there.
+    x0_sets = {2: design_empc(car2, plan.itoc[2], terminal="lqr_invariant", progress=False)}
+    x0_sets[4] = e4[(plan.itoc[4], "lqr_invariant")] if (plan.itoc[4], "lqr_invariant") in e4 else design_empc(car4, plan.itoc[4], terminal="lqr_invariant")
     for order, (it, _) in itoc.items():
         r = it.report
-        plot_regions(it, CUT if order == 4 else None,
-                     f"ITOC, order {order}: N = {r['horizon']}, {r['regions']} regions" + (" (PARTIAL)" if r["partial"] else ""),
-                     out / f"itoc_order{order}.png")
+        fig = plot_regions(it, CUT if order == 4 else None,
+                           f"ITOC, order {order}: N = {r['horizon']}, {r['regions']} regions; X0 outlined" + (" (PARTIAL)" if r["partial"] else ""))
+        outline(fig.axes[0], x0_sets[order], order)
+        fig.savefig(out / f"itoc_order{order}.png", dpi=110)
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
 
     lines += ["## Partitions, merging and offline time\n",
               "Regions of the exact partition, regions after merging neighbours with the same law "
@@ -171,6 +178,33 @@ def empc_report(out: Path, classical: Dict[int, Dict[str, Tuple[Any, float]]], p
               "`fig7_order2_active.png`, `fig8_order4_ogs_empc.png`, `fig9_order4_dvsc_empc.png`.\n",
               table(rows)]
     return "\n".join(lines) + "\n"
+
+
+def outline(ax: Any, x0: Any, order: int) -> None:
+    """Draws on ``ax`` the boundary of the feasible set of ``x0`` (an
+    EmpcController) in the plotted plane (4th order: x3 = x4 = 0): the set
+    is convex, so its cut is the convex hull of its regions' cut vertices."""
+    cut = CUT if order == 4 else None
+    pts = [v for i in range(1, len(x0.regions) + 1) for v in x0.cut_vertices(i, cut)]
+    if len(pts) >= 3:
+        h = hull(np.array(pts))
+        ax.plot(*np.vstack([h, h[:1]]).T, "k-", lw=1.5)
+
+
+def hull(p: np.ndarray) -> np.ndarray:
+    """Convex hull of 2-D points, counter-clockwise (Andrew's monotone chain)."""
+    p = np.unique(p, axis=0)
+
+    def half(points: Any) -> List[Any]:
+        out: List[Any] = []
+        for q in points:
+            while len(out) >= 2 and (out[-1][0] - out[-2][0]) * (q[1] - out[-2][1]) - (out[-1][1] - out[-2][1]) * (q[0] - out[-2][0]) <= 0:
+                out.pop()
+            out.append(q)
+        return out
+
+    lower, upper = half(p), half(p[::-1])
+    return np.array(lower[:-1] + upper[:-1])
 
 
 def designs_time(designs: List[Dict[str, Any]], order: int, e: Any) -> float:

@@ -166,3 +166,16 @@ def test_table_latency_is_measured_and_checks_its_input(empc2):
         t.latency(np.zeros((0, 2)))
     with pytest.raises(suspctl.InvalidInputError, match="X"):
         t.latency(np.zeros((3, 3)))
+
+
+def test_report_hull_matches_scipy():
+    from scipy.spatial import ConvexHull
+
+    from suspctl._report_empc import hull
+
+    p = np.random.default_rng(4).normal(size=(300, 2))
+    h = hull(np.vstack([p, p[:5]]))  # repeated points too
+    ref = ConvexHull(p)
+    assert sorted(map(tuple, h)) == sorted(map(tuple, p[ref.vertices]))
+    area = 0.5 * np.sum(h[:, 0] * np.roll(h[:, 1], -1) - np.roll(h[:, 0], -1) * h[:, 1])
+    assert np.isclose(area, ref.volume)  # counter-clockwise
