@@ -13,10 +13,11 @@ echo "| controller | states | min Ir | median Ir | worst Ir |"
 echo "|---|---|---|---|---|"
 for c in ogs2_f32 ogs2_f64 dvsc2_f32 dvsc2_f64 ogs4_f32 ogs4_f64 dvsc4_f32 dvsc4_f64 empc2_f32 empc2_f64 empc4_f32 empc4_f64; do
     dir=$(mktemp -d)
+    "$bin" "$c" "$states" --prepare   # design natively; the valgrind run loads the cached table
     valgrind --tool=callgrind --callgrind-out-file="$dir/cg.out" --collect-atstart=no \
         --toggle-collect='*Controller<T>::step' --dump-after='*Controller<T>::step' "$bin" "$c" "$states" >/dev/null 2>&1
     # Each dump holds one call; its "totals:" line is that call's instruction count.
     grep -h '^totals:' "$dir"/cg.out.* | awk '{print $2}' | sort -n | awk -v c="$c" '
         { v[NR] = $1 } END { printf "| %s | %d | %d | %d | %d |\n", c, NR, v[1], v[int((NR + 1) / 2)], v[NR] }'
-    rm -rf "$dir"
+    rm -rf "$dir" "${TMPDIR:-/tmp}/suspctl_step_count_${c}_${states}.bin"
 done

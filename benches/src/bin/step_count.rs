@@ -4,7 +4,11 @@
 //! run from the paper's x0 scaled and perturbed; eMPC (B2-N5-T1 or
 //! B4-N5-T1, table kind 3) from seeded states inside its feasible set.
 //!
-//! Usage: `step_count <ogs|dvsc|empc><2|4>_<f32|f64> [states]`
+//! Designing an eMPC under valgrind would take minutes, so `--prepare`
+//! designs natively and caches the table and states in the temp directory;
+//! a later run with the same arguments only loads them.
+//!
+//! Usage: `step_count <ogs|dvsc|empc><2|4>_<f32|f64> [states] [--prepare]`
 use std::hint::black_box;
 use suspctl_core::{Command, Controller, Mode, Real, State};
 use suspctl_design::export::{observer_gain, write_table, AlignedBytes, Float};
@@ -48,6 +52,10 @@ fn main() -> Result<()> {
             model.x0().iter().map(|v| v * s + 0.01 * rng.range(-1.0, 1.0)).collect()
         })
         .collect();
+    let cache = std::env::temp_dir().join(format!("suspctl_step_count_{which}_{count}.bin"));
+    if let Some((table, states)) = std::fs::read(&cache).ok().and_then(|b| unpack(&b, model.order())) {
+        return run_table(&table, model, &states, float);
+    }
     let table = if which.starts_with("ogs") {
         write_table(model, design_ogs(model, &OgsSettings::defaults(model))?.tables(), &l, Mode::Semiactive, float)?
     } else if which.starts_with("dvsc") {
@@ -57,10 +65,33 @@ fn main() -> Result<()> {
         states = sample_feasible(&e.condensed().problem, count, 0x5eed)?.iter().map(|x| x.iter().copied().collect()).collect();
         write_table(model, e.online(&TreeSettings::default())?.tables(), &l, Mode::Semiactive, float)?
     };
-    let blob = AlignedBytes::new(&table);
+    if std::env::args().any(|a| a == "--prepare") {
+        std::fs::write(&cache, pack(&table, &states)).map_err(|e| suspctl_design::DesignError::Invalid { name: "cache", reason: e.to_string() })?;
+        return Ok(());
+    }
+    run_table(&table, model, &states, float)
+}
+
+fn run_table(table: &[u8], model: &dyn Model, states: &[Vec<f64>], float: Float) -> Result<()> {
+    let blob = AlignedBytes::new(table);
     match float {
-        Float::F32 => run::<f32>(&blob, model, &states),
-        Float::F64 => run::<f64>(&blob, model, &states),
+        Float::F32 => run::<f32>(&blob, model, states),
+        Float::F64 => run::<f64>(&blob, model, states),
     }
     Ok(())
+}
+
+/// Table length (u64 LE), the table, then the states (f64 LE).
+fn pack(table: &[u8], states: &[Vec<f64>]) -> Vec<u8> {
+    let mut out = (table.len() as u64).to_le_bytes().to_vec();
+    out.extend_from_slice(table);
+    out.extend(states.iter().flatten().flat_map(|v| v.to_le_bytes()));
+    out
+}
+
+fn unpack(b: &[u8], n: usize) -> Option<(Vec<u8>, Vec<Vec<f64>>)> {
+    let len = u64::from_le_bytes(b.get(..8)?.try_into().ok()?) as usize;
+    let table = b.get(8..8 + len)?.to_vec();
+    let vals: Vec<f64> = b.get(8 + len..)?.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect();
+    Some((table, vals.chunks_exact(n).map(<[f64]>::to_vec).collect()))
 }
