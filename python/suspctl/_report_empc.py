@@ -99,6 +99,8 @@ def empc_report(out: Path, classical: Dict[int, Dict[str, Tuple[Any, float]]], p
         plot_regions(e, CUT, f"order 4, FTOC N = {N}, {t}: {e.report['regions']} regions, cut x3 = x4 = 0",
                      out / f"empc_order4_N{N}_{t}.png")
     # X0 of each ITOC (the lqr_invariant set at N0), outlined: the ITOC holds there.
+    import matplotlib.pyplot as plt
+
     x0_sets = {2: design_empc(car2, plan.itoc[2], terminal="lqr_invariant", progress=False)}
     x0_sets[4] = e4[(plan.itoc[4], "lqr_invariant")] if (plan.itoc[4], "lqr_invariant") in e4 else design_empc(car4, plan.itoc[4], terminal="lqr_invariant")
     for order, (it, _) in itoc.items():
@@ -107,8 +109,6 @@ def empc_report(out: Path, classical: Dict[int, Dict[str, Tuple[Any, float]]], p
                            f"ITOC, order {order}: N = {r['horizon']}, {r['regions']} regions; X0 outlined" + (" (PARTIAL)" if r["partial"] else ""))
         outline(fig.axes[0], x0_sets[order], order)
         fig.savefig(out / f"itoc_order{order}.png", dpi=110)
-        import matplotlib.pyplot as plt
-
         plt.close(fig)
 
     lines += ["## Partitions, merging and offline time\n",

@@ -88,9 +88,9 @@ fn cut(s: &Solution, i: usize, fixed: Option<Vec<(usize, f64)>>) -> PyResult<Vec
 /// ``evaluate(x)`` gives ``(u, region)`` (region 0 outside the feasible
 /// set: the LQR law, saturated); ``regions``, ``report`` and
 /// ``first_moves`` describe the partition; ``verify`` checks it against
-/// direct QP solutions; ``cut_vertices`` gives 2-D cuts for plots;
-/// ``online`` describes the merged law and search tree that ``to_bytes``
-/// and ``export_rust`` write as a table.
+/// direct QP solutions at ``sample_feasible`` states; ``cut_vertices``
+/// gives 2-D cuts for plots; ``merge`` and ``online`` describe the merged
+/// law and search tree that ``to_bytes`` and ``export_rust`` write as a table.
 #[pyclass(name = "EmpcController", module = "suspctl", frozen)]
 pub struct PyEmpc {
     /// The Rust design.
