@@ -200,7 +200,8 @@ pub(crate) fn facets(gm: &Rows, g: &[f64], c: &[f64], tol: f64) -> Vec<usize> {
         if found.contains(&k) {
             continue;
         }
-        if found.len() > n && box_for != found.len() {
+        // Boxes again only when the facets found have grown by half (each box is 2n LPs).
+        if found.len() > n && (box_for == usize::MAX || 3 * found.len() >= 4 * box_for) {
             bbox = bounding_box(gm, g, &found, c);
             box_for = found.len();
         }
