@@ -9,7 +9,7 @@ from typing import Any, Callable, Dict, Optional, Tuple
 import numpy.typing as npt
 
 from . import _suspctl
-from ._sim import Model
+from ._sim import Model, check_count
 
 Progress = Callable[[Dict[str, Any]], None]
 
@@ -50,6 +50,13 @@ def _resolve(progress: Any) -> Optional[Progress]:
     if progress is False or progress is None:
         return None
     return progress
+
+
+def _counts(**values: Any) -> None:
+    """Named errors for counts (None means unbounded)."""
+    for name, v in values.items():
+        if v is not None:
+            check_count(name, v)
 
 
 def design_empc(
@@ -108,6 +115,7 @@ def design_empc(
     >>> e.report["regions"], e.report["partial"]
     (133, None)
     """
+    _counts(N=N, threads=threads, max_regions=max_regions)
     return _suspctl.design_empc(model, N, Q, R, terminal, state_box, max_regions, max_time, threads, _resolve(progress))
 
 
@@ -160,6 +168,7 @@ def design_itoc(
     >>> it.report["horizon"], it.report["partial"]
     (12, None)
     """
+    _counts(N0=N0, max_horizon=max_horizon, threads=threads)
     return _suspctl.design_itoc(model, N0, max_horizon, Q, R, state_box, max_time, threads, _resolve(progress))
 
 
@@ -213,6 +222,7 @@ def solve_mpqp(
     >>> len(s.regions), float(s.evaluate([0.5])[1][0])
     (3, -0.5)
     """
+    _counts(threads=threads, max_regions=max_regions)
     return _suspctl.solve_mpqp(H, f, F, A, b, B, th_box, max_regions, max_time, threads, _resolve(progress))
 
 

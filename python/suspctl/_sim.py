@@ -16,12 +16,18 @@ MODES = ("active", "semiactive", "semiactive_force_held")
 Model = Union["_suspctl.QuarterCar4", "_suspctl.QuarterCar2"]
 
 
+def check_count(name: str, value: Any, minimum: int = 1) -> None:
+    """Raise ``InvalidInputError`` naming ``name`` unless ``value`` is an integer >= ``minimum``
+    (the native side would raise an unnamed OverflowError for a negative one)."""
+    if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
+        raise _suspctl.InvalidInputError(f"{name} must be an integer, got {value!r}")
+    if value < minimum:
+        raise _suspctl.InvalidInputError(f"{name} must be an integer >= {minimum}, got {value}")
+
+
 def check_steps(steps: Any) -> None:
     """Raise ``InvalidInputError`` unless ``steps`` is an integer >= 1."""
-    if not isinstance(steps, (int, np.integer)) or isinstance(steps, bool):
-        raise _suspctl.InvalidInputError(f"steps must be an integer, got {steps!r}")
-    if steps < 1:
-        raise _suspctl.InvalidInputError(f"steps must be in 1..=10000000, got {steps}")
+    check_count("steps", steps)
 
 
 @dataclass(frozen=True)

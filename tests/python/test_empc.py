@@ -77,6 +77,12 @@ def test_bounds_and_progress():
         (lambda: suspctl.design_empc(CAR2, 5, state_box=[1.0, 0.0]), suspctl.InvalidInputError, "state_box"),
         (lambda: suspctl.design_empc(CAR2, 5, max_time=-1.0), suspctl.InvalidInputError, "max_time"),
         (lambda: suspctl.design_empc(CAR2, 5, threads=0), suspctl.InvalidInputError, "threads"),
+        # Negative counts are named too (the native side would raise an unnamed OverflowError).
+        (lambda: suspctl.design_empc(CAR2, -1), suspctl.InvalidInputError, "N"),
+        (lambda: suspctl.design_empc(CAR2, 5, threads=-2), suspctl.InvalidInputError, "threads"),
+        (lambda: suspctl.design_itoc(CAR2, N0=-1), suspctl.InvalidInputError, "N0"),
+        (lambda: suspctl.design_itoc(CAR2, max_horizon=2.5), suspctl.InvalidInputError, "max_horizon"),
+        (lambda: suspctl.solve_mpqp([[1.0]], [0.0], [[1.0]], [[1.0]], [1.0], [[0.0]], [[-1, 1]], max_regions=-1), suspctl.InvalidInputError, "max_regions"),
         (lambda: suspctl.solve_mpqp(np.eye(2), [0, 0], np.eye(2), np.eye(3), [1, 1, 1], np.zeros((3, 2)), [[-1, 1], [-1, 1]]), suspctl.DimensionError, "A"),
         (lambda: suspctl.solve_mpqp(-np.eye(1), [0], [[1]], [[1]], [1], [[0]], [[-1, 1]]), suspctl.InvalidInputError, "H"),
         (lambda: suspctl.solve_mpqp(np.eye(1), [0], [[1]], [[1]], [1], [[0]], [-1, 1]), suspctl.DimensionError, "th_box"),
