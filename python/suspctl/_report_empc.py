@@ -101,8 +101,10 @@ def empc_report(out: Path, classical: Dict[int, Dict[str, Tuple[Any, float]]], p
     # X0 of each ITOC (the lqr_invariant set at N0), outlined: the ITOC holds there.
     import matplotlib.pyplot as plt
 
-    x0_sets = {2: design_empc(car2, plan.itoc[2], terminal="lqr_invariant", progress=False)}
-    x0_sets[4] = e4[(plan.itoc[4], "lqr_invariant")] if (plan.itoc[4], "lqr_invariant") in e4 else design_empc(car4, plan.itoc[4], terminal="lqr_invariant")
+    # Reuse a design the report already has.
+    known = {(2, plan.order2): e2, **{(4, N): e for (N, t), e in e4.items() if t == "lqr_invariant"}}
+    x0_sets = {m.order: known.get((m.order, plan.itoc[m.order])) or design_empc(m, plan.itoc[m.order], terminal="lqr_invariant", progress=False)
+               for m in (car2, car4)}
     for order, (it, _) in itoc.items():
         r = it.report
         fig = plot_regions(it, CUT if order == 4 else None,
@@ -140,7 +142,7 @@ def empc_report(out: Path, classical: Dict[int, Dict[str, Tuple[Any, float]]], p
     it2 = itoc[2][0]
     h = it2.report["horizon"]
     longer = design_empc(car2, h + 5, progress=False)
-    xs = design_empc(car2, plan.itoc[2], terminal="lqr_invariant", progress=False).sample_feasible(plan.samples, seed=7)
+    xs = x0_sets[2].sample_feasible(plan.samples, seed=7)
     gap = max(abs(it2.evaluate(x)[0] - longer.evaluate(x)[0]) for x in xs)
     lines.append(f"\nOrder 2: at {len(xs)} seeded states of X0 the ITOC law (N = {h}) and the FTOC law at N = {h + 5} "
                  f"differ by at most {gap:.2e} N (u_max = {it2.report['u_max']:g} N).\n")

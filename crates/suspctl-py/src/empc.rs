@@ -97,18 +97,29 @@ pub struct PyEmpc {
     pub inner: empc::Empc,
     /// The model it was designed for.
     model: ModelArc,
-    /// The on-line form, built on first use (merging and the tree take a while).
+    /// The merged law and the on-line form, each built on first use
+    /// (merging and the tree take a while).
+    merged: std::sync::OnceLock<(mpqp::Pwa, mpqp::MergeReport)>,
     online: std::sync::OnceLock<empc::EmpcTables>,
     /// For an ITOC design: horizons tried and why it is partial, if it is.
     itoc: Option<(Vec<(usize, usize, usize)>, Option<String>)>,
 }
 
 impl PyEmpc {
+    fn merged(&self, py: Python<'_>) -> PyResult<&(mpqp::Pwa, mpqp::MergeReport)> {
+        if let Some(m) = self.merged.get() {
+            return Ok(m);
+        }
+        let m = py.detach(|| self.inner.merged()).map_err(py_err)?;
+        Ok(self.merged.get_or_init(|| m))
+    }
+
     fn online(&self, py: Python<'_>) -> PyResult<&empc::EmpcTables> {
         if let Some(t) = self.online.get() {
             return Ok(t);
         }
-        let t = py.detach(|| self.inner.online(&TreeSettings::default())).map_err(py_err)?;
+        let (law, merge) = self.merged(py)?;
+        let t = py.detach(|| self.inner.online_of(law, *merge, &TreeSettings::default())).map_err(py_err)?;
         Ok(self.online.get_or_init(|| t))
     }
 }
@@ -151,8 +162,7 @@ impl PyEmpc {
         d.set_item("constraints", self.inner.condensed().problem.constraints())?;
         d.set_item("u_max", self.inner.u_max())?;
         if let Some((tried, partial)) = &self.itoc {
-            let rows: Vec<(usize, usize, usize)> = tried.clone();
-            d.set_item("itoc_tried", rows)?;
+            d.set_item("itoc_tried", tried.clone())?;
             if partial.is_some() {
                 d.set_item("partial", partial.clone())?;
             }
@@ -201,10 +211,7 @@ impl PyEmpc {
     /// ``regions_before``, ``regions_after`` and ``seconds``.
     #[getter]
     fn merge<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let r = match self.online.get() {
-            Some(t) => t.merge.clone(),
-            None => py.detach(|| self.inner.merged()).map_err(py_err)?.1,
-        };
+        let r = self.merged(py)?.1;
         let d = PyDict::new(py);
         d.set_item("regions_before", r.before)?;
         d.set_item("regions_after", r.after)?;
@@ -291,7 +298,7 @@ pub fn design_empc(
     let s = empc_settings(model.as_ref(), N, Terminal::from_name(terminal).map_err(py_err)?, Q, R, state_box, settings(max_regions, max_time, threads)?)?;
     let mut cb = reporter(progress);
     let inner = py.detach(|| empc::design_empc(model.as_ref(), &s, &mut cb)).map_err(py_err)?;
-    Ok(PyEmpc { inner, model, online: std::sync::OnceLock::new(), itoc: None })
+    Ok(PyEmpc { inner, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), itoc: None })
 }
 
 /// Designs the infinite-horizon controller (see ``suspctl.design_itoc``).
@@ -314,7 +321,7 @@ pub fn design_itoc(
     let s = empc_settings(model.as_ref(), N0, Terminal::None, Q, R, state_box, settings(None, max_time, threads)?)?;
     let mut cb = reporter(progress);
     let it = py.detach(|| empc::design_itoc(model.as_ref(), &s, max_horizon, &mut cb)).map_err(py_err)?;
-    Ok(PyEmpc { inner: it.empc, model, online: std::sync::OnceLock::new(), itoc: Some((it.tried, it.partial)) })
+    Ok(PyEmpc { inner: it.empc, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), itoc: Some((it.tried, it.partial)) })
 }
 
 /// The explicit solution of an mpQP (see ``suspctl.solve_mpqp``).

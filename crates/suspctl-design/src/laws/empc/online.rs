@@ -103,7 +103,13 @@ impl Empc {
     /// search tree built with `settings`, and the LQR fallback.
     pub fn online(&self, settings: &TreeSettings) -> Result<EmpcTables> {
         let (law, merge) = self.merged()?;
-        let (tree, report) = Tree::build(&law, settings)?;
-        Ok(EmpcTables::new(&law, &tree, self.fallback.as_slice(), self.u_max, merge, report))
+        self.online_of(&law, merge, settings)
+    }
+
+    /// The on-line form from this controller's merged law (what
+    /// [`Empc::merged`] returned), so a caller that keeps it merges once.
+    pub fn online_of(&self, law: &Pwa, merge: MergeReport, settings: &TreeSettings) -> Result<EmpcTables> {
+        let (tree, report) = Tree::build(law, settings)?;
+        Ok(EmpcTables::new(law, &tree, self.fallback.as_slice(), self.u_max, merge, report))
     }
 }
