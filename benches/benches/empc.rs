@@ -65,12 +65,10 @@ fn lookups<T: Real>(c: &mut Criterion, id: &str, blob: &[u8], xs: &[Vec<f64>], c
             law.evaluate(black_box(&xt[i]))
         })
     });
-    let polys = *law.polytopes();
     c.bench_function(&format!("empc_sequential_{id}"), |b| {
         b.iter(|| {
             i = (i + 1) % STATES;
-            let x = black_box(&xt[i]);
-            (0..polys.regions()).find(|&r| polys.contains(r, x))
+            law.evaluate_sequential(black_box(&xt[i]))
         })
     });
     let n = law.order();

@@ -198,7 +198,8 @@ def test_empc_table_reports_its_merging_and_tree(empcs):
         assert on["regions_after"] <= on["regions_before"] == e.report["regions"]
         assert on["tree_nodes"] >= 1 and on["tree_depth"] >= 1 and on["max_leaf"] >= 1
         h = suspctl.load_table(e.to_bytes(dtype="f32")).header
-        assert (h["regions"], h["tree_nodes"], h["tree_leaves"]) == (on["regions_after"], on["tree_nodes"], on["tree_leaves"])
+        assert (h["regions"], h["tree_nodes"], h["tree_leaves"], h["hot_regions"]) == (on["regions_after"], on["tree_nodes"], on["tree_leaves"], on["hot_regions"])
+        assert 1 <= on["hot_regions"] <= on["regions_after"]
 
 
 @pytest.mark.skipif(not FIRMWARE.exists() and os.environ.get("SUSPCTL_REQUIRE_FIRMWARE") != "1",

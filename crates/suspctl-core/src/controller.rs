@@ -144,7 +144,7 @@ impl<'a, T: Real> Controller<'a, T> {
                 let affine = s.floats(m, "affine offsets")?;
                 let fallback = s.floats(n + 1, "fallback law")?;
                 let t = hd.tree;
-                let tree = Tree { planes: s.floats(t.nodes * n, "tree planes")?, offsets: s.floats(t.nodes, "tree offsets")?, children: s.take(2 * t.nodes)?, starts: s.take(t.leaves + 1)?, regions: s.take(t.entries)? };
+                let tree = Tree { planes: s.floats(t.nodes * n, "tree planes")?, offsets: s.floats(t.nodes, "tree offsets")?, children: s.take(2 * t.nodes)?, starts: s.take(t.leaves + 1)?, regions: s.take(t.entries)?, hot: t.hot };
                 Law::PiecewiseAffine(PwaLaw::new(regions, affine, fallback, tree).map_err(|_| TableError::BadValue("search tree: an index is out of range, a child precedes its parent, or leaves are out of order"))?)
             }
             LawKind::Ellipsoids => {

@@ -6,7 +6,8 @@ use crate::law::{check_state, dot, finish_outside, Evaluation, PolytopeLaw, Stat
 use crate::{Error, Input, Real};
 
 /// The search tree of a [`PwaLaw`]: `nodes` internal nodes, each a
-/// hyperplane `a' x <= b` (left) and two children; `leaves` candidate lists.
+/// hyperplane `a' x <= b` (left) and two children; `leaves` candidate lists;
+/// and `hot` regions tried before the walk.
 ///
 /// Child `c` of a node is node `c` when `c < nodes` (and then above the
 /// node's own index, so the walk ends within `nodes` steps), else leaf
@@ -23,16 +24,19 @@ pub struct Tree<'a, T> {
     pub starts: &'a [u32],
     /// Candidate regions (0-based) of all leaves.
     pub regions: &'a [u32],
+    /// Regions `0..hot` are tried in order before the walk (the design puts
+    /// the ones most states fall in first, so most lookups end there).
+    pub hot: usize,
 }
 
 /// Explicit MPC law: regions `H_i x <= h_i` (as [`PolytopeLaw`], whose
 /// gains are the `k_i`), offsets `c_i`, a search tree, and a fallback
 /// `(k_f, c_f)` for states outside every region (the design's LQR law).
 ///
-/// On-line: the leaf of `x`, then the first of its candidates holding `x`;
-/// `u = c_i - k_i' x`. Outside: `u = c_f - k_f' x` saturated at `u_max`,
-/// region [`crate::OUTSIDE`], [`Status::Outside`]. The cost is the tree's
-/// depth plus one leaf's candidates, fixed by the table.
+/// On-line: the first of regions `0..hot` holding `x`, else the leaf of
+/// `x` and the first of its candidates holding `x`; `u = c_i - k_i' x`. Outside: `u = c_f - k_f' x` saturated at `u_max`,
+/// region [`crate::OUTSIDE`], [`Status::Outside`]. The cost is at most
+/// `hot` regions, the tree's depth and one leaf's candidates, fixed by the table.
 #[derive(Debug, Clone, Copy)]
 pub struct PwaLaw<'a, T> {
     regions: PolytopeLaw<'a, T>,
@@ -71,7 +75,7 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         if tree.starts[0] != 0 || tree.starts.windows(2).any(|w| w[1] < w[0]) || tree.starts[leaves] as usize != tree.regions.len() {
             return Err(Error::Inconsistent(Input::Tree));
         }
-        if tree.regions.iter().any(|&r| r as usize >= m) {
+        if tree.regions.iter().any(|&r| r as usize >= m) || tree.hot > m {
             return Err(Error::Inconsistent(Input::Tree));
         }
         Ok(Self { regions, affine, fallback, tree })
@@ -122,16 +126,30 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     pub fn evaluate(&self, x: &[T]) -> Result<Evaluation<T>, Error> {
         let n = self.order();
         check_state(x, n)?;
-        let leaf = self.leaf(x);
-        let (lo, hi) = (self.tree.starts[leaf] as usize, self.tree.starts[leaf + 1] as usize);
-        for &r in &self.tree.regions[lo..hi] {
-            let r = r as usize;
-            if self.regions.contains(r, x) {
-                let u = self.affine[r] - dot(self.regions.gain(r), x);
-                return Ok(Evaluation { u, region: r + 1, status: Status::Inside });
-            }
+        // The hot regions, then the leaf's candidates.
+        let hit = (0..self.tree.hot).find(|&r| self.regions.contains(r, x)).or_else(|| {
+            let leaf = self.leaf(x);
+            let (lo, hi) = (self.tree.starts[leaf] as usize, self.tree.starts[leaf + 1] as usize);
+            self.tree.regions[lo..hi].iter().map(|&r| r as usize).find(|&r| self.regions.contains(r, x))
+        });
+        Ok(self.finish(hit, x))
+    }
+
+    /// The same as [`PwaLaw::evaluate`] by sequential search: the first
+    /// region holding `x` in index order, no tree (the reference the tree
+    /// must agree with; its cost grows with the regions).
+    pub fn evaluate_sequential(&self, x: &[T]) -> Result<Evaluation<T>, Error> {
+        check_state(x, self.order())?;
+        Ok(self.finish((0..self.regions()).find(|&r| self.regions.contains(r, x)), x))
+    }
+
+    /// The force and status for region `hit` (0-based) or the fallback.
+    #[inline(always)]
+    fn finish(&self, hit: Option<usize>, x: &[T]) -> Evaluation<T> {
+        let n = self.order();
+        match hit {
+            Some(r) => Evaluation { u: self.affine[r] - dot(self.regions.gain(r), x), region: r + 1, status: Status::Inside },
+            None => finish_outside(self.fallback[n] - dot(&self.fallback[..n], x), self.regions.u_max()),
         }
-        let u = self.fallback[n] - dot(&self.fallback[..n], x);
-        Ok(finish_outside(u, self.regions.u_max()))
     }
 }

@@ -1,12 +1,12 @@
 //! The controller table: a versioned, self-describing, checksummed byte
 //! blob, read in place (no allocation, no copy) from `&[u8]`.
 //!
-//! Layout (little-endian), version 2:
+//! Layout (little-endian), version 3:
 //!
 //! | bytes | field |
 //! |---|---|
 //! | 0..8 | magic `b"SUSPCTL\0"` |
-//! | 8..10 | format version (u16) = 2 |
+//! | 8..10 | format version (u16) = 3 |
 //! | 10 | float size in bytes: 4 (`f32`) or 8 (`f64`) |
 //! | 11 | law kind: 1 polytopes (OGS), 2 ellipsoids (dVSC), 3 piecewise affine with a search tree (explicit MPC) |
 //! | 12 | reserved, zero (version 1: the model code) |
@@ -18,10 +18,11 @@
 //! | 24..28 | search-tree nodes (u32; 0 in kinds 1-2) |
 //! | 28..32 | flags (u32): bit 0 = regions verified nested; bit 1 = each facet row stands for `|H_j x| <= h_j` (symmetric polytopes) |
 //! | 32..36 | payload length in bytes (u32) |
-//! | 36..40 | CRC-32 (IEEE) of bytes 0..36 followed by the payload |
+//! | 36..40 | CRC-32 (IEEE) of bytes 0..36, then 40..64, then the payload (version 2: 0..36 and the payload) |
 //! | 40..44 | search-tree leaves (u32; kind 3, >= 1; 0 in kinds 1-2) |
 //! | 44..48 | candidate entries in all leaves (u32; kind 3; 0 in kinds 1-2) |
-//! | 48..64 | reserved, zero |
+//! | 48..52 | regions tried before the tree walk (u32; kind 3, <= m; 0 in kinds 1-2) |
+//! | 52..64 | reserved, zero |
 //!
 //! The payload starts at byte 64; each section is padded to 8 bytes so every
 //! float slice is aligned when the blob is (8-byte aligned blobs only):
@@ -42,7 +43,7 @@ use core::fmt;
 /// Magic bytes at the start of every table.
 pub const MAGIC: [u8; 8] = *b"SUSPCTL\0";
 /// Format version this crate reads and writes.
-pub const VERSION: u16 = 2;
+pub const VERSION: u16 = 3;
 /// Header size in bytes; the payload starts here.
 pub const HEADER: usize = 64;
 /// Largest state dimension a table may have: the paper's models have 2 and
@@ -153,6 +154,8 @@ pub struct TreeSize {
     pub leaves: usize,
     /// Candidate regions in all leaves.
     pub entries: usize,
+    /// Regions tried before the walk ([`crate::Tree::hot`]).
+    pub hot: usize,
 }
 
 /// The decoded, validated header.
@@ -206,6 +209,12 @@ pub fn crc32(parts: &[&[u8]]) -> u32 {
         }
     }
     !crc
+}
+
+/// The CRC-32 a table stores at bytes 36..40: every header byte but those
+/// four, then the payload (the writer and the reader share it).
+pub fn checksum(table: &[u8]) -> u32 {
+    crc32(&[&table[0..36], &table[40..HEADER], &table[HEADER..]])
 }
 
 fn u32_at(b: &[u8], at: usize) -> u32 {
@@ -263,17 +272,17 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
     let mode = Mode::from_code(bytes[15]).ok_or(TableError::BadDimensions)?;
     let regions = u32_at(bytes, 16) as usize;
     let rows = u32_at(bytes, 20) as usize;
-    let tree = TreeSize { nodes: u32_at(bytes, 24) as usize, leaves: u32_at(bytes, 40) as usize, entries: u32_at(bytes, 44) as usize };
+    let tree = TreeSize { nodes: u32_at(bytes, 24) as usize, leaves: u32_at(bytes, 40) as usize, entries: u32_at(bytes, 44) as usize, hot: u32_at(bytes, 48) as usize };
     let flags = u32_at(bytes, 28);
     let has_tree = kind == LawKind::PiecewiseAffine;
-    if bytes[12] != 0 || flags & !3 != 0 || bytes[48..HEADER].iter().any(|&b| b != 0) || (!has_tree && tree != TreeSize::default()) {
+    if bytes[12] != 0 || flags & !3 != 0 || bytes[52..HEADER].iter().any(|&b| b != 0) || (!has_tree && tree != TreeSize::default()) {
         return Err(TableError::Reserved);
     }
     // Bounds keep every size computation far from overflow on 32-bit targets.
     if regions == 0 || regions > 1 << 20 || rows > 1 << 22 || (kind == LawKind::Ellipsoids && rows != 0) {
         return Err(TableError::BadDimensions);
     }
-    if has_tree && (tree.leaves == 0 || tree.nodes > 1 << 22 || tree.leaves > 1 << 22 || tree.entries > 1 << 24) {
+    if has_tree && (tree.leaves == 0 || tree.nodes > 1 << 22 || tree.leaves > 1 << 22 || tree.entries > 1 << 24 || tree.hot > regions) {
         return Err(TableError::BadDimensions);
     }
     let payload = u32_at(bytes, 32) as usize;
@@ -286,7 +295,7 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
         core::cmp::Ordering::Equal => {}
     }
     let stored = u32_at(bytes, 36);
-    let computed = crc32(&[&bytes[0..36], &bytes[HEADER..]]);
+    let computed = checksum(bytes);
     if stored != computed {
         return Err(TableError::Checksum { stored, computed });
     }

@@ -113,8 +113,13 @@ mod pwa {
     const FALLBACK: [f64; 2] = [100.0, 0.0];
 
     fn law<'a>(children: &'a [u32], starts: &'a [u32], regions: &'a [u32]) -> Result<PwaLaw<'a, f64>, Error> {
+        law_after(0, children, starts, regions)
+    }
+
+    /// The law with regions `0..hot` tried before the walk.
+    fn law_after<'a>(hot: usize, children: &'a [u32], starts: &'a [u32], regions: &'a [u32]) -> Result<PwaLaw<'a, f64>, Error> {
         let polys = PolytopeLaw::new(1, 50.0, &FACETS, &OFFSETS, &STARTS, &GAINS).unwrap();
-        PwaLaw::new(polys, &AFFINE, &FALLBACK, Tree { planes: &[1.0], offsets: &[0.0], children, starts, regions })
+        PwaLaw::new(polys, &AFFINE, &FALLBACK, Tree { planes: &[1.0], offsets: &[0.0], children, starts, regions, hot })
     }
 
     #[test]
@@ -129,6 +134,21 @@ mod pwa {
         assert_eq!((e.u, e.region, e.status), (-50.0, OUTSIDE, Status::Outside));
         assert_eq!(l.evaluate(&[f64::NAN]), Err(Error::NonFinite(Input::State)));
         assert_eq!(l.evaluate(&[0.0, 1.0]), Err(Error::Length(Input::State)));
+    }
+
+    #[test]
+    fn hot_regions_are_tried_before_the_walk_and_the_sequential_search_agrees() {
+        // Region 1 tried first; the tree's leaves then list only region 2 (the left leaf is empty).
+        let hot = law_after(1, &[1, 2], &[0, 0, 1], &[1]).unwrap();
+        let plain = law(&[1, 2], &[0, 1, 2], &[0, 1]).unwrap();
+        for (x, u, region) in [(-1.5, 5.5, 1), (0.0, 1.0, 1), (0.5, 1.5, 2), (2.0, 3.0, 2), (3.0, -50.0, OUTSIDE), (-2.5, 50.0, OUTSIDE)] {
+            for (what, e) in [("hot", hot.evaluate(&[x])), ("sequential", hot.evaluate_sequential(&[x])), ("no hot, sequential", plain.evaluate_sequential(&[x]))] {
+                let e = e.unwrap();
+                assert_eq!((e.u, e.region), (u, region), "{what}, x = {x}");
+            }
+        }
+        assert_eq!(hot.evaluate_sequential(&[f64::INFINITY]), Err(Error::NonFinite(Input::State)));
+        assert_eq!(law_after(3, &[1, 2], &[0, 1, 2], &[0, 1]).map(|_| ()), Err(Error::Inconsistent(Input::Tree)), "3 hot regions of 2");
     }
 
     #[test]

@@ -72,31 +72,38 @@ fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
     for (model, n, terminal, draws, anywhere) in [(&car2 as &dyn suspctl_design::Model, 10, Terminal::LqrInvariant, 2_000, 18_000), (&car4, 3, Terminal::None, 5_000, 95_000)] {
         let e = design_empc(model, &EmpcSettings::benchmark(model, n, terminal), &mut |_| {}).unwrap();
         let (law, _) = e.merged().unwrap();
-        let (tree, rep) = Tree::build(&law, &TreeSettings::default()).unwrap();
-        assert_eq!((rep.nodes, rep.leaves), (tree.nodes.len(), tree.leaves.len()));
-        assert!(rep.nodes > 10 && rep.depth <= 64, "{rep:?}");
-        // Breadth first: children after parents; leaves list real regions, increasing.
-        for (i, node) in tree.nodes.iter().enumerate() {
-            for c in [node.left, node.right] {
-                match c {
-                    Child::Node(j) => assert!(j > i && j < tree.nodes.len()),
-                    Child::Leaf(l) => assert!(l < tree.leaves.len()),
+        // The plain tree, and one with the first 5 regions tried before the walk.
+        for hot in [0, 5] {
+            let (tree, rep) = Tree::build_after(&law, hot, &TreeSettings::default()).unwrap();
+            assert_eq!((rep.nodes, rep.leaves, rep.hot, tree.hot), (tree.nodes.len(), tree.leaves.len(), hot, hot));
+            assert!(rep.nodes > 10 && rep.depth <= 64, "{rep:?}");
+            // Breadth first: children after parents; leaves list real regions, increasing.
+            for (i, node) in tree.nodes.iter().enumerate() {
+                for c in [node.left, node.right] {
+                    match c {
+                        Child::Node(j) => assert!(j > i && j < tree.nodes.len()),
+                        Child::Leaf(l) => assert!(l < tree.leaves.len()),
+                    }
                 }
             }
+            assert!(tree.leaves.iter().all(|l| l.windows(2).all(|w| w[0] < w[1]) && l.iter().all(|&i| i >= hot && i < law.pieces.len())));
+            // Drawn inside the feasible set (hit-and-run), and anywhere in the box:
+            // 100,000 states for the 4th-order partition.
+            let mut xs: Vec<Vec<f64>> = sample_feasible(&e.condensed().problem, draws, 21).unwrap().iter().map(|x| x.iter().copied().collect()).collect();
+            let mut rng = Rng::new(22);
+            xs.extend((0..anywhere).map(|_| (0..model.order()).map(|_| rng.range(-1.0, 1.0)).collect::<Vec<f64>>()));
+            let mut inside = 0;
+            for x in &xs {
+                let s = sequential(&law, x);
+                inside += usize::from(s.is_some());
+                assert_eq!(tree.locate(&law, x), s, "{x:?}");
+                // The rows of every region the lookup tries stay within the reported bound.
+                let tried: Vec<usize> = (0..hot).chain(tree.leaves[tree.leaf(x)].iter().copied()).collect();
+                let upto = s.and_then(|r| tried.iter().position(|&i| i == r)).map_or(tried.len(), |p| p + 1);
+                assert!(tried[..upto].iter().map(|&i| law.pieces[i].polytope.rows()).sum::<usize>() <= rep.worst_rows, "{x:?}");
+            }
+            assert!(inside >= draws, "the feasible draws are all inside: {inside}");
         }
-        assert!(tree.leaves.iter().all(|l| l.windows(2).all(|w| w[0] < w[1]) && l.iter().all(|&i| i < law.pieces.len())));
-        // Drawn inside the feasible set (hit-and-run), and anywhere in the box:
-        // 100,000 states for the 4th-order partition.
-        let mut xs: Vec<Vec<f64>> = sample_feasible(&e.condensed().problem, draws, 21).unwrap().iter().map(|x| x.iter().copied().collect()).collect();
-        let mut rng = Rng::new(22);
-        xs.extend((0..anywhere).map(|_| (0..model.order()).map(|_| rng.range(-1.0, 1.0)).collect::<Vec<f64>>()));
-        let mut inside = 0;
-        for x in &xs {
-            let s = sequential(&law, x);
-            inside += usize::from(s.is_some());
-            assert_eq!(tree.locate(&law, x), s, "{x:?}");
-        }
-        assert!(inside >= draws, "the feasible draws are all inside: {inside}");
     }
 }
 
@@ -107,11 +114,18 @@ fn the_on_line_form_gives_the_design_force_inside_and_the_lqr_fallback_outside()
     let e = design_empc(&model, &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant), &mut |_| {}).unwrap();
     let online = e.online(&suspctl_design::mpqp::TreeSettings::default()).unwrap();
     assert!(online.merge.after < online.merge.before && online.tree.nodes > 0);
+    let law = online.law().unwrap();
+    assert!(online.tree.hot > 0, "{:?}", online.tree);
+    let mut hits = vec![0usize; law.regions() + 1];
     for x in sample_feasible(&e.condensed().problem, 2000, 8).unwrap() {
         let (a, b) = (e.evaluate(x.as_slice()).unwrap(), online.evaluate(x.as_slice()).unwrap());
         assert!(a.status == Status::Inside && b.status == Status::Inside, "{x}");
         assert!((a.u - b.u).abs() <= 1e-9 * e.u_max(), "{x}: {} vs {}", a.u, b.u);
+        assert_eq!(law.evaluate_sequential(x.as_slice()).unwrap(), b, "{x}");
+        hits[b.region] += 1;
     }
+    // Regions are numbered by decreasing share of states (ordered on other seeded states than these).
+    assert_eq!(hits.iter().enumerate().max_by_key(|(_, h)| **h).map(|(r, _)| r), Some(1), "{hits:?}");
     // Far outside: both use the LQR law of the same Q, R, saturated.
     let x = [0.9, -0.9];
     let (a, b) = (e.evaluate(&x).unwrap(), online.evaluate(&x).unwrap());

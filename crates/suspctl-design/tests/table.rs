@@ -281,7 +281,7 @@ fn explicit_mpc_tables_with_a_broken_tree_are_rejected_with_a_reason() {
     let (order, online) = &empc_online()[1];
     let model = model_of(*order);
     let l = observer_gain(model.as_ref(), None, None).unwrap();
-    let suspctl_design::export::LawTables::PiecewiseAffine { starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions } = online.tables() else { panic!("kind 3") };
+    let suspctl_design::export::LawTables::PiecewiseAffine { starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions, hot } = online.tables() else { panic!("kind 3") };
     let nodes = plane_offsets.len() as u32;
     let leaves = leaf_starts.len() as u32 - 1;
     // Each corruption keeps the sizes (so the checksum is valid) and breaks one rule.
@@ -290,7 +290,7 @@ fn explicit_mpc_tables_with_a_broken_tree_are_rejected_with_a_reason() {
     let no_region = { let mut r = leaf_regions.to_vec(); r[0] = starts.len() as u32 - 1; r };
     let unordered = { let mut s = leaf_starts.to_vec(); s.swap(1, 2); if s[1] == s[2] { s[1] += 1; } s };
     for (what, children, leaf_starts, leaf_regions) in [("cycle", &cycle[..], leaf_starts, leaf_regions), ("child out of range", &beyond[..], leaf_starts, leaf_regions), ("leaf names no region", children, leaf_starts, &no_region[..]), ("leaf ranges out of order", children, &unordered[..], leaf_regions)] {
-        let law = suspctl_design::export::LawTables::PiecewiseAffine { starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions };
+        let law = suspctl_design::export::LawTables::PiecewiseAffine { starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions, hot };
         let blob = write_table(model.as_ref(), law, &l, Mode::Semiactive, Float::F64).unwrap();
         let buf = AlignedBytes::new(&blob);
         match Controller::<f64>::from_bytes(&buf) {
@@ -298,4 +298,8 @@ fn explicit_mpc_tables_with_a_broken_tree_are_rejected_with_a_reason() {
             other => panic!("{what}: {other:?}"),
         }
     }
+    // More regions tried before the walk than there are: the header is inconsistent.
+    let law = suspctl_design::export::LawTables::PiecewiseAffine { starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions, hot: starts.len() };
+    let blob = write_table(model.as_ref(), law, &l, Mode::Semiactive, Float::F64).unwrap();
+    assert_eq!(Controller::<f64>::from_bytes(&AlignedBytes::new(&blob)).err(), Some(TableError::BadDimensions), "hot regions beyond the table");
 }

@@ -220,7 +220,11 @@ impl PyEmpc {
     }
     /// The on-line form: ``regions_before``/``regions_after`` merging,
     /// ``tree_nodes``, ``tree_leaves``, ``tree_depth``, ``max_leaf``,
-    /// ``leaf_entries``, ``merge_seconds``, ``tree_seconds``.
+    /// ``leaf_entries``, ``hot_regions`` (tried before the walk; regions are
+    /// numbered by decreasing share of seeded feasible states),
+    /// ``worst_rows`` (most facet rows one lookup can evaluate: with
+    /// ``tree_depth`` nodes, a bound on its work), ``merge_seconds``,
+    /// ``tree_seconds``.
     #[getter(online)]
     fn online_report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let t = self.online(py)?;
@@ -232,6 +236,8 @@ impl PyEmpc {
         d.set_item("tree_depth", t.tree.depth)?;
         d.set_item("max_leaf", t.tree.max_leaf)?;
         d.set_item("leaf_entries", t.tree.entries)?;
+        d.set_item("hot_regions", t.tree.hot)?;
+        d.set_item("worst_rows", t.tree.worst_rows)?;
         d.set_item("merge_seconds", t.merge.seconds)?;
         d.set_item("tree_seconds", t.tree.seconds)?;
         Ok(d)

@@ -177,7 +177,8 @@ impl PyTable {
         Ok(ns[ns.len() / 2] / rows.len() as f64)
     }
     /// Header fields: dtype, law, order, mode, regions, rows, nested,
-    /// tree_nodes, tree_leaves, bytes.
+    /// tree_nodes, tree_leaves, hot_regions (kind 3: regions tried before
+    /// the tree walk), bytes.
     #[getter]
     fn header<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let h = header(self.bytes()).map_err(table_err)?;
@@ -191,6 +192,7 @@ impl PyTable {
         d.set_item("nested", h.nested)?;
         d.set_item("tree_nodes", h.tree.nodes)?;
         d.set_item("tree_leaves", h.tree.leaves)?;
+        d.set_item("hot_regions", h.tree.hot)?;
         d.set_item("bytes", self.bytes.len())?;
         Ok(d)
     }

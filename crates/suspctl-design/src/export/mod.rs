@@ -5,7 +5,7 @@
 use crate::control::kalman_gain;
 use crate::{check, DesignError, Model, Result};
 use nalgebra::{DMatrix, DVector};
-use suspctl_core::table::{crc32, padded, payload_len, LawKind, TreeSize, HEADER, MAGIC, MAX_STATES, MEASUREMENTS, VERSION};
+use suspctl_core::table::{checksum, padded, payload_len, LawKind, TreeSize, HEADER, MAGIC, MAX_STATES, MEASUREMENTS, VERSION};
 use suspctl_core::{Damper, Mode};
 
 /// Float type of an exported table.
@@ -98,6 +98,8 @@ pub enum LawTables<'a> {
         leaf_starts: &'a [u32],
         /// Leaf candidate regions.
         leaf_regions: &'a [u32],
+        /// Regions tried before the walk (`0..hot`).
+        hot: usize,
     },
 }
 
@@ -189,8 +191,8 @@ pub fn write_table(model: &dyn Model, law: LawTables<'_>, l: &DMatrix<f64>, mode
             (LawKind::Polytopes, starts.len() - 1, *starts.last().unwrap_or(&0) as usize, u32::from(nested) | u32::from(symmetric) << 1)
         }
         LawTables::Ellipsoids { levels, nested, .. } => (LawKind::Ellipsoids, levels.len(), 0, u32::from(nested)),
-        LawTables::PiecewiseAffine { starts, plane_offsets, leaf_starts, leaf_regions, .. } => {
-            tree = TreeSize { nodes: plane_offsets.len(), leaves: leaf_starts.len() - 1, entries: leaf_regions.len() };
+        LawTables::PiecewiseAffine { starts, plane_offsets, leaf_starts, leaf_regions, hot, .. } => {
+            tree = TreeSize { nodes: plane_offsets.len(), leaves: leaf_starts.len() - 1, entries: leaf_regions.len(), hot };
             (LawKind::PiecewiseAffine, starts.len() - 1, *starts.last().unwrap_or(&0) as usize, 0)
         }
     };
@@ -200,7 +202,7 @@ pub fn write_table(model: &dyn Model, law: LawTables<'_>, l: &DMatrix<f64>, mode
     out.extend_from_slice(&MAGIC);
     out.extend_from_slice(&VERSION.to_le_bytes());
     out.extend_from_slice(&[fb as u8, kind as u8, 0, n as u8, MEASUREMENTS as u8, mode as u8]);
-    for v in [m as u32, rows as u32, tree.nodes as u32, flags, payload as u32, 0, tree.leaves as u32, tree.entries as u32] {
+    for v in [m as u32, rows as u32, tree.nodes as u32, flags, payload as u32, 0, tree.leaves as u32, tree.entries as u32, tree.hot as u32] {
         out.extend_from_slice(&v.to_le_bytes());
     }
     out.resize(HEADER, 0);
@@ -218,7 +220,7 @@ pub fn write_table(model: &dyn Model, law: LawTables<'_>, l: &DMatrix<f64>, mode
             put(&mut out, offsets, float);
             put(&mut out, gains, float);
         }
-        LawTables::PiecewiseAffine { starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions } => {
+        LawTables::PiecewiseAffine { starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions, .. } => {
             put_u32(&mut out, starts);
             for v in [facets, offsets, gains, affine, fallback, planes, plane_offsets] {
                 put(&mut out, v, float);
@@ -234,7 +236,7 @@ pub fn write_table(model: &dyn Model, law: LawTables<'_>, l: &DMatrix<f64>, mode
         }
     }
     debug_assert_eq!(out.len(), HEADER + payload);
-    let crc = crc32(&[&out[0..36], &out[HEADER..]]);
+    let crc = checksum(&out);
     out[36..40].copy_from_slice(&crc.to_le_bytes());
     Ok(out)
 }

@@ -17,6 +17,12 @@
 //! half space holds a ball of radius above 1e-9 (one small LP), or without
 //! an LP when its box lies on one side. A node whose best split leaves both
 //! sides as large as itself, or at [`TreeSettings::max_depth`], is a leaf.
+//!
+//! The first `hot` regions may be tried in order before the walk
+//! ([`Tree::build_after`]); the tree then covers only the others. When most
+//! states fall in a few regions (explicit MPC: one region holds about 70 %
+//! of the feasible states of B4-N5-T1), checking those few first is shorter
+//! than any walk to them (a node costs about ten facet rows).
 
 use super::lp::{dot, Rows};
 use super::pwa::Pwa;
@@ -72,6 +78,9 @@ pub struct Tree {
     pub nodes: Vec<Node>,
     /// Candidate regions per leaf (indices into the law's pieces), increasing.
     pub leaves: Vec<Vec<usize>>,
+    /// Regions `0..hot` are tried in order before the walk; the leaves list
+    /// only later ones.
+    pub hot: usize,
 }
 
 /// What [`Tree::build`] made.
@@ -87,6 +96,12 @@ pub struct TreeReport {
     pub max_leaf: usize,
     /// Candidates in all leaves.
     pub entries: usize,
+    /// Regions tried before the walk.
+    pub hot: usize,
+    /// Most facet rows one lookup can evaluate: every row of the hot
+    /// regions and of the largest leaf's candidates (with `depth` nodes, a
+    /// bound on the lookup's work at any state).
+    pub worst_rows: usize,
     /// Wall time, s.
     pub seconds: f64,
 }
@@ -112,17 +127,26 @@ struct Work {
 impl Tree {
     /// Builds the tree of `law` (see the module note).
     pub fn build(law: &Pwa, settings: &TreeSettings) -> Result<(Tree, TreeReport)> {
+        Self::build_after(law, 0, settings)
+    }
+
+    /// Builds the tree of `law` over its regions from `hot` on; regions
+    /// `0..hot` are tried in order before the walk.
+    pub fn build_after(law: &Pwa, hot: usize, settings: &TreeSettings) -> Result<(Tree, TreeReport)> {
         let start = std::time::Instant::now();
         if law.pieces.is_empty() {
             return Err(DesignError::Invalid { name: "law", reason: "has no regions".into() });
+        }
+        if hot > law.pieces.len() {
+            return Err(DesignError::Invalid { name: "hot", reason: format!("{hot} regions tried first, the law has {}", law.pieces.len()) });
         }
         if settings.sampled == 0 {
             return Err(DesignError::Invalid { name: "sampled", reason: "must be at least 1".into() });
         }
         let regions: Vec<Region> = law.pieces.iter().enumerate().map(|(i, p)| region(i, p)).collect::<Result<_>>()?;
-        let mut tree = Tree { nodes: Vec::new(), leaves: Vec::new() };
+        let mut tree = Tree { nodes: Vec::new(), leaves: Vec::new(), hot };
         let mut depth = 0;
-        let mut queue = VecDeque::from([Work { cell: Vec::new(), set: (0..regions.len()).collect(), depth: 0, slot: None }]);
+        let mut queue = VecDeque::from([Work { cell: Vec::new(), set: (hot..regions.len()).collect(), depth: 0, slot: None }]);
         while let Some(w) = queue.pop_front() {
             depth = depth.max(w.depth);
             let split = if w.set.len() > 1 && w.depth < settings.max_depth { best_split(&regions, &w, settings) } else { None };
@@ -150,7 +174,9 @@ impl Tree {
         }
         let entries = tree.leaves.iter().map(Vec::len).sum();
         let max_leaf = tree.leaves.iter().map(Vec::len).max().unwrap_or(0);
-        let report = TreeReport { nodes: tree.nodes.len(), leaves: tree.leaves.len(), depth, max_leaf, entries, seconds: start.elapsed().as_secs_f64() };
+        let rows = |i: usize| law.pieces[i].polytope.rows();
+        let worst_rows = (0..hot).map(rows).sum::<usize>() + tree.leaves.iter().map(|l| l.iter().map(|&i| rows(i)).sum::<usize>()).max().unwrap_or(0);
+        let report = TreeReport { nodes: tree.nodes.len(), leaves: tree.leaves.len(), depth, max_leaf, entries, hot, worst_rows, seconds: start.elapsed().as_secs_f64() };
         Ok((tree, report))
     }
 
@@ -168,13 +194,15 @@ impl Tree {
         }
     }
 
-    /// The first candidate of `x`'s leaf whose region holds `x` (every row
-    /// `a' x <= b`, no tolerance, as the core checks it), or `None`.
+    /// The first of the hot regions, else of `x`'s leaf's candidates, whose
+    /// region holds `x` (every row `a' x <= b`, no tolerance, as the core
+    /// checks it), or `None`.
     pub fn locate(&self, law: &Pwa, x: &[f64]) -> Option<usize> {
-        self.leaves[self.leaf(x)].iter().copied().find(|&i| {
-            let p = &law.pieces[i].polytope;
+        let holds = |i: &usize| {
+            let p = &law.pieces[*i].polytope;
             (0..p.rows()).all(|r| p.a().row(r).iter().zip(x).map(|(a, v)| a * v).sum::<f64>() <= p.b()[r])
-        })
+        };
+        (0..self.hot).find(holds).or_else(|| self.leaves[self.leaf(x)].iter().copied().find(holds))
     }
 }
 

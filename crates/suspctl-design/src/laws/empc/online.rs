@@ -5,7 +5,7 @@
 
 use super::Empc;
 use crate::export::LawTables;
-use crate::mpqp::{Child, MergeReport, Pwa, Tree, TreeReport, TreeSettings};
+use crate::mpqp::{self, Child, MergeReport, Pwa, Tree, TreeReport, TreeSettings};
 use crate::Result;
 use suspctl_core::{Evaluation, PolytopeLaw, PwaLaw};
 
@@ -25,6 +25,7 @@ pub struct EmpcTables {
     children: Vec<u32>,
     leaf_starts: Vec<u32>,
     leaf_regions: Vec<u32>,
+    hot: usize,
     /// Regions before and after merging.
     pub merge: MergeReport,
     /// The search tree's size and depth.
@@ -65,13 +66,20 @@ impl EmpcTables {
             leaf_starts.push(leaf_regions.len() as u32);
         }
         let fallback = [fallback, &[0.0]].concat();
-        Self { n, u_max, starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions, merge, tree: report }
+        Self { n, u_max, starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions, hot: tree.hot, merge, tree: report }
     }
 
     /// The core's law over these arrays (no copy).
     pub fn law(&self) -> Result<PwaLaw<'_, f64>> {
         let regions = PolytopeLaw::new(self.n, self.u_max, &self.facets, &self.offsets, &self.starts, &self.gains)?;
-        let tree = suspctl_core::Tree { planes: &self.planes, offsets: &self.plane_offsets, children: &self.children, starts: &self.leaf_starts, regions: &self.leaf_regions };
+        let tree = suspctl_core::Tree {
+            planes: &self.planes,
+            offsets: &self.plane_offsets,
+            children: &self.children,
+            starts: &self.leaf_starts,
+            regions: &self.leaf_regions,
+            hot: self.hot,
+        };
         Ok(PwaLaw::new(regions, &self.affine, &self.fallback, tree)?)
     }
 
@@ -94,9 +102,21 @@ impl EmpcTables {
             children: &self.children,
             leaf_starts: &self.leaf_starts,
             leaf_regions: &self.leaf_regions,
+            hot: self.hot,
         }
     }
 }
+
+/// Seeded feasible states that pick the regions tried first ([`Empc::online_of`]).
+pub const HOT_SAMPLES: usize = 20_000;
+
+/// Seed of those states (not the benchmarks' seeds, so they time other states).
+pub const HOT_SEED: u64 = 0x7ee;
+
+/// Share of the seeded states a region must hold to be tried before the
+/// tree walk: a tenth, so at most ten regions are, and the walk a lookup
+/// saves in most states outweighs the rows the others pay.
+pub const HOT_SHARE: f64 = 0.1;
 
 impl Empc {
     /// The on-line form: the first-move law merged ([`Empc::merged`]), its
@@ -108,8 +128,26 @@ impl Empc {
 
     /// The on-line form from this controller's merged law (what
     /// [`Empc::merged`] returned), so a caller that keeps it merges once.
+    ///
+    /// The regions that hold at least [`HOT_SHARE`] of [`HOT_SAMPLES`]
+    /// seeded feasible states (the sampler [`mpqp::sample_feasible`],
+    /// [`HOT_SEED`]) come first, by decreasing share, and are tried
+    /// before the walk; the tree covers the rest, in merged order. On the
+    /// benchmarks one region holds most feasible states (B4-N5-T1: 73 %),
+    /// and checking it first is shorter than any walk to it.
     pub fn online_of(&self, law: &Pwa, merge: MergeReport, settings: &TreeSettings) -> Result<EmpcTables> {
-        let (tree, report) = Tree::build(law, settings)?;
-        Ok(EmpcTables::new(law, &tree, self.fallback.as_slice(), self.u_max, merge, report))
+        let xs = mpqp::sample_feasible(&self.condensed.problem, HOT_SAMPLES, HOT_SEED)?;
+        let mut hits = vec![0usize; law.pieces.len()];
+        for x in &xs {
+            if let Some((i, _)) = law.evaluate(x.as_slice()) {
+                hits[i] += 1;
+            }
+        }
+        let mut hot: Vec<usize> = (0..law.pieces.len()).filter(|&i| hits[i] > 0 && hits[i] as f64 >= HOT_SHARE * xs.len() as f64).collect();
+        hot.sort_by_key(|&i| std::cmp::Reverse(hits[i]));
+        let order = hot.iter().copied().chain((0..law.pieces.len()).filter(|i| !hot.contains(i)));
+        let law = Pwa { pieces: order.map(|i| law.pieces[i].clone()).collect() };
+        let (tree, report) = Tree::build_after(&law, hot.len(), settings)?;
+        Ok(EmpcTables::new(&law, &tree, self.fallback.as_slice(), self.u_max, merge, report))
     }
 }
