@@ -20,9 +20,9 @@
 //!
 //! The first `hot` regions may be tried in order before the walk
 //! ([`Tree::build_after`]); the tree then covers only the others. When most
-//! states fall in a few regions (explicit MPC: one region holds about 70 %
-//! of the feasible states of B4-N5-T1), checking those few first is shorter
-//! than any walk to them (a node costs about ten facet rows).
+//! states fall in a few regions (explicit MPC: one region holds 73 % of the
+//! feasible states of B4-N5-T1), checking those few first is shorter than
+//! any walk to them (a node costs about ten facet rows).
 
 use super::lp::{dot, Rows};
 use super::pwa::Pwa;

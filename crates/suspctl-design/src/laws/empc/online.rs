@@ -132,9 +132,11 @@ impl Empc {
     /// The regions that hold at least [`HOT_SHARE`] of [`HOT_SAMPLES`]
     /// seeded feasible states (the sampler [`mpqp::sample_feasible`],
     /// [`HOT_SEED`]) come first, by decreasing share, and are tried
-    /// before the walk; the tree covers the rest, in merged order. On the
-    /// benchmarks one region holds most feasible states (B4-N5-T1: 73 %),
-    /// and checking it first is shorter than any walk to it.
+    /// before the walk; the tree covers the rest, in merged order. With the
+    /// terminal set one region holds most feasible states (B2-N5-T1 64 %,
+    /// B4-N5-T1 73 %), and checking it first is shorter than any walk to
+    /// it; without it the shares are flatter (B4-N3-T0: two regions of
+    /// 11 %; B4-N5-T0: none above 9 %, so none is tried first).
     pub fn online_of(&self, law: &Pwa, merge: MergeReport, settings: &TreeSettings) -> Result<EmpcTables> {
         let xs = mpqp::sample_feasible(&self.condensed.problem, HOT_SAMPLES, HOT_SEED)?;
         let mut hits = vec![0usize; law.pieces.len()];
