@@ -34,8 +34,9 @@ pub struct Tree<'a, T> {
 /// `(k_f, c_f)` for states outside every region (the design's LQR law).
 ///
 /// On-line: the first of regions `0..hot` holding `x`, else the leaf of
-/// `x` and the first of its candidates holding `x`; `u = c_i - k_i' x`. Outside: `u = c_f - k_f' x` saturated at `u_max`,
-/// region [`crate::OUTSIDE`], [`Status::Outside`]. The cost is at most
+/// `x` and the first of its candidates holding `x`; `u = c_i - k_i' x`.
+/// Outside: `u = c_f - k_f' x` saturated at `u_max`, region
+/// [`crate::OUTSIDE`], [`Status::Outside`]. The cost is at most
 /// `hot` regions, the tree's depth and one leaf's candidates, fixed by the table.
 #[derive(Debug, Clone, Copy)]
 pub struct PwaLaw<'a, T> {

@@ -124,7 +124,7 @@ fn the_on_line_form_gives_the_design_force_inside_and_the_lqr_fallback_outside()
         assert_eq!(law.evaluate_sequential(x.as_slice()).unwrap(), b, "{x}");
         hits[b.region] += 1;
     }
-    // Regions are numbered by decreasing share of states (ordered on other seeded states than these).
+    // The region most states fall in comes first (chosen on other seeded states than these).
     assert_eq!(hits.iter().enumerate().max_by_key(|(_, h)| **h).map(|(r, _)| r), Some(1), "{hits:?}");
     // Far outside: both use the LQR law of the same Q, R, saturated.
     let x = [0.9, -0.9];

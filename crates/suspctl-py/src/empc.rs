@@ -220,8 +220,9 @@ impl PyEmpc {
     }
     /// The on-line form: ``regions_before``/``regions_after`` merging,
     /// ``tree_nodes``, ``tree_leaves``, ``tree_depth``, ``max_leaf``,
-    /// ``leaf_entries``, ``hot_regions`` (tried before the walk; regions are
-    /// numbered by decreasing share of seeded feasible states),
+    /// ``leaf_entries``, ``hot_regions`` (regions 1..hot_regions, each
+    /// holding a tenth or more of seeded feasible states, tried before the
+    /// walk),
     /// ``worst_rows`` (most facet rows one lookup can evaluate: with
     /// ``tree_depth`` nodes, a bound on its work), ``merge_seconds``,
     /// ``tree_seconds``.

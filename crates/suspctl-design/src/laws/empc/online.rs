@@ -25,7 +25,6 @@ pub struct EmpcTables {
     children: Vec<u32>,
     leaf_starts: Vec<u32>,
     leaf_regions: Vec<u32>,
-    hot: usize,
     /// Regions before and after merging.
     pub merge: MergeReport,
     /// The search tree's size and depth.
@@ -66,20 +65,13 @@ impl EmpcTables {
             leaf_starts.push(leaf_regions.len() as u32);
         }
         let fallback = [fallback, &[0.0]].concat();
-        Self { n, u_max, starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions, hot: tree.hot, merge, tree: report }
+        Self { n, u_max, starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions, merge, tree: report }
     }
 
     /// The core's law over these arrays (no copy).
     pub fn law(&self) -> Result<PwaLaw<'_, f64>> {
         let regions = PolytopeLaw::new(self.n, self.u_max, &self.facets, &self.offsets, &self.starts, &self.gains)?;
-        let tree = suspctl_core::Tree {
-            planes: &self.planes,
-            offsets: &self.plane_offsets,
-            children: &self.children,
-            starts: &self.leaf_starts,
-            regions: &self.leaf_regions,
-            hot: self.hot,
-        };
+        let tree = suspctl_core::Tree { planes: &self.planes, offsets: &self.plane_offsets, children: &self.children, starts: &self.leaf_starts, regions: &self.leaf_regions, hot: self.tree.hot };
         Ok(PwaLaw::new(regions, &self.affine, &self.fallback, tree)?)
     }
 
@@ -102,7 +94,7 @@ impl EmpcTables {
             children: &self.children,
             leaf_starts: &self.leaf_starts,
             leaf_regions: &self.leaf_regions,
-            hot: self.hot,
+            hot: self.tree.hot,
         }
     }
 }
