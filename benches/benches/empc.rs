@@ -33,7 +33,17 @@ fn empc(c: &mut Criterion) {
         let l = observer_gain(model.as_ref(), None, None).expect("observer");
         let b64 = AlignedBytes::new(&write_table(model.as_ref(), online.tables(), &l, Mode::Semiactive, Float::F64).expect("table"));
         let b32 = AlignedBytes::new(&write_table(model.as_ref(), online.tables(), &l, Mode::Semiactive, Float::F32).expect("table"));
-        println!("{name}: {} regions merged to {}, tree {:?}; table {} bytes f32, {} bytes f64", online.merge.before, online.merge.after, online.tree, b32.len(), b64.len());
+        println!(
+            "{name}: {} regions merged to {}, {} stored (mirror axis {:?}) on {} hyperplanes, tree {:?}; table {} bytes f32, {} bytes f64",
+            online.merge.before,
+            online.merge.after,
+            online.regions(),
+            online.mirror,
+            online.hyperplanes(),
+            online.tree,
+            b32.len(),
+            b64.len()
+        );
         let cm = model.c();
         lookups::<f64>(c, &format!("{name}_f64"), &b64, &xs, &cm);
         lookups::<f32>(c, &format!("{name}_f32"), &b32, &xs, &cm);

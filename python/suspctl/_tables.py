@@ -15,8 +15,8 @@ def load_table(data: bytes) -> "_suspctl.TableController":
 
     The table format (magic, version, float type, dimensions, counts,
     CRC-32) is documented in ``suspctl_core::table``; every load checks all
-    of it. Tables come from ``OgsController.to_bytes`` or
-    ``DvscController.to_bytes``.
+    of it. Tables come from ``OgsController.to_bytes``,
+    ``DvscController.to_bytes`` or ``EmpcController.to_bytes``.
 
     Parameters
     ----------
@@ -27,7 +27,8 @@ def load_table(data: bytes) -> "_suspctl.TableController":
     -------
     TableController
         With ``step(y) -> (f, u_target, region, status)``, ``run(Y)``,
-        ``reset(x_hat)``, ``x_hat`` and ``header``.
+        ``evaluate(x) -> (u, region)``, ``reset(x_hat)``, ``x_hat`` and
+        ``header``.
 
     Raises
     ------

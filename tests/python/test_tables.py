@@ -198,8 +198,26 @@ def test_empc_table_reports_its_merging_and_tree(empcs):
         assert on["regions_after"] <= on["regions_before"] == e.report["regions"]
         assert on["tree_nodes"] >= 1 and on["tree_depth"] >= 1 and on["max_leaf"] >= 1
         h = suspctl.load_table(e.to_bytes(dtype="f32")).header
-        assert (h["regions"], h["tree_nodes"], h["tree_leaves"], h["hot_regions"]) == (on["regions_after"], on["tree_nodes"], on["tree_leaves"], on["hot_regions"])
-        assert 1 <= on["hot_regions"] <= on["regions_after"]
+        keys = ("tree_nodes", "tree_leaves", "hot_regions", "hyperplanes", "mirror_axis")
+        assert (h["regions"], *(h[k] for k in keys)) == (on["table_regions"], *(on[k] for k in keys))
+        assert 1 <= on["hot_regions"] <= on["table_regions"] <= on["regions_after"]
+        # Few enough hyperplanes and regions for 16-bit indices.
+        assert h["index_bytes"] == 2 and on["hyperplanes"] < 2**15
+
+
+def test_benchmark_laws_are_odd_and_their_tables_store_one_half(empcs):
+    # A symmetric MPC (box constraints about 0, no reference) has u(-x) = -u(x):
+    # checked on the design's own partition, then the table keeps one half.
+    for name, (model, e) in empcs.items():
+        xs = e.sample_feasible(300, seed=21)
+        for x in xs:
+            assert e.evaluate(-x)[0] == pytest.approx(-e.evaluate(x)[0], abs=1e-9 * 3000.0), (name, x)
+        on = e.online
+        assert on["mirror_axis"] in range(model.order) and on["table_regions"] < on["regions_after"], (name, on)
+        t = suspctl.load_table(e.to_bytes(dtype="f64"))
+        for x in xs:
+            for s in (x, -x):
+                assert t.evaluate(s)[0] == pytest.approx(e.evaluate(s)[0], abs=1e-9 * 3000.0), (name, s)
 
 
 @pytest.mark.skipif(not FIRMWARE.exists() and os.environ.get("SUSPCTL_REQUIRE_FIRMWARE") != "1",

@@ -2,9 +2,9 @@
 //! saturation -> damper rule, on a table borrowed from flash or RAM.
 
 use crate::law::{dot, EllipsoidLaw, Evaluation, PolytopeLaw, Status};
-use crate::pwa::{PwaLaw, Tree};
+use crate::pwa::{Indices, PwaLaw, Regions, Tree};
 use crate::table::{header, Header, LawKind, Sections, TableError, HEADER, MAX_STATES, MEASUREMENTS};
-use crate::{Damper, Real, OUTSIDE};
+use crate::{Damper, Error, Input, Real, OUTSIDE};
 
 // The correction below is written out for two measurements.
 const _: () = assert!(MEASUREMENTS == 2);
@@ -140,12 +140,19 @@ impl<'a, T: Real> Controller<'a, T> {
         let law = match hd.kind {
             LawKind::Polytopes => Law::Polytopes(polytopes(&mut s)?),
             LawKind::PiecewiseAffine => {
-                let regions = polytopes(&mut s)?;
-                let affine = s.floats(m, "affine offsets")?;
-                let fallback = s.floats(n + 1, "fallback law")?;
                 let t = hd.tree;
-                let tree = Tree { planes: s.floats(t.nodes * n, "tree planes")?, offsets: s.floats(t.nodes, "tree offsets")?, children: s.take(2 * t.nodes)?, starts: s.take(t.leaves + 1)?, regions: s.take(t.entries)?, hot: t.hot };
-                Law::PiecewiseAffine(PwaLaw::new(regions, affine, fallback, tree).map_err(|_| TableError::BadValue("search tree: an index is out of range, a child precedes its parent, or leaves are out of order"))?)
+                let indices = |s: &mut Sections<'a>, count: usize| -> Result<Indices<'a>, TableError> { Ok(if t.narrow { Indices::U16(s.take(count)?) } else { Indices::U32(s.take(count)?) }) };
+                let starts = s.take(m + 1)?;
+                let planes = s.floats(t.hyperplanes * (n + 1), "hyperplanes")?;
+                let rows_refs = indices(&mut s, rows)?;
+                let (gains, affine, fallback) = (s.floats(m * n, "gains")?, s.floats(m, "affine offsets")?, s.floats(n + 1, "fallback law")?);
+                let regions = Regions { n, u_max, planes, starts, rows: rows_refs, gains, affine, fallback, mirror: t.mirror };
+                let nodes = indices(&mut s, t.nodes)?;
+                let tree = Tree { nodes, children: s.take(2 * t.nodes)?, starts: s.take(t.leaves + 1)?, regions: indices(&mut s, t.entries)?, hot: t.hot };
+                Law::PiecewiseAffine(PwaLaw::new(regions, tree).map_err(|e| match e {
+                    Error::Inconsistent(Input::RegionStarts | Input::Rows) => TableError::BadValue("regions: a row names no hyperplane, or the region starts are out of order"),
+                    _ => TableError::BadValue("search tree: an index is out of range, a child precedes its parent, or leaves are out of order"),
+                })?)
             }
             LawKind::Ellipsoids => {
                 let shapes = s.floats(m * n * n, "shapes")?;

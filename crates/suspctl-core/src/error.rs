@@ -41,8 +41,14 @@ pub enum Input {
     AffineOffsets,
     /// The fallback law `(k_f, c_f)` of a piecewise-affine law.
     Fallback,
-    /// The search tree of a piecewise-affine law (planes, children, leaves).
+    /// The search tree of a piecewise-affine law (nodes, children, leaves).
     Tree,
+    /// The hyperplane pool of a piecewise-affine law (normals and offsets).
+    Hyperplanes,
+    /// The row references of a piecewise-affine law's regions.
+    Rows,
+    /// The mirror axis of an odd piecewise-affine law.
+    Mirror,
 }
 
 impl Input {
@@ -68,6 +74,9 @@ impl Input {
             Input::AffineOffsets => "affine offsets (c_i, N)",
             Input::Fallback => "fallback law (k_f, c_f)",
             Input::Tree => "search tree",
+            Input::Hyperplanes => "hyperplanes (a, b)",
+            Input::Rows => "region rows (hyperplane references)",
+            Input::Mirror => "mirror axis",
         }
     }
 }

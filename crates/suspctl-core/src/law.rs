@@ -61,7 +61,7 @@ fn check_table<T: Real>(v: &[T], len: usize, what: Input) -> Result<(), Error> {
     Ok(())
 }
 
-fn check_u_max<T: Real>(u_max: T) -> Result<(), Error> {
+pub(crate) fn check_u_max<T: Real>(u_max: T) -> Result<(), Error> {
     if !u_max.is_finite() {
         return Err(Error::NonFinite(Input::UMax));
     }

@@ -31,5 +31,5 @@ pub use damper::Damper;
 pub use error::{Error, Input};
 pub use law::{EllipsoidLaw, Evaluation, PolytopeLaw, Status, OUTSIDE};
 pub use mode::Mode;
-pub use pwa::{PwaLaw, Tree};
+pub use pwa::{Indices, PwaLaw, Regions, Tree};
 pub use real::Real;

@@ -1,70 +1,180 @@
 //! Explicit MPC on-line: a piecewise-affine law `u = c_i - k_i' x` on
 //! polytopes, located by a binary search tree (Tøndel, Johansen & Bemporad
 //! 2003) built offline by `suspctl-design`.
+//!
+//! The regions and the tree share one pool of hyperplanes: a facet row or
+//! a node names a hyperplane and an orientation, so a hyperplane two
+//! neighbours share is stored once and both see the same numbers. An odd
+//! law (`u(-x) = -u(x)`, as a symmetric MPC gives) stores only the regions
+//! that meet `x_j >= 0` for one axis `j`.
 
-use crate::law::{check_state, dot, finish_outside, Evaluation, PolytopeLaw, Status};
+use crate::law::{check_state, check_u_max, dot, finish_outside, Evaluation, Status};
+use crate::table::MAX_STATES;
 use crate::{Error, Input, Real};
 
-/// The search tree of a [`PwaLaw`]: `nodes` internal nodes, each a
-/// hyperplane `a' x <= b` (left) and two children; `leaves` candidate lists;
-/// and `hot` regions tried before the walk.
+/// Index arrays of a table, all 16 or all 32 bits wide (the writer picks
+/// 16 when every index fits).
+#[derive(Debug, Clone, Copy)]
+pub enum Indices<'a> {
+    /// 16-bit indices.
+    U16(&'a [u16]),
+    /// 32-bit indices.
+    U32(&'a [u32]),
+}
+
+impl Indices<'_> {
+    /// Number of indices.
+    pub fn len(&self) -> usize {
+        match self {
+            Indices::U16(v) => v.len(),
+            Indices::U32(v) => v.len(),
+        }
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Index `i`.
+    pub fn get(&self, i: usize) -> usize {
+        match self {
+            Indices::U16(v) => usize::from(v[i]),
+            Indices::U32(v) => v[i] as usize,
+        }
+    }
+
+    fn all(&self, ok: impl Fn(usize) -> bool) -> bool {
+        (0..self.len()).all(|i| ok(self.get(i)))
+    }
+}
+
+/// One index width, so the lookup is compiled once per width.
+trait Index: Copy {
+    fn at(self) -> usize;
+}
+
+impl Index for u16 {
+    #[inline(always)]
+    fn at(self) -> usize {
+        usize::from(self)
+    }
+}
+
+impl Index for u32 {
+    #[inline(always)]
+    fn at(self) -> usize {
+        self as usize
+    }
+}
+
+/// The regions and laws of a [`PwaLaw`], borrowed.
+///
+/// The pool stores hyperplane `p` as `n + 1` numbers `[a_p, b_p]`
+/// (`a_p' x = b_p`, one cache line for n = 4 in f32). A *row reference*
+/// `r` names hyperplane `p = r >> 1` and holds at `x` when `a_p' x <= b_p`
+/// (`r` even) or `a_p' x >= b_p` (`r` odd).
+#[derive(Debug, Clone, Copy)]
+pub struct Regions<'a, T> {
+    /// State dimension `n`.
+    pub n: usize,
+    /// Force bound `u_max`, N (the fallback's saturation).
+    pub u_max: T,
+    /// The pool, `P x (n + 1)`: `[a_p, b_p]` per hyperplane (`a_p` unit-free
+    /// per unit of x, `b_p` units of x for unit-norm `a_p`).
+    pub planes: &'a [T],
+    /// Region `i` (0-based) is the rows `rows[starts[i]..starts[i+1]]`, `m + 1` entries.
+    pub starts: &'a [u32],
+    /// Row references of all regions.
+    pub rows: Indices<'a>,
+    /// Gains `k_i`, `m x n` (N per state unit).
+    pub gains: &'a [T],
+    /// Offsets `c_i`, `m` (N).
+    pub affine: &'a [T],
+    /// Fallback `[k_f (n entries), c_f]` for states outside every region.
+    pub fallback: &'a [T],
+    /// `Some(j)`: the law is odd, `u(-x) = -u(x)`, and the regions cover
+    /// only `x_j >= 0`; a state with `x_j < 0` is looked up at `-x`.
+    pub mirror: Option<usize>,
+}
+
+/// The search tree of a [`PwaLaw`]: `nodes` internal nodes, each a row
+/// reference (the walk goes left where it holds) and two children;
+/// `leaves` candidate lists; and `hot` regions tried before the walk.
 ///
 /// Child `c` of a node is node `c` when `c < nodes` (and then above the
 /// node's own index, so the walk ends within `nodes` steps), else leaf
 /// `c - nodes`. With no nodes, the root is leaf 0.
 #[derive(Debug, Clone, Copy)]
-pub struct Tree<'a, T> {
-    /// Hyperplane normals, `nodes x n`, row-major.
-    pub planes: &'a [T],
-    /// Hyperplane offsets, `nodes`.
-    pub offsets: &'a [T],
+pub struct Tree<'a> {
+    /// A row reference per node (see [`Regions`]), `nodes`.
+    pub nodes: Indices<'a>,
     /// Children `(left, right)` per node, `2 nodes`.
     pub children: &'a [u32],
     /// Leaf `j` lists `regions[starts[j]..starts[j+1]]`, `leaves + 1` entries.
     pub starts: &'a [u32],
     /// Candidate regions (0-based) of all leaves.
-    pub regions: &'a [u32],
+    pub regions: Indices<'a>,
     /// Regions `0..hot` are tried in order before the walk (the design puts
     /// the ones most states fall in first, so most lookups end there).
     pub hot: usize,
 }
 
-/// Explicit MPC law: regions `H_i x <= h_i` (as [`PolytopeLaw`], whose
-/// gains are the `k_i`), offsets `c_i`, a search tree, and a fallback
-/// `(k_f, c_f)` for states outside every region (the design's LQR law).
+/// Explicit MPC law: regions `H_i x <= h_i` over a hyperplane pool with
+/// laws `u = c_i - k_i' x`, a search tree, and a fallback `(k_f, c_f)` for
+/// states outside every region (the design's LQR law).
 ///
-/// On-line: the first of regions `0..hot` holding `x`, else the leaf of
-/// `x` and the first of its candidates holding `x`; `u = c_i - k_i' x`.
-/// Outside: `u = c_f - k_f' x` saturated at `u_max`, region
-/// [`crate::OUTSIDE`], [`Status::Outside`]. The cost is at most
+/// On-line: `y = -x` if the law is mirrored on axis `j` and `x_j < 0`,
+/// else `y = x`; the first of regions `0..hot` holding `y`, else the leaf
+/// of `y` and the first of its candidates holding `y`; `u = s (c_i - k_i'
+/// y)` with `s = -1` for a mirrored state, and the region reported is `i`
+/// (1-based) either way. Outside: `u = c_f - k_f' x` saturated at `u_max`,
+/// region [`crate::OUTSIDE`], [`Status::Outside`]. The cost is at most
 /// `hot` regions, the tree's depth and one leaf's candidates, fixed by the table.
 #[derive(Debug, Clone, Copy)]
 pub struct PwaLaw<'a, T> {
-    regions: PolytopeLaw<'a, T>,
-    affine: &'a [T],
-    fallback: &'a [T],
-    tree: Tree<'a, T>,
+    regions: Regions<'a, T>,
+    tree: Tree<'a>,
 }
 
 impl<'a, T: Real> PwaLaw<'a, T> {
-    /// The law over `regions` with offsets `affine` (N, one per region),
-    /// `fallback` = `[k_f (n entries), c_f]` and `tree`; every index of the
-    /// tree is checked (in range, children after parents, leaves in order).
-    pub fn new(regions: PolytopeLaw<'a, T>, affine: &'a [T], fallback: &'a [T], tree: Tree<'a, T>) -> Result<Self, Error> {
-        let (n, m) = (regions.order(), regions.regions());
-        if affine.len() != m || affine.iter().any(|v| !v.is_finite()) {
-            return Err(Error::Length(Input::AffineOffsets));
+    /// The law over `regions` and `tree`; every array length and index is
+    /// checked (references within the pool, children after parents, leaves
+    /// in order and naming real regions, one index width throughout).
+    pub fn new(regions: Regions<'a, T>, tree: Tree<'a>) -> Result<Self, Error> {
+        let r = &regions;
+        let n = r.n;
+        check_u_max(r.u_max)?;
+        let m = r.starts.len().checked_sub(1).filter(|&m| m > 0).ok_or(Error::NoRegions)?;
+        let pool = r.planes.len() / (n + 1);
+        if r.planes.len() != pool * (n + 1) {
+            return Err(Error::Length(Input::Hyperplanes));
         }
-        if fallback.len() != n + 1 || fallback.iter().any(|v| !v.is_finite()) {
-            return Err(Error::Length(Input::Fallback));
+        if r.planes.iter().any(|v| !v.is_finite()) {
+            return Err(Error::NonFinite(Input::Hyperplanes));
         }
-        let nodes = tree.offsets.len();
+        if r.starts[0] != 0 || r.starts.windows(2).any(|w| w[1] < w[0]) || r.starts[m] as usize != r.rows.len() {
+            return Err(Error::Inconsistent(Input::RegionStarts));
+        }
+        if !r.rows.all(|v| v >> 1 < pool) {
+            return Err(Error::Inconsistent(Input::Rows));
+        }
+        for (v, len, what) in [(r.gains, m * n, Input::Gains), (r.affine, m, Input::AffineOffsets), (r.fallback, n + 1, Input::Fallback)] {
+            if v.len() != len {
+                return Err(Error::Length(what));
+            }
+            if v.iter().any(|x| !x.is_finite()) {
+                return Err(Error::NonFinite(what));
+            }
+        }
+        // The mirrored state is built on the stack, so n is bounded.
+        if r.mirror.is_some_and(|j| j >= n || n > MAX_STATES) {
+            return Err(Error::Inconsistent(Input::Mirror));
+        }
+        let nodes = tree.nodes.len();
         let leaves = tree.starts.len().checked_sub(1).ok_or(Error::Inconsistent(Input::Tree))?;
-        if leaves == 0 || tree.planes.len() != nodes * n || tree.children.len() != 2 * nodes {
+        if leaves == 0 || tree.children.len() != 2 * nodes || !tree.nodes.all(|v| v >> 1 < pool) {
             return Err(Error::Inconsistent(Input::Tree));
-        }
-        if tree.planes.iter().chain(tree.offsets).any(|v| !v.is_finite()) {
-            return Err(Error::NonFinite(Input::Tree));
         }
         for (i, c) in tree.children.iter().enumerate() {
             let c = *c as usize;
@@ -76,81 +186,151 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         if tree.starts[0] != 0 || tree.starts.windows(2).any(|w| w[1] < w[0]) || tree.starts[leaves] as usize != tree.regions.len() {
             return Err(Error::Inconsistent(Input::Tree));
         }
-        if tree.regions.iter().any(|&r| r as usize >= m) || tree.hot > m {
+        let same_width = matches!((r.rows, tree.nodes, tree.regions), (Indices::U16(_), Indices::U16(_), Indices::U16(_)) | (Indices::U32(_), Indices::U32(_), Indices::U32(_)));
+        if !same_width || !tree.regions.all(|v| v < m) || tree.hot > m {
             return Err(Error::Inconsistent(Input::Tree));
         }
-        Ok(Self { regions, affine, fallback, tree })
+        Ok(Self { regions, tree })
     }
 
-    /// Number of regions.
+    /// Number of regions stored.
     pub fn regions(&self) -> usize {
-        self.regions.regions()
+        self.regions.starts.len() - 1
     }
 
     /// State dimension `n`.
     pub fn order(&self) -> usize {
-        self.regions.order()
+        self.regions.n
     }
 
-    /// The regions and gains (the sequential search's reference:
-    /// the first region `i` with `polytopes().contains(i, x)`).
-    pub fn polytopes(&self) -> &PolytopeLaw<'a, T> {
+    /// The regions and laws.
+    pub fn parts(&self) -> &Regions<'a, T> {
         &self.regions
     }
 
     /// The search tree.
-    pub fn tree(&self) -> &Tree<'a, T> {
+    pub fn tree(&self) -> &Tree<'a> {
         &self.tree
     }
 
-    /// The leaf holding `x` (the walk down the tree).
-    #[inline]
-    pub fn leaf(&self, x: &[T]) -> usize {
-        let n = self.order();
-        let nodes = self.tree.offsets.len();
-        if nodes == 0 {
-            return 0;
-        }
-        let mut i = 0;
-        loop {
-            let below = dot(&self.tree.planes[i * n..(i + 1) * n], x) <= self.tree.offsets[i];
-            let c = self.tree.children[2 * i + usize::from(!below)] as usize;
-            if c >= nodes {
-                return c - nodes;
-            }
-            i = c;
+    /// Whether stored region `i` (0-based) holds `y` (every row, no
+    /// tolerance; `y` is the state after mirroring).
+    pub fn contains(&self, i: usize, y: &[T]) -> bool {
+        match self.regions.rows {
+            Indices::U16(rows) => self.holds::<u16, 0>(rows, i, y),
+            Indices::U32(rows) => self.holds::<u32, 0>(rows, i, y),
         }
     }
 
     /// The force and region for state `x` (length `n`, finite).
     #[inline]
     pub fn evaluate(&self, x: &[T]) -> Result<Evaluation<T>, Error> {
-        let n = self.order();
-        check_state(x, n)?;
-        // The hot regions, then the leaf's candidates.
-        let hit = (0..self.tree.hot).find(|&r| self.regions.contains(r, x)).or_else(|| {
-            let leaf = self.leaf(x);
-            let (lo, hi) = (self.tree.starts[leaf] as usize, self.tree.starts[leaf + 1] as usize);
-            self.tree.regions[lo..hi].iter().map(|&r| r as usize).find(|&r| self.regions.contains(r, x))
-        });
-        Ok(self.finish(hit, x))
+        check_state(x, self.order())?;
+        let mut buf = [T::zero(); MAX_STATES];
+        let (y, sign) = self.mirrored(x, &mut buf);
+        // The paper's orders get the row length known at compile time (unrolled).
+        let hit = match self.regions.n {
+            2 => self.locate_n::<2>(y),
+            4 => self.locate_n::<4>(y),
+            _ => self.locate_n::<0>(y),
+        };
+        Ok(self.finish(hit, x, y, sign))
     }
 
     /// The same as [`PwaLaw::evaluate`] by sequential search: the first
-    /// region holding `x` in index order, no tree (the reference the tree
-    /// must agree with; its cost grows with the regions).
+    /// stored region holding `y` in index order, no tree (the reference the
+    /// tree must agree with; its cost grows with the regions).
     pub fn evaluate_sequential(&self, x: &[T]) -> Result<Evaluation<T>, Error> {
         check_state(x, self.order())?;
-        Ok(self.finish((0..self.regions()).find(|&r| self.regions.contains(r, x)), x))
+        let mut buf = [T::zero(); MAX_STATES];
+        let (y, sign) = self.mirrored(x, &mut buf);
+        Ok(self.finish((0..self.regions()).find(|&r| self.contains(r, y)), x, y, sign))
     }
 
-    /// The force and status for region `hit` (0-based) or the fallback.
+    /// The state the regions are searched at (`-x` when mirrored) and the sign of `u`.
     #[inline(always)]
-    fn finish(&self, hit: Option<usize>, x: &[T]) -> Evaluation<T> {
-        let n = self.order();
+    fn mirrored<'b>(&self, x: &'b [T], buf: &'b mut [T; MAX_STATES]) -> (&'b [T], T) {
+        match self.regions.mirror {
+            Some(j) if x[j] < T::zero() => {
+                let n = x.len();
+                buf[..n].iter_mut().zip(x).for_each(|(b, v)| *b = -*v);
+                (&buf[..n], -T::one())
+            }
+            _ => (x, T::one()),
+        }
+    }
+
+    /// [`PwaLaw::locate`] for this table's index width, rows of length `N` (0: `n`).
+    #[inline(always)]
+    fn locate_n<const N: usize>(&self, y: &[T]) -> Option<usize> {
+        match (self.regions.rows, self.tree.nodes, self.tree.regions) {
+            (Indices::U16(r), Indices::U16(nd), Indices::U16(l)) => self.locate::<u16, N>(r, nd, l, y),
+            (Indices::U32(r), Indices::U32(nd), Indices::U32(l)) => self.locate::<u32, N>(r, nd, l, y),
+            // `new` refuses mixed widths.
+            _ => None,
+        }
+    }
+
+    /// `a_p' y - b_p` of reference `r`'s hyperplane, negated for an odd `r`:
+    /// `<= 0` where the row holds (negation is exact, so either way round
+    /// the test is the stored row's).
+    #[inline(always)]
+    fn side<const N: usize>(pool: &[T], n: usize, r: usize, y: &[T]) -> T {
+        let n = if N == 0 { n } else { N };
+        let p = r >> 1;
+        let plane = &pool[p * (n + 1)..(p + 1) * (n + 1)];
+        let d = dot(&plane[..n], y) - plane[n];
+        if r & 1 == 1 {
+            -d
+        } else {
+            d
+        }
+    }
+
+    #[inline(always)]
+    fn holds<I: Index, const N: usize>(&self, rows: &[I], i: usize, y: &[T]) -> bool {
+        let (pool, n) = (self.regions.planes, self.regions.n);
+        let (lo, hi) = (self.regions.starts[i] as usize, self.regions.starts[i + 1] as usize);
+        for r in &rows[lo..hi] {
+            // Written so that a NaN (an overflowing state) fails the row.
+            if Self::side::<N>(pool, n, r.at(), y) <= T::zero() {
+                continue;
+            }
+            return false;
+        }
+        true
+    }
+
+    /// The hot regions, then the walk and the leaf's candidates.
+    #[inline(always)]
+    fn locate<I: Index, const N: usize>(&self, rows: &[I], nodes: &[I], leaf_regions: &[I], y: &[T]) -> Option<usize> {
+        if let Some(r) = (0..self.tree.hot).find(|&r| self.holds::<I, N>(rows, r, y)) {
+            return Some(r);
+        }
+        let (pool, n, children) = (self.regions.planes, self.regions.n, self.tree.children);
+        let count = nodes.len();
+        let mut leaf = 0;
+        if count > 0 {
+            let mut i = 0;
+            leaf = loop {
+                let c = children[2 * i + usize::from(Self::side::<N>(pool, n, nodes[i].at(), y) > T::zero())] as usize;
+                if c >= count {
+                    break c - count;
+                }
+                i = c;
+            };
+        }
+        let (lo, hi) = (self.tree.starts[leaf] as usize, self.tree.starts[leaf + 1] as usize);
+        leaf_regions[lo..hi].iter().map(|r| r.at()).find(|&r| self.holds::<I, N>(rows, r, y))
+    }
+
+    /// The force and status for region `hit` (0-based) found at `y`, or the fallback at `x`.
+    #[inline(always)]
+    fn finish(&self, hit: Option<usize>, x: &[T], y: &[T], sign: T) -> Evaluation<T> {
+        let (n, r) = (self.regions.n, &self.regions);
         match hit {
-            Some(r) => Evaluation { u: self.affine[r] - dot(self.regions.gain(r), x), region: r + 1, status: Status::Inside },
-            None => finish_outside(self.fallback[n] - dot(&self.fallback[..n], x), self.regions.u_max()),
+            Some(i) => Evaluation { u: sign * (r.affine[i] - dot(&r.gains[i * n..(i + 1) * n], y)), region: i + 1, status: Status::Inside },
+            None => finish_outside(r.fallback[n] - dot(&r.fallback[..n], x), r.u_max),
         }
     }
 }

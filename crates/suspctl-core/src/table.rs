@@ -1,12 +1,12 @@
 //! The controller table: a versioned, self-describing, checksummed byte
 //! blob, read in place (no allocation, no copy) from `&[u8]`.
 //!
-//! Layout (little-endian), version 3:
+//! Layout (little-endian), version 4:
 //!
 //! | bytes | field |
 //! |---|---|
 //! | 0..8 | magic `b"SUSPCTL\0"` |
-//! | 8..10 | format version (u16) = 3 |
+//! | 8..10 | format version (u16) = 4 |
 //! | 10 | float size in bytes: 4 (`f32`) or 8 (`f64`) |
 //! | 11 | law kind: 1 polytopes (OGS), 2 ellipsoids (dVSC), 3 piecewise affine with a search tree (explicit MPC) |
 //! | 12 | reserved, zero (version 1: the model code) |
@@ -14,15 +14,17 @@
 //! | 14 | measurement count (= 2) |
 //! | 15 | mode ([`Mode`] code): 0 active, 1 semiactive, 2 semiactive with the force held |
 //! | 16..20 | regions m (u32) |
-//! | 20..24 | facet rows in all (u32; 0 for ellipsoids) |
+//! | 20..24 | facet rows in all (u32; 0 for ellipsoids; kind 3: row references) |
 //! | 24..28 | search-tree nodes (u32; 0 in kinds 1-2) |
-//! | 28..32 | flags (u32): bit 0 = regions verified nested; bit 1 = each facet row stands for `|H_j x| <= h_j` (symmetric polytopes) |
+//! | 28..32 | flags (u32): bit 0 = regions verified nested; bit 1 = each facet row stands for `|H_j x| <= h_j` (symmetric polytopes, kind 1); bit 2 = 16-bit indices (kind 3); bit 3 = odd law stored for `x_j >= 0` (kind 3) |
 //! | 32..36 | payload length in bytes (u32) |
-//! | 36..40 | CRC-32 (IEEE) of bytes 0..36, then 40..64, then the payload (version 2: 0..36 and the payload) |
+//! | 36..40 | CRC-32 (IEEE) of bytes 0..36, then 40..64, then the payload |
 //! | 40..44 | search-tree leaves (u32; kind 3, >= 1; 0 in kinds 1-2) |
 //! | 44..48 | candidate entries in all leaves (u32; kind 3; 0 in kinds 1-2) |
-//! | 48..52 | regions tried before the tree walk (u32; kind 3, <= m; 0 in kinds 1-2) |
-//! | 52..64 | reserved, zero |
+//! | 48..52 | regions tried before the walk (u32; kind 3, <= m; 0 in kinds 1-2) |
+//! | 52..56 | hyperplanes in the pool (u32; kind 3, >= 1; 0 in kinds 1-2) |
+//! | 56..60 | mirror axis `j` (u32; kind 3 with flag bit 3, < n; else 0) |
+//! | 60..64 | reserved, zero |
 //!
 //! The payload starts at byte 64; each section is padded to 8 bytes so every
 //! float slice is aligned when the blob is (8-byte aligned blobs only):
@@ -31,11 +33,15 @@
 //! and rate `= c_v x` (m/s); observer `G` (n x n), `H` (n), `C` (2 x n), `L` (n x 2), row-major; then
 //! for polytopes `starts` (m + 1 u32), `facets` (rows x n), `offsets` (rows),
 //! `gains` (m x n); for ellipsoids `shapes` (m x n x n), `levels` (m),
-//! `gains` (m x n); for kind 3 the polytope sections, then `affine` (m,
-//! `u = c_i - k_i' x`), `fallback` (n + 1: `k_f`, `c_f`), the tree's
-//! `planes` (nodes x n), `plane offsets` (nodes), `children` (2 nodes u32),
-//! `leaf starts` (leaves + 1 u32) and `leaf regions` (entries u32); see
-//! [`crate::Tree`] for their meaning.
+//! `gains` (m x n); for kind 3 `starts` (m + 1 u32), the pool's `planes`
+//! (hyperplanes x (n + 1): `[a_p, b_p]` each), the `rows` (row
+//! references), `gains` (m x n), `affine` (m, `u = c_i - k_i' x`),
+//! `fallback` (n + 1: `k_f`, `c_f`), the tree's `nodes` (a row reference
+//! each), `children` (2 nodes u32), `leaf starts` (leaves + 1 u32) and
+//! `leaf regions` (entries); references and leaf regions are u16 with flag
+//! bit 2, else u32. See [`crate::Regions`] and [`crate::Tree`] for their
+//! meaning. Version 4 replaced version 3's per-region facet rows and tree
+//! planes by the shared pool.
 
 use crate::{Mode, Real};
 use core::fmt;
@@ -43,7 +49,7 @@ use core::fmt;
 /// Magic bytes at the start of every table.
 pub const MAGIC: [u8; 8] = *b"SUSPCTL\0";
 /// Format version this crate reads and writes.
-pub const VERSION: u16 = 3;
+pub const VERSION: u16 = 4;
 /// Header size in bytes; the payload starts here.
 pub const HEADER: usize = 64;
 /// Largest state dimension a table may have: the paper's models have 2 and
@@ -145,7 +151,8 @@ impl LawKind {
     }
 }
 
-/// Sizes of a kind-3 search tree (all zero in kinds 1-2).
+/// Sizes of a kind-3 law beyond regions and rows: its search tree,
+/// hyperplane pool, index width and mirror (all zero or off in kinds 1-2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct TreeSize {
     /// Internal nodes.
@@ -156,6 +163,23 @@ pub struct TreeSize {
     pub entries: usize,
     /// Regions tried before the walk ([`crate::Tree::hot`]).
     pub hot: usize,
+    /// Hyperplanes in the pool.
+    pub hyperplanes: usize,
+    /// Row references, node references and leaf regions are 16-bit.
+    pub narrow: bool,
+    /// The odd law's mirror axis ([`crate::Regions::mirror`]).
+    pub mirror: Option<usize>,
+}
+
+impl TreeSize {
+    /// Bytes per index (2 or 4).
+    pub const fn index_bytes(&self) -> usize {
+        if self.narrow {
+            2
+        } else {
+            4
+        }
+    }
 }
 
 /// The decoded, validated header.
@@ -236,8 +260,10 @@ pub fn payload_len(float_bytes: usize, kind: LawKind, n: usize, m: usize, rows: 
         LawKind::Polytopes => polytopes,
         LawKind::Ellipsoids => padded(m * n * n, f) + padded(m, f) + padded(m * n, f),
         LawKind::PiecewiseAffine => {
-            let t = tree;
-            polytopes + padded(m, f) + padded(n + 1, f) + padded(t.nodes * n, f) + padded(t.nodes, f) + padded(2 * t.nodes, 4) + padded(t.leaves + 1, 4) + padded(t.entries, 4)
+            let (t, ix) = (tree, tree.index_bytes());
+            let pool = padded(t.hyperplanes * (n + 1), f);
+            let laws = padded(m * n, f) + padded(m, f) + padded(n + 1, f);
+            padded(m + 1, 4) + pool + padded(rows, ix) + laws + padded(t.nodes, ix) + padded(2 * t.nodes, 4) + padded(t.leaves + 1, 4) + padded(t.entries, ix)
         }
     };
     params + observer + law
@@ -272,10 +298,22 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
     let mode = Mode::from_code(bytes[15]).ok_or(TableError::BadDimensions)?;
     let regions = u32_at(bytes, 16) as usize;
     let rows = u32_at(bytes, 20) as usize;
-    let tree = TreeSize { nodes: u32_at(bytes, 24) as usize, leaves: u32_at(bytes, 40) as usize, entries: u32_at(bytes, 44) as usize, hot: u32_at(bytes, 48) as usize };
     let flags = u32_at(bytes, 28);
     let has_tree = kind == LawKind::PiecewiseAffine;
-    if bytes[12] != 0 || flags & !3 != 0 || bytes[52..HEADER].iter().any(|&b| b != 0) || (!has_tree && tree != TreeSize::default()) {
+    let axis = u32_at(bytes, 56) as usize;
+    let tree = TreeSize {
+        nodes: u32_at(bytes, 24) as usize,
+        leaves: u32_at(bytes, 40) as usize,
+        entries: u32_at(bytes, 44) as usize,
+        hot: u32_at(bytes, 48) as usize,
+        hyperplanes: u32_at(bytes, 52) as usize,
+        narrow: flags & 4 == 4,
+        mirror: (flags & 8 == 8).then_some(axis),
+    };
+    // Bits 0-1 belong to kinds 1-2, bits 2-3 to kind 3; the axis is zero unless mirrored.
+    let kind_flags = if has_tree { 4 | 8 } else { 1 | 2 };
+    let stray_axis = tree.mirror.is_none() && axis != 0;
+    if bytes[12] != 0 || flags & !kind_flags != 0 || stray_axis || bytes[60..HEADER].iter().any(|&b| b != 0) || (!has_tree && tree != TreeSize::default()) {
         return Err(TableError::Reserved);
     }
     // Bounds keep every size computation far from overflow on 32-bit targets.
@@ -283,6 +321,9 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
         return Err(TableError::BadDimensions);
     }
     if has_tree && (tree.leaves == 0 || tree.nodes > 1 << 22 || tree.leaves > 1 << 22 || tree.entries > 1 << 24 || tree.hot > regions) {
+        return Err(TableError::BadDimensions);
+    }
+    if has_tree && (tree.hyperplanes == 0 || tree.hyperplanes > 1 << 22 || tree.mirror.is_some_and(|j| j >= n)) {
         return Err(TableError::BadDimensions);
     }
     let payload = u32_at(bytes, 32) as usize;

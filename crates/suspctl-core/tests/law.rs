@@ -100,26 +100,30 @@ fn nested_bisection_agrees_with_the_scan() {
 }
 
 mod pwa {
-    use suspctl_core::{Error, Input, PolytopeLaw, PwaLaw, Status, Tree, OUTSIDE};
+    use suspctl_core::{Error, Indices, Input, PwaLaw, Regions, Status, Tree, OUTSIDE};
 
     // 1-D: region 1 = [-2, 0] with u = 1 - 3 x, region 2 = [0, 2] with u = 1 + x
     // (continuous at 0); one node x <= 0 (left leaf 0 = {1}, right leaf 1 = {2});
-    // fallback u = 0 - 100 x, saturated at 50.
-    const FACETS: [f64; 4] = [1.0, -1.0, 1.0, -1.0];
-    const OFFSETS: [f64; 4] = [0.0, 2.0, 2.0, 0.0];
+    // fallback u = 0 - 100 x, saturated at 50. The pool holds x = 0, x = 2,
+    // x = -2; a reference is 2 p for `<=` and 2 p + 1 for `>=` plane p.
+    const PLANES: [f64; 6] = [1.0, 0.0, 1.0, 2.0, 1.0, -2.0];
+    const ROWS: [u32; 4] = [0, 5, 1, 2];
     const STARTS: [u32; 3] = [0, 2, 4];
     const GAINS: [f64; 2] = [3.0, -1.0];
     const AFFINE: [f64; 2] = [1.0, 1.0];
     const FALLBACK: [f64; 2] = [100.0, 0.0];
+
+    fn regions(rows: Indices<'_>, mirror: Option<usize>) -> Regions<'_, f64> {
+        Regions { n: 1, u_max: 50.0, planes: &PLANES, starts: &STARTS, rows, gains: &GAINS, affine: &AFFINE, fallback: &FALLBACK, mirror }
+    }
 
     fn law<'a>(children: &'a [u32], starts: &'a [u32], regions: &'a [u32]) -> Result<PwaLaw<'a, f64>, Error> {
         law_after(0, children, starts, regions)
     }
 
     /// The law with regions `0..hot` tried before the walk.
-    fn law_after<'a>(hot: usize, children: &'a [u32], starts: &'a [u32], regions: &'a [u32]) -> Result<PwaLaw<'a, f64>, Error> {
-        let polys = PolytopeLaw::new(1, 50.0, &FACETS, &OFFSETS, &STARTS, &GAINS).unwrap();
-        PwaLaw::new(polys, &AFFINE, &FALLBACK, Tree { planes: &[1.0], offsets: &[0.0], children, starts, regions, hot })
+    fn law_after<'a>(hot: usize, children: &'a [u32], starts: &'a [u32], leaf_regions: &'a [u32]) -> Result<PwaLaw<'a, f64>, Error> {
+        PwaLaw::new(regions(Indices::U32(&ROWS), None), Tree { nodes: Indices::U32(&[0]), children, starts, regions: Indices::U32(leaf_regions), hot })
     }
 
     #[test]
@@ -134,6 +138,37 @@ mod pwa {
         assert_eq!((e.u, e.region, e.status), (-50.0, OUTSIDE, Status::Outside));
         assert_eq!(l.evaluate(&[f64::NAN]), Err(Error::NonFinite(Input::State)));
         assert_eq!(l.evaluate(&[0.0, 1.0]), Err(Error::Length(Input::State)));
+    }
+
+    #[test]
+    fn sixteen_bit_indices_give_the_same_law() {
+        let wide = law(&[1, 2], &[0, 1, 2], &[0, 1]).unwrap();
+        let rows: Vec<u16> = ROWS.iter().map(|&r| r as u16).collect();
+        let narrow = PwaLaw::new(regions(Indices::U16(&rows), None), Tree { nodes: Indices::U16(&[0]), children: &[1, 2], starts: &[0, 1, 2], regions: Indices::U16(&[0, 1]), hot: 0 }).unwrap();
+        for x in [-2.5, -1.5, -0.0, 0.0, 0.5, 2.0, 2.5] {
+            assert_eq!(narrow.evaluate(&[x]), wide.evaluate(&[x]), "x = {x}");
+        }
+        // One width throughout.
+        let mixed = PwaLaw::new(regions(Indices::U16(&rows), None), Tree { nodes: Indices::U32(&[0]), children: &[1, 2], starts: &[0, 1, 2], regions: Indices::U16(&[0, 1]), hot: 0 });
+        assert_eq!(mixed.map(|_| ()), Err(Error::Inconsistent(Input::Tree)));
+    }
+
+    #[test]
+    fn an_odd_law_is_looked_up_at_minus_x_below_the_mirror_axis() {
+        // Only region 2 = [0, 2] stored, u = 1 + x there: mirrored, u(x) = -(1 - x) = x - 1 for x in [-2, 0).
+        let (starts, rows) = ([0u32, 2], [1u32, 2]);
+        let r = Regions { starts: &starts, rows: Indices::U32(&rows), gains: &GAINS[1..], affine: &AFFINE[1..], ..regions(Indices::U32(&ROWS), Some(0)) };
+        let odd = PwaLaw::new(r, Tree { nodes: Indices::U32(&[]), children: &[], starts: &[0, 1], regions: Indices::U32(&[0]), hot: 0 }).unwrap();
+        for (x, u) in [(1.5, 2.5), (0.0, 1.0), (-0.5, -1.5), (-2.0, -3.0)] {
+            for e in [odd.evaluate(&[x]).unwrap(), odd.evaluate_sequential(&[x]).unwrap()] {
+                assert_eq!((e.u, e.region, e.status), (u, 1, Status::Inside), "x = {x}");
+            }
+        }
+        // Outside on either side: the fallback at x itself.
+        assert_eq!(odd.evaluate(&[-2.1]).unwrap().u, 50.0);
+        assert_eq!(odd.evaluate(&[2.1]).unwrap().u, -50.0);
+        let beyond = Regions { mirror: Some(1), ..r };
+        assert_eq!(PwaLaw::new(beyond, Tree { nodes: Indices::U32(&[]), children: &[], starts: &[0, 1], regions: Indices::U32(&[0]), hot: 0 }).map(|_| ()), Err(Error::Inconsistent(Input::Mirror)));
     }
 
     #[test]
@@ -152,12 +187,16 @@ mod pwa {
     }
 
     #[test]
-    fn a_broken_tree_is_refused() {
+    fn a_broken_tree_or_pool_is_refused() {
         let bad = Err(Error::Inconsistent(Input::Tree));
         assert_eq!(law(&[0, 2], &[0, 1, 2], &[0, 1]).map(|_| ()), bad, "a node child at or before its parent");
         assert_eq!(law(&[1, 3], &[0, 1, 2], &[0, 1]).map(|_| ()), bad, "a leaf beyond the last");
         assert_eq!(law(&[1, 2], &[0, 2, 1], &[0, 1]).map(|_| ()), bad, "leaf ranges decreasing");
         assert_eq!(law(&[1, 2], &[0, 1, 2], &[0, 2]).map(|_| ()), bad, "a leaf naming region 3 of 2");
         assert_eq!(law(&[1, 2], &[0, 1, 3], &[0, 1]).map(|_| ()), bad, "leaf ranges past the entries");
+        let node_beyond = PwaLaw::new(regions(Indices::U32(&ROWS), None), Tree { nodes: Indices::U32(&[6]), children: &[1, 2], starts: &[0, 1, 2], regions: Indices::U32(&[0, 1]), hot: 0 });
+        assert_eq!(node_beyond.map(|_| ()), bad, "a node naming plane 4 of 3");
+        let row_beyond = PwaLaw::new(regions(Indices::U32(&[0, 5, 1, 7]), None), Tree { nodes: Indices::U32(&[0]), children: &[1, 2], starts: &[0, 1, 2], regions: Indices::U32(&[0, 1]), hot: 0 });
+        assert_eq!(row_beyond.map(|_| ()), Err(Error::Inconsistent(Input::Rows)), "a row naming plane 4 of 3");
     }
 }

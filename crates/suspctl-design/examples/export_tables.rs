@@ -40,7 +40,7 @@ fn main() -> Result<()> {
             let blob = write_table(model, online.tables(), &l, Mode::Semiactive, float)?;
             let name = format!("empc{order}_{}", float.name());
             std::fs::write(format!("{dir}/{name}.rs"), rust_source(&blob, &name, float)?).map_err(io)?;
-            println!("| empc {problem} ({} regions merged from {}, tree of {} nodes) | {} | {} |", online.merge.after, online.merge.before, online.tree.nodes, float.name(), blob.len());
+            println!("| empc {problem} ({} regions merged from {}, {} stored, tree of {} nodes) | {} | {} |", online.merge.after, online.merge.before, online.regions(), online.tree.nodes, float.name(), blob.len());
         }
     }
     println!();

@@ -261,7 +261,7 @@ fn explicit_mpc_tables_give_the_design_law_bit_for_bit_in_f64() {
         let (buf64, buf32) = (AlignedBytes::new(&b64), AlignedBytes::new(&b32));
         let (c64, c32) = (Controller::<f64>::from_bytes(&buf64).unwrap(), Controller::<f32>::from_bytes(&buf32).unwrap());
         let hd = c64.header();
-        assert_eq!((hd.regions, hd.tree.nodes, hd.tree.leaves), (online.merge.after, online.tree.nodes, online.tree.leaves));
+        assert_eq!((hd.regions, hd.tree.nodes, hd.tree.leaves, hd.tree.hyperplanes, hd.tree.mirror), (online.regions(), online.tree.nodes, online.tree.leaves, online.hyperplanes(), online.mirror));
         let mut rng = suspctl_design::Rng::new(5);
         let scale = if *order == 2 { 0.3 } else { 0.05 };
         for _ in 0..2000 {
@@ -281,25 +281,35 @@ fn explicit_mpc_tables_with_a_broken_tree_are_rejected_with_a_reason() {
     let (order, online) = &empc_online()[1];
     let model = model_of(*order);
     let l = observer_gain(model.as_ref(), None, None).unwrap();
-    let suspctl_design::export::LawTables::PiecewiseAffine { starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions, hot } = online.tables() else { panic!("kind 3") };
-    let nodes = plane_offsets.len() as u32;
+    let suspctl_design::export::LawTables::PiecewiseAffine { starts, planes, rows, gains, affine, fallback, nodes, children, leaf_starts, leaf_regions, hot, mirror } = online.tables() else { panic!("kind 3") };
+    let count = nodes.len() as u32;
     let leaves = leaf_starts.len() as u32 - 1;
+    let no_plane = 2 * (planes.len() / (order + 1)) as u32;
     // Each corruption keeps the sizes (so the checksum is valid) and breaks one rule.
     let cycle = { let mut c = children.to_vec(); c[3] = 0; c };
-    let beyond = { let mut c = children.to_vec(); c[0] = nodes + leaves; c };
+    let beyond = { let mut c = children.to_vec(); c[0] = count + leaves; c };
     let no_region = { let mut r = leaf_regions.to_vec(); r[0] = starts.len() as u32 - 1; r };
     let unordered = { let mut s = leaf_starts.to_vec(); s.swap(1, 2); if s[1] == s[2] { s[1] += 1; } s };
-    for (what, children, leaf_starts, leaf_regions) in [("cycle", &cycle[..], leaf_starts, leaf_regions), ("child out of range", &beyond[..], leaf_starts, leaf_regions), ("leaf names no region", children, leaf_starts, &no_region[..]), ("leaf ranges out of order", children, &unordered[..], leaf_regions)] {
-        let law = suspctl_design::export::LawTables::PiecewiseAffine { starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions, hot };
-        let blob = write_table(model.as_ref(), law, &l, Mode::Semiactive, Float::F64).unwrap();
-        let buf = AlignedBytes::new(&blob);
-        match Controller::<f64>::from_bytes(&buf) {
-            Err(TableError::BadValue(why)) => assert!(why.contains("search tree"), "{what}: {why}"),
+    let node_off_pool = { let mut v = nodes.to_vec(); v[0] = no_plane; v };
+    let row_off_pool = { let mut v = rows.to_vec(); v[0] = no_plane + 1; v };
+    let table = |rows, nodes, children, leaf_starts, leaf_regions, hot, mirror| {
+        let law = suspctl_design::export::LawTables::PiecewiseAffine { starts, planes, rows, gains, affine, fallback, nodes, children, leaf_starts, leaf_regions, hot, mirror };
+        AlignedBytes::new(&write_table(model.as_ref(), law, &l, Mode::Semiactive, Float::F64).unwrap())
+    };
+    for (what, why, rows, nodes, children, leaf_starts, leaf_regions) in [
+        ("cycle", "search tree", rows, nodes, &cycle[..], leaf_starts, leaf_regions),
+        ("child out of range", "search tree", rows, nodes, &beyond[..], leaf_starts, leaf_regions),
+        ("leaf names no region", "search tree", rows, nodes, children, leaf_starts, &no_region[..]),
+        ("leaf ranges out of order", "search tree", rows, nodes, children, &unordered[..], leaf_regions),
+        ("node names no hyperplane", "search tree", rows, &node_off_pool[..], children, leaf_starts, leaf_regions),
+        ("row names no hyperplane", "regions", &row_off_pool[..], nodes, children, leaf_starts, leaf_regions),
+    ] {
+        match Controller::<f64>::from_bytes(&table(rows, nodes, children, leaf_starts, leaf_regions, hot, mirror)) {
+            Err(TableError::BadValue(reason)) => assert!(reason.starts_with(why), "{what}: {reason}"),
             other => panic!("{what}: {other:?}"),
         }
     }
-    // More regions tried before the walk than there are: the header is inconsistent.
-    let law = suspctl_design::export::LawTables::PiecewiseAffine { starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions, hot: starts.len() };
-    let blob = write_table(model.as_ref(), law, &l, Mode::Semiactive, Float::F64).unwrap();
-    assert_eq!(Controller::<f64>::from_bytes(&AlignedBytes::new(&blob)).err(), Some(TableError::BadDimensions), "hot regions beyond the table");
+    // More regions tried before the walk than there are, or a mirror axis past n: the header is inconsistent.
+    assert_eq!(Controller::<f64>::from_bytes(&table(rows, nodes, children, leaf_starts, leaf_regions, starts.len(), mirror)).err(), Some(TableError::BadDimensions), "hot regions beyond the table");
+    assert_eq!(Controller::<f64>::from_bytes(&table(rows, nodes, children, leaf_starts, leaf_regions, hot, Some(*order))).err(), Some(TableError::BadDimensions), "mirror axis beyond the state");
 }

@@ -219,6 +219,9 @@ impl PyEmpc {
         Ok(d)
     }
     /// The on-line form: ``regions_before``/``regions_after`` merging,
+    /// ``table_regions`` (regions the table stores: one half's for an odd
+    /// law), ``mirror_axis`` (that half is ``x[j] >= 0``; None if all are
+    /// stored), ``hyperplanes`` (the pool the regions and tree share),
     /// ``tree_nodes``, ``tree_leaves``, ``tree_depth``, ``max_leaf``,
     /// ``leaf_entries``, ``hot_regions`` (regions 1..hot_regions, each
     /// holding a tenth or more of seeded feasible states, tried before the
@@ -232,6 +235,9 @@ impl PyEmpc {
         let d = PyDict::new(py);
         d.set_item("regions_before", t.merge.before)?;
         d.set_item("regions_after", t.merge.after)?;
+        d.set_item("table_regions", t.regions())?;
+        d.set_item("mirror_axis", t.mirror)?;
+        d.set_item("hyperplanes", t.hyperplanes())?;
         d.set_item("tree_nodes", t.tree.nodes)?;
         d.set_item("tree_leaves", t.tree.leaves)?;
         d.set_item("tree_depth", t.tree.depth)?;

@@ -146,7 +146,10 @@ impl PyTable {
     }
     /// ``(u, region)`` of the table's law at state ``x`` (no observer): the
     /// force in N before the damper rule and the 1-based region (0 outside
-    /// every region, the fallback), computed by the exact on-line code.
+    /// every region, the fallback), computed by the exact on-line code. An
+    /// explicit-MPC table that stores one half of an odd law
+    /// (``header["mirror_axis"]`` = j) reports, for ``x[j] < 0``, the
+    /// stored region of ``-x``.
     fn evaluate(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, usize)> {
         let x = vector("x", x)?;
         let e = self.with(
@@ -177,8 +180,10 @@ impl PyTable {
         Ok(ns[ns.len() / 2] / rows.len() as f64)
     }
     /// Header fields: dtype, law, order, mode, regions, rows, nested,
-    /// tree_nodes, tree_leaves, hot_regions (kind 3: regions tried before
-    /// the tree walk), bytes.
+    /// and for kind 3 tree_nodes, tree_leaves, hot_regions (regions tried
+    /// before the tree walk), hyperplanes (the shared pool), index_bytes
+    /// (2 or 4), mirror_axis (the odd law's stored half is x[j] >= 0;
+    /// None if every region is stored); then bytes.
     #[getter]
     fn header<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let h = header(self.bytes()).map_err(table_err)?;
@@ -193,6 +198,9 @@ impl PyTable {
         d.set_item("tree_nodes", h.tree.nodes)?;
         d.set_item("tree_leaves", h.tree.leaves)?;
         d.set_item("hot_regions", h.tree.hot)?;
+        d.set_item("hyperplanes", h.tree.hyperplanes)?;
+        d.set_item("index_bytes", h.tree.index_bytes())?;
+        d.set_item("mirror_axis", h.tree.mirror)?;
         d.set_item("bytes", self.bytes.len())?;
         Ok(d)
     }

@@ -76,22 +76,20 @@ pub enum LawTables<'a> {
     /// Explicit MPC: polytopes with affine laws and a search tree (see
     /// `suspctl_core::PwaLaw` and `suspctl_core::Tree` for each array).
     PiecewiseAffine {
-        /// Region facet ranges (m + 1).
+        /// Region row ranges (m + 1).
         starts: &'a [u32],
-        /// Facet rows, row-major.
-        facets: &'a [f64],
-        /// Facet offsets.
-        offsets: &'a [f64],
+        /// The hyperplane pool, `[a_p, b_p]` (n + 1 numbers) per hyperplane.
+        planes: &'a [f64],
+        /// Row references (`2 p` for `<=` plane `p`, `2 p + 1` for `>=`).
+        rows: &'a [u32],
         /// Gains `k_i`, n per region.
         gains: &'a [f64],
         /// Offsets `c_i` (N): `u = c_i - k_i' x`.
         affine: &'a [f64],
         /// Fallback `[k_f, c_f]` (n + 1).
         fallback: &'a [f64],
-        /// Tree hyperplanes (nodes x n).
-        planes: &'a [f64],
-        /// Tree hyperplane offsets (nodes).
-        plane_offsets: &'a [f64],
+        /// A row reference per tree node.
+        nodes: &'a [u32],
         /// Children, 2 per node.
         children: &'a [u32],
         /// Leaf ranges (leaves + 1).
@@ -100,6 +98,8 @@ pub enum LawTables<'a> {
         leaf_regions: &'a [u32],
         /// Regions tried before the walk (`0..hot`).
         hot: usize,
+        /// The odd law's mirror axis, if any.
+        mirror: Option<usize>,
     },
 }
 
@@ -161,11 +161,16 @@ fn put(out: &mut Vec<u8>, v: &[f64], float: Float) {
 }
 
 fn put_u32(out: &mut Vec<u8>, v: &[u32]) {
+    put_ints(out, v, 4);
+}
+
+/// `v` as `bytes`-byte little-endian integers (2 or 4; the caller checked they fit).
+fn put_ints(out: &mut Vec<u8>, v: &[u32], bytes: usize) {
     let start = out.len();
     for x in v {
-        out.extend_from_slice(&x.to_le_bytes());
+        out.extend_from_slice(&x.to_le_bytes()[..bytes]);
     }
-    out.resize(start + padded(v.len(), 4), 0);
+    out.resize(start + padded(v.len(), bytes), 0);
 }
 
 fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
@@ -191,9 +196,14 @@ pub fn write_table(model: &dyn Model, law: LawTables<'_>, l: &DMatrix<f64>, mode
             (LawKind::Polytopes, starts.len() - 1, *starts.last().unwrap_or(&0) as usize, u32::from(nested) | u32::from(symmetric) << 1)
         }
         LawTables::Ellipsoids { levels, nested, .. } => (LawKind::Ellipsoids, levels.len(), 0, u32::from(nested)),
-        LawTables::PiecewiseAffine { starts, plane_offsets, leaf_starts, leaf_regions, hot, .. } => {
-            tree = TreeSize { nodes: plane_offsets.len(), leaves: leaf_starts.len() - 1, entries: leaf_regions.len(), hot };
-            (LawKind::PiecewiseAffine, starts.len() - 1, *starts.last().unwrap_or(&0) as usize, 0)
+        LawTables::PiecewiseAffine { starts, planes, rows, nodes, leaf_starts, leaf_regions, hot, mirror, .. } => {
+            if planes.is_empty() || planes.len() % (n + 1) != 0 {
+                return Err(DesignError::Invalid { name: "planes", reason: format!("{} numbers, not a positive multiple of n + 1 = {}", planes.len(), n + 1) });
+            }
+            // 16-bit indices when every reference and leaf region fits.
+            let narrow = rows.iter().chain(nodes).chain(leaf_regions).all(|&v| v <= u32::from(u16::MAX));
+            tree = TreeSize { nodes: nodes.len(), leaves: leaf_starts.len() - 1, entries: leaf_regions.len(), hot, hyperplanes: planes.len() / (n + 1), narrow, mirror };
+            (LawKind::PiecewiseAffine, starts.len() - 1, rows.len(), u32::from(narrow) << 2 | u32::from(mirror.is_some()) << 3)
         }
     };
     let fb = float.bytes();
@@ -202,7 +212,8 @@ pub fn write_table(model: &dyn Model, law: LawTables<'_>, l: &DMatrix<f64>, mode
     out.extend_from_slice(&MAGIC);
     out.extend_from_slice(&VERSION.to_le_bytes());
     out.extend_from_slice(&[fb as u8, kind as u8, 0, n as u8, MEASUREMENTS as u8, mode as u8]);
-    for v in [m as u32, rows as u32, tree.nodes as u32, flags, payload as u32, 0, tree.leaves as u32, tree.entries as u32, tree.hot as u32] {
+    let axis = tree.mirror.unwrap_or(0);
+    for v in [m as u32, rows as u32, tree.nodes as u32, flags, payload as u32, 0, tree.leaves as u32, tree.entries as u32, tree.hot as u32, tree.hyperplanes as u32, axis as u32] {
         out.extend_from_slice(&v.to_le_bytes());
     }
     out.resize(HEADER, 0);
@@ -220,14 +231,18 @@ pub fn write_table(model: &dyn Model, law: LawTables<'_>, l: &DMatrix<f64>, mode
             put(&mut out, offsets, float);
             put(&mut out, gains, float);
         }
-        LawTables::PiecewiseAffine { starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions, .. } => {
+        LawTables::PiecewiseAffine { starts, planes, rows, gains, affine, fallback, nodes, children, leaf_starts, leaf_regions, .. } => {
+            let indices = |out: &mut Vec<u8>, v: &[u32]| put_ints(out, v, tree.index_bytes());
             put_u32(&mut out, starts);
-            for v in [facets, offsets, gains, affine, fallback, planes, plane_offsets] {
+            put(&mut out, planes, float);
+            indices(&mut out, rows);
+            for v in [gains, affine, fallback] {
                 put(&mut out, v, float);
             }
-            for v in [children, leaf_starts, leaf_regions] {
-                put_u32(&mut out, v);
-            }
+            indices(&mut out, nodes);
+            put_u32(&mut out, children);
+            put_u32(&mut out, leaf_starts);
+            indices(&mut out, leaf_regions);
         }
         LawTables::Ellipsoids { shapes, levels, gains, .. } => {
             put(&mut out, shapes, float);

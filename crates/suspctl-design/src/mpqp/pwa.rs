@@ -15,7 +15,7 @@
 
 use super::lp::{dot, maximize, Lp, Rows};
 use super::region::{bounding_box, chebyshev, facets};
-use super::Solution;
+use super::{max_each, Solution};
 use crate::geometry::Polytope;
 use crate::{DesignError, Result};
 use nalgebra::{DMatrix, DVector};
@@ -86,6 +86,54 @@ impl Pwa {
     /// The first region holding `x` (within 1e-9) and its value.
     pub fn evaluate(&self, x: &[f64]) -> Option<(usize, f64)> {
         self.pieces.iter().position(|p| p.polytope.contains_point(x, TOL)).map(|i| (i, self.pieces[i].value(x)))
+    }
+
+    /// Whether the law is odd, `u(-x) = -u(x)`, region by region: each
+    /// region's mirror `{x : -x in R_i}` is a region with the same gain and
+    /// the opposite offset (rows to 1e-10, laws to 1e-12 of their size), as
+    /// the explicit solution of a symmetric MPC is. Merging may join a
+    /// region and its mirror's neighbours differently, so ask this of the
+    /// unmerged law: a merged law equal to it is odd too, to its tolerance.
+    pub fn is_odd(&self) -> bool {
+        // Rows rounded (1e-7) and sorted: the mirror's key is the key of the rows (-a, b).
+        let key = |p: &Piece, sign: f64| -> Vec<Vec<i64>> {
+            let q = &p.polytope;
+            let mut k: Vec<Vec<i64>> = (0..q.rows()).map(|r| q.a().row(r).iter().map(|v| sign * v).chain([q.b()[r]]).map(|v| (v * 1e7).round() as i64).collect()).collect();
+            k.sort();
+            k
+        };
+        let index: HashMap<Vec<Vec<i64>>, usize> = self.pieces.iter().enumerate().map(|(i, p)| (key(p, 1.0), i)).collect();
+        let scale = self.pieces.iter().map(|p| p.gain.amax().max(p.offset.abs())).fold(0.0, f64::max);
+        let close = |a: f64, b: f64, tol: f64| (a - b).abs() <= tol;
+        !self.pieces.is_empty()
+            && self.pieces.iter().all(|p| {
+                let Some(q) = index.get(&key(p, -1.0)).map(|&j| &self.pieces[j]) else { return false };
+                let rows_match = (0..p.polytope.rows()).all(|r| {
+                    let a: Vec<f64> = p.polytope.a().row(r).iter().map(|v| -v).collect();
+                    (0..q.polytope.rows()).any(|t| close(q.polytope.b()[t], p.polytope.b()[r], 1e-10) && q.polytope.a().row(t).iter().zip(&a).all(|(x, y)| close(*x, *y, 1e-10)))
+                });
+                rows_match && p.gain.iter().zip(q.gain.iter()).all(|(x, y)| close(*x, *y, 1e-12 * scale)) && close(p.offset, -q.offset, 1e-12 * scale)
+            })
+    }
+
+    /// The axis `j` whose half `x_j >= 0` meets the fewest facet rows, and
+    /// the regions meeting it (a ball of radius 1e-9), in order. For an odd
+    /// law ([`Pwa::is_odd`]) they give the whole law: `u(x) = -u(-x)` for
+    /// `x_j < 0`.
+    pub fn half(&self) -> Result<(usize, Pwa)> {
+        let n = self.pieces.first().map_or(0, |p| p.gain.len());
+        if n == 0 {
+            return Err(DesignError::Invalid { name: "law", reason: "has no regions".into() });
+        }
+        // max x_j over each region, every axis at once.
+        let axes: Vec<Vec<f64>> = (0..n).map(|j| (0..n).map(|i| f64::from(u8::from(i == j))).collect()).collect();
+        let tops: Vec<Vec<f64>> = self.pieces.iter().map(|p| max_each(&[&p.polytope], &axes, p.centre.as_slice()).unwrap_or_else(|| vec![f64::INFINITY; n])).collect();
+        // A stalled LP (NaN) keeps its region: keeping one too many is safe.
+        let meets = |t: &Vec<f64>, j: usize| !(t[j] <= TOL);
+        let rows = |j: usize| self.pieces.iter().zip(&tops).filter(|(_, t)| meets(t, j)).map(|(p, _)| p.polytope.rows()).sum::<usize>();
+        let axis = (0..n).min_by_key(|&j| rows(j)).unwrap_or(0);
+        let pieces = self.pieces.iter().zip(&tops).filter(|(_, t)| meets(t, axis)).map(|(p, _)| p.clone()).collect();
+        Ok((axis, Pwa { pieces }))
     }
 
     /// Pairs of regions sharing a facet: rows `(a, b)` and `(-a, -b)` equal

@@ -7,7 +7,8 @@ use super::Empc;
 use crate::export::LawTables;
 use crate::mpqp::{self, Child, MergeReport, Pwa, Tree, TreeReport, TreeSettings};
 use crate::Result;
-use suspctl_core::{Evaluation, PolytopeLaw, PwaLaw};
+use std::collections::HashMap;
+use suspctl_core::{Evaluation, Indices, PwaLaw, Regions};
 
 /// The arrays of [`suspctl_core::PwaLaw`] and how they were made.
 #[derive(Debug, Clone)]
@@ -15,47 +16,83 @@ pub struct EmpcTables {
     n: usize,
     u_max: f64,
     starts: Vec<u32>,
-    facets: Vec<f64>,
-    offsets: Vec<f64>,
+    planes: Vec<f64>,
+    rows: Vec<u32>,
     gains: Vec<f64>,
     affine: Vec<f64>,
     fallback: Vec<f64>,
-    planes: Vec<f64>,
-    plane_offsets: Vec<f64>,
+    nodes: Vec<u32>,
     children: Vec<u32>,
     leaf_starts: Vec<u32>,
     leaf_regions: Vec<u32>,
-    /// Regions before and after merging.
+    /// The odd law's mirror axis `j`: only regions meeting `x_j >= 0` are
+    /// stored ([`Pwa::is_odd`], [`Pwa::half`]); `None` stores them all.
+    pub mirror: Option<usize>,
+    /// Regions before and after merging (the whole law; the table stores
+    /// [`EmpcTables::regions`]).
     pub merge: MergeReport,
     /// The search tree's size and depth.
     pub tree: TreeReport,
 }
 
+/// A pool of hyperplanes, each stored once up to sign: rows equal to 1e-10
+/// (unit-norm rows, offsets in units of x) share an entry, far below the
+/// 1e-9 a region or tree cell must hold.
+#[derive(Default)]
+struct Pool {
+    /// `[a, b]` per hyperplane, as the core's `Regions::planes`.
+    planes: Vec<f64>,
+    index: HashMap<Vec<i64>, usize>,
+}
+
+impl Pool {
+    /// The reference of row `a' x <= b`: `2 p` if plane `p` is `(a, b)`, `2 p + 1` if it is `(-a, -b)`.
+    fn reference(&mut self, a: &[f64], b: f64) -> u32 {
+        let key = |s: f64| -> Vec<i64> { a.iter().chain([&b]).map(|v| (s * v * 1e10).round() as i64).collect() };
+        let (k, flipped) = (key(1.0), key(-1.0));
+        let (k, sign) = if k <= flipped { (k, 1.0) } else { (flipped, -1.0) };
+        let w = a.len() + 1;
+        // The key proposes an entry; the values decide (a rounding cast saturates far out).
+        let same = |p: usize| self.planes[p * w..(p + 1) * w].iter().zip(a.iter().chain([&b])).all(|(x, y)| (x - sign * y).abs() <= 1e-10);
+        let p = match self.index.get(&k) {
+            Some(&p) if same(p) => p,
+            _ => {
+                let p = self.planes.len() / w;
+                self.planes.extend(a.iter().chain([&b]).map(|v| sign * v));
+                self.index.entry(k).or_insert(p);
+                p
+            }
+        };
+        (2 * p + usize::from(sign < 0.0)) as u32
+    }
+}
+
 impl EmpcTables {
     /// The arrays of `law` (regions in order), located by `tree`, with
-    /// the fallback `u = -k_f' x` (`fallback` = `k_f`).
-    pub(super) fn new(law: &Pwa, tree: &Tree, fallback: &[f64], u_max: f64, merge: MergeReport, report: TreeReport) -> Self {
+    /// the fallback `u = -k_f' x` (`fallback` = `k_f`); `mirror` as
+    /// [`EmpcTables::mirror`].
+    pub(super) fn new(law: &Pwa, tree: &Tree, fallback: &[f64], u_max: f64, mirror: Option<usize>, merge: MergeReport, report: TreeReport) -> Self {
         let n = fallback.len();
-        let (mut starts, mut facets, mut offsets, mut gains, mut affine) = (vec![0u32], Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut pool = Pool::default();
+        let (mut starts, mut rows, mut gains, mut affine) = (vec![0u32], Vec::new(), Vec::new(), Vec::new());
         for p in &law.pieces {
             let poly = &p.polytope;
             for r in 0..poly.rows() {
-                facets.extend(poly.a().row(r).iter());
-                offsets.push(poly.b()[r]);
+                let a: Vec<f64> = poly.a().row(r).iter().copied().collect();
+                rows.push(pool.reference(&a, poly.b()[r]));
             }
-            starts.push(offsets.len() as u32);
+            starts.push(rows.len() as u32);
             gains.extend(p.gain.iter());
             affine.push(p.offset);
         }
-        let nodes = tree.nodes.len();
+        let count = tree.nodes.len();
         let code = |c: Child| match c {
             Child::Node(i) => i as u32,
-            Child::Leaf(l) => (nodes + l) as u32,
+            Child::Leaf(l) => (count + l) as u32,
         };
-        let (mut planes, mut plane_offsets, mut children) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut nodes, mut children) = (Vec::new(), Vec::new());
         for node in &tree.nodes {
-            planes.extend(node.a.iter());
-            plane_offsets.push(node.b);
+            nodes.push(pool.reference(&node.a, node.b));
             children.extend([code(node.left), code(node.right)]);
         }
         let mut leaf_starts = vec![0u32];
@@ -65,14 +102,35 @@ impl EmpcTables {
             leaf_starts.push(leaf_regions.len() as u32);
         }
         let fallback = [fallback, &[0.0]].concat();
-        Self { n, u_max, starts, facets, offsets, gains, affine, fallback, planes, plane_offsets, children, leaf_starts, leaf_regions, merge, tree: report }
+        let planes = pool.planes;
+        Self { n, u_max, starts, planes, rows, gains, affine, fallback, nodes, children, leaf_starts, leaf_regions, mirror, merge, tree: report }
+    }
+
+    /// Regions stored (those of the half when mirrored).
+    pub fn regions(&self) -> usize {
+        self.affine.len()
+    }
+
+    /// Hyperplanes in the pool.
+    pub fn hyperplanes(&self) -> usize {
+        self.planes.len() / (self.n + 1)
     }
 
     /// The core's law over these arrays (no copy).
     pub fn law(&self) -> Result<PwaLaw<'_, f64>> {
-        let regions = PolytopeLaw::new(self.n, self.u_max, &self.facets, &self.offsets, &self.starts, &self.gains)?;
-        let tree = suspctl_core::Tree { planes: &self.planes, offsets: &self.plane_offsets, children: &self.children, starts: &self.leaf_starts, regions: &self.leaf_regions, hot: self.tree.hot };
-        Ok(PwaLaw::new(regions, &self.affine, &self.fallback, tree)?)
+        let regions = Regions {
+            n: self.n,
+            u_max: self.u_max,
+            planes: &self.planes,
+            starts: &self.starts,
+            rows: Indices::U32(&self.rows),
+            gains: &self.gains,
+            affine: &self.affine,
+            fallback: &self.fallback,
+            mirror: self.mirror,
+        };
+        let tree = suspctl_core::Tree { nodes: Indices::U32(&self.nodes), children: &self.children, starts: &self.leaf_starts, regions: Indices::U32(&self.leaf_regions), hot: self.tree.hot };
+        Ok(PwaLaw::new(regions, tree)?)
     }
 
     /// `u` (N) and region at state `x`, as the on-line core computes them.
@@ -84,17 +142,17 @@ impl EmpcTables {
     pub fn tables(&self) -> LawTables<'_> {
         LawTables::PiecewiseAffine {
             starts: &self.starts,
-            facets: &self.facets,
-            offsets: &self.offsets,
+            planes: &self.planes,
+            rows: &self.rows,
             gains: &self.gains,
             affine: &self.affine,
             fallback: &self.fallback,
-            planes: &self.planes,
-            plane_offsets: &self.plane_offsets,
+            nodes: &self.nodes,
             children: &self.children,
             leaf_starts: &self.leaf_starts,
             leaf_regions: &self.leaf_regions,
             hot: self.tree.hot,
+            mirror: self.mirror,
         }
     }
 }
@@ -121,19 +179,31 @@ impl Empc {
     /// The on-line form from this controller's merged law (what
     /// [`Empc::merged`] returned), so a caller that keeps it merges once.
     ///
-    /// The regions that hold at least [`HOT_SHARE`] of [`HOT_SAMPLES`]
-    /// seeded feasible states (the sampler [`mpqp::sample_feasible`],
-    /// [`HOT_SEED`]) come first, by decreasing share, and are tried
-    /// before the walk; the tree covers the rest, in merged order. With the
-    /// terminal set one region holds most feasible states (B2-N5-T1 64 %,
-    /// B4-N5-T1 73 %), and checking it first is shorter than any walk to
-    /// it; without it the shares are flatter (B4-N3-T0: two regions of
-    /// 11 %; B4-N5-T0: none above 9 %, so none is tried first).
+    /// An odd law (the benchmarks' are) keeps only the regions that meet
+    /// one half ([`Pwa::is_odd`], [`Pwa::half`]; B4-N5-T1: 1,591 of 2,935). The stored
+    /// regions that hold at least [`HOT_SHARE`] of [`HOT_SAMPLES`] seeded
+    /// feasible states (the sampler [`mpqp::sample_feasible`],
+    /// [`HOT_SEED`], mirrored into the half) come first, by decreasing
+    /// share, and are tried before the walk; the tree covers the rest, in
+    /// merged order. With the terminal set one region holds most feasible
+    /// states (B2-N5-T1 64 %, B4-N5-T1 73 %), and checking it first is
+    /// shorter than any walk to it; without it the shares are flatter, and
+    /// the mirror adds a region's share to its mirror's (B4-N3-T0: four
+    /// stored regions of 12-22 %; B4-N5-T0: four of 10-15 %).
     pub fn online_of(&self, law: &Pwa, merge: MergeReport, settings: &TreeSettings) -> Result<EmpcTables> {
+        // Oddness is a property of the law, asked of the unmerged partition
+        // (symmetric); the merged law's regions meeting the half then cover it.
+        let (mirror, law) = if self.law().is_odd() {
+            let (axis, half) = law.half()?;
+            (Some(axis), half)
+        } else {
+            (None, law.clone())
+        };
         let xs = mpqp::sample_feasible(&self.condensed.problem, HOT_SAMPLES, HOT_SEED)?;
         let mut hits = vec![0usize; law.pieces.len()];
         for x in &xs {
-            if let Some((i, _)) = law.evaluate(x.as_slice()) {
+            let y = if mirror.is_some_and(|j| x[j] < 0.0) { -x } else { x.clone() };
+            if let Some((i, _)) = law.evaluate(y.as_slice()) {
                 hits[i] += 1;
             }
         }
@@ -142,6 +212,6 @@ impl Empc {
         let order = hot.iter().copied().chain((0..law.pieces.len()).filter(|i| !hot.contains(i)));
         let law = Pwa { pieces: order.map(|i| law.pieces[i].clone()).collect() };
         let (tree, report) = Tree::build_after(&law, hot.len(), settings)?;
-        Ok(EmpcTables::new(&law, &tree, self.fallback.as_slice(), self.u_max, merge, report))
+        Ok(EmpcTables::new(&law, &tree, self.fallback.as_slice(), self.u_max, mirror, merge, report))
     }
 }
