@@ -307,21 +307,41 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         if let Some(r) = (0..self.tree.hot).find(|&r| self.holds::<I, N>(rows, r, y)) {
             return Some(r);
         }
-        let (pool, n, children) = (self.regions.planes, self.regions.n, self.tree.children);
-        let count = nodes.len();
-        let mut leaf = 0;
-        if count > 0 {
-            let mut i = 0;
-            leaf = loop {
-                let c = children[2 * i + usize::from(Self::side::<N>(pool, n, nodes[i].at(), y) > T::zero())] as usize;
-                if c >= count {
-                    break c - count;
-                }
-                i = c;
-            };
-        }
+        let leaf = self.walk::<I, N>(nodes, y);
         let (lo, hi) = (self.tree.starts[leaf] as usize, self.tree.starts[leaf + 1] as usize);
         leaf_regions[lo..hi].iter().map(|r| r.at()).find(|&r| self.holds::<I, N>(rows, r, y))
+    }
+
+    /// The leaf of `y`. Where a node's children are both nodes, their
+    /// hyperplanes are evaluated with its own and the walk moves two levels
+    /// at once: the three dot products do not wait on each other, so two
+    /// levels cost little more than one (a walk is latency-bound). The leaf
+    /// is the one the plain walk reaches.
+    #[inline(always)]
+    fn walk<I: Index, const N: usize>(&self, nodes: &[I], y: &[T]) -> usize {
+        let (pool, n, children) = (self.regions.planes, self.regions.n, self.tree.children);
+        let count = nodes.len();
+        if count == 0 {
+            return 0;
+        }
+        let right = |i: usize| Self::side::<N>(pool, n, nodes[i].at(), y) > T::zero();
+        let mut i = 0;
+        loop {
+            let (l, r) = (children[2 * i] as usize, children[2 * i + 1] as usize);
+            let c = if l < count && r < count {
+                let (here, left_right, right_right) = (right(i), right(l), right(r));
+                let (c, go) = if here { (r, right_right) } else { (l, left_right) };
+                children[2 * c + usize::from(go)] as usize
+            } else if right(i) {
+                r
+            } else {
+                l
+            };
+            if c >= count {
+                return c - count;
+            }
+            i = c;
+        }
     }
 
     /// The force and status for region `hit` (0-based) found at `y`, or the fallback at `x`.

@@ -141,6 +141,31 @@ mod pwa {
     }
 
     #[test]
+    fn a_deeper_unbalanced_tree_finds_the_sequential_region_everywhere() {
+        // Eight unit intervals [k - 4, k - 3], u = k + 1 on interval k; the pool
+        // holds x = -4..=4. Nodes split at 0, -2, 2, -3, -1, 3; the leaf right of
+        // -2 < x <= 2's left branch keeps two candidates, so the walk takes both
+        // its one-level and its two-level steps.
+        let planes: Vec<f64> = (0..9).flat_map(|j| [1.0, f64::from(j) - 4.0]).collect();
+        let rows: Vec<u32> = (0..8).flat_map(|k| [2 * k + 1, 2 * (k + 1)]).collect();
+        let starts: Vec<u32> = (0..=8).map(|k| 2 * k).collect();
+        let affine: Vec<f64> = (1..=8).map(f64::from).collect();
+        let r = Regions { n: 1, u_max: 50.0, planes: &planes, starts: &starts, rows: Indices::U32(&rows), gains: &[0.0; 8], affine: &affine, fallback: &[0.0, 0.0], mirror: None };
+        let (six, nodes) = (6, [8u32, 4, 12, 2, 6, 14]);
+        let children = [1, 2, 3, 4, six, 5, six + 1, six + 2, six + 3, six + 4, six + 5, six + 6];
+        let tree = Tree { nodes: Indices::U32(&nodes), children: &children, starts: &[0, 2, 3, 4, 5, 6, 7, 8], regions: Indices::U32(&[4, 5, 0, 1, 2, 3, 6, 7]), hot: 0 };
+        let law = PwaLaw::new(r, tree).unwrap();
+        for i in 0..=64 {
+            let x = -4.0 + f64::from(i) / 8.0;
+            let (tree, sequential) = (law.evaluate(&[x]).unwrap(), law.evaluate_sequential(&[x]).unwrap());
+            assert_eq!(tree, sequential, "x = {x}");
+            // The first interval holding x: the one below at a breakpoint.
+            let k = ((x + 4.0).ceil() as usize).clamp(1, 8);
+            assert_eq!((tree.region, tree.u, tree.status), (k, k as f64, Status::Inside), "x = {x}");
+        }
+    }
+
+    #[test]
     fn sixteen_bit_indices_give_the_same_law() {
         let wide = law(&[1, 2], &[0, 1, 2], &[0, 1]).unwrap();
         let rows: Vec<u16> = ROWS.iter().map(|&r| r as u16).collect();

@@ -429,3 +429,28 @@ fn threads_give_the_identical_partition_in_the_same_order() {
     s.mpqp.threads = 0;
     assert!(matches!(design_empc(&model, &s, &mut |_| {}), Err(DesignError::Invalid { name: "threads", .. })));
 }
+
+#[test]
+fn symmetric_data_make_an_odd_problem_and_any_asymmetry_is_caught() {
+    let p = clipped(2);
+    assert!(p.is_odd());
+    // The closed form z = clip(-th) is odd indeed.
+    let sol = solve(&p);
+    let mut rng = Rng::new(4);
+    for _ in 0..200 {
+        let th = [rng.range(-2.0, 2.0), rng.range(-2.0, 2.0)];
+        let (za, zb) = (sol.evaluate(&th).unwrap().1, sol.evaluate(&[-th[0], -th[1]]).unwrap().1);
+        assert!((za + zb).amax() < 1e-12, "{th:?}");
+    }
+    let (h, f, f_th, a, b, b_th) = p.data();
+    let with = |f: DVector<f64>, b: DVector<f64>, theta: Polytope| Mpqp::new(h.clone(), f, f_th.clone(), a.clone(), b, b_th.clone(), theta).unwrap();
+    let mut shifted = b.clone();
+    shifted[0] = 0.5;
+    assert!(!with(f.clone(), shifted, boxed(2, 2.0)).is_odd(), "z_1 <= 0.5 but >= -1");
+    assert!(!with(dvector![0.1, 0.0], b.clone(), boxed(2, 2.0)).is_odd(), "a linear cost term");
+    let off_centre = Polytope::from_box(&[-2.0, -2.0], &[2.0, 1.0]).unwrap();
+    assert!(!with(f.clone(), b.clone(), off_centre).is_odd(), "parameter box not about 0");
+    // The paper's MPC (box bounds about 0, quadratic cost, symmetric terminal set) is odd.
+    let car = QuarterCar2::default();
+    assert!(design_empc(&car, &EmpcSettings::benchmark(&car, 5, Terminal::LqrInvariant), &mut |_| {}).unwrap().condensed().problem.is_odd());
+}

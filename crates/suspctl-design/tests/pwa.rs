@@ -135,22 +135,15 @@ fn the_on_line_form_gives_the_design_force_inside_and_the_lqr_fallback_outside()
 }
 
 #[test]
-fn an_odd_law_is_recognised_and_its_half_with_fewest_rows_kept() {
+fn the_half_with_fewest_rows_is_kept() {
     let k = dvector![1.0, 2.0];
-    // [0, 1] x [-1, 1] with u = 0.5 - k'x, and its mirror [-1, 0] x [-1, 1] with u = -0.5 - k'x.
+    // [0, 1] x [-1, 1] and its mirror [-1, 0] x [-1, 1]: x1 >= 0 meets one (4 rows), x2 >= 0 both (8 rows).
     let right = square([0.0, -1.0], [1.0, 1.0], k.clone(), 0.5);
     let odd = Pwa { pieces: vec![square([-1.0, -1.0], [0.0, 1.0], k.clone(), -0.5), right.clone()] };
-    assert!(odd.is_odd());
-    // x1 >= 0 meets one region (4 rows), x2 >= 0 both (8 rows).
     let (axis, half) = odd.half().unwrap();
-    assert_eq!((axis, half.pieces), (0, vec![right.clone()]));
-    let shifted = Pwa { pieces: vec![square([-1.0, -1.0], [0.0, 1.0], k.clone(), -0.6), right.clone()] };
-    assert!(!shifted.is_odd(), "offsets not opposite");
-    let turned = Pwa { pieces: vec![square([-1.0, -1.0], [0.0, 1.0], dvector![1.0, 2.1], -0.5), right.clone()] };
-    assert!(!turned.is_odd(), "gains differ");
-    assert!(!Pwa { pieces: vec![right] }.is_odd(), "no mirror region");
-    // A region symmetric about 0 is its own mirror.
+    assert_eq!((axis, half.pieces), (0, vec![right]));
+    // A region about 0 meets every half.
     let centre = Pwa { pieces: vec![square([-1.0, -1.0], [1.0, 1.0], k, 0.0)] };
-    assert!(centre.is_odd());
     assert_eq!(centre.half().unwrap().1.pieces.len(), 1);
+    assert!(Pwa { pieces: vec![] }.half().is_err());
 }

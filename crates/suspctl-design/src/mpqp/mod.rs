@@ -164,6 +164,21 @@ impl Mpqp {
         &self.theta
     }
 
+    /// Whether the problem is symmetric under `(z, th) -> (-z, -th)`: `f =
+    /// 0`, each row `(A_i, B_i, b_i)` has a partner `(-A_i, -B_i, b_i)`, and
+    /// each row of `theta` a partner with the normal negated (all to 1e-12 of
+    /// the row's largest entry). Then, `H` being definite, the optimiser is
+    /// odd, `z*(-th) = -z*(th)`: an MPC of a linear model with a quadratic
+    /// cost and bounds symmetric about 0 (the paper's) is. A property of the
+    /// data, so it holds whatever slivers the computed partition has.
+    pub fn is_odd(&self) -> bool {
+        let scale = self.f_th.amax().max(self.h.amax());
+        let rows: Vec<Vec<f64>> = (0..self.a.nrows()).map(|i| self.a.row(i).iter().chain(self.b_th.row(i).iter()).chain([&self.b[i]]).copied().collect()).collect();
+        let (ta, tb) = (self.theta.a(), self.theta.b());
+        let theta: Vec<Vec<f64>> = (0..ta.nrows()).map(|i| ta.row(i).iter().chain([&tb[i]]).copied().collect()).collect();
+        self.f.amax() <= 1e-12 * scale && paired(&rows) && paired(&theta)
+    }
+
     /// The QP at one parameter, `(H, F th + f, A, b + B th)`, in the original variables.
     pub fn qp_at(&self, th: &[f64]) -> (DMatrix<f64>, DVector<f64>, DMatrix<f64>, DVector<f64>) {
         let t = DVector::from_column_slice(th);
@@ -379,6 +394,15 @@ impl Solution {
     pub fn evaluate(&self, th: &[f64]) -> Option<(usize, DVector<f64>)> {
         self.regions.iter().position(|r| r.contains(th, 1e-9)).map(|i| (i, self.regions[i].optimiser(th)))
     }
+}
+
+/// Whether every row `[a, b]` (the last entry kept, the others negated) has
+/// a partner `[-a, b]` among `rows`, to 1e-12 of the row's largest entry.
+fn paired(rows: &[Vec<f64>]) -> bool {
+    rows.iter().all(|r| {
+        let (last, tol) = (r.len() - 1, 1e-12 * r.iter().fold(0.0f64, |m, v| m.max(v.abs())));
+        rows.iter().any(|q| q.iter().enumerate().all(|(k, v)| (v - if k == last { r[k] } else { -r[k] }).abs() <= tol))
+    })
 }
 
 /// `max c' th` for each `c` of `cs` over the intersection of `parts` (the

@@ -88,38 +88,10 @@ impl Pwa {
         self.pieces.iter().position(|p| p.polytope.contains_point(x, TOL)).map(|i| (i, self.pieces[i].value(x)))
     }
 
-    /// Whether the law is odd, `u(-x) = -u(x)`, region by region: each
-    /// region's mirror `{x : -x in R_i}` is a region with the same gain and
-    /// the opposite offset (rows to 1e-10, laws to 1e-12 of their size), as
-    /// the explicit solution of a symmetric MPC is. Merging may join a
-    /// region and its mirror's neighbours differently, so ask this of the
-    /// unmerged law: a merged law equal to it is odd too, to its tolerance.
-    pub fn is_odd(&self) -> bool {
-        // Rows rounded (1e-7) and sorted: the mirror's key is the key of the rows (-a, b).
-        let key = |p: &Piece, sign: f64| -> Vec<Vec<i64>> {
-            let q = &p.polytope;
-            let mut k: Vec<Vec<i64>> = (0..q.rows()).map(|r| q.a().row(r).iter().map(|v| sign * v).chain([q.b()[r]]).map(|v| (v * 1e7).round() as i64).collect()).collect();
-            k.sort();
-            k
-        };
-        let index: HashMap<Vec<Vec<i64>>, usize> = self.pieces.iter().enumerate().map(|(i, p)| (key(p, 1.0), i)).collect();
-        let scale = self.pieces.iter().map(|p| p.gain.amax().max(p.offset.abs())).fold(0.0, f64::max);
-        let close = |a: f64, b: f64, tol: f64| (a - b).abs() <= tol;
-        !self.pieces.is_empty()
-            && self.pieces.iter().all(|p| {
-                let Some(q) = index.get(&key(p, -1.0)).map(|&j| &self.pieces[j]) else { return false };
-                let rows_match = (0..p.polytope.rows()).all(|r| {
-                    let a: Vec<f64> = p.polytope.a().row(r).iter().map(|v| -v).collect();
-                    (0..q.polytope.rows()).any(|t| close(q.polytope.b()[t], p.polytope.b()[r], 1e-10) && q.polytope.a().row(t).iter().zip(&a).all(|(x, y)| close(*x, *y, 1e-10)))
-                });
-                rows_match && p.gain.iter().zip(q.gain.iter()).all(|(x, y)| close(*x, *y, 1e-12 * scale)) && close(p.offset, -q.offset, 1e-12 * scale)
-            })
-    }
-
     /// The axis `j` whose half `x_j >= 0` meets the fewest facet rows, and
     /// the regions meeting it (a ball of radius 1e-9), in order. For an odd
-    /// law ([`Pwa::is_odd`]) they give the whole law: `u(x) = -u(-x)` for
-    /// `x_j < 0`.
+    /// law (the explicit solution of an odd problem, [`super::Mpqp::is_odd`])
+    /// they give the whole law: `u(x) = -u(-x)` for `x_j < 0`.
     pub fn half(&self) -> Result<(usize, Pwa)> {
         let n = self.pieces.first().map_or(0, |p| p.gain.len());
         if n == 0 {

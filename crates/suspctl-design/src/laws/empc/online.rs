@@ -26,7 +26,7 @@ pub struct EmpcTables {
     leaf_starts: Vec<u32>,
     leaf_regions: Vec<u32>,
     /// The odd law's mirror axis `j`: only regions meeting `x_j >= 0` are
-    /// stored ([`Pwa::is_odd`], [`Pwa::half`]); `None` stores them all.
+    /// stored ([`mpqp::Mpqp::is_odd`], [`Pwa::half`]); `None` stores them all.
     pub mirror: Option<usize>,
     /// Regions before and after merging (the whole law; the table stores
     /// [`EmpcTables::regions`]).
@@ -180,7 +180,7 @@ impl Empc {
     /// [`Empc::merged`] returned), so a caller that keeps it merges once.
     ///
     /// An odd law (the benchmarks' are) keeps only the regions that meet
-    /// one half ([`Pwa::is_odd`], [`Pwa::half`]; B4-N5-T1: 1,591 of 2,935). The stored
+    /// one half ([`mpqp::Mpqp::is_odd`], [`Pwa::half`]; B4-N5-T1: 1,591 of 2,935). The stored
     /// regions that hold at least [`HOT_SHARE`] of [`HOT_SAMPLES`] seeded
     /// feasible states (the sampler [`mpqp::sample_feasible`],
     /// [`HOT_SEED`], mirrored into the half) come first, by decreasing
@@ -191,9 +191,9 @@ impl Empc {
     /// the mirror adds a region's share to its mirror's (B4-N3-T0: four
     /// stored regions of 12-22 %; B4-N5-T0: four of 10-15 %).
     pub fn online_of(&self, law: &Pwa, merge: MergeReport, settings: &TreeSettings) -> Result<EmpcTables> {
-        // Oddness is a property of the law, asked of the unmerged partition
-        // (symmetric); the merged law's regions meeting the half then cover it.
-        let (mirror, law) = if self.law().is_odd() {
+        // Oddness is the problem's (its data), so it holds for the merged law
+        // too; the merged regions meeting the half then give the whole law.
+        let (mirror, law) = if self.condensed.problem.is_odd() {
             let (axis, half) = law.half()?;
             (Some(axis), half)
         } else {
