@@ -216,9 +216,19 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     /// Whether stored region `i` (0-based) holds `y` (every row, no
     /// tolerance; `y` is the state after mirroring).
     pub fn contains(&self, i: usize, y: &[T]) -> bool {
+        match self.regions.n {
+            2 => self.contains_n::<2>(i, y),
+            4 => self.contains_n::<4>(i, y),
+            _ => self.contains_n::<0>(i, y),
+        }
+    }
+
+    /// [`PwaLaw::contains`] with rows of length `N` (0: `n`).
+    #[inline(always)]
+    fn contains_n<const N: usize>(&self, i: usize, y: &[T]) -> bool {
         match self.regions.rows {
-            Indices::U16(rows) => self.holds::<u16, 0>(rows, i, y),
-            Indices::U32(rows) => self.holds::<u32, 0>(rows, i, y),
+            Indices::U16(rows) => self.holds::<u16, N>(rows, i, y),
+            Indices::U32(rows) => self.holds::<u32, N>(rows, i, y),
         }
     }
 
