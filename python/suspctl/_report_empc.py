@@ -169,12 +169,14 @@ def empc_report(out: Path, classical: Dict[int, Dict[str, Tuple[Any, float]]], p
         for name, ctrl, secs in entries:
             ns, size = latency_ns(ctrl, states)
             regions = e.merge["regions_after"] if ctrl is e else len(getattr(ctrl, "regions", getattr(ctrl, "levels", [])))
+            stored = e.online["table_regions"] if ctrl is e else regions
             s = summarize(runs[order][(name.split(" ")[0], "semiactive")], order, model.params["u_max"])
-            rows.append({"model": f"order {order}", "method": name, "regions": regions, "offline s": secs,
+            rows.append({"model": f"order {order}", "method": name, "regions": regions, "table regions": stored, "offline s": secs,
                          "lookup ns (f32 table)": ns, "table bytes (f32)": size,
                          "settle 1 mm [s]": s["settle 1 mm [s]"], "max |u| [N]": s["max |u| [N]"]})
     lines += ["## Comparison of the three methods\n",
-              f"Semiactive runs from the paper's x0 ({steps} samples of 0.01 s); eMPC regions after merging. Lookup: "
+              f"Semiactive runs from the paper's x0 ({steps} samples of 0.01 s); eMPC regions after merging, and those "
+              "its table stores (the ones meeting one half: the law is odd, so the table looks x up at -x there). Lookup: "
               f"median over {plan.samples} seeded states feasible for the eMPC, timed in Rust on the f32 table "
               "(`TableController.latency`; the criterion benches give the project's figures). Figures: "
               "`fig7_order2_active.png`, `fig8_order4_ogs_empc.png`, `fig9_order4_dvsc_empc.png`.\n",
