@@ -51,7 +51,7 @@ pub(crate) fn check_state<T: Real>(x: &[T], n: usize) -> Result<(), Error> {
 }
 
 /// Errors unless `v` has `len` entries, all finite (`what` names it).
-fn check_table<T: Real>(v: &[T], len: usize, what: Input) -> Result<(), Error> {
+pub(crate) fn check_table<T: Real>(v: &[T], len: usize, what: Input) -> Result<(), Error> {
     if v.len() != len {
         return Err(Error::Length(what));
     }

@@ -8,7 +8,7 @@
 //! law (`u(-x) = -u(x)`, as a symmetric MPC gives) stores only the regions
 //! that meet `x_j >= 0` for one axis `j`.
 
-use crate::law::{check_state, check_u_max, dot, finish_outside, Evaluation, Status};
+use crate::law::{check_state, check_table, check_u_max, dot, finish_outside, Evaluation, Status};
 use crate::table::MAX_STATES;
 use crate::{Error, Input, Real};
 
@@ -39,14 +39,19 @@ impl Indices<'_> {
     /// Index `i`.
     pub fn get(&self, i: usize) -> usize {
         match self {
-            Indices::U16(v) => usize::from(v[i]),
-            Indices::U32(v) => v[i] as usize,
+            Indices::U16(v) => v[i].at(),
+            Indices::U32(v) => v[i].at(),
         }
     }
 
     fn all(&self, ok: impl Fn(usize) -> bool) -> bool {
         (0..self.len()).all(|i| ok(self.get(i)))
     }
+}
+
+/// `starts[0] = 0`, non-decreasing, ending at `len`: ranges that tile `0..len`.
+fn ranges(starts: &[u32], len: usize) -> bool {
+    starts.first() == Some(&0) && starts.windows(2).all(|w| w[0] <= w[1]) && starts.last().map(|&e| e as usize) == Some(len)
 }
 
 /// One index width, so the lookup is compiled once per width.
@@ -147,26 +152,16 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         check_u_max(r.u_max)?;
         let m = r.starts.len().checked_sub(1).filter(|&m| m > 0).ok_or(Error::NoRegions)?;
         let pool = r.planes.len() / (n + 1);
-        if r.planes.len() != pool * (n + 1) {
-            return Err(Error::Length(Input::Hyperplanes));
-        }
-        if r.planes.iter().any(|v| !v.is_finite()) {
-            return Err(Error::NonFinite(Input::Hyperplanes));
-        }
-        if r.starts[0] != 0 || r.starts.windows(2).any(|w| w[1] < w[0]) || r.starts[m] as usize != r.rows.len() {
+        check_table(r.planes, pool * (n + 1), Input::Hyperplanes)?;
+        if !ranges(r.starts, r.rows.len()) {
             return Err(Error::Inconsistent(Input::RegionStarts));
         }
         if !r.rows.all(|v| v >> 1 < pool) {
             return Err(Error::Inconsistent(Input::Rows));
         }
-        for (v, len, what) in [(r.gains, m * n, Input::Gains), (r.affine, m, Input::AffineOffsets), (r.fallback, n + 1, Input::Fallback)] {
-            if v.len() != len {
-                return Err(Error::Length(what));
-            }
-            if v.iter().any(|x| !x.is_finite()) {
-                return Err(Error::NonFinite(what));
-            }
-        }
+        check_table(r.gains, m * n, Input::Gains)?;
+        check_table(r.affine, m, Input::AffineOffsets)?;
+        check_table(r.fallback, n + 1, Input::Fallback)?;
         // The mirrored state is built on the stack, so n is bounded.
         if r.mirror.is_some_and(|j| j >= n || n > MAX_STATES) {
             return Err(Error::Inconsistent(Input::Mirror));
@@ -183,7 +178,7 @@ impl<'a, T: Real> PwaLaw<'a, T> {
                 return Err(Error::Inconsistent(Input::Tree));
             }
         }
-        if tree.starts[0] != 0 || tree.starts.windows(2).any(|w| w[1] < w[0]) || tree.starts[leaves] as usize != tree.regions.len() {
+        if !ranges(tree.starts, tree.regions.len()) {
             return Err(Error::Inconsistent(Input::Tree));
         }
         let same_width = matches!((r.rows, tree.nodes, tree.regions), (Indices::U16(_), Indices::U16(_), Indices::U16(_)) | (Indices::U32(_), Indices::U32(_), Indices::U32(_)));
@@ -235,39 +230,36 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     /// The force and region for state `x` (length `n`, finite).
     #[inline]
     pub fn evaluate(&self, x: &[T]) -> Result<Evaluation<T>, Error> {
-        check_state(x, self.order())?;
-        let mut buf = [T::zero(); MAX_STATES];
-        let (y, sign) = self.mirrored(x, &mut buf);
         // The paper's orders get the row length known at compile time (unrolled).
-        let hit = match self.regions.n {
+        self.search(x, |y| match self.regions.n {
             2 => self.locate_n::<2>(y),
             4 => self.locate_n::<4>(y),
             _ => self.locate_n::<0>(y),
-        };
-        Ok(self.finish(hit, x, y, sign))
+        })
     }
 
     /// The same as [`PwaLaw::evaluate`] by sequential search: the first
     /// stored region holding `y` in index order, no tree (the reference the
     /// tree must agree with; its cost grows with the regions).
     pub fn evaluate_sequential(&self, x: &[T]) -> Result<Evaluation<T>, Error> {
-        check_state(x, self.order())?;
-        let mut buf = [T::zero(); MAX_STATES];
-        let (y, sign) = self.mirrored(x, &mut buf);
-        Ok(self.finish((0..self.regions()).find(|&r| self.contains(r, y)), x, y, sign))
+        self.search(x, |y| (0..self.regions()).find(|&r| self.contains(r, y)))
     }
 
-    /// The state the regions are searched at (`-x` when mirrored) and the sign of `u`.
+    /// Checks `x`, mirrors it (`y = -x` when the law is mirrored and `x_j <
+    /// 0`), finds the region of `y` by `find` and gives its force.
     #[inline(always)]
-    fn mirrored<'b>(&self, x: &'b [T], buf: &'b mut [T; MAX_STATES]) -> (&'b [T], T) {
-        match self.regions.mirror {
+    fn search(&self, x: &[T], find: impl Fn(&[T]) -> Option<usize>) -> Result<Evaluation<T>, Error> {
+        check_state(x, self.order())?;
+        let mut buf = [T::zero(); MAX_STATES];
+        let (y, sign) = match self.regions.mirror {
             Some(j) if x[j] < T::zero() => {
                 let n = x.len();
                 buf[..n].iter_mut().zip(x).for_each(|(b, v)| *b = -*v);
                 (&buf[..n], -T::one())
             }
             _ => (x, T::one()),
-        }
+        };
+        Ok(self.finish(find(y), x, y, sign))
     }
 
     /// [`PwaLaw::locate`] for this table's index width, rows of length `N` (0: `n`).
