@@ -64,6 +64,41 @@ fn sequential(law: &Pwa, x: &[f64]) -> Option<usize> {
 }
 
 #[test]
+fn the_search_tree_separates_strips_whose_walls_mirror_each_other() {
+    use suspctl_design::mpqp::{Tree, TreeSettings};
+    // x1 <= -1, -1 <= x1 <= 1, x1 >= 1 in [-3, 3]^2: once one wall is a cell
+    // wall, the other (same normal, offset negated) must still be tried.
+    let k = dvector![0.0, 0.0];
+    let strips: Vec<Piece> = [(-3.0, -1.0), (-1.0, 1.0), (1.0, 3.0)].iter().map(|&(lo, hi)| square([lo, -3.0], [hi, 3.0], k.clone(), lo)).collect();
+    let law = Pwa { pieces: strips };
+    let (tree, rep) = Tree::build(&law, &TreeSettings::default()).unwrap();
+    assert_eq!((rep.nodes, rep.leaves, rep.depth, rep.max_leaf), (2, 3, 2, 1), "{rep:?}");
+    for (x, strip) in [([-2.0, 0.5], 0), ([0.0, -2.5], 1), ([2.5, 2.0], 2)] {
+        assert_eq!(tree.locate(&law, &x), Some(strip), "{x:?}");
+    }
+}
+
+#[test]
+fn a_pinwheel_needs_copies_and_the_copy_budget_bounds_them() {
+    use suspctl_design::mpqp::{Tree, TreeSettings};
+    // Four rectangles around a centre square in [0, 3]^2: every facet line
+    // cuts one rectangle, so any split lists a region twice.
+    let k = dvector![0.0, 0.0];
+    let boxes = [([0.0, 0.0], [2.0, 1.0]), ([2.0, 0.0], [3.0, 2.0]), ([1.0, 2.0], [3.0, 3.0]), ([0.0, 1.0], [1.0, 3.0]), ([1.0, 1.0], [2.0, 2.0])];
+    let law = Pwa { pieces: boxes.iter().map(|&(lo, hi)| square(lo, hi, k.clone(), 0.0)).collect() };
+    let (tree, rep) = Tree::build(&law, &TreeSettings::default()).unwrap();
+    assert!(rep.max_leaf == 1 && rep.entries > 5 && rep.worst_rows == 4, "{rep:?}");
+    for (r, (lo, hi)) in boxes.iter().enumerate() {
+        let x = [0.3 * lo[0] + 0.7 * hi[0], 0.6 * lo[1] + 0.4 * hi[1]];
+        assert_eq!(tree.locate(&law, &x), Some(r), "{x:?}");
+    }
+    // One entry per region: no split fits, the root is the one leaf.
+    let (tree, rep) = Tree::build(&law, &TreeSettings { copies: 1, ..TreeSettings::default() }).unwrap();
+    assert_eq!((rep.nodes, rep.leaves, rep.entries, rep.worst_rows), (0, 1, 5, 20), "{rep:?}");
+    assert_eq!(tree.locate(&law, &[1.5, 1.5]), Some(4));
+}
+
+#[test]
 fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
     use suspctl_design::mpqp::{Child, Tree, TreeSettings};
     use suspctl_design::QuarterCar4;

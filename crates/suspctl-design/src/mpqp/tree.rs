@@ -12,11 +12,16 @@
 //! Building: at a node, candidate hyperplanes are the facets of up to
 //! [`TreeSettings::sampled`] regions of the node spread over it; each is
 //! scored by the regions' bounding boxes (`max(left + both, right + both)`,
-//! the size of the larger child), and the best one splits the node exactly:
-//! a region goes to a side when its intersection with the cell and that
-//! half space holds a ball of radius above 1e-9 (one small LP), or without
-//! an LP when its box lies on one side. A node whose best split leaves both
-//! sides as large as itself, or at [`TreeSettings::max_depth`], is a leaf.
+//! the size of the larger child). In that order each is split exactly until
+//! six shrink the larger side, and of those the one with the smaller larger
+//! side (then fewer copies) is taken: a region goes to a side when its
+//! intersection with the cell and that half space holds a ball of radius
+//! above 1e-9 (one small LP), or without an LP when its box lies on one
+//! side. The open node whose candidates have the most facet rows is split
+//! first (the worst case first), until the leaves would list more than
+//! [`TreeSettings::copies`] entries per region; a node is also a leaf when
+//! no hyperplane shrinks its larger side, or at [`TreeSettings::max_depth`].
+//! Nodes and leaves are then numbered breadth first.
 //!
 //! The first `hot` regions may be tried in order before the walk
 //! ([`Tree::build_after`]); the tree then covers only the others. When most
@@ -28,7 +33,8 @@ use super::lp::{dot, Rows};
 use super::pwa::Pwa;
 use super::region::{bounding_box, chebyshev};
 use crate::{DesignError, Result};
-use std::collections::VecDeque;
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, VecDeque};
 
 /// Radius (units of x) of the ball a region must hold inside a cell to be
 /// listed there; the same as the mpQP's default region radius.
@@ -41,11 +47,17 @@ pub struct TreeSettings {
     pub max_depth: usize,
     /// Regions whose facets are tried as hyperplanes at each node. Default 24.
     pub sampled: usize,
+    /// Leaf entries allowed per region (a region that node hyperplanes cut
+    /// is listed in every leaf it meets): the leaf with the most facet rows
+    /// is split first, until the next split would pass this. Default 12
+    /// (B4-N5-T1: 19,050 entries, a lookup evaluates at most 501 rows; with
+    /// 8, 12,707 and 684 rows).
+    pub copies: usize,
 }
 
 impl Default for TreeSettings {
     fn default() -> Self {
-        Self { max_depth: 64, sampled: 24 }
+        Self { max_depth: 64, sampled: 24, copies: 12 }
     }
 }
 
@@ -115,13 +127,49 @@ struct Region {
     hi: Vec<f64>,
 }
 
-/// A node to build: the cell (path rows), its regions, depth, and the slot
-/// of its parent that will point at it.
+/// A node to build: the cell (path rows), its regions and depth.
 struct Work {
     cell: Vec<(Vec<f64>, f64)>,
     set: Vec<usize>,
     depth: usize,
-    slot: Option<(usize, bool)>,
+}
+
+/// What a work item became: a split (hyperplane, left and right items) or
+/// a leaf (candidates, depth).
+enum Made {
+    Split(Vec<f64>, f64, usize, usize),
+    Leaf(Vec<usize>, usize),
+}
+
+/// The tree of `made` (item 0 the root), nodes and leaves numbered breadth
+/// first, and its depth.
+fn number(mut made: Vec<Option<Made>>, hot: usize) -> (Tree, usize) {
+    let mut tree = Tree { nodes: Vec::new(), leaves: Vec::new(), hot };
+    let mut depth = 0;
+    // (item, parent node and side)
+    let mut queue = VecDeque::from([(0, None)]);
+    while let Some((k, slot)) = queue.pop_front() {
+        // Every item is made once (the heap is drained); an item left
+        // unmade would be an empty leaf, the fallback.
+        let child = match made[k].take().unwrap_or(Made::Leaf(Vec::new(), 0)) {
+            Made::Split(a, b, l, r) => {
+                let id = tree.nodes.len();
+                tree.nodes.push(Node { a, b, left: Child::Leaf(usize::MAX), right: Child::Leaf(usize::MAX) });
+                queue.extend([(l, Some((id, true))), (r, Some((id, false)))]);
+                Child::Node(id)
+            }
+            Made::Leaf(set, d) => {
+                depth = depth.max(d);
+                tree.leaves.push(set);
+                Child::Leaf(tree.leaves.len() - 1)
+            }
+        };
+        if let Some((parent, is_left)) = slot {
+            let node: &mut Node = &mut tree.nodes[parent];
+            *(if is_left { &mut node.left } else { &mut node.right }) = child;
+        }
+    }
+    (tree, depth)
 }
 
 impl Tree {
@@ -144,34 +192,42 @@ impl Tree {
             return Err(DesignError::Invalid { name: "sampled", reason: "must be at least 1".into() });
         }
         let regions: Vec<Region> = law.pieces.iter().enumerate().map(|(i, p)| region(i, p)).collect::<Result<_>>()?;
-        let mut tree = Tree { nodes: Vec::new(), leaves: Vec::new(), hot };
-        let mut depth = 0;
-        let mut queue = VecDeque::from([Work { cell: Vec::new(), set: (hot..regions.len()).collect(), depth: 0, slot: None }]);
-        while let Some(w) = queue.pop_front() {
-            depth = depth.max(w.depth);
-            let split = if w.set.len() > 1 && w.depth < settings.max_depth { best_split(&regions, &w, settings) } else { None };
-            let child = match split {
-                None => {
-                    tree.leaves.push(w.set);
-                    Child::Leaf(tree.leaves.len() - 1)
-                }
-                Some((a, b, left, right)) => {
-                    let id = tree.nodes.len();
-                    tree.nodes.push(Node { a: a.clone(), b, left: Child::Leaf(usize::MAX), right: Child::Leaf(usize::MAX) });
+        let rows_of = |set: &[usize]| set.iter().map(|&i| regions[i].rhs.len()).sum::<usize>();
+        // Built in order of most rows first (ties: first made); `made[k]` is
+        // work item k's outcome, a split naming its children's items.
+        let budget = settings.copies.saturating_mul(regions.len() - hot).max(regions.len() - hot);
+        let root: Vec<usize> = (hot..regions.len()).collect();
+        let mut entries = root.len();
+        let mut heap = BinaryHeap::from([(rows_of(&root), Reverse(0))]);
+        let mut open = vec![Some(Work { cell: Vec::new(), set: root, depth: 0 })];
+        let mut made: Vec<Option<Made>> = vec![None];
+        let mut full = false;
+        while let Some((_, Reverse(k))) = heap.pop() {
+            let Some(w) = open[k].take() else { continue };
+            let split = if !full && w.set.len() > 1 && w.depth < settings.max_depth { best_split(&regions, &w, settings) } else { None };
+            made[k] = Some(match split {
+                Some((a, b, left, right)) if entries + left.len() + right.len() - w.set.len() <= budget => {
+                    entries += left.len() + right.len() - w.set.len();
                     let neg: Vec<f64> = a.iter().map(|v| -v).collect();
-                    for (set, row, is_left) in [(left, (a, b), true), (right, (neg, -b), false)] {
+                    let (l, r) = (made.len(), made.len() + 1);
+                    for (set, row, id) in [(left, (a.clone(), b), l), (right, (neg, -b), r)] {
                         let mut cell = w.cell.clone();
                         cell.push(row);
-                        queue.push_back(Work { cell, set, depth: w.depth + 1, slot: Some((id, is_left)) });
+                        heap.push((rows_of(&set), Reverse(id)));
+                        open.push(Some(Work { cell, set, depth: w.depth + 1 }));
+                        made.push(None);
                     }
-                    Child::Node(id)
+                    Made::Split(a, b, l, r)
                 }
-            };
-            if let Some((parent, is_left)) = w.slot {
-                let node = &mut tree.nodes[parent];
-                *(if is_left { &mut node.left } else { &mut node.right }) = child;
-            }
+                Some(_) => {
+                    // The budget is spent: every node still open becomes a leaf.
+                    full = true;
+                    Made::Leaf(w.set, w.depth)
+                }
+                None => Made::Leaf(w.set, w.depth),
+            });
         }
+        let (tree, depth) = number(made, hot);
         let entries = tree.leaves.iter().map(Vec::len).sum();
         let max_leaf = tree.leaves.iter().map(Vec::len).max().unwrap_or(0);
         let rows = |i: usize| law.pieces[i].polytope.rows();
@@ -254,8 +310,17 @@ fn box_range(r: &Region, a: &[f64]) -> (f64, f64) {
     (lo, hi)
 }
 
-/// Hyperplanes scored by bounding boxes whose exact split is then tried.
+/// Hyperplanes, best box score first, whose exact split is compared (those
+/// leaving a side empty do not count: box scores often mislead near the
+/// feasible set's boundary).
 const EXACT: usize = 6;
+
+/// Whether `c' x <= g` and `a' x <= b` (unit normals) lie on one plane,
+/// either orientation.
+fn same_plane(c: &[f64], g: f64, a: &[f64], b: f64) -> bool {
+    let near = |s: f64| (g - s * b).abs() <= 1e-9 && c.iter().zip(a).all(|(p, q)| (p - s * q).abs() <= 1e-9);
+    near(1.0) || near(-1.0)
+}
 
 /// The best hyperplane of the node and its two sides, or `None` for a leaf.
 #[allow(clippy::type_complexity)]
@@ -270,7 +335,7 @@ fn best_split(regions: &[Region], w: &Work, settings: &TreeSettings) -> Option<(
         for f in 0..r.rhs.len() {
             let (a, b) = (r.rows.row(f), r.rhs[f]);
             // The cell's own walls split nothing inside it.
-            if w.cell.iter().any(|(c, g)| (g.abs() - b.abs()).abs() <= 1e-9 && c.iter().zip(a).all(|(p, q)| (p.abs() - q.abs()).abs() <= 1e-9)) {
+            if w.cell.iter().any(|(c, g)| same_plane(c, *g, a, b)) {
                 continue;
             }
             let (mut left, mut right, mut both) = (0, 0, 0);
@@ -292,9 +357,14 @@ fn best_split(regions: &[Region], w: &Work, settings: &TreeSettings) -> Option<(
         let (a, b) = (regions[x.1].rows.row(x.2), regions[y.1].rows.row(y.2));
         (regions[x.1].rhs[x.2] - regions[y.1].rhs[y.2]).abs() <= 1e-12 && a.iter().zip(b).all(|(p, q)| (p - q).abs() <= 1e-12)
     });
-    // The exact split of the best few: the smaller larger side, then fewer copies.
+    // The exact split of the best few that shrink the larger side: the
+    // smaller larger side (depth), then fewer copies (size).
     let mut best: Option<((usize, usize), Vec<f64>, f64, Vec<usize>, Vec<usize>)> = None;
-    for &(_, ri, f) in scored.iter().take(EXACT) {
+    let mut valid = 0;
+    for &(_, ri, f) in &scored {
+        if valid == EXACT {
+            break;
+        }
         let (a, b) = (regions[ri].rows.row(f).to_vec(), regions[ri].rhs[f]);
         let (mut left, mut right) = (Vec::new(), Vec::new());
         for &i in s {
@@ -306,13 +376,16 @@ fn best_split(regions: &[Region], w: &Work, settings: &TreeSettings) -> Option<(
                 right.push(i);
             }
         }
-        let score = (left.len() + right.len(), left.len().max(right.len()));
-        if !left.is_empty() && !right.is_empty() && best.as_ref().is_none_or(|x| score < x.0) {
+        let score = (left.len().max(right.len()), left.len() + right.len());
+        // A split must shrink the larger side, else it is no help.
+        if left.is_empty() || right.is_empty() || left.len().max(right.len()) == s.len() {
+            continue;
+        }
+        valid += 1;
+        if best.as_ref().is_none_or(|x| score < x.0) {
             best = Some((score, a, b, left, right));
         }
     }
-    let (_, a, b, left, right) = best?;
-    // A split must shrink the larger side, else the node stays a leaf.
-    (left.len().min(right.len()) < s.len()).then_some((a, b, left, right))
+    best.map(|(_, a, b, left, right)| (a, b, left, right))
 }
 
