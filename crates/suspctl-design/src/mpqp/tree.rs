@@ -135,10 +135,10 @@ struct Work {
 }
 
 /// What a work item became: a split (hyperplane, left and right items) or
-/// a leaf (candidates, depth).
+/// a leaf (candidates).
 enum Made {
     Split(Vec<f64>, f64, usize, usize),
-    Leaf(Vec<usize>, usize),
+    Leaf(Vec<usize>),
 }
 
 /// The tree of `made` (item 0 the root), nodes and leaves numbered breadth
@@ -146,19 +146,19 @@ enum Made {
 fn number(mut made: Vec<Option<Made>>, hot: usize) -> (Tree, usize) {
     let mut tree = Tree { nodes: Vec::new(), leaves: Vec::new(), hot };
     let mut depth = 0;
-    // (item, parent node and side)
-    let mut queue = VecDeque::from([(0, None)]);
-    while let Some((k, slot)) = queue.pop_front() {
+    // (item, parent node and side, depth)
+    let mut queue = VecDeque::from([(0, None, 0)]);
+    while let Some((k, slot, d)) = queue.pop_front() {
         // Every item is made once (the heap is drained); an item left
         // unmade would be an empty leaf, the fallback.
-        let child = match made[k].take().unwrap_or(Made::Leaf(Vec::new(), 0)) {
+        let child = match made[k].take().unwrap_or(Made::Leaf(Vec::new())) {
             Made::Split(a, b, l, r) => {
                 let id = tree.nodes.len();
                 tree.nodes.push(Node { a, b, left: Child::Leaf(usize::MAX), right: Child::Leaf(usize::MAX) });
-                queue.extend([(l, Some((id, true))), (r, Some((id, false)))]);
+                queue.extend([(l, Some((id, true)), d + 1), (r, Some((id, false)), d + 1)]);
                 Child::Node(id)
             }
-            Made::Leaf(set, d) => {
+            Made::Leaf(set) => {
                 depth = depth.max(d);
                 tree.leaves.push(set);
                 Child::Leaf(tree.leaves.len() - 1)
@@ -222,16 +222,15 @@ impl Tree {
                 Some(_) => {
                     // The budget is spent: every node still open becomes a leaf.
                     full = true;
-                    Made::Leaf(w.set, w.depth)
+                    Made::Leaf(w.set)
                 }
-                None => Made::Leaf(w.set, w.depth),
+                None => Made::Leaf(w.set),
             });
         }
         let (tree, depth) = number(made, hot);
         let entries = tree.leaves.iter().map(Vec::len).sum();
         let max_leaf = tree.leaves.iter().map(Vec::len).max().unwrap_or(0);
-        let rows = |i: usize| law.pieces[i].polytope.rows();
-        let worst_rows = (0..hot).map(rows).sum::<usize>() + tree.leaves.iter().map(|l| l.iter().map(|&i| rows(i)).sum::<usize>()).max().unwrap_or(0);
+        let worst_rows = rows_of(&(0..hot).collect::<Vec<_>>()) + tree.leaves.iter().map(|l| rows_of(l)).max().unwrap_or(0);
         let report = TreeReport { nodes: tree.nodes.len(), leaves: tree.leaves.len(), depth, max_leaf, entries, hot, worst_rows, seconds: start.elapsed().as_secs_f64() };
         Ok((tree, report))
     }
