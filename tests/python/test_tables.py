@@ -201,6 +201,8 @@ def test_empc_table_reports_its_merging_and_tree(empcs):
         keys = ("tree_nodes", "tree_leaves", "hot_regions", "hyperplanes", "mirror_axis")
         assert (h["regions"], *(h[k] for k in keys)) == (on["table_regions"], *(on[k] for k in keys))
         assert 1 <= on["hot_regions"] <= on["table_regions"] <= on["regions_after"]
+        # A bounded region in n dimensions has at least n + 1 facets.
+        assert h["hot_regions"] * (h["order"] + 1) <= h["hot_rows"] <= h["rows"]
         # Few enough hyperplanes and regions for 16-bit indices.
         assert h["index_bytes"] == 2 and on["hyperplanes"] < 2**15
 

@@ -145,12 +145,14 @@ impl<'a, T: Real> Controller<'a, T> {
                 let starts = s.take(m + 1)?;
                 let planes = s.floats(t.hyperplanes * (n + 1), "hyperplanes")?;
                 let rows_refs = indices(&mut s, rows)?;
+                let hot_rows = s.floats((n + 1) * t.hot_rows, "hot rows")?;
                 let (gains, affine, fallback) = (s.floats(m * n, "gains")?, s.floats(m, "affine offsets")?, s.floats(n + 1, "fallback law")?);
-                let regions = Regions { n, u_max, planes, starts, rows: rows_refs, gains, affine, fallback, mirror: t.mirror };
+                let regions = Regions { n, u_max, planes, starts, rows: rows_refs, hot_rows, gains, affine, fallback, mirror: t.mirror };
                 let nodes = indices(&mut s, t.nodes)?;
                 let tree = Tree { nodes, children: s.take(2 * t.nodes)?, starts: s.take(t.leaves + 1)?, regions: indices(&mut s, t.entries)?, hot: t.hot };
                 Law::PiecewiseAffine(PwaLaw::new(regions, tree).map_err(|e| match e {
                     Error::Inconsistent(Input::RegionStarts | Input::Rows) => TableError::BadValue("regions: a row names no hyperplane, or the region starts are out of order"),
+                    Error::Inconsistent(Input::HotRows) => TableError::BadValue("hot rows: not the hot regions' rows of the pool"),
                     _ => TableError::BadValue("search tree: an index is out of range, a child precedes its parent, or leaves are out of order"),
                 })?)
             }

@@ -49,6 +49,8 @@ pub enum Input {
     Rows,
     /// The mirror axis of an odd piecewise-affine law.
     Mirror,
+    /// The written-out rows of a piecewise-affine law's hot regions.
+    HotRows,
 }
 
 impl Input {
@@ -77,6 +79,7 @@ impl Input {
             Input::Hyperplanes => "hyperplanes (a, b)",
             Input::Rows => "region rows (hyperplane references)",
             Input::Mirror => "mirror axis",
+            Input::HotRows => "hot-region rows (the pool's rows written out)",
         }
     }
 }

@@ -54,6 +54,10 @@ fn ranges(starts: &[u32], len: usize) -> bool {
     starts.first() == Some(&0) && starts.windows(2).all(|w| w[0] <= w[1]) && starts.last().map(|&e| e as usize) == Some(len)
 }
 
+/// Rows of a hot region checked together before the check may stop: two
+/// SSE registers of f32.
+const HOT_BLOCK: usize = 8;
+
 /// One index width, so the lookup is compiled once per width.
 trait Index: Copy {
     fn at(self) -> usize;
@@ -92,6 +96,11 @@ pub struct Regions<'a, T> {
     pub starts: &'a [u32],
     /// Row references of all regions.
     pub rows: Indices<'a>,
+    /// The rows of regions `0..hot` ([`Tree::hot`]) written out, oriented
+    /// `a' x <= b`, column-major: `n + 1` columns (`a_0 .. a_{n-1}`, `b`)
+    /// of `R = starts[hot]` numbers each. The same numbers as the pool
+    /// (checked), laid out so the regions tried first are checked in SIMD.
+    pub hot_rows: &'a [T],
     /// Gains `k_i`, `m x n` (N per state unit).
     pub gains: &'a [T],
     /// Offsets `c_i`, `m` (N).
@@ -184,6 +193,20 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         let same_width = matches!((r.rows, tree.nodes, tree.regions), (Indices::U16(_), Indices::U16(_), Indices::U16(_)) | (Indices::U32(_), Indices::U32(_), Indices::U32(_)));
         if !same_width || !tree.regions.all(|v| v < m) || tree.hot > m {
             return Err(Error::Inconsistent(Input::Tree));
+        }
+        // The hot rows must be the pool's rows, oriented: the fast check
+        // then decides exactly as the reference one.
+        let total = r.starts[tree.hot] as usize;
+        let agrees = |k: usize| {
+            let (p, flip) = (r.rows.get(k) >> 1, r.rows.get(k) & 1 == 1);
+            (0..=n).all(|j| {
+                let v = r.planes[p * (n + 1) + j];
+                r.hot_rows[j * total + k] == if flip { -v } else { v }
+            })
+        };
+        // The check gathers a row on the stack, so n is bounded.
+        if r.hot_rows.len() != (n + 1) * total || total > 0 && n > MAX_STATES || !(0..total).all(agrees) {
+            return Err(Error::Inconsistent(Input::HotRows));
         }
         Ok(Self { regions, tree })
     }
@@ -303,10 +326,56 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         true
     }
 
+    /// Whether hot region `i` holds `y`, from its written-out rows, in
+    /// blocks of [`HOT_BLOCK`]: a block's rows are all evaluated (in SIMD
+    /// lanes), and the first block with a failing row ends the check (the
+    /// design puts the rows that most often fail first). Each row's sum is
+    /// grouped as [`dot`]'s, so the test is the pool's.
+    #[inline(always)]
+    fn holds_hot<const N: usize>(&self, i: usize, y: &[T]) -> bool {
+        let n = if N == 0 { self.regions.n } else { N };
+        let starts = self.regions.starts;
+        let (total, lo, hi) = (starts[self.tree.hot] as usize, starts[i] as usize, starts[i + 1] as usize);
+        let rows = self.regions.hot_rows;
+        let mut from = lo;
+        while from < hi {
+            let len = (hi - from).min(HOT_BLOCK);
+            // A whole block gets its own, fully unrolled copy.
+            let bad = if len == HOT_BLOCK { Self::fails::<N>(rows, n, total, from, HOT_BLOCK, y) } else { Self::fails::<N>(rows, n, total, from, len, y) };
+            if bad {
+                return false;
+            }
+            from += len;
+        }
+        true
+    }
+
+    /// Whether any of the written-out rows `from..from + len` fails at `y`
+    /// (`total` rows per column; see [`Regions::hot_rows`]).
+    #[inline(always)]
+    fn fails<const N: usize>(rows: &[T], n: usize, total: usize, from: usize, len: usize, y: &[T]) -> bool {
+        let n = if N == 0 { n } else { N };
+        let col = |j: usize| &rows[j * total + from..j * total + from + len];
+        let (b, mut bad) = (col(n), false);
+        let mut a = [T::zero(); MAX_STATES];
+        // Indexed by k in 0..len, so every column's bounds check goes (SIMD).
+        #[allow(clippy::needless_range_loop)]
+        for k in 0..len {
+            for (j, v) in a[..n].iter_mut().enumerate() {
+                *v = col(j)[k];
+            }
+            // Negated so that a NaN (an overflowing state) fails the row.
+            #[allow(clippy::neg_cmp_op_on_partial_ord)]
+            let fail = !(dot(&a[..n], y) - b[k] <= T::zero());
+            bad |= fail;
+        }
+        bad
+    }
+
     /// The hot regions, then the walk and the leaf's candidates.
     #[inline(always)]
     fn locate<I: Index, const N: usize>(&self, rows: &[I], nodes: &[I], leaf_regions: &[I], y: &[T]) -> Option<usize> {
-        if let Some(r) = (0..self.tree.hot).find(|&r| self.holds::<I, N>(rows, r, y)) {
+        if let Some(r) = (0..self.tree.hot).find(|&r| self.holds_hot::<N>(r, y)) {
             return Some(r);
         }
         let leaf = self.walk::<I, N>(nodes, y);

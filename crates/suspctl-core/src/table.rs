@@ -1,12 +1,12 @@
 //! The controller table: a versioned, self-describing, checksummed byte
 //! blob, read in place (no allocation, no copy) from `&[u8]`.
 //!
-//! Layout (little-endian), version 4:
+//! Layout (little-endian), version 5:
 //!
 //! | bytes | field |
 //! |---|---|
 //! | 0..8 | magic `b"SUSPCTL\0"` |
-//! | 8..10 | format version (u16) = 4 |
+//! | 8..10 | format version (u16) = 5 |
 //! | 10 | float size in bytes: 4 (`f32`) or 8 (`f64`) |
 //! | 11 | law kind: 1 polytopes (OGS), 2 ellipsoids (dVSC), 3 piecewise affine with a search tree (explicit MPC) |
 //! | 12 | reserved, zero (version 1: the model code) |
@@ -24,7 +24,7 @@
 //! | 48..52 | regions tried before the walk (u32; kind 3, <= m; 0 in kinds 1-2) |
 //! | 52..56 | hyperplanes in the pool (u32; kind 3, >= 1; 0 in kinds 1-2) |
 //! | 56..60 | mirror axis `j` (u32; kind 3 with flag bit 3, < n; else 0) |
-//! | 60..64 | reserved, zero |
+//! | 60..64 | hot rows: the rows of regions tried before the walk (u32; kind 3, <= facet rows; 0 in kinds 1-2) |
 //!
 //! The payload starts at byte 64; each section is padded to 8 bytes so every
 //! float slice is aligned when the blob is (8-byte aligned blobs only):
@@ -35,13 +35,14 @@
 //! `gains` (m x n); for ellipsoids `shapes` (m x n x n), `levels` (m),
 //! `gains` (m x n); for kind 3 `starts` (m + 1 u32), the pool's `planes`
 //! (hyperplanes x (n + 1): `[a_p, b_p]` each), the `rows` (row
-//! references), `gains` (m x n), `affine` (m, `u = c_i - k_i' x`),
+//! references), `hot rows` ((n + 1) x hot rows, column-major: the hot
+//! regions' rows written out, `a' x <= b`), `gains` (m x n), `affine` (m, `u = c_i - k_i' x`),
 //! `fallback` (n + 1: `k_f`, `c_f`), the tree's `nodes` (a row reference
 //! each), `children` (2 nodes u32), `leaf starts` (leaves + 1 u32) and
 //! `leaf regions` (entries); references and leaf regions are u16 with flag
 //! bit 2, else u32. See [`crate::Regions`] and [`crate::Tree`] for their
 //! meaning. Version 4 replaced version 3's per-region facet rows and tree
-//! planes by the shared pool.
+//! planes by the shared pool; version 5 added the hot rows.
 
 use crate::{Mode, Real};
 use core::fmt;
@@ -49,7 +50,7 @@ use core::fmt;
 /// Magic bytes at the start of every table.
 pub const MAGIC: [u8; 8] = *b"SUSPCTL\0";
 /// Format version this crate reads and writes.
-pub const VERSION: u16 = 4;
+pub const VERSION: u16 = 5;
 /// Header size in bytes; the payload starts here.
 pub const HEADER: usize = 64;
 /// Largest state dimension a table may have: the paper's models have 2 and
@@ -163,6 +164,8 @@ pub struct TreeSize {
     pub entries: usize,
     /// Regions tried before the walk ([`crate::Tree::hot`]).
     pub hot: usize,
+    /// Their rows, written out ([`crate::Regions::hot_rows`]).
+    pub hot_rows: usize,
     /// Hyperplanes in the pool.
     pub hyperplanes: usize,
     /// Row references, node references and leaf regions are 16-bit.
@@ -263,7 +266,7 @@ pub fn payload_len(float_bytes: usize, kind: LawKind, n: usize, m: usize, rows: 
             let (t, ix) = (tree, tree.index_bytes());
             let pool = padded(t.hyperplanes * (n + 1), f);
             let laws = padded(m * n, f) + padded(m, f) + padded(n + 1, f);
-            padded(m + 1, 4) + pool + padded(rows, ix) + laws + padded(t.nodes, ix) + padded(2 * t.nodes, 4) + padded(t.leaves + 1, 4) + padded(t.entries, ix)
+            padded(m + 1, 4) + pool + padded(rows, ix) + padded((n + 1) * t.hot_rows, f) + laws + padded(t.nodes, ix) + padded(2 * t.nodes, 4) + padded(t.leaves + 1, 4) + padded(t.entries, ix)
         }
     };
     params + observer + law
@@ -306,6 +309,7 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
         leaves: u32_at(bytes, 40) as usize,
         entries: u32_at(bytes, 44) as usize,
         hot: u32_at(bytes, 48) as usize,
+        hot_rows: u32_at(bytes, 60) as usize,
         hyperplanes: u32_at(bytes, 52) as usize,
         narrow: flags & 4 == 4,
         mirror: (flags & 8 == 8).then_some(axis),
@@ -313,14 +317,14 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
     // Bits 0-1 belong to kinds 1-2, bits 2-3 to kind 3; the axis is zero unless mirrored.
     let kind_flags = if has_tree { 4 | 8 } else { 1 | 2 };
     let stray_axis = tree.mirror.is_none() && axis != 0;
-    if bytes[12] != 0 || flags & !kind_flags != 0 || stray_axis || bytes[60..HEADER].iter().any(|&b| b != 0) || (!has_tree && tree != TreeSize::default()) {
+    if bytes[12] != 0 || flags & !kind_flags != 0 || stray_axis || (!has_tree && tree != TreeSize::default()) {
         return Err(TableError::Reserved);
     }
     // Bounds keep every size computation far from overflow on 32-bit targets.
     if regions == 0 || regions > 1 << 20 || rows > 1 << 22 || (kind == LawKind::Ellipsoids && rows != 0) {
         return Err(TableError::BadDimensions);
     }
-    if has_tree && (tree.leaves == 0 || tree.nodes > 1 << 22 || tree.leaves > 1 << 22 || tree.entries > 1 << 24 || tree.hot > regions) {
+    if has_tree && (tree.leaves == 0 || tree.nodes > 1 << 22 || tree.leaves > 1 << 22 || tree.entries > 1 << 24 || tree.hot > regions || tree.hot_rows > rows) {
         return Err(TableError::BadDimensions);
     }
     if has_tree && (tree.hyperplanes == 0 || tree.hyperplanes > 1 << 22 || tree.mirror.is_some_and(|j| j >= n)) {

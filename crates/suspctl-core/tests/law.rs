@@ -112,9 +112,11 @@ mod pwa {
     const GAINS: [f64; 2] = [3.0, -1.0];
     const AFFINE: [f64; 2] = [1.0, 1.0];
     const FALLBACK: [f64; 2] = [100.0, 0.0];
+    // Region 1's rows written out, column-major `[a; b]`: x <= 0 and -x <= 2.
+    const HOT1: [f64; 4] = [1.0, -1.0, 0.0, 2.0];
 
     fn regions(rows: Indices<'_>, mirror: Option<usize>) -> Regions<'_, f64> {
-        Regions { n: 1, u_max: 50.0, planes: &PLANES, starts: &STARTS, rows, gains: &GAINS, affine: &AFFINE, fallback: &FALLBACK, mirror }
+        Regions { n: 1, u_max: 50.0, planes: &PLANES, starts: &STARTS, rows, hot_rows: &[], gains: &GAINS, affine: &AFFINE, fallback: &FALLBACK, mirror }
     }
 
     fn law<'a>(children: &'a [u32], starts: &'a [u32], regions: &'a [u32]) -> Result<PwaLaw<'a, f64>, Error> {
@@ -123,7 +125,8 @@ mod pwa {
 
     /// The law with regions `0..hot` tried before the walk.
     fn law_after<'a>(hot: usize, children: &'a [u32], starts: &'a [u32], leaf_regions: &'a [u32]) -> Result<PwaLaw<'a, f64>, Error> {
-        PwaLaw::new(regions(Indices::U32(&ROWS), None), Tree { nodes: Indices::U32(&[0]), children, starts, regions: Indices::U32(leaf_regions), hot })
+        let r = Regions { hot_rows: if hot == 1 { &HOT1 } else { &[] }, ..regions(Indices::U32(&ROWS), None) };
+        PwaLaw::new(r, Tree { nodes: Indices::U32(&[0]), children, starts, regions: Indices::U32(leaf_regions), hot })
     }
 
     #[test]
@@ -150,7 +153,7 @@ mod pwa {
         let rows: Vec<u32> = (0..8).flat_map(|k| [2 * k + 1, 2 * (k + 1)]).collect();
         let starts: Vec<u32> = (0..=8).map(|k| 2 * k).collect();
         let affine: Vec<f64> = (1..=8).map(f64::from).collect();
-        let r = Regions { n: 1, u_max: 50.0, planes: &planes, starts: &starts, rows: Indices::U32(&rows), gains: &[0.0; 8], affine: &affine, fallback: &[0.0, 0.0], mirror: None };
+        let r = Regions { n: 1, u_max: 50.0, planes: &planes, starts: &starts, rows: Indices::U32(&rows), hot_rows: &[], gains: &[0.0; 8], affine: &affine, fallback: &[0.0, 0.0], mirror: None };
         let (six, nodes) = (6, [8u32, 4, 12, 2, 6, 14]);
         let children = [1, 2, 3, 4, six, 5, six + 1, six + 2, six + 3, six + 4, six + 5, six + 6];
         let tree = Tree { nodes: Indices::U32(&nodes), children: &children, starts: &[0, 2, 3, 4, 5, 6, 7, 8], regions: Indices::U32(&[4, 5, 0, 1, 2, 3, 6, 7]), hot: 0 };
@@ -209,6 +212,18 @@ mod pwa {
         }
         assert_eq!(hot.evaluate_sequential(&[f64::INFINITY]), Err(Error::NonFinite(Input::State)));
         assert_eq!(law_after(3, &[1, 2], &[0, 1, 2], &[0, 1]).map(|_| ()), Err(Error::Inconsistent(Input::Tree)), "3 hot regions of 2");
+    }
+
+    #[test]
+    fn hot_rows_other_than_the_pools_are_refused() {
+        let tree = Tree { nodes: Indices::U32(&[0]), children: &[1, 2], starts: &[0, 0, 1], regions: Indices::U32(&[1]), hot: 1 };
+        let with = |hot_rows: &[f64]| PwaLaw::new(Regions { hot_rows, ..regions(Indices::U32(&ROWS), None) }, tree).map(|_| ());
+        assert_eq!(with(&HOT1), Ok(()));
+        let bad = Err(Error::Inconsistent(Input::HotRows));
+        assert_eq!(with(&[]), bad, "missing");
+        assert_eq!(with(&HOT1[..3]), bad, "short");
+        assert_eq!(with(&[1.0, 1.0, 0.0, -2.0]), bad, "a row not oriented as its reference");
+        assert_eq!(with(&[1.0, -1.0, 0.0, 2.0 + f64::EPSILON * 2.0]), bad, "an offset one unit in the last place off");
     }
 
     #[test]

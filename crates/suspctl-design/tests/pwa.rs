@@ -100,6 +100,8 @@ fn a_pinwheel_needs_copies_and_the_copy_budget_bounds_them() {
 
 #[test]
 fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
+    use suspctl_core::{Controller, Law, Mode};
+    use suspctl_design::export::{observer_gain, write_table, AlignedBytes, Float};
     use suspctl_design::mpqp::{Child, Tree, TreeSettings};
     use suspctl_design::QuarterCar4;
     let car4 = QuarterCar4::default();
@@ -107,6 +109,11 @@ fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
     for (model, n, terminal, draws, anywhere) in [(&car2 as &dyn suspctl_design::Model, 10, Terminal::LqrInvariant, 2_000, 18_000), (&car4, 3, Terminal::None, 5_000, 95_000)] {
         let e = design_empc(model, &EmpcSettings::benchmark(model, n, terminal), &mut |_| {}).unwrap();
         let (law, _) = e.merged().unwrap();
+        // Drawn inside the feasible set (hit-and-run), and anywhere in the box:
+        // 100,000 states for the 4th-order partition.
+        let mut xs: Vec<Vec<f64>> = sample_feasible(&e.condensed().problem, draws, 21).unwrap().iter().map(|x| x.iter().copied().collect()).collect();
+        let mut rng = Rng::new(22);
+        xs.extend((0..anywhere).map(|_| (0..model.order()).map(|_| rng.range(-1.0, 1.0)).collect::<Vec<f64>>()));
         // The plain tree, and one with the first 5 regions tried before the walk.
         for hot in [0, 5] {
             let (tree, rep) = Tree::build_after(&law, hot, &TreeSettings::default()).unwrap();
@@ -122,11 +129,6 @@ fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
                 }
             }
             assert!(tree.leaves.iter().all(|l| l.windows(2).all(|w| w[0] < w[1]) && l.iter().all(|&i| i >= hot && i < law.pieces.len())));
-            // Drawn inside the feasible set (hit-and-run), and anywhere in the box:
-            // 100,000 states for the 4th-order partition.
-            let mut xs: Vec<Vec<f64>> = sample_feasible(&e.condensed().problem, draws, 21).unwrap().iter().map(|x| x.iter().copied().collect()).collect();
-            let mut rng = Rng::new(22);
-            xs.extend((0..anywhere).map(|_| (0..model.order()).map(|_| rng.range(-1.0, 1.0)).collect::<Vec<f64>>()));
             let mut inside = 0;
             for x in &xs {
                 let s = sequential(&law, x);
@@ -138,6 +140,19 @@ fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
                 assert!(tried[..upto].iter().map(|&i| law.pieces[i].polytope.rows()).sum::<usize>() <= rep.worst_rows, "{x:?}");
             }
             assert!(inside >= draws, "the feasible draws are all inside: {inside}");
+        }
+        // The core's lookup of the on-line form (hot regions checked in SIMD
+        // blocks, leaves in their sampled order), f64 and the f32 table.
+        let online = e.online(&TreeSettings::default()).unwrap();
+        let law = online.law().unwrap();
+        let l = observer_gain(model, None, None).unwrap();
+        let blob = AlignedBytes::new(&write_table(model, online.tables(), &l, Mode::Semiactive, Float::F32).unwrap());
+        let ctl = Controller::<f32>::from_bytes(&blob).unwrap();
+        let Law::PiecewiseAffine(law32) = *ctl.law() else { panic!("kind 3") };
+        for x in &xs {
+            assert_eq!(law.evaluate(x), law.evaluate_sequential(x), "{x:?}");
+            let x32: Vec<f32> = x.iter().map(|&v| v as f32).collect();
+            assert_eq!(law32.evaluate(&x32), law32.evaluate_sequential(&x32), "{x:?}");
         }
     }
 }

@@ -281,7 +281,7 @@ fn explicit_mpc_tables_with_a_broken_tree_are_rejected_with_a_reason() {
     let (order, online) = &empc_online()[1];
     let model = model_of(*order);
     let l = observer_gain(model.as_ref(), None, None).unwrap();
-    let suspctl_design::export::LawTables::PiecewiseAffine { starts, planes, rows, gains, affine, fallback, nodes, children, leaf_starts, leaf_regions, hot, mirror } = online.tables() else { panic!("kind 3") };
+    let suspctl_design::export::LawTables::PiecewiseAffine { starts, planes, rows, hot_rows, gains, affine, fallback, nodes, children, leaf_starts, leaf_regions, hot, mirror } = online.tables() else { panic!("kind 3") };
     let count = nodes.len() as u32;
     let leaves = leaf_starts.len() as u32 - 1;
     let no_plane = 2 * (planes.len() / (order + 1)) as u32;
@@ -292,10 +292,17 @@ fn explicit_mpc_tables_with_a_broken_tree_are_rejected_with_a_reason() {
     let unordered = { let mut s = leaf_starts.to_vec(); s.swap(1, 2); if s[1] == s[2] { s[1] += 1; } s };
     let node_off_pool = { let mut v = nodes.to_vec(); v[0] = no_plane; v };
     let row_off_pool = { let mut v = rows.to_vec(); v[0] = no_plane + 1; v };
-    let table = |rows, nodes, children, leaf_starts, leaf_regions, hot, mirror| {
-        let law = suspctl_design::export::LawTables::PiecewiseAffine { starts, planes, rows, gains, affine, fallback, nodes, children, leaf_starts, leaf_regions, hot, mirror };
+    let hot_off_pool = { let mut v = hot_rows.to_vec(); v[1] *= 1.0 + 4.0 * f64::EPSILON; v };
+    let written = |hot_rows, rows, nodes, children, leaf_starts, leaf_regions, hot, mirror| {
+        let law = suspctl_design::export::LawTables::PiecewiseAffine { starts, planes, rows, hot_rows, gains, affine, fallback, nodes, children, leaf_starts, leaf_regions, hot, mirror };
         AlignedBytes::new(&write_table(model.as_ref(), law, &l, Mode::Semiactive, Float::F64).unwrap())
     };
+    let table = |rows, nodes, children, leaf_starts, leaf_regions, hot, mirror| written(hot_rows, rows, nodes, children, leaf_starts, leaf_regions, hot, mirror);
+    assert!(hot > 0 && hot_rows[1] != 0.0, "the benchmark has hot regions");
+    match Controller::<f64>::from_bytes(&written(&hot_off_pool, rows, nodes, children, leaf_starts, leaf_regions, hot, mirror)) {
+        Err(TableError::BadValue(reason)) => assert!(reason.starts_with("hot rows"), "{reason}"),
+        other => panic!("hot rows off the pool: {other:?}"),
+    }
     for (what, why, rows, nodes, children, leaf_starts, leaf_regions) in [
         ("cycle", "search tree", rows, nodes, &cycle[..], leaf_starts, leaf_regions),
         ("child out of range", "search tree", rows, nodes, &beyond[..], leaf_starts, leaf_regions),

@@ -181,7 +181,8 @@ impl PyTable {
     }
     /// Header fields: dtype, law, order, mode, regions, rows, nested,
     /// and for kind 3 tree_nodes, tree_leaves, hot_regions (regions tried
-    /// before the tree walk), hyperplanes (the shared pool), index_bytes
+    /// before the tree walk), hot_rows (their rows, also written out for a
+    /// SIMD check), hyperplanes (the shared pool), index_bytes
     /// (2 or 4), mirror_axis (the odd law's stored half is x[j] >= 0;
     /// None if every region is stored); then bytes.
     #[getter]
@@ -198,6 +199,7 @@ impl PyTable {
         d.set_item("tree_nodes", h.tree.nodes)?;
         d.set_item("tree_leaves", h.tree.leaves)?;
         d.set_item("hot_regions", h.tree.hot)?;
+        d.set_item("hot_rows", h.tree.hot_rows)?;
         d.set_item("hyperplanes", h.tree.hyperplanes)?;
         d.set_item("index_bytes", h.tree.index_bytes())?;
         d.set_item("mirror_axis", h.tree.mirror)?;

@@ -82,6 +82,9 @@ pub enum LawTables<'a> {
         planes: &'a [f64],
         /// Row references (`2 p` for `<=` plane `p`, `2 p + 1` for `>=`).
         rows: &'a [u32],
+        /// The rows of regions `0..hot` written out (see
+        /// `suspctl_core::Regions::hot_rows`), `(n + 1) starts[hot]`.
+        hot_rows: &'a [f64],
         /// Gains `k_i`, n per region.
         gains: &'a [f64],
         /// Offsets `c_i` (N): `u = c_i - k_i' x`.
@@ -196,13 +199,14 @@ pub fn write_table(model: &dyn Model, law: LawTables<'_>, l: &DMatrix<f64>, mode
             (LawKind::Polytopes, starts.len() - 1, *starts.last().unwrap_or(&0) as usize, u32::from(nested) | u32::from(symmetric) << 1)
         }
         LawTables::Ellipsoids { levels, nested, .. } => (LawKind::Ellipsoids, levels.len(), 0, u32::from(nested)),
-        LawTables::PiecewiseAffine { starts, planes, rows, nodes, leaf_starts, leaf_regions, hot, mirror, .. } => {
+        LawTables::PiecewiseAffine { starts, planes, rows, hot_rows, nodes, leaf_starts, leaf_regions, hot, mirror, .. } => {
             if planes.is_empty() || planes.len() % (n + 1) != 0 {
                 return Err(DesignError::Invalid { name: "planes", reason: format!("{} numbers, not a positive multiple of n + 1 = {}", planes.len(), n + 1) });
             }
             // 16-bit indices when every reference and leaf region fits.
             let narrow = rows.iter().chain(nodes).chain(leaf_regions).all(|&v| v <= u32::from(u16::MAX));
-            tree = TreeSize { nodes: nodes.len(), leaves: leaf_starts.len() - 1, entries: leaf_regions.len(), hot, hyperplanes: planes.len() / (n + 1), narrow, mirror };
+            let hot_total = hot_rows.len() / (n + 1);
+            tree = TreeSize { nodes: nodes.len(), leaves: leaf_starts.len() - 1, entries: leaf_regions.len(), hot, hot_rows: hot_total, hyperplanes: planes.len() / (n + 1), narrow, mirror };
             (LawKind::PiecewiseAffine, starts.len() - 1, rows.len(), u32::from(narrow) << 2 | u32::from(mirror.is_some()) << 3)
         }
     };
@@ -213,7 +217,7 @@ pub fn write_table(model: &dyn Model, law: LawTables<'_>, l: &DMatrix<f64>, mode
     out.extend_from_slice(&VERSION.to_le_bytes());
     out.extend_from_slice(&[fb as u8, kind as u8, 0, n as u8, MEASUREMENTS as u8, mode as u8]);
     let axis = tree.mirror.unwrap_or(0);
-    for v in [m as u32, rows as u32, tree.nodes as u32, flags, payload as u32, 0, tree.leaves as u32, tree.entries as u32, tree.hot as u32, tree.hyperplanes as u32, axis as u32] {
+    for v in [m as u32, rows as u32, tree.nodes as u32, flags, payload as u32, 0, tree.leaves as u32, tree.entries as u32, tree.hot as u32, tree.hyperplanes as u32, axis as u32, tree.hot_rows as u32] {
         out.extend_from_slice(&v.to_le_bytes());
     }
     out.resize(HEADER, 0);
@@ -231,11 +235,12 @@ pub fn write_table(model: &dyn Model, law: LawTables<'_>, l: &DMatrix<f64>, mode
             put(&mut out, offsets, float);
             put(&mut out, gains, float);
         }
-        LawTables::PiecewiseAffine { starts, planes, rows, gains, affine, fallback, nodes, children, leaf_starts, leaf_regions, .. } => {
+        LawTables::PiecewiseAffine { starts, planes, rows, hot_rows, gains, affine, fallback, nodes, children, leaf_starts, leaf_regions, .. } => {
             let indices = |out: &mut Vec<u8>, v: &[u32]| put_ints(out, v, tree.index_bytes());
             put_u32(&mut out, starts);
             put(&mut out, planes, float);
             indices(&mut out, rows);
+            put(&mut out, hot_rows, float);
             for v in [gains, affine, fallback] {
                 put(&mut out, v, float);
             }

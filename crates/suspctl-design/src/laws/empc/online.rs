@@ -7,6 +7,7 @@ use super::Empc;
 use crate::export::LawTables;
 use crate::mpqp::{self, Child, MergeReport, Pwa, Tree, TreeReport, TreeSettings};
 use crate::Result;
+use nalgebra::DVector;
 use std::collections::HashMap;
 use suspctl_core::{Evaluation, Indices, PwaLaw, Regions};
 
@@ -18,6 +19,7 @@ pub struct EmpcTables {
     starts: Vec<u32>,
     planes: Vec<f64>,
     rows: Vec<u32>,
+    hot_rows: Vec<f64>,
     gains: Vec<f64>,
     affine: Vec<f64>,
     fallback: Vec<f64>,
@@ -71,13 +73,15 @@ impl EmpcTables {
     /// The arrays of `law` (regions in order), located by `tree`, with
     /// the fallback `u = -k_f' x` (`fallback` = `k_f`); `mirror` as
     /// [`EmpcTables::mirror`].
-    pub(super) fn new(law: &Pwa, tree: &Tree, fallback: &[f64], u_max: f64, mirror: Option<usize>, merge: MergeReport, report: TreeReport) -> Self {
+    /// Region `i`'s rows are stored in the order `row_order[i]`.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn new(law: &Pwa, row_order: &[Vec<usize>], tree: &Tree, fallback: &[f64], u_max: f64, mirror: Option<usize>, merge: MergeReport, report: TreeReport) -> Self {
         let n = fallback.len();
         let mut pool = Pool::default();
         let (mut starts, mut rows, mut gains, mut affine) = (vec![0u32], Vec::new(), Vec::new(), Vec::new());
-        for p in &law.pieces {
+        for (p, order) in law.pieces.iter().zip(row_order) {
             let poly = &p.polytope;
-            for r in 0..poly.rows() {
+            for &r in order {
                 let a: Vec<f64> = poly.a().row(r).iter().copied().collect();
                 rows.push(pool.reference(&a, poly.b()[r]));
             }
@@ -103,7 +107,8 @@ impl EmpcTables {
         }
         let fallback = [fallback, &[0.0]].concat();
         let planes = pool.planes;
-        Self { n, u_max, starts, planes, rows, gains, affine, fallback, nodes, children, leaf_starts, leaf_regions, mirror, merge, tree: report }
+        let hot_rows = written_out(&planes, n, &rows[..starts[report.hot] as usize]);
+        Self { n, u_max, starts, planes, rows, hot_rows, gains, affine, fallback, nodes, children, leaf_starts, leaf_regions, mirror, merge, tree: report }
     }
 
     /// Regions stored (those of the half when mirrored).
@@ -124,6 +129,7 @@ impl EmpcTables {
             planes: &self.planes,
             starts: &self.starts,
             rows: Indices::U32(&self.rows),
+            hot_rows: &self.hot_rows,
             gains: &self.gains,
             affine: &self.affine,
             fallback: &self.fallback,
@@ -144,6 +150,7 @@ impl EmpcTables {
             starts: &self.starts,
             planes: &self.planes,
             rows: &self.rows,
+            hot_rows: &self.hot_rows,
             gains: &self.gains,
             affine: &self.affine,
             fallback: &self.fallback,
@@ -157,6 +164,24 @@ impl EmpcTables {
     }
 }
 
+/// Row references `rows` written out from the pool `planes` (`n + 1`
+/// numbers each), oriented `a' x <= b`, column-major: the core's
+/// `Regions::hot_rows` layout.
+fn written_out(planes: &[f64], n: usize, rows: &[u32]) -> Vec<f64> {
+    (0..=n)
+        .flat_map(|j| {
+            rows.iter().map(move |&r| {
+                let v = planes[(r as usize >> 1) * (n + 1) + j];
+                if r & 1 == 1 {
+                    -v
+                } else {
+                    v
+                }
+            })
+        })
+        .collect()
+}
+
 /// Seeded feasible states that pick the regions tried first ([`Empc::online_of`]).
 pub const HOT_SAMPLES: usize = 20_000;
 
@@ -164,9 +189,12 @@ pub const HOT_SAMPLES: usize = 20_000;
 pub const HOT_SEED: u64 = 0x7ee;
 
 /// Share of the seeded states a region must hold to be tried before the
-/// tree walk: a tenth, so at most ten regions are, and the walk a lookup
-/// saves in most states outweighs the rows the others pay.
-pub const HOT_SHARE: f64 = 0.1;
+/// tree walk: a fiftieth, so at most fifty regions are. Their rows are
+/// checked in SIMD lanes (about half a nanosecond a row in f32), so a
+/// region this likely saves more walks (a few hundred nanoseconds on
+/// B4-N15-T1) than its rows cost the states that miss it (measured on
+/// B4-N5-T1: a tenth 55 ns, a fiftieth 51 ns, a hundredth 51 ns, f32).
+pub const HOT_SHARE: f64 = 0.02;
 
 impl Empc {
     /// The on-line form: the first-move law merged ([`Empc::merged`]), its
@@ -184,8 +212,13 @@ impl Empc {
     /// regions that hold at least [`HOT_SHARE`] of [`HOT_SAMPLES`] seeded
     /// feasible states (the sampler [`mpqp::sample_feasible`],
     /// [`HOT_SEED`], mirrored into the half) come first, by decreasing
-    /// share, and are tried before the walk; the tree covers the rest, in
-    /// merged order. With the terminal set one region holds most feasible
+    /// share, and are tried before the walk; the tree covers the rest. Then
+    /// [`ORDER_SAMPLES`] states located through the tree order each leaf's
+    /// candidates by decreasing share of its states, so a leaf tries its
+    /// likeliest candidate first, and each region's rows by how
+    /// often they reject a state the region is tried for in vain, so a
+    /// wrong candidate fails at its first rows. With the
+    /// terminal set one region holds most feasible
     /// states (B2-N5-T1 64 %, B4-N5-T1 73 %), and checking it first is
     /// shorter than any walk to it; without it the shares are flatter, and
     /// the mirror adds a region's share to its mirror's (B4-N3-T0: four
@@ -207,11 +240,99 @@ impl Empc {
                 hits[i] += 1;
             }
         }
-        let mut hot: Vec<usize> = (0..law.pieces.len()).filter(|&i| hits[i] > 0 && hits[i] as f64 >= HOT_SHARE * xs.len() as f64).collect();
-        hot.sort_by_key(|&i| std::cmp::Reverse(hits[i]));
-        let order = hot.iter().copied().chain((0..law.pieces.len()).filter(|i| !hot.contains(i)));
-        let law = Pwa { pieces: order.map(|i| law.pieces[i].clone()).collect() };
-        let (tree, report) = Tree::build_after(&law, hot.len(), settings)?;
-        Ok(EmpcTables::new(&law, &tree, self.fallback.as_slice(), self.u_max, mirror, merge, report))
+        // By decreasing share (ties: merged order): the hot ones first.
+        let mut order: Vec<usize> = (0..law.pieces.len()).collect();
+        order.sort_by_key(|&i| std::cmp::Reverse(hits[i]));
+        let hot = order.iter().take_while(|&&i| hits[i] > 0 && hits[i] as f64 >= HOT_SHARE * xs.len() as f64).count();
+        let law = Pwa { pieces: order.iter().map(|&i| law.pieces[i].clone()).collect() };
+        let (tree, report) = Tree::build_after(&law, hot, settings)?;
+        let ys: Vec<DVector<f64>> = mpqp::sample_feasible(&self.condensed.problem, ORDER_SAMPLES, ORDER_SEED)?.into_iter().map(|x| if mirror.is_some_and(|j| x[j] < 0.0) { -x } else { x }).collect();
+        let (tree, row_order) = tried_likeliest_first(&law, tree, &ys);
+        Ok(EmpcTables::new(&law, &row_order, &tree, self.fallback.as_slice(), self.u_max, mirror, merge, report))
+    }
+}
+
+/// Seeded feasible states that order what a lookup tries ([`Empc::online_of`]).
+pub const ORDER_SAMPLES: usize = 400_000;
+
+/// Seed of those states.
+pub const ORDER_SEED: u64 = 0x0de7;
+
+/// `tree` with each leaf's candidates ordered by decreasing share of the
+/// states `ys` (in the stored half) it locates there (no share: the wider
+/// first), so a leaf tries its likeliest candidate first; and each
+/// region's row order, the rows that most often reject those states where
+/// the lookup tries the region in vain first (hot regions included), so
+/// a wrong candidate fails at its first rows. Ties keep the order given.
+fn tried_likeliest_first(law: &Pwa, mut tree: Tree, ys: &[DVector<f64>]) -> (Tree, Vec<Vec<usize>>) {
+    let violated = |i: usize, y: &DVector<f64>| {
+        let p = &law.pieces[i].polytope;
+        (0..p.rows()).filter(move |&r| p.a().row(r).dot(&y.transpose()) > p.b()[r]).collect::<Vec<usize>>()
+    };
+    let holds = |i: usize, y: &DVector<f64>| violated(i, y).is_empty();
+    // The states past the hot regions, with their leaves.
+    let walked: Vec<(&DVector<f64>, usize)> = ys.iter().filter(|y| !(0..tree.hot).any(|i| holds(i, y))).map(|y| (y, tree.leaf(y.as_slice()))).collect();
+    let mut hits: Vec<Vec<usize>> = tree.leaves.iter().map(|l| vec![0; l.len()]).collect();
+    for &(y, leaf) in &walked {
+        if let Some(k) = tree.leaves[leaf].iter().position(|&i| holds(i, y)) {
+            hits[leaf][k] += 1;
+        }
+    }
+    for (leaf, count) in tree.leaves.iter_mut().zip(&hits) {
+        // Candidates no state hit: the wider first (their Chebyshev radius).
+        let mut by: Vec<(usize, usize)> = count.iter().copied().zip(leaf.iter().copied()).collect();
+        by.sort_by(|&(c, i), &(d, j)| d.cmp(&c).then(law.pieces[j].radius.total_cmp(&law.pieces[i].radius)));
+        *leaf = by.into_iter().map(|(_, i)| i).collect();
+    }
+    let mut rejects: Vec<Vec<usize>> = law.pieces.iter().map(|p| vec![0; p.polytope.rows()]).collect();
+    for y in ys {
+        // What the lookup tries: the hot regions, then the leaf's candidates.
+        for i in (0..tree.hot).chain(tree.leaves[tree.leaf(y.as_slice())].iter().copied()) {
+            let rows = violated(i, y);
+            if rows.is_empty() {
+                break;
+            }
+            rows.iter().for_each(|&r| rejects[i][r] += 1);
+        }
+    }
+    let row_order = rejects
+        .iter()
+        .map(|count| {
+            let mut rows: Vec<usize> = (0..count.len()).collect();
+            rows.sort_by_key(|&r| std::cmp::Reverse(count[r]));
+            rows
+        })
+        .collect();
+    (tree, row_order)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Polytope;
+    use crate::mpqp::Piece;
+    use nalgebra::dvector;
+
+    fn cell(lo: [f64; 2], hi: [f64; 2]) -> Piece {
+        let polytope = Polytope::from_box(&lo, &hi).unwrap();
+        let centre = DVector::from_iterator(2, lo.iter().zip(&hi).map(|(l, h)| (l + h) / 2.0));
+        Piece { polytope, gain: dvector![0.0, 0.0], offset: 0.0, centre, radius: 0.5 }
+    }
+
+    #[test]
+    fn the_likeliest_candidate_comes_first_and_its_rejecting_row_first() {
+        // Hot C = [3, 4] x [0, 1]; one leaf lists A = [0, 1] x [0, 1], then
+        // B = [1, 3] x [0, 1]. B holds 10 states, A 3, C 1.
+        let law = Pwa { pieces: vec![cell([3.0, 0.0], [4.0, 1.0]), cell([0.0, 0.0], [1.0, 1.0]), cell([1.0, 0.0], [3.0, 1.0])] };
+        let tree = Tree { nodes: Vec::new(), leaves: vec![vec![1, 2]], hot: 1 };
+        let at = |x: f64, k: usize| std::iter::repeat_n(dvector![x, 0.5], k);
+        let ys: Vec<DVector<f64>> = at(3.5, 1).chain(at(0.5, 3)).chain(at(2.0, 10)).collect();
+        let (tree, rows) = tried_likeliest_first(&law, tree, &ys);
+        // The leaf lists B first.
+        assert_eq!(tree.leaves, vec![vec![2, 1]]);
+        // A's and B's states are tried at C first and fail at its row
+        // -x <= -3 (box row 1); A's then at B, failing at -x <= -1. Those
+        // rows now come first; no state fails at A.
+        assert_eq!(rows, vec![vec![1, 0, 2, 3], vec![0, 1, 2, 3], vec![1, 0, 2, 3]]);
     }
 }
