@@ -108,7 +108,7 @@ fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
     let car2 = QuarterCar2::default();
     for (model, n, terminal, draws, anywhere) in [(&car2 as &dyn suspctl_design::Model, 10, Terminal::LqrInvariant, 2_000, 18_000), (&car4, 3, Terminal::None, 5_000, 95_000)] {
         let e = design_empc(model, &EmpcSettings::benchmark(model, n, terminal), &mut |_| {}).unwrap();
-        let (law, _) = e.merged().unwrap();
+        let (law, merge) = e.merged().unwrap();
         // Drawn inside the feasible set (hit-and-run), and anywhere in the box:
         // 100,000 states for the 4th-order partition.
         let mut xs: Vec<Vec<f64>> = sample_feasible(&e.condensed().problem, draws, 21).unwrap().iter().map(|x| x.iter().copied().collect()).collect();
@@ -143,7 +143,7 @@ fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
         }
         // The core's lookup of the on-line form (hot regions checked in SIMD
         // blocks, leaves in their sampled order), f64 and the f32 table.
-        let online = e.online(&TreeSettings::default()).unwrap();
+        let online = e.online_of(&law, merge, &TreeSettings::default()).unwrap();
         let law = online.law().unwrap();
         let l = observer_gain(model, None, None).unwrap();
         let blob = AlignedBytes::new(&write_table(model, online.tables(), &l, Mode::Semiactive, Float::F32).unwrap());

@@ -5,6 +5,7 @@
 
 use super::Empc;
 use crate::export::LawTables;
+use crate::geometry::Polytope;
 use crate::mpqp::{self, Child, MergeReport, Pwa, Tree, TreeReport, TreeSettings};
 use crate::Result;
 use nalgebra::DVector;
@@ -253,10 +254,15 @@ impl Empc {
 }
 
 /// Seeded feasible states that order what a lookup tries ([`Empc::online_of`]).
-pub const ORDER_SAMPLES: usize = 400_000;
+pub const ORDER_SAMPLES: usize = 100_000;
 
 /// Seed of those states.
 pub const ORDER_SEED: u64 = 0x0de7;
+
+/// The rows of `p` that `y` violates (`a' y > b`), lazily.
+fn violated<'a>(p: &'a Polytope, y: &'a DVector<f64>) -> impl Iterator<Item = usize> + 'a {
+    (0..p.rows()).filter(move |&r| p.a().row(r).iter().zip(y.iter()).map(|(a, v)| a * v).sum::<f64>() > p.b()[r])
+}
 
 /// `tree` with each leaf's candidates ordered by decreasing share of the
 /// states `ys` (in the stored half) it locates there (no share: the wider
@@ -265,11 +271,8 @@ pub const ORDER_SEED: u64 = 0x0de7;
 /// the lookup tries the region in vain first (hot regions included), so
 /// a wrong candidate fails at its first rows. Ties keep the order given.
 fn tried_likeliest_first(law: &Pwa, mut tree: Tree, ys: &[DVector<f64>]) -> (Tree, Vec<Vec<usize>>) {
-    let violated = |i: usize, y: &DVector<f64>| {
-        let p = &law.pieces[i].polytope;
-        (0..p.rows()).filter(move |&r| p.a().row(r).dot(&y.transpose()) > p.b()[r]).collect::<Vec<usize>>()
-    };
-    let holds = |i: usize, y: &DVector<f64>| violated(i, y).is_empty();
+    let violated = |i: usize, y| violated(&law.pieces[i].polytope, y);
+    let holds = |i: usize, y| violated(i, y).next().is_none();
     // The states past the hot regions, with their leaves.
     let walked: Vec<(&DVector<f64>, usize)> = ys.iter().filter(|y| !(0..tree.hot).any(|i| holds(i, y))).map(|y| (y, tree.leaf(y.as_slice()))).collect();
     let mut hits: Vec<Vec<usize>> = tree.leaves.iter().map(|l| vec![0; l.len()]).collect();
@@ -288,11 +291,14 @@ fn tried_likeliest_first(law: &Pwa, mut tree: Tree, ys: &[DVector<f64>]) -> (Tre
     for y in ys {
         // What the lookup tries: the hot regions, then the leaf's candidates.
         for i in (0..tree.hot).chain(tree.leaves[tree.leaf(y.as_slice())].iter().copied()) {
-            let rows = violated(i, y);
-            if rows.is_empty() {
+            let mut rejected = false;
+            for r in violated(i, y) {
+                rejects[i][r] += 1;
+                rejected = true;
+            }
+            if !rejected {
                 break;
             }
-            rows.iter().for_each(|&r| rejects[i][r] += 1);
         }
     }
     let row_order = rejects
