@@ -94,6 +94,12 @@ impl Polytope {
         self.a.nrows()
     }
 
+    /// The rows `x` fails, lazily: `a' x <= b` does not hold, no tolerance
+    /// (a NaN fails), as the on-line core tests them.
+    pub fn violated<'a>(&'a self, x: &'a [f64]) -> impl Iterator<Item = usize> + 'a {
+        (0..self.rows()).filter(move |&r| !(self.a.row(r).iter().zip(x).map(|(a, v)| a * v).sum::<f64>() <= self.b[r]))
+    }
+
     /// Whether `x` satisfies every inequality within `tol` (distance).
     pub fn contains_point(&self, x: &[f64], tol: f64) -> bool {
         let x = DVector::from_column_slice(x);

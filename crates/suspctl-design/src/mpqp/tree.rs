@@ -253,10 +253,7 @@ impl Tree {
     /// region holds `x` (every row `a' x <= b`, no tolerance, as the core
     /// checks it), or `None`.
     pub fn locate(&self, law: &Pwa, x: &[f64]) -> Option<usize> {
-        let holds = |i: &usize| {
-            let p = &law.pieces[*i].polytope;
-            (0..p.rows()).all(|r| p.a().row(r).iter().zip(x).map(|(a, v)| a * v).sum::<f64>() <= p.b()[r])
-        };
+        let holds = |i: &usize| law.pieces[*i].polytope.violated(x).next().is_none();
         (0..self.hot).find(holds).or_else(|| self.leaves[self.leaf(x)].iter().copied().find(holds))
     }
 }

@@ -5,7 +5,6 @@
 
 use super::Empc;
 use crate::export::LawTables;
-use crate::geometry::Polytope;
 use crate::mpqp::{self, Child, MergeReport, Pwa, Tree, TreeReport, TreeSettings};
 use crate::Result;
 use nalgebra::DVector;
@@ -259,11 +258,6 @@ pub const ORDER_SAMPLES: usize = 100_000;
 /// Seed of those states.
 pub const ORDER_SEED: u64 = 0x0de7;
 
-/// The rows of `p` that `y` violates (`a' y > b`), lazily.
-fn violated<'a>(p: &'a Polytope, y: &'a DVector<f64>) -> impl Iterator<Item = usize> + 'a {
-    (0..p.rows()).filter(move |&r| p.a().row(r).iter().zip(y.iter()).map(|(a, v)| a * v).sum::<f64>() > p.b()[r])
-}
-
 /// `tree` with each leaf's candidates ordered by decreasing share of the
 /// states `ys` (in the stored half) it locates there (no share: the wider
 /// first), so a leaf tries its likeliest candidate first; and each
@@ -271,14 +265,14 @@ fn violated<'a>(p: &'a Polytope, y: &'a DVector<f64>) -> impl Iterator<Item = us
 /// the lookup tries the region in vain first (hot regions included), so
 /// a wrong candidate fails at its first rows. Ties keep the order given.
 fn tried_likeliest_first(law: &Pwa, mut tree: Tree, ys: &[DVector<f64>]) -> (Tree, Vec<Vec<usize>>) {
-    let violated = |i: usize, y| violated(&law.pieces[i].polytope, y);
-    let holds = |i: usize, y| violated(i, y).next().is_none();
-    // The states past the hot regions, with their leaves.
-    let walked: Vec<(&DVector<f64>, usize)> = ys.iter().filter(|y| !(0..tree.hot).any(|i| holds(i, y))).map(|y| (y, tree.leaf(y.as_slice()))).collect();
     let mut hits: Vec<Vec<usize>> = tree.leaves.iter().map(|l| vec![0; l.len()]).collect();
-    for &(y, leaf) in &walked {
-        if let Some(k) = tree.leaves[leaf].iter().position(|&i| holds(i, y)) {
-            hits[leaf][k] += 1;
+    for y in ys.iter().map(|y| y.as_slice()) {
+        // A state past the hot regions counts for the leaf candidate holding it.
+        if let Some(i) = tree.locate(law, y).filter(|&i| i >= tree.hot) {
+            let leaf = tree.leaf(y);
+            if let Some(k) = tree.leaves[leaf].iter().position(|&j| j == i) {
+                hits[leaf][k] += 1;
+            }
         }
     }
     for (leaf, count) in tree.leaves.iter_mut().zip(&hits) {
@@ -288,11 +282,11 @@ fn tried_likeliest_first(law: &Pwa, mut tree: Tree, ys: &[DVector<f64>]) -> (Tre
         *leaf = by.into_iter().map(|(_, i)| i).collect();
     }
     let mut rejects: Vec<Vec<usize>> = law.pieces.iter().map(|p| vec![0; p.polytope.rows()]).collect();
-    for y in ys {
+    for y in ys.iter().map(|y| y.as_slice()) {
         // What the lookup tries: the hot regions, then the leaf's candidates.
-        for i in (0..tree.hot).chain(tree.leaves[tree.leaf(y.as_slice())].iter().copied()) {
+        for i in (0..tree.hot).chain(tree.leaves[tree.leaf(y)].iter().copied()) {
             let mut rejected = false;
-            for r in violated(i, y) {
+            for r in law.pieces[i].polytope.violated(y) {
                 rejects[i][r] += 1;
                 rejected = true;
             }
