@@ -189,8 +189,15 @@ impl<'a, T: Real> Controller<'a, T> {
     /// `(deflection m, rate m/s)` of state `x` by the table's rows `c_d`, `c_v`.
     #[inline]
     pub fn deflection(&self, x: &[T]) -> (T, T) {
-        let (cd, cv) = self.deflection.split_at(self.n());
-        (dot(cd, x), dot(cv, x))
+        self.deflection_n(x, self.n())
+    }
+
+    /// [`Controller::deflection`] over the first `n` entries (a constant
+    /// `n` unrolls both products).
+    #[inline(always)]
+    fn deflection_n(&self, x: &[T], n: usize) -> (T, T) {
+        let (cd, cv) = self.deflection.split_at(n);
+        (dot(&cd[..n], &x[..n]), dot(&cv[..n], &x[..n]))
     }
 
     /// One sample: `y` = the model's measured outputs `C x` (4th order:
@@ -220,7 +227,7 @@ impl<'a, T: Real> Controller<'a, T> {
         x[..n].copy_from_slice(&state.x_hat[..n]);
         if !(y[0].is_finite() && y[1].is_finite()) {
             let cmd = self.fail_safe(StepStatus::MeasurementFault);
-            let u = self.applied(&cmd, &x[..n]);
+            let u = self.applied(&cmd, self.rates(&x, n));
             state.x_hat[..n].copy_from_slice(&self.predict(&x, n, u)[..n]);
             return cmd;
         }
@@ -233,12 +240,14 @@ impl<'a, T: Real> Controller<'a, T> {
         for i in 0..n {
             xc[i] = x[i] + self.l[i * MEASUREMENTS] * innov[0] + self.l[i * MEASUREMENTS + 1] * innov[1];
         }
+        // The damper rule and the applied force both need these.
+        let dv = self.rates(&xc, n);
         let cmd = match self.law.evaluate(&xc[..n]) {
-            Ok(e) => self.command(e, &xc[..n]),
+            Ok(e) => self.command(e, dv),
             // Only a non-finite estimate fails here (dimensions were validated).
             Err(_) => self.fail_safe(StepStatus::EstimatorReset),
         };
-        let u = self.applied(&cmd, &xc[..n]);
+        let u = self.applied(&cmd, dv);
         let next = self.predict(&xc, n, u);
         if cmd.status == StepStatus::EstimatorReset || next[..n].iter().any(|v| !v.is_finite()) {
             state.x_hat = [T::zero(); MAX_STATES];
@@ -248,13 +257,23 @@ impl<'a, T: Real> Controller<'a, T> {
         cmd
     }
 
-    fn command(&self, e: Evaluation<T>, xc: &[T]) -> Command<T> {
+    /// The deflection and rate at `x` for a semiactive table, else `(0, 0)` (unused).
+    #[inline(always)]
+    fn rates<const N: usize>(&self, x: &[T; N], n: usize) -> (T, T) {
+        if self.header.mode.is_semiactive() {
+            self.deflection_n(&x[..n], n)
+        } else {
+            (T::zero(), T::zero())
+        }
+    }
+
+    /// The command for law output `e`, with `(d, v)` the deflection (m) and rate (m/s) at the estimate.
+    fn command(&self, e: Evaluation<T>, (d, v): (T, T)) -> Command<T> {
         if !e.u.is_finite() {
             return self.fail_safe(StepStatus::EstimatorReset);
         }
         let u = e.u.max(-self.u_max).min(self.u_max);
         let f = if self.header.mode.is_semiactive() {
-            let (d, v) = self.deflection(xc);
             self.damper.coefficient(u, d, v).unwrap_or(self.damper.f_max())
         } else {
             self.damper.f_max()
@@ -273,9 +292,8 @@ impl<'a, T: Real> Controller<'a, T> {
 
     /// The force the plant receives: the saturated target (active) or the
     /// spring-plus-damper force at the estimate (semiactive).
-    fn applied(&self, cmd: &Command<T>, x: &[T]) -> T {
+    fn applied(&self, cmd: &Command<T>, (d, v): (T, T)) -> T {
         if self.header.mode.is_semiactive() {
-            let (d, v) = self.deflection(x);
             self.damper.force(cmd.f, d, v).unwrap_or(T::zero())
         } else {
             cmd.u_target
