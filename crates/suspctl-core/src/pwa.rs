@@ -288,6 +288,14 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     /// [`PwaLaw::locate`] for this table's index width, rows of length `N` (0: `n`).
     #[inline(always)]
     fn locate_n<const N: usize>(&self, y: &[T]) -> Option<usize> {
+        // A known length: the state is held in registers, not reloaded per row.
+        let mut held = [T::zero(); MAX_STATES];
+        let y = if N == 0 {
+            y
+        } else {
+            held[..N].copy_from_slice(&y[..N]);
+            &held[..N]
+        };
         match (self.regions.rows, self.tree.nodes, self.tree.regions) {
             (Indices::U16(r), Indices::U16(nd), Indices::U16(l)) => self.locate::<u16, N>(r, nd, l, y),
             (Indices::U32(r), Indices::U32(nd), Indices::U32(l)) => self.locate::<u32, N>(r, nd, l, y),
@@ -304,12 +312,7 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         let n = if N == 0 { n } else { N };
         let p = r >> 1;
         let plane = &pool[p * (n + 1)..(p + 1) * (n + 1)];
-        let d = dot(&plane[..n], y) - plane[n];
-        if r & 1 == 1 {
-            -d
-        } else {
-            d
-        }
+        (dot(&plane[..n], y) - plane[n]).negated_if(r & 1 == 1)
     }
 
     #[inline(always)]
