@@ -96,6 +96,7 @@ impl Polytope {
 
     /// The rows `x` fails, lazily: `a' x <= b` does not hold, no tolerance
     /// (a NaN fails), as the on-line core tests them.
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // negated so that a NaN fails
     pub fn violated<'a>(&'a self, x: &'a [f64]) -> impl Iterator<Item = usize> + 'a {
         (0..self.rows()).filter(move |&r| !(self.a.row(r).iter().zip(x).map(|(a, v)| a * v).sum::<f64>() <= self.b[r]))
     }

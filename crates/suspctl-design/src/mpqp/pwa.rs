@@ -101,6 +101,7 @@ impl Pwa {
         let axes: Vec<Vec<f64>> = (0..n).map(|j| (0..n).map(|i| f64::from(u8::from(i == j))).collect()).collect();
         let tops: Vec<Vec<f64>> = self.pieces.iter().map(|p| max_each(&[&p.polytope], &axes, p.centre.as_slice()).unwrap_or_else(|| vec![f64::INFINITY; n])).collect();
         // A stalled LP (NaN) keeps its region: keeping one too many is safe.
+        #[allow(clippy::neg_cmp_op_on_partial_ord)]
         let meets = |t: &Vec<f64>, j: usize| !(t[j] <= TOL);
         let rows = |j: usize| self.pieces.iter().zip(&tops).filter(|(_, t)| meets(t, j)).map(|(p, _)| p.polytope.rows()).sum::<usize>();
         let axis = (0..n).min_by_key(|&j| rows(j)).unwrap_or(0);
@@ -294,7 +295,7 @@ fn convex_union(p: &Cell, q: &Cell) -> Option<Cell> {
         let mut g = rhs.clone();
         rows.push(&p.rows.row(i).iter().map(|v| -v).collect::<Vec<_>>());
         g.push(-p.rhs[i]);
-        let Some((c, r)) = chebyshev(&rows, &g, &p.centre, 1.0) else { return None };
+        let (c, r) = chebyshev(&rows, &g, &p.centre, 1.0)?;
         if r < -TOL {
             continue; // that piece of E is empty
         }

@@ -50,6 +50,7 @@ impl Itoc {
 /// are maximised over the joint set of (x in the region, inputs feasible
 /// for `x0` from x), inputs scaled by `u_max` so both parts are O(1): one
 /// LP per region and row, with no pairing of regions.
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // negated so that a stalled LP (NaN) counts as escaping
 fn escaping(model: &dyn Model, e: &Empc, o_inf: &Polytope, x0: &Mpqp, u_max: f64) -> Result<usize> {
     let n = model.order();
     let nn = e.settings().horizon;
