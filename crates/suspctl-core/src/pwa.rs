@@ -311,7 +311,12 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     fn side<const N: usize>(pool: &[T], n: usize, r: usize, y: &[T]) -> T {
         let n = if N == 0 { n } else { N };
         let p = r >> 1;
-        let plane = &pool[p * (n + 1)..(p + 1) * (n + 1)];
+        // Whole planes for the paper's orders: one bounds check per row.
+        let plane: &[T] = match N {
+            2 => &pool.as_chunks::<3>().0[p],
+            4 => &pool.as_chunks::<5>().0[p],
+            _ => &pool[p * (n + 1)..(p + 1) * (n + 1)],
+        };
         (dot(&plane[..n], y) - plane[n]).negated_if(r & 1 == 1)
     }
 
