@@ -6,7 +6,9 @@
 //!
 //! Run: `cargo bench -p suspctl-benches --bench empc` (problems from
 //! `SUSPCTL_EMPC_BENCH`, comma-separated, default `B2-N5-T1,B4-N5-T1`;
-//! any of `suspctl_design::laws::empc::BENCHMARKS`).
+//! any of `suspctl_design::laws::empc::BENCHMARKS`); then
+//! `python benches/scripts/empc_medians.py` prints the run's medians and
+//! the tree's ratio to Clarabel.
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::DVector;
 use std::hint::black_box;
