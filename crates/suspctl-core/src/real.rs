@@ -9,9 +9,17 @@ pub trait Real: Float + Debug + Display + Default + Send + Sync + bytemuck::Pod 
     const BYTES: u8;
     /// Converts an `f64` constant to `Self` (rounding to nearest for `f32`).
     fn of(x: f64) -> Self;
-    /// `-self` when `negate`, else `self`, by the sign bit: exact, and
-    /// without a branch (a lookup negates on data it cannot predict).
-    fn negated_if(self, negate: bool) -> Self;
+    /// `-self` when `negate`, else `self`; `f32` and `f64` flip the sign
+    /// bit (exact, and without a branch: a lookup negates on data it
+    /// cannot predict).
+    #[inline(always)]
+    fn negated_if(self, negate: bool) -> Self {
+        if negate {
+            -self
+        } else {
+            self
+        }
+    }
 }
 
 impl Real for f32 {
