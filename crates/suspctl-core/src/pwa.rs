@@ -199,10 +199,7 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         let total = r.starts[tree.hot] as usize;
         let agrees = |k: usize| {
             let (p, flip) = (r.rows.get(k) >> 1, r.rows.get(k) & 1 == 1);
-            (0..=n).all(|j| {
-                let v = r.planes[p * (n + 1) + j];
-                r.hot_rows[j * total + k] == if flip { -v } else { v }
-            })
+            (0..=n).all(|j| r.hot_rows[j * total + k] == r.planes[p * (n + 1) + j].negated_if(flip))
         };
         // The check gathers a row on the stack, so n is bounded.
         if r.hot_rows.len() != (n + 1) * total || total > 0 && n > MAX_STATES || !(0..total).all(agrees) {

@@ -9,7 +9,7 @@ use crate::mpqp::{self, Child, MergeReport, Pwa, Tree, TreeReport, TreeSettings}
 use crate::Result;
 use nalgebra::DVector;
 use std::collections::HashMap;
-use suspctl_core::{Evaluation, Indices, PwaLaw, Regions};
+use suspctl_core::{Evaluation, Indices, PwaLaw, Real, Regions};
 
 /// The arrays of [`suspctl_core::PwaLaw`] and how they were made.
 #[derive(Debug, Clone)]
@@ -170,14 +170,7 @@ impl EmpcTables {
 fn written_out(planes: &[f64], n: usize, rows: &[u32]) -> Vec<f64> {
     (0..=n)
         .flat_map(|j| {
-            rows.iter().map(move |&r| {
-                let v = planes[(r as usize >> 1) * (n + 1) + j];
-                if r & 1 == 1 {
-                    -v
-                } else {
-                    v
-                }
-            })
+            rows.iter().map(move |&r| planes[(r as usize >> 1) * (n + 1) + j].negated_if(r & 1 == 1))
         })
         .collect()
 }
@@ -265,11 +258,12 @@ pub const ORDER_SEED: u64 = 0x0de7;
 /// the lookup tries the region in vain first (hot regions included), so
 /// a wrong candidate fails at its first rows. Ties keep the order given.
 fn tried_likeliest_first(law: &Pwa, mut tree: Tree, ys: &[DVector<f64>]) -> (Tree, Vec<Vec<usize>>) {
+    // Reordering candidates keeps every state's leaf: walk once.
+    let leaf_of: Vec<usize> = ys.iter().map(|y| tree.leaf(y.as_slice())).collect();
     let mut hits: Vec<Vec<usize>> = tree.leaves.iter().map(|l| vec![0; l.len()]).collect();
-    for y in ys.iter().map(|y| y.as_slice()) {
+    for (y, &leaf) in ys.iter().map(|y| y.as_slice()).zip(&leaf_of) {
         // A state past the hot regions counts for the leaf candidate holding it.
         if let Some(i) = tree.locate(law, y).filter(|&i| i >= tree.hot) {
-            let leaf = tree.leaf(y);
             if let Some(k) = tree.leaves[leaf].iter().position(|&j| j == i) {
                 hits[leaf][k] += 1;
             }
@@ -282,9 +276,9 @@ fn tried_likeliest_first(law: &Pwa, mut tree: Tree, ys: &[DVector<f64>]) -> (Tre
         *leaf = by.into_iter().map(|(_, i)| i).collect();
     }
     let mut rejects: Vec<Vec<usize>> = law.pieces.iter().map(|p| vec![0; p.polytope.rows()]).collect();
-    for y in ys.iter().map(|y| y.as_slice()) {
+    for (y, &leaf) in ys.iter().map(|y| y.as_slice()).zip(&leaf_of) {
         // What the lookup tries: the hot regions, then the leaf's candidates.
-        for i in (0..tree.hot).chain(tree.leaves[tree.leaf(y)].iter().copied()) {
+        for i in (0..tree.hot).chain(tree.leaves[leaf].iter().copied()) {
             let mut rejected = false;
             for r in law.pieces[i].polytope.violated(y) {
                 rejects[i][r] += 1;
