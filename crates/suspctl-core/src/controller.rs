@@ -196,8 +196,8 @@ impl<'a, T: Real> Controller<'a, T> {
     /// `n` unrolls both products).
     #[inline(always)]
     fn deflection_n(&self, x: &[T], n: usize) -> (T, T) {
-        let (cd, cv) = self.deflection.split_at(n);
-        (dot(&cd[..n], &x[..n]), dot(&cv[..n], &x[..n]))
+        let (cd, cv) = self.deflection[..2 * n].split_at(n);
+        (dot(cd, &x[..n]), dot(cv, &x[..n]))
     }
 
     /// One sample: `y` = the model's measured outputs `C x` (4th order:
@@ -231,14 +231,15 @@ impl<'a, T: Real> Controller<'a, T> {
             state.x_hat[..n].copy_from_slice(&self.predict(&x, n, u)[..n]);
             return cmd;
         }
-        // Correction.
+        // Correction. Each array is cut to its length once, so the loops index without checks.
+        let (c, l) = (&self.c[..MEASUREMENTS * n], &self.l[..n * MEASUREMENTS]);
         let mut innov = [T::zero(); MEASUREMENTS];
         for (i, e) in innov.iter_mut().enumerate() {
-            *e = y[i] - dot(&self.c[i * n..(i + 1) * n], &x[..n]);
+            *e = y[i] - dot(&c[i * n..(i + 1) * n], &x[..n]);
         }
         let mut xc = [T::zero(); N];
         for i in 0..n {
-            xc[i] = x[i] + self.l[i * MEASUREMENTS] * innov[0] + self.l[i * MEASUREMENTS + 1] * innov[1];
+            xc[i] = x[i] + l[i * MEASUREMENTS] * innov[0] + l[i * MEASUREMENTS + 1] * innov[1];
         }
         // The damper rule and the applied force both need these.
         let dv = self.rates(&xc, n);
@@ -257,26 +258,27 @@ impl<'a, T: Real> Controller<'a, T> {
         cmd
     }
 
-    /// The deflection and rate at `x` for a semiactive table, else `(0, 0)` (unused).
+    /// The deflection (m) and rate (m/s) at `x` for a semiactive table when
+    /// both are finite; `None` for an active table (unused) or a non-finite
+    /// one (the damper is then set to `f_max` and no force is predicted).
     #[inline(always)]
-    fn rates<const N: usize>(&self, x: &[T; N], n: usize) -> (T, T) {
-        if self.header.mode.is_semiactive() {
-            self.deflection_n(&x[..n], n)
-        } else {
-            (T::zero(), T::zero())
+    fn rates<const N: usize>(&self, x: &[T; N], n: usize) -> Option<(T, T)> {
+        if !self.header.mode.is_semiactive() {
+            return None;
         }
+        let (d, v) = self.deflection_n(&x[..n], n);
+        (d.is_finite() && v.is_finite()).then_some((d, v))
     }
 
-    /// The command for law output `e`, with `(d, v)` the deflection (m) and rate (m/s) at the estimate.
-    fn command(&self, e: Evaluation<T>, (d, v): (T, T)) -> Command<T> {
+    /// The command for law output `e`, with `dv` the deflection and rate at the estimate ([`Controller::rates`]).
+    fn command(&self, e: Evaluation<T>, dv: Option<(T, T)>) -> Command<T> {
         if !e.u.is_finite() {
             return self.fail_safe(StepStatus::EstimatorReset);
         }
-        let u = e.u.max(-self.u_max).min(self.u_max);
-        let f = if self.header.mode.is_semiactive() {
-            self.damper.coefficient(u, d, v).unwrap_or(self.damper.f_max())
-        } else {
-            self.damper.f_max()
+        let u = e.u.clamped(-self.u_max, self.u_max);
+        let f = match dv {
+            Some((d, v)) => self.damper.coefficient_of_finite(u, d, v),
+            None => self.damper.f_max(),
         };
         let status = match e.status {
             Status::Inside => StepStatus::Ok,
@@ -292,20 +294,22 @@ impl<'a, T: Real> Controller<'a, T> {
 
     /// The force the plant receives: the saturated target (active) or the
     /// spring-plus-damper force at the estimate (semiactive).
-    fn applied(&self, cmd: &Command<T>, (d, v): (T, T)) -> T {
-        if self.header.mode.is_semiactive() {
-            self.damper.force(cmd.f, d, v).unwrap_or(T::zero())
-        } else {
-            cmd.u_target
+    fn applied(&self, cmd: &Command<T>, dv: Option<(T, T)>) -> T {
+        match dv {
+            // `cmd.f` is always within `[f_min, f_max]`.
+            Some((d, v)) => self.damper.force_of_finite(cmd.f, d, v),
+            None if self.header.mode.is_semiactive() => T::zero(),
+            None => cmd.u_target,
         }
     }
 
     /// `G x + H u` over the first `n` entries.
     #[inline(always)]
     fn predict<const N: usize>(&self, x: &[T; N], n: usize, u: T) -> [T; N] {
+        let (g, h) = (&self.g[..n * n], &self.h[..n]);
         let mut next = [T::zero(); N];
         for (i, v) in next.iter_mut().enumerate().take(n) {
-            *v = self.h[i] * u + dot(&self.g[i * n..(i + 1) * n], &x[..n]);
+            *v = h[i] * u + dot(&g[i * n..(i + 1) * n], &x[..n]);
         }
         next
     }

@@ -86,13 +86,20 @@ impl<T: Real> Damper<T> {
         finite(u, Input::TargetForce)?;
         finite(d, Input::Deflection)?;
         finite(v, Input::DeflectionRate)?;
+        Ok(self.coefficient_of_finite(u, d, v))
+    }
+
+    /// [`Damper::coefficient`] for finite `u`, `d`, `v` (the controller
+    /// step checks them once for both the coefficient and the force).
+    #[inline]
+    pub(crate) fn coefficient_of_finite(&self, u: T, d: T, v: T) -> T {
         if v.abs() <= self.rate_tolerance {
-            return Ok(self.f_max);
+            return self.f_max;
         }
         let f_star = -(u + self.spring_stiffness * d) / v;
         // f_star is finite unless u + lambda_s d overflowed; clipping an
-        // infinity still gives the right bound, so only NaN needs care.
-        Ok(f_star.max(self.f_min).min(self.f_max))
+        // infinity still gives the right bound.
+        f_star.clamped(self.f_min, self.f_max)
     }
 
     /// The force (N) the spring and a damper set to `f` (N s/m) apply on the
@@ -102,7 +109,13 @@ impl<T: Real> Damper<T> {
         finite(f, Input::Coefficient)?;
         finite(d, Input::Deflection)?;
         finite(v, Input::DeflectionRate)?;
-        Ok(-(self.spring_stiffness * d + f * v))
+        Ok(self.force_of_finite(f, d, v))
+    }
+
+    /// [`Damper::force`] for finite `f`, `d`, `v`.
+    #[inline]
+    pub(crate) fn force_of_finite(&self, f: T, d: T, v: T) -> T {
+        -(self.spring_stiffness * d + f * v)
     }
 }
 

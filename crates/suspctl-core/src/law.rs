@@ -269,5 +269,5 @@ fn finish<T: Real>(found: Option<usize>, x: &[T], gains: &[T], n: usize, u_max: 
 /// The fallback's evaluation: `u` saturated at `u_max`, [`OUTSIDE`].
 #[inline]
 pub(crate) fn finish_outside<T: Real>(u: T, u_max: T) -> Evaluation<T> {
-    Evaluation { u: u.max(-u_max).min(u_max), region: OUTSIDE, status: Status::Outside }
+    Evaluation { u: u.clamped(-u_max, u_max), region: OUTSIDE, status: Status::Outside }
 }

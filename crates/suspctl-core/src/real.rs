@@ -20,6 +20,20 @@ pub trait Real: Float + Debug + Display + Default + Send + Sync + bytemuck::Pod 
             self
         }
     }
+
+    /// `self` limited to `[lo, hi]` (`lo <= hi`); a NaN gives `lo`, as
+    /// `self.max(lo).min(hi)` does. Written as two comparisons, which
+    /// compile to one `max` and one `min` instruction (the library's
+    /// `max` and `min` add NaN handling around each).
+    #[inline(always)]
+    fn clamped(self, lo: Self, hi: Self) -> Self {
+        let v = if self > lo { self } else { lo };
+        if v < hi {
+            v
+        } else {
+            hi
+        }
+    }
 }
 
 impl Real for f32 {
@@ -57,6 +71,21 @@ mod tests {
             assert_eq!(v.negated_if(true).to_f64().map(f64::to_bits), (-v).to_f64().map(f64::to_bits));
         }
         assert!(T::nan().negated_if(true).is_nan());
+    }
+
+    /// `clamped` is `max` then `min`, a NaN and infinities included.
+    fn clamps<T: Real>() {
+        let (lo, hi) = (T::of(-2.0), T::of(3.0));
+        for v in [-5.0, -2.0, -0.5, 0.0, 3.0, 7.25, f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            let v = T::of(v);
+            assert_eq!(v.clamped(lo, hi), v.max(lo).min(hi), "{v}");
+        }
+    }
+
+    #[test]
+    fn clamped_is_max_then_min() {
+        clamps::<f32>();
+        clamps::<f64>();
     }
 
     #[test]
