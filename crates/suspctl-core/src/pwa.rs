@@ -152,13 +152,18 @@ pub struct PwaLaw<'a, T> {
 }
 
 impl<'a, T: Real> PwaLaw<'a, T> {
-    /// The law over `regions` and `tree`; every array length and index is
+    /// The law over `regions` and `tree`; the order `n` is at most
+    /// [`MAX_STATES`], and every array length and index is
     /// checked (references within the pool, children after parents, leaves
     /// in order and naming real regions, one index width throughout).
     pub fn new(regions: Regions<'a, T>, tree: Tree<'a>) -> Result<Self, Error> {
         let r = &regions;
         let n = r.n;
         check_u_max(r.u_max)?;
+        // The lookup holds the state on the stack.
+        if n > MAX_STATES {
+            return Err(Error::Length(Input::State));
+        }
         let m = r.starts.len().checked_sub(1).filter(|&m| m > 0).ok_or(Error::NoRegions)?;
         let pool = r.planes.len() / (n + 1);
         check_table(r.planes, pool * (n + 1), Input::Hyperplanes)?;
@@ -171,8 +176,7 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         check_table(r.gains, m * n, Input::Gains)?;
         check_table(r.affine, m, Input::AffineOffsets)?;
         check_table(r.fallback, n + 1, Input::Fallback)?;
-        // The mirrored state is built on the stack, so n is bounded.
-        if r.mirror.is_some_and(|j| j >= n || n > MAX_STATES) {
+        if r.mirror.is_some_and(|j| j >= n) {
             return Err(Error::Inconsistent(Input::Mirror));
         }
         let nodes = tree.nodes.len();
@@ -201,8 +205,7 @@ impl<'a, T: Real> PwaLaw<'a, T> {
             let (p, flip) = (r.rows.get(k) >> 1, r.rows.get(k) & 1 == 1);
             (0..=n).all(|j| r.hot_rows[j * total + k] == r.planes[p * (n + 1) + j].negated_if(flip))
         };
-        // The check gathers a row on the stack, so n is bounded.
-        if r.hot_rows.len() != (n + 1) * total || total > 0 && n > MAX_STATES || !(0..total).all(agrees) {
+        if r.hot_rows.len() != (n + 1) * total || !(0..total).all(agrees) {
             return Err(Error::Inconsistent(Input::HotRows));
         }
         Ok(Self { regions, tree })
@@ -251,48 +254,52 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     #[inline]
     pub fn evaluate(&self, x: &[T]) -> Result<Evaluation<T>, Error> {
         // The paper's orders get the row length known at compile time (unrolled).
-        self.search(x, |y| match self.regions.n {
-            2 => self.locate_n::<2>(y),
-            4 => self.locate_n::<4>(y),
-            _ => self.locate_n::<0>(y),
-        })
+        match self.regions.n {
+            2 => self.search::<2>(x, |y| self.locate_n::<2>(y)),
+            4 => self.search::<4>(x, |y| self.locate_n::<4>(y)),
+            _ => self.search::<0>(x, |y| self.locate_n::<0>(y)),
+        }
     }
 
     /// The same as [`PwaLaw::evaluate`] by sequential search: the first
     /// stored region holding `y` in index order, no tree (the reference the
     /// tree must agree with; its cost grows with the regions).
     pub fn evaluate_sequential(&self, x: &[T]) -> Result<Evaluation<T>, Error> {
-        self.search(x, |y| (0..self.regions()).find(|&r| self.contains(r, y)))
+        self.search::<0>(x, |y| (0..self.regions()).find(|&r| self.contains(r, y)))
     }
 
     /// Checks `x`, mirrors it (`y = -x` when the law is mirrored and `x_j <
-    /// 0`), finds the region of `y` by `find` and gives its force.
+    /// 0`), finds the region of `y` by `find` and gives its force; `N` is
+    /// `n` known at compile time (0: not known).
     #[inline(always)]
-    fn search(&self, x: &[T], find: impl Fn(&[T]) -> Option<usize>) -> Result<Evaluation<T>, Error> {
-        check_state(x, self.order())?;
-        let mut buf = [T::zero(); MAX_STATES];
-        let (y, sign) = match self.regions.mirror {
-            Some(j) if x[j] < T::zero() => {
-                let n = x.len();
-                buf[..n].iter_mut().zip(x).for_each(|(b, v)| *b = -*v);
-                (&buf[..n], -T::one())
+    fn search<const N: usize>(&self, x: &[T], find: impl Fn(&[T]) -> Option<usize>) -> Result<Evaluation<T>, Error> {
+        let n = if N == 0 { self.order() } else { N };
+        check_state(x, n)?;
+        // `y` on the stack (`new` bounds n), negated without a branch: with
+        // a known length it stays in registers, not reloaded per row.
+        let flip = self.regions.mirror.is_some_and(|j| x[j] < T::zero());
+        let mut y = [T::zero(); MAX_STATES];
+        for (v, &xi) in y[..n].iter_mut().zip(x) {
+            *v = xi.negated_if(flip);
+        }
+        let y = &y[..n];
+        let (i, r) = (find(y), &self.regions);
+        Ok(match i {
+            Some(i) => {
+                let k = match N {
+                    2 => &r.gains.as_chunks::<2>().0[i][..],
+                    4 => &r.gains.as_chunks::<4>().0[i][..],
+                    _ => &r.gains[i * n..(i + 1) * n],
+                };
+                Evaluation { u: (r.affine[i] - dot(k, y)).negated_if(flip), region: i + 1, status: Status::Inside }
             }
-            _ => (x, T::one()),
-        };
-        Ok(self.finish(find(y), x, y, sign))
+            None => finish_outside(r.fallback[n] - dot(&r.fallback[..n], x), r.u_max),
+        })
     }
 
     /// [`PwaLaw::locate`] for this table's index width, rows of length `N` (0: `n`).
     #[inline(always)]
     fn locate_n<const N: usize>(&self, y: &[T]) -> Option<usize> {
-        // A known length: the state is held in registers, not reloaded per row.
-        let mut held = [T::zero(); MAX_STATES];
-        let y = if N == 0 {
-            y
-        } else {
-            held[..N].copy_from_slice(&y[..N]);
-            &held[..N]
-        };
         match (self.regions.rows, self.tree.nodes, self.tree.regions) {
             (Indices::U16(r), Indices::U16(nd), Indices::U16(l)) => self.locate::<u16, N>(r, nd, l, y),
             (Indices::U32(r), Indices::U32(nd), Indices::U32(l)) => self.locate::<u32, N>(r, nd, l, y),
@@ -395,7 +402,9 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     /// is the one the plain walk reaches.
     #[inline(always)]
     fn walk<I: Index, const N: usize>(&self, nodes: &[I], y: &[T]) -> usize {
-        let (pool, n, children) = (self.regions.planes, self.regions.n, self.tree.children);
+        let (pool, n) = (self.regions.planes, self.regions.n);
+        // A node's two children as one pair: one bounds check for both.
+        let children = self.tree.children.as_chunks::<2>().0;
         let count = nodes.len();
         if count == 0 {
             return 0;
@@ -403,11 +412,11 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         let right = |i: usize| Self::side::<N>(pool, n, nodes[i].at(), y) > T::zero();
         let mut i = 0;
         loop {
-            let (l, r) = (children[2 * i] as usize, children[2 * i + 1] as usize);
+            let [l, r] = children[i].map(|c| c as usize);
             let c = if l < count && r < count {
                 let (here, left_right, right_right) = (right(i), right(l), right(r));
                 let (c, go) = if here { (r, right_right) } else { (l, left_right) };
-                children[2 * c + usize::from(go)] as usize
+                children[c][usize::from(go)] as usize
             } else if right(i) {
                 r
             } else {
@@ -417,16 +426,6 @@ impl<'a, T: Real> PwaLaw<'a, T> {
                 return c - count;
             }
             i = c;
-        }
-    }
-
-    /// The force and status for region `hit` (0-based) found at `y`, or the fallback at `x`.
-    #[inline(always)]
-    fn finish(&self, hit: Option<usize>, x: &[T], y: &[T], sign: T) -> Evaluation<T> {
-        let (n, r) = (self.regions.n, &self.regions);
-        match hit {
-            Some(i) => Evaluation { u: sign * (r.affine[i] - dot(&r.gains[i * n..(i + 1) * n], y)), region: i + 1, status: Status::Inside },
-            None => finish_outside(r.fallback[n] - dot(&r.fallback[..n], x), r.u_max),
         }
     }
 }

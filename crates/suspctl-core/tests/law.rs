@@ -239,4 +239,18 @@ mod pwa {
         let row_beyond = PwaLaw::new(regions(Indices::U32(&[0, 5, 1, 7]), None), Tree { nodes: Indices::U32(&[0]), children: &[1, 2], starts: &[0, 1, 2], regions: Indices::U32(&[0, 1]), hot: 0 });
         assert_eq!(row_beyond.map(|_| ()), Err(Error::Inconsistent(Input::Rows)), "a row naming plane 4 of 3");
     }
+
+    #[test]
+    fn a_law_of_more_than_max_states_is_refused() {
+        // One region, x_0 <= 1, with every array the right length for order
+        // n; the lookup holds the state on the stack, so n is bounded.
+        let plane = |n: usize| -> Vec<f64> { (0..=n).map(|j| if j == 0 || j == n { 1.0 } else { 0.0 }).collect() };
+        let tree = Tree { nodes: Indices::U32(&[]), children: &[], starts: &[0, 1], regions: Indices::U32(&[0]), hot: 0 };
+        for (n, ok) in [(suspctl_core::table::MAX_STATES, true), (suspctl_core::table::MAX_STATES + 1, false)] {
+            let (planes, gains, fallback) = (plane(n), vec![0.0; n], vec![0.0; n + 1]);
+            let r = Regions { n, u_max: 50.0, planes: &planes, starts: &[0, 1], rows: Indices::U32(&[0]), hot_rows: &[], gains: &gains, affine: &[0.0], fallback: &fallback, mirror: None };
+            let got = PwaLaw::new(r, tree).map(|_| ());
+            assert_eq!(got, if ok { Ok(()) } else { Err(Error::Length(Input::State)) }, "order {n}");
+        }
+    }
 }
