@@ -37,10 +37,14 @@ pub struct Evaluation<T> {
 
 /// `a . b` over `min(len)` entries, unrolled for the paper's n = 2 and 4
 /// (one bounds check, no loop) since it is the whole cost of a lookup.
+/// For n = 4 the sum is grouped `(a0 b0 + a2 b2) + (a1 b1 + a3 b3)`: two
+/// 2-lane products, one vector add and one horizontal add (the grouping
+/// `(a0 b0 + a1 b1) + ...` needs two more shuffles). Every on-line test of
+/// a row calls this one function, so all of them round alike.
 #[inline(always)]
 pub(crate) fn dot<T: Real>(a: &[T], b: &[T]) -> T {
     match (a, b) {
-        ([a0, a1, a2, a3], [b0, b1, b2, b3, ..]) => (*a0 * *b0 + *a1 * *b1) + (*a2 * *b2 + *a3 * *b3),
+        ([a0, a1, a2, a3], [b0, b1, b2, b3, ..]) => (*a0 * *b0 + *a2 * *b2) + (*a1 * *b1 + *a3 * *b3),
         ([a0, a1], [b0, b1, ..]) => *a0 * *b0 + *a1 * *b1,
         _ => a.iter().zip(b).fold(T::zero(), |s, (x, y)| s + *x * *y),
     }
