@@ -6,6 +6,19 @@ use crate::pwa::{Indices, PwaLaw, Regions, Tree};
 use crate::table::{header, Header, LawKind, Sections, TableError, HEADER, MAX_STATES, MEASUREMENTS};
 use crate::{Damper, Error, Input, Real, OUTSIDE};
 
+/// `a . b` for the step's own products (observer rows, deflection and
+/// rate), summed in pairs at n = 4, `(a0 b0 + a1 b1) + (a2 b2 + a3 b3)`:
+/// the compiler then computes the four rows of `G x` together in vector
+/// lanes. With [`dot`]'s grouping, which suits one row test at a time, the
+/// f32 step of B4-N5-T1 took 72 ns, with this 54 ns (same run).
+#[inline(always)]
+fn paired_dot<T: Real>(a: &[T], b: &[T]) -> T {
+    match (a, b) {
+        ([a0, a1, a2, a3], [b0, b1, b2, b3, ..]) => (*a0 * *b0 + *a1 * *b1) + (*a2 * *b2 + *a3 * *b3),
+        _ => dot(a, b),
+    }
+}
+
 // The correction below is written out for two measurements.
 const _: () = assert!(MEASUREMENTS == 2);
 
@@ -197,7 +210,7 @@ impl<'a, T: Real> Controller<'a, T> {
     #[inline(always)]
     fn deflection_n(&self, x: &[T], n: usize) -> (T, T) {
         let (cd, cv) = self.deflection[..2 * n].split_at(n);
-        (dot(cd, &x[..n]), dot(cv, &x[..n]))
+        (paired_dot(cd, &x[..n]), paired_dot(cv, &x[..n]))
     }
 
     /// One sample: `y` = the model's measured outputs `C x` (4th order:
@@ -235,7 +248,7 @@ impl<'a, T: Real> Controller<'a, T> {
         let (c, l) = (&self.c[..MEASUREMENTS * n], &self.l[..n * MEASUREMENTS]);
         let mut innov = [T::zero(); MEASUREMENTS];
         for (i, e) in innov.iter_mut().enumerate() {
-            *e = y[i] - dot(&c[i * n..(i + 1) * n], &x[..n]);
+            *e = y[i] - paired_dot(&c[i * n..(i + 1) * n], &x[..n]);
         }
         let mut xc = [T::zero(); N];
         for i in 0..n {
@@ -309,7 +322,7 @@ impl<'a, T: Real> Controller<'a, T> {
         let (g, h) = (&self.g[..n * n], &self.h[..n]);
         let mut next = [T::zero(); N];
         for (i, v) in next.iter_mut().enumerate().take(n) {
-            *v = h[i] * u + dot(&g[i * n..(i + 1) * n], &x[..n]);
+            *v = h[i] * u + paired_dot(&g[i * n..(i + 1) * n], &x[..n]);
         }
         next
     }
