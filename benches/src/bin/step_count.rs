@@ -5,8 +5,9 @@
 //! B4-N5-T1, table kind 3) from seeded states inside its feasible set.
 //!
 //! Designing an eMPC under valgrind would take minutes, so `--prepare`
-//! designs natively and caches the table and states in the temp directory;
-//! a later run with the same arguments only loads them.
+//! designs natively and caches the table and states in the temp directory
+//! (always anew, overwriting any cache); a later run with the same
+//! arguments only loads them.
 //!
 //! Usage: `step_count <ogs|dvsc|empc><2|4>_<f32|f64> [states] [--prepare]`
 use std::hint::black_box;
@@ -53,7 +54,10 @@ fn main() -> Result<()> {
         })
         .collect();
     let cache = std::env::temp_dir().join(format!("suspctl_step_count_{which}_{count}.bin"));
-    if let Some((table, states)) = std::fs::read(&cache).ok().and_then(|b| unpack(&b, model.order())) {
+    let prepare = std::env::args().any(|a| a == "--prepare");
+    // `--prepare` always designs anew: a cache left by another build (an
+    // interrupted run) would otherwise be counted as this one's.
+    if let Some((table, states)) = std::fs::read(&cache).ok().filter(|_| !prepare).and_then(|b| unpack(&b, model.order())) {
         return run_table(&table, model, &states, float);
     }
     let table = if which.starts_with("ogs") {
@@ -65,7 +69,7 @@ fn main() -> Result<()> {
         states = sample_feasible(&e.condensed().problem, count, 0x5eed)?.iter().map(|x| x.iter().copied().collect()).collect();
         write_table(model, e.online(&TreeSettings::default())?.tables(), &l, Mode::Semiactive, float)?
     };
-    if std::env::args().any(|a| a == "--prepare") {
+    if prepare {
         std::fs::write(&cache, pack(&table, &states)).map_err(|e| suspctl_design::DesignError::Invalid { name: "cache", reason: e.to_string() })?;
         return Ok(());
     }
