@@ -327,8 +327,9 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     #[inline(always)]
     fn holds<I: Index, const N: usize>(&self, rows: &[I], i: usize, y: &[T]) -> bool {
         let (pool, n) = (self.regions.planes, self.regions.n);
-        let (lo, hi) = (self.regions.starts[i] as usize, self.regions.starts[i + 1] as usize);
-        for r in &rows[lo..hi] {
+        // `new` checked the ranges: a missing one (never) holds nothing.
+        let Some(&[lo, hi]) = self.regions.starts.get(i..i + 2) else { return false };
+        for r in rows.get(lo as usize..hi as usize).unwrap_or_default() {
             // Written so that a NaN (an overflowing state) fails the row.
             if Self::side::<N>(pool, n, r.at(), y) <= T::zero() {
                 continue;
