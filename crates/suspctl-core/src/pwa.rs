@@ -54,6 +54,21 @@ fn ranges(starts: &[u32], len: usize) -> bool {
     starts.first() == Some(&0) && starts.windows(2).all(|w| w[0] <= w[1]) && starts.last().map(|&e| e as usize) == Some(len)
 }
 
+/// Row `i` of a row-major array of rows of length `w`. The widths of the
+/// paper's orders (gains 2 and 4, planes 3 and 5) read a whole
+/// `[T; w]` chunk: one bounds check per row; `w` is a constant where
+/// this is inlined, so the match folds away.
+#[inline(always)]
+fn row<T>(flat: &[T], i: usize, w: usize) -> &[T] {
+    match w {
+        2 => &flat.as_chunks::<2>().0[i],
+        3 => &flat.as_chunks::<3>().0[i],
+        4 => &flat.as_chunks::<4>().0[i],
+        5 => &flat.as_chunks::<5>().0[i],
+        _ => &flat[i * w..(i + 1) * w],
+    }
+}
+
 /// Rows of a hot region checked together before the check may stop: two
 /// SSE registers of f32.
 const HOT_BLOCK: usize = 8;
@@ -286,12 +301,7 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         let (i, r) = (find(y), &self.regions);
         Ok(match i {
             Some(i) => {
-                let k = match N {
-                    2 => &r.gains.as_chunks::<2>().0[i][..],
-                    4 => &r.gains.as_chunks::<4>().0[i][..],
-                    _ => &r.gains[i * n..(i + 1) * n],
-                };
-                Evaluation { u: (r.affine[i] - dot(k, y)).negated_if(flip), region: i + 1, status: Status::Inside }
+                Evaluation { u: (r.affine[i] - dot(row(r.gains, i, n), y)).negated_if(flip), region: i + 1, status: Status::Inside }
             }
             None => finish_outside(r.fallback[n] - dot(&r.fallback[..n], x), r.u_max),
         })
@@ -314,13 +324,7 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     #[inline(always)]
     fn side<const N: usize>(pool: &[T], n: usize, r: usize, y: &[T]) -> T {
         let n = if N == 0 { n } else { N };
-        let p = r >> 1;
-        // Whole planes for the paper's orders: one bounds check per row.
-        let plane: &[T] = match N {
-            2 => &pool.as_chunks::<3>().0[p],
-            4 => &pool.as_chunks::<5>().0[p],
-            _ => &pool[p * (n + 1)..(p + 1) * (n + 1)],
-        };
+        let plane = row(pool, r >> 1, n + 1);
         (dot(&plane[..n], y) - plane[n]).negated_if(r & 1 == 1)
     }
 
