@@ -113,7 +113,7 @@ def design_empc(
     --------
     >>> e = suspctl.design_empc(suspctl.QuarterCar2(), 5, terminal="lqr_invariant")
     >>> e.report["regions"], e.report["partial"]
-    (133, None)
+    (109, None)
     """
     _counts(N=N, threads=threads, max_regions=max_regions)
     return _suspctl.design_empc(model, N, Q, R, terminal, state_box, max_regions, max_time, threads, _resolve(progress))

@@ -257,8 +257,21 @@ fn an_mpc_partition_with_dependent_active_sets_matches_brute_force() {
     let found: BTreeSet<Vec<usize>> = sol.regions.iter().map(|r| r.active.clone()).collect();
     let (clear, undecided) = brute_force(p, &h, &f_th, &a, &b, &b_th, 1e-6);
     let (any, _) = brute_force(p, &h, &f_th, &a, &b, &b_th, 1e-10);
+    // The terminal set repeats rows of the state box: a region where such
+    // a row is active is one region whichever copy is named. The solver
+    // keeps the first copy, so name every copy by its first.
+    let joint = |i: usize| -> Vec<f64> {
+        let row: Vec<f64> = a.row(i).iter().chain(b_th.row(i).iter()).chain([b[i]].iter()).copied().collect();
+        let norm = row[..row.len() - 1].iter().map(|v| v * v).sum::<f64>().sqrt();
+        row.iter().map(|v| v / norm).collect()
+    };
+    let first: Vec<usize> = (0..a.nrows()).map(|i| (0..=i).find(|&k| joint(k).iter().zip(joint(i)).all(|(x, y)| (x - y).abs() <= 1e-9)).unwrap_or(i)).collect();
+    assert!((0..a.nrows()).any(|i| first[i] != i), "the benchmark repeats a row");
+    let named = |sets: &BTreeSet<Vec<usize>>| -> BTreeSet<Vec<usize>> {
+        sets.iter().map(|s| { let mut v: Vec<usize> = s.iter().map(|&i| first[i]).collect(); v.sort_unstable(); v }).collect()
+    };
+    let (clear, undecided, any) = (named(&clear), named(&undecided), named(&any));
     // Clarabel stalls on a few of the ~4000 sets (ill-conditioned rows): those are left out.
-    eprintln!("DBG undecided {} clear {}", undecided.len(), clear.len());
     assert!(undecided.len() < 50, "{} undecided", undecided.len());
     assert!(clear.len() > 20, "{clear:?}");
     assert!(clear.is_subset(&found), "missing {:?}", clear.difference(&found).collect::<Vec<_>>());
@@ -453,4 +466,25 @@ fn symmetric_data_make_an_odd_problem_and_any_asymmetry_is_caught() {
     // The paper's MPC (box bounds about 0, quadratic cost, symmetric terminal set) is odd.
     let car = QuarterCar2::default();
     assert!(design_empc(&car, &EmpcSettings::benchmark(&car, 5, Terminal::LqrInvariant), &mut |_| {}).unwrap().condensed().problem.is_odd());
+}
+
+#[test]
+fn a_constraint_stated_twice_gives_the_partition_of_it_stated_once() {
+    // B2-N3-T0 has no repeated row; stating every row twice (in a new order)
+    // must find the same regions, not one per copy.
+    let model = QuarterCar2::default();
+    let c = condense(&model, &EmpcSettings::benchmark(&model, 3, Terminal::None)).unwrap();
+    let (h, f, f_th, a, b, b_th) = c.problem.data();
+    let m = a.nrows();
+    let twice: Vec<usize> = (0..m).chain((0..m).rev()).collect();
+    let p2 = Mpqp::new(h.clone(), f.clone(), f_th.clone(), a.select_rows(&twice), DVector::from_iterator(2 * m, twice.iter().map(|&i| b[i])), b_th.select_rows(&twice), c.problem.theta().clone()).unwrap();
+    let (once, doubled) = (solve(&c.problem), solve(&p2));
+    assert_eq!(doubled.regions.len(), once.regions.len(), "{:?} vs {:?}", doubled.report, once.report);
+    // Region by region, in the order found: the same polytope and optimiser;
+    // a copy's index (>= m) never names an active row.
+    for (r2, r1) in doubled.regions.iter().zip(&once.regions) {
+        assert!(r2.active.iter().all(|&i| i < m) && r2.active == r1.active, "{:?} vs {:?}", r2.active, r1.active);
+        assert!((r2.polytope.b() - r1.polytope.b()).amax() <= 1e-12 && (r2.polytope.a() - r1.polytope.a()).amax() <= 1e-12);
+        assert!((&r2.k_th - &r1.k_th).amax() <= 1e-9 * (1.0 + r1.k_th.amax()) && (&r2.k_0 - &r1.k_0).amax() <= 1e-9 * (1.0 + r1.k_0.amax()));
+    }
 }

@@ -26,7 +26,8 @@ pub struct Settings {
     pub repair_samples: usize,
     /// Seed of that sampling. Default 1.
     pub seed: u64,
-    /// Drop constraints redundant in `(z, th)` before the search. Default true.
+    /// Drop constraints redundant in `(z, th)` (a repeated row's copies
+    /// included) before the search. Default true.
     pub prune: bool,
     /// Threads that examine candidates and check neighbours (1: serial).
     /// Every count gives the same partition in the same order. Default 1.
@@ -342,7 +343,8 @@ fn leaving(p: &Scaled, set: &[usize], l: &[f64], cand: &Candidate, fac: &[usize]
 }
 
 /// Drops constraints implied by the others and the parameter set in the
-/// joint space `(th, y)`; returns the problem and how many were dropped.
+/// joint space `(th, y)`, and every copy but the first of a row stated
+/// more than once; returns the problem and how many were dropped.
 fn prune(s: Scaled, p: &Mpqp) -> Result<(Scaled, usize)> {
     let (joint, rhs) = joint_rows(&s);
     let start = vec![0.0; s.n + s.nz];
@@ -352,7 +354,15 @@ fn prune(s: Scaled, p: &Mpqp) -> Result<(Scaled, usize)> {
     if r <= TOL {
         return Err(DesignError::Invalid { name: "A", reason: "the feasible set of (z, th) has no interior".into() });
     }
-    let keep: Vec<usize> = facets(&joint, &rhs, &c, TOL).into_iter().filter(|&i| i < s.m).collect();
+    // `facets` reports a row stated twice with its twin; one copy is kept
+    // (the terminal set repeats state-box rows of x_N: with both, every
+    // region where that row is active is found once per copy).
+    let mut keep: Vec<usize> = Vec::new();
+    for i in facets(&joint, &rhs, &c, TOL).into_iter().filter(|&i| i < s.m) {
+        if !keep.iter().any(|&k| (rhs[k] - rhs[i]).abs() <= TOL && joint.row(k).iter().zip(joint.row(i)).all(|(a, b)| (a - b).abs() <= TOL)) {
+            keep.push(i);
+        }
+    }
     if keep.len() == s.m {
         return Ok((s, 0));
     }

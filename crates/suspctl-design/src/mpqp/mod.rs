@@ -36,6 +36,12 @@
 //!
 //! # Degeneracy
 //!
+//! - *Repeated rows*: a constraint stated twice (the terminal set repeats
+//!   rows of the state box on `x_N`) would make every region where it is
+//!   active a region twice, once per copy, with the same optimiser.
+//!   [`Settings::prune`] keeps the first copy: B2-N5-T1 has 109 regions,
+//!   not 133, and B4-N5-T1 2,961, not 3,227 (PPOPT's counts in
+//!   `shared/benchmarks`, 133 and 3,247, include the copies).
 //! - *LICQ fails* (the active rows are linearly dependent, e.g. `A + {i}`
 //!   when row `i` is a combination of rows of `A`): such a set is never a
 //!   region. For every parameter the optimiser is unique (`H > 0`) and its
@@ -48,8 +54,8 @@
 //!   the region of `A`, so only `alpha_j > 0` crosses the facet (a dual
 //!   ratio test; the others lie on this side, and with all `alpha <= 0`
 //!   the facet bounds the feasible set), and a row whose multiplier
-//!   vanishes on the whole facet. On B4-N5-T1 this drops the candidates
-//!   examined from 9,143 to 5,159.
+//!   vanishes on the whole facet. On B4-N5-T1 this dropped the candidates
+//!   examined from 9,143 to 5,159 (4,705 since repeated rows are dropped).
 //! - *Slivers*: a region thinner than [`Settings::radius_tol`] is not
 //!   stored, but its facets are expanded like a region's, so the search
 //!   passes through it to what lies beyond (on B4-N15-T1, two regions of
@@ -63,7 +69,7 @@
 //!   laws agree there. Every pair of neighbours is checked by LP for a
 //!   shared ball wider than [`Settings::radius_tol`]; at its centre the two
 //!   optimisers must agree to [`LAW_TOL`]. Slivers of radius ~2e-9 between
-//!   regions of radius ~2e-8 do occur (10 pairs on B4-N15-T1), with laws 1e-8
+//!   regions of radius ~2e-8 do occur (4 pairs on B4-N15-T1), with laws 1e-8
 //!   apart (relative): rounding of the facets, not a second law.
 //!   `Empc::verify` also checks sampled states claimed by two regions.
 //! - *Coverage*: after the adjacency search, [`Settings::repair_samples`]

@@ -50,8 +50,7 @@ pub struct TreeSettings {
     /// Leaf entries allowed per region (a region that node hyperplanes cut
     /// is listed in every leaf it meets): the leaf with the most facet rows
     /// is split first, until the next split would pass this. Default 12
-    /// (B4-N5-T1: 19,050 entries, a lookup evaluates at most 501 rows; with
-    /// 8, 12,707 and 684 rows).
+    /// (B4-N5-T1: 17,663 entries, a lookup evaluates at most 478 rows).
     pub copies: usize,
 }
 

@@ -201,7 +201,7 @@ impl Empc {
     /// [`Empc::merged`] returned), so a caller that keeps it merges once.
     ///
     /// An odd law (the benchmarks' are) keeps only the regions that meet
-    /// one half ([`mpqp::Mpqp::is_odd`], [`Pwa::half`]; B4-N5-T1: 1,591 of 2,935). The stored
+    /// one half ([`mpqp::Mpqp::is_odd`], [`Pwa::half`]; B4-N5-T1: 1,475 of 2,703). The stored
     /// regions that hold at least [`HOT_SHARE`] of [`HOT_SAMPLES`] seeded
     /// feasible states (the sampler [`mpqp::sample_feasible`],
     /// [`HOT_SEED`], mirrored into the half) come first, by decreasing
