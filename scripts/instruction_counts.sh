@@ -1,23 +1,29 @@
 #!/usr/bin/env bash
 # Deterministic instruction counts of Controller::step for every paper
-# controller (eMPC: B2-N5-T1 and B4-N5-T1, table kind 3, from states in its
-# feasible set): valgrind callgrind counts each call of `Controller::step`
-# over 256 seeded states separately; prints min / median / worst per controller.
+# controller (eMPC: B2-N5-T1 and B4-N5-T1, table kind 3): valgrind callgrind
+# counts each call of `Controller::step` separately, over `states` seeded
+# states (eMPC: inside its feasible set), and for eMPC also over one state
+# per lookup path (every walk, every candidate of every leaf: the worst
+# case the tree allows). Prints min / median / worst per controller.
 # Usage: bash scripts/instruction_counts.sh [states]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 states=${1:-256}
 cargo build --locked --quiet --release -p suspctl-benches --bin step_count
 bin=target/release/step_count
-echo "| controller | states | min Ir | median Ir | worst Ir |"
-echo "|---|---|---|---|---|"
+echo "| controller | seeded states | min Ir | median Ir | worst Ir | path states | worst path Ir |"
+echo "|---|---|---|---|---|---|---|"
 for c in ogs2_f32 ogs2_f64 dvsc2_f32 dvsc2_f64 ogs4_f32 ogs4_f64 dvsc4_f32 dvsc4_f64 empc2_f32 empc2_f64 empc4_f32 empc4_f64; do
     dir=$(mktemp -d)
     "$bin" "$c" "$states" --prepare   # design natively; the valgrind run loads the cached table
     valgrind --tool=callgrind --callgrind-out-file="$dir/cg.out" --collect-atstart=no \
         --toggle-collect='*Controller<T>::step' --dump-after='*Controller<T>::step' "$bin" "$c" "$states" >/dev/null 2>&1
-    # Each dump holds one call; its "totals:" line is that call's instruction count.
-    grep -h '^totals:' "$dir"/cg.out.* | awk '{print $2}' | sort -n | awk -v c="$c" '
-        { v[NR] = $1 } END { printf "| %s | %d | %d | %d | %d |\n", c, NR, v[1], v[int((NR + 1) / 2)], v[NR] }'
+    # Dump k (1-based) holds call k; its "totals:" line is that call's count.
+    # The first `states` calls are the seeded states, the rest the paths.
+    awk '/^totals:/ { k = split(FILENAME, part, "."); print part[k], $2 }' "$dir"/cg.out.* > "$dir/counts"
+    seeded=$(awk -v s="$states" '$1 <= s { print $2 }' "$dir/counts" | sort -n | awk '
+        { v[NR] = $1 } END { printf "%d | %d | %d | %d", NR, v[1], v[int((NR + 1) / 2)], v[NR] }')
+    paths=$(awk -v s="$states" '$1 > s { n++; if ($2 > w) w = $2 } END { if (n) printf "%d | %d", n, w; else printf "- | -" }' "$dir/counts")
+    echo "| $c | $seeded | $paths |"
     rm -rf "$dir" "${TMPDIR:-/tmp}/suspctl_step_count_${c}_${states}.bin"
 done

@@ -320,3 +320,47 @@ fn explicit_mpc_tables_with_a_broken_tree_are_rejected_with_a_reason() {
     assert_eq!(Controller::<f64>::from_bytes(&table(rows, nodes, children, leaf_starts, leaf_regions, starts.len(), mirror)).err(), Some(TableError::BadDimensions), "hot regions beyond the table");
     assert_eq!(Controller::<f64>::from_bytes(&table(rows, nodes, children, leaf_starts, leaf_regions, hot, Some(*order))).err(), Some(TableError::BadDimensions), "mirror axis beyond the state");
 }
+
+#[test]
+fn every_lookup_path_has_a_state_the_lookup_finds_there() {
+    for (order, online) in empc_online() {
+        let law = online.law().unwrap();
+        let (parts, tree) = (law.parts(), law.tree());
+        let n = *order;
+        // The walk written plainly from the table's arrays: a node's row
+        // reference `r` names plane `r / 2`, `a' x <= b` (r even) or `>= b`
+        // (r odd) holding to the left.
+        let leaf_of = |x: &[f64]| -> usize {
+            let count = tree.nodes.len();
+            let mut i = 0;
+            while i < count {
+                let r = tree.nodes.get(i);
+                let p = &parts.planes[(r / 2) * (n + 1)..(r / 2 + 1) * (n + 1)];
+                let s: f64 = p[..n].iter().zip(x).map(|(a, v)| a * v).sum::<f64>() - p[n];
+                let left = if r % 2 == 0 { s <= 0.0 } else { s >= 0.0 };
+                i = tree.children[2 * i + usize::from(!left)] as usize;
+            }
+            i - count
+        };
+        let states = suspctl_design::mpqp::path_states(&law);
+        // Every stored region is on some path; a leaf entry meets its cell
+        // in a ball, but for a mirrored law perhaps only where x_j < 0 (not looked up there).
+        let mut reached = vec![false; law.regions()];
+        states.iter().for_each(|s| reached[s.region] = true);
+        assert!(reached.iter().all(|&r| r), "order {n}: unreached {:?}", (0..law.regions()).filter(|&i| !reached[i]).collect::<Vec<_>>());
+        assert!(states.len() <= tree.hot + tree.regions.len());
+        for s in &states {
+            match s.leaf {
+                None => assert!(s.region < tree.hot),
+                Some(l) => {
+                    assert_eq!(leaf_of(&s.x), l, "{s:?}");
+                    let mut listed = (tree.starts[l] as usize..tree.starts[l + 1] as usize).map(|e| tree.regions.get(e));
+                    assert!(listed.any(|r| r == s.region), "{s:?}");
+                }
+            }
+            let e = law.evaluate(&s.x).unwrap();
+            assert_eq!((e.region, e.status), (s.region + 1, suspctl_core::Status::Inside), "{s:?}");
+            assert_eq!(law.evaluate_sequential(&s.x).unwrap(), e, "{s:?}");
+        }
+    }
+}

@@ -257,6 +257,77 @@ impl Tree {
     }
 }
 
+/// A state that takes one path of the on-line lookup ([`path_states`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathState {
+    /// The state, units of the law's state.
+    pub x: Vec<f64>,
+    /// The leaf the walk reaches (`None`: a hot region, found before the walk).
+    pub leaf: Option<usize>,
+    /// The region (0-based) holding `x`.
+    pub region: usize,
+    /// Radius of the ball about `x` inside the region and the leaf's cell, units of x.
+    pub radius: f64,
+}
+
+/// A state inside each path the on-line lookup of `law` can take to a
+/// region: the Chebyshev centre of every hot
+/// region, and of every leaf candidate within its leaf's cell (the cell
+/// of the core's tree: the walk's node rows down to the leaf), where the
+/// two share a ball of radius above 1e-9 (and, for a mirrored law, in
+/// the half `x_j >= 0` it stores). Over these states the lookup takes
+/// every walk and, in every leaf, stops at every candidate in turn, the
+/// earlier ones failing first: the paths that bound its work, which a
+/// sample of states can miss (B4-N5-T1: leaves of up to 45 candidates).
+/// In leaf order, hot regions first.
+pub fn path_states(law: &suspctl_core::PwaLaw<'_, f64>) -> Vec<PathState> {
+    let (r, t) = (law.parts(), law.tree());
+    let n = r.n;
+    // Row reference `k` as `a' x <= b` (see `suspctl_core::Regions`).
+    let oriented = |k: usize| -> (Vec<f64>, f64) {
+        let s = if k & 1 == 1 { -1.0 } else { 1.0 };
+        let p = &r.planes[(k >> 1) * (n + 1)..((k >> 1) + 1) * (n + 1)];
+        (p[..n].iter().map(|v| s * v).collect(), s * p[n])
+    };
+    let centre = |region: usize, cell: &[(Vec<f64>, f64)]| -> Option<(Vec<f64>, f64)> {
+        let (mut rows, mut g) = (Rows::new(n), Vec::new());
+        let refs = r.starts[region] as usize..r.starts[region + 1] as usize;
+        // A mirrored law is looked up at -x where x_j < 0: stay in x_j >= 0.
+        let half = r.mirror.map(|j| ((0..n).map(|i| if i == j { -1.0 } else { 0.0 }).collect(), 0.0));
+        for (a, b) in refs.map(|k| oriented(r.rows.get(k))).chain(cell.iter().cloned()).chain(half) {
+            rows.push(&a);
+            g.push(b);
+        }
+        chebyshev(&rows, &g, &vec![0.0; n], 1.0).filter(|(_, rad)| *rad > RADIUS_TOL)
+    };
+    let mut out: Vec<PathState> = (0..t.hot).filter_map(|region| centre(region, &[]).map(|(x, radius)| PathState { x, leaf: None, region, radius })).collect();
+    let count = t.nodes.len();
+    // Every node's cell, depth first; a child code `c >= count` is leaf `c - count`.
+    let (mut stack, mut leaves) = if count == 0 { (Vec::new(), vec![(0, Vec::new())]) } else { (vec![(0usize, Vec::new())], Vec::new()) };
+    while let Some((i, cell)) = stack.pop() {
+        let (a, b) = oriented(t.nodes.get(i));
+        let right = (a.iter().map(|v| -v).collect::<Vec<f64>>(), -b);
+        for (c, row) in [(t.children[2 * i], (a, b)), (t.children[2 * i + 1], right)] {
+            let mut cell = cell.clone();
+            cell.push(row);
+            let c = c as usize;
+            if c < count {
+                stack.push((c, cell));
+            } else {
+                leaves.push((c - count, cell));
+            }
+        }
+    }
+    leaves.sort_by_key(|(l, _)| *l);
+    for (l, cell) in leaves {
+        for e in t.starts[l] as usize..t.starts[l + 1] as usize {
+            let region = t.regions.get(e);
+            out.extend(centre(region, &cell).map(|(x, radius)| PathState { x, leaf: Some(l), region, radius }));
+        }
+    }
+    out
+}
+
 fn region(i: usize, p: &super::pwa::Piece) -> Result<Region> {
     let n = p.polytope.dim();
     let (mut rows, mut rhs) = (Rows::new(n), Vec::new());
