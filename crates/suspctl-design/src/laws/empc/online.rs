@@ -208,9 +208,12 @@ impl Empc {
     /// share, and are tried before the walk; the tree covers the rest. Then
     /// [`ORDER_SAMPLES`] states located through the tree order each leaf's
     /// candidates by decreasing share of its states, so a leaf tries its
-    /// likeliest candidate first, and each region's rows by how
-    /// often they reject a state the region is tried for in vain, so a
-    /// wrong candidate fails at its first rows. With the
+    /// likeliest candidate first; those states and one per lookup path
+    /// ([`mpqp::path_states`]) order each region's rows so that a state
+    /// the region is tried for in vain fails at an early row
+    /// ([`rejecting_first`]). On B4-N5-T1 this took the worst step over
+    /// the paths from 6,586 to 4,077 instructions and over 16,384 other
+    /// seeded states from 3,627 to 2,964 (f32, `instruction_counts.sh`). With the
     /// terminal set one region holds most feasible
     /// states (B2-N5-T1 64 %, B4-N5-T1 73 %), and checking it first is
     /// shorter than any walk to it; without it the shares are flatter, and
@@ -240,7 +243,13 @@ impl Empc {
         let law = Pwa { pieces: order.iter().map(|&i| law.pieces[i].clone()).collect() };
         let (tree, report) = Tree::build_after(&law, hot, settings)?;
         let ys: Vec<DVector<f64>> = mpqp::sample_feasible(&self.condensed.problem, ORDER_SAMPLES, ORDER_SEED)?.into_iter().map(|x| if mirror.is_some_and(|j| x[j] < 0.0) { -x } else { x }).collect();
-        let (tree, row_order) = tried_likeliest_first(&law, tree, &ys);
+        let tree = likeliest_first(&law, tree, &ys);
+        // One state per lookup path joins them, so the rows of a rare
+        // leaf's candidates are ordered too (the paths do not depend on the order).
+        let given: Vec<Vec<usize>> = law.pieces.iter().map(|p| (0..p.polytope.rows()).collect()).collect();
+        let paths = mpqp::path_states(&EmpcTables::new(&law, &given, &tree, self.fallback.as_slice(), self.u_max, mirror, merge, report).law()?);
+        let ys: Vec<DVector<f64>> = ys.into_iter().chain(paths.into_iter().map(|p| DVector::from_vec(p.x))).collect();
+        let row_order = rejecting_first(&law, &tree, &ys);
         Ok(EmpcTables::new(&law, &row_order, &tree, self.fallback.as_slice(), self.u_max, mirror, merge, report))
     }
 }
@@ -253,17 +262,14 @@ pub const ORDER_SEED: u64 = 0x0de7;
 
 /// `tree` with each leaf's candidates ordered by decreasing share of the
 /// states `ys` (in the stored half) it locates there (no share: the wider
-/// first), so a leaf tries its likeliest candidate first; and each
-/// region's row order, the rows that most often reject those states where
-/// the lookup tries the region in vain first (hot regions included), so
-/// a wrong candidate fails at its first rows. Ties keep the order given.
-fn tried_likeliest_first(law: &Pwa, mut tree: Tree, ys: &[DVector<f64>]) -> (Tree, Vec<Vec<usize>>) {
-    // Reordering candidates keeps every state's leaf: walk once.
-    let leaf_of: Vec<usize> = ys.iter().map(|y| tree.leaf(y.as_slice())).collect();
+/// first), so a leaf tries its likeliest candidate first. Ties keep the
+/// order given.
+fn likeliest_first(law: &Pwa, mut tree: Tree, ys: &[DVector<f64>]) -> Tree {
     let mut hits: Vec<Vec<usize>> = tree.leaves.iter().map(|l| vec![0; l.len()]).collect();
-    for (y, &leaf) in ys.iter().map(|y| y.as_slice()).zip(&leaf_of) {
+    for y in ys.iter().map(|y| y.as_slice()) {
         // A state past the hot regions counts for the leaf candidate holding it.
         if let Some(i) = tree.locate(law, y).filter(|&i| i >= tree.hot) {
+            let leaf = tree.leaf(y);
             if let Some(k) = tree.leaves[leaf].iter().position(|&j| j == i) {
                 hits[leaf][k] += 1;
             }
@@ -275,29 +281,49 @@ fn tried_likeliest_first(law: &Pwa, mut tree: Tree, ys: &[DVector<f64>]) -> (Tre
         by.sort_by(|&(c, i), &(d, j)| d.cmp(&c).then(law.pieces[j].radius.total_cmp(&law.pieces[i].radius)));
         *leaf = by.into_iter().map(|(_, i)| i).collect();
     }
-    let mut rejects: Vec<Vec<usize>> = law.pieces.iter().map(|p| vec![0; p.polytope.rows()]).collect();
-    for (y, &leaf) in ys.iter().map(|y| y.as_slice()).zip(&leaf_of) {
+    tree
+}
+
+/// Each region's row order for the lookup of `ys` through `tree`: over the
+/// states the lookup tries the region for in vain (hot regions included),
+/// [`first_rejecting`], so a wrong candidate fails at its first rows.
+fn rejecting_first(law: &Pwa, tree: &Tree, ys: &[DVector<f64>]) -> Vec<Vec<usize>> {
+    // Per region, the rows each state tried there in vain violates.
+    let mut vain: Vec<Vec<Vec<usize>>> = vec![Vec::new(); law.pieces.len()];
+    for y in ys.iter().map(|y| y.as_slice()) {
         // What the lookup tries: the hot regions, then the leaf's candidates.
-        for i in (0..tree.hot).chain(tree.leaves[leaf].iter().copied()) {
-            let mut rejected = false;
-            for r in law.pieces[i].polytope.violated(y) {
-                rejects[i][r] += 1;
-                rejected = true;
-            }
-            if !rejected {
+        for i in (0..tree.hot).chain(tree.leaves[tree.leaf(y)].iter().copied()) {
+            let rows: Vec<usize> = law.pieces[i].polytope.violated(y).collect();
+            if rows.is_empty() {
                 break;
             }
+            vain[i].push(rows);
         }
     }
-    let row_order = rejects
-        .iter()
-        .map(|count| {
-            let mut rows: Vec<usize> = (0..count.len()).collect();
-            rows.sort_by_key(|&r| std::cmp::Reverse(count[r]));
-            rows
-        })
-        .collect();
-    (tree, row_order)
+    vain.iter().zip(&law.pieces).map(|(states, p)| first_rejecting(states, p.polytope.rows())).collect()
+}
+
+/// An order of `rows` rows in which each of `states` (the rows it
+/// violates) is rejected early: greedily, the row rejecting most of the
+/// states no earlier row rejects (ties: the lower row), then the rest in
+/// order. Counting every violation alike instead puts two rows first that
+/// reject the same states and leaves the others to late rows.
+fn first_rejecting(states: &[Vec<usize>], rows: usize) -> Vec<usize> {
+    let mut left: Vec<&Vec<usize>> = states.iter().collect();
+    let mut order = Vec::with_capacity(rows);
+    let mut count = vec![0usize; rows];
+    while !left.is_empty() {
+        count.iter_mut().for_each(|c| *c = 0);
+        left.iter().for_each(|s| s.iter().for_each(|&r| count[r] += 1));
+        let Some(best) = (0..rows).filter(|r| !order.contains(r)).max_by_key(|&r| (count[r], std::cmp::Reverse(r))) else { break };
+        if count[best] == 0 {
+            break;
+        }
+        order.push(best);
+        left.retain(|s| !s.contains(&best));
+    }
+    order.extend((0..rows).filter(|r| !order.contains(r)).collect::<Vec<_>>());
+    order
 }
 
 #[cfg(test)]
@@ -321,12 +347,25 @@ mod tests {
         let tree = Tree { nodes: Vec::new(), leaves: vec![vec![1, 2]], hot: 1 };
         let at = |x: f64, k: usize| std::iter::repeat_n(dvector![x, 0.5], k);
         let ys: Vec<DVector<f64>> = at(3.5, 1).chain(at(0.5, 3)).chain(at(2.0, 10)).collect();
-        let (tree, rows) = tried_likeliest_first(&law, tree, &ys);
+        let tree = likeliest_first(&law, tree, &ys);
+        let rows = rejecting_first(&law, &tree, &ys);
         // The leaf lists B first.
         assert_eq!(tree.leaves, vec![vec![2, 1]]);
         // A's and B's states are tried at C first and fail at its row
         // -x <= -3 (box row 1); A's then at B, failing at -x <= -1. Those
         // rows now come first; no state fails at A.
         assert_eq!(rows, vec![vec![1, 0, 2, 3], vec![0, 1, 2, 3], vec![1, 0, 2, 3]]);
+    }
+
+    #[test]
+    fn each_next_row_rejects_most_of_the_states_not_yet_rejected() {
+        // Rows 0 and 1 each reject the same two states, row 2 two others,
+        // row 3 a fifth: 0 first (ties: the lower row), then 2 and 3, which
+        // reject what 0 leaves; 1 adds nothing and comes last. Counting
+        // every violation alike would give 0, 1, 2, 3.
+        let states = vec![vec![0, 1], vec![0, 1], vec![2], vec![2], vec![3]];
+        assert_eq!(first_rejecting(&states, 4), vec![0, 2, 3, 1]);
+        // No state: the given order.
+        assert_eq!(first_rejecting(&[], 3), vec![0, 1, 2]);
     }
 }
