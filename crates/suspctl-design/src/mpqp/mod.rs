@@ -40,8 +40,9 @@
 //!   rows of the state box on `x_N`) would make every region where it is
 //!   active a region twice, once per copy, with the same optimiser.
 //!   [`Settings::prune`] keeps the first copy: B2-N5-T1 has 109 regions,
-//!   not 133, and B4-N5-T1 2,961, not 3,227 (PPOPT's counts in
-//!   `shared/benchmarks`, 133 and 3,247, include the copies).
+//!   not 133, and B4-N5-T1 2,961, not 3,227. PPOPT's counts in
+//!   `shared/benchmarks` (133 and 3,247, "overlapping") are close to the
+//!   counts with both copies, so it seems to keep them too.
 //! - *LICQ fails* (the active rows are linearly dependent, e.g. `A + {i}`
 //!   when row `i` is a combination of rows of `A`): such a set is never a
 //!   region. For every parameter the optimiser is unique (`H > 0`) and its
