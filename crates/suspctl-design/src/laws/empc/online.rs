@@ -210,11 +210,12 @@ impl Empc {
     /// candidates by decreasing share of its states, so a leaf tries its
     /// likeliest candidate first; those states and one per lookup path
     /// ([`mpqp::path_states`]) order each region's rows so that a state
-    /// the region is tried for in vain fails at an early row
-    /// ([`rejecting_first`]). On B4-N5-T1 this took the worst step over
-    /// the paths from 6,586 to 4,077 instructions and over 16,384 other
-    /// seeded states from 3,627 to 2,964 (f32, `instruction_counts.sh`). With the
-    /// terminal set one region holds most feasible
+    /// the region is tried for in vain fails at an early row (greedily:
+    /// each next row rejects most of the states no earlier row rejects).
+    /// On B4-N5-T1 this took the worst step over the paths from 6,586 to
+    /// 4,077 instructions, and over 16,384 other seeded states from 3,627
+    /// to 2,964 (f32, `instruction_counts.sh`). With the terminal set one
+    /// region holds most feasible
     /// states (B2-N5-T1 64 %, B4-N5-T1 73 %), and checking it first is
     /// shorter than any walk to it; without it the shares are flatter, and
     /// the mirror adds a region's share to its mirror's (B4-N3-T0: four
