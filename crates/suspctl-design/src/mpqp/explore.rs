@@ -359,7 +359,7 @@ fn prune(s: Scaled, p: &Mpqp) -> Result<(Scaled, usize)> {
     // region where that row is active is found once per copy).
     let mut keep: Vec<usize> = Vec::new();
     for i in facets(&joint, &rhs, &c, TOL).into_iter().filter(|&i| i < s.m) {
-        if !keep.iter().any(|&k| (rhs[k] - rhs[i]).abs() <= TOL && joint.row(k).iter().zip(joint.row(i)).all(|(a, b)| (a - b).abs() <= TOL)) {
+        if !keep.iter().any(|&k| joint.same(&rhs, k, i, TOL)) {
             keep.push(i);
         }
     }

@@ -27,6 +27,12 @@ impl Rows {
         self.data.extend_from_slice(row);
     }
 
+    /// Whether rows `i` and `k` with offsets `g` state one half-space: every
+    /// entry and the offsets within `tol` (unit-norm rows, units of `th`).
+    pub(crate) fn same(&self, g: &[f64], i: usize, k: usize, tol: f64) -> bool {
+        (g[i] - g[k]).abs() <= tol && self.row(i).iter().zip(self.row(k)).all(|(a, b)| (a - b).abs() <= tol)
+    }
+
     /// Appends the rows of `p` here and its offsets to `rhs`.
     pub(crate) fn append(&mut self, p: &crate::geometry::Polytope, rhs: &mut Vec<f64>) {
         for r in 0..p.rows() {

@@ -320,7 +320,7 @@ pub(crate) fn facets(gm: &Rows, g: &[f64], c: &[f64], tol: f64) -> Vec<usize> {
         if out.contains(&i) {
             continue;
         }
-        if found.iter().any(|&f| (g[f] - g[i]).abs() <= 1e-9 && gm.row(f).iter().zip(gm.row(i)).all(|(a, b)| (a - b).abs() <= 1e-9)) {
+        if found.iter().any(|&f| gm.same(g, f, i, 1e-9)) {
             out.push(i);
         }
     }

@@ -289,12 +289,12 @@ pub fn path_states(law: &suspctl_core::PwaLaw<'_, f64>) -> Vec<PathState> {
         let p = &r.planes[(k >> 1) * (n + 1)..((k >> 1) + 1) * (n + 1)];
         (p[..n].iter().map(|v| s * v).collect(), s * p[n])
     };
+    // A mirrored law is looked up at -x where x_j < 0: stay in x_j >= 0.
+    let half: Option<(Vec<f64>, f64)> = r.mirror.map(|j| ((0..n).map(|i| if i == j { -1.0 } else { 0.0 }).collect(), 0.0));
     let centre = |region: usize, cell: &[(Vec<f64>, f64)]| -> Option<(Vec<f64>, f64)> {
         let (mut rows, mut g) = (Rows::new(n), Vec::new());
         let refs = r.starts[region] as usize..r.starts[region + 1] as usize;
-        // A mirrored law is looked up at -x where x_j < 0: stay in x_j >= 0.
-        let half = r.mirror.map(|j| ((0..n).map(|i| if i == j { -1.0 } else { 0.0 }).collect(), 0.0));
-        for (a, b) in refs.map(|k| oriented(r.rows.get(k))).chain(cell.iter().cloned()).chain(half) {
+        for (a, b) in refs.map(|k| oriented(r.rows.get(k))).chain(cell.iter().cloned()).chain(half.clone()) {
             rows.push(&a);
             g.push(b);
         }

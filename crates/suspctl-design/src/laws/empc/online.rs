@@ -311,19 +311,20 @@ fn rejecting_first(law: &Pwa, tree: &Tree, ys: &[DVector<f64>]) -> Vec<Vec<usize
 /// reject the same states and leaves the others to late rows.
 fn first_rejecting(states: &[Vec<usize>], rows: usize) -> Vec<usize> {
     let mut left: Vec<&Vec<usize>> = states.iter().collect();
-    let mut order = Vec::with_capacity(rows);
+    let (mut order, mut used) = (Vec::with_capacity(rows), vec![false; rows]);
     let mut count = vec![0usize; rows];
     while !left.is_empty() {
         count.iter_mut().for_each(|c| *c = 0);
         left.iter().for_each(|s| s.iter().for_each(|&r| count[r] += 1));
-        let Some(best) = (0..rows).filter(|r| !order.contains(r)).max_by_key(|&r| (count[r], std::cmp::Reverse(r))) else { break };
+        let Some(best) = (0..rows).filter(|&r| !used[r]).max_by_key(|&r| (count[r], std::cmp::Reverse(r))) else { break };
         if count[best] == 0 {
             break;
         }
+        used[best] = true;
         order.push(best);
         left.retain(|s| !s.contains(&best));
     }
-    order.extend((0..rows).filter(|r| !order.contains(r)).collect::<Vec<_>>());
+    order.extend((0..rows).filter(|&r| !used[r]));
     order
 }
 
