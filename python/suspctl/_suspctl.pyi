@@ -63,6 +63,7 @@ def design_empc(
     max_time: Optional[float] = ...,
     threads: int = ...,
     progress: Any = ...,
+    tree_copies: Optional[int] = ...,
 ) -> "EmpcController": ...
 def design_itoc(
     model: "Model",
@@ -74,6 +75,7 @@ def design_itoc(
     max_time: Optional[float] = ...,
     threads: int = ...,
     progress: Any = ...,
+    tree_copies: Optional[int] = ...,
 ) -> "EmpcController": ...
 def solve_mpqp(
     H: ArrayLike,

@@ -207,6 +207,30 @@ def test_empc_table_reports_its_merging_and_tree(empcs):
         assert h["index_bytes"] == 2 and on["hyperplanes"] < 2**15
 
 
+def test_tree_copies_trade_table_size_for_shorter_leaves_and_keep_the_law():
+    model = MODELS["order4"]
+    lean, wide = (suspctl.design_empc(model, 3, progress=False, tree_copies=c) for c in (1, 1000))
+    a, b = lean.online, wide.online
+    assert (a["tree_copies"], b["tree_copies"]) == (1, 1000)
+    # One entry per region: every region past the hot ones is listed exactly once.
+    assert a["leaf_entries"] == a["table_regions"] - a["hot_regions"]
+    assert b["leaf_entries"] <= 1000 * (b["table_regions"] - b["hot_regions"])
+    assert b["max_leaf"] < a["max_leaf"] and b["worst_rows"] < a["worst_rows"]
+    assert len(wide.to_bytes(dtype="f32")) > len(lean.to_bytes(dtype="f32"))
+    # Either table runs the design's law (the unmerged partition, searched in order).
+    rng = np.random.default_rng(31)
+    xs = np.vstack([lean.sample_feasible(300, seed=32), rng.uniform(-0.3, 0.3, (300, 4))])
+    for e in (lean, wide):
+        t = suspctl.load_table(e.to_bytes(dtype="f64"))
+        for x in xs:
+            u, region = t.evaluate(x)
+            u_design, region_design = e.evaluate(x)
+            assert (region == 0) == (region_design == 0) and u == pytest.approx(u_design, abs=1e-9 * 3000.0), x
+    for bad in (0, 1.5):
+        with pytest.raises(suspctl.InvalidInputError, match="tree_copies"):
+            suspctl.design_empc(model, 3, progress=False, tree_copies=bad)
+
+
 def test_benchmark_laws_are_odd_and_their_tables_store_one_half(empcs):
     # A symmetric MPC (box constraints about 0, no reference) has u(-x) = -u(x):
     # checked on the design's own partition, then the table keeps one half.

@@ -11,7 +11,10 @@
 //! (always anew, overwriting any cache); a later run with the same
 //! arguments only loads them.
 //!
-//! Usage: `step_count <ogs|dvsc|empc><2|4>_<f32|f64> [states] [--prepare]`
+//! `--copies K` builds the eMPC search tree with `TreeSettings::copies`
+//! = K (default: the default settings), to measure what flash buys.
+//!
+//! Usage: `step_count <ogs|dvsc|empc><2|4>_<f32|f64> [states] [--copies K] [--prepare]`
 use std::hint::black_box;
 use suspctl_core::{Command, Controller, Mode, Real, State};
 use suspctl_design::export::{observer_gain, write_table, AlignedBytes, Float};
@@ -55,8 +58,15 @@ fn main() -> Result<()> {
             model.x0().iter().map(|v| v * s + 0.01 * rng.range(-1.0, 1.0)).collect()
         })
         .collect();
-    let cache = std::env::temp_dir().join(format!("suspctl_step_count_{which}_{count}.bin"));
-    let prepare = std::env::args().any(|a| a == "--prepare");
+    let args: Vec<String> = std::env::args().collect();
+    let copies = match args.iter().position(|a| a == "--copies") {
+        Some(k) => Some(args.get(k + 1).and_then(|s| s.parse::<usize>().ok()).ok_or_else(|| suspctl_design::DesignError::Invalid { name: "--copies", reason: "needs a count".into() })?),
+        None => None,
+    };
+    let tree = TreeSettings { copies: copies.unwrap_or(TreeSettings::default().copies), ..TreeSettings::default() };
+    let tag = copies.map(|c| format!("_copies{c}")).unwrap_or_default();
+    let cache = std::env::temp_dir().join(format!("suspctl_step_count_{which}_{count}{tag}.bin"));
+    let prepare = args.iter().any(|a| a == "--prepare");
     // `--prepare` always designs anew: a cache left by another build (an
     // interrupted run) would otherwise be counted as this one's.
     if let Some((table, states)) = std::fs::read(&cache).ok().filter(|_| !prepare).and_then(|b| unpack(&b, model.order())) {
@@ -69,7 +79,7 @@ fn main() -> Result<()> {
     } else {
         let e = design_empc(model, &EmpcSettings::benchmark(model, 5, Terminal::LqrInvariant), &mut |_| {})?;
         states = sample_feasible(&e.condensed().problem, count, 0x5eed)?.iter().map(|x| x.iter().copied().collect()).collect();
-        let online = e.online(&TreeSettings::default())?;
+        let online = e.online(&tree)?;
         states.extend(path_states(&online.law()?).into_iter().map(|p| p.x));
         write_table(model, online.tables(), &l, Mode::Semiactive, float)?
     };

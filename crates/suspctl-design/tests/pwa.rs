@@ -96,6 +96,9 @@ fn a_pinwheel_needs_copies_and_the_copy_budget_bounds_them() {
     let (tree, rep) = Tree::build(&law, &TreeSettings { copies: 1, ..TreeSettings::default() }).unwrap();
     assert_eq!((rep.nodes, rep.leaves, rep.entries, rep.worst_rows), (0, 1, 5, 20), "{rep:?}");
     assert_eq!(tree.locate(&law, &[1.5, 1.5]), Some(4));
+    // No entry per region would list none: refused, by name.
+    let err = Tree::build(&law, &TreeSettings { copies: 0, ..TreeSettings::default() }).unwrap_err();
+    assert!(err.to_string().contains("copies"), "{err}");
 }
 
 #[test]

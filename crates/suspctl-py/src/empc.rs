@@ -101,6 +101,8 @@ pub struct PyEmpc {
     /// (merging and the tree take a while).
     merged: std::sync::OnceLock<(mpqp::Pwa, mpqp::MergeReport)>,
     online: std::sync::OnceLock<empc::EmpcTables>,
+    /// The search tree's settings (``tree_copies``).
+    tree: TreeSettings,
     /// For an ITOC design: horizons tried and why it is partial, if it is.
     itoc: Option<(Vec<(usize, usize, usize)>, Option<String>)>,
 }
@@ -119,7 +121,7 @@ impl PyEmpc {
             return Ok(t);
         }
         let (law, merge) = self.merged(py)?;
-        let t = py.detach(|| self.inner.online_of(law, *merge, &TreeSettings::default())).map_err(py_err)?;
+        let t = py.detach(|| self.inner.online_of(law, *merge, &self.tree)).map_err(py_err)?;
         Ok(self.online.get_or_init(|| t))
     }
 }
@@ -223,9 +225,10 @@ impl PyEmpc {
     /// law), ``mirror_axis`` (that half is ``x[j] >= 0``; None if all are
     /// stored), ``hyperplanes`` (the pool the regions and tree share),
     /// ``tree_nodes``, ``tree_leaves``, ``tree_depth``, ``max_leaf``,
-    /// ``leaf_entries``, ``hot_regions`` (regions 1..hot_regions, each
-    /// holding a tenth or more of seeded feasible states, tried before the
-    /// walk),
+    /// ``leaf_entries``, ``tree_copies`` (the bound on leaf entries per
+    /// region it was built with), ``hot_regions`` (regions 1..hot_regions,
+    /// each holding a fiftieth or more of seeded feasible states, tried
+    /// before the walk),
     /// ``worst_rows`` (most facet rows one lookup can evaluate: with
     /// ``tree_depth`` nodes, a bound on its work), ``merge_seconds``,
     /// ``tree_seconds``.
@@ -243,6 +246,7 @@ impl PyEmpc {
         d.set_item("tree_depth", t.tree.depth)?;
         d.set_item("max_leaf", t.tree.max_leaf)?;
         d.set_item("leaf_entries", t.tree.entries)?;
+        d.set_item("tree_copies", self.tree.copies)?;
         d.set_item("hot_regions", t.tree.hot)?;
         d.set_item("worst_rows", t.tree.worst_rows)?;
         d.set_item("merge_seconds", t.merge.seconds)?;
@@ -273,6 +277,19 @@ impl PyEmpc {
     }
 }
 
+/// The default tree settings with the caller's ``tree_copies`` (checked
+/// here, not when the tree is first built, so the design call names it).
+fn tree_settings(copies: Option<usize>) -> PyResult<TreeSettings> {
+    let mut t = TreeSettings::default();
+    if let Some(c) = copies {
+        if c == 0 {
+            return Err(InvalidInputError::new_err(format!("tree_copies must be at least 1, got {c}")));
+        }
+        t.copies = c;
+    }
+    Ok(t)
+}
+
 /// The benchmark settings with the caller's overrides.
 fn empc_settings(model: &dyn suspctl_design::Model, n: usize, terminal: Terminal, q: Option<&Bound<'_, PyAny>>, r: Option<f64>, state_box: Option<&Bound<'_, PyAny>>, mpqp: mpqp::Settings) -> PyResult<EmpcSettings> {
     let mut s = EmpcSettings::benchmark(model, n, terminal);
@@ -292,7 +309,7 @@ fn empc_settings(model: &dyn suspctl_design::Model, n: usize, terminal: Terminal
 
 /// Designs explicit MPC (see the Python wrapper ``suspctl.design_empc``).
 #[pyfunction]
-#[pyo3(signature = (model, N, Q=None, R=None, terminal="none", state_box=None, max_regions=None, max_time=None, threads=1, progress=None))]
+#[pyo3(signature = (model, N, Q=None, R=None, terminal="none", state_box=None, max_regions=None, max_time=None, threads=1, progress=None, tree_copies=None))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn design_empc(
     py: Python<'_>,
@@ -306,17 +323,19 @@ pub fn design_empc(
     max_time: Option<f64>,
     threads: usize,
     progress: Option<Py<PyAny>>,
+    tree_copies: Option<usize>,
 ) -> PyResult<PyEmpc> {
     let model = extract_model(model)?;
+    let tree = tree_settings(tree_copies)?;
     let s = empc_settings(model.as_ref(), N, Terminal::from_name(terminal).map_err(py_err)?, Q, R, state_box, settings(max_regions, max_time, threads)?)?;
     let mut cb = reporter(progress);
     let inner = py.detach(|| empc::design_empc(model.as_ref(), &s, &mut cb)).map_err(py_err)?;
-    Ok(PyEmpc { inner, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), itoc: None })
+    Ok(PyEmpc { inner, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), tree, itoc: None })
 }
 
 /// Designs the infinite-horizon controller (see ``suspctl.design_itoc``).
 #[pyfunction]
-#[pyo3(signature = (model, N0=10, max_horizon=30, Q=None, R=None, state_box=None, max_time=None, threads=1, progress=None))]
+#[pyo3(signature = (model, N0=10, max_horizon=30, Q=None, R=None, state_box=None, max_time=None, threads=1, progress=None, tree_copies=None))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn design_itoc(
     py: Python<'_>,
@@ -329,12 +348,14 @@ pub fn design_itoc(
     max_time: Option<f64>,
     threads: usize,
     progress: Option<Py<PyAny>>,
+    tree_copies: Option<usize>,
 ) -> PyResult<PyEmpc> {
     let model = extract_model(model)?;
+    let tree = tree_settings(tree_copies)?;
     let s = empc_settings(model.as_ref(), N0, Terminal::None, Q, R, state_box, settings(None, max_time, threads)?)?;
     let mut cb = reporter(progress);
     let it = py.detach(|| empc::design_itoc(model.as_ref(), &s, max_horizon, &mut cb)).map_err(py_err)?;
-    Ok(PyEmpc { inner: it.empc, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), itoc: Some((it.tried, it.partial)) })
+    Ok(PyEmpc { inner: it.empc, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), tree, itoc: Some((it.tried, it.partial)) })
 }
 
 /// The explicit solution of an mpQP (see ``suspctl.solve_mpqp``).

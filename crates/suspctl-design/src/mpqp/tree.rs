@@ -49,8 +49,11 @@ pub struct TreeSettings {
     pub sampled: usize,
     /// Leaf entries allowed per region (a region that node hyperplanes cut
     /// is listed in every leaf it meets): the leaf with the most facet rows
-    /// is split first, until the next split would pass this. Default 12
-    /// (B4-N5-T1: 17,663 entries, a lookup evaluates at most 478 rows).
+    /// is split first, until the next split would pass this; at least 1.
+    /// Default 12. More copies buy a shorter worst-case lookup with flash
+    /// (B4-N5-T1, f32 table: 4 give 174,832 B and at most 1,323 rows a
+    /// lookup; 12 give 209,584 B and 478; 19 give 247,104 B and 321; with
+    /// no bound, 77,750 entries, 1,406,200 B and 112).
     pub copies: usize,
 }
 
@@ -190,11 +193,14 @@ impl Tree {
         if settings.sampled == 0 {
             return Err(DesignError::Invalid { name: "sampled", reason: "must be at least 1".into() });
         }
+        if settings.copies == 0 {
+            return Err(DesignError::Invalid { name: "copies", reason: "must be at least 1 (every region is listed once)".into() });
+        }
         let regions: Vec<Region> = law.pieces.iter().enumerate().map(|(i, p)| region(i, p)).collect::<Result<_>>()?;
         let rows_of = |set: &[usize]| set.iter().map(|&i| regions[i].rhs.len()).sum::<usize>();
         // Built in order of most rows first (ties: first made); `made[k]` is
         // work item k's outcome, a split naming its children's items.
-        let budget = settings.copies.saturating_mul(regions.len() - hot).max(regions.len() - hot);
+        let budget = settings.copies.saturating_mul(regions.len() - hot);
         let root: Vec<usize> = (hot..regions.len()).collect();
         let mut entries = root.len();
         let mut heap = BinaryHeap::from([(rows_of(&root), Reverse(0))]);
