@@ -277,17 +277,11 @@ impl PyEmpc {
     }
 }
 
-/// The default tree settings with the caller's ``tree_copies`` (checked
-/// here, not when the tree is first built, so the design call names it).
-fn tree_settings(copies: Option<usize>) -> PyResult<TreeSettings> {
-    let mut t = TreeSettings::default();
-    if let Some(c) = copies {
-        if c == 0 {
-            return Err(InvalidInputError::new_err(format!("tree_copies must be at least 1, got {c}")));
-        }
-        t.copies = c;
-    }
-    Ok(t)
+/// The default tree settings with the caller's ``tree_copies`` (the
+/// Python wrapper checks it; the tree build refuses 0 too).
+fn tree_settings(copies: Option<usize>) -> TreeSettings {
+    let d = TreeSettings::default();
+    TreeSettings { copies: copies.unwrap_or(d.copies), ..d }
 }
 
 /// The benchmark settings with the caller's overrides.
@@ -326,7 +320,7 @@ pub fn design_empc(
     tree_copies: Option<usize>,
 ) -> PyResult<PyEmpc> {
     let model = extract_model(model)?;
-    let tree = tree_settings(tree_copies)?;
+    let tree = tree_settings(tree_copies);
     let s = empc_settings(model.as_ref(), N, Terminal::from_name(terminal).map_err(py_err)?, Q, R, state_box, settings(max_regions, max_time, threads)?)?;
     let mut cb = reporter(progress);
     let inner = py.detach(|| empc::design_empc(model.as_ref(), &s, &mut cb)).map_err(py_err)?;
@@ -351,7 +345,7 @@ pub fn design_itoc(
     tree_copies: Option<usize>,
 ) -> PyResult<PyEmpc> {
     let model = extract_model(model)?;
-    let tree = tree_settings(tree_copies)?;
+    let tree = tree_settings(tree_copies);
     let s = empc_settings(model.as_ref(), N0, Terminal::None, Q, R, state_box, settings(None, max_time, threads)?)?;
     let mut cb = reporter(progress);
     let it = py.detach(|| empc::design_itoc(model.as_ref(), &s, max_horizon, &mut cb)).map_err(py_err)?;
