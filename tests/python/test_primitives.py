@@ -7,14 +7,10 @@ import scipy.linalg as sla
 from scipy.signal import cont2discrete
 
 import suspctl
+from reference import RTOL, agree, dare_errors, dlyap_error, lyap_error, rel, riccati_residual
 from systems import cases, system
 
-RTOL = 1e-9
 DT = 0.01
-
-
-def rel(a, b):
-    return np.linalg.norm(np.asarray(a) - np.asarray(b)) / max(np.linalg.norm(b), 1e-300)
 
 
 def paper_models():
@@ -47,24 +43,58 @@ def lqr_weights(n, seed):
     return L @ L.T + 0.1 * np.eye(n), np.array([[rng.uniform(0.1, 10.0)]])
 
 
-def riccati_residual(G, H, Q, R, S):
-    return G.T @ S @ G - S - G.T @ S @ H @ np.linalg.solve(R + H.T @ S @ H, H.T @ S @ G) + Q
+def dlqr_agrees(G, H, Q, R, K, S, Kc, Sc):
+    """(S agrees, K agrees) with the reference, each within RTOL plus the reference's forward-error estimate."""
+    eS, eK = dare_errors(G, H, Q, R, Sc)
+    return agree(S, Sc, eS), agree(K, Kc, eK)
+
+
+def seeded_dlqr(seed, n, kind):
+    A, B, _ = system(seed, n, kind)
+    G, H = suspctl.c2d(A, B, 0.05)
+    Q, R = lqr_weights(n, seed)
+    return G, H, Q, R
 
 
 @pytest.mark.parametrize("seed,n,kind", CASES)
 def test_dlqr_matches_python_control(seed, n, kind):
-    A, B, _ = system(seed, n, kind)
-    G, H = suspctl.c2d(A, B, 0.05)
-    Q, R = lqr_weights(n, seed)
+    G, H, Q, R = seeded_dlqr(seed, n, kind)
     K, S, E = suspctl.dlqr(G, H, Q, R)
     Kc, Sc, Ec = control.dlqr(G, H, Q, R)
-    assert rel(S, Sc) < RTOL and rel(K, Kc) < RTOL
+    assert dlqr_agrees(G, H, Q, R, K, S, Kc, Sc) == (True, True)
     # Relative residual, and no worse than scipy's own solution's (up to 10x rounding noise).
     res = np.linalg.norm(riccati_residual(G, H, Q, R, S))
     res_scipy = np.linalg.norm(riccati_residual(G, H, Q, R, sla.solve_discrete_are(G, H, Q, R)))
     assert res < 1e-9 * np.linalg.norm(S) and res <= 10 * res_scipy + 1e-14 * np.linalg.norm(S)
     assert np.allclose(np.sort_complex(E), np.sort_complex(np.linalg.eigvals(G - H @ K)), atol=1e-12)
     assert np.all(np.abs(E) < 1)
+
+
+@pytest.mark.parametrize("seed,n,kind", CASES)
+def test_dlqr_comparison_still_rejects_a_gain_off_by_1e6(seed, n, kind):
+    # The conditioning allowance must not swallow a real error, ill-conditioned cases included.
+    G, H, Q, R = seeded_dlqr(seed, n, kind)
+    K, S, _ = suspctl.dlqr(G, H, Q, R)
+    Kc, Sc, _ = control.dlqr(G, H, Q, R)
+    rng = np.random.default_rng(seed)
+
+    def off(X):
+        d = rng.standard_normal(X.shape)
+        return X + 1e-6 * np.linalg.norm(X) * d / np.linalg.norm(d)
+
+    assert dlqr_agrees(G, H, Q, R, off(K), S, Kc, Sc) == (True, False)
+    assert dlqr_agrees(G, H, Q, R, K, off(S), Kc, Sc) == (False, True)
+
+
+def test_dlqr_ill_conditioned_case_of_issue_25():
+    # Unstable, cond(S) = 1.9e6: python-control's S is off by ~4e-9 relative (its Newton
+    # correction), dlqr's by ~6e-11, so a fixed 1e-9 fails on the reference, not on dlqr.
+    G, H, Q, R = seeded_dlqr(1047, 6, "unstable")
+    K, S, _ = suspctl.dlqr(G, H, Q, R)
+    Kc, Sc, _ = control.dlqr(G, H, Q, R)
+    assert np.linalg.cond(S) > 1e6
+    assert dare_errors(G, H, Q, R, S)[0] <= dare_errors(G, H, Q, R, Sc)[0]
+    assert dlqr_agrees(G, H, Q, R, K, S, Kc, Sc) == (True, True)
 
 
 @pytest.mark.parametrize("model", paper_models(), ids=["order4", "order2"])
@@ -74,7 +104,9 @@ def test_dlqr_paper_models(model):
     K, S, _ = suspctl.dlqr(G, H, Q, 1.0)
     Ss = sla.solve_discrete_are(G, H, Q, np.array([[1.0]]))
     Kc, Sc, _ = control.dlqr(G, H, Q, 1.0)
-    assert rel(S, Ss) < RTOL and rel(S, Sc) < RTOL and rel(K, Kc) < RTOL
+    R = np.eye(1)
+    assert agree(S, Ss, dare_errors(G, H, Q, R, Ss)[0])
+    assert dlqr_agrees(G, H, Q, R, K, S, Kc, Sc) == (True, True)
     assert np.linalg.norm(riccati_residual(G, H, Q, np.eye(1), S)) < 1e-10 * np.linalg.norm(S)
 
 
@@ -106,8 +138,8 @@ def test_lyap_matches_scipy(seed, n, kind):
             suspctl.lyap(A, Q)
         return
     X = suspctl.lyap(A, Q)
-    assert rel(X, sla.solve_continuous_lyapunov(A, -Q)) < RTOL
-    assert rel(X, control.lyap(A, Q)) < RTOL
+    for ref in (sla.solve_continuous_lyapunov(A, -Q), control.lyap(A, Q)):
+        assert agree(X, ref, lyap_error(A, Q, ref))
     assert np.linalg.norm(A @ X + X @ A.T + Q) < 1e-10 * np.linalg.norm(X) * np.linalg.norm(A)
 
 
@@ -121,8 +153,8 @@ def test_dlyap_matches_scipy(seed, n, kind):
             suspctl.dlyap(G, Q)
         return
     X = suspctl.dlyap(G, Q)
-    assert rel(X, sla.solve_discrete_lyapunov(G, Q)) < RTOL
-    assert rel(X, control.dlyap(G, Q)) < RTOL
+    for ref in (sla.solve_discrete_lyapunov(G, Q), control.dlyap(G, Q)):
+        assert agree(X, ref, dlyap_error(G, Q, ref))
     assert np.linalg.norm(G @ X @ G.T - X + Q) < 1e-10 * np.linalg.norm(X)
 
 
