@@ -13,7 +13,7 @@ from . import _suspctl
 #: The modes, as named in ``mode=`` arguments; the default is ``"semiactive"``.
 MODES = ("active", "semiactive", "semiactive_force_held")
 
-Model = Union["_suspctl.QuarterCar4", "_suspctl.QuarterCar2"]
+Model = Union["_suspctl.QuarterCar4", "_suspctl.QuarterCar4Ride", "_suspctl.QuarterCar2"]
 
 
 def check_count(name: str, value: Any, minimum: int = 1) -> None:

@@ -316,8 +316,9 @@ def ride_signals(result: Simulation) -> Dict[str, np.ndarray]:
     dict of ndarray
         ``force`` (suspension force applied, N), ``body_acceleration``
         (m/s^2: the only force on the body is the suspension's), ``travel``
-        (deflection, m), ``rate`` (its rate, m/s), and for the 4th-order
-        model ``road`` (m) and ``tyre_load`` (dynamic, ``lambda_t (r - x_w)``, N).
+        (deflection, m), ``rate`` (its rate, m/s), and for a model with a
+        tyre ``road`` (m) and ``tyre_load`` (dynamic, ``lambda_t (r - x_w)``, N,
+        from the model's ``tyre_load`` rows).
     """
     if result.model is None:
         raise _suspctl.InvalidInputError("result carries no model: use suspctl.simulate or suspctl.simulate_table")
@@ -326,9 +327,10 @@ def ride_signals(result: Simulation) -> Dict[str, np.ndarray]:
     x = result.x[: u.size]
     cd, cv = (r.ravel() for r in result.model.deflection_rows)
     out = {"force": u, "body_acceleration": u / p["body_mass"], "travel": x @ cd, "rate": x @ cv}
-    if result.model.order == 4:
+    if result.model.tyre_load is not None:
         road = np.zeros(u.size) if result.road is None else result.road[:: road_per_period(result)][: u.size]
-        out.update(road=road, tyre_load=p["tyre_stiffness"] * (road - x[:, 0]))
+        row, gain = result.model.tyre_load
+        out.update(road=road, tyre_load=x @ np.asarray(row).ravel() + gain * road)
     return out
 
 
@@ -517,7 +519,7 @@ def frequency_response(model: Model, law: Any, f: npt.ArrayLike) -> Dict[str, np
 
     Parameters
     ----------
-    model : QuarterCar4
+    model : QuarterCar4 or QuarterCar4Ride
         The car (it must take a road).
     law : Passive or ClippedLqr
         A linear law (ClippedLqr as if it never saturated).
@@ -532,38 +534,42 @@ def frequency_response(model: Model, law: Any, f: npt.ArrayLike) -> Dict[str, np
     """
     if model.E is None:
         raise _suspctl.InvalidInputError("model takes no road input (the 2nd-order model): use QuarterCar4")
-    a_cl, e = linear_loop(model, law), np.asarray(model.E)
-    p = model.params
+    a_cl, e = linear_loop(model, law), np.asarray(model.E)[:, 0]
     cd, _ = (r.ravel() for r in model.deflection_rows)
     body = np.asarray(model.C)[1]  # body velocity row
-    outs = {"body_acceleration": (body @ a_cl, body @ e[:, 0]), "tyre_load": (-p["tyre_stiffness"] * np.eye(4)[0], p["tyre_stiffness"]),
-            "travel": (cd, 0.0)}
+    tyre, tyre_road = model.tyre_load
     f = np.atleast_1d(np.asarray(f, dtype=float))
-    resp = {k: np.empty(f.shape, dtype=complex) for k in outs}
+    resp = {k: np.empty(f.shape, dtype=complex) for k in ("body_acceleration", "tyre_load", "travel")}
     n = a_cl.shape[0]
     for i, fi in enumerate(f):
-        xr = np.linalg.solve(2j * np.pi * fi * np.eye(n) - a_cl, e[:, 0])
-        for k, (c, dd) in outs.items():
-            resp[k][i] = c @ xr + dd
+        s = 2j * np.pi * fi
+        w = s if model.road_enters == "velocity" else 1.0  # the input per m of road displacement
+        xr = np.linalg.solve(s * np.eye(n) - a_cl, e * w)
+        resp["body_acceleration"][i] = body @ (a_cl @ xr + e * w)
+        resp["tyre_load"][i] = np.asarray(tyre).ravel() @ xr + tyre_road
+        resp["travel"][i] = cd @ xr
     return resp
 
 
 def state_space(model: Model) -> Any:
     """The model as a python-control ``StateSpace``: inputs force and road, outputs the state.
 
-    ``x' = A x + [B E] [u; r]``, ``y = x`` (the model's state order and
-    units), with the signals named. Needs python-control (``pip install control``).
+    ``x' = A x + [B E] [u; w]``, ``y = x`` (the model's state order and
+    units), with the signals named; ``w`` is the road displacement (input
+    ``road``, m) or, for ``QuarterCar4Ride``, its velocity (``road_velocity``,
+    m/s). Needs python-control (``pip install control``).
 
     Parameters
     ----------
-    model : QuarterCar4 or QuarterCar2
+    model : QuarterCar4, QuarterCar4Ride or QuarterCar2
         The car (the active model: no spring or damper in ``A``; a
         QuarterCar2's road column is zero).
 
     Returns
     -------
     control.StateSpace
-        Inputs ``force`` (N) and ``road`` (m); outputs the states (m, m/s).
+        Inputs ``force`` (N) and ``road`` (m) or ``road_velocity`` (m/s);
+        outputs the states (m, m/s).
     """
     import control
 
@@ -571,6 +577,9 @@ def state_space(model: Model) -> Any:
     b = np.asarray(model.B)
     e = np.zeros_like(b) if model.E is None else np.asarray(model.E)
     n = a.shape[0]
-    names = ["x_wheel", "x_body", "v_wheel", "v_body"] if n == 4 else ["x_body", "v_body"]
-    return control.ss(a, np.hstack([b, e]), np.eye(n), np.zeros((n, 2)), inputs=["force", "road"], outputs=names,
+    ride = model.road_enters == "velocity"
+    names = (["deflection", "v_body", "tyre_deflection", "v_wheel"] if ride else
+             ["x_wheel", "x_body", "v_wheel", "v_body"] if n == 4 else ["x_body", "v_body"])
+    road = "road_velocity" if ride else "road"
+    return control.ss(a, np.hstack([b, e]), np.eye(n), np.zeros((n, 2)), inputs=["force", road], outputs=names,
                       states=names)

@@ -265,3 +265,33 @@ def test_state_space_closed_by_a_passive_damper_matches_frequency_response():
     mag, phase, _ = control.frequency_response(loop, 2 * np.pi * f)
     ours = suspctl.frequency_response(CAR, suspctl.Passive(c), f)["body_acceleration"]
     assert np.allclose(np.abs(ours), np.ravel(mag), rtol=1e-9)
+
+
+RIDE = suspctl.QuarterCar4Ride()
+
+
+def test_ride_coordinates_give_the_absolute_models_ride_signals():
+    # Same physics, other coordinates: on one road, the same law gives the same
+    # acceleration, tyre load and travel (the ride model takes the road's velocity).
+    road = suspctl.iso8608_road("C", SPEED, 6.0, DT / 4, seed=3)
+    steps = (road.size - 1) // 4
+    x0 = np.array([0.01, -0.02, 0.3, -0.1])
+    z0 = np.array([x0[1] - x0[0], x0[3], x0[0] - road[0], x0[2]])
+    for make in (lambda m: suspctl.Passive(1500.0), lambda m: suspctl.SemiactiveLaw(m, "skyhook", c_sky=2500.0),
+                 lambda m: suspctl.SemiactiveLaw(m, "mixed_sh_add", crossover=2 * np.pi * 2.5)):
+        a = suspctl.ride.ride_signals(suspctl.simulate(CAR, make(CAR), x0, steps, road=road))
+        z = suspctl.ride.ride_signals(suspctl.simulate(RIDE, make(RIDE), z0, steps, road=road))
+        for key in ("body_acceleration", "tyre_load", "travel", "force"):
+            assert np.allclose(z[key], a[key], rtol=1e-9, atol=1e-9 * np.abs(a[key]).max()), key
+
+
+def test_ride_model_frequency_response_is_newtons_law():
+    # Driven by the road's velocity, per metre of road displacement it must give the
+    # quarter car's responses written from Newton's law above.
+    f = np.geomspace(0.1, 80.0, 40)
+    for c in (P["f_min"], 1500.0):
+        h = suspctl.frequency_response(RIDE, suspctl.Passive(c), f)
+        got = np.abs(np.array([h["body_acceleration"], h["tyre_load"], h["travel"]])) ** 2
+        assert np.allclose(got, continuous_responses(c, f), rtol=1e-9)
+    assert RIDE.road_enters == "velocity" and CAR.road_enters == "displacement"
+    assert suspctl.state_space(RIDE).input_labels == ["force", "road_velocity"]

@@ -34,5 +34,5 @@ pub mod sim;
 pub mod solver;
 
 pub use error::{DesignError, Result};
-pub use model::{Model, Params, QuarterCar2, QuarterCar4};
+pub use model::{Model, Params, QuarterCar2, QuarterCar4, QuarterCar4Ride, RoadInput};
 pub use rng::Rng;

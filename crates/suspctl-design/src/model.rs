@@ -98,9 +98,15 @@ pub trait Model {
         let dot = |r: &DMatrix<f64>| r.iter().zip(x).map(|(a, b)| a * b).sum();
         (dot(&cd), dot(&cv))
     }
-    /// Road input matrix `E` (n x 1): the road displacement `r` (m) enters
-    /// as `x' = A x + B u + E r`; `None` for a model that takes no road.
-    fn road_input(&self) -> Option<DMatrix<f64>> {
+    /// How the road enters the model ([`RoadInput`]); `None` for a model
+    /// that takes no road.
+    fn road_input(&self) -> Option<RoadInput> {
+        None
+    }
+    /// The dynamic tyre load (N, positive pressing the tyre into the road)
+    /// as `l x + g r`: the row `l` (1 x n) and the gain `g` (N/m) of the road
+    /// displacement `r`; `None` for a model without a tyre.
+    fn tyre_load(&self) -> Option<(DMatrix<f64>, f64)> {
         None
     }
     /// State matrix of the passive plant with the spring and a damper of
@@ -111,12 +117,59 @@ pub trait Model {
     }
 }
 
+/// How a road enters a model: `x' = A x + B u + E w`, with `w` the road's
+/// displacement (m) or its velocity (m/s) under the tyre. The simulator
+/// takes a road as displacement samples, linear in between, either way.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RoadInput {
+    /// `E` (n x 1) of the road displacement `r`, m.
+    Displacement(DMatrix<f64>),
+    /// `E` (n x 1) of the road velocity `r'`, m/s.
+    Velocity(DMatrix<f64>),
+}
+
+impl RoadInput {
+    /// The matrix `E` (n x 1).
+    pub fn e(&self) -> &DMatrix<f64> {
+        match self {
+            RoadInput::Displacement(e) | RoadInput::Velocity(e) => e,
+        }
+    }
+}
+
 /// 4th-order quarter car, state `[x_w, x_s, v_w, v_s]` (m, m, m/s, m/s):
 /// wheel and body displacement and velocity (§5.1).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct QuarterCar4 {
     /// Parameters (defaults: the paper's).
     pub params: Params,
+}
+
+/// The 4th-order quarter car in ride coordinates, state
+/// `[x_s - x_w, v_s, x_w - r, v_w]` (m, m/s, m, m/s): suspension
+/// deflection, body velocity, tyre deflection and wheel velocity, driven by
+/// the road velocity `r'` (m/s). The same physics as [`QuarterCar4`] with
+/// the same [`Params`] and measurements `y`: a road's low frequencies move
+/// no state that a controller should regulate, so a law designed on it
+/// rides on the road instead of holding the body at a fixed height.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct QuarterCar4Ride {
+    /// Parameters (defaults: the paper's).
+    pub params: Params,
+}
+
+impl QuarterCar4Ride {
+    /// A model with the given parameters, validated.
+    pub fn new(params: Params) -> Result<Self> {
+        params.validate()?;
+        Ok(Self { params })
+    }
+
+    /// The ride state `[x_s - x_w, v_s, x_w - r, v_w]` of the absolute state
+    /// `[x_w, x_s, v_w, v_s]` over a road at displacement `r` (m).
+    pub fn from_absolute(x: &[f64; 4], r: f64) -> [f64; 4] {
+        [x[1] - x[0], x[3], x[0] - r, x[2]]
+    }
 }
 
 /// 2nd-order model, state `[x_s, v_s]` (m, m/s): the body on a rigid wheel (§5.2).
@@ -169,9 +222,48 @@ impl Model for QuarterCar4 {
     fn x0(&self) -> Vec<f64> {
         vec![0.015, 0.1, 0.0, 0.0]
     }
-    /// The road pushes the wheel through the tyre spring: `E = [0 0 lambda_t/M_w 0]'`.
-    fn road_input(&self) -> Option<DMatrix<f64>> {
-        Some(DMatrix::from_column_slice(4, 1, &[0.0, 0.0, self.params.tyre_stiffness / self.params.wheel_mass, 0.0]))
+    /// The road pushes the wheel through the tyre spring: `E = [0 0 lambda_t/M_w 0]'` (displacement).
+    fn road_input(&self) -> Option<RoadInput> {
+        Some(RoadInput::Displacement(DMatrix::from_column_slice(4, 1, &[0.0, 0.0, self.params.tyre_stiffness / self.params.wheel_mass, 0.0])))
+    }
+    /// `lambda_t (r - x_w)`.
+    fn tyre_load(&self) -> Option<(DMatrix<f64>, f64)> {
+        let kt = self.params.tyre_stiffness;
+        Some((DMatrix::from_row_slice(1, 4, &[-kt, 0.0, 0.0, 0.0]), kt))
+    }
+}
+
+impl Model for QuarterCar4Ride {
+    fn params(&self) -> &Params {
+        &self.params
+    }
+    fn a(&self) -> DMatrix<f64> {
+        let p = &self.params;
+        DMatrix::from_row_slice(4, 4, &[0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, -p.tyre_stiffness / p.wheel_mass, 0.0])
+    }
+    fn b(&self) -> DMatrix<f64> {
+        DMatrix::from_column_slice(4, 1, &[0.0, 1.0 / self.params.body_mass, 0.0, -1.0 / self.params.wheel_mass])
+    }
+    /// `C = [-1 0 0 0; 0 1 0 0]`: the same `y` as [`QuarterCar4`]'s, (minus
+    /// the) suspension deflection (m) and body velocity (m/s).
+    fn c(&self) -> DMatrix<f64> {
+        DMatrix::from_row_slice(2, 4, &[-1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0])
+    }
+    /// Deflection `x1`, rate `x2 - x4`.
+    fn deflection_rows(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        (DMatrix::from_row_slice(1, 4, &[1.0, 0.0, 0.0, 0.0]), DMatrix::from_row_slice(1, 4, &[0.0, 1.0, 0.0, -1.0]))
+    }
+    /// [`QuarterCar4`]'s `x0` on a flat road.
+    fn x0(&self) -> Vec<f64> {
+        Self::from_absolute(&[0.015, 0.1, 0.0, 0.0], 0.0).to_vec()
+    }
+    /// The road velocity lengthens the tyre: `E = [0 0 -1 0]'` (velocity).
+    fn road_input(&self) -> Option<RoadInput> {
+        Some(RoadInput::Velocity(DMatrix::from_column_slice(4, 1, &[0.0, 0.0, -1.0, 0.0])))
+    }
+    /// `-lambda_t (x_w - r)`.
+    fn tyre_load(&self) -> Option<(DMatrix<f64>, f64)> {
+        Some((DMatrix::from_row_slice(1, 4, &[0.0, 0.0, -self.params.tyre_stiffness, 0.0]), 0.0))
     }
 }
 

@@ -2,7 +2,7 @@
 //! on-line controller of a table (the exact code a firmware runs).
 
 use crate::laws::{Action, ControlLaw, Sensors};
-use crate::{check, DesignError, Model, Result};
+use crate::{check, DesignError, Model, Result, RoadInput};
 use nalgebra::{DMatrix, DVector};
 use suspctl_core::Mode;
 
@@ -71,7 +71,7 @@ struct Plant<'r> {
 /// and how it enters the model: `E`, and the active model over one road
 /// step (`G_s`, `H_s` and the road's inputs `(G_0, G_1)`, see [`road_inputs`]).
 struct Road<'r> {
-    e: DMatrix<f64>,
+    e: RoadInput,
     sub: usize,
     dt: f64,
     active: (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>),
@@ -79,18 +79,24 @@ struct Road<'r> {
 }
 
 /// The inputs of a road linear between samples (`r_i` to `r_{i+1}`) to
-/// `x' = A x + E r` over a step `dt`:
+/// `x' = A x + E w` over a step `dt`:
 /// `x_{i+1} = e^{A dt} x_i + G_0 r_i + G_1 (r_{i+1} - r_i)`, from one exponential of
-/// `[A dt, E dt, 0; 0, 0, 1; 0, 0, 0]` (its blocks (1,2) and (1,3)).
-fn road_inputs(a: &DMatrix<f64>, e: &DMatrix<f64>, dt: f64) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
+/// `[A dt, E dt, 0; 0, 0, 1; 0, 0, 0]` (its blocks (1,2) and (1,3)). A
+/// velocity input `w = r'` is `(r_{i+1} - r_i) / dt` over the step: `G_0 = 0`
+/// and `G_1` the step response, block (1,2), over `dt`.
+fn road_inputs(a: &DMatrix<f64>, e: &RoadInput, dt: f64) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
     let n = a.nrows();
     let mut m = DMatrix::zeros(n + 2, n + 2);
     m.view_mut((0, 0), (n, n)).copy_from(&(a * dt));
-    m.view_mut((0, n), (n, 1)).copy_from(&(e * dt));
+    m.view_mut((0, n), (n, 1)).copy_from(&(e.e() * dt));
     m[(n, n + 1)] = 1.0;
     let x = m.exp();
     check::finite("exp of the road-input matrix (A*dt too large)", &x)?;
-    Ok((x.view((0, n), (n, 1)).into_owned(), x.view((0, n + 1), (n, 1)).into_owned()))
+    let (step, ramp) = (x.view((0, n), (n, 1)).into_owned(), x.view((0, n + 1), (n, 1)).into_owned());
+    Ok(match e {
+        RoadInput::Displacement(_) => (step, ramp),
+        RoadInput::Velocity(_) => (DMatrix::zeros(n, 1), step / dt),
+    })
 }
 
 impl<'r> Plant<'r> {
@@ -118,11 +124,6 @@ impl<'r> Plant<'r> {
         let (g_s, h_s) = crate::control::c2d(&model.a(), &model.b(), dt)?;
         let (g0, g1) = road_inputs(&model.a(), &e, dt)?;
         Ok(Self { g, h, road: Some(Road { e, sub, dt, active: (g_s, h_s, g0, g1), r }) })
-    }
-
-    /// Road displacement at the start of period `k`, m (0 without a road).
-    fn road_at(&self, k: usize) -> f64 {
-        self.road.as_ref().map_or(0.0, |rd| rd.r[k * rd.sub])
     }
 }
 
@@ -180,7 +181,12 @@ fn advance(model: &dyn Model, plant: &Plant<'_>, k: usize, x: &DVector<f64>, mod
 fn body_acceleration(model: &dyn Model, c: &DMatrix<f64>, plant: &Plant<'_>, k: usize, x: &DVector<f64>, force: f64) -> f64 {
     let mut dx = model.a() * x + model.b() * force;
     if let Some(rd) = &plant.road {
-        dx += &rd.e * plant.road_at(k);
+        let i = k * rd.sub;
+        let w = match rd.e {
+            RoadInput::Displacement(_) => rd.r[i],
+            RoadInput::Velocity(_) => (rd.r[i + 1] - rd.r[i]) / rd.dt,
+        };
+        dx += rd.e.e() * w;
     }
     (c.row(1) * dx)[0]
 }

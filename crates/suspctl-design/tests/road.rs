@@ -5,7 +5,7 @@ use std::cell::RefCell;
 use suspctl_core::Mode;
 use suspctl_design::laws::{Action, ClippedLqr, ControlLaw, Demand, Passive, Semiactive, SemiactiveKind, Sensors};
 use suspctl_design::sim::simulate;
-use suspctl_design::{DesignError, Model, QuarterCar2, QuarterCar4, Result};
+use suspctl_design::{DesignError, Model, QuarterCar2, QuarterCar4, QuarterCar4Ride, Result};
 
 #[test]
 fn a_flat_road_changes_no_bit() {
@@ -148,5 +148,55 @@ fn a_sensor_law_differentiates_the_deflection_sensor() {
     match sky2.demand_sensed(&[0.0; 2], &s2).unwrap().action {
         Action::Coefficient(f) => assert!((f - 1500.0).abs() < 1e-9, "{f}"),
         other => panic!("{other:?}"),
+    }
+}
+
+/// Body acceleration (m/s^2), dynamic tyre load (N) and travel (m) per sample
+/// of a run, from the model's own rows (the road read at the sample starts).
+fn ride_outputs(model: &dyn Model, tr: &suspctl_design::sim::Trajectory, road: &[f64]) -> Vec<[f64; 3]> {
+    let sub = (road.len() - 1) / tr.u_applied.len();
+    let (l, g) = model.tyre_load().unwrap();
+    let (cd, _) = model.deflection_rows();
+    let dot = |row: &nalgebra::DMatrix<f64>, x: &[f64]| row.iter().zip(x).map(|(a, b)| a * b).sum::<f64>();
+    tr.u_applied.iter().enumerate().map(|(k, u)| [u / model.params().body_mass, dot(&l, &tr.x[k]) + g * road[k * sub], dot(&cd, &tr.x[k])]).collect()
+}
+
+#[test]
+fn ride_coordinates_are_the_same_physics_on_any_road() {
+    // The ride model's state is a fixed map of the absolute one and the road, so on
+    // one road both give the same acceleration, tyre load and travel, and the map holds.
+    let (abs, ride) = (QuarterCar4::default(), QuarterCar4Ride::default());
+    let mut rng = suspctl_design::Rng::new(26);
+    let sky = (Semiactive::new(&abs, SemiactiveKind::Skyhook { c_sky: 2500.0 }).unwrap(), Semiactive::new(&ride, SemiactiveKind::Skyhook { c_sky: 2500.0 }).unwrap());
+    let add = (Semiactive::new(&abs, SemiactiveKind::Add).unwrap(), Semiactive::new(&ride, SemiactiveKind::Add).unwrap());
+    let passive = Passive::new(1500.0).unwrap();
+    for per_period in [1, 4] {
+        // A rough random road: a random walk of 5 mm steps per sample plus a 40 mm bump.
+        let mut r = 0.0;
+        let road: Vec<f64> = (0..=400 * per_period)
+            .map(|i| {
+                r += 0.005 * rng.normal() / (per_period as f64).sqrt();
+                r + if (100 * per_period..120 * per_period).contains(&i) { 0.04 } else { 0.0 }
+            })
+            .collect();
+        let x0 = [0.01, -0.02, 0.3, -0.1];
+        let z0 = QuarterCar4Ride::from_absolute(&x0, road[0]);
+        let cases: [(&dyn ControlLaw, &dyn ControlLaw, Mode); 4] =
+            [(&passive, &passive, Mode::Semiactive), (&sky.0, &sky.1, Mode::Semiactive), (&sky.0, &sky.1, Mode::SemiactiveForceHeld), (&add.0, &add.1, Mode::Semiactive)];
+        for (la, lr, mode) in cases {
+            let ta = simulate(&abs, la, &x0, 400, mode, Some(&road)).unwrap();
+            let tz = simulate(&ride, lr, &z0, 400, mode, Some(&road)).unwrap();
+            for k in 0..=400 {
+                let want = QuarterCar4Ride::from_absolute(&ta.x[k].clone().try_into().unwrap(), road[k * per_period]);
+                for (z, w) in tz.x[k].iter().zip(want) {
+                    assert!((z - w).abs() <= 1e-9 * (1.0 + w.abs()), "{mode:?} k {k}: {:?} vs {want:?}", tz.x[k]);
+                }
+            }
+            for (a, z) in ride_outputs(&abs, &ta, &road).iter().zip(ride_outputs(&ride, &tz, &road)) {
+                for (p, q) in a.iter().zip(z) {
+                    assert!((p - q).abs() <= 1e-9 * (1.0 + p.abs()), "{mode:?}: {a:?} vs {z:?}");
+                }
+            }
+        }
     }
 }

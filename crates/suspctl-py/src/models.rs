@@ -93,10 +93,25 @@ macro_rules! model_class {
             fn c<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
                 to_numpy(py, &self.inner.c())
             }
-            /// Road input matrix ``E`` (n x 1; ``x' = A x + B u + E r``, r in m), or None.
+            /// Road input matrix ``E`` (n x 1; ``x' = A x + B u + E w``, ``w`` the
+            /// road displacement in m or its velocity in m/s, see ``road_enters``), or None.
             #[getter(E)]
             fn e<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray2<f64>>> {
-                self.inner.road_input().map(|e| to_numpy(py, &e))
+                self.inner.road_input().map(|e| to_numpy(py, e.e()))
+            }
+            /// What ``E`` multiplies: ``"displacement"`` (m), ``"velocity"`` (m/s), or None without a road.
+            #[getter]
+            fn road_enters(&self) -> Option<&'static str> {
+                self.inner.road_input().map(|e| match e {
+                    design::RoadInput::Displacement(_) => "displacement",
+                    design::RoadInput::Velocity(_) => "velocity",
+                })
+            }
+            /// Dynamic tyre load ``l x + g r`` (N, r the road displacement in m) as
+            /// ``(l, g)``: ``l`` (1 x n) and ``g`` (N/m); None without a tyre.
+            #[getter]
+            fn tyre_load<'py>(&self, py: Python<'py>) -> Option<(Bound<'py, PyArray2<f64>>, f64)> {
+                self.inner.tyre_load().map(|(l, g)| (to_numpy(py, &l), g))
             }
             /// Rows ``(c_d, c_v)`` (1 x n each): deflection (m) and its rate (m/s).
             #[getter]
@@ -170,6 +185,20 @@ Examples
 --------
 >>> suspctl.QuarterCar4().x0
 [0.015, 0.1, 0.0, 0.0]
+"#), {});
+model_class!(PyQuarterCar4Ride, design::QuarterCar4Ride, "QuarterCar4Ride", concat!(r#"The 4th-order quarter car in ride coordinates, state ``[x_s - x_w, v_s, x_w - r, v_w]`` (m, m/s, m, m/s).
+
+Suspension deflection, body velocity, tyre deflection and wheel velocity,
+driven by the road velocity (``road_enters == "velocity"``): the same physics
+and measurements ``y`` as ``QuarterCar4`` with the same parameters, so a
+law designed on it rides on the road's low frequencies instead of fighting
+them. ``simulate`` takes the road as displacement samples, as for
+``QuarterCar4``.
+"#, model_parameters_doc!(), r#"
+Examples
+--------
+>>> [round(v, 3) for v in suspctl.QuarterCar4Ride().x0]
+[0.085, 0.0, 0.015, 0.0]
 "#), {});
 model_class!(PyQuarterCar2, design::QuarterCar2, "QuarterCar2", concat!(r#"2nd-order model (paper §5.2): the body on a rigid wheel, state ``[x_s, v_s]`` (m, m/s).
 
@@ -335,15 +364,18 @@ pub type ModelArc = Arc<dyn Model + Send + Sync>;
 /// A law argument as a Rust trait object.
 pub type LawBox = Box<dyn ControlLaw + Send + Sync>;
 
-/// Extracts `model` (QuarterCar4 or QuarterCar2).
+/// Extracts `model` (QuarterCar4, QuarterCar4Ride or QuarterCar2).
 pub fn extract_model(obj: &Bound<'_, PyAny>) -> PyResult<ModelArc> {
     if let Ok(m) = obj.cast::<PyQuarterCar4>() {
+        return Ok(Arc::new(m.get().inner));
+    }
+    if let Ok(m) = obj.cast::<PyQuarterCar4Ride>() {
         return Ok(Arc::new(m.get().inner));
     }
     if let Ok(m) = obj.cast::<PyQuarterCar2>() {
         return Ok(Arc::new(m.get().inner));
     }
-    Err(PyTypeError::new_err("model must be a suspctl.QuarterCar4 or suspctl.QuarterCar2"))
+    Err(PyTypeError::new_err("model must be a suspctl.QuarterCar4, QuarterCar4Ride or QuarterCar2"))
 }
 
 /// Extracts `law` (any of the law classes).
@@ -372,6 +404,7 @@ pub fn extract_law(obj: &Bound<'_, PyAny>) -> PyResult<LawBox> {
 /// Registers the classes on the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyQuarterCar4>()?;
+    m.add_class::<PyQuarterCar4Ride>()?;
     m.add_class::<PyQuarterCar2>()?;
     m.add_class::<PyPassive>()?;
     m.add_class::<PyClippedLqr>()?;
