@@ -25,6 +25,7 @@ from ._suspctl import (
     QuarterCar4,
     QuarterCar4Ride,
     SemiactiveLaw,
+    RideController,
     TableController,
     c2d,
     ctrb,
@@ -39,7 +40,7 @@ from ._suspctl import (
     obsv,
     place,
 )
-from ._design import design_dvsc, design_ogs, search_r1
+from ._design import design_dvsc, design_ogs, design_ride, search_r1
 from ._empc import design_empc, design_itoc, progress_bar, solve_mpqp
 from ._sim import MODES, Simulation, simulate
 from ._tables import load_table, simulate_table
@@ -75,6 +76,7 @@ __all__ = [
     "QuarterCar4Ride",
     "SemiactiveLaw",
     "Simulation",
+    "RideController",
     "TableController",
     "bump",
     "c2d",
@@ -86,6 +88,7 @@ __all__ = [
     "design_empc",
     "design_itoc",
     "design_ogs",
+    "design_ride",
     "dlqr",
     "dlyap",
     "frequency_response",

@@ -151,3 +151,72 @@ def search_r1(model: Model, cover: npt.ArrayLike, time: str = "continuous", max_
         (None when found, else why not). Pass ``R1`` to ``design_dvsc``.
     """
     return _suspctl.search_r1(model, cover, time, max_rounds)
+
+
+#: The ride designs ``design_ride`` makes today.
+RIDE_METHODS = ("clipped_lqr",)
+
+
+def design_ride(
+    car: Model,
+    method: str,
+    *,
+    road_holding: Optional[float] = None,
+    travel: Optional[float] = None,
+    force: Optional[float] = None,
+    road_class: Optional[str] = None,
+    speed: Optional[float] = None,
+    measurement_std: Optional[Tuple[float, float]] = None,
+    force_std: Optional[float] = None,
+) -> "_suspctl.RideController":
+    """Design a controller for the road, in ride coordinates (``QuarterCar4Ride``).
+
+    The cost per second is ``a_s^2 + road_holding F_t^2 + travel d^2 +
+    force u^2`` (body acceleration m/s^2, dynamic tyre load N, suspension
+    travel m, force N), sampled exactly at the car's period (Van Loan), so
+    the discrete cost has a state-force cross term. The observer is the
+    steady-state Kalman filter of the ride model on the car's sensors
+    (deflection and body velocity) with the road velocity of an ISO 8608
+    road of ``road_class`` at ``speed`` as process noise.
+
+    Parameters
+    ----------
+    car : QuarterCar4 or QuarterCar4Ride
+        The car (its parameters; the design is in ride coordinates).
+    method : {"clipped_lqr"}
+        ``"clipped_lqr"``: LQR of the ride cost, saturated, realised by the
+        damper rule (Tseng & Hrovat). OGS, dVSC and explicit MPC for the
+        road are not built yet.
+    road_holding : float, optional
+        Weight of the dynamic tyre load, per N^2 (default 1e-5).
+    travel : float, optional
+        Weight of the suspension travel, per m^2 (default 100).
+    force : float, optional
+        Weight of the force, per N^2 (default 0: the body acceleration
+        already weighs it by ``1 / M_s^2``).
+    road_class : str, optional
+        ISO 8608 class ``"A"`` to ``"H"`` the observer expects (default ``"C"``).
+    speed : float, optional
+        Speed, m/s (default 20).
+    measurement_std : (float, float), optional
+        Noise std of the deflection (m) and body velocity (m/s) sensors
+        (default ``(1e-4, 1e-3)``).
+    force_std : float, optional
+        Std of the force error the observer cannot know (the damper's), N,
+        as process noise through ``H`` (default 100).
+
+    Returns
+    -------
+    RideController
+        ``K``, ``L``, ``report``, ``evaluate``, ``law`` (for ``simulate`` on
+        ``QuarterCar4Ride``), ``to_bytes`` and ``export_rust`` (a table that
+        reads only ``y`` and so runs on ``QuarterCar4``).
+
+    Examples
+    --------
+    >>> ride = suspctl.design_ride(suspctl.QuarterCar4(), "clipped_lqr", road_holding=1e-5)
+    >>> table = suspctl.load_table(ride.to_bytes("f64"))
+    """
+    if method not in RIDE_METHODS:
+        raise _suspctl.InvalidInputError(f"method must be one of {list(RIDE_METHODS)} (OGS, dVSC and eMPC for the road are not built yet), got {method!r}")
+    return _suspctl.design_ride_lqr(car, road_holding, travel, force, road_class, speed, measurement_std, force_std)

@@ -18,7 +18,7 @@ from . import _suspctl
 from ._sim import Model, Simulation, road_per_period, simulate
 
 #: ISO 8608 class means of the displacement PSD at n0 = 0.1 cycles/m, m^3.
-ISO8608_CLASSES: Dict[str, float] = {c: 16e-6 * 4.0**i for i, c in enumerate("ABCDEFGH")}
+ISO8608_CLASSES: Dict[str, float] = {c: _suspctl.iso8608_gd(c) for c in "ABCDEFGH"}
 #: ISO 8608 reference spatial frequency, cycles/m.
 ISO8608_N0 = 0.1
 #: ISO 8608's spatial-frequency band, cycles/m.

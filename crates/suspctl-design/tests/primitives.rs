@@ -135,3 +135,35 @@ fn dlqr_errors() {
     // Q = 0 leaves the unstable mode 2 undetectable.
     assert!(matches!(dlqr(&a, &m(2, 1, &[1.0, 1.0]), &DMatrix::zeros(2, 2), &r), Err(DesignError::NotStabilisable(_))));
 }
+
+/// Composite Simpson's rule of `f` over `[0, t]` with `steps` (even) intervals.
+fn simpson(f: impl Fn(f64) -> DMatrix<f64>, t: f64, steps: usize) -> DMatrix<f64> {
+    let h = t / steps as f64;
+    let mut sum = f(0.0) + f(t);
+    for i in 1..steps {
+        sum += f(i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    sum * (h / 3.0)
+}
+
+#[test]
+fn sampled_cost_and_noise_are_the_integrals_they_state() {
+    // Against quadrature of e^{F t}' M_c e^{F t} and e^{A s} E q E' e^{A' s} on a fine grid.
+    use suspctl_design::control::{sampled_cost, sampled_noise};
+    use suspctl_design::{Model, QuarterCar4Ride};
+    let car = QuarterCar4Ride::default();
+    let (a, b, dt) = (car.a(), car.b(), car.params.sample_time);
+    let mut rng = suspctl_design::Rng::new(8);
+    let l = DMatrix::from_fn(5, 5, |_, _| rng.normal());
+    let m_c = &l * l.transpose();
+    let mut f = DMatrix::zeros(5, 5);
+    f.view_mut((0, 0), (4, 4)).copy_from(&a);
+    f.view_mut((0, 4), (4, 1)).copy_from(&b);
+    let want = simpson(|t| (&f * t).exp().transpose() * &m_c * (&f * t).exp(), dt, 2000);
+    let got = sampled_cost(&a, &b, &m_c, dt).unwrap();
+    assert!((&got - &want).norm() <= 1e-8 * want.norm(), "{got} vs {want}");
+    let e = DMatrix::from_column_slice(4, 1, &[0.0, 0.0, -1.0, 0.0]);
+    let want = simpson(|s| (&a * s).exp() * &e * e.transpose() * 0.3 * (&a * s).exp().transpose(), dt, 2000);
+    let got = sampled_noise(&a, &e, 0.3, dt).unwrap();
+    assert!((&got - &want).norm() <= 1e-8 * want.norm(), "{got} vs {want}");
+}

@@ -6,6 +6,7 @@ mod controllers;
 mod empc;
 mod errors;
 mod models;
+mod ride;
 mod tables;
 
 use convert::{complex_to_numpy, matrix, rows_to_numpy, to_numpy, vector};
@@ -66,6 +67,9 @@ fn c2d_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, B: &Bound<'py, PyAny>, dt
 ///     State weight, symmetric positive semidefinite.
 /// R : (m, m) array_like or float
 ///     Input weight, symmetric positive definite.
+/// N : (n, m) array_like, optional
+///     State-input cross weight: cost ``sum x' Q x + 2 x' N u + u' R u``
+///     with ``[Q N; N' R]`` positive semidefinite (python-control's ``N``).
 ///
 /// Returns
 /// -------
@@ -88,16 +92,23 @@ fn c2d_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, B: &Bound<'py, PyAny>, dt
 /// 3.645751
 #[pyfunction]
 #[allow(non_snake_case)]
-#[pyo3(name = "dlqr")]
+#[pyo3(name = "dlqr", signature = (G, H, Q, R, N=None))]
 fn dlqr_py<'py>(
     py: Python<'py>,
     G: &Bound<'py, PyAny>,
     H: &Bound<'py, PyAny>,
     Q: &Bound<'py, PyAny>,
     R: &Bound<'py, PyAny>,
+    N: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(Mat<'py>, Mat<'py>, Bound<'py, PyArray1<C64>>)> {
     let (g, h, q, r) = (matrix("G", G)?, matrix("H", H)?, matrix("Q", Q)?, matrix("R", R)?);
-    let lqr = py.detach(|| control::dlqr(&g, &h, &q, &r)).map_err(py_err)?;
+    let n = N.map(|n| matrix("N", n)).transpose()?;
+    let lqr = py
+        .detach(|| match &n {
+            Some(n) => control::dlqr_cross(&g, &h, &q, &r, n),
+            None => control::dlqr(&g, &h, &q, &r),
+        })
+        .map_err(py_err)?;
     Ok((to_numpy(py, &lqr.k), to_numpy(py, &lqr.s), complex_to_numpy(py, &lqr.e)))
 }
 
@@ -401,6 +412,7 @@ fn _suspctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(controllers::search_r1, m)?)?;
     models::register(m)?;
     tables::register(m)?;
+    ride::register(m)?;
     empc::register(m)?;
     Ok(())
 }

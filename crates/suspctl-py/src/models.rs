@@ -333,7 +333,7 @@ impl PySemiactive {
 #[pyclass(name = "ClippedLqr", module = "suspctl", frozen)]
 #[derive(Clone)]
 pub struct PyClippedLqr {
-    inner: design::laws::ClippedLqr,
+    pub inner: design::laws::ClippedLqr,
 }
 
 #[pymethods]

@@ -13,10 +13,10 @@ mod place;
 mod riccati;
 mod structure;
 
-pub use discretise::c2d;
+pub use discretise::{c2d, sampled_cost, sampled_noise};
 pub use kalman::kalman_gain;
 pub use linalg::{eigenvalues, spectral_radius, Domain, C64};
 pub use lyapunov::{dlyap, lyap};
 pub use place::place;
-pub use riccati::{dare, dlqr, riccati_residual, Lqr};
+pub use riccati::{dare, dlqr, dlqr_cross, riccati_residual, Lqr};
 pub use structure::{ctrb, is_controllable, is_observable, is_stabilisable, obsv, uncontrollable_mode};

@@ -108,3 +108,31 @@ pub fn dlqr(g: &DMatrix<f64>, h: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
     let e = eigenvalues(&(g - h * &k))?;
     Ok(Lqr { k, s, e })
 }
+
+/// Discrete LQR with a state-input cross weight `N` (n x m): cost
+/// `sum x' Q x + 2 x' N u + u' R u` (python-control's `dlqr(A, B, Q, R, N)`),
+/// `[Q N; N' R] >= 0`. Solved as the plain problem of `G - H R^-1 N'` and
+/// `Q - N R^-1 N'` (the input shifted by `R^-1 N' x`); the gain is
+/// `K = (R + H' S H)^-1 (H' S G + N')`, `u = -K x`.
+pub fn dlqr_cross(g: &DMatrix<f64>, h: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>, n: &DMatrix<f64>) -> Result<Lqr> {
+    let rows = check::square("G", g)?;
+    let m = check::rows("H", h, rows, "rows like G")?;
+    check::shape("N", n, rows, m, "n x m (rows like G, a column per input)")?;
+    check::shape("R", r, m, m, "one row and column per input")?;
+    check::finite("N", n)?;
+    let chol = r.clone().cholesky().ok_or(DesignError::Invalid { name: "R", reason: "must be positive definite".into() })?;
+    let rinv_nt = chol.solve(&n.transpose());
+    let q_shift = symmetrise(&(q - n * &rinv_nt));
+    if q_shift.symmetric_eigenvalues().min() < -1e-12 * q.norm().max(f64::MIN_POSITIVE) {
+        return Err(DesignError::Invalid { name: "N", reason: "[Q N; N' R] must be positive semidefinite (Q - N R^-1 N' is not)".into() });
+    }
+    let g_shift = g - h * &rinv_nt;
+    let s = dare(&g_shift, h, &q_shift, r).map_err(|e| e.renamed("A", "G - H R^-1 N'").renamed("B", "H").renamed("Q", "Q - N R^-1 N'"))?;
+    let hts = h.transpose() * &s;
+    let k = (r + &hts * h)
+        .cholesky()
+        .map(|c| c.solve(&(hts * g + n.transpose())))
+        .ok_or(DesignError::Singular("R + H' S H is not positive definite".into()))?;
+    let e = eigenvalues(&(g - h * &k))?;
+    Ok(Lqr { k, s, e })
+}

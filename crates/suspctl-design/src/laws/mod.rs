@@ -2,7 +2,8 @@
 //! trait, a passive damper, clipped LQR, the semiactive laws in cars today
 //! ([`Semiactive`]: skyhook, groundhook, hybrid, ADD, mixed SH-ADD), and
 //! the paper's switching laws: OGS (§2), dVSC with its automatic `R_1`
-//! search (§3) and explicit MPC (§4, [`empc`]).
+//! search (§3) and explicit MPC (§4, [`empc`]); designs for the road
+//! ([`ride`]: the ride cost in ride coordinates and the road's observer).
 //!
 //! Region rule (the same in `suspctl_core`, the simulator and Python):
 //! regions are numbered from 1, and [`OUTSIDE`] (0) means no region chose
@@ -12,6 +13,7 @@ mod basic;
 mod dvsc;
 pub mod empc;
 mod ogs;
+pub mod ride;
 mod semiactive;
 
 pub use basic::{ClippedLqr, Passive};

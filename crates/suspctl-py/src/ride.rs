@@ -1,0 +1,155 @@
+//! Python class for designs for the road (`suspctl_design::laws::ride`): conversion only.
+
+use crate::convert::{to_numpy, vector};
+use crate::errors::py_err;
+use crate::models::PyClippedLqr;
+use numpy::PyArray2;
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict};
+use suspctl_design::export::Float;
+use suspctl_design::laws::ride::{RideLqr, RideOptions, RideWeights};
+use suspctl_design::laws::ControlLaw;
+use suspctl_design::{Params, QuarterCar4Ride};
+
+/// A clipped LQR designed for the road, made by ``suspctl.design_ride``.
+///
+/// ``K`` acts on the ride state ``[x_s - x_w, v_s, x_w - r, v_w]``
+/// (``QuarterCar4Ride``); ``L`` is the road's Kalman observer; the table
+/// (``to_bytes``) reads only ``y`` and runs on ``QuarterCar4``.
+#[pyclass(name = "RideController", module = "suspctl", frozen)]
+pub struct PyRide {
+    inner: RideLqr,
+}
+
+#[pymethods]
+impl PyRide {
+    /// Gain row ``K`` (1 x 4), ``u = -K x`` in ride coordinates, N per state unit.
+    #[getter(K)]
+    fn k<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        to_numpy(py, self.inner.k())
+    }
+    /// Observer gain ``L`` (4 x 2), filter form.
+    #[getter(L)]
+    fn l<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        to_numpy(py, self.inner.observer())
+    }
+    /// The ride model it was designed on.
+    #[getter]
+    fn model(&self) -> crate::models::PyQuarterCar4Ride {
+        crate::models::PyQuarterCar4Ride { inner: *self.inner.model() }
+    }
+    /// The state-feedback law on the ride state (for ``simulate`` on ``QuarterCar4Ride``).
+    #[getter]
+    fn law(&self) -> PyResult<PyClippedLqr> {
+        Ok(PyClippedLqr { inner: self.inner.law().map_err(py_err)? })
+    }
+    /// ``(u, region)`` at ride state ``x``: ``-K x`` in N (unsaturated) and region 0.
+    fn evaluate(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, usize)> {
+        let d = self.inner.law().map_err(py_err)?.demand(&vector("x", x)?).map_err(py_err)?;
+        match d.action {
+            suspctl_design::laws::Action::Force(u) => Ok((u, d.region)),
+            suspctl_design::laws::Action::Coefficient(_) => unreachable!("a clipped LQR asks for a force"),
+        }
+    }
+    /// The table blob (one region holding ``K``, and ``L``).
+    #[pyo3(signature = (dtype="f64", mode=None))]
+    fn to_bytes<'py>(&self, py: Python<'py>, dtype: &str, mode: Option<&str>) -> PyResult<Bound<'py, PyBytes>> {
+        let blob = self.inner.table(crate::mode(mode)?, Float::from_name(dtype).map_err(py_err)?).map_err(py_err)?;
+        Ok(PyBytes::new(py, &blob))
+    }
+    /// Writes the table as Rust source for a firmware to ``include!``.
+    #[pyo3(signature = (path, name="controller", dtype="f32", mode=None))]
+    fn export_rust(&self, path: std::path::PathBuf, name: &str, dtype: &str, mode: Option<&str>) -> PyResult<std::path::PathBuf> {
+        let blob = self.inner.table(crate::mode(mode)?, Float::from_name(dtype).map_err(py_err)?).map_err(py_err)?;
+        crate::tables::write_source(&path, &blob, name, dtype)?;
+        Ok(path)
+    }
+    /// The design: method, weights, road (and ``road_velocity_intensity``, the two-sided
+    /// PSD of its velocity, m^2/s), sensors, the sampled cost ``Q``, ``N``, ``R``,
+    /// the observer's noise ``W`` (n x n) and ``V`` (2 x 2), and the closed-loop eigenvalue moduli.
+    #[getter]
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let o = self.inner.options();
+        d.set_item("method", "clipped_lqr")?;
+        d.set_item("road_holding", o.weights.road_holding)?;
+        d.set_item("travel", o.weights.travel)?;
+        d.set_item("force", o.weights.force)?;
+        d.set_item("road_class", o.road_class.to_string())?;
+        d.set_item("speed", o.speed)?;
+        let gd = suspctl_design::laws::ride::iso8608_gd(o.road_class).map_err(py_err)?;
+        d.set_item("road_velocity_intensity", suspctl_design::laws::ride::road_velocity_intensity(gd, o.speed).map_err(py_err)?)?;
+        d.set_item("sensors", ["deflection", "body_velocity"])?;
+        let (q, n, r) = self.inner.cost();
+        d.set_item("Q", to_numpy(py, q))?;
+        d.set_item("N", to_numpy(py, n))?;
+        d.set_item("R", r[(0, 0)])?;
+        let (w, v) = self.inner.noise();
+        d.set_item("W", to_numpy(py, w))?;
+        d.set_item("V", to_numpy(py, v))?;
+        d.set_item("closed_loop_moduli", self.inner.lqr().e.iter().map(|e| e.norm()).collect::<Vec<_>>())?;
+        Ok(d)
+    }
+    fn __repr__(&self) -> String {
+        let w = self.inner.options().weights;
+        format!("RideController(clipped_lqr, road_holding={}, travel={})", w.road_holding, w.travel)
+    }
+}
+
+/// Native design of a ride clipped LQR on the parameters of `car`; `None`
+/// takes `RideOptions::default()`'s value (the design crate holds the defaults).
+#[pyfunction]
+#[pyo3(signature = (car, road_holding, travel, force, road_class, speed, measurement_std, force_std))]
+#[allow(clippy::too_many_arguments)]
+fn design_ride_lqr(
+    py: Python<'_>,
+    car: &Bound<'_, PyAny>,
+    road_holding: Option<f64>,
+    travel: Option<f64>,
+    force: Option<f64>,
+    road_class: Option<&str>,
+    speed: Option<f64>,
+    measurement_std: Option<[f64; 2]>,
+    force_std: Option<f64>,
+) -> PyResult<PyRide> {
+    let model = QuarterCar4Ride::new(extract_params(car)?).map_err(py_err)?;
+    let d = RideOptions::default();
+    let class = match road_class {
+        None => d.road_class,
+        Some(s) if s.chars().count() == 1 => s.chars().next().unwrap_or(d.road_class),
+        Some(s) => return Err(crate::errors::InvalidInputError::new_err(format!("road_class must be one letter A to H (ISO 8608), got {s:?}"))),
+    };
+    let weights = RideWeights {
+        road_holding: road_holding.unwrap_or(d.weights.road_holding),
+        travel: travel.unwrap_or(d.weights.travel),
+        force: force.unwrap_or(d.weights.force),
+    };
+    let options = RideOptions {
+        weights,
+        road_class: class,
+        speed: speed.unwrap_or(d.speed),
+        measurement_std: measurement_std.unwrap_or(d.measurement_std),
+        force_std: force_std.unwrap_or(d.force_std),
+    };
+    let inner = py.detach(|| RideLqr::design(&model, &options)).map_err(py_err)?;
+    Ok(PyRide { inner })
+}
+
+/// The params of any model class.
+fn extract_params(model: &Bound<'_, PyAny>) -> PyResult<Params> {
+    Ok(*crate::models::extract_model(model)?.params())
+}
+
+/// `G_d(n_0)` (m^3) of an ISO 8608 class.
+#[pyfunction]
+fn iso8608_gd(road_class: char) -> PyResult<f64> {
+    suspctl_design::laws::ride::iso8608_gd(road_class).map_err(py_err)
+}
+
+/// Registers the class and functions.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyRide>()?;
+    m.add_function(wrap_pyfunction!(design_ride_lqr, m)?)?;
+    m.add_function(wrap_pyfunction!(iso8608_gd, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,132 @@
+"""Designs for the road: dlqr with a cross weight and the ride observer against
+python-control, the sampled ride cost against a fine-grid integral of the
+absolute model, and the ride clipped LQR against the passive front."""
+
+import control
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+import suspctl
+from reference import agree, dare_errors
+from systems import cases, system
+
+CAR = suspctl.QuarterCar4()
+P = CAR.params
+
+
+def cross_weights(n, seed):
+    """A random [Q N; N' R] >= 0 with R > 0."""
+    rng = np.random.default_rng(seed)
+    L = rng.standard_normal((n + 1, n + 1))
+    M = L @ L.T + 0.1 * np.eye(n + 1)
+    return M[:n, :n], M[:n, n:], M[n:, n:]
+
+
+@pytest.mark.parametrize("seed,n,kind", cases(24))
+def test_dlqr_with_a_cross_weight_matches_python_control(seed, n, kind):
+    A, B, _ = system(seed, n, kind)
+    G, H = suspctl.c2d(A, B, 0.05)
+    Q, N, R = cross_weights(n, seed)
+    K, S, E = suspctl.dlqr(G, H, Q, R, N=N)
+    Kc, Sc, _ = control.dlqr(G, H, Q, R, N)
+    # The cross-weight problem is the plain one of G - H R^-1 N' and Q - N R^-1 N'.
+    Gs, Qs = G - H @ np.linalg.solve(R, N.T), Q - N @ np.linalg.solve(R, N.T)
+    eS, _ = dare_errors(Gs, H, Qs, R, Sc)
+    assert agree(S, Sc, eS) and agree(K, Kc, np.linalg.norm(Kc) * eS / np.linalg.norm(Sc))
+    assert np.allclose(np.sort_complex(E), np.sort_complex(np.linalg.eigvals(G - H @ K)), atol=1e-12)
+
+
+def test_dlqr_cross_weight_must_keep_the_cost_convex():
+    with pytest.raises(suspctl.InvalidInputError, match="N"):
+        suspctl.dlqr(np.eye(2), [[0.0], [1.0]], np.eye(2), 1.0, N=[[5.0], [0.0]])
+    with pytest.raises(suspctl.DimensionError, match="N"):
+        suspctl.dlqr(np.eye(2), [[0.0], [1.0]], np.eye(2), 1.0, N=[[0.0, 0.0]])
+
+
+def test_ride_cost_is_the_integral_of_the_absolute_cars_outputs():
+    # Over one period with the force held and the road at rest, the sampled cost
+    # z' Q z + 2 z' N u + R u^2 must be the integral of a_s^2 + rh F_t^2 + tr d^2,
+    # here integrated on a fine grid from the absolute model (its own coordinates).
+    rh, tr = 2e-5, 300.0
+    d = suspctl.design_ride(CAR, "clipped_lqr", road_holding=rh, travel=tr)
+    Q, N, R = d.report["Q"], d.report["N"], d.report["R"]
+    rng = np.random.default_rng(4)
+    A, B = np.asarray(CAR.A), np.asarray(CAR.B)[:, 0]
+    E = np.asarray(CAR.E)[:, 0]
+    T = P["sample_time"]
+    for _ in range(5):
+        x0, r0, u = rng.normal(size=4) * [0.01, 0.01, 0.3, 0.3], rng.normal() * 0.02, rng.normal() * 800
+        z = np.array([x0[1] - x0[0], x0[3], x0[0] - r0, x0[2]])
+        t = np.linspace(0, T, 4001)
+        # x' = A x + B u + E r0 from x0, exactly: the augmented exponential per grid point.
+        M = np.zeros((6, 6))
+        M[:4, :4], M[:4, 4], M[:4, 5] = A, B, E
+        xs = np.array([(sla.expm(M * ti) @ np.r_[x0, u, r0])[:4] for ti in t])
+        cost = (u / P["body_mass"]) ** 2 + rh * (P["tyre_stiffness"] * (r0 - xs[:, 0])) ** 2 + tr * (xs[:, 1] - xs[:, 0]) ** 2
+        integral = np.trapezoid(cost, t)
+        sampled = z @ Q @ z + 2 * u * (z @ N[:, 0]) + R * u * u
+        assert sampled == pytest.approx(integral, rel=1e-8)
+
+
+def test_ride_observer_is_python_controls_kalman_filter():
+    d = suspctl.design_ride(CAR, "clipped_lqr")
+    G, _ = d.model.discretize()
+    C = np.asarray(d.model.C)
+    W, V = d.report["W"], d.report["V"]
+    Lc, _, _ = control.dlqe(G, np.eye(4), C, W, V)  # predictor form: A P C' (C P C' + V)^-1
+    assert np.allclose(G @ d.L, Lc, rtol=1e-8, atol=1e-8 * np.abs(Lc).max())
+    # W: the road's velocity (intensity q, checked against an ISO road below) integrated
+    # over a period on a fine grid, plus the 100 N force noise through H.
+    q = d.report["road_velocity_intensity"]
+    A, e = np.asarray(d.model.A), np.asarray(d.model.E)
+    _, H = d.model.discretize()
+    s = np.linspace(0, P["sample_time"], 2001)
+    road = np.trapezoid(np.array([sla.expm(A * si) @ e @ e.T @ sla.expm(A * si).T for si in s]), s, axis=0) * q
+    assert np.allclose(W, road + 100.0**2 * H @ H.T, rtol=1e-6, atol=1e-6 * np.abs(W).max())
+    assert np.allclose(V, np.diag([1e-4**2, 1e-3**2]))
+
+
+def test_the_observers_road_intensity_is_the_iso_roads_velocity():
+    # The velocity of an ISO 8608 road, white within its band: its variance is the
+    # one-sided PSD 2 q (q the intensity the observer takes) times the band in Hz.
+    v, dt = 20.0, 1e-3
+    r = suspctl.iso8608_road("C", v, 200.0, dt, seed=5)
+    q = suspctl.design_ride(CAR, "clipped_lqr").report["road_velocity_intensity"]
+    band = v * (suspctl.ride.ISO8608_BAND[1] - suspctl.ride.ISO8608_BAND[0])
+    assert np.var(np.diff(r) / dt) == pytest.approx(2 * q * band, rel=0.05)
+
+
+def passive_front(road, cs):
+    laws = {f"{c:g}": suspctl.Passive(c) for c in cs}
+    rows = suspctl.compare(CAR, laws, {"r": road}, per_period=10, as_frame=False)
+    return np.array([[r["rms_tyre_load"], r["weighted_rms_acceleration"]] for r in rows])
+
+
+def test_ride_lqr_rides_below_the_passive_front_within_the_damper():
+    road = suspctl.iso8608_road("C", 20.0, 30.0, P["sample_time"] / 10, seed=11)
+    front = passive_front(road, np.linspace(P["f_min"], P["f_max"], 12))
+    order = np.argsort(front[:, 0])
+    for rh in (3e-6, 1e-5):
+        d = suspctl.design_ride(CAR, "clipped_lqr", road_holding=rh)
+        table = suspctl.load_table(d.to_bytes("f64"))
+        sim = suspctl.simulate_table(CAR, table, np.zeros(4), (road.size - 1) // 10, road=road)
+        assert np.all((sim.f >= P["f_min"]) & (sim.f <= P["f_max"]))
+        m = suspctl.ride_metrics(sim)
+        # Comfort of the passive damper with the same tyre load, interpolated on its front.
+        passive = np.interp(m["rms_tyre_load"], front[order, 0], front[order, 1])
+        assert front[:, 0].min() < m["rms_tyre_load"] < front[:, 0].max()
+        assert m["weighted_rms_acceleration"] < 0.97 * passive, (rh, m["weighted_rms_acceleration"], passive)
+
+
+def test_design_ride_names_bad_input():
+    with pytest.raises(suspctl.InvalidInputError, match="method"):
+        suspctl.design_ride(CAR, "ogs")
+    with pytest.raises(suspctl.InvalidInputError, match="travel"):
+        suspctl.design_ride(CAR, "clipped_lqr", travel=0.0)
+    with pytest.raises(suspctl.InvalidInputError, match="road_holding"):
+        suspctl.design_ride(CAR, "clipped_lqr", road_holding=-1.0)
+    with pytest.raises(suspctl.InvalidInputError, match="road_class"):
+        suspctl.design_ride(CAR, "clipped_lqr", road_class="Z")
+    with pytest.raises(suspctl.InvalidInputError, match="speed"):
+        suspctl.design_ride(CAR, "clipped_lqr", speed=0.0)
