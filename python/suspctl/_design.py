@@ -190,7 +190,7 @@ def design_ride(
     road_holding : float, optional
         Weight of the dynamic tyre load, per N^2 (default 1e-5).
     travel : float, optional
-        Weight of the suspension travel, per m^2 (default 100).
+        Weight of the suspension travel, per m^2 (default 1000).
     force : float, optional
         Weight of the force, per N^2 (default 0: the body acceleration
         already weighs it by ``1 / M_s^2``).

@@ -12,7 +12,7 @@ from typing import Any, Dict
 
 import numpy as np
 
-from . import ClippedLqr, Passive, QuarterCar4, SemiactiveLaw, design_empc, load_table
+from . import ClippedLqr, Passive, QuarterCar4, SemiactiveLaw, design_empc, design_ride, load_table
 from ._report_empc import say, table, timed
 from .plots import plot_frequency_response, plot_ride
 from .ride import DEFAULT_SKIP, RELATIVE, bump, compare, iso8608_road, run
@@ -20,6 +20,8 @@ from .ride import DEFAULT_SKIP, RELATIVE, bump, compare, iso8608_road, run
 #: Road samples per controller period: 1 ms resolves the tyre's response to
 #: road content up to the grid's rate (the class C test: 0.04 % from the transfer functions).
 PER_PERIOD = 10
+#: Tyre-load weights (per N^2) of the ride clipped LQR rows.
+RIDE_ROAD_HOLDING = (1e-5, 1.5e-5)
 SPEED = 20.0
 #: The bump: 1 - cos, 50 mm high, 2 m long, at 10 m/s (0.2 s: firm, no lift-off with a passive damper).
 BUMP = dict(height=0.05, length=2.0, speed=10.0)
@@ -59,6 +61,9 @@ def ride_laws(car: Any, classical: Dict[str, Any], lqr: Any) -> Dict[str, Any]:
     }
     for name, law in (("OGS", classical["OGS"][0]), ("dVSC", classical["dVSC"][0]), ("eMPC N=5", empc)):
         laws[f"{name} table"] = load_table(law.to_bytes(dtype="f64"))
+    # Designed for the road (ride coordinates, the road's Kalman observer), at two tyre-load weights.
+    for rh in RIDE_ROAD_HOLDING:
+        laws[f"ride LQR rh={rh:g} table"] = load_table(design_ride(car, "clipped_lqr", road_holding=rh).to_bytes("f64"))
     return laws
 
 
@@ -80,7 +85,8 @@ def ride_report(out: Path, classical: Dict[str, Any], lqr: Any, plan: RidePlan) 
         f"QuarterCar4 from rest; the road {PER_PERIOD} samples per 0.01 s period, linear in between; metrics after the "
         f"first {DEFAULT_SKIP:g} s. The reference laws read y = [x1 - x2, x4] (the deflection differentiated over one "
         "sample) and a body accelerometer; clipped LQR reads the state; OGS, dVSC and eMPC are their f64 tables "
-        "(observer on y, which does not see the road). `_rel` is relative to the passive damper at 1500 N s/m on the same road.\n",
+        "(observer on y, which does not see the road); the ride LQR rows are `design_ride(car, \"clipped_lqr\", "
+        "road_holding=rh)` as f64 tables (ride coordinates, the road's Kalman observer on y). `_rel` is relative to the passive damper at 1500 N s/m on the same road.\n",
     ]
     for name in roads:
         lines.append(f"\n### {name}\n")

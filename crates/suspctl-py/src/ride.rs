@@ -46,10 +46,11 @@ impl PyRide {
     /// ``(u, region)`` at ride state ``x``: ``-K x`` in N (unsaturated) and region 0.
     fn evaluate(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, usize)> {
         let d = self.inner.law().map_err(py_err)?.demand(&vector("x", x)?).map_err(py_err)?;
-        match d.action {
-            suspctl_design::laws::Action::Force(u) => Ok((u, d.region)),
-            suspctl_design::laws::Action::Coefficient(_) => unreachable!("a clipped LQR asks for a force"),
-        }
+        // A clipped LQR always asks for a force; say so rather than panic if that changes.
+        let suspctl_design::laws::Action::Force(u) = d.action else {
+            return Err(pyo3::exceptions::PyRuntimeError::new_err("the ride law asked for a coefficient, not a force"));
+        };
+        Ok((u, d.region))
     }
     /// The table blob (one region holding ``K``, and ``L``).
     #[pyo3(signature = (dtype="f64", mode=None))]
