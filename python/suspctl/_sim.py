@@ -56,6 +56,12 @@ class Simulation:
     road : (N k + 1,) ndarray or None
         Road displacement under the tyre, m, k samples per period (the
         sample times are ``road[::k]``); None for a flat road.
+    x_fine : (N k + 1, n) ndarray or None
+        With a road: the states at every road sample (between controller
+        samples too), which ride metrics read; None without a road.
+    u_fine : (N k,) ndarray or None
+        With a road: the suspension force at the start of every road
+        sample, N (semiactive: spring plus damper at that instant).
     """
 
     t: np.ndarray
@@ -65,6 +71,8 @@ class Simulation:
     f: Optional[np.ndarray]
     region: np.ndarray
     mode: str
+    x_fine: Optional[np.ndarray] = None
+    u_fine: Optional[np.ndarray] = None
     model: Optional[Model] = None
     road: Optional[np.ndarray] = None
 

@@ -194,15 +194,15 @@ def plot_ride(runs: Mapping[str, Simulation], title: str = "", path: Optional[Un
     for i, (label, sim) in enumerate(runs.items()):
         if sim.model is None or sim.road is None:
             continue
-        t = sim.t[:-1]
         sig = ride_signals(sim)
+        t = sig["t"]
         if i == 0:
             ax[0].plot(sim.t[0] + np.arange(sim.road.size) * (sim.t[1] - sim.t[0]) / road_per_period(sim), sim.road * 1e3, "k", lw=0.8)
         ax[1].plot(t, sig["body_acceleration"], lw=0.8, label=label)
         ax[2].plot(t, sig["tyre_load"], lw=0.8, label=label)
         ax[3].plot(t, sig["travel"] * 1e3, lw=0.8, label=label)
         if sim.f is not None:
-            ax[4].step(t, sim.f, where="post", lw=0.8, label=label)
+            ax[4].step(sim.t[:-1], sim.f, where="post", lw=0.8, label=label)
     for a, y in zip(ax, ["road [mm]", "body acc. [m/s^2]", "dyn. tyre load [N]", "travel [mm]", "f [N s/m]"]):
         a.set_ylabel(y)
         a.grid(True, alpha=0.3)

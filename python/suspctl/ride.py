@@ -241,9 +241,10 @@ def weighted_rms(a: npt.ArrayLike, dt: float) -> float:
 def ride_metrics(result: Simulation, skip: float = DEFAULT_SKIP) -> Dict[str, Any]:
     """Comfort and road-holding metrics of a simulation, after the first ``skip`` s.
 
-    Every signal is read at the sample times after ``skip`` (the start-up
-    transient, :data:`DEFAULT_SKIP`); forces at a sample are those applied
-    at its start.
+    Every signal is read at every road sample (``ride_signals``: ``k`` per
+    controller period, so between controller samples too) after ``skip``
+    (the start-up transient, :data:`DEFAULT_SKIP`); the Wk weighting runs at
+    that rate. The damper fractions count controller samples.
 
     Parameters
     ----------
@@ -269,14 +270,15 @@ def ride_metrics(result: Simulation, skip: float = DEFAULT_SKIP) -> Dict[str, An
     """
     signals = ride_signals(result)
     p = result.model.params
-    dt = p["sample_time"]
     if not (math.isfinite(skip) and 0 <= skip):
         raise _suspctl.InvalidInputError(f"skip must be a finite number >= 0 (s), got {skip!r}")
-    k0 = int(math.ceil(skip / dt - 1e-9))
     steps = result.u_applied.size
-    if k0 >= steps - 1:
+    period0 = int(math.ceil(skip / p["sample_time"] - 1e-9))
+    if period0 >= steps - 1:
         raise _suspctl.InvalidInputError(f"skip = {skip} s leaves fewer than 2 of the run's {steps} samples")
-    sig = {k: v[k0:] for k, v in signals.items()}
+    per = road_per_period(result)
+    dt = p["sample_time"] / per
+    sig = {k: v[period0 * per:] for k, v in signals.items()}
     u, d, v, accel = sig["force"], sig["travel"], sig["rate"], sig["body_acceleration"]
     out: Dict[str, Any] = {
         "weighted_rms_acceleration": weighted_rms(accel, dt),
@@ -297,14 +299,19 @@ def ride_metrics(result: Simulation, skip: float = DEFAULT_SKIP) -> Dict[str, An
     if result.f is None:
         out.update(fraction_f_min=None, fraction_f_max=None)
     else:
-        f = result.f[k0:]
+        f = result.f[period0:]
         at = lambda lim: float(np.mean(np.abs(f - lim) <= 1e-9 * lim))  # noqa: E731
         out.update(fraction_f_min=at(p["f_min"]), fraction_f_max=at(p["f_max"]))
     return out
 
 
 def ride_signals(result: Simulation) -> Dict[str, np.ndarray]:
-    """The ride signals of a simulation at its sample starts (``steps`` values each).
+    """The ride signals of a simulation at every road sample (``steps * k`` values each).
+
+    With a road of ``k`` samples per period the signals are read at every
+    road sample, between controller samples too (the simulator integrates
+    them exactly), so a law that switches its damper each period is seen
+    as a passenger feels it; without a road, at the sample starts.
 
     Parameters
     ----------
@@ -314,7 +321,7 @@ def ride_signals(result: Simulation) -> Dict[str, np.ndarray]:
     Returns
     -------
     dict of ndarray
-        ``force`` (suspension force applied, N), ``body_acceleration``
+        ``t`` (s), ``force`` (suspension force, N), ``body_acceleration``
         (m/s^2: the only force on the body is the suspension's), ``travel``
         (deflection, m), ``rate`` (its rate, m/s), and for a model with a
         tyre ``road`` (m) and ``tyre_load`` (dynamic, ``lambda_t (r - x_w)``, N,
@@ -323,12 +330,16 @@ def ride_signals(result: Simulation) -> Dict[str, np.ndarray]:
     if result.model is None:
         raise _suspctl.InvalidInputError("result carries no model: use suspctl.simulate or suspctl.simulate_table")
     p = result.model.params
-    u = result.u_applied
-    x = result.x[: u.size]
+    k = road_per_period(result)
+    if result.x_fine is not None and result.u_fine is not None:
+        u, x = result.u_fine, result.x_fine[: result.u_fine.size]
+    else:
+        u, x = result.u_applied, result.x[: result.u_applied.size]
     cd, cv = (r.ravel() for r in result.model.deflection_rows)
-    out = {"force": u, "body_acceleration": u / p["body_mass"], "travel": x @ cd, "rate": x @ cv}
+    t = result.t[0] + np.arange(u.size) * (p["sample_time"] / k)
+    out = {"t": t, "force": u, "body_acceleration": u / p["body_mass"], "travel": x @ cd, "rate": x @ cv}
     if result.model.tyre_load is not None:
-        road = np.zeros(u.size) if result.road is None else result.road[:: road_per_period(result)][: u.size]
+        road = np.zeros(u.size) if result.road is None else result.road[: u.size]
         row, gain = result.model.tyre_load
         out.update(road=road, tyre_load=x @ np.asarray(row).ravel() + gain * road)
     return out

@@ -295,3 +295,47 @@ def test_ride_model_frequency_response_is_newtons_law():
         assert np.allclose(got, continuous_responses(c, f), rtol=1e-9)
     assert RIDE.road_enters == "velocity" and CAR.road_enters == "displacement"
     assert suspctl.state_space(RIDE).input_labels == ["force", "road_velocity"]
+
+
+@pytest.mark.parametrize("law", ["skyhook_two_state", "add"])
+def test_metrics_of_a_switching_law_match_an_independent_fine_step_simulation(law):
+    # Two-state skyhook and ADD switch their coefficient every period, so the body
+    # acceleration jumps at each sample start: metrics must come from the response
+    # between samples (read at the sample starts only, ADD's comfort is 3.6 % off).
+    # Independent run: the damped plant integrated exactly over 100 steps per period
+    # (the road linear between samples), the laws' sensor rules written out here.
+    import scipy.linalg as sla
+
+    T, fine, seconds = DT, 100, 24.0
+    road = suspctl.iso8608_road("C", SPEED, seconds, T / fine, seed=9)
+    steps = (road.size - 1) // fine
+    A, B, E = (np.asarray(m) for m in (CAR.A, CAR.B, CAR.E))
+    cd, cv = (r.ravel() for r in CAR.deflection_rows)
+    step = {}
+    for f in (P["f_min"], P["f_max"]):
+        k = P["spring_stiffness"] * cd + f * cv
+        M = np.zeros((6, 6))
+        M[:4, :4], M[:4, 4:5], M[4, 5] = A - B @ k[None, :], E, 1.0
+        X = sla.expm(M * T / fine)
+        step[f] = (X[:4, :4], X[:4, 4], X[:4, 5], k)
+    x, y_before, f = np.zeros(4), 0.0, P["f_min"]
+    acc, tyre = [], []
+    for p in range(steps):
+        y0, vs = x[0] - x[1], x[3]
+        rate = -(y0 - y_before) / T  # the deflection is -y[0]
+        y_before = y0
+        # The accelerometer reads the previous coefficient's force (f_min before the first).
+        a_s = -(step[f][3] @ x) / P["body_mass"]
+        f = P["f_max"] if (vs if law == "skyhook_two_state" else a_s) * rate > 0 else P["f_min"]
+        Phi, g0, g1, k = step[f]
+        for i in range(p * fine, (p + 1) * fine):
+            acc.append(-(k @ x) / P["body_mass"])
+            tyre.append(P["tyre_stiffness"] * (road[i] - x[0]))
+            x = Phi @ x + g0 * road[i] + g1 * (road[i + 1] - road[i])
+    start = int(suspctl.ride.DEFAULT_SKIP / T) * fine
+    ref_comfort = suspctl.ride.weighted_rms(np.array(acc[start:]), T / fine)
+    ref_tyre = np.sqrt(np.mean(np.array(tyre[start:]) ** 2))
+    sim = suspctl.simulate(CAR, suspctl.SemiactiveLaw(CAR, law), np.zeros(4), steps, road=road[::10])
+    m = suspctl.ride_metrics(sim)
+    assert m["weighted_rms_acceleration"] == pytest.approx(ref_comfort, rel=0.02)
+    assert m["rms_tyre_load"] == pytest.approx(ref_tyre, rel=0.02)

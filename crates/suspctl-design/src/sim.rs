@@ -23,6 +23,14 @@ pub struct Trajectory {
     /// Region per sample, 1-based; `suspctl_core::OUTSIDE` (0) outside every
     /// region, in a table's fail-safe, and for laws without regions.
     pub region: Vec<usize>,
+    /// With a road of `k` samples per period: the states at every road
+    /// sample (`steps * k + 1` rows of n), so that ride metrics see the
+    /// response between controller samples; empty without a road.
+    pub x_fine: Vec<Vec<f64>>,
+    /// With a road: the suspension force at the start of every road sample
+    /// (`steps * k`), N (semiactive: spring plus damper at that instant);
+    /// empty without a road.
+    pub u_fine: Vec<f64>,
 }
 
 impl Trajectory {
@@ -44,7 +52,20 @@ impl Trajectory {
             u_applied: Vec::with_capacity(steps),
             f: (mode != Mode::Active).then(|| Vec::with_capacity(steps)),
             region: Vec::with_capacity(steps),
+            x_fine: Vec::new(),
+            u_fine: Vec::new(),
         })
+    }
+
+    /// Appends period `k`'s road samples: the force at each sub-step start and
+    /// the state after it (the first call also records the start state).
+    fn record_fine(&mut self, fine: Fine) {
+        let Some((forces, states)) = fine else { return };
+        if self.x_fine.is_empty() {
+            self.x_fine.push(self.x[0].clone());
+        }
+        self.u_fine.extend(forces);
+        self.x_fine.extend(states.into_iter().map(|x| x.as_slice().to_vec()));
     }
 
     /// Appends sample `k`; a non-finite next state is divergence.
@@ -59,6 +80,10 @@ impl Trajectory {
         Ok(())
     }
 }
+
+/// One period on a road, sub-step by sub-step: the force at each sub-step
+/// start (N) and the state after it; `None` without a road.
+type Fine = Option<(Vec<f64>, Vec<DVector<f64>>)>;
 
 /// The sampled plant: `(G, H)` of the active model, and the road if any.
 struct Plant<'r> {
@@ -128,51 +153,62 @@ impl<'r> Plant<'r> {
 }
 
 impl Road<'_> {
-    /// The state after period `k` from `x`: `sub` steps of `x <- G_s x + f + G_0 r_i + G_1 (r_{i+1} - r_i)`
+    /// The states after each of period `k`'s `sub` steps from `x` (the last
+    /// is the period's end): `x <- G_s x + f + G_0 r_i + G_1 (r_{i+1} - r_i)`
     /// (`f` the input's constant part). With one step per period and a flat
     /// road this is the road-free arithmetic.
-    fn run(&self, g_s: &DMatrix<f64>, f: Option<DMatrix<f64>>, (g0, g1): (&DMatrix<f64>, &DMatrix<f64>), x: &DVector<f64>, k: usize) -> DVector<f64> {
-        let mut x = x.clone();
+    fn run(&self, g_s: &DMatrix<f64>, f: Option<DMatrix<f64>>, (g0, g1): (&DMatrix<f64>, &DMatrix<f64>), x: &DVector<f64>, k: usize) -> Vec<DVector<f64>> {
+        let mut out: Vec<DVector<f64>> = Vec::with_capacity(self.sub);
         for i in k * self.sub..(k + 1) * self.sub {
-            let mut next = g_s * &x;
+            let mut next = g_s * out.last().unwrap_or(x);
             if let Some(f) = &f {
                 next += f;
             }
-            x = next + g0 * self.r[i] + g1 * (self.r[i + 1] - self.r[i]);
+            out.push(next + g0 * self.r[i] + g1 * (self.r[i + 1] - self.r[i]));
         }
-        x
+        out
     }
 }
 
 /// Period `k` of the plant: the saturated force `u_sat` (active) or the
 /// damper at coefficient `f` (semiactive modes), with the road; returns the
-/// force applied at the period's start and the next state.
-fn advance(model: &dyn Model, plant: &Plant<'_>, k: usize, x: &DVector<f64>, mode: Mode, u_sat: f64, f: Option<f64>) -> Result<(f64, DVector<f64>)> {
+/// force applied at the period's start, the next state, and on a road the
+/// period's road samples ([`Fine`]).
+fn advance(model: &dyn Model, plant: &Plant<'_>, k: usize, x: &DVector<f64>, mode: Mode, u_sat: f64, f: Option<f64>) -> Result<(f64, DVector<f64>, Fine)> {
+    // A held force: the same at every road sample.
     let held = |u: f64| match &plant.road {
         Some(rd) => {
             let (g_s, h_s, g0, g1) = &rd.active;
-            rd.run(g_s, Some(h_s * u), (g0, g1), x, k)
+            let states = rd.run(g_s, Some(h_s * u), (g0, g1), x, k);
+            (states[states.len() - 1].clone(), Some((vec![u; rd.sub], states)))
         }
-        None => &plant.g * x + &plant.h * u,
+        None => (&plant.g * x + &plant.h * u, None),
     };
     let Some(f) = f.filter(|_| mode.is_semiactive()) else {
-        return Ok((u_sat, held(u_sat)));
+        let (next, fine) = held(u_sat);
+        return Ok((u_sat, next, fine));
     };
-    let (d, v) = model.deflection(x.as_slice());
-    let u = model.params().damper()?.force(f, d, v)?;
-    let next = if mode != Mode::Semiactive {
-        held(u)
-    } else {
-        let a = model.passive_a(f);
-        match &plant.road {
-            Some(rd) => {
-                let (g0, g1) = road_inputs(&a, &rd.e, rd.dt)?;
-                rd.run(&(&a * rd.dt).exp(), None, (&g0, &g1), x, k)
-            }
-            None => (a * model.params().sample_time).exp() * x,
+    let damper = model.params().damper()?;
+    let force_at = |x: &DVector<f64>| {
+        let (d, v) = model.deflection(x.as_slice());
+        damper.force(f, d, v)
+    };
+    let u = force_at(x)?;
+    if mode != Mode::Semiactive {
+        let (next, fine) = held(u);
+        return Ok((u, next, fine));
+    }
+    let a = model.passive_a(f);
+    match &plant.road {
+        Some(rd) => {
+            let (g0, g1) = road_inputs(&a, &rd.e, rd.dt)?;
+            let states = rd.run(&(&a * rd.dt).exp(), None, (&g0, &g1), x, k);
+            // The damper force moves with the state between controller samples.
+            let forces = core::iter::once(Ok(u)).chain(states[..states.len() - 1].iter().map(force_at)).collect::<core::result::Result<Vec<_>, _>>()?;
+            Ok((u, states[states.len() - 1].clone(), Some((forces, states))))
         }
-    };
-    Ok((u, next))
+        None => Ok((u, (a * model.params().sample_time).exp() * x, None)),
+    }
 }
 
 /// The body acceleration an accelerometer reads at sample `k` (m/s^2):
@@ -212,9 +248,10 @@ pub fn simulate_table(model: &dyn Model, ctl: &suspctl_core::Controller<'_, f64>
         if let Some(fs) = tr.f.as_mut() {
             fs.push(cmd.f);
         }
-        let (u, next) = advance(model, &plant, k, &x, mode, cmd.u_target, Some(cmd.f))?;
+        let (u, next, fine) = advance(model, &plant, k, &x, mode, cmd.u_target, Some(cmd.f))?;
         x = next;
         tr.record(k, cmd.u_target, u, cmd.region, &x)?;
+        tr.record_fine(fine);
     }
     Ok(tr)
 }
@@ -280,8 +317,9 @@ pub fn simulate(model: &dyn Model, law: &dyn ControlLaw, x0: &[f64], steps: usiz
         if let (Some(fs), Some(f)) = (tr.f.as_mut(), f) {
             fs.push(f);
         }
-        let (u_applied, x_next) = advance(model, &plant, k, &x, mode, u_sat, f)?;
+        let (u_applied, x_next, fine) = advance(model, &plant, k, &x, mode, u_sat, f)?;
         x = x_next;
+        tr.record_fine(fine);
         last_force = Some(match (mode, f) {
             (Mode::Semiactive, Some(f)) => {
                 let (d, v) = model.deflection(x.as_slice());

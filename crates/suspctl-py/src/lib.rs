@@ -384,6 +384,9 @@ pub(crate) fn trajectory_dict(py: Python<'_>, tr: suspctl_design::sim::Trajector
     out.set_item("u_target", tr.u_target.into_pyarray(py))?;
     out.set_item("u_applied", tr.u_applied.into_pyarray(py))?;
     out.set_item("f", tr.f.map(|f| f.into_pyarray(py)))?;
+    let fine = !tr.u_fine.is_empty();
+    out.set_item("x_fine", fine.then(|| rows_to_numpy(py, &tr.x_fine)))?;
+    out.set_item("u_fine", fine.then(|| tr.u_fine.into_pyarray(py)))?;
     let region: Array1<i64> = tr.region.iter().map(|&r| r as i64).collect();
     out.set_item("region", region.into_pyarray(py))?;
     out.set_item("mode", mode.name())?;
