@@ -168,11 +168,12 @@ def design_ride(
     speed: Optional[float] = None,
     measurement_std: Optional[Tuple[float, float]] = None,
     force_std: Optional[float] = None,
+    frequency_weighting: Optional[bool] = None,
 ) -> "_suspctl.RideController":
     """Design a controller for the road, in ride coordinates (``QuarterCar4Ride``).
 
     The cost per second is ``a_s^2 + road_holding F_t^2 + travel d^2 +
-    force u^2`` (body acceleration m/s^2, dynamic tyre load N, suspension
+    force u^2`` (body acceleration m/s^2, Wk-weighted by default, dynamic tyre load N, suspension
     travel m, force N), sampled exactly at the car's period (Van Loan), so
     the discrete cost has a state-force cross term. The observer is the
     steady-state Kalman filter of the ride model on the car's sensors
@@ -204,6 +205,11 @@ def design_ride(
     force_std : float, optional
         Std of the force error the observer cannot know (the damper's), N,
         as process noise through ``H`` (default 100).
+    frequency_weighting : bool, optional
+        Weigh the body acceleration through ISO 2631-1 Wk, as comfort is
+        judged (default True): its transition and step stages as 4 filter
+        states appended to the design model (the table holds 8 states; the
+        band limits at 0.4 and 100 Hz are left out).
 
     Returns
     -------
@@ -219,4 +225,5 @@ def design_ride(
     """
     if method not in RIDE_METHODS:
         raise _suspctl.InvalidInputError(f"method must be one of {list(RIDE_METHODS)} (OGS, dVSC and eMPC for the road are not built yet), got {method!r}")
-    return _suspctl.design_ride_lqr(car, road_holding, travel, force, road_class, speed, measurement_std, force_std)
+    return _suspctl.design_ride_lqr(car, road_holding, travel, force, road_class, speed, measurement_std, force_std,
+                                    frequency_weighting)

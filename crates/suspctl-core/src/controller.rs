@@ -185,6 +185,12 @@ impl<'a, T: Real> Controller<'a, T> {
         &self.header
     }
 
+    /// The observer's model as stored: `G` (n x n, row-major), `H` (n) and
+    /// `C` (2 x n, row-major).
+    pub fn observer_model(&self) -> (&'a [T], &'a [T], &'a [T]) {
+        (self.g, self.h, self.c)
+    }
+
     /// The switching law.
     pub fn law(&self) -> &Law<'a, T> {
         &self.law

@@ -227,15 +227,44 @@ fn body_acceleration(model: &dyn Model, c: &DMatrix<f64>, plant: &Plant<'_>, k: 
     (c.row(1) * dx)[0]
 }
 
+/// A table reads only `y`, so it runs on any plant whose force-to-`y`
+/// response is its observer's: the Markov parameters `C G^k H`, k < 2 (n + n_table),
+/// must agree to 1e-9 of the largest (the ride designs' tables carry filter
+/// states `y` does not see and run on [`crate::QuarterCar4`]; a 2nd-order
+/// table on the 4th-order car is refused).
+fn same_measurements(model: &dyn Model, ctl: &suspctl_core::Controller<'_, f64>) -> Result<()> {
+    let nt = ctl.header().n;
+    let (g, h, c) = ctl.observer_model();
+    let (gt, ht, ct) = (DMatrix::from_row_slice(nt, nt, g), DMatrix::from_column_slice(nt, 1, h), DMatrix::from_row_slice(2, nt, c));
+    let (gm, hm) = model.discretize()?;
+    let cm = model.c();
+    if cm.nrows() != 2 {
+        return Err(DesignError::Invalid { name: "model", reason: format!("tables read 2 measurements, the model has {}", cm.nrows()) });
+    }
+    let (mut xt, mut xm) = (ht, hm);
+    let mut pairs = Vec::new();
+    for _ in 0..2 * (nt + model.order()) {
+        pairs.push((&ct * &xt, &cm * &xm));
+        xt = &gt * xt;
+        xm = &gm * xm;
+    }
+    let scale = pairs.iter().map(|(a, b)| a.amax().max(b.amax())).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+    if pairs.iter().any(|(a, b)| (a - b).amax() > 1e-9 * scale) {
+        return Err(DesignError::Invalid {
+            name: "table",
+            reason: format!("its observer's model ({nt} states) does not respond to the force as this {}-state model's y does: made for another car", model.order()),
+        });
+    }
+    Ok(())
+}
+
 /// Simulates the on-line controller of a table (the exact bytes a firmware
 /// runs) on `model`: each sample it measures `y = C x` (the model's `C`,
 /// noise-free), steps the controller from a zero estimate, and applies its
 /// command. The table's mode decides both what it commands and how the
 /// plant realises it. `road` as in [`simulate`]: the table does not see it.
 pub fn simulate_table(model: &dyn Model, ctl: &suspctl_core::Controller<'_, f64>, x0: &[f64], steps: usize, road: Option<&[f64]>) -> Result<Trajectory> {
-    if ctl.header().n != model.order() {
-        return Err(DesignError::Invalid { name: "table", reason: format!("made for {} states, the model has {}", ctl.header().n, model.order()) });
-    }
+    same_measurements(model, ctl)?;
     let mode = ctl.header().mode;
     let mut tr = Trajectory::begin(model, x0, steps, mode)?;
     let plant = Plant::new(model, road, steps)?;

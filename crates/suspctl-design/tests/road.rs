@@ -14,7 +14,10 @@ fn a_flat_road_changes_no_bit() {
     let sky = Semiactive::new(&car, SemiactiveKind::Skyhook { c_sky: 2000.0 }).unwrap();
     for (law, mode) in [(&lqr as &dyn ControlLaw, Mode::Active), (&sky, Mode::Semiactive), (&sky, Mode::SemiactiveForceHeld)] {
         let flat = simulate(&car, law, &car.x0(), 300, mode, None).unwrap();
-        let zeros = simulate(&car, law, &car.x0(), 300, mode, Some(&[0.0; 301])).unwrap();
+        let mut zeros = simulate(&car, law, &car.x0(), 300, mode, Some(&[0.0; 301])).unwrap();
+        // One road sample per period: the road samples are the controller samples.
+        assert_eq!((&zeros.x_fine, &zeros.u_fine), (&zeros.x, &zeros.u_applied), "{mode:?}");
+        (zeros.x_fine, zeros.u_fine) = (Vec::new(), Vec::new());
         assert_eq!(flat, zeros, "{mode:?}");
     }
 }

@@ -33,17 +33,18 @@ impl PyRide {
     fn l<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         to_numpy(py, self.inner.observer())
     }
-    /// The ride model it was designed on.
+    /// The car (ride coordinates) it was designed on.
     #[getter]
     fn model(&self) -> crate::models::PyQuarterCar4Ride {
-        crate::models::PyQuarterCar4Ride { inner: *self.inner.model() }
+        crate::models::PyQuarterCar4Ride { inner: self.inner.model().car }
     }
-    /// The state-feedback law on the ride state (for ``simulate`` on ``QuarterCar4Ride``).
+    /// The state-feedback law on the ride state (for ``simulate`` on ``QuarterCar4Ride``);
+    /// an error for a Wk-weighted design, which runs as its table.
     #[getter]
     fn law(&self) -> PyResult<PyClippedLqr> {
         Ok(PyClippedLqr { inner: self.inner.law().map_err(py_err)? })
     }
-    /// ``(u, region)`` at ride state ``x``: ``-K x`` in N (unsaturated) and region 0.
+    /// ``(u, region)`` at ride state ``x`` (unweighted designs): ``-K x`` in N (unsaturated) and region 0.
     fn evaluate(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, usize)> {
         let d = self.inner.law().map_err(py_err)?.demand(&vector("x", x)?).map_err(py_err)?;
         // A clipped LQR always asks for a force; say so rather than panic if that changes.
@@ -66,7 +67,8 @@ impl PyRide {
         Ok(path)
     }
     /// The design: method, weights, road (and ``road_velocity_intensity``, the two-sided
-    /// PSD of its velocity, m^2/s), sensors, the sampled cost ``Q``, ``N``, ``R``,
+    /// PSD of its velocity, m^2/s), sensors, ``frequency_weighting``, the design model's
+    /// ``order``, ``G``, ``H``, ``C``, the sampled cost ``Q``, ``N``, ``R``,
     /// the observer's noise ``W`` (n x n) and ``V`` (2 x 2), and the closed-loop eigenvalue moduli.
     #[getter]
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
@@ -81,6 +83,13 @@ impl PyRide {
         let gd = suspctl_design::laws::ride::iso8608_gd(o.road_class).map_err(py_err)?;
         d.set_item("road_velocity_intensity", suspctl_design::laws::ride::road_velocity_intensity(gd, o.speed).map_err(py_err)?)?;
         d.set_item("sensors", ["deflection", "body_velocity"])?;
+        d.set_item("frequency_weighting", o.frequency_weighting)?;
+        let plant = self.inner.model();
+        d.set_item("order", suspctl_design::Model::order(plant))?;
+        let (g, h) = suspctl_design::Model::discretize(plant).map_err(py_err)?;
+        d.set_item("G", to_numpy(py, &g))?;
+        d.set_item("H", to_numpy(py, &h))?;
+        d.set_item("C", to_numpy(py, &suspctl_design::Model::c(plant)))?;
         let (q, n, r) = self.inner.cost();
         d.set_item("Q", to_numpy(py, q))?;
         d.set_item("N", to_numpy(py, n))?;
@@ -100,7 +109,7 @@ impl PyRide {
 /// Native design of a ride clipped LQR on the parameters of `car`; `None`
 /// takes `RideOptions::default()`'s value (the design crate holds the defaults).
 #[pyfunction]
-#[pyo3(signature = (car, road_holding, travel, force, road_class, speed, measurement_std, force_std))]
+#[pyo3(signature = (car, road_holding, travel, force, road_class, speed, measurement_std, force_std, frequency_weighting))]
 #[allow(clippy::too_many_arguments)]
 fn design_ride_lqr(
     py: Python<'_>,
@@ -112,6 +121,7 @@ fn design_ride_lqr(
     speed: Option<f64>,
     measurement_std: Option<[f64; 2]>,
     force_std: Option<f64>,
+    frequency_weighting: Option<bool>,
 ) -> PyResult<PyRide> {
     let model = QuarterCar4Ride::new(extract_params(car)?).map_err(py_err)?;
     let d = RideOptions::default();
@@ -131,6 +141,7 @@ fn design_ride_lqr(
         speed: speed.unwrap_or(d.speed),
         measurement_std: measurement_std.unwrap_or(d.measurement_std),
         force_std: force_std.unwrap_or(d.force_std),
+        frequency_weighting: frequency_weighting.unwrap_or(d.frequency_weighting),
     };
     let inner = py.detach(|| RideLqr::design(&model, &options)).map_err(py_err)?;
     Ok(PyRide { inner })
@@ -139,6 +150,20 @@ fn design_ride_lqr(
 /// The params of any model class.
 fn extract_params(model: &Bound<'_, PyAny>) -> PyResult<Params> {
     Ok(*crate::models::extract_model(model)?.params())
+}
+
+/// The largest relative error of the design's Wk filter against ISO 2631-1's table
+/// over ``[lo, hi]`` Hz, and the frequency where it is (Hz).
+#[pyfunction]
+fn wk_filter_error(lo: f64, hi: f64) -> (f64, f64) {
+    suspctl_design::laws::ride::wk_filter_error(lo, hi)
+}
+
+/// The design's ISO 2631-1 Wk filter ``(A, B, C)`` (4 states, no feedthrough).
+#[pyfunction]
+fn wk_filter<'py>(py: Python<'py>) -> (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>) {
+    let (a, b, c) = suspctl_design::laws::ride::wk_filter();
+    (to_numpy(py, &a), to_numpy(py, &b), to_numpy(py, &c))
 }
 
 /// `G_d(n_0)` (m^3) of an ISO 8608 class.
@@ -152,5 +177,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRide>()?;
     m.add_function(wrap_pyfunction!(design_ride_lqr, m)?)?;
     m.add_function(wrap_pyfunction!(iso8608_gd, m)?)?;
+    m.add_function(wrap_pyfunction!(wk_filter_error, m)?)?;
+    m.add_function(wrap_pyfunction!(wk_filter, m)?)?;
     Ok(())
 }

@@ -11,7 +11,7 @@
 //! under a held force has a state-force cross term ([`sampled_cost`]).
 
 use super::ClippedLqr;
-use crate::control::{dlqr_cross, kalman_gain, sampled_cost, sampled_noise, Lqr};
+use crate::control::{dlqr_cross, kalman_gain, sampled_cost, sampled_noise, Lqr, C64};
 use crate::export::{write_table, Float, LawTables, DEFAULT_FORCE_STD, DEFAULT_MEASUREMENT_STD};
 use crate::{check, DesignError, Model, QuarterCar4Ride, Result, RoadInput};
 use nalgebra::DMatrix;
@@ -41,6 +41,159 @@ pub fn road_velocity_intensity(gd: f64, speed: f64) -> Result<f64> {
     check::positive("G_d (road roughness, m^3)", gd)?;
     check::positive("speed (m/s)", speed)?;
     Ok(2.0 * core::f64::consts::PI.powi(2) * gd * ISO8608_N0.powi(2) * speed)
+}
+
+/// One second-order section `(b2 s^2 + b1 s + b0) / (s^2 + a1 s + w^2)` as
+/// `(A, B, C, D)` with states scaled by `w` (`[w q, q']`), so their entries
+/// stay of the size of `w`.
+fn biquad(w: f64, a1: f64, (b2, b1, b0): (f64, f64, f64)) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, f64) {
+    (
+        DMatrix::from_row_slice(2, 2, &[0.0, w, -w, -a1]),
+        DMatrix::from_column_slice(2, 1, &[0.0, 1.0]),
+        DMatrix::from_row_slice(1, 2, &[b0 / w - b2 * w, b1 - b2 * a1]),
+        b2,
+    )
+}
+
+/// ISO 2631-1 Wk for design, `(A_w, B_w, C_w)` (4 states, no feedthrough):
+/// its acceleration-velocity transition (f3 = f4 = 12.5 Hz, Q4 = 0.63) after
+/// its upward step (f5 = 2.37 Hz, Q5 = 0.91, f6 = 3.35 Hz, Q6 = 0.91),
+/// ISO 2631-1:1997 Annex A. The band limits (high pass at 0.4 Hz, low pass
+/// at 100 Hz) are left out: they would take 4 more states than a table
+/// holds, and matter only at the band's ends (see [`wk_filter_error`]).
+pub fn wk_filter() -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let w = |hz: f64| 2.0 * core::f64::consts::PI * hz;
+    let (w4, w5, w6) = (w(12.5), w(2.37), w(3.35));
+    let (a_s, b_s, c_s, d_s) = biquad(w6, w6 / 0.91, (1.0, w5 / 0.91, w5 * w5));
+    // (1 + s / w3) / (1 + s / (Q4 w4) + s^2 / w4^2) with w3 = w4.
+    let (a_t, b_t, c_t, _) = biquad(w4, w4 / 0.63, (0.0, w4, w4 * w4));
+    let mut a = DMatrix::zeros(4, 4);
+    a.view_mut((0, 0), (2, 2)).copy_from(&a_s);
+    a.view_mut((2, 2), (2, 2)).copy_from(&a_t);
+    a.view_mut((2, 0), (2, 2)).copy_from(&(&b_t * &c_s));
+    let mut b = DMatrix::zeros(4, 1);
+    b.view_mut((0, 0), (2, 1)).copy_from(&b_s);
+    b.view_mut((2, 0), (2, 1)).copy_from(&(&b_t * d_s));
+    let mut c = DMatrix::zeros(1, 4);
+    c.view_mut((0, 2), (1, 2)).copy_from(&c_t);
+    (a, b, c)
+}
+
+/// ISO 2631-1:1997 Table 3: Wk (x 1000) at the one-third-octave centres
+/// 0.5 to 80 Hz.
+pub const ISO2631_WK_TABLE: [(f64, f64); 23] = [
+    (0.5, 418.0), (0.63, 459.0), (0.8, 477.0), (1.0, 482.0), (1.25, 484.0), (1.6, 494.0), (2.0, 531.0), (2.5, 631.0),
+    (3.15, 804.0), (4.0, 967.0), (5.0, 1039.0), (6.3, 1054.0), (8.0, 1036.0), (10.0, 988.0), (12.5, 902.0), (16.0, 768.0),
+    (20.0, 636.0), (25.0, 513.0), (31.5, 405.0), (40.0, 314.0), (50.0, 246.0), (63.0, 186.0), (80.0, 132.0),
+];
+
+/// The largest relative error of [`wk_filter`]'s gain against
+/// [`ISO2631_WK_TABLE`] over the centres in `[lo, hi]` Hz, and where (Hz).
+pub fn wk_filter_error(lo: f64, hi: f64) -> (f64, f64) {
+    let (a, b, c) = wk_filter();
+    let mut worst = (0.0, lo);
+    for &(f, k) in ISO2631_WK_TABLE.iter().filter(|(f, _)| (lo..=hi).contains(f)) {
+        let s = C64::new(0.0, 2.0 * core::f64::consts::PI * f);
+        let m = DMatrix::<C64>::from_fn(4, 4, |i, j| if i == j { s } else { C64::new(0.0, 0.0) }) - a.map(|v| C64::new(v, 0.0));
+        let x = m.lu().solve(&b.map(|v| C64::new(v, 0.0))).unwrap_or_else(|| DMatrix::zeros(4, 1));
+        let gain = (c.map(|v| C64::new(v, 0.0)) * x)[0].norm();
+        let err = (gain * 1000.0 / k - 1.0).abs();
+        if err > worst.0 {
+            worst = (err, f);
+        }
+    }
+    worst
+}
+
+/// The model a ride law is designed on: the ride car, with [`wk_filter`]
+/// of its body acceleration appended (4 more states, driven by the force
+/// alone) when `shaped`, so the cost weighs the acceleration as ISO 2631-1
+/// does. The filter states are the controller's own: a table holds them in
+/// its observer, and `y` does not see them.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RidePlant {
+    /// The car in ride coordinates.
+    pub car: QuarterCar4Ride,
+    /// Whether the Wk filter is appended.
+    pub shaped: bool,
+}
+
+impl RidePlant {
+    /// The comfort output as `(row, feedthrough)`: the Wk-filtered body
+    /// acceleration (m/s^2) `= row x + feedthrough u` if shaped, else the
+    /// body acceleration `c_1 (A x + B u)`.
+    pub fn comfort(&self) -> (DMatrix<f64>, f64) {
+        let (a, b) = (self.car.a(), self.car.b());
+        let c1 = self.car.c().rows(1, 1).into_owned();
+        let (ax, au) = (&c1 * &a, (&c1 * &b)[0]);
+        if !self.shaped {
+            return (ax, au);
+        }
+        let (_, _, cw) = wk_filter();
+        let mut row = DMatrix::zeros(1, 8);
+        row.view_mut((0, 4), (1, 4)).copy_from(&cw);
+        (row, 0.0)
+    }
+
+    fn widen(&self, m: DMatrix<f64>) -> DMatrix<f64> {
+        let n = self.order();
+        let mut out = DMatrix::zeros(m.nrows(), n);
+        out.view_mut((0, 0), (m.nrows(), 4)).copy_from(&m);
+        out
+    }
+}
+
+impl Model for RidePlant {
+    fn params(&self) -> &crate::Params {
+        &self.car.params
+    }
+    fn order(&self) -> usize {
+        if self.shaped { 8 } else { 4 }
+    }
+    fn a(&self) -> DMatrix<f64> {
+        let a4 = self.car.a();
+        if !self.shaped {
+            return a4;
+        }
+        let (aw, bw, _) = wk_filter();
+        let c1 = self.car.c().rows(1, 1).into_owned();
+        let mut a = DMatrix::zeros(8, 8);
+        a.view_mut((0, 0), (4, 4)).copy_from(&a4);
+        a.view_mut((4, 4), (4, 4)).copy_from(&aw);
+        a.view_mut((4, 0), (4, 4)).copy_from(&(&bw * (&c1 * &a4)));
+        a
+    }
+    fn b(&self) -> DMatrix<f64> {
+        let b4 = self.car.b();
+        if !self.shaped {
+            return b4;
+        }
+        let (_, bw, _) = wk_filter();
+        let c1 = self.car.c().rows(1, 1).into_owned();
+        let mut b = DMatrix::zeros(8, 1);
+        b.view_mut((0, 0), (4, 1)).copy_from(&b4);
+        b.view_mut((4, 0), (4, 1)).copy_from(&(&bw * (&c1 * &b4)[0]));
+        b
+    }
+    fn c(&self) -> DMatrix<f64> {
+        self.widen(self.car.c())
+    }
+    fn deflection_rows(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        let (cd, cv) = self.car.deflection_rows();
+        (self.widen(cd), self.widen(cv))
+    }
+    fn x0(&self) -> Vec<f64> {
+        let mut x = self.car.x0();
+        x.resize(self.order(), 0.0);
+        x
+    }
+    fn road_input(&self) -> Option<RoadInput> {
+        let e = self.car.road_input()?;
+        Some(RoadInput::Velocity(self.widen(e.e().transpose()).transpose()))
+    }
+    fn tyre_load(&self) -> Option<(DMatrix<f64>, f64)> {
+        self.car.tyre_load().map(|(l, g)| (self.widen(l), g))
+    }
 }
 
 /// Weights of the ride cost against the body acceleration's (1 per (m/s^2)^2).
@@ -85,35 +238,27 @@ impl Default for RideWeights {
     }
 }
 
-/// The exact sampled ride cost `(Q, N, R)` of `weights` on `model` at its
+/// The exact sampled ride cost `(Q, N, R)` of `weights` on `plant` at its
 /// sample time: `sum x' Q x + 2 x' N u + u' R u` equals the integral of the
-/// continuous cost over each period with the force held.
-///
-/// The model must take the road as a velocity with a tyre load free of the
-/// road's displacement (ride coordinates, [`QuarterCar4Ride`]); the body
-/// acceleration is `c_1 (A x + B u)` with `c_1` the body-velocity row of `C`
-/// (`y[1]`), as the simulator's accelerometer reads it.
-pub fn ride_cost(model: &dyn Model, weights: &RideWeights) -> Result<(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)> {
+/// continuous cost over each period with the force held (the comfort term
+/// Wk-filtered if the plant is shaped).
+pub fn ride_cost(plant: &RidePlant, weights: &RideWeights) -> Result<(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)> {
     weights.validate()?;
-    let not_ride = || DesignError::Invalid { name: "model", reason: "the ride cost needs ride coordinates (QuarterCar4Ride: road velocity in, tyre load free of the road)".into() };
-    let (tyre, road_gain) = model.tyre_load().ok_or_else(not_ride)?;
-    if road_gain != 0.0 || !matches!(model.road_input(), Some(RoadInput::Velocity(_))) {
-        return Err(not_ride());
-    }
-    let (a, b) = (model.a(), model.b());
+    let (a, b) = (plant.a(), plant.b());
     let n = a.nrows();
-    let c1 = model.c().row(1).into_owned();
-    let (cd, _) = model.deflection_rows();
-    // Outputs z = Cz [x; u]: body acceleration, tyre load, travel, force.
+    let (tyre, _) = plant.tyre_load().ok_or(DesignError::Invalid { name: "model", reason: "the ride cost needs a tyre".into() })?;
+    let (cd, _) = plant.deflection_rows();
+    let (comfort, feed) = plant.comfort();
+    // Outputs z = Cz [x; u]: comfort, tyre load, travel, force.
     let mut cz = DMatrix::zeros(4, n + 1);
-    cz.view_mut((0, 0), (1, n)).copy_from(&(&c1 * &a));
-    cz[(0, n)] = (&c1 * &b)[0];
+    cz.view_mut((0, 0), (1, n)).copy_from(&comfort);
+    cz[(0, n)] = feed;
     cz.view_mut((1, 0), (1, n)).copy_from(&tyre);
     cz.view_mut((2, 0), (1, n)).copy_from(&cd);
     cz[(3, n)] = 1.0;
     let w = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, weights.road_holding, weights.travel, weights.force]));
     let m_c = cz.transpose() * w * &cz;
-    let m_d = sampled_cost(&a, &b, &((&m_c + m_c.transpose()) * 0.5), model.params().sample_time)?;
+    let m_d = sampled_cost(&a, &b, &((&m_c + m_c.transpose()) * 0.5), plant.params().sample_time)?;
     Ok((m_d.view((0, 0), (n, n)).into_owned(), m_d.view((0, n), (n, 1)).into_owned(), m_d.view((n, n), (1, 1)).into_owned()))
 }
 
@@ -133,11 +278,21 @@ pub struct RideOptions {
     /// Std of the force the observer cannot know (the damper's error), N,
     /// through `H` (default [`DEFAULT_FORCE_STD`]).
     pub force_std: f64,
+    /// Weigh the body acceleration through ISO 2631-1 Wk ([`wk_filter`],
+    /// 4 more states), as comfort is judged (default true).
+    pub frequency_weighting: bool,
 }
 
 impl Default for RideOptions {
     fn default() -> Self {
-        Self { weights: RideWeights::default(), road_class: 'C', speed: 20.0, measurement_std: DEFAULT_MEASUREMENT_STD, force_std: DEFAULT_FORCE_STD }
+        Self {
+            weights: RideWeights::default(),
+            road_class: 'C',
+            speed: 20.0,
+            measurement_std: DEFAULT_MEASUREMENT_STD,
+            force_std: DEFAULT_FORCE_STD,
+            frequency_weighting: true,
+        }
     }
 }
 
@@ -165,7 +320,7 @@ pub fn ride_noise(model: &dyn Model, options: &RideOptions) -> Result<(DMatrix<f
 /// the damper rule, with the road's Kalman observer in its table.
 #[derive(Debug, Clone)]
 pub struct RideLqr {
-    model: QuarterCar4Ride,
+    model: RidePlant,
     options: RideOptions,
     lqr: Lqr,
     observer: DMatrix<f64>,
@@ -175,16 +330,17 @@ pub struct RideLqr {
 
 impl RideLqr {
     /// Designs the law and its observer.
-    pub fn design(model: &QuarterCar4Ride, options: &RideOptions) -> Result<Self> {
-        let cost = ride_cost(model, &options.weights)?;
+    pub fn design(car: &QuarterCar4Ride, options: &RideOptions) -> Result<Self> {
+        let model = RidePlant { car: *car, shaped: options.frequency_weighting };
+        let cost = ride_cost(&model, &options.weights)?;
         let (g, h) = model.discretize()?;
         let lqr = dlqr_cross(&g, &h, &cost.0, &cost.2, &cost.1)?;
-        let noise = ride_noise(model, options)?;
+        let noise = ride_noise(&model, options)?;
         let observer = kalman_gain(&g, &model.c(), &noise.0, &noise.1)?;
-        Ok(Self { model: *model, options: *options, lqr, observer, noise, cost })
+        Ok(Self { model, options: *options, lqr, observer, noise, cost })
     }
 
-    /// The gain row `K` (1 x 4), N per ride-state unit.
+    /// The gain row `K` (1 x n: 4, or 8 with the Wk filter), N per state unit.
     pub fn k(&self) -> &DMatrix<f64> {
         &self.lqr.k
     }
@@ -199,7 +355,7 @@ impl RideLqr {
         &self.cost
     }
 
-    /// The observer gain `L` (4 x 2), [`kalman_gain`] of [`RideLqr::noise`].
+    /// The observer gain `L` (n x 2), [`kalman_gain`] of [`RideLqr::noise`].
     pub fn observer(&self) -> &DMatrix<f64> {
         &self.observer
     }
@@ -214,13 +370,20 @@ impl RideLqr {
         &self.options
     }
 
-    /// The model (ride coordinates) it was designed on.
-    pub fn model(&self) -> &QuarterCar4Ride {
+    /// The model it was designed on (the ride car, with the Wk filter if shaped).
+    pub fn model(&self) -> &RidePlant {
         &self.model
     }
 
-    /// The state-feedback law on the ride model's state.
+    /// The state-feedback law on the ride car's state; a Wk-shaped design
+    /// has none (its filter states live in its table's observer).
     pub fn law(&self) -> Result<ClippedLqr> {
+        if self.model.shaped {
+            return Err(DesignError::Invalid {
+                name: "law",
+                reason: "a Wk-weighted design feeds back its filter states too: run its table (frequency_weighting = false gives a state-feedback law)".into(),
+            });
+        }
         ClippedLqr::new(self.lqr.k.clone())
     }
 
