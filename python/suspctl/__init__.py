@@ -8,6 +8,8 @@ N s/m, s. Regions are numbered from 1; region 0 means no region chose the
 force. Every ``mode=`` defaults to ``"semiactive"``.
 """
 
+import copyreg
+
 from ._suspctl import (
     ClippedLqr,
     DvscController,
@@ -42,7 +44,7 @@ from ._suspctl import (
 )
 from ._design import design_dvsc, design_ogs, design_ride, search_r1
 from ._empc import design_empc, design_itoc, progress_bar, solve_mpqp
-from ._sim import MODES, Simulation, simulate
+from ._sim import MODES, Model, Simulation, simulate
 from ._tables import load_table, simulate_table
 from .ride import (
     bump,
@@ -113,3 +115,12 @@ __all__ = [
     "wk_weighting",
 ]
 __version__ = "0.1.0"
+
+
+def _model(name: str, params: dict) -> Model:
+    """A model class by name with its parameters (how models are pickled, for executors)."""
+    return {"QuarterCar4": QuarterCar4, "QuarterCar4Ride": QuarterCar4Ride, "QuarterCar2": QuarterCar2}[name](**params)
+
+
+for _cls in (QuarterCar4, QuarterCar4Ride, QuarterCar2):
+    copyreg.pickle(_cls, lambda car: (_model, (type(car).__name__, car.params)))

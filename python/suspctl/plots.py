@@ -213,6 +213,46 @@ def plot_ride(runs: Mapping[str, Simulation], title: str = "", path: Optional[Un
     return _finish(fig, path)
 
 
+def plot_fronts(fronts: Mapping[str, Any], baseline: Optional[Mapping[str, float]] = None, title: str = "",
+                path: Optional[Union[str, PathLike]] = None) -> Any:
+    """The comfort / road-holding plane with one front per law family (Savaresi et al. 2010).
+
+    Parameters
+    ----------
+    fronts : mapping of label -> rows of ``suspctl.ride.front``
+        Each family's points, joined in road-holding order.
+    baseline : dict, optional
+        ``{"comfort": ..., "road_holding": ...}`` to plot relative to (e.g. the
+        passive 1500 N s/m damper); absolute units otherwise.
+    title : str
+        Figure title.
+    path : str or path-like, optional
+        If given, the figure is saved there as PNG and closed.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 5.5))
+    sx = baseline["road_holding"] if baseline else 1.0
+    sy = baseline["comfort"] if baseline else 1.0
+    for label, rows in fronts.items():
+        pts = sorted((r["road_holding"] / sx, r["comfort"] / sy) for r in rows if r.get("comfort") is not None)
+        if pts:
+            x, y = zip(*pts)
+            ax.plot(x, y, "o-", ms=3, lw=1.2, label=label)
+    if baseline:
+        ax.plot([1.0], [1.0], "k*", ms=10, label="passive 1500 N s/m")
+    ax.set_xlabel("road holding: RMS dynamic tyre load" + (" (relative)" if baseline else " [N]"))
+    ax.set_ylabel("comfort: Wk-weighted RMS body acceleration" + (" (relative)" if baseline else " [m/s^2]"))
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title(title)
+    return _finish(fig, path)
+
+
 def plot_frequency_response(model: Any, laws: Mapping[str, Any], title: str = "", path: Optional[Union[str, PathLike]] = None) -> Any:
     """Magnitudes per unit road input of linear laws: body acceleration, tyre load, travel.
 

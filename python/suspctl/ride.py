@@ -7,6 +7,7 @@ time, m), for ``simulate(..., road=...)``. Units are SI throughout.
 from __future__ import annotations
 
 import concurrent.futures
+import functools
 import itertools
 import math
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple, Union
@@ -432,6 +433,104 @@ def run(model: Model, law: Any, x0: npt.ArrayLike, steps: int, road: Optional[np
     if isinstance(law, _suspctl.TableController):
         return simulate_table(model, law, x0, steps, road=road)
     return simulate(model, law, x0, steps, mode=mode, road=road)
+
+
+def front(model: Model, make_law: Callable[[Any], Any], values: Sequence[Any], road: npt.ArrayLike, *,
+          executor: Optional[concurrent.futures.Executor] = None, per_period: int = 10,
+          skip: float = DEFAULT_SKIP) -> List[Dict[str, Any]]:
+    """One law family's comfort / road-holding front on a road: one row per parameter value.
+
+    Each value's law (``make_law(value)``: a law or an f64 ``TableController``)
+    runs from rest on ``road`` through ``sweep``, so any executor spreads the
+    points (with a process pool or a cluster ``make_law`` must be picklable:
+    a module-level function).
+
+    Parameters
+    ----------
+    model : QuarterCar4 or QuarterCar4Ride
+        The car.
+    make_law : callable
+        ``value -> law``.
+    values : sequence
+        The parameter's values, in the order the rows come back.
+    road : (steps * per_period + 1,) array_like
+        Road displacement, m.
+    executor : concurrent.futures.Executor, optional
+        Where to run the points (None: in this process, in order).
+    per_period : int
+        Road samples per controller period (default 10).
+    skip : float
+        Start-up excluded from the metrics, s (default :data:`DEFAULT_SKIP`).
+
+    Returns
+    -------
+    list of dict
+        ``value``, ``comfort`` (Wk-weighted RMS body acceleration, m/s^2),
+        ``road_holding`` (RMS dynamic tyre load, N), ``rms_travel`` and
+        ``peak_travel`` (m), and ``error`` (None, or why the point failed; its
+        metrics are then None).
+    """
+    r = np.asarray(road, dtype=float)
+    point = functools.partial(_front_point, model, make_law, r, per_period, skip)
+    rows = sweep(point, {"value": list(values)}, executor=executor)
+    keys = ("comfort", "road_holding", "rms_travel", "peak_travel")
+    return [{"value": row["value"], **(row["result"] or dict.fromkeys(keys)), "error": row["error"]} for row in rows]
+
+
+def _front_point(model: Model, make_law: Callable[[Any], Any], road: np.ndarray, per_period: int, skip: float,
+                 value: Any) -> Dict[str, float]:
+    """One point of ``front`` (module level, so executors can pickle it)."""
+    steps, rest = divmod(road.size - 1, per_period)
+    if rest or steps < 1:
+        raise _suspctl.DimensionError(f"road has {road.size} samples, not steps * per_period + 1 with per_period = {per_period}")
+    m = ride_metrics(run(model, make_law(value), np.zeros(model.order), steps, road), skip)
+    return {"comfort": m["weighted_rms_acceleration"], "road_holding": m["rms_tyre_load"], "rms_travel": m["rms_travel"],
+            "peak_travel": m["peak_travel"]}
+
+
+def front_ratio(ours: Sequence[Mapping[str, Any]], others: Mapping[str, Sequence[Mapping[str, Any]]]) -> Dict[str, Any]:
+    """How far one front lies below the best of others, where they share a road-holding range.
+
+    Each front is read as its best comfort at each tyre load or less (the
+    lower envelope of its points in the (road holding, comfort) plane),
+    linear between its points. Over the road-holding
+    values of every point of every front inside the range all of them cover,
+    the ratio is ``ours / min(others)``, both interpolated there.
+
+    Parameters
+    ----------
+    ours : sequence of dict
+        Rows of ``front`` (``comfort`` and ``road_holding``; failed points skipped).
+    others : mapping of name -> rows
+        The fronts to beat.
+
+    Returns
+    -------
+    dict
+        ``worst`` (the largest ratio: below 1 means ours is better everywhere),
+        ``at`` (its road holding, N), ``range`` (the shared road-holding
+        range, N) and ``best_other`` there (its family's name).
+    """
+    def envelope(rows):
+        pts = sorted((r["road_holding"], r["comfort"]) for r in rows if r.get("comfort") is not None)
+        if len(pts) < 2:
+            raise _suspctl.InvalidInputError("a front needs at least 2 points that ran")
+        x, y = np.array(pts).T
+        return x, np.minimum.accumulate(y)  # at each road holding, the best comfort at that tyre load or less
+    fronts = {"ours": envelope(ours), **{k: envelope(v) for k, v in others.items()}}
+    lo = max(x[0] for x, _ in fronts.values())
+    hi = min(x[-1] for x, _ in fronts.values())
+    if not lo < hi:
+        raise _suspctl.InvalidInputError("the fronts share no road-holding range")
+    grid = np.unique(np.clip(np.concatenate([x for x, _ in fronts.values()]), lo, hi))
+    ox, oy = fronts["ours"]
+    worst = (-np.inf, lo, "")
+    for g in grid:
+        name, best = min(((k, np.interp(g, x, y)) for k, (x, y) in fronts.items() if k != "ours"), key=lambda kv: kv[1])
+        ratio = float(np.interp(g, ox, oy) / best)
+        if ratio > worst[0]:
+            worst = (ratio, float(g), name)
+    return {"worst": worst[0], "at": worst[1], "range": (float(lo), float(hi)), "best_other": worst[2]}
 
 
 def _table(rows: List[Dict[str, Any]], as_frame: Optional[bool]) -> Any:

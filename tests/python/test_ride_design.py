@@ -154,3 +154,42 @@ def test_a_table_runs_only_on_a_car_with_its_measurements():
     for other in (suspctl.QuarterCar4(body_mass=300.0), suspctl.QuarterCar2()):
         with pytest.raises(suspctl.InvalidInputError, match="table"):
             suspctl.simulate_table(other, table, np.zeros(other.order), 10)
+
+
+def ride_table(rh):
+    """A front's law (module level, so executors can pickle it): the ride LQR table at road_holding rh."""
+    return suspctl.load_table(suspctl.design_ride(CAR, "clipped_lqr", road_holding=rh).to_bytes("f64"))
+
+
+def test_a_front_is_the_same_serial_and_on_dask_and_beats_the_passive_front():
+    import distributed  # a test dependency: CI runs this on a dask LocalCluster
+
+    road = suspctl.iso8608_road("C", 20.0, 16.0, P["sample_time"] / 10, seed=12)
+    values = [5e-6, 1e-5]
+    serial = suspctl.ride.front(CAR, ride_table, values, road)
+    assert [r["value"] for r in serial] == values and all(r["error"] is None for r in serial)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            assert suspctl.ride.front(CAR, ride_table, values, road, executor=client.get_executor()) == serial
+    # The same rows as ride_metrics of each run, and below the passive front where they overlap.
+    m = suspctl.ride_metrics(suspctl.simulate_table(CAR, ride_table(1e-5), np.zeros(4), (road.size - 1) // 10, road=road))
+    assert serial[1]["comfort"] == m["weighted_rms_acceleration"] and serial[1]["road_holding"] == m["rms_tyre_load"]
+    passive = suspctl.ride.front(CAR, suspctl.Passive, np.linspace(1000.0, 2000.0, 6), road)
+    out = suspctl.ride.front_ratio(serial, {"passive": passive})
+    assert out["worst"] < 1.0 and out["best_other"] == "passive"
+    assert pickle_round_trip(suspctl.QuarterCar4Ride(body_mass=300.0)).params["body_mass"] == 300.0
+
+
+def pickle_round_trip(x):
+    import pickle
+    return pickle.loads(pickle.dumps(x))
+
+
+def test_front_ratio_of_fronts_worked_by_hand():
+    # Ours: comfort 0.9 at road holding 1 and 2; theirs: 1.0 at 1, 0.8 at 2 -> at 2, 0.9 / 0.8.
+    ours = [{"road_holding": 1.0, "comfort": 0.9}, {"road_holding": 2.0, "comfort": 0.9}]
+    theirs = [{"road_holding": 1.0, "comfort": 1.0}, {"road_holding": 2.0, "comfort": 0.8}]
+    out = suspctl.ride.front_ratio(ours, {"theirs": theirs})
+    assert out["worst"] == pytest.approx(0.9 / 0.8) and out["at"] == 2.0 and out["range"] == (1.0, 2.0)
+    with pytest.raises(suspctl.InvalidInputError, match="share"):
+        suspctl.ride.front_ratio(ours, {"far": [{"road_holding": 5.0, "comfort": 1.0}, {"road_holding": 6.0, "comfort": 1.0}]})
