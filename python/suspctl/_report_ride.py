@@ -12,10 +12,10 @@ from typing import Any, Dict
 
 import numpy as np
 
-from . import ClippedLqr, Passive, QuarterCar4, SemiactiveLaw, design_empc, design_ride, load_table
+from . import ClippedLqr, InvalidInputError, Passive, QuarterCar4, SemiactiveLaw, design_empc, design_ride, load_table
 from ._report_empc import say, table, timed
-from .plots import plot_frequency_response, plot_ride
-from .ride import DEFAULT_SKIP, RELATIVE, bump, compare, iso8608_road, run
+from .plots import plot_frequency_response, plot_fronts, plot_ride
+from .ride import DEFAULT_SKIP, RELATIVE, bump, compare, front, front_ratio, iso8608_road, run
 
 #: Road samples per controller period: 1 ms resolves the tyre's response to
 #: road content up to the grid's rate (the class C test: 0.04 % from the transfer functions).
@@ -34,10 +34,57 @@ class RidePlan:
 
     road_seconds: float
     bump_seconds: float
+    #: Points per front.
+    front_points: int
 
 
-FULL = RidePlan(road_seconds=64.0, bump_seconds=10.0)
-QUICK = RidePlan(road_seconds=24.0, bump_seconds=10.0)
+FULL = RidePlan(road_seconds=64.0, bump_seconds=10.0, front_points=9)
+QUICK = RidePlan(road_seconds=24.0, bump_seconds=10.0, front_points=5)
+
+
+def families(car: Any, points: int) -> Dict[str, Any]:
+    """Each law family of the fronts: ``(parameter name, values, value -> law)``."""
+    p = car.params
+    return {
+        "passive": ("f [N s/m]", np.linspace(p["f_min"], p["f_max"], points), Passive),
+        "skyhook": ("c_sky [N s/m]", np.geomspace(500.0, 10_000.0, points), lambda c: SemiactiveLaw(car, "skyhook", c_sky=c)),
+        "groundhook": ("c_ground [N s/m]", np.geomspace(500.0, 10_000.0, points),
+                       lambda c: SemiactiveLaw(car, "groundhook", c_ground=c)),
+        "hybrid (2500 / 2500)": ("alpha", np.linspace(0.0, 1.0, points),
+                                 lambda a: SemiactiveLaw(car, "hybrid", c_sky=2500.0, c_ground=2500.0, alpha=a)),
+        "mixed SH-ADD": ("crossover [rad/s]", np.geomspace(2 * np.pi * 0.5, 2 * np.pi * 8.0, points),
+                         lambda w: SemiactiveLaw(car, "mixed_sh_add", crossover=w)),
+        "ride LQR (suspctl)": ("road_holding [1/N^2]", np.geomspace(2e-6, 4e-5, points),
+                               lambda rh: load_table(design_ride(car, "clipped_lqr", road_holding=rh).to_bytes("f64"))),
+    }
+
+
+def fronts_report(out: Path, car: Any, road: np.ndarray, base: Dict[str, float], points: int) -> str:
+    """The comfort / road-holding fronts of every family on ``road``: figure, table and the worst ratio."""
+    fams = families(car, points)
+    say(f"ride: fronts of {len(fams)} families, {points} points each")
+    fronts = {name: front(car, make, values, road, per_period=PER_PERIOD) for name, (_, values, make) in fams.items()}
+    ours = "ride LQR (suspctl)"
+    plot_fronts(fronts, base, "Comfort / road holding on ISO 8608 C at 20 m/s (relative to passive 1500)",
+                out / "ride_fronts.png")
+    rows = [{"family": name, "parameter": fams[name][0], "value": r["value"],
+             "comfort_rel": r["comfort"] / base["comfort"] if r["comfort"] is not None else None,
+             "road_holding_rel": r["road_holding"] / base["road_holding"] if r["road_holding"] is not None else None,
+             "rms_travel": r["rms_travel"], "error": r["error"]} for name, rs in fronts.items() for r in rs]
+    lines = ["\n### Fronts: comfort against road holding\n",
+             "Each family swept over its parameter on the class C road (`suspctl.ride.front`), relative to passive "
+             "1500 N s/m; figure `ride_fronts.png`. The ride LQR points are `design_ride(car, \"clipped_lqr\", "
+             "road_holding=...)` as f64 tables on the paper's two sensors.\n", table(rows)]
+    others = {k: v for k, v in fronts.items() if k != ours}
+    try:
+        r = front_ratio(fronts[ours], others)
+        lines.append(f"\nWorst ratio of the suspctl front to the best other front wherever they share road holding "
+                     f"({r['range'][0] / base['road_holding']:.3f} to {r['range'][1] / base['road_holding']:.3f} here): "
+                     f"{r['worst']:.3f} at {r['at'] / base['road_holding']:.3f}, against {r['best_other']} "
+                     "(below 1 means suspctl rides softer at every road-holding level there).\n")
+    except InvalidInputError as e:  # fronts that share no range are reported, not fatal
+        lines.append(f"\nNo front ratio: {e}\n")
+    return "\n".join(lines)
 
 
 def ride_laws(car: Any, classical: Dict[str, Any], lqr: Any) -> Dict[str, Any]:
@@ -102,4 +149,7 @@ def ride_report(out: Path, classical: Dict[str, Any], lqr: Any, plan: RidePlan) 
                                   "passive f_max": laws["passive f_max"], "clipped LQR (active, unsaturated)": lqr},
                             "QuarterCar4: responses to road displacement", out / "ride_frequency_response.png")
     lines.append("\nFigures: `ride_road.png`, `ride_bump.png` (time responses), `ride_frequency_response.png`.\n")
+    base_row = next(r for r in rows if r["road"] == "ISO 8608 C, 20 m/s" and r["law"] == BASELINE)
+    base = {"comfort": base_row["weighted_rms_acceleration"], "road_holding": base_row["rms_tyre_load"]}
+    lines.append(fronts_report(out, car, roads["ISO 8608 C, 20 m/s"], base, plan.front_points))
     return "\n".join(lines)

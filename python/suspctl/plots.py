@@ -220,7 +220,7 @@ def plot_fronts(fronts: Mapping[str, Any], baseline: Optional[Mapping[str, float
     Parameters
     ----------
     fronts : mapping of label -> rows of ``suspctl.ride.front``
-        Each family's points, joined in road-holding order.
+        Each family's points, joined in the order of its parameter.
     baseline : dict, optional
         ``{"comfort": ..., "road_holding": ...}`` to plot relative to (e.g. the
         passive 1500 N s/m damper); absolute units otherwise.
@@ -239,7 +239,7 @@ def plot_fronts(fronts: Mapping[str, Any], baseline: Optional[Mapping[str, float
     sx = baseline["road_holding"] if baseline else 1.0
     sy = baseline["comfort"] if baseline else 1.0
     for label, rows in fronts.items():
-        pts = sorted((r["road_holding"] / sx, r["comfort"] / sy) for r in rows if r.get("comfort") is not None)
+        pts = [(r["road_holding"] / sx, r["comfort"] / sy) for r in rows if r.get("comfort") is not None]
         if pts:
             x, y = zip(*pts)
             ax.plot(x, y, "o-", ms=3, lw=1.2, label=label)

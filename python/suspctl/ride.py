@@ -489,13 +489,12 @@ def _front_point(model: Model, make_law: Callable[[Any], Any], road: np.ndarray,
 
 
 def front_ratio(ours: Sequence[Mapping[str, Any]], others: Mapping[str, Sequence[Mapping[str, Any]]]) -> Dict[str, Any]:
-    """How far one front lies below the best of others, where they share a road-holding range.
+    """How far one front lies below the best of others, wherever it shares a road-holding range with one.
 
     Each front is read as its best comfort at each tyre load or less (the
     lower envelope of its points in the (road holding, comfort) plane),
-    linear between its points. Over the road-holding
-    values of every point of every front inside the range all of them cover,
-    the ratio is ``ours / min(others)``, both interpolated there.
+    linear between its points. At the road-holding values of every point
+    inside our range, the ratio is ``ours / min(others covering it)``.
 
     Parameters
     ----------
@@ -507,9 +506,9 @@ def front_ratio(ours: Sequence[Mapping[str, Any]], others: Mapping[str, Sequence
     Returns
     -------
     dict
-        ``worst`` (the largest ratio: below 1 means ours is better everywhere),
-        ``at`` (its road holding, N), ``range`` (the shared road-holding
-        range, N) and ``best_other`` there (its family's name).
+        ``worst`` (the largest ratio: below 1 means ours is better everywhere
+        it is compared), ``at`` (its road holding, N), ``best_other`` there
+        (the family's name) and ``range`` (the road holding compared, N).
     """
     def envelope(rows):
         pts = sorted((r["road_holding"], r["comfort"]) for r in rows if r.get("comfort") is not None)
@@ -517,20 +516,22 @@ def front_ratio(ours: Sequence[Mapping[str, Any]], others: Mapping[str, Sequence
             raise _suspctl.InvalidInputError("a front needs at least 2 points that ran")
         x, y = np.array(pts).T
         return x, np.minimum.accumulate(y)  # at each road holding, the best comfort at that tyre load or less
-    fronts = {"ours": envelope(ours), **{k: envelope(v) for k, v in others.items()}}
-    lo = max(x[0] for x, _ in fronts.values())
-    hi = min(x[-1] for x, _ in fronts.values())
-    if not lo < hi:
-        raise _suspctl.InvalidInputError("the fronts share no road-holding range")
-    grid = np.unique(np.clip(np.concatenate([x for x, _ in fronts.values()]), lo, hi))
-    ox, oy = fronts["ours"]
-    worst = (-np.inf, lo, "")
-    for g in grid:
-        name, best = min(((k, np.interp(g, x, y)) for k, (x, y) in fronts.items() if k != "ours"), key=lambda kv: kv[1])
-        ratio = float(np.interp(g, ox, oy) / best)
-        if ratio > worst[0]:
+    ox, oy = envelope(ours)
+    theirs = {k: envelope(v) for k, v in others.items()}
+    grid = np.unique(np.concatenate([ox, *(x for x, _ in theirs.values())]))
+    worst, covered = None, []
+    for g in grid[(grid >= ox[0]) & (grid <= ox[-1])]:
+        there = [(float(np.interp(g, x, y)), k) for k, (x, y) in theirs.items() if x[0] <= g <= x[-1]]
+        if not there:
+            continue
+        best, name = min(there)
+        covered.append(g)
+        ratio = float(np.interp(g, ox, oy)) / best
+        if worst is None or ratio > worst[0]:
             worst = (ratio, float(g), name)
-    return {"worst": worst[0], "at": worst[1], "range": (float(lo), float(hi)), "best_other": worst[2]}
+    if worst is None:
+        raise _suspctl.InvalidInputError("the fronts share no road-holding range")
+    return {"worst": worst[0], "at": worst[1], "best_other": worst[2], "range": (float(min(covered)), float(max(covered)))}
 
 
 def _table(rows: List[Dict[str, Any]], as_frame: Optional[bool]) -> Any:
