@@ -14,7 +14,7 @@ import numpy as np
 
 from . import ClippedLqr, InvalidInputError, Passive, QuarterCar4, SemiactiveLaw, design_empc, design_ride, load_table
 from ._report_empc import say, table, timed
-from .plots import plot_frequency_response, plot_fronts, plot_ride
+from .plots import plot_frequency_response, plot_fronts, plot_psd, plot_ride
 from .ride import DEFAULT_SKIP, RELATIVE, bump, compare, front, front_ratio, iso8608_road, run
 
 #: Road samples per controller period: 1 ms resolves the tyre's response to
@@ -140,15 +140,20 @@ def ride_report(out: Path, classical: Dict[str, Any], lqr: Any, plan: RidePlan) 
         lines.append(table([{"law": r["law"], **{k: r[k] for k in shown}, **{k + "_rel": r[k + "_rel"] for k in RELATIVE[:3:2]}}
                             for r in rows if r["road"] == name]))
     # Figures: time responses of a few laws on each road, frequency responses of the linear ones.
-    pick = (BASELINE, "skyhook", "ADD", "OGS table", "eMPC N=5 table")
+    pick = (BASELINE, "skyhook", "ADD", "OGS table", "eMPC N=5 table", f"ride LQR rh={RIDE_ROAD_HOLDING[0]:g} table")
     for i, (name, road) in enumerate(roads.items()):
         steps = (road.size - 1) // PER_PERIOD
         runs = {label: run(car, laws[label], np.zeros(4), steps, road) for label in pick}
-        plot_ride(runs, f"Ride on {name}", out / f"ride_{['road', 'bump'][i]}.png")
+        # The road: 3 s after the start-up; the bump: the second around it.
+        window = (DEFAULT_SKIP, DEFAULT_SKIP + 3.0) if i == 0 else (4.5, 6.5)
+        plot_ride(runs, f"Ride on {name}", out / f"ride_{['road', 'bump'][i]}.png", window=window)
+        if i == 0:
+            plot_psd(runs, DEFAULT_SKIP, f"Body acceleration on {name}", out / "ride_psd.png")
     plot_frequency_response(car, {"passive f_min": laws["passive f_min"], BASELINE: laws[BASELINE],
                                   "passive f_max": laws["passive f_max"], "clipped LQR (active, unsaturated)": lqr},
                             "QuarterCar4: responses to road displacement", out / "ride_frequency_response.png")
-    lines.append("\nFigures: `ride_road.png`, `ride_bump.png` (time responses), `ride_frequency_response.png`.\n")
+    lines.append("\nFigures: `ride_road.png`, `ride_bump.png` (time responses, 3 s and 2 s windows), `ride_psd.png` "
+                 "(body acceleration PSD on the road, with |Wk|^2), `ride_frequency_response.png`.\n")
     base_row = next(r for r in rows if r["road"] == "ISO 8608 C, 20 m/s" and r["law"] == BASELINE)
     base = {"comfort": base_row["weighted_rms_acceleration"], "road_holding": base_row["rms_tyre_load"]}
     lines.append(fronts_report(out, car, roads["ISO 8608 C, 20 m/s"], base, plan.front_points))

@@ -168,7 +168,8 @@ def plot_regions(controller: Any, fixed: Optional[Any] = None, title: str = "", 
     return _finish(fig, path)
 
 
-def plot_ride(runs: Mapping[str, Simulation], title: str = "", path: Optional[Union[str, PathLike]] = None) -> Any:
+def plot_ride(runs: Mapping[str, Simulation], title: str = "", path: Optional[Union[str, PathLike]] = None,
+              window: Optional[Any] = None) -> Any:
     """Time plots of runs on a road: road, body acceleration, tyre load, travel and f.
 
     Parameters
@@ -177,6 +178,9 @@ def plot_ride(runs: Mapping[str, Simulation], title: str = "", path: Optional[Un
         Runs of a QuarterCar4 on one road (``simulate(..., road=...)``).
     title : str
         Figure title.
+    window : (float, float), optional
+        The time span shown, s (the traces are read at every road sample, so a
+        long run overlaps into a band). None shows the whole run.
     path : str or path-like, optional
         If given, the figure is saved there as PNG and closed.
 
@@ -191,18 +195,24 @@ def plot_ride(runs: Mapping[str, Simulation], title: str = "", path: Optional[Un
     from .ride import ride_signals
 
     fig, ax = plt.subplots(5, 1, figsize=(8, 12), sharex=True)
+    lo, hi = window if window is not None else (-np.inf, np.inf)
     for i, (label, sim) in enumerate(runs.items()):
         if sim.model is None or sim.road is None:
             continue
         sig = ride_signals(sim)
         t = sig["t"]
+        shown = (t >= lo) & (t <= hi)
         if i == 0:
-            ax[0].plot(sim.t[0] + np.arange(sim.road.size) * (sim.t[1] - sim.t[0]) / road_per_period(sim), sim.road * 1e3, "k", lw=0.8)
-        ax[1].plot(t, sig["body_acceleration"], lw=0.8, label=label)
-        ax[2].plot(t, sig["tyre_load"], lw=0.8, label=label)
-        ax[3].plot(t, sig["travel"] * 1e3, lw=0.8, label=label)
+            tr = sim.t[0] + np.arange(sim.road.size) * (sim.t[1] - sim.t[0]) / road_per_period(sim)
+            keep = (tr >= lo) & (tr <= hi)
+            ax[0].plot(tr[keep], sim.road[keep] * 1e3, "k", lw=0.8)
+        ax[1].plot(t[shown], sig["body_acceleration"][shown], lw=0.8, label=label)
+        ax[2].plot(t[shown], sig["tyre_load"][shown], lw=0.8, label=label)
+        ax[3].plot(t[shown], sig["travel"][shown] * 1e3, lw=0.8, label=label)
         if sim.f is not None:
-            ax[4].step(sim.t[:-1], sim.f, where="post", lw=0.8, label=label)
+            ts = sim.t[:-1]
+            keep = (ts >= lo) & (ts <= hi)
+            ax[4].step(ts[keep], sim.f[keep], where="post", lw=0.8, label=label)
     for a, y in zip(ax, ["road [mm]", "body acc. [m/s^2]", "dyn. tyre load [N]", "travel [mm]", "f [N s/m]"]):
         a.set_ylabel(y)
         a.grid(True, alpha=0.3)
@@ -248,6 +258,51 @@ def plot_fronts(fronts: Mapping[str, Any], baseline: Optional[Mapping[str, float
     ax.set_xlabel("road holding: RMS dynamic tyre load" + (" (relative)" if baseline else " [N]"))
     ax.set_ylabel("comfort: Wk-weighted RMS body acceleration" + (" (relative)" if baseline else " [m/s^2]"))
     ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title(title)
+    return _finish(fig, path)
+
+
+def plot_psd(runs: Mapping[str, Simulation], skip: float, title: str = "", path: Optional[Union[str, PathLike]] = None) -> Any:
+    """The body acceleration's PSD of each run after ``skip`` s, with |Wk|^2 for scale.
+
+    Parameters
+    ----------
+    runs : mapping of label -> Simulation
+        Runs on one road (``simulate(..., road=...)``).
+    skip : float
+        Start-up excluded, s.
+    title : str
+        Figure title.
+    path : str or path-like, optional
+        If given, the figure is saved there as PNG and closed.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from .ride import psd, ride_signals, wk_weighting
+
+    fig, ax = plt.subplots(figsize=(8, 5))
+    peak = 0.0
+    for label, sim in runs.items():
+        sig = ride_signals(sim)
+        dt = sig["t"][1] - sig["t"][0]
+        f, p = psd(sig["body_acceleration"][sig["t"] >= skip], dt, segment=int(round(4.0 / dt)))
+        ax.loglog(f[1:], p[1:], lw=0.9, label=label)
+        peak = max(peak, float(p.max()))
+    ax.set_ylim(peak * 1e-5, peak * 3)  # the road ends at its band's top: no need to show the floor beyond
+    f = np.geomspace(0.3, 100.0, 200)
+    ax2 = ax.twinx()
+    ax2.semilogx(f, wk_weighting(f) ** 2, "k:", lw=1.0)
+    ax2.set_ylabel("|Wk|^2 (dotted)")
+    ax.set_xlim(0.3, 100.0)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("body acceleration PSD [(m/s^2)^2/Hz]")
+    ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7)
     ax.set_title(title)
     return _finish(fig, path)

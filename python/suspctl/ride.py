@@ -226,6 +226,38 @@ def wk_weighting(f: npt.ArrayLike) -> np.ndarray:
     return np.nan_to_num(np.abs(hh * hl * ht * hs))
 
 
+def psd(a: npt.ArrayLike, dt: float, segment: int = 4096) -> Tuple[np.ndarray, np.ndarray]:
+    """One-sided power spectral density of ``a`` by Welch's method (Hann windows, half overlapping).
+
+    Parameters
+    ----------
+    a : (N,) array_like
+        The signal (e.g. body acceleration, m/s^2), sampled every ``dt`` s.
+    dt : float
+        Sample step, s.
+    segment : int
+        Samples per window (at most N; default 4096).
+
+    Returns
+    -------
+    f : ndarray
+        Frequencies, Hz.
+    p : ndarray
+        PSD, units of ``a`` squared per Hz (its integral over ``f`` is the
+        signal's variance).
+    """
+    a = np.asarray(a, dtype=float)
+    if a.ndim != 1 or not 2 <= segment <= a.size:
+        raise _suspctl.InvalidInputError(f"psd needs a 1-D signal of at least segment = {segment} >= 2 samples, got shape {a.shape}")
+    w = np.hanning(segment + 1)[:-1]  # periodic Hann
+    step = segment // 2
+    starts = range(0, a.size - segment + 1, step)
+    spec = np.mean([np.abs(np.fft.rfft((a[i:i + segment] - a[i:i + segment].mean()) * w)) ** 2 for i in starts], axis=0)
+    p = spec * dt / np.sum(w**2)
+    p[1:-1 if segment % 2 == 0 else None] *= 2.0  # one-sided: fold the negative frequencies
+    return np.fft.rfftfreq(segment, dt), p
+
+
 def weighted_rms(a: npt.ArrayLike, dt: float) -> float:
     """RMS of ``a`` (m/s^2, sampled every ``dt`` s) weighted by |Wk| in the frequency domain.
 

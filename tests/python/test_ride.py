@@ -339,3 +339,17 @@ def test_metrics_of_a_switching_law_match_an_independent_fine_step_simulation(la
     m = suspctl.ride_metrics(sim)
     assert m["weighted_rms_acceleration"] == pytest.approx(ref_comfort, rel=0.02)
     assert m["rms_tyre_load"] == pytest.approx(ref_tyre, rel=0.02)
+
+
+def test_psd_is_welchs_estimate():
+    import scipy.signal
+
+    rng = np.random.default_rng(1)
+    a = np.sin(2 * np.pi * 5.0 * np.arange(20_000) * 1e-3) + 0.3 * rng.normal(size=20_000)
+    f, p = suspctl.ride.psd(a, 1e-3, segment=2048)
+    fs, ps = scipy.signal.welch(a, fs=1e3, window="hann", nperseg=2048, noverlap=1024, detrend="constant")
+    assert np.allclose(f, fs) and np.allclose(p, ps, rtol=1e-9, atol=1e-12 * ps.max())
+    # Parseval: the PSD integrates to the variance (within the window's leakage).
+    assert np.sum(p) * (f[1] - f[0]) == pytest.approx(np.var(a), rel=0.02)
+    with pytest.raises(suspctl.InvalidInputError, match="segment"):
+        suspctl.ride.psd(a[:100], 1e-3, segment=2048)
