@@ -15,7 +15,7 @@ import numpy as np
 from . import ClippedLqr, InvalidInputError, Passive, QuarterCar4, SemiactiveLaw, design_empc, design_ride, load_table
 from ._report_empc import say, table, timed
 from .plots import plot_frequency_response, plot_fronts, plot_psd, plot_ride
-from .ride import DEFAULT_SKIP, RELATIVE, bump, compare, front, front_ratio, iso8608_road, run
+from .ride import DEFAULT_SKIP, RELATIVE, bump, compare, front, front_ratio, iso8608_road, pothole, ride_metrics, run
 
 #: Road samples per controller period: 1 ms resolves the tyre's response to
 #: road content up to the grid's rate (the class C test: 0.04 % from the transfer functions).
@@ -85,6 +85,33 @@ def fronts_report(out: Path, car: Any, road: np.ndarray, base: Dict[str, float],
     except InvalidInputError as e:  # fronts that share no range are reported, not fatal
         lines.append(f"\nNo front ratio: {e}\n")
     return "\n".join(lines)
+
+
+#: The end-stop course: travel limit (m) and its pothole and bump (depth / height, length, m, at 10 m/s).
+END_STOP_TRAVEL = 0.045
+END_STOP_POTHOLE = dict(depth=0.04, length=0.5, speed=10.0, at=2.0)
+END_STOP_BUMP = dict(height=0.04, length=1.5, speed=10.0, at=5.0)
+
+
+def end_stop_report(dt: float) -> str:
+    """The end-stop course: hits, peak end-stop force and comfort of a few laws."""
+    car = QuarterCar4(travel_limit=END_STOP_TRAVEL)
+    course = pothole(duration=8.0, dt=dt / PER_PERIOD, **END_STOP_POTHOLE) + bump(duration=8.0, dt=dt / PER_PERIOD, **END_STOP_BUMP)
+    steps = (course.size - 1) // PER_PERIOD
+    laws = {"passive f_min": Passive(car.params["f_min"]), BASELINE: Passive(1500.0)}
+    for tr in (1e3, 1e5):
+        laws[f"ride LQR rh=1e-05 travel={tr:g} table"] = load_table(design_ride(car, "clipped_lqr", road_holding=1e-5, travel=tr).to_bytes("f64"))
+    rows = []
+    for name, law in laws.items():
+        m = ride_metrics(run(car, law, np.zeros(4), steps, course), skip=1.0)
+        rows.append({"law": name, "end_stop_hits": m["end_stop_hits"], "peak_end_stop_force": m["peak_end_stop_force"],
+                     "peak_travel": m["peak_travel"], "weighted_rms_acceleration": m["weighted_rms_acceleration"]})
+    return "\n".join([
+        "\n### End stops: a pothole and a bump\n",
+        f"QuarterCar4 with end stops at +-{END_STOP_TRAVEL * 1e3:g} mm ({car.params['end_stop_stiffness']:g} N/m beyond), "
+        "a 40 mm x 0.5 m pothole at 2 s and a 40 mm x 1.5 m bump at 5 s, at 10 m/s; metrics after 1 s. The clipped LQR "
+        "avoids the stops only by a travel weight that costs comfort; a design with the travel as a constraint (the ride "
+        "eMPC) is to come.\n", table(rows)])
 
 
 def ride_laws(car: Any, classical: Dict[str, Any], lqr: Any) -> Dict[str, Any]:
@@ -157,4 +184,5 @@ def ride_report(out: Path, classical: Dict[str, Any], lqr: Any, plan: RidePlan) 
     base_row = next(r for r in rows if r["road"] == "ISO 8608 C, 20 m/s" and r["law"] == BASELINE)
     base = {"comfort": base_row["weighted_rms_acceleration"], "road_holding": base_row["rms_tyre_load"]}
     lines.append(fronts_report(out, car, roads["ISO 8608 C, 20 m/s"], base, plan.front_points))
+    lines.append(end_stop_report(dt))
     return "\n".join(lines)

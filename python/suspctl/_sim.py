@@ -61,7 +61,12 @@ class Simulation:
         samples too), which ride metrics read; None without a road.
     u_fine : (N k,) ndarray or None
         With a road: the suspension force at the start of every road
-        sample, N (semiactive: spring plus damper at that instant).
+        sample, N (semiactive: spring plus damper at that instant, plus the
+        end stops').
+    end_stop_hits : int
+        Times the deflection went past the model's ``travel_limit``.
+    peak_end_stop_force : float
+        Largest end-stop force, N (0 if never reached).
     """
 
     t: np.ndarray
@@ -73,6 +78,8 @@ class Simulation:
     mode: str
     x_fine: Optional[np.ndarray] = None
     u_fine: Optional[np.ndarray] = None
+    end_stop_hits: int = 0
+    peak_end_stop_force: float = 0.0
     model: Optional[Model] = None
     road: Optional[np.ndarray] = None
 

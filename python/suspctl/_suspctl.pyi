@@ -103,6 +103,8 @@ class _ModelBase:
         u_max: Optional[float] = ...,
         f_min: Optional[float] = ...,
         f_max: Optional[float] = ...,
+        travel_limit: Optional[float] = ...,
+        end_stop_stiffness: Optional[float] = ...,
     ) -> None: ...
     @property
     def A(self) -> F64: ...

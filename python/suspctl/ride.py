@@ -298,7 +298,8 @@ def ride_metrics(result: Simulation, skip: float = DEFAULT_SKIP) -> Dict[str, An
         actuator's, negative when it feeds energy in),
         ``fraction_f_min`` and ``fraction_f_max`` (samples at the damper
         limits; None in active mode), ``lift_off`` (the tyre force would be
-        tensile at some sample) and ``samples``. Tyre entries are None for
+        tensile at some sample), ``samples``, and the whole run's
+        ``end_stop_hits`` and ``peak_end_stop_force`` (N). Tyre entries are None for
         the 2nd-order model (no tyre).
     """
     signals = ride_signals(result)
@@ -320,6 +321,8 @@ def ride_metrics(result: Simulation, skip: float = DEFAULT_SKIP) -> Dict[str, An
         "peak_travel": float(np.max(np.abs(d))),
         "mean_damper_power": float(np.mean((-u - p["spring_stiffness"] * d) * v)),
         "samples": int(u.size),
+        "end_stop_hits": int(result.end_stop_hits),
+        "peak_end_stop_force": float(result.peak_end_stop_force),
     }
     if "tyre_load" in sig:
         tyre = sig["tyre_load"]

@@ -60,9 +60,9 @@ def test_reproduce_quick_writes_plots_and_tables(tmp_path):
     subprocess.run([sys.executable, "-m", "suspctl.cli", "reproduce", "--quick", "--out", str(out)], check=True)
     pngs = sorted(p.name for p in out.glob("*.png"))
     # Time plots per model and law, OGS/dVSC partitions, eMPC partitions (1 + 4), ITOC (2), Figs. 7-9,
-    # the ride on the road and the bump and the frequency responses.
-    assert len(pngs) == 2 * 5 + 2 * 3 + 5 + 2 + 3 + 3, pngs
-    assert {"ride_road.png", "ride_bump.png", "ride_frequency_response.png"} <= set(pngs)
+    # the ride on the road and the bump, its PSD, the fronts and the frequency responses.
+    assert len(pngs) == 2 * 5 + 2 * 3 + 5 + 2 + 3 + 5, pngs
+    assert {"ride_road.png", "ride_bump.png", "ride_psd.png", "ride_fronts.png", "ride_frequency_response.png"} <= set(pngs)
     for p in out.glob("*.png"):
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     table = (out / "summary.md").read_text()
@@ -74,10 +74,16 @@ def test_reproduce_quick_writes_plots_and_tables(tmp_path):
     assert "| lqr_invariant | 2000 | 0 |" in growth  # the terminal set never loses a state
     assert table.count("PARTIAL") == 0
     ride = table[table.index("## Ride"):]
+    roads = ride[: ride.index("### Fronts")]
     for law in ("passive f_min", "passive 1500", "passive f_max", "skyhook two-state", "groundhook", "hybrid 0.5",
                 "ADD", "mixed SH-ADD", "clipped LQR", "OGS table", "dVSC table", "eMPC N=5 table"):
-        assert ride.count(f"\n| {law} |") == 2, law  # one row per road
+        assert roads.count(f"\n| {law} |") == 2, law  # one row per road
     assert "### ISO 8608 C, 20 m/s" in ride and "### bump" in ride
+    for rh in ("1e-05", "1.5e-05"):
+        assert roads.count(f"\n| ride LQR rh={rh} table |") == 2, rh
+    assert "### Fronts" in ride and "Worst ratio of the suspctl front" in ride
+    stops = ride[ride.index("### End stops"):]
+    assert "\n| passive f_min | 1 |" in stops or "\n| passive f_min | 2 |" in stops  # it reaches its stops
 
 
 def test_stubs_match_the_native_signatures():

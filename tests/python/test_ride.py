@@ -353,3 +353,52 @@ def test_psd_is_welchs_estimate():
     assert np.sum(p) * (f[1] - f[0]) == pytest.approx(np.var(a), rel=0.02)
     with pytest.raises(suspctl.InvalidInputError, match="segment"):
         suspctl.ride.psd(a[:100], 1e-3, segment=2048)
+
+
+END_STOP_CAR = suspctl.QuarterCar4(travel_limit=0.045)
+
+
+def end_stop_course(dt):
+    """A 40 mm pothole then a 40 mm bump at 10 m/s: passive f_min reaches its end stops."""
+    return suspctl.pothole(0.04, 0.5, 10.0, 8.0, dt, at=2.0) + suspctl.bump(0.04, 1.5, 10.0, 8.0, dt, at=5.0)
+
+
+def test_end_stops_match_an_independent_integration_of_the_nonlinear_car():
+    # Passive f_min on the course, against scipy's adaptive integration of Newton's law
+    # with the stop spring written out here (the road linear between its samples).
+    from scipy.integrate import solve_ivp
+
+    p, c = END_STOP_CAR.params, END_STOP_CAR.params["f_min"]
+    dt = DT / 20
+    road = end_stop_course(dt)
+    t_road = np.arange(road.size) * dt
+    ms, mw, ks, kt, dmax, kstop = (p[k] for k in ("body_mass", "wheel_mass", "spring_stiffness", "tyre_stiffness",
+                                                  "travel_limit", "end_stop_stiffness"))
+
+    def rhs(t, x):
+        xw, xs, vw, vs = x
+        d, v = xs - xw, vs - vw
+        stop = -kstop * (d - np.clip(d, -dmax, dmax))
+        u = -ks * d - c * v + stop
+        return [vw, vs, (-u + kt * (np.interp(t, t_road, road) - xw)) / mw, u / ms]
+
+    sol = solve_ivp(rhs, (0, t_road[-1]), np.zeros(4), t_eval=t_road, rtol=1e-10, atol=1e-12, max_step=dt)
+    d_ref = sol.y[1] - sol.y[0]
+    sim = suspctl.simulate(END_STOP_CAR, suspctl.Passive(c), np.zeros(4), (road.size - 1) // 20, road=road)
+    d = suspctl.ride.ride_signals(sim)["travel"]
+    beyond = np.abs(d_ref) > dmax
+    assert sim.end_stop_hits == np.count_nonzero(beyond[1:] & ~beyond[:-1]) >= 1
+    assert np.max(np.abs(d)) == pytest.approx(np.max(np.abs(d_ref)), rel=2e-3)
+    assert sim.peak_end_stop_force == pytest.approx(kstop * (np.max(np.abs(d_ref)) - dmax), rel=0.03)
+    # Below the limit the stops do nothing: the run without them is the same until the first hit.
+    free = suspctl.simulate(CAR, suspctl.Passive(c), np.zeros(4), (road.size - 1) // 20, road=road)
+    first = np.argmax(np.abs(suspctl.ride.ride_signals(free)["travel"]) > dmax)
+    assert np.array_equal(free.x_fine[:first], sim.x_fine[:first]) and free.end_stop_hits == 0
+
+
+def test_travel_limit_is_checked_by_name():
+    for bad in (0.0, -0.01, float("nan")):
+        with pytest.raises(suspctl.InvalidInputError, match="travel_limit"):
+            suspctl.QuarterCar4(travel_limit=bad)
+    with pytest.raises(suspctl.InvalidInputError, match="end_stop_stiffness"):
+        suspctl.QuarterCar4(end_stop_stiffness=-1.0)

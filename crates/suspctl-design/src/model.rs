@@ -25,6 +25,13 @@ pub struct Params {
     pub f_min: f64,
     /// Largest damping coefficient `f_max`, N s/m. Default 3000.
     pub f_max: f64,
+    /// Suspension travel either way from rest before the end stops, m.
+    /// Default infinite: no end stops (the paper's linear model).
+    pub travel_limit: f64,
+    /// Stiffness of the end stops (bump and rebound), N/m, acting beyond
+    /// `+-travel_limit`. Default 150,000: a stiff rubber stop, about 10x the
+    /// suspension spring.
+    pub end_stop_stiffness: f64,
 }
 
 impl Default for Params {
@@ -38,14 +45,23 @@ impl Default for Params {
             u_max: 3000.0,
             f_min: 800.0,
             f_max: 3000.0,
+            travel_limit: f64::INFINITY,
+            end_stop_stiffness: 150_000.0,
         }
     }
 }
 
 impl Params {
     /// Errors naming the first parameter that is not finite and > 0
-    /// (stiffnesses and `f_min` may be 0), or `f_min > f_max`.
+    /// (stiffnesses and `f_min` may be 0; `travel_limit` may be infinite),
+    /// or `f_min > f_max`.
     pub fn validate(&self) -> Result<()> {
+        if self.travel_limit.is_nan() || self.travel_limit <= 0.0 {
+            return Err(crate::DesignError::Invalid { name: "travel_limit", reason: format!("must be > 0 (m; infinite: no end stops), got {}", self.travel_limit) });
+        }
+        if !self.end_stop_stiffness.is_finite() || self.end_stop_stiffness < 0.0 {
+            return Err(crate::DesignError::Invalid { name: "end_stop_stiffness", reason: format!("must be finite and >= 0 (N/m), got {}", self.end_stop_stiffness) });
+        }
         check::positive("wheel_mass", self.wheel_mass)?;
         check::positive("body_mass", self.body_mass)?;
         check::positive("sample_time", self.sample_time)?;
@@ -56,6 +72,14 @@ impl Params {
             return Err(crate::DesignError::Invalid { name: "tyre_stiffness", reason: "must be finite and >= 0".into() });
         }
         Ok(())
+    }
+
+    /// The end stops' force (N, on the body, as the suspension force `u`) at
+    /// deflection `d` (m): `-k (d - d_max)` beyond `d_max`, `-k (d + d_max)`
+    /// below `-d_max`, 0 between.
+    pub fn end_stop_force(&self, d: f64) -> f64 {
+        let over = if d > self.travel_limit { d - self.travel_limit } else if d < -self.travel_limit { d + self.travel_limit } else { 0.0 };
+        -self.end_stop_stiffness * over
     }
 
     /// The semiactive damper of these parameters.

@@ -31,6 +31,11 @@ pub struct Trajectory {
     /// (`steps * k`), N (semiactive: spring plus damper at that instant);
     /// empty without a road.
     pub u_fine: Vec<f64>,
+    /// Times the deflection went past `+-Params::travel_limit` (counted at
+    /// the road samples, or the controller samples without a road).
+    pub end_stop_hits: usize,
+    /// The largest end-stop force, N (0 if they were never reached).
+    pub peak_end_stop_force: f64,
 }
 
 impl Trajectory {
@@ -54,7 +59,25 @@ impl Trajectory {
             region: Vec::with_capacity(steps),
             x_fine: Vec::new(),
             u_fine: Vec::new(),
+            end_stop_hits: 0,
+            peak_end_stop_force: 0.0,
         })
+    }
+
+    /// Counts the end stops' hits and peak force over the states of one period.
+    fn record_stops(&mut self, model: &dyn Model, before: &DVector<f64>, states: &[DVector<f64>]) {
+        let p = model.params();
+        if p.travel_limit.is_infinite() {
+            return;
+        }
+        let beyond = |x: &DVector<f64>| model.deflection(x.as_slice()).0.abs() > p.travel_limit;
+        let mut was = beyond(before);
+        for x in states {
+            let is = beyond(x);
+            self.end_stop_hits += usize::from(is && !was);
+            self.peak_end_stop_force = self.peak_end_stop_force.max(p.end_stop_force(model.deflection(x.as_slice()).0).abs());
+            was = is;
+        }
     }
 
     /// Appends period `k`'s road samples: the force at each sub-step start and
@@ -80,6 +103,10 @@ impl Trajectory {
         Ok(())
     }
 }
+
+/// The end stops in a step: the input matrix of a force held over the step,
+/// and their force (N) at a state.
+type Stop<'a> = (&'a DMatrix<f64>, &'a dyn Fn(&DVector<f64>) -> f64);
 
 /// One period on a road, sub-step by sub-step: the force at each sub-step
 /// start (N) and the state after it; `None` without a road.
@@ -157,12 +184,18 @@ impl Road<'_> {
     /// is the period's end): `x <- G_s x + f + G_0 r_i + G_1 (r_{i+1} - r_i)`
     /// (`f` the input's constant part). With one step per period and a flat
     /// road this is the road-free arithmetic.
-    fn run(&self, g_s: &DMatrix<f64>, f: Option<DMatrix<f64>>, (g0, g1): (&DMatrix<f64>, &DMatrix<f64>), x: &DVector<f64>, k: usize) -> Vec<DVector<f64>> {
+    /// `stop`: the end stops' input matrix over one step and their force at a
+    /// state, held over each step (none when the model has no end stops).
+    fn run(&self, g_s: &DMatrix<f64>, f: Option<DMatrix<f64>>, (g0, g1): (&DMatrix<f64>, &DMatrix<f64>), x: &DVector<f64>, k: usize, stop: Option<&Stop<'_>>) -> Vec<DVector<f64>> {
         let mut out: Vec<DVector<f64>> = Vec::with_capacity(self.sub);
         for i in k * self.sub..(k + 1) * self.sub {
-            let mut next = g_s * out.last().unwrap_or(x);
+            let now = out.last().unwrap_or(x);
+            let mut next = g_s * now;
             if let Some(f) = &f {
                 next += f;
+            }
+            if let Some((h, force)) = stop {
+                next += *h * force(now);
             }
             out.push(next + g0 * self.r[i] + g1 * (self.r[i + 1] - self.r[i]));
         }
@@ -171,24 +204,31 @@ impl Road<'_> {
 }
 
 /// Period `k` of the plant: the saturated force `u_sat` (active) or the
-/// damper at coefficient `f` (semiactive modes), with the road; returns the
-/// force applied at the period's start, the next state, and on a road the
-/// period's road samples ([`Fine`]).
+/// damper at coefficient `f` (semiactive modes), with the road and the end
+/// stops (their force held over each road sample, or over the period
+/// without a road); returns the force applied at the period's start, the
+/// next state, and on a road the period's road samples ([`Fine`]).
 fn advance(model: &dyn Model, plant: &Plant<'_>, k: usize, x: &DVector<f64>, mode: Mode, u_sat: f64, f: Option<f64>) -> Result<(f64, DVector<f64>, Fine)> {
-    // A held force: the same at every road sample.
+    let p = model.params();
+    let stops = p.travel_limit.is_finite();
+    let stop_at = |x: &DVector<f64>| p.end_stop_force(model.deflection(x.as_slice()).0);
+    // A held force: the same at every road sample, plus the stops'.
     let held = |u: f64| match &plant.road {
         Some(rd) => {
             let (g_s, h_s, g0, g1) = &rd.active;
-            let states = rd.run(g_s, Some(h_s * u), (g0, g1), x, k);
-            (states[states.len() - 1].clone(), Some((vec![u; rd.sub], states)))
+            let stop: Option<Stop<'_>> = stops.then_some((h_s, &stop_at));
+            let states = rd.run(g_s, Some(h_s * u), (g0, g1), x, k, stop.as_ref());
+            let forces = core::iter::once(x).chain(&states[..states.len() - 1]).map(|s| u + if stops { stop_at(s) } else { 0.0 }).collect();
+            (states[states.len() - 1].clone(), Some((forces, states)))
         }
+        None if stops => (&plant.g * x + &plant.h * (u + stop_at(x)), None),
         None => (&plant.g * x + &plant.h * u, None),
     };
     let Some(f) = f.filter(|_| mode.is_semiactive()) else {
         let (next, fine) = held(u_sat);
         return Ok((u_sat, next, fine));
     };
-    let damper = model.params().damper()?;
+    let damper = p.damper()?;
     let force_at = |x: &DVector<f64>| {
         let (d, v) = model.deflection(x.as_slice());
         damper.force(f, d, v)
@@ -202,12 +242,21 @@ fn advance(model: &dyn Model, plant: &Plant<'_>, k: usize, x: &DVector<f64>, mod
     match &plant.road {
         Some(rd) => {
             let (g0, g1) = road_inputs(&a, &rd.e, rd.dt)?;
-            let states = rd.run(&(&a * rd.dt).exp(), None, (&g0, &g1), x, k);
+            let h_f = if stops { crate::control::c2d(&a, &model.b(), rd.dt)?.1 } else { DMatrix::zeros(0, 0) };
+            let stop: Option<Stop<'_>> = stops.then_some((&h_f, &stop_at));
+            let states = rd.run(&(&a * rd.dt).exp(), None, (&g0, &g1), x, k, stop.as_ref());
             // The damper force moves with the state between controller samples.
-            let forces = core::iter::once(Ok(u)).chain(states[..states.len() - 1].iter().map(force_at)).collect::<core::result::Result<Vec<_>, _>>()?;
+            let forces = core::iter::once(x)
+                .chain(&states[..states.len() - 1])
+                .map(|s| Ok(force_at(s)? + if stops { stop_at(s) } else { 0.0 }))
+                .collect::<Result<Vec<_>>>()?;
             Ok((u, states[states.len() - 1].clone(), Some((forces, states))))
         }
-        None => Ok((u, (a * model.params().sample_time).exp() * x, None)),
+        None if stops => {
+            let (g_f, h_f) = crate::control::c2d(&a, &model.b(), p.sample_time)?;
+            Ok((u, g_f * x + h_f * stop_at(x), None))
+        }
+        None => Ok((u, (a * p.sample_time).exp() * x, None)),
     }
 }
 
@@ -278,6 +327,7 @@ pub fn simulate_table(model: &dyn Model, ctl: &suspctl_core::Controller<'_, f64>
             fs.push(cmd.f);
         }
         let (u, next, fine) = advance(model, &plant, k, &x, mode, cmd.u_target, Some(cmd.f))?;
+        tr.record_stops(model, &x, fine.as_ref().map_or(core::slice::from_ref(&next), |(_, s)| s));
         x = next;
         tr.record(k, cmd.u_target, u, cmd.region, &x)?;
         tr.record_fine(fine);
@@ -347,6 +397,7 @@ pub fn simulate(model: &dyn Model, law: &dyn ControlLaw, x0: &[f64], steps: usiz
             fs.push(f);
         }
         let (u_applied, x_next, fine) = advance(model, &plant, k, &x, mode, u_sat, f)?;
+        tr.record_stops(model, &x, fine.as_ref().map_or(core::slice::from_ref(&x_next), |(_, s)| s));
         x = x_next;
         tr.record_fine(fine);
         last_force = Some(match (mode, f) {

@@ -387,6 +387,8 @@ pub(crate) fn trajectory_dict(py: Python<'_>, tr: suspctl_design::sim::Trajector
     let fine = !tr.u_fine.is_empty();
     out.set_item("x_fine", fine.then(|| rows_to_numpy(py, &tr.x_fine)))?;
     out.set_item("u_fine", fine.then(|| tr.u_fine.into_pyarray(py)))?;
+    out.set_item("end_stop_hits", tr.end_stop_hits)?;
+    out.set_item("peak_end_stop_force", tr.peak_end_stop_force)?;
     let region: Array1<i64> = tr.region.iter().map(|&r| r as i64).collect();
     out.set_item("region", region.into_pyarray(py))?;
     out.set_item("mode", mode.name())?;

@@ -22,6 +22,8 @@ fn params(
     u_max: Option<f64>,
     f_min: Option<f64>,
     f_max: Option<f64>,
+    travel_limit: Option<f64>,
+    end_stop_stiffness: Option<f64>,
 ) -> PyResult<Params> {
     let d = Params::default();
     let p = Params {
@@ -33,6 +35,8 @@ fn params(
         u_max: u_max.unwrap_or(d.u_max),
         f_min: f_min.unwrap_or(d.f_min),
         f_max: f_max.unwrap_or(d.f_max),
+        travel_limit: travel_limit.unwrap_or(d.travel_limit),
+        end_stop_stiffness: end_stop_stiffness.unwrap_or(d.end_stop_stiffness),
     };
     p.validate().map_err(py_err)?;
     Ok(p)
@@ -48,6 +52,8 @@ fn params_dict<'py>(py: Python<'py>, p: &Params) -> PyResult<Bound<'py, PyDict>>
     d.set_item("u_max", p.u_max)?;
     d.set_item("f_min", p.f_min)?;
     d.set_item("f_max", p.f_max)?;
+    d.set_item("travel_limit", p.travel_limit)?;
+    d.set_item("end_stop_stiffness", p.end_stop_stiffness)?;
     Ok(d)
 }
 
@@ -66,7 +72,7 @@ macro_rules! model_class {
         impl $py {
             #[new]
             #[pyo3(signature = (*, wheel_mass=None, body_mass=None, tyre_stiffness=None, spring_stiffness=None,
-                                sample_time=None, u_max=None, f_min=None, f_max=None))]
+                                sample_time=None, u_max=None, f_min=None, f_max=None, travel_limit=None, end_stop_stiffness=None))]
             #[allow(clippy::too_many_arguments)]
             fn new(
                 wheel_mass: Option<f64>,
@@ -77,8 +83,10 @@ macro_rules! model_class {
                 u_max: Option<f64>,
                 f_min: Option<f64>,
                 f_max: Option<f64>,
+                travel_limit: Option<f64>,
+                end_stop_stiffness: Option<f64>,
             ) -> PyResult<Self> {
-                let p = params(wheel_mass, body_mass, tyre_stiffness, spring_stiffness, sample_time, u_max, f_min, f_max)?;
+                let p = params(wheel_mass, body_mass, tyre_stiffness, spring_stiffness, sample_time, u_max, f_min, f_max, travel_limit, end_stop_stiffness)?;
                 Ok(Self { inner: <$rust>::new(p).map_err(py_err)? })
             }
             #[getter(A)]
@@ -141,8 +149,8 @@ macro_rules! model_class {
             fn __repr__(&self) -> String {
                 let p = &self.inner.params;
                 format!(
-                    "{}(wheel_mass={}, body_mass={}, tyre_stiffness={}, spring_stiffness={}, sample_time={}, u_max={}, f_min={}, f_max={})",
-                    $name, p.wheel_mass, p.body_mass, p.tyre_stiffness, p.spring_stiffness, p.sample_time, p.u_max, p.f_min, p.f_max
+                    "{}(wheel_mass={}, body_mass={}, tyre_stiffness={}, spring_stiffness={}, sample_time={}, u_max={}, f_min={}, f_max={}, travel_limit={}, end_stop_stiffness={})",
+                    $name, p.wheel_mass, p.body_mass, p.tyre_stiffness, p.spring_stiffness, p.sample_time, p.u_max, p.f_min, p.f_max, p.travel_limit, p.end_stop_stiffness
                 )
             }
             $($extra)*
@@ -170,6 +178,10 @@ u_max : float, optional
     Actuator force bound, N (default 3000).
 f_min, f_max : float, optional
     Damping coefficient range, N s/m (default 800 and 3000).
+travel_limit : float, optional
+    Suspension travel either way before the end stops, m (default inf: none).
+end_stop_stiffness : float, optional
+    End-stop stiffness beyond ``+-travel_limit``, N/m (default 150000).
 "#
     };
 }
