@@ -7,7 +7,7 @@ from typing import Any, Dict, Optional, Tuple
 import numpy.typing as npt
 
 from . import _suspctl
-from ._sim import Model
+from ._sim import Model, check_count
 
 
 def design_ogs(
@@ -154,7 +154,7 @@ def search_r1(model: Model, cover: npt.ArrayLike, time: str = "continuous", max_
 
 
 #: The ride designs ``design_ride`` makes today.
-RIDE_METHODS = ("clipped_lqr",)
+RIDE_METHODS = ("clipped_lqr", "empc")
 
 
 def design_ride(
@@ -169,7 +169,10 @@ def design_ride(
     measurement_std: Optional[Tuple[float, float]] = None,
     force_std: Optional[float] = None,
     frequency_weighting: Optional[bool] = None,
-) -> "_suspctl.RideController":
+    horizon: int = 3,
+    terminal: str = "lqr_invariant",
+    progress: Any = None,
+) -> Any:
     """Design a controller for the road, in ride coordinates (``QuarterCar4Ride``).
 
     The cost per second is ``a_s^2 + road_holding F_t^2 + travel d^2 +
@@ -184,10 +187,13 @@ def design_ride(
     ----------
     car : QuarterCar4 or QuarterCar4Ride
         The car (its parameters; the design is in ride coordinates).
-    method : {"clipped_lqr"}
+    method : {"clipped_lqr", "empc"}
         ``"clipped_lqr"``: LQR of the ride cost, saturated, realised by the
-        damper rule (Tseng & Hrovat). OGS, dVSC and explicit MPC for the
-        road are not built yet.
+        damper rule (Tseng & Hrovat). ``"empc"``: explicit MPC of the same
+        cost (without the Wk filter) with the force range and the car's
+        travel ``|d| <= travel_limit`` as constraints, so the end stops stay
+        out of reach (the car must have a finite ``travel_limit``). OGS and
+        dVSC for the road are not built yet.
     road_holding : float, optional
         Weight of the dynamic tyre load, per N^2 (default 1e-5).
     travel : float, optional
@@ -209,14 +215,23 @@ def design_ride(
         Weigh the body acceleration through ISO 2631-1 Wk, as comfort is
         judged (default True): its transition and step stages as 4 filter
         states appended to the design model (the table holds 8 states; the
-        band limits at 0.4 and 100 Hz are left out).
+        band limits at 0.4 and 100 Hz are left out). Clipped LQR only:
+        ``"empc"`` takes False (the default there).
+    horizon : int
+        ``"empc"``: the horizon N (default 3).
+    terminal : {"lqr_invariant", "none"}
+        ``"empc"``: the terminal constraint (default ``"lqr_invariant"``).
+    progress : callable, optional
+        ``"empc"``: called with the search's progress, as in ``design_empc``.
 
     Returns
     -------
-    RideController
-        ``K``, ``L``, ``report``, ``evaluate``, ``law`` (for ``simulate`` on
-        ``QuarterCar4Ride``), ``to_bytes`` and ``export_rust`` (a table that
-        reads only ``y`` and so runs on ``QuarterCar4``).
+    RideController or EmpcController
+        ``RideController`` (clipped LQR): ``K``, ``L``, ``report``,
+        ``evaluate``, ``law`` (for ``simulate`` on ``QuarterCar4Ride``),
+        ``to_bytes`` and ``export_rust``. ``EmpcController`` (eMPC): on the
+        ride state, its tables taking the road's observer by default. Either
+        table reads only ``y`` and so runs on ``QuarterCar4``.
 
     Examples
     --------
@@ -225,5 +240,11 @@ def design_ride(
     """
     if method not in RIDE_METHODS:
         raise _suspctl.InvalidInputError(f"method must be one of {list(RIDE_METHODS)} (OGS, dVSC and eMPC for the road are not built yet), got {method!r}")
+    if method == "empc":
+        if frequency_weighting:
+            raise _suspctl.InvalidInputError("frequency_weighting: the ride eMPC is designed without the Wk filter (pass False)")
+        check_count("horizon", horizon)
+        return _suspctl.design_ride_empc(car, road_holding, travel, force, road_class, speed, measurement_std, force_std,
+                                         int(horizon), terminal, progress)
     return _suspctl.design_ride_lqr(car, road_holding, travel, force, road_class, speed, measurement_std, force_std,
                                     frequency_weighting)

@@ -101,6 +101,9 @@ def end_stop_report(dt: float) -> str:
     laws = {"passive f_min": Passive(car.params["f_min"]), BASELINE: Passive(1500.0)}
     for tr in (1e3, 1e5):
         laws[f"ride LQR rh=1e-05 travel={tr:g} table"] = load_table(design_ride(car, "clipped_lqr", road_holding=1e-5, travel=tr).to_bytes("f64"))
+    empc, secs = timed(lambda: design_ride(car, "empc", road_holding=1e-5, horizon=3))
+    say(f"ride: eMPC N = 3 with the travel constrained, {empc.report['regions']} regions in {secs:.1f} s; building its table")
+    laws["ride eMPC N=3 rh=1e-05 table"] = load_table(empc.to_bytes("f64"))
     rows = []
     for name, law in laws.items():
         m = ride_metrics(run(car, law, np.zeros(4), steps, course), skip=1.0)
@@ -110,8 +113,10 @@ def end_stop_report(dt: float) -> str:
         "\n### End stops: a pothole and a bump\n",
         f"QuarterCar4 with end stops at +-{END_STOP_TRAVEL * 1e3:g} mm ({car.params['end_stop_stiffness']:g} N/m beyond), "
         "a 40 mm x 0.5 m pothole at 2 s and a 40 mm x 1.5 m bump at 5 s, at 10 m/s; metrics after 1 s. The clipped LQR "
-        "avoids the stops only by a travel weight that costs comfort; a design with the travel as a constraint (the ride "
-        "eMPC) is to come.\n", table(rows)])
+        "avoids the stops only by a travel weight that costs comfort. The ride eMPC constrains the travel in its "
+        "prediction, but it cannot see the road coming within its 30 ms, the damper cannot push, and a state past the "
+        "limit is outside its parameter box (its LQR fallback acts), so it does not keep the stops out of reach.\n",
+        table(rows)])
 
 
 def ride_laws(car: Any, classical: Dict[str, Any], lqr: Any) -> Dict[str, Any]:

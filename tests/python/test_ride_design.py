@@ -123,7 +123,7 @@ def test_ride_lqr_rides_below_the_passive_front_within_the_damper():
 
 def test_design_ride_names_bad_input():
     with pytest.raises(suspctl.InvalidInputError, match="method"):
-        suspctl.design_ride(CAR, "ogs")
+        suspctl.design_ride(CAR, "dvsc")
     with pytest.raises(suspctl.InvalidInputError, match="travel"):
         suspctl.design_ride(CAR, "clipped_lqr", travel=0.0)
     with pytest.raises(suspctl.InvalidInputError, match="road_holding"):
@@ -193,3 +193,42 @@ def test_front_ratio_of_fronts_worked_by_hand():
     assert out["worst"] == pytest.approx(0.9 / 0.8) and out["at"] == 2.0 and out["range"] == (1.0, 2.0)
     with pytest.raises(suspctl.InvalidInputError, match="share"):
         suspctl.ride.front_ratio(ours, {"far": [{"road_holding": 5.0, "comfort": 1.0}, {"road_holding": 6.0, "comfort": 1.0}]})
+
+
+STOPS_CAR = suspctl.QuarterCar4(travel_limit=0.045)
+
+
+def test_ride_empc_is_the_cross_weighted_lqr_where_no_constraint_binds():
+    # With the DARE terminal cost, the unconstrained finite-horizon problem is the
+    # infinite-horizon LQR: near rest the eMPC's first move is -K x with K from
+    # python-control's dlqr with the cross weight N (so the condensing of N is right).
+    e = suspctl.design_ride(STOPS_CAR, "empc", horizon=3)
+    lqr = suspctl.design_ride(STOPS_CAR, "clipped_lqr", frequency_weighting=False)
+    Q, N, R = (lqr.report[k] for k in ("Q", "N", "R"))
+    Kc, _, _ = control.dlqr(lqr.report["G"], lqr.report["H"], Q, R, N)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        x = rng.normal(size=4) * [1e-4, 1e-3, 1e-5, 1e-3]
+        u, region = e.evaluate(x)
+        assert region >= 1 and u == pytest.approx(-(Kc @ x)[0], rel=1e-7, abs=1e-9 * P["u_max"])
+
+
+def test_ride_empc_table_takes_the_roads_observer():
+    # Horizon 1 (a small table): near rest, stepping the same measurements, its table
+    # commands what the unweighted clipped LQR's table does (same gain, same observer).
+    e = suspctl.design_ride(STOPS_CAR, "empc", horizon=1)
+    lqr = suspctl.design_ride(STOPS_CAR, "clipped_lqr", frequency_weighting=False)
+    rng = np.random.default_rng(5)
+    Y = np.cumsum(rng.normal(size=(200, 2)) * [2e-6, 2e-5], axis=0)
+    a = suspctl.load_table(e.to_bytes("f64")).run(Y)
+    b = suspctl.load_table(lqr.to_bytes("f64")).run(Y)
+    assert np.all(a["region"] >= 1) and np.allclose(a["u_target"], b["u_target"], rtol=1e-7, atol=1e-6)
+
+
+def test_ride_empc_names_what_it_needs():
+    with pytest.raises(suspctl.InvalidInputError, match="travel_limit"):
+        suspctl.design_ride(CAR, "empc")
+    with pytest.raises(suspctl.InvalidInputError, match="frequency_weighting"):
+        suspctl.design_ride(STOPS_CAR, "empc", frequency_weighting=True)
+    with pytest.raises(suspctl.InvalidInputError, match="horizon"):
+        suspctl.design_ride(STOPS_CAR, "empc", horizon=0)

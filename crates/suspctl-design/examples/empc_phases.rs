@@ -8,7 +8,7 @@ fn main() -> Result<()> {
     let s = EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant);
     let (g, h) = model.discretize()?;
     let t = Instant::now();
-    let set = terminal_set(&g, &h, &s.q, &nalgebra::DMatrix::from_element(1, 1, s.r), 3000.0, &s.state_box)?;
+    let set = terminal_set(&g, &h, &s.lqr(&g, &h)?.k, 3000.0, &s.state_box)?;
     println!("terminal set {} rows: {:.3} s", set.rows(), t.elapsed().as_secs_f64());
     let t = Instant::now();
     let c = condense(&model, &s)?;

@@ -12,7 +12,7 @@ use suspctl_design::laws::empc::{self, EmpcSettings, Terminal};
 use suspctl_design::mpqp::{self, Mpqp, Progress, Solution, TreeSettings};
 
 /// Calls the Python `progress(dict)` from the search (taking the GIL back).
-fn reporter(cb: Option<Py<PyAny>>) -> impl FnMut(&Progress) {
+pub(crate) fn reporter(cb: Option<Py<PyAny>>) -> impl FnMut(&Progress) {
     move |p: &Progress| {
         if let Some(cb) = &cb {
             Python::attach(|py| {
@@ -105,6 +105,9 @@ pub struct PyEmpc {
     tree: TreeSettings,
     /// For an ITOC design: horizons tried and why it is partial, if it is.
     itoc: Option<(Vec<(usize, usize, usize)>, Option<String>)>,
+    /// The observer noise `(W, V)` its tables take by default (a ride
+    /// design's road); `None`: the documented default.
+    noise: Option<(nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>)>,
 }
 
 impl PyEmpc {
@@ -258,14 +261,14 @@ impl PyEmpc {
     #[pyo3(signature = (dtype="f64", mode=None, W=None, V=None))]
     #[allow(non_snake_case)]
     fn to_bytes<'py>(&self, py: Python<'py>, dtype: &str, mode: Option<&str>, W: Option<&Bound<'py, PyAny>>, V: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyBytes>> {
-        let blob = crate::tables::blob(self.model.as_ref(), self.online(py)?.tables(), dtype, mode, W, V)?;
+        let blob = crate::tables::blob(self.model.as_ref(), self.online(py)?.tables(), dtype, mode, W, V, self.noise.as_ref())?;
         Ok(PyBytes::new(py, &blob))
     }
     /// Writes the table as Rust source for a firmware to ``include!``.
     #[pyo3(signature = (path, name="controller", dtype="f32", mode=None, W=None, V=None))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
     fn export_rust(&self, py: Python<'_>, path: std::path::PathBuf, name: &str, dtype: &str, mode: Option<&str>, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<std::path::PathBuf> {
-        let blob = crate::tables::blob(self.model.as_ref(), self.online(py)?.tables(), dtype, mode, W, V)?;
+        let blob = crate::tables::blob(self.model.as_ref(), self.online(py)?.tables(), dtype, mode, W, V, self.noise.as_ref())?;
         crate::tables::write_source(&path, &blob, name, dtype)?;
         Ok(path)
     }
@@ -301,6 +304,20 @@ fn empc_settings(model: &dyn suspctl_design::Model, n: usize, terminal: Terminal
     Ok(s)
 }
 
+/// A ride design's explicit MPC: on its ride model, with the road's observer noise for its tables.
+pub(crate) fn ride_empc(design: suspctl_design::laws::ride::RideEmpc) -> PyEmpc {
+    let model: ModelArc = std::sync::Arc::new(design.plant);
+    PyEmpc {
+        inner: design.empc,
+        model,
+        merged: std::sync::OnceLock::new(),
+        online: std::sync::OnceLock::new(),
+        tree: tree_settings(None),
+        itoc: None,
+        noise: Some(design.noise),
+    }
+}
+
 /// Designs explicit MPC (see the Python wrapper ``suspctl.design_empc``).
 #[pyfunction]
 #[pyo3(signature = (model, N, Q=None, R=None, terminal="none", state_box=None, max_regions=None, max_time=None, threads=1, progress=None, tree_copies=None))]
@@ -324,7 +341,7 @@ pub fn design_empc(
     let s = empc_settings(model.as_ref(), N, Terminal::from_name(terminal).map_err(py_err)?, Q, R, state_box, settings(max_regions, max_time, threads)?)?;
     let mut cb = reporter(progress);
     let inner = py.detach(|| empc::design_empc(model.as_ref(), &s, &mut cb)).map_err(py_err)?;
-    Ok(PyEmpc { inner, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), tree, itoc: None })
+    Ok(PyEmpc { inner, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), tree, itoc: None, noise: None })
 }
 
 /// Designs the infinite-horizon controller (see ``suspctl.design_itoc``).
@@ -349,7 +366,7 @@ pub fn design_itoc(
     let s = empc_settings(model.as_ref(), N0, Terminal::None, Q, R, state_box, settings(None, max_time, threads)?)?;
     let mut cb = reporter(progress);
     let it = py.detach(|| empc::design_itoc(model.as_ref(), &s, max_horizon, &mut cb)).map_err(py_err)?;
-    Ok(PyEmpc { inner: it.empc, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), tree, itoc: Some((it.tried, it.partial)) })
+    Ok(PyEmpc { inner: it.empc, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), tree, itoc: Some((it.tried, it.partial)), noise: None })
 }
 
 /// The explicit solution of an mpQP (see ``suspctl.solve_mpqp``).

@@ -7,7 +7,7 @@ use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use suspctl_design::export::Float;
-use suspctl_design::laws::ride::{RideLqr, RideOptions, RideWeights};
+use suspctl_design::laws::ride::{RideEmpc, RideLqr, RideOptions, RideWeights};
 use suspctl_design::laws::ControlLaw;
 use suspctl_design::{Params, QuarterCar4Ride};
 
@@ -124,6 +124,50 @@ fn design_ride_lqr(
     frequency_weighting: Option<bool>,
 ) -> PyResult<PyRide> {
     let model = QuarterCar4Ride::new(extract_params(car)?).map_err(py_err)?;
+    let options = options(road_holding, travel, force, road_class, speed, measurement_std, force_std, frequency_weighting)?;
+    let inner = py.detach(|| RideLqr::design(&model, &options)).map_err(py_err)?;
+    Ok(PyRide { inner })
+}
+
+/// Native design of a ride explicit MPC on the parameters of `car` (its
+/// `travel_limit` the travel constraint); `None` takes `RideOptions::default()`'s value.
+#[pyfunction]
+#[pyo3(signature = (car, road_holding, travel, force, road_class, speed, measurement_std, force_std, horizon, terminal, progress))]
+#[allow(clippy::too_many_arguments)]
+fn design_ride_empc(
+    py: Python<'_>,
+    car: &Bound<'_, PyAny>,
+    road_holding: Option<f64>,
+    travel: Option<f64>,
+    force: Option<f64>,
+    road_class: Option<&str>,
+    speed: Option<f64>,
+    measurement_std: Option<[f64; 2]>,
+    force_std: Option<f64>,
+    horizon: usize,
+    terminal: &str,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<crate::empc::PyEmpc> {
+    let model = QuarterCar4Ride::new(extract_params(car)?).map_err(py_err)?;
+    let options = options(road_holding, travel, force, road_class, speed, measurement_std, force_std, Some(false))?;
+    let terminal = suspctl_design::laws::empc::Terminal::from_name(terminal).map_err(py_err)?;
+    let mut cb = crate::empc::reporter(progress);
+    let design = py.detach(|| RideEmpc::design(&model, &options, horizon, terminal, &mut cb)).map_err(py_err)?;
+    Ok(crate::empc::ride_empc(design))
+}
+
+/// The design options from the Python arguments; `None` takes `RideOptions::default()`'s value.
+#[allow(clippy::too_many_arguments)]
+fn options(
+    road_holding: Option<f64>,
+    travel: Option<f64>,
+    force: Option<f64>,
+    road_class: Option<&str>,
+    speed: Option<f64>,
+    measurement_std: Option<[f64; 2]>,
+    force_std: Option<f64>,
+    frequency_weighting: Option<bool>,
+) -> PyResult<RideOptions> {
     let d = RideOptions::default();
     let class = match road_class {
         None => d.road_class,
@@ -135,16 +179,14 @@ fn design_ride_lqr(
         travel: travel.unwrap_or(d.weights.travel),
         force: force.unwrap_or(d.weights.force),
     };
-    let options = RideOptions {
+    Ok(RideOptions {
         weights,
         road_class: class,
         speed: speed.unwrap_or(d.speed),
         measurement_std: measurement_std.unwrap_or(d.measurement_std),
         force_std: force_std.unwrap_or(d.force_std),
         frequency_weighting: frequency_weighting.unwrap_or(d.frequency_weighting),
-    };
-    let inner = py.detach(|| RideLqr::design(&model, &options)).map_err(py_err)?;
-    Ok(PyRide { inner })
+    })
 }
 
 /// The params of any model class.
@@ -176,6 +218,7 @@ fn iso8608_gd(road_class: char) -> PyResult<f64> {
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRide>()?;
     m.add_function(wrap_pyfunction!(design_ride_lqr, m)?)?;
+    m.add_function(wrap_pyfunction!(design_ride_empc, m)?)?;
     m.add_function(wrap_pyfunction!(iso8608_gd, m)?)?;
     m.add_function(wrap_pyfunction!(wk_filter_error, m)?)?;
     m.add_function(wrap_pyfunction!(wk_filter, m)?)?;

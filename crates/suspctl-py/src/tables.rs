@@ -11,12 +11,22 @@ use suspctl_core::{Controller, State};
 use suspctl_design::export::{observer_gain, rust_source, write_table, AlignedBytes, Float, LawTables};
 use suspctl_design::Model;
 
-/// The table bytes of a designed law, with a Kalman observer from `W`, `V`.
+/// The table bytes of a designed law, with a Kalman observer from `W`, `V`;
+/// either left out takes the design's own (`noise`, a ride design's road)
+/// or else the documented default.
 #[allow(non_snake_case)]
-pub fn blob(model: &dyn Model, law: LawTables<'_>, dtype: &str, mode: Option<&str>, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<u8>> {
+pub fn blob(
+    model: &dyn Model,
+    law: LawTables<'_>,
+    dtype: &str,
+    mode: Option<&str>,
+    W: Option<&Bound<'_, PyAny>>,
+    V: Option<&Bound<'_, PyAny>>,
+    noise: Option<&(nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>)>,
+) -> PyResult<Vec<u8>> {
     let mode = crate::mode(mode)?;
-    let w = W.map(|w| matrix("W", w)).transpose()?;
-    let v = V.map(|v| matrix("V", v)).transpose()?;
+    let w = W.map(|w| matrix("W", w)).transpose()?.or_else(|| noise.map(|n| n.0.clone()));
+    let v = V.map(|v| matrix("V", v)).transpose()?.or_else(|| noise.map(|n| n.1.clone()));
     let l = observer_gain(model, w.as_ref(), v.as_ref()).map_err(py_err)?;
     write_table(model, law, &l, mode, Float::from_name(dtype).map_err(py_err)?).map_err(py_err)
 }

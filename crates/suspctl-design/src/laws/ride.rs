@@ -396,3 +396,52 @@ impl RideLqr {
         write_table(&self.model, law, &self.observer, mode, float)
     }
 }
+
+/// Half widths of the ride eMPC's parameter box beyond the travel: body
+/// velocity (m/s), tyre deflection (m), wheel velocity (m/s); outside it
+/// (or outside the feasible set) the table's LQR fallback acts.
+pub const RIDE_EMPC_BOX: [f64; 3] = [1.5, 0.03, 4.0];
+
+/// Explicit MPC for the road: the exact sampled ride cost (without the Wk
+/// filter: 4 states) over `horizon` periods with the force range and the
+/// car's travel `|d| <= Params::travel_limit` as constraints (the end stops
+/// kept out of reach), the ride state box [`RIDE_EMPC_BOX`], and the road's
+/// Kalman observer ([`ride_noise`]) for its table.
+#[derive(Debug, Clone)]
+pub struct RideEmpc {
+    /// The explicit MPC (its law on the ride state).
+    pub empc: super::empc::Empc,
+    /// The model it was designed on (unshaped).
+    pub plant: RidePlant,
+    /// The observer's noise `(W, V)`.
+    pub noise: (DMatrix<f64>, DMatrix<f64>),
+}
+
+impl RideEmpc {
+    /// Designs it; `options.frequency_weighting` must be false (the filter's
+    /// 4 more parameters are not built for explicit MPC yet), and the car
+    /// must have a finite `travel_limit`.
+    pub fn design(car: &QuarterCar4Ride, options: &RideOptions, horizon: usize, terminal: super::empc::Terminal, progress: &mut dyn FnMut(&crate::mpqp::Progress)) -> Result<Self> {
+        if options.frequency_weighting {
+            return Err(DesignError::Invalid { name: "frequency_weighting", reason: "the ride eMPC is designed without the Wk filter (4 states): pass false".into() });
+        }
+        let d_max = car.params.travel_limit;
+        if !d_max.is_finite() {
+            return Err(DesignError::Invalid { name: "travel_limit", reason: "the ride eMPC keeps the travel within the car's travel_limit: give the car a finite one (m)".into() });
+        }
+        let plant = RidePlant { car: *car, shaped: false };
+        let (q, n, r) = ride_cost(&plant, &options.weights)?;
+        let settings = super::empc::EmpcSettings {
+            horizon,
+            q,
+            r: r[(0, 0)],
+            cross: Some(n),
+            terminal,
+            state_box: [&[d_max][..], &RIDE_EMPC_BOX[..]].concat(),
+            stage: None,
+            mpqp: crate::mpqp::Settings::default(),
+        };
+        let empc = super::empc::design_empc(&plant, &settings, progress)?;
+        Ok(Self { empc, plant, noise: ride_noise(&plant, options)? })
+    }
+}

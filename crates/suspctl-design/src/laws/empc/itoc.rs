@@ -108,7 +108,7 @@ pub fn design_itoc(model: &dyn Model, settings: &EmpcSettings, max_horizon: usiz
         return Err(DesignError::Invalid { name: "max_horizon", reason: format!("must be at least the starting horizon {}", settings.horizon) });
     }
     let (g, h) = model.discretize()?;
-    let o_inf = terminal_set(&g, &h, &settings.q, &DMatrix::from_element(1, 1, settings.r), model.params().u_max, &settings.state_box)?;
+    let o_inf = terminal_set(&g, &h, &settings.lqr(&g, &h)?.k, model.params().u_max, &settings.state_box)?;
     let x0 = design_empc(model, &EmpcSettings { terminal: Terminal::LqrInvariant, ..settings.clone() }, progress)?;
     let mut tried = Vec::new();
     let mut s = EmpcSettings { terminal: Terminal::None, ..settings.clone() };

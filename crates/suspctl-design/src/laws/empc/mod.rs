@@ -10,7 +10,7 @@
 //! `Tconstraint=0`; `LqrInvariant` puts `x_N` in the maximal admissible set
 //! of the LQR loop under the input bound and the state box (`Tconstraint=1`).
 
-use crate::control::{dare, dlqr};
+use crate::control::{dlqr, dlqr_cross, Lqr};
 use crate::geometry::{max_output_admissible, MoasSettings, Polytope};
 use crate::mpqp::{self, MergeReport, Mpqp, Progress, Pwa, Solution};
 
@@ -66,6 +66,10 @@ pub struct EmpcSettings {
     pub q: DMatrix<f64>,
     /// Input weight `R` (> 0), 1/N^2.
     pub r: f64,
+    /// State-force cross weight `N` (n x 1) of the stage cost
+    /// `x' Q x + 2 x' N u + R u^2` (`None`: 0), as the exact sampled ride
+    /// cost has ([`crate::laws::ride::ride_cost`]).
+    pub cross: Option<DMatrix<f64>>,
     /// Terminal constraint.
     pub terminal: Terminal,
     /// Half widths of the state box `|x_i| <= box_i` (model units, > 0).
@@ -84,7 +88,17 @@ impl EmpcSettings {
     pub fn benchmark(model: &dyn Model, horizon: usize, terminal: Terminal) -> Self {
         let n = model.order();
         let q = super::OgsSettings::defaults(model).q;
-        Self { horizon, q, r: 1e-10, terminal, state_box: vec![1.0; n], stage: None, mpqp: mpqp::Settings::default() }
+        Self { horizon, q, r: 1e-10, cross: None, terminal, state_box: vec![1.0; n], stage: None, mpqp: mpqp::Settings::default() }
+    }
+
+    /// The LQR of the stage cost on `(G, H)`: its Riccati solution is the
+    /// terminal cost, its gain the terminal set's law and the fallback.
+    pub fn lqr(&self, g: &DMatrix<f64>, h: &DMatrix<f64>) -> Result<Lqr> {
+        let r = DMatrix::from_element(1, 1, self.r);
+        match &self.cross {
+            Some(n) => dlqr_cross(g, h, &self.q, &r, n),
+            None => dlqr(g, h, &self.q, &r),
+        }
     }
 }
 
@@ -129,10 +143,13 @@ pub fn condense(model: &dyn Model, s: &EmpcSettings) -> Result<Condensed> {
     if s.state_box.len() != n || s.state_box.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
         return Err(DesignError::Invalid { name: "state_box", reason: format!("need {n} finite half widths > 0") });
     }
+    if let Some(c) = &s.cross {
+        check::shape("N (cross weight)", c, n, 1, "n x 1, like the model's state")?;
+    }
     let (g, h) = model.discretize()?;
     let u_max = model.params().u_max;
-    let r = DMatrix::from_element(1, 1, s.r);
-    let p = dare(&g, &h, &s.q, &r)?;
+    let lqr = s.lqr(&g, &h)?;
+    let p = lqr.s.clone();
     // Powers G^k and the prediction blocks.
     let mut gk = vec![DMatrix::identity(n, n)];
     for k in 1..=nn {
@@ -153,6 +170,21 @@ pub fn condense(model: &dyn Model, s: &EmpcSettings) -> Result<Condensed> {
         let (a, b) = (su(k), sx(k));
         hq += a.transpose() * w * &a;
         fq += a.transpose() * w * &b;
+    }
+    // The cross terms x_k' N u_k (k < N; x_0 = th): half of U' H U / 2 and of U' F th.
+    if let Some(c) = &s.cross {
+        for k in 0..nn {
+            let (a, b) = (su(k), sx(k));
+            let ak = a.transpose() * c; // nn x 1: the row e_k' scaled by x_k's U part
+            for j in 0..nn {
+                hq[(j, k)] += ak[j];
+                hq[(k, j)] += ak[j];
+            }
+            let bk = c.transpose() * &b; // 1 x n
+            for i in 0..n {
+                fq[(k, i)] += bk[i];
+            }
+        }
     }
     // H = 2 (Su' Qbar Su + Rbar), symmetrised against rounding.
     let hq = &hq + hq.transpose();
@@ -196,7 +228,7 @@ pub fn condense(model: &dyn Model, s: &EmpcSettings) -> Result<Condensed> {
     }
     let mut terminal_rows = 0;
     if s.terminal == Terminal::LqrInvariant {
-        let set = terminal_set(&g, &h, &s.q, &r, u_max, &s.state_box)?;
+        let set = terminal_set(&g, &h, &lqr.k, u_max, &s.state_box)?;
         terminal_rows = set.rows();
         let (a, b) = (su(nn), sx(nn));
         for i in 0..set.rows() {
@@ -214,15 +246,14 @@ pub fn condense(model: &dyn Model, s: &EmpcSettings) -> Result<Condensed> {
 }
 
 /// The maximal admissible set of `x+ = (G - H K) x` under `|K x| <= u_max`
-/// and the state box, `K` the LQR gain of `(G, H, Q, R)`.
-pub fn terminal_set(g: &DMatrix<f64>, h: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>, u_max: f64, state_box: &[f64]) -> Result<Polytope> {
+/// and the state box, `K` (1 x n) the LQR gain of the stage cost ([`EmpcSettings::lqr`]).
+pub fn terminal_set(g: &DMatrix<f64>, h: &DMatrix<f64>, k: &DMatrix<f64>, u_max: f64, state_box: &[f64]) -> Result<Polytope> {
     let n = g.nrows();
-    let lqr = dlqr(g, h, q, r)?;
-    let acl = g - h * &lqr.k;
+    let acl = g - h * k;
     let mut c = DMatrix::zeros(2 + 2 * n, n);
     let mut d = DVector::zeros(2 + 2 * n);
-    c.row_mut(0).copy_from(&lqr.k.row(0));
-    c.row_mut(1).copy_from(&(-lqr.k.row(0)));
+    c.row_mut(0).copy_from(&k.row(0));
+    c.row_mut(1).copy_from(&(-k.row(0)));
     d[0] = u_max;
     d[1] = u_max;
     for i in 0..n {
@@ -262,8 +293,7 @@ pub fn design_empc(model: &dyn Model, settings: &EmpcSettings, progress: &mut dy
         return Err(DesignError::NoConvergence("explicit MPC: no critical region found".into()));
     }
     let (g, h) = model.discretize()?;
-    let lqr = dlqr(&g, &h, &settings.q, &DMatrix::from_element(1, 1, settings.r))?;
-    let fallback = lqr.k.row(0).transpose();
+    let fallback = settings.lqr(&g, &h)?.k.row(0).transpose();
     Ok(Empc { solution, condensed, settings: settings.clone(), u_max: model.params().u_max, fallback, seconds: t0.elapsed().as_secs_f64() })
 }
 
