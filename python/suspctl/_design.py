@@ -243,8 +243,7 @@ def design_ride(
     if method == "empc":
         if frequency_weighting:
             raise _suspctl.InvalidInputError("frequency_weighting: the ride eMPC is designed without the Wk filter (pass False)")
-        check_count("horizon", horizon)
-        return _suspctl.design_ride_empc(car, road_holding, travel, force, road_class, speed, measurement_std, force_std,
-                                         int(horizon), terminal, progress)
-    return _suspctl.design_ride_lqr(car, road_holding, travel, force, road_class, speed, measurement_std, force_std,
-                                    frequency_weighting)
+        frequency_weighting = False
+    check_count("horizon", horizon)
+    return _suspctl.design_ride(car, method, road_holding, travel, force, road_class, speed, measurement_std, force_std,
+                                frequency_weighting, int(horizon), terminal, progress)

@@ -106,14 +106,18 @@ impl PyRide {
     }
 }
 
-/// Native design of a ride clipped LQR on the parameters of `car`; `None`
-/// takes `RideOptions::default()`'s value (the design crate holds the defaults).
+/// Native design for the road on the parameters of `car`: `method`
+/// `"clipped_lqr"` gives a `RideController`, `"empc"` an `EmpcController`
+/// (its `travel_limit` the travel constraint; `horizon`, `terminal` and
+/// `progress` are its own). `None` takes `RideOptions::default()`'s value
+/// (the design crate holds the defaults).
 #[pyfunction]
-#[pyo3(signature = (car, road_holding, travel, force, road_class, speed, measurement_std, force_std, frequency_weighting))]
+#[pyo3(signature = (car, method, road_holding, travel, force, road_class, speed, measurement_std, force_std, frequency_weighting, horizon, terminal, progress))]
 #[allow(clippy::too_many_arguments)]
-fn design_ride_lqr(
+fn design_ride(
     py: Python<'_>,
     car: &Bound<'_, PyAny>,
+    method: &str,
     road_holding: Option<f64>,
     travel: Option<f64>,
     force: Option<f64>,
@@ -122,38 +126,25 @@ fn design_ride_lqr(
     measurement_std: Option<[f64; 2]>,
     force_std: Option<f64>,
     frequency_weighting: Option<bool>,
-) -> PyResult<PyRide> {
-    let model = QuarterCar4Ride::new(extract_params(car)?).map_err(py_err)?;
-    let options = options(road_holding, travel, force, road_class, speed, measurement_std, force_std, frequency_weighting)?;
-    let inner = py.detach(|| RideLqr::design(&model, &options)).map_err(py_err)?;
-    Ok(PyRide { inner })
-}
-
-/// Native design of a ride explicit MPC on the parameters of `car` (its
-/// `travel_limit` the travel constraint); `None` takes `RideOptions::default()`'s value.
-#[pyfunction]
-#[pyo3(signature = (car, road_holding, travel, force, road_class, speed, measurement_std, force_std, horizon, terminal, progress))]
-#[allow(clippy::too_many_arguments)]
-fn design_ride_empc(
-    py: Python<'_>,
-    car: &Bound<'_, PyAny>,
-    road_holding: Option<f64>,
-    travel: Option<f64>,
-    force: Option<f64>,
-    road_class: Option<&str>,
-    speed: Option<f64>,
-    measurement_std: Option<[f64; 2]>,
-    force_std: Option<f64>,
     horizon: usize,
     terminal: &str,
     progress: Option<Py<PyAny>>,
-) -> PyResult<crate::empc::PyEmpc> {
+) -> PyResult<Py<PyAny>> {
     let model = QuarterCar4Ride::new(extract_params(car)?).map_err(py_err)?;
-    let options = options(road_holding, travel, force, road_class, speed, measurement_std, force_std, Some(false))?;
-    let terminal = suspctl_design::laws::empc::Terminal::from_name(terminal).map_err(py_err)?;
-    let mut cb = crate::empc::reporter(progress);
-    let design = py.detach(|| RideEmpc::design(&model, &options, horizon, terminal, &mut cb)).map_err(py_err)?;
-    Ok(crate::empc::ride_empc(design))
+    let options = options(road_holding, travel, force, road_class, speed, measurement_std, force_std, frequency_weighting)?;
+    match method {
+        "clipped_lqr" => {
+            let inner = py.detach(|| RideLqr::design(&model, &options)).map_err(py_err)?;
+            Ok(Py::new(py, PyRide { inner })?.into_any())
+        }
+        "empc" => {
+            let terminal = suspctl_design::laws::empc::Terminal::from_name(terminal).map_err(py_err)?;
+            let mut cb = crate::empc::reporter(progress);
+            let design = py.detach(|| RideEmpc::design(&model, &options, horizon, terminal, &mut cb)).map_err(py_err)?;
+            Ok(Py::new(py, crate::empc::ride_empc(design))?.into_any())
+        }
+        _ => Err(crate::errors::InvalidInputError::new_err(format!("method must be 'clipped_lqr' or 'empc', got {method:?}"))),
+    }
 }
 
 /// The design options from the Python arguments; `None` takes `RideOptions::default()`'s value.
@@ -217,8 +208,7 @@ fn iso8608_gd(road_class: char) -> PyResult<f64> {
 /// Registers the class and functions.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRide>()?;
-    m.add_function(wrap_pyfunction!(design_ride_lqr, m)?)?;
-    m.add_function(wrap_pyfunction!(design_ride_empc, m)?)?;
+    m.add_function(wrap_pyfunction!(design_ride, m)?)?;
     m.add_function(wrap_pyfunction!(iso8608_gd, m)?)?;
     m.add_function(wrap_pyfunction!(wk_filter_error, m)?)?;
     m.add_function(wrap_pyfunction!(wk_filter, m)?)?;
