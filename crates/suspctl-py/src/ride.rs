@@ -11,6 +11,9 @@ use suspctl_design::laws::ride::{RideEmpc, RideLqr, RideOptions, RideWeights};
 use suspctl_design::laws::ControlLaw;
 use suspctl_design::{Params, QuarterCar4Ride};
 
+/// A numpy matrix handed to Python.
+type Mat<'py> = Bound<'py, PyArray2<f64>>;
+
 /// A clipped LQR designed for the road, made by ``suspctl.design_ride``.
 ///
 /// ``K`` acts on the ride state ``[x_s - x_w, v_s, x_w - r, v_w]``
@@ -194,7 +197,7 @@ fn wk_filter_error(lo: f64, hi: f64) -> (f64, f64) {
 
 /// The design's ISO 2631-1 Wk filter ``(A, B, C)`` (4 states, no feedthrough).
 #[pyfunction]
-fn wk_filter<'py>(py: Python<'py>) -> (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>) {
+fn wk_filter<'py>(py: Python<'py>) -> (Mat<'py>, Mat<'py>, Mat<'py>) {
     let (a, b, c) = suspctl_design::laws::ride::wk_filter();
     (to_numpy(py, &a), to_numpy(py, &b), to_numpy(py, &c))
 }
