@@ -232,3 +232,20 @@ def test_ride_empc_names_what_it_needs():
         suspctl.design_ride(STOPS_CAR, "empc", frequency_weighting=True)
     with pytest.raises(suspctl.InvalidInputError, match="horizon"):
         suspctl.design_ride(STOPS_CAR, "empc", horizon=0)
+
+
+def test_every_ride_design_keeps_the_damper_in_range_on_every_road():
+    dt = P["sample_time"] / 10
+    roads = {"C": suspctl.iso8608_road("C", 20.0, 12.0, dt, seed=4), "D": suspctl.iso8608_road("D", 20.0, 12.0, dt, seed=4),
+             "bump": suspctl.bump(0.05, 2.0, 10.0, 8.0, dt), "pothole": end_stop_course_road(dt)}
+    tables = {"lqr": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "clipped_lqr").to_bytes("f64")),
+              "empc": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "empc", horizon=1).to_bytes("f64"))}
+    for name, table in tables.items():
+        for road_name, road in roads.items():
+            sim = suspctl.simulate_table(STOPS_CAR, table, np.zeros(4), (road.size - 1) // 10, road=road)
+            assert np.all((sim.f >= P["f_min"]) & (sim.f <= P["f_max"])), (name, road_name)
+            assert np.all(np.isfinite(sim.x_fine)), (name, road_name)
+
+
+def end_stop_course_road(dt):
+    return suspctl.pothole(0.04, 0.5, 10.0, 8.0, dt, at=2.0) + suspctl.bump(0.04, 1.5, 10.0, 8.0, dt, at=5.0)
