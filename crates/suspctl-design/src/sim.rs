@@ -70,12 +70,12 @@ impl Trajectory {
         if p.travel_limit.is_infinite() {
             return;
         }
-        let beyond = |x: &DVector<f64>| model.deflection(x.as_slice()).0.abs() > p.travel_limit;
-        let mut was = beyond(before);
+        let mut was = model.deflection(before.as_slice()).0.abs() > p.travel_limit;
         for x in states {
-            let is = beyond(x);
+            let d = model.deflection(x.as_slice()).0;
+            let is = d.abs() > p.travel_limit;
             self.end_stop_hits += usize::from(is && !was);
-            self.peak_end_stop_force = self.peak_end_stop_force.max(p.end_stop_force(model.deflection(x.as_slice()).0).abs());
+            self.peak_end_stop_force = self.peak_end_stop_force.max(p.end_stop_force(d).abs());
             was = is;
         }
     }
