@@ -134,15 +134,22 @@ def test_design_ride_names_bad_input():
         suspctl.design_ride(CAR, "clipped_lqr", speed=0.0)
 
 
-def test_wk_design_filter_follows_iso_2631_within_its_band():
-    # ISO 2631-1:1997 Table 3 (Wk x 1000); the design filter leaves out the 0.4 Hz and
-    # 100 Hz band limits, so it is held to the band between them: 0.8 to 50 Hz.
-    table = {0.8: 477, 1.0: 482, 2.0: 531, 4.0: 967, 8.0: 1036, 16.0: 768, 31.5: 405, 50.0: 246}
+def test_wk_design_filter_follows_iso_2631_over_its_whole_band():
+    # ISO 2631-1:1997 Table 3 (Wk x 1000) at every one-third-octave centre, 0.5 to 80 Hz. The
+    # design filter is a 4-state fit of the whole weighting, band limits included; its minimax
+    # error is 5.5 % (scripts/fit_wk.py), the bound held here.
+    table = {
+        0.5: 418, 0.63: 459, 0.8: 477, 1.0: 482, 1.25: 484, 1.6: 494, 2.0: 531, 2.5: 631, 3.15: 804, 4.0: 967,
+        5.0: 1039, 6.3: 1054, 8.0: 1036, 10.0: 988, 12.5: 902, 16.0: 768, 20.0: 636, 25.0: 513, 31.5: 405,
+        40.0: 314, 50.0: 246, 63.0: 186, 80.0: 132,
+    }
     A, B, C = suspctl._suspctl.wk_filter()
     gain = [abs((C @ np.linalg.solve(2j * np.pi * f * np.eye(4) - A, B))[0, 0]) * 1000 for f in table]
-    assert gain == pytest.approx(list(table.values()), rel=0.035)
-    worst, _ = suspctl._suspctl.wk_filter_error(0.8, 50.0)
-    assert worst < 0.035
+    assert gain == pytest.approx(list(table.values()), rel=0.055)
+    worst, _ = suspctl._suspctl.wk_filter_error(0.5, 80.0)
+    assert 0.05 < worst < 0.055
+    # It is stable, so the shaped design model is stabilisable.
+    assert np.linalg.eigvals(A).real.max() < 0
 
 
 def test_a_table_runs_only_on_a_car_with_its_measurements():

@@ -55,18 +55,23 @@ fn biquad(w: f64, a1: f64, (b2, b1, b0): (f64, f64, f64)) -> (DMatrix<f64>, DMat
     )
 }
 
+/// Coefficients of [`wk_filter`], `(a, b, c, d, e, g, k)`: the gain
+/// `k (s^2 + 2 pi a s + (2 pi)^2 b) / ((s^2 + 2 pi c s + (2 pi)^2 d) (s^2 + 2 pi e s + (2 pi)^2 g))`
+/// (a..g in Hz and Hz^2, k in 1/s^2) with the smallest largest relative error against
+/// [`ISO2631_WK_TABLE`] over 0.5-80 Hz of any such 4-state fit found (`scripts/fit_wk.py`,
+/// 5.5 %, equal ripple at the 23 centres).
+pub const WK_FIT: [f64; 7] = [5.99818245, 11.2523867, 5.80625428, 25.5743639, 76.8968796, 1033.67401, 40234.5398];
+
 /// ISO 2631-1 Wk for design, `(A_w, B_w, C_w)` (4 states, no feedthrough):
-/// its acceleration-velocity transition (f3 = f4 = 12.5 Hz, Q4 = 0.63) after
-/// its upward step (f5 = 2.37 Hz, Q5 = 0.91, f6 = 3.35 Hz, Q6 = 0.91),
-/// ISO 2631-1:1997 Annex A. The band limits (high pass at 0.4 Hz, low pass
-/// at 100 Hz) are left out: they would take 4 more states than a table
-/// holds, and matter only at the band's ends (see [`wk_filter_error`]).
+/// the rational fit [`WK_FIT`] of the whole weighting, band limits included,
+/// to ISO 2631-1:1997 Table 3 (the exact Wk has 8 states, more than a
+/// table holds beside the car's 4; a 5-state fit would reach 2.1 %).
 pub fn wk_filter() -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
-    let w = |hz: f64| 2.0 * core::f64::consts::PI * hz;
-    let (w4, w5, w6) = (w(12.5), w(2.37), w(3.35));
-    let (a_s, b_s, c_s, d_s) = biquad(w6, w6 / 0.91, (1.0, w5 / 0.91, w5 * w5));
-    // (1 + s / w3) / (1 + s / (Q4 w4) + s^2 / w4^2) with w3 = w4.
-    let (a_t, b_t, c_t, _) = biquad(w4, w4 / 0.63, (0.0, w4, w4 * w4));
+    let tau = 2.0 * core::f64::consts::PI;
+    let [a, b, c, d, e, g, k] = WK_FIT;
+    // (s^2 + 2 pi a s + .. b) / (s^2 + 2 pi c s + .. d), then k / (s^2 + 2 pi e s + .. g).
+    let (a_s, b_s, c_s, d_s) = biquad(tau * d.sqrt(), tau * c, (1.0, tau * a, tau * tau * b));
+    let (a_t, b_t, c_t, _) = biquad(tau * g.sqrt(), tau * e, (0.0, 0.0, k));
     let mut a = DMatrix::zeros(4, 4);
     a.view_mut((0, 0), (2, 2)).copy_from(&a_s);
     a.view_mut((2, 2), (2, 2)).copy_from(&a_t);
