@@ -154,7 +154,7 @@ def search_r1(model: Model, cover: npt.ArrayLike, time: str = "continuous", max_
 
 
 #: The ride designs ``design_ride`` makes today.
-RIDE_METHODS = ("clipped_lqr", "empc")
+RIDE_METHODS = ("clipped_lqr", "ogs", "dvsc", "empc")
 
 
 def design_ride(
@@ -172,6 +172,9 @@ def design_ride(
     horizon: int = 3,
     terminal: str = "lqr_invariant",
     progress: Any = None,
+    m: Optional[int] = None,
+    rho_1: Optional[float] = None,
+    h: Optional[float] = None,
 ) -> Any:
     """Design a controller for the road, in ride coordinates (``QuarterCar4Ride``).
 
@@ -187,13 +190,20 @@ def design_ride(
     ----------
     car : QuarterCar4 or QuarterCar4Ride
         The car (its parameters; the design is in ride coordinates).
-    method : {"clipped_lqr", "empc"}
+    method : {"clipped_lqr", "ogs", "dvsc", "empc"}
         ``"clipped_lqr"``: LQR of the ride cost, saturated, realised by the
-        damper rule (Tseng & Hrovat). ``"empc"``: explicit MPC of the same
-        cost (without the Wk filter) with the force range and the car's
-        travel ``|d| <= travel_limit`` as constraints, so the end stops stay
-        out of reach (the car must have a finite ``travel_limit``). OGS and
-        dVSC for the road are not built yet.
+        damper rule (Tseng & Hrovat). ``"ogs"``: ``m`` gains of the family
+        ``rho J + (1 - rho) R u^2`` (``J`` the ride cost, ``R`` its force
+        weight) for ``rho`` from ``rho_1`` to 1, each on its admissible set
+        (the force range, and the travel if the car has a ``travel_limit``):
+        the ride LQR innermost, softer gains outside. ``"dvsc"``: ``m``
+        pole-placed subcontrollers on nested ellipsoids, the innermost with
+        the ride LQR's poles, each outer one ``h`` times slower.
+        ``"empc"``: explicit MPC of the same cost with the force range and
+        the car's travel ``|d| <= travel_limit`` as constraints, so the end
+        stops stay out of reach (the car must have a finite
+        ``travel_limit``). OGS, dVSC and eMPC are designed without the Wk
+        filter (4 states).
     road_holding : float, optional
         Weight of the dynamic tyre load, per N^2 (default 1e-5).
     travel : float, optional
@@ -213,25 +223,33 @@ def design_ride(
         as process noise through ``H`` (default 100).
     frequency_weighting : bool, optional
         Weigh the body acceleration through ISO 2631-1 Wk, as comfort is
-        judged (default True): its transition and step stages as 4 filter
-        states appended to the design model (the table holds 8 states; the
-        band limits at 0.4 and 100 Hz are left out). Clipped LQR only:
-        ``"empc"`` takes False (the default there).
+        judged (default True): a 4-state fit of Wk (within 5.5 % of ISO
+        2631-1's table over 0.5-80 Hz) appended to the design model (the
+        table holds 8 states). Clipped LQR only:
+        the other methods take False (the default there).
     horizon : int
         ``"empc"``: the horizon N (default 3).
     terminal : {"lqr_invariant", "none"}
         ``"empc"``: the terminal constraint (default ``"lqr_invariant"``).
     progress : callable, optional
         ``"empc"``: called with the search's progress, as in ``design_empc``.
+    m : int, optional
+        ``"ogs"``: the number of gains; ``"dvsc"``: of subcontrollers (default 5).
+    rho_1 : float, optional
+        ``"ogs"``: the softest gain's weight, in (0, 1) (default 0.01: its
+        force weighs 100 times the ride cost's).
+    h : float, optional
+        ``"dvsc"``: the pole ratio between neighbouring subcontrollers, > 1 (default 1.2).
 
     Returns
     -------
-    RideController or EmpcController
+    RideController, OgsController, DvscController or EmpcController
         ``RideController`` (clipped LQR): ``K``, ``L``, ``report``,
         ``evaluate``, ``law`` (for ``simulate`` on ``QuarterCar4Ride``),
-        ``to_bytes`` and ``export_rust``. ``EmpcController`` (eMPC): on the
-        ride state, its tables taking the road's observer by default. Either
-        table reads only ``y`` and so runs on ``QuarterCar4``.
+        ``to_bytes`` and ``export_rust``. The others (OGS, dVSC, eMPC) are
+        the classes their own ``design_*`` returns, on the ride state, their
+        tables taking the road's observer by default. Every table reads
+        only ``y`` and so runs on ``QuarterCar4``.
 
     Examples
     --------
@@ -239,11 +257,14 @@ def design_ride(
     >>> table = suspctl.load_table(ride.to_bytes("f64"))
     """
     if method not in RIDE_METHODS:
-        raise _suspctl.InvalidInputError(f"method must be one of {list(RIDE_METHODS)} (OGS, dVSC and eMPC for the road are not built yet), got {method!r}")
-    if method == "empc":
+        raise _suspctl.InvalidInputError(f"method must be one of {list(RIDE_METHODS)}, got {method!r}")
+    if method != "clipped_lqr":
         if frequency_weighting:
-            raise _suspctl.InvalidInputError("frequency_weighting: the ride eMPC is designed without the Wk filter (pass False)")
+            raise _suspctl.InvalidInputError(f"frequency_weighting: the ride {method} is designed without the Wk filter (pass False)")
         frequency_weighting = False
     check_count("horizon", horizon)
+    if m is not None:
+        check_count("m", m)
+        m = int(m)
     return _suspctl.design_ride(car, method, road_holding, travel, force, road_class, speed, measurement_std, force_std,
-                                frequency_weighting, int(horizon), terminal, progress)
+                                frequency_weighting, int(horizon), terminal, progress, m, rho_1, h)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from functools import partial
 from typing import Any, Dict
 
 import numpy as np
@@ -54,9 +55,18 @@ def families(car: Any, points: int) -> Dict[str, Any]:
                                  lambda a: SemiactiveLaw(car, "hybrid", c_sky=2500.0, c_ground=2500.0, alpha=a)),
         "mixed SH-ADD": ("crossover [rad/s]", np.geomspace(2 * np.pi * 0.5, 2 * np.pi * 8.0, points),
                          lambda w: SemiactiveLaw(car, "mixed_sh_add", crossover=w)),
-        "ride LQR (suspctl)": ("road_holding [1/N^2]", np.geomspace(2e-6, 4e-5, points),
-                               lambda rh: load_table(design_ride(car, "clipped_lqr", road_holding=rh).to_bytes("f64"))),
+        **{f"ride {label} (suspctl)": ("road_holding [1/N^2]", np.geomspace(2e-6, 4e-5, points), partial(ride_table, car, method))
+           for label, method in RIDE_FAMILIES.items()},
     }
+
+
+#: The ride designs on the fronts, by label: each swept over ``road_holding`` with its defaults.
+RIDE_FAMILIES = {"LQR": "clipped_lqr", "OGS": "ogs", "dVSC": "dvsc"}
+
+
+def ride_table(car: Any, method: str, road_holding: float) -> Any:
+    """The f64 table of ``design_ride(car, method, road_holding=...)``."""
+    return load_table(design_ride(car, method, road_holding=road_holding).to_bytes("f64"))
 
 
 def fronts_report(out: Path, car: Any, road: np.ndarray, base: Dict[str, float], points: int) -> str:
@@ -64,7 +74,7 @@ def fronts_report(out: Path, car: Any, road: np.ndarray, base: Dict[str, float],
     fams = families(car, points)
     say(f"ride: fronts of {len(fams)} families, {points} points each")
     fronts = {name: front(car, make, values, road, per_period=PER_PERIOD) for name, (_, values, make) in fams.items()}
-    ours = "ride LQR (suspctl)"
+    ours = [name for name in fronts if name.endswith("(suspctl)")]
     plot_fronts(fronts, base, "Comfort / road holding on ISO 8608 C at 20 m/s (relative to passive 1500)",
                 out / "ride_fronts.png")
     rows = [{"family": name, "parameter": fams[name][0], "value": r["value"],
@@ -73,11 +83,12 @@ def fronts_report(out: Path, car: Any, road: np.ndarray, base: Dict[str, float],
              "rms_travel": r["rms_travel"], "error": r["error"]} for name, rs in fronts.items() for r in rs]
     lines = ["\n### Fronts: comfort against road holding\n",
              "Each family swept over its parameter on the class C road (`suspctl.ride.front`), relative to passive "
-             "1500 N s/m; figure `ride_fronts.png`. The ride LQR points are `design_ride(car, \"clipped_lqr\", "
-             "road_holding=...)` as f64 tables on the paper's two sensors.\n", table(rows)]
-    others = {k: v for k, v in fronts.items() if k != ours}
+             "1500 N s/m; figure `ride_fronts.png`. The ride points are `design_ride(car, method, "
+             "road_holding=...)` as f64 tables on the paper's two sensors (method `clipped_lqr`, `ogs`, `dvsc`), and "
+             "the suspctl front is the best of them at each road-holding level.\n", table(rows)]
+    others = {k: v for k, v in fronts.items() if k not in ours}
     try:
-        r = front_ratio(fronts[ours], others)
+        r = front_ratio([row for name in ours for row in fronts[name]], others)
         lines.append(f"\nWorst ratio of the suspctl front to the best other front wherever they share road holding "
                      f"({r['range'][0] / base['road_holding']:.3f} to {r['range'][1] / base['road_holding']:.3f} here): "
                      f"{r['worst']:.3f} at {r['at'] / base['road_holding']:.3f}, against {r['best_other']} "
@@ -142,7 +153,8 @@ def ride_laws(car: Any, classical: Dict[str, Any], lqr: Any) -> Dict[str, Any]:
         laws[f"{name} table"] = load_table(law.to_bytes(dtype="f64"))
     # Designed for the road (ride coordinates, the road's Kalman observer), at two tyre-load weights.
     for rh in RIDE_ROAD_HOLDING:
-        laws[f"ride LQR rh={rh:g} table"] = load_table(design_ride(car, "clipped_lqr", road_holding=rh).to_bytes("f64"))
+        for label, method in RIDE_FAMILIES.items():
+            laws[f"ride {label} rh={rh:g} table"] = ride_table(car, method, rh)
     return laws
 
 
@@ -164,7 +176,7 @@ def ride_report(out: Path, classical: Dict[str, Any], lqr: Any, plan: RidePlan) 
         f"QuarterCar4 from rest; the road {PER_PERIOD} samples per 0.01 s period, linear in between; metrics after the "
         f"first {DEFAULT_SKIP:g} s. The reference laws read y = [x1 - x2, x4] (the deflection differentiated over one "
         "sample) and a body accelerometer; clipped LQR reads the state; OGS, dVSC and eMPC are their f64 tables "
-        "(observer on y, which does not see the road); the ride LQR rows are `design_ride(car, \"clipped_lqr\", "
+        "(observer on y, which does not see the road); the ride LQR, OGS and dVSC rows are `design_ride(car, method, "
         "road_holding=rh)` as f64 tables (ride coordinates, the road's Kalman observer on y). `_rel` is relative to the passive damper at 1500 N s/m on the same road.\n",
     ]
     for name in roads:

@@ -13,6 +13,7 @@ from systems import cases, system
 
 CAR = suspctl.QuarterCar4()
 P = CAR.params
+T = P["sample_time"]
 
 
 def cross_weights(n, seed):
@@ -54,7 +55,6 @@ def test_ride_cost_is_the_integral_of_the_absolute_cars_outputs():
     rng = np.random.default_rng(4)
     A, B = np.asarray(CAR.A), np.asarray(CAR.B)[:, 0]
     E = np.asarray(CAR.E)[:, 0]
-    T = P["sample_time"]
     for _ in range(5):
         x0, r0, u = rng.normal(size=4) * [0.01, 0.01, 0.3, 0.3], rng.normal() * 0.02, rng.normal() * 800
         z = np.array([x0[1] - x0[0], x0[3], x0[0] - r0, x0[2]])
@@ -123,7 +123,7 @@ def test_ride_lqr_rides_below_the_passive_front_within_the_damper():
 
 def test_design_ride_names_bad_input():
     with pytest.raises(suspctl.InvalidInputError, match="method"):
-        suspctl.design_ride(CAR, "dvsc")
+        suspctl.design_ride(CAR, "lqg")
     with pytest.raises(suspctl.InvalidInputError, match="travel"):
         suspctl.design_ride(CAR, "clipped_lqr", travel=0.0)
     with pytest.raises(suspctl.InvalidInputError, match="road_holding"):
@@ -246,6 +246,8 @@ def test_every_ride_design_keeps_the_damper_in_range_on_every_road():
     roads = {"C": suspctl.iso8608_road("C", 20.0, 12.0, dt, seed=4), "D": suspctl.iso8608_road("D", 20.0, 12.0, dt, seed=4),
              "bump": suspctl.bump(0.05, 2.0, 10.0, 8.0, dt), "pothole": end_stop_course_road(dt)}
     tables = {"lqr": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "clipped_lqr").to_bytes("f64")),
+              "ogs": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "ogs").to_bytes("f64")),
+              "dvsc": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "dvsc").to_bytes("f64")),
               "empc": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "empc", horizon=1).to_bytes("f64"))}
     for name, table in tables.items():
         for road_name, road in roads.items():
@@ -256,3 +258,73 @@ def test_every_ride_design_keeps_the_damper_in_range_on_every_road():
 
 def end_stop_course_road(dt):
     return suspctl.pothole(0.04, 0.5, 10.0, 8.0, dt, at=2.0) + suspctl.bump(0.04, 1.5, 10.0, 8.0, dt, at=5.0)
+
+
+def ride_lqr_gain(car, rho=1.0, **weights):
+    """python-control's dlqr of the family rho J + (1 - rho) R u^2 of the unweighted ride cost J."""
+    lqr = suspctl.design_ride(car, "clipped_lqr", frequency_weighting=False, **weights)
+    Q, N, R = (lqr.report[k] for k in ("Q", "N", "R"))
+    K, _, E = control.dlqr(lqr.report["G"], lqr.report["H"], rho * Q, R, rho * N)
+    return K[0], E, lqr.report["G"], lqr.report["H"]
+
+
+@pytest.mark.parametrize("car", [CAR, STOPS_CAR], ids=["free", "travel_limit"])
+def test_ride_ogs_gains_are_the_family_of_the_ride_cost(car):
+    # Innermost: the ride LQR; outermost: rho_1 J + (1 - rho_1) R u^2; both by python-control.
+    ogs = suspctl.design_ride(car, "ogs", road_holding=2e-5, m=4, rho_1=0.05)
+    assert len(ogs.rhos) == 4 and ogs.rhos[0] == pytest.approx(0.05) and ogs.rhos[-1] == pytest.approx(1.0)
+    for i in (0, -1):
+        K, _, _, _ = ride_lqr_gain(car, ogs.rhos[i], road_holding=2e-5)
+        assert ogs.gains[i] == pytest.approx(K, rel=1e-8)
+    # Each region is admissible: from its vertices' neighbourhood (sampled inside), the loop of its
+    # gain keeps |k x| <= u_max and, with a travel limit, |d| <= travel_limit for 200 samples.
+    _, _, G, H = ride_lqr_gain(car)
+    rng = np.random.default_rng(8)
+    for k, (A, b) in zip(ogs.gains, ogs.regions):
+        inside = [x for x in rng.normal(size=(4000, 4)) * [0.02, 0.5, 0.005, 1.0] if np.all(A @ x <= b)]
+        assert len(inside) > 20
+        for x in inside[:20]:
+            for _ in range(200):
+                assert abs(k @ x) <= P["u_max"] * (1 + 1e-9)
+                assert abs(x[0]) <= car.params["travel_limit"] * (1 + 1e-9)
+                x = (G - H @ k[None, :]) @ x
+
+
+def test_ride_dvsc_innermost_subcontroller_is_the_ride_lqr():
+    # Its poles are the ride LQR's (python-control), so pole placement gives the LQR gain back;
+    # subcontroller p's continuous poles are h^(m - p) times slower than the innermost's.
+    m, h = 4, 1.3
+    d = suspctl.design_ride(CAR, "dvsc", road_holding=2e-5, m=m, h=h)
+    K, E, G, H = ride_lqr_gain(CAR, road_holding=2e-5)
+    assert d.gains[-1] == pytest.approx(K, rel=1e-6)
+    for p, k in enumerate(d.gains):
+        want = np.exp(np.log(E.astype(complex)) / h ** (m - 1 - p))
+        got = np.linalg.eigvals(G - H @ k[None, :])
+        assert np.sort_complex(got) == pytest.approx(np.sort_complex(want), abs=1e-9)
+    assert all(d.report["sampled_ok"])
+
+
+def test_ride_ogs_and_dvsc_name_bad_input():
+    with pytest.raises(suspctl.InvalidInputError, match="rho_1"):
+        suspctl.design_ride(CAR, "ogs", rho_1=1.0)
+    with pytest.raises(suspctl.InvalidInputError, match="h"):
+        suspctl.design_ride(CAR, "dvsc", h=1.0)
+    with pytest.raises(suspctl.InvalidInputError, match="m"):
+        suspctl.design_ride(CAR, "dvsc", m=0)
+    for method in ("ogs", "dvsc"):
+        with pytest.raises(suspctl.InvalidInputError, match="frequency_weighting"):
+            suspctl.design_ride(CAR, method, frequency_weighting=True)
+
+
+def test_ride_ogs_and_dvsc_tables_take_the_roads_observer():
+    # Near rest both sit in their innermost region, whose gain is the ride LQR's, so stepping
+    # the same measurements their tables command what the unweighted clipped LQR's table does.
+    lqr = suspctl.load_table(suspctl.design_ride(CAR, "clipped_lqr", frequency_weighting=False).to_bytes("f64"))
+    rng = np.random.default_rng(6)
+    Y = np.cumsum(rng.normal(size=(200, 2)) * [2e-6, 2e-5], axis=0)
+    b = lqr.run(Y)
+    for method in ("ogs", "dvsc"):
+        table = suspctl.load_table(suspctl.design_ride(CAR, method).to_bytes("f64"))
+        a = table.run(Y)
+        assert np.all(a["region"] == table.header["regions"]), method
+        assert np.allclose(a["u_target"], b["u_target"], rtol=1e-6, atol=1e-6), method

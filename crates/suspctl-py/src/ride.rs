@@ -7,7 +7,8 @@ use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use suspctl_design::export::Float;
-use suspctl_design::laws::ride::{RideEmpc, RideLqr, RideOptions, RideWeights};
+use crate::controllers::{PyDvsc, PyOgs};
+use suspctl_design::laws::ride::{RideDvsc, RideEmpc, RideLqr, RideOgs, RideOptions, RideWeights};
 use suspctl_design::laws::ControlLaw;
 use suspctl_design::{Params, QuarterCar4Ride};
 
@@ -110,12 +111,14 @@ impl PyRide {
 }
 
 /// Native design for the road on the parameters of `car`: `method`
-/// `"clipped_lqr"` gives a `RideController`, `"empc"` an `EmpcController`
-/// (its `travel_limit` the travel constraint; `horizon`, `terminal` and
+/// `"clipped_lqr"` gives a `RideController`, `"ogs"` an `OgsController` (`m`
+/// gains, the softest at `rho_1`), `"dvsc"` a `DvscController` (`m`
+/// subcontrollers at pole ratio `h`), `"empc"` an `EmpcController` (its
+/// `travel_limit` the travel constraint; `horizon`, `terminal` and
 /// `progress` are its own). `None` takes `RideOptions::default()`'s value
 /// (the design crate holds the defaults).
 #[pyfunction]
-#[pyo3(signature = (car, method, road_holding, travel, force, road_class, speed, measurement_std, force_std, frequency_weighting, horizon, terminal, progress))]
+#[pyo3(signature = (car, method, road_holding, travel, force, road_class, speed, measurement_std, force_std, frequency_weighting, horizon, terminal, progress, m, rho_1, h))]
 #[allow(clippy::too_many_arguments)]
 fn design_ride(
     py: Python<'_>,
@@ -132,6 +135,9 @@ fn design_ride(
     horizon: usize,
     terminal: &str,
     progress: Option<Py<PyAny>>,
+    m: Option<usize>,
+    rho_1: Option<f64>,
+    h: Option<f64>,
 ) -> PyResult<Py<PyAny>> {
     let model = QuarterCar4Ride::new(extract_params(car)?).map_err(py_err)?;
     let options = options(road_holding, travel, force, road_class, speed, measurement_std, force_std, frequency_weighting)?;
@@ -146,7 +152,15 @@ fn design_ride(
             let design = py.detach(|| RideEmpc::design(&model, &options, horizon, terminal, &mut cb)).map_err(py_err)?;
             Ok(Py::new(py, crate::empc::ride_empc(design))?.into_any())
         }
-        _ => Err(crate::errors::InvalidInputError::new_err(format!("method must be 'clipped_lqr' or 'empc', got {method:?}"))),
+        "ogs" => {
+            let design = py.detach(|| RideOgs::design(&model, &options, m.unwrap_or(RideOgs::DEFAULT_M), rho_1.unwrap_or(RideOgs::DEFAULT_RHO_1))).map_err(py_err)?;
+            Ok(Py::new(py, PyOgs { inner: design.ogs, model: std::sync::Arc::new(design.plant), noise: Some(design.noise) })?.into_any())
+        }
+        "dvsc" => {
+            let design = py.detach(|| RideDvsc::design(&model, &options, m.unwrap_or(RideDvsc::DEFAULT_M), h.unwrap_or(RideDvsc::DEFAULT_H))).map_err(py_err)?;
+            Ok(Py::new(py, PyDvsc { inner: design.dvsc, model: std::sync::Arc::new(design.plant), noise: Some(design.noise) })?.into_any())
+        }
+        _ => Err(crate::errors::InvalidInputError::new_err(format!("method must be 'clipped_lqr', 'ogs', 'dvsc' or 'empc', got {method:?}"))),
     }
 }
 

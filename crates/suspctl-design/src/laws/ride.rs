@@ -419,7 +419,7 @@ pub struct RideEmpc {
     /// The model it was designed on (unshaped).
     pub plant: RidePlant,
     /// The observer's noise `(W, V)`.
-    pub noise: (DMatrix<f64>, DMatrix<f64>),
+    pub noise: Noise,
 }
 
 impl RideEmpc {
@@ -427,15 +427,11 @@ impl RideEmpc {
     /// 4 more parameters are not built for explicit MPC yet), and the car
     /// must have a finite `travel_limit`.
     pub fn design(car: &QuarterCar4Ride, options: &RideOptions, horizon: usize, terminal: super::empc::Terminal, progress: &mut dyn FnMut(&crate::mpqp::Progress)) -> Result<Self> {
-        if options.frequency_weighting {
-            return Err(DesignError::Invalid { name: "frequency_weighting", reason: "the ride eMPC is designed without the Wk filter (4 states): pass false".into() });
-        }
         let d_max = car.params.travel_limit;
         if !d_max.is_finite() {
             return Err(DesignError::Invalid { name: "travel_limit", reason: "the ride eMPC keeps the travel within the car's travel_limit: give the car a finite one (m)".into() });
         }
-        let plant = RidePlant { car: *car, shaped: false };
-        let (q, n, r) = ride_cost(&plant, &options.weights)?;
+        let (plant, (q, n, r), noise) = unshaped(car, options, "eMPC")?;
         let settings = super::empc::EmpcSettings {
             horizon,
             q,
@@ -447,6 +443,128 @@ impl RideEmpc {
             mpqp: crate::mpqp::Settings::default(),
         };
         let empc = super::empc::design_empc(&plant, &settings, progress)?;
-        Ok(Self { empc, plant, noise: ride_noise(&plant, options)? })
+        Ok(Self { empc, plant, noise })
+    }
+}
+
+/// A sampled ride cost `(Q, N, R)` ([`ride_cost`]).
+pub type Cost = (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>);
+/// Observer noise covariances `(W, V)` ([`ride_noise`]).
+pub type Noise = (DMatrix<f64>, DMatrix<f64>);
+
+/// The ride design model without the Wk filter (4 states), its sampled
+/// cost and the road's observer noise: what OGS, dVSC and eMPC share.
+fn unshaped(car: &QuarterCar4Ride, options: &RideOptions, method: &str) -> Result<(RidePlant, Cost, Noise)> {
+    if options.frequency_weighting {
+        return Err(DesignError::Invalid {
+            name: "frequency_weighting",
+            reason: format!("the ride {method} is designed without the Wk filter (its 4 more states are not built for it yet): pass false"),
+        });
+    }
+    let plant = RidePlant { car: *car, shaped: false };
+    let cost = ride_cost(&plant, &options.weights)?;
+    let noise = ride_noise(&plant, options)?;
+    Ok((plant, cost, noise))
+}
+
+/// OGS for the road: gains of the family `rho J + (1 - rho) R u^2` (`J` the
+/// exact sampled ride cost, `R` its force weight), `rho` from `rho_1` to 1,
+/// so the innermost region holds the ride LQR and the outer ones softer
+/// gains that stay unsaturated over larger states; each on its exact
+/// admissible set (force range, and `|d| <= travel_limit` if finite).
+/// Unshaped (4 states), with the road's observer for its table.
+#[derive(Debug, Clone)]
+pub struct RideOgs {
+    /// The OGS design on the ride state.
+    pub ogs: super::Ogs,
+    /// The model it was designed on (unshaped).
+    pub plant: RidePlant,
+    /// The observer's noise `(W, V)`.
+    pub noise: Noise,
+}
+
+impl RideOgs {
+    /// Default number of gains.
+    pub const DEFAULT_M: usize = 5;
+    /// Default weight of the softest gain: its force weighs `1 / rho_1 = 100` times the ride cost's.
+    pub const DEFAULT_RHO_1: f64 = 0.01;
+
+    /// Designs it with `m` gains, the softest at `rho_1` in (0, 1).
+    pub fn design(car: &QuarterCar4Ride, options: &RideOptions, m: usize, rho_1: f64) -> Result<Self> {
+        if !(rho_1 > 0.0 && rho_1 < 1.0) {
+            return Err(DesignError::Invalid { name: "rho_1", reason: format!("must be in (0, 1): rho = 1 is the ride LQR, the innermost gain; got {rho_1}") });
+        }
+        let (plant, (q, n, r), noise) = unshaped(car, options, "OGS")?;
+        let d_max = car.params.travel_limit;
+        let state_constraints = if d_max.is_finite() {
+            let (cd, _) = plant.deflection_rows();
+            let a = DMatrix::from_fn(2, 4, |i, j| if i == 0 { cd[j] } else { -cd[j] });
+            Some(crate::geometry::Polytope::new(a, nalgebra::DVector::from_element(2, d_max))?)
+        } else {
+            None
+        };
+        let settings = super::OgsSettings {
+            q,
+            r: r[(0, 0)],
+            cross: Some(n),
+            m,
+            rho: super::RhoSpec::Ends { rho_1, rho_m: 1.0 },
+            state_constraints,
+            moas: crate::geometry::MoasSettings::default(),
+        };
+        Ok(Self { ogs: super::design_ogs(&plant, &settings)?, plant, noise })
+    }
+}
+
+/// dVSC for the road: `m` pole-placed subcontrollers in discrete time whose
+/// innermost has the ride LQR's closed-loop poles (so its gain is the ride
+/// LQR's), each outer one's continuous poles `h` times slower (softer
+/// gains on larger ellipsoids); `R_1` solves `A_1' R_1 + R_1 A_1 = -S` with
+/// `S` the state box [`RIDE_EMPC_BOX`]'s scaling (`diag(1 / half^2)`, the
+/// travel's half width 30 mm if the car has no travel limit). Unshaped
+/// (4 states), with the road's observer for its table.
+#[derive(Debug, Clone)]
+pub struct RideDvsc {
+    /// The dVSC design on the ride state.
+    pub dvsc: super::Dvsc,
+    /// The model it was designed on (unshaped).
+    pub plant: RidePlant,
+    /// The observer's noise `(W, V)`.
+    pub noise: Noise,
+}
+
+impl RideDvsc {
+    /// Default number of subcontrollers.
+    pub const DEFAULT_M: usize = 5;
+    /// Default pole ratio between neighbouring subcontrollers.
+    pub const DEFAULT_H: f64 = 1.2;
+
+    /// Designs it with `m` subcontrollers at pole ratio `h > 1`.
+    pub fn design(car: &QuarterCar4Ride, options: &RideOptions, m: usize, h: f64) -> Result<Self> {
+        if !(h.is_finite() && h > 1.0) {
+            return Err(DesignError::Invalid { name: "h", reason: format!("pole ratio must be finite and > 1, got {h}") });
+        }
+        if m == 0 {
+            return Err(DesignError::Invalid { name: "m", reason: "need at least one subcontroller".into() });
+        }
+        let (plant, (q, n, r), noise) = unshaped(car, options, "dVSC")?;
+        let (g, hd) = plant.discretize()?;
+        let lqr = dlqr_cross(&g, &hd, &q, &r, &n)?;
+        let t = car.params.sample_time;
+        let slower = h.powi(m as i32 - 1);
+        let mut poles = Vec::with_capacity(4);
+        for z in lqr.e.iter() {
+            if z.im == 0.0 && z.re <= 0.0 {
+                return Err(DesignError::Invalid { name: "road_holding", reason: format!("the ride LQR has the closed-loop eigenvalue {z}, which no continuous pole maps to: change the weights") });
+            }
+            poles.push(z.ln() / (t * slower));
+        }
+        let half = [if car.params.travel_limit.is_finite() { car.params.travel_limit } else { 0.03 }, RIDE_EMPC_BOX[0], RIDE_EMPC_BOX[1], RIDE_EMPC_BOX[2]];
+        let scale = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(4, half.iter().map(|v| 1.0 / (v * v))));
+        let (a, b) = (plant.a(), plant.b());
+        let a1 = &a - &b * crate::control::place(&a, &b, &poles)?;
+        let r1 = crate::control::lyap(&a1.transpose(), &scale)?;
+        let settings = super::DvscSettings { poles, h, m, r1: (&r1 + r1.transpose()) * 0.5, time: super::DvscTime::Discrete };
+        Ok(Self { dvsc: super::design_dvsc(&plant, &settings)?, plant, noise })
     }
 }

@@ -3,7 +3,7 @@
 
 mod rho;
 
-use crate::control::dlqr;
+use crate::control::{dlqr, dlqr_cross};
 use crate::export::LawTables;
 use crate::geometry::{max_output_admissible, MoasSettings, Polytope};
 use crate::{check, DesignError, Model, Result};
@@ -45,6 +45,10 @@ pub struct OgsSettings {
     pub q: DMatrix<f64>,
     /// Input weight `R` (> 0), 1/N^2.
     pub r: f64,
+    /// Optional state-force cross weight `N` (n x 1): the family's cost is
+    /// `rho (x' Q x + 2 x' N u) + R u^2`, which needs `[rho Q, rho N; rho N', R] >= 0`
+    /// (every `rho <= 1` when `[Q N; N' R] >= 0`, as for a ride cost).
+    pub cross: Option<DMatrix<f64>>,
     /// Number of gains `m` (>= 1).
     pub m: usize,
     /// Choice of the weights.
@@ -71,6 +75,7 @@ impl OgsSettings {
         Self {
             q: DMatrix::from_diagonal(&DVector::from_vec(q)),
             r: 1.0,
+            cross: None,
             m,
             rho: RhoSpec::Auto { cover: vec![x0], last_cover: box_vertices(&small), margin: 0.0 },
             state_constraints: None,
@@ -186,7 +191,11 @@ pub(super) struct Loop {
 }
 
 fn lqr_loop(g: &DMatrix<f64>, h: &DMatrix<f64>, s: &OgsSettings, rho: f64, u_max: f64) -> Result<Loop> {
-    let lqr = dlqr(g, h, &(&s.q * rho), &DMatrix::from_element(1, 1, s.r))?;
+    let r = DMatrix::from_element(1, 1, s.r);
+    let lqr = match &s.cross {
+        Some(n) => dlqr_cross(g, h, &(&s.q * rho), &r, &(n * rho))?,
+        None => dlqr(g, h, &(&s.q * rho), &r)?,
+    };
     let k = lqr.k.row(0).transpose();
     let acl = g - h * lqr.k;
     let n = g.nrows();
@@ -208,6 +217,9 @@ pub fn design_ogs(model: &dyn Model, s: &OgsSettings) -> Result<Ogs> {
     check::shape("Q", &s.q, n, n, "like the model's state")?;
     check::definite("Q", &s.q, false)?;
     check::positive("R", s.r)?;
+    if let Some(n) = &s.cross {
+        check::shape("N", n, model.order(), 1, "n x 1 (the cross weight)")?;
+    }
     if s.m == 0 {
         return Err(DesignError::Invalid { name: "m", reason: "need at least one gain".into() });
     }
