@@ -104,7 +104,7 @@ fn lookups<T: Real>(c: &mut Criterion, id: &str, blob: &[u8], xs: &[Vec<f64>], c
         b.iter(|| {
             i = (i + 1) % STATES;
             st.x_hat = states[i];
-            ctl.step(black_box(&mut st), black_box(ys[i]))
+            ctl.step(black_box(&mut st), black_box(&ys[i]))
         })
     });
 }

@@ -136,7 +136,7 @@ fn bench_step<T: Real>(
         b.iter(|| {
             i = (i + 1) % STATES;
             st.x_hat = xs[i];
-            ctl.step(black_box(&mut st), black_box(ys[i]))
+            ctl.step(black_box(&mut st), black_box(&ys[i]))
         })
     });
 }

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Dict, Optional, Tuple
+from typing import Any, Dict, Optional, Sequence, Tuple
 
 import numpy.typing as npt
 
@@ -175,6 +175,8 @@ def design_ride(
     m: Optional[int] = None,
     rho_1: Optional[float] = None,
     h: Optional[float] = None,
+    sensors: Optional[Sequence[str]] = None,
+    accelerometer_std: Optional[float] = None,
 ) -> Any:
     """Design a controller for the road, in ride coordinates (``QuarterCar4Ride``).
 
@@ -218,6 +220,15 @@ def design_ride(
     measurement_std : (float, float), optional
         Noise std of the deflection (m) and body velocity (m/s) sensors
         (default ``(1e-4, 1e-3)``).
+    sensors : sequence of str, optional
+        What the observer reads, in the table's order: ``"deflection"``,
+        ``"body_velocity"`` (the paper's two, always first; the default),
+        then any of ``"body_acceleration"`` and ``"wheel_acceleration"``
+        (accelerometers, which production cars carry; a wheel
+        accelerometer reads the tyre load the paper's two barely see). The
+        table's ``y`` then has one entry per sensor (``header["sensors"]``).
+    accelerometer_std : float, optional
+        Noise std of each accelerometer, m/s^2 (default 0.05).
     force_std : float, optional
         Std of the force error the observer cannot know (the damper's), N,
         as process noise through ``H`` (default 100).
@@ -263,8 +274,11 @@ def design_ride(
             raise _suspctl.InvalidInputError(f"frequency_weighting: the ride {method} is designed without the Wk filter (pass False)")
         frequency_weighting = False
     check_count("horizon", horizon)
+    if isinstance(sensors, str):
+        raise _suspctl.InvalidInputError(f"sensors must be a sequence of sensor names, got the string {sensors!r}")
     if m is not None:
         check_count("m", m)
         m = int(m)
     return _suspctl.design_ride(car, method, road_holding, travel, force, road_class, speed, measurement_std, force_std,
-                                frequency_weighting, int(horizon), terminal, progress, m, rho_1, h)
+                                frequency_weighting, int(horizon), terminal, progress, m, rho_1, h,
+                                None if sensors is None else [str(s) for s in sensors], accelerometer_std)

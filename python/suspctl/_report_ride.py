@@ -55,18 +55,23 @@ def families(car: Any, points: int) -> Dict[str, Any]:
                                  lambda a: SemiactiveLaw(car, "hybrid", c_sky=2500.0, c_ground=2500.0, alpha=a)),
         "mixed SH-ADD": ("crossover [rad/s]", np.geomspace(2 * np.pi * 0.5, 2 * np.pi * 8.0, points),
                          lambda w: SemiactiveLaw(car, "mixed_sh_add", crossover=w)),
-        **{f"ride {label} (suspctl)": ("road_holding [1/N^2]", np.geomspace(2e-6, 4e-5, points), partial(ride_table, car, method))
-           for label, method in RIDE_FAMILIES.items()},
+        **{f"ride {label} (suspctl)": ("road_holding [1/N^2]", np.geomspace(2e-6, 4e-5, points), partial(ride_table, car, *how))
+           for label, how in RIDE_FAMILIES.items()},
     }
 
 
-#: The ride designs on the fronts, by label: each swept over ``road_holding`` with its defaults.
-RIDE_FAMILIES = {"LQR": "clipped_lqr", "OGS": "ogs", "dVSC": "dvsc"}
+#: The paper's two sensors, and with a wheel accelerometer.
+PAPER_SENSORS = ("deflection", "body_velocity")
+WHEEL_SENSORS = PAPER_SENSORS + ("wheel_acceleration",)
+
+#: The ride designs on the fronts, by label: ``(method, sensors)``, each swept over ``road_holding``.
+RIDE_FAMILIES = {"LQR": ("clipped_lqr", PAPER_SENSORS), "OGS": ("ogs", PAPER_SENSORS), "dVSC": ("dvsc", PAPER_SENSORS),
+                 "LQR + wheel acc.": ("clipped_lqr", WHEEL_SENSORS)}
 
 
-def ride_table(car: Any, method: str, road_holding: float) -> Any:
-    """The f64 table of ``design_ride(car, method, road_holding=...)``."""
-    return load_table(design_ride(car, method, road_holding=road_holding).to_bytes("f64"))
+def ride_table(car: Any, method: str, sensors: Any, road_holding: float) -> Any:
+    """The f64 table of ``design_ride(car, method, road_holding=..., sensors=...)``."""
+    return load_table(design_ride(car, method, road_holding=road_holding, sensors=sensors).to_bytes("f64"))
 
 
 def fronts_report(out: Path, car: Any, road: np.ndarray, base: Dict[str, float], points: int) -> str:
@@ -84,11 +89,17 @@ def fronts_report(out: Path, car: Any, road: np.ndarray, base: Dict[str, float],
     lines = ["\n### Fronts: comfort against road holding\n",
              "Each family swept over its parameter on the class C road (`suspctl.ride.front`), relative to passive "
              "1500 N s/m; figure `ride_fronts.png`. The ride points are `design_ride(car, method, "
-             "road_holding=...)` as f64 tables on the paper's two sensors (method `clipped_lqr`, `ogs`, `dvsc`), and "
+             "road_holding=..., sensors=...)` as f64 tables: `clipped_lqr`, `ogs` and `dvsc` on the paper's two sensors "
+             "(deflection, body velocity), and `clipped_lqr` with a wheel accelerometer as well (\"LQR + wheel acc.\"); "
              "the suspctl front is the best of them at each road-holding level.\n", table(rows)]
+    grip = [r for r in rows if r["family"] in ours and r["road_holding_rel"] is not None and r["road_holding_rel"] <= 1.0]
+    if grip:
+        best = min(grip, key=lambda r: r["comfort_rel"])
+        lines.append(f"\nSoftest suspctl point with road holding <= 1.00: comfort {best['comfort_rel']:.3f} at road holding "
+                     f"{best['road_holding_rel']:.3f} ({best['family']}, road_holding = {best['value']:.3g}).\n")
     others = {k: v for k, v in fronts.items() if k not in ours}
     try:
-        r = front_ratio([row for name in ours for row in fronts[name]], others)
+        r = front_ratio({name: fronts[name] for name in ours}, others)
         lines.append(f"\nWorst ratio of the suspctl front to the best other front wherever they share road holding "
                      f"({r['range'][0] / base['road_holding']:.3f} to {r['range'][1] / base['road_holding']:.3f} here): "
                      f"{r['worst']:.3f} at {r['at'] / base['road_holding']:.3f}, against {r['best_other']} "
@@ -153,8 +164,8 @@ def ride_laws(car: Any, classical: Dict[str, Any], lqr: Any) -> Dict[str, Any]:
         laws[f"{name} table"] = load_table(law.to_bytes(dtype="f64"))
     # Designed for the road (ride coordinates, the road's Kalman observer), at two tyre-load weights.
     for rh in RIDE_ROAD_HOLDING:
-        for label, method in RIDE_FAMILIES.items():
-            laws[f"ride {label} rh={rh:g} table"] = ride_table(car, method, rh)
+        for label, how in RIDE_FAMILIES.items():
+            laws[f"ride {label} rh={rh:g} table"] = ride_table(car, *how, rh)
     return laws
 
 
@@ -177,7 +188,7 @@ def ride_report(out: Path, classical: Dict[str, Any], lqr: Any, plan: RidePlan) 
         f"first {DEFAULT_SKIP:g} s. The reference laws read y = [x1 - x2, x4] (the deflection differentiated over one "
         "sample) and a body accelerometer; clipped LQR reads the state; OGS, dVSC and eMPC are their f64 tables "
         "(observer on y, which does not see the road); the ride LQR, OGS and dVSC rows are `design_ride(car, method, "
-        "road_holding=rh)` as f64 tables (ride coordinates, the road's Kalman observer on y). `_rel` is relative to the passive damper at 1500 N s/m on the same road.\n",
+        "road_holding=rh)` as f64 tables on the paper's two sensors, \"LQR + wheel acc.\" with a wheel accelerometer too (ride coordinates, the road's Kalman observer on y). `_rel` is relative to the passive damper at 1500 N s/m on the same road.\n",
     ]
     for name in roads:
         lines.append(f"\n### {name}\n")

@@ -523,7 +523,7 @@ def _front_point(model: Model, make_law: Callable[[Any], Any], road: np.ndarray,
             "peak_travel": m["peak_travel"]}
 
 
-def front_ratio(ours: Sequence[Mapping[str, Any]], others: Mapping[str, Sequence[Mapping[str, Any]]]) -> Dict[str, Any]:
+def front_ratio(ours: Any, others: Mapping[str, Sequence[Mapping[str, Any]]]) -> Dict[str, Any]:
     """How far one front lies below the best of others, wherever it shares a road-holding range with one.
 
     Each front is read as its best comfort at each tyre load or less (the
@@ -533,8 +533,10 @@ def front_ratio(ours: Sequence[Mapping[str, Any]], others: Mapping[str, Sequence
 
     Parameters
     ----------
-    ours : sequence of dict
-        Rows of ``front`` (``comfort`` and ``road_holding``; failed points skipped).
+    ours : sequence of dict, or mapping of name -> rows
+        Rows of ``front`` (``comfort`` and ``road_holding``; failed points
+        skipped); several fronts (a mapping) count as the best of them at
+        each road holding any of them covers.
     others : mapping of name -> rows
         The fronts to beat.
 
@@ -551,19 +553,23 @@ def front_ratio(ours: Sequence[Mapping[str, Any]], others: Mapping[str, Sequence
             raise _suspctl.InvalidInputError("a front needs at least 2 points that ran")
         x, y = np.array(pts).T
         return x, np.minimum.accumulate(y)  # at each road holding, the best comfort at that tyre load or less
-    ox, oy = envelope(ours)
+
+    def best(envelopes, g):
+        there = [(float(np.interp(g, x, y)), k) for k, (x, y) in envelopes.items() if x[0] <= g <= x[-1]]
+        return min(there) if there else None
+    mine = {k: envelope(v) for k, v in (ours.items() if isinstance(ours, Mapping) else [("ours", ours)])}
     theirs = {k: envelope(v) for k, v in others.items()}
-    grid = np.unique(np.concatenate([ox, *(x for x, _ in theirs.values())]))
+    lo, hi = min(x[0] for x, _ in mine.values()), max(x[-1] for x, _ in mine.values())
+    grid = np.unique(np.concatenate([x for x, _ in [*mine.values(), *theirs.values()]]))
     worst, covered = None, []
-    for g in grid[(grid >= ox[0]) & (grid <= ox[-1])]:
-        there = [(float(np.interp(g, x, y)), k) for k, (x, y) in theirs.items() if x[0] <= g <= x[-1]]
-        if not there:
+    for g in grid[(grid >= lo) & (grid <= hi)]:
+        ours_g, other = best(mine, g), best(theirs, g)
+        if ours_g is None or other is None:
             continue
-        best, name = min(there)
         covered.append(g)
-        ratio = float(np.interp(g, ox, oy)) / best
+        ratio = ours_g[0] / other[0]
         if worst is None or ratio > worst[0]:
-            worst = (ratio, float(g), name)
+            worst = (ratio, float(g), other[1])
     if worst is None:
         raise _suspctl.InvalidInputError("the fronts share no road-holding range")
     return {"worst": worst[0], "at": worst[1], "best_other": worst[2], "range": (float(min(covered)), float(max(covered)))}

@@ -80,9 +80,9 @@ def test_reproduce_quick_writes_plots_and_tables(tmp_path):
         assert roads.count(f"\n| {law} |") == 2, law  # one row per road
     assert "### ISO 8608 C, 20 m/s" in ride and "### bump" in ride
     for rh in ("1e-05", "1.5e-05"):
-        for label in ("LQR", "OGS", "dVSC"):
+        for label in ("LQR", "OGS", "dVSC", "LQR + wheel acc."):
             assert roads.count(f"\n| ride {label} rh={rh} table |") == 2, (label, rh)
-    assert "### Fronts" in ride and "Worst ratio of the suspctl front" in ride
+    assert "### Fronts" in ride and "Worst ratio of the suspctl front" in ride and "Softest suspctl point" in ride
     stops = ride[ride.index("### End stops"):]
     assert "\n| passive f_min | 1 |" in stops or "\n| passive f_min | 2 |" in stops  # it reaches its stops
 

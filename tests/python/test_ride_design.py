@@ -200,6 +200,12 @@ def test_front_ratio_of_fronts_worked_by_hand():
     assert out["worst"] == pytest.approx(0.9 / 0.8) and out["at"] == 2.0 and out["range"] == (1.0, 2.0)
     with pytest.raises(suspctl.InvalidInputError, match="share"):
         suspctl.ride.front_ratio(ours, {"far": [{"road_holding": 5.0, "comfort": 1.0}, {"road_holding": 6.0, "comfort": 1.0}]})
+    # Two of ours count as the best of them at each level, each read along its own line: a
+    # second front 0.7 at 1.5 to 0.7 at 2 beats theirs wherever it reaches (0.7 / 0.8 at 2);
+    # at 1 only the first covers (0.9 / 1.0); at 1.5, 0.7 / 0.9 (theirs is 0.9 there).
+    low = [{"road_holding": 1.5, "comfort": 0.7}, {"road_holding": 2.0, "comfort": 0.7}]
+    out = suspctl.ride.front_ratio({"a": ours, "b": low}, {"theirs": theirs})
+    assert out["worst"] == pytest.approx(0.9) and out["at"] == 1.0 and out["range"] == (1.0, 2.0)
 
 
 STOPS_CAR = suspctl.QuarterCar4(travel_limit=0.045)

@@ -26,7 +26,7 @@ use suspctl_design::{Model, QuarterCar2, QuarterCar4, Result, Rng};
 /// One controller step; never inlined so callgrind can isolate it.
 #[inline(never)]
 fn step_once<T: Real>(ctl: &Controller<'_, T>, st: &mut State<T>, y: [T; 2]) -> Command<T> {
-    ctl.step(st, y)
+    ctl.step(st, &y)
 }
 
 fn run<T: Real>(blob: &AlignedBytes, model: &dyn Model, states: &[Vec<f64>]) {

@@ -3,7 +3,7 @@
 
 use crate::law::{dot, EllipsoidLaw, Evaluation, PolytopeLaw, Status};
 use crate::pwa::{Indices, PwaLaw, Regions, Tree};
-use crate::table::{header, Header, LawKind, Sections, TableError, HEADER, MAX_STATES, MEASUREMENTS};
+use crate::table::{header, Header, LawKind, Sections, Sensor, TableError, HEADER, MAX_MEASUREMENTS, MAX_STATES};
 use crate::{Damper, Error, Input, Real, OUTSIDE};
 
 /// `a . b` for the step's own products (observer rows, deflection and
@@ -18,9 +18,6 @@ fn paired_dot<T: Real>(a: &[T], b: &[T]) -> T {
         _ => dot(a, b),
     }
 }
-
-// The correction below is written out for two measurements.
-const _: () = assert!(MEASUREMENTS == 2);
 
 /// The switching law of a table.
 #[derive(Debug, Clone, Copy)]
@@ -45,16 +42,21 @@ impl<T: Real> Law<'_, T> {
     }
 }
 
-/// The caller-owned mutable part of a controller: the state estimate.
+/// The caller-owned mutable part of a controller: the state estimate and
+/// the command in force, which an accelerometer's reading depends on.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct State<T> {
     /// Predicted state estimate for the coming sample (first `n` entries used).
     pub x_hat: [T; MAX_STATES],
+    /// Damping coefficient commanded last, N s/m (0 before the first step: no damper force known).
+    pub f: T,
+    /// Force applied since the last step as the observer predicted it, N (0 before the first).
+    pub u: T,
 }
 
 impl<T: Real> Default for State<T> {
     fn default() -> Self {
-        Self { x_hat: [T::zero(); MAX_STATES] }
+        Self { x_hat: [T::zero(); MAX_STATES], f: T::zero(), u: T::zero() }
     }
 }
 
@@ -109,7 +111,11 @@ pub struct Controller<'a, T> {
     g: &'a [T],
     h: &'a [T],
     c: &'a [T],
+    d: &'a [T],
     l: &'a [T],
+    sensors: &'a [u8],
+    /// Some measurement has a force feedthrough (an accelerometer).
+    feedthrough: bool,
 }
 
 impl<'a, T: Real> Controller<'a, T> {
@@ -138,8 +144,15 @@ impl<'a, T: Real> Controller<'a, T> {
         let deflection = s.floats(2 * n, "deflection rows")?;
         let g = s.floats(n * n, "observer G")?;
         let h = s.floats(n, "observer H")?;
-        let c = s.floats(MEASUREMENTS * n, "observer C")?;
-        let l = s.floats(n * MEASUREMENTS, "observer L")?;
+        let p = hd.measurements;
+        let c = s.floats(p * n, "observer C")?;
+        let d = s.floats::<T>(p, "observer D")?;
+        let l = s.floats(n * p, "observer L")?;
+        let sensors: &[u8] = s.take(p)?;
+        if sensors.iter().any(|&code| Sensor::from_code(code).is_none()) {
+            return Err(TableError::BadValue("sensors: an unknown sensor code"));
+        }
+        let feedthrough = d.iter().any(|v| *v != T::zero());
         let polytopes = |s: &mut Sections<'a>| -> Result<PolytopeLaw<'a, T>, TableError> {
             let starts: &[u32] = s.take(m + 1)?;
             if starts.last().map(|&r| r as usize) != Some(rows) {
@@ -177,7 +190,7 @@ impl<'a, T: Real> Controller<'a, T> {
                 Law::Ellipsoids(law.assume_nested(hd.nested))
             }
         };
-        Ok(Self { header: hd, law, damper, u_max, deflection, g, h, c, l })
+        Ok(Self { header: hd, law, damper, u_max, deflection, g, h, c, d, l, sensors, feedthrough })
     }
 
     /// The table's header.
@@ -185,10 +198,15 @@ impl<'a, T: Real> Controller<'a, T> {
         &self.header
     }
 
-    /// The observer's model as stored: `G` (n x n, row-major), `H` (n) and
-    /// `C` (2 x n, row-major).
-    pub fn observer_model(&self) -> (&'a [T], &'a [T], &'a [T]) {
-        (self.g, self.h, self.c)
+    /// The observer's model as stored: `G` (n x n, row-major), `H` (n),
+    /// `C` (p x n, row-major) and `D` (p).
+    pub fn observer_model(&self) -> (&'a [T], &'a [T], &'a [T], &'a [T]) {
+        (self.g, self.h, self.c, self.d)
+    }
+
+    /// What measurement `i` of `y` is, for `i < p` (codes were validated on load).
+    pub fn sensor(&self, i: usize) -> Option<Sensor> {
+        self.sensors.get(i).copied().and_then(Sensor::from_code)
     }
 
     /// The switching law.
@@ -219,46 +237,57 @@ impl<'a, T: Real> Controller<'a, T> {
         (paired_dot(cd, &x[..n]), paired_dot(cv, &x[..n]))
     }
 
-    /// One sample: `y` = the model's measured outputs `C x` (4th order:
-    /// `[x1 - x2` m, `x4` m/s`]`; 2nd order: `[x1` m, `x2` m/s`]`).
+    /// One sample: `y` = the table's `p` measurements ([`Controller::sensor`]
+    /// says what each is; the paper's tables read `[x1 - x2` m, `x4` m/s`]`
+    /// (4th order) or `[x1` m, `x2` m/s`]` (2nd order); an accelerometer reads
+    /// with the force still applied from the last step).
     ///
     /// Corrects the predicted estimate with `y` (`x_c = x_hat + L (y - C
-    /// x_hat)`), evaluates the law at `x_c`, saturates at `u_max`, applies the
-    /// damper rule at the estimated deflection and rate (semiactive tables),
-    /// and predicts `x_hat = G x_c + H u` with the force actually applied.
+    /// x_hat - D u_hat)`, `u_hat` the force in force at `x_hat`), evaluates
+    /// the law at `x_c`, saturates at `u_max`, applies the damper rule at the
+    /// estimated deflection and rate (semiactive tables), and predicts `x_hat
+    /// = G x_c + H u` with the force actually applied. A `y` whose length is
+    /// not `p`, or with a non-finite entry, is a [`StepStatus::MeasurementFault`].
     /// No heap; the cost is bounded by the table size.
-    pub fn step(&self, state: &mut State<T>, y: [T; MEASUREMENTS]) -> Command<T> {
+    pub fn step(&self, state: &mut State<T>, y: &[T]) -> Command<T> {
         // The paper's orders get their own copy with the loop bounds known at
         // compile time (unrolled, as fast as a fixed-size controller); others
         // share the general one.
-        match self.n() {
-            2 => self.step_n::<2>(state, y),
-            4 => self.step_n::<4>(state, y),
-            _ => self.step_n::<MAX_STATES>(state, y),
+        match (self.n(), self.header.measurements) {
+            (2, 2) => self.step_n::<2, 2>(state, y),
+            (4, 2) => self.step_n::<4, 2>(state, y),
+            _ => self.step_n::<MAX_STATES, MAX_MEASUREMENTS>(state, y),
         }
     }
 
-    /// [`Controller::step`] with the estimate held in `[T; N]`, `N >= n`.
+    /// [`Controller::step`] with the estimate held in `[T; N]`, `N >= n`, and `P >= p` measurements.
     #[inline(always)]
-    fn step_n<const N: usize>(&self, state: &mut State<T>, y: [T; MEASUREMENTS]) -> Command<T> {
+    fn step_n<const N: usize, const P: usize>(&self, state: &mut State<T>, y: &[T]) -> Command<T> {
         let n = if N == MAX_STATES { self.n() } else { N };
+        let p = if P == MAX_MEASUREMENTS { self.header.measurements } else { P };
         let mut x = [T::zero(); N];
         x[..n].copy_from_slice(&state.x_hat[..n]);
-        if !(y[0].is_finite() && y[1].is_finite()) {
+        if y.len() != p || !y.iter().all(|v| v.is_finite()) {
             let cmd = self.fail_safe(StepStatus::MeasurementFault);
             let u = self.applied(&cmd, self.rates(&x, n));
             state.x_hat[..n].copy_from_slice(&self.predict(&x, n, u)[..n]);
+            (state.f, state.u) = (cmd.f, u);
             return cmd;
         }
         // Correction. Each array is cut to its length once, so the loops index without checks.
-        let (c, l) = (&self.c[..MEASUREMENTS * n], &self.l[..n * MEASUREMENTS]);
-        let mut innov = [T::zero(); MEASUREMENTS];
-        for (i, e) in innov.iter_mut().enumerate() {
+        let (c, l) = (&self.c[..p * n], &self.l[..n * p]);
+        let u_hat = if self.feedthrough { self.force_in_force(state, &x, n) } else { T::zero() };
+        let mut innov = [T::zero(); P];
+        for (i, e) in innov.iter_mut().enumerate().take(p) {
             *e = y[i] - paired_dot(&c[i * n..(i + 1) * n], &x[..n]);
+            if self.feedthrough {
+                *e = *e - self.d[i] * u_hat;
+            }
         }
         let mut xc = [T::zero(); N];
         for i in 0..n {
-            xc[i] = x[i] + l[i * MEASUREMENTS] * innov[0] + l[i * MEASUREMENTS + 1] * innov[1];
+            // Added one measurement at a time, as the two-measurement step always did (same bits).
+            xc[i] = l[i * p..(i + 1) * p].iter().zip(&innov[..p]).fold(x[i], |acc, (li, e)| acc + *li * *e);
         }
         // The damper rule and the applied force both need these.
         let dv = self.rates(&xc, n);
@@ -270,11 +299,23 @@ impl<'a, T: Real> Controller<'a, T> {
         let u = self.applied(&cmd, dv);
         let next = self.predict(&xc, n, u);
         if cmd.status == StepStatus::EstimatorReset || next[..n].iter().any(|v| !v.is_finite()) {
-            state.x_hat = [T::zero(); MAX_STATES];
+            *state = State::default();
             return self.fail_safe(StepStatus::EstimatorReset);
         }
         state.x_hat[..n].copy_from_slice(&next[..n]);
+        (state.f, state.u) = (cmd.f, u);
         cmd
+    }
+
+    /// The force acting at the predicted estimate `x` when `y` is read: the
+    /// last coefficient's damper force there (a semiactive table holding the
+    /// coefficient), else the force applied since the last step.
+    #[inline(always)]
+    fn force_in_force<const N: usize>(&self, state: &State<T>, x: &[T; N], n: usize) -> T {
+        match self.rates(x, n) {
+            Some((d, v)) if self.header.mode == crate::Mode::Semiactive && state.f > T::zero() => self.damper.force_of_finite(state.f, d, v),
+            _ => state.u,
+        }
     }
 
     /// The deflection (m) and rate (m/s) at `x` for a semiactive table when

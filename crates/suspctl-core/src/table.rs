@@ -1,17 +1,17 @@
 //! The controller table: a versioned, self-describing, checksummed byte
 //! blob, read in place (no allocation, no copy) from `&[u8]`.
 //!
-//! Layout (little-endian), version 5:
+//! Layout (little-endian), version 6:
 //!
 //! | bytes | field |
 //! |---|---|
 //! | 0..8 | magic `b"SUSPCTL\0"` |
-//! | 8..10 | format version (u16) = 5 |
+//! | 8..10 | format version (u16) = 6 |
 //! | 10 | float size in bytes: 4 (`f32`) or 8 (`f64`) |
 //! | 11 | law kind: 1 polytopes (OGS), 2 ellipsoids (dVSC), 3 piecewise affine with a search tree (explicit MPC) |
 //! | 12 | reserved, zero (version 1: the model code) |
 //! | 13 | n, state dimension, 1..=[`MAX_STATES`] |
-//! | 14 | measurement count (= 2) |
+//! | 14 | measurement count p, 1..=[`MAX_MEASUREMENTS`] |
 //! | 15 | mode ([`Mode`] code): 0 active, 1 semiactive, 2 semiactive with the force held |
 //! | 16..20 | regions m (u32) |
 //! | 20..24 | facet rows in all (u32; 0 for ellipsoids; kind 3: row references) |
@@ -30,7 +30,9 @@
 //! float slice is aligned when the blob is (8-byte aligned blobs only):
 //! `params` = `[u_max, f_min, f_max, spring_stiffness, rate_tolerance]`;
 //! `deflection` (2 x n): the rows `c_d`, `c_v` with deflection `= c_d x` (m)
-//! and rate `= c_v x` (m/s); observer `G` (n x n), `H` (n), `C` (2 x n), `L` (n x 2), row-major; then
+//! and rate `= c_v x` (m/s); observer `G` (n x n), `H` (n), `C` (p x n), `D` (p: each
+//! measurement's feedthrough of the suspension force, per N), `L` (n x p), row-major, and
+//! `sensors` (p u8 [`Sensor`] codes: what each measurement is); then
 //! for polytopes `starts` (m + 1 u32), `facets` (rows x n), `offsets` (rows),
 //! `gains` (m x n); for ellipsoids `shapes` (m x n x n), `levels` (m),
 //! `gains` (m x n); for kind 3 `starts` (m + 1 u32), the pool's `planes`
@@ -42,7 +44,8 @@
 //! `leaf regions` (entries); references and leaf regions are u16 with flag
 //! bit 2, else u32. See [`crate::Regions`] and [`crate::Tree`] for their
 //! meaning. Version 4 replaced version 3's per-region facet rows and tree
-//! planes by the shared pool; version 5 added the hot rows.
+//! planes by the shared pool; version 5 added the hot rows; version 6 the
+//! measurement count, `D` and the sensors.
 
 use crate::{Mode, Real};
 use core::fmt;
@@ -50,14 +53,51 @@ use core::fmt;
 /// Magic bytes at the start of every table.
 pub const MAGIC: [u8; 8] = *b"SUSPCTL\0";
 /// Format version this crate reads and writes.
-pub const VERSION: u16 = 5;
+pub const VERSION: u16 = 6;
 /// Header size in bytes; the payload starts here.
 pub const HEADER: usize = 64;
 /// Largest state dimension a table may have: the paper's models have 2 and
 /// 4; a quarter car with damper dynamics or a half car has 5 to 8.
 pub const MAX_STATES: usize = 8;
-/// Measurements per sample: (suspension deflection, body velocity), §5.1.1.
-pub const MEASUREMENTS: usize = 2;
+/// Most measurements per sample a table may have: the paper's two
+/// (suspension deflection, body velocity, §5.1.1) and two accelerometers.
+pub const MAX_MEASUREMENTS: usize = 4;
+
+/// What a table's measurement is (its code in the table).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sensor {
+    /// The model's suspension deflection output `y[0]`, m (the 4th-order
+    /// model's `x1 - x2`; the 2nd-order model's body position).
+    Deflection = 1,
+    /// The body velocity, m/s (`y[1]`).
+    BodyVelocity = 2,
+    /// A body accelerometer, m/s^2: the derivative of the body velocity.
+    BodyAcceleration = 3,
+    /// A wheel accelerometer, m/s^2: the derivative of the wheel velocity.
+    WheelAcceleration = 4,
+}
+
+impl Sensor {
+    /// Every sensor, by code.
+    pub const ALL: [Sensor; 4] = [Sensor::Deflection, Sensor::BodyVelocity, Sensor::BodyAcceleration, Sensor::WheelAcceleration];
+    /// The paper's two measurements, the first two of every table the paper's designs make.
+    pub const PAPER: [Sensor; 2] = [Sensor::Deflection, Sensor::BodyVelocity];
+
+    /// The sensor of a table code, if any.
+    pub fn from_code(code: u8) -> Option<Self> {
+        Self::ALL.into_iter().find(|s| *s as u8 == code)
+    }
+
+    /// Its name in reports and Python: `deflection`, `body_velocity`, `body_acceleration`, `wheel_acceleration`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Sensor::Deflection => "deflection",
+            Sensor::BodyVelocity => "body_velocity",
+            Sensor::BodyAcceleration => "body_acceleration",
+            Sensor::WheelAcceleration => "wheel_acceleration",
+        }
+    }
+}
 
 /// Why a table was rejected.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -194,6 +234,8 @@ pub struct Header {
     pub kind: LawKind,
     /// State dimension n.
     pub n: usize,
+    /// Measurements per sample p.
+    pub measurements: usize,
     /// How the target force is realised.
     pub mode: Mode,
     /// Regions m.
@@ -254,10 +296,10 @@ pub const fn padded(count: usize, size: usize) -> usize {
 }
 
 /// Payload length for the given dimensions (the writer and the reader share it).
-pub fn payload_len(float_bytes: usize, kind: LawKind, n: usize, m: usize, rows: usize, tree: TreeSize) -> usize {
+pub fn payload_len(float_bytes: usize, kind: LawKind, n: usize, p: usize, m: usize, rows: usize, tree: TreeSize) -> usize {
     let f = float_bytes;
     let params = padded(5, f) + padded(2 * n, f);
-    let observer = padded(n * n, f) + padded(n, f) + padded(MEASUREMENTS * n, f) + padded(n * MEASUREMENTS, f);
+    let observer = padded(n * n, f) + padded(n, f) + padded(p * n, f) + padded(p, f) + padded(n * p, f) + padded(p, 1);
     let polytopes = padded(m + 1, 4) + padded(rows * n, f) + padded(rows, f) + padded(m * n, f);
     let law = match kind {
         LawKind::Polytopes => polytopes,
@@ -294,8 +336,8 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
         3 => LawKind::PiecewiseAffine,
         k => return Err(TableError::UnsupportedKind(k)),
     };
-    let n = usize::from(bytes[13]);
-    if n == 0 || n > MAX_STATES || usize::from(bytes[14]) != MEASUREMENTS {
+    let (n, measurements) = (usize::from(bytes[13]), usize::from(bytes[14]));
+    if n == 0 || n > MAX_STATES || measurements == 0 || measurements > MAX_MEASUREMENTS {
         return Err(TableError::BadDimensions);
     }
     let mode = Mode::from_code(bytes[15]).ok_or(TableError::BadDimensions)?;
@@ -331,7 +373,7 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
         return Err(TableError::BadDimensions);
     }
     let payload = u32_at(bytes, 32) as usize;
-    if payload != payload_len(usize::from(float_bytes), kind, n, regions, rows, tree) {
+    if payload != payload_len(usize::from(float_bytes), kind, n, measurements, regions, rows, tree) {
         return Err(TableError::BadDimensions);
     }
     match bytes.len().cmp(&(HEADER + payload)) {
@@ -344,7 +386,7 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
     if stored != computed {
         return Err(TableError::Checksum { stored, computed });
     }
-    Ok(Header { float_bytes, kind, n, mode, regions, rows, nested: flags & 1 == 1, symmetric: flags & 2 == 2, tree, payload })
+    Ok(Header { float_bytes, kind, n, measurements, mode, regions, rows, nested: flags & 1 == 1, symmetric: flags & 2 == 2, tree, payload })
 }
 
 /// Walks the payload section by section.

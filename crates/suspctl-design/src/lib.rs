@@ -34,5 +34,6 @@ pub mod sim;
 pub mod solver;
 
 pub use error::{DesignError, Result};
-pub use model::{Model, Params, QuarterCar2, QuarterCar4, QuarterCar4Ride, RoadInput};
+pub use model::{sensor_row, sensor_rows, Model, Params, QuarterCar2, QuarterCar4, QuarterCar4Ride, RoadInput};
+pub use suspctl_core::table::Sensor;
 pub use rng::Rng;

@@ -1,8 +1,9 @@
 //! The plant as the controllers see it ([`Model`]) and the paper's
 //! quarter-car models (§5): 4th order with wheel, 2nd order without.
 
-use crate::{check, control, Result};
-use nalgebra::DMatrix;
+use crate::{check, control, DesignError, Result};
+use nalgebra::{DMatrix, DVector};
+use suspctl_core::table::Sensor;
 use suspctl_core::Damper;
 
 /// Physical and controller parameters of a quarter car. Defaults are the
@@ -133,12 +134,52 @@ pub trait Model {
     fn tyre_load(&self) -> Option<(DMatrix<f64>, f64)> {
         None
     }
+    /// The wheel velocity row (1 x n, m/s), which a wheel accelerometer
+    /// differentiates; `None` for a model without a wheel.
+    fn wheel_velocity_row(&self) -> Option<DMatrix<f64>> {
+        None
+    }
     /// State matrix of the passive plant with the spring and a damper of
     /// coefficient `f` (N s/m): `A - B (lambda_s c_d + f c_v)`.
     fn passive_a(&self, f: f64) -> DMatrix<f64> {
         let (cd, cv) = self.deflection_rows();
         self.a() - self.b() * (cd * self.params().spring_stiffness + cv * f)
     }
+}
+
+/// What `sensor` reads on `model`: `(row, derivative)`, the output `row x`
+/// (1 x n) itself, or its derivative `row x'` (an accelerometer). Deflection
+/// and body velocity are the model's `y` ([`Model::c`]); the body and wheel
+/// accelerometers differentiate the body velocity row and
+/// [`Model::wheel_velocity_row`].
+pub fn sensor_row(model: &dyn Model, sensor: Sensor) -> Result<(DMatrix<f64>, bool)> {
+    let y = model.c();
+    Ok(match sensor {
+        Sensor::Deflection => (y.rows(0, 1).into_owned(), false),
+        Sensor::BodyVelocity => (y.rows(1, 1).into_owned(), false),
+        Sensor::BodyAcceleration => (y.rows(1, 1).into_owned(), true),
+        Sensor::WheelAcceleration => {
+            (model.wheel_velocity_row().ok_or(DesignError::Invalid { name: "sensors", reason: "wheel_acceleration needs a model with a wheel".into() })?, true)
+        }
+    })
+}
+
+/// The rows of `sensors` on `model`: `y = C x + D u` (`C` p x n, `D` p; `u`
+/// the suspension force, N), by [`sensor_row`]: an accelerometer's
+/// `C = c A`, `D = c B` (its road term left out: the observer takes it as noise).
+pub fn sensor_rows(model: &dyn Model, sensors: &[Sensor]) -> Result<(DMatrix<f64>, DVector<f64>)> {
+    let (a, b) = (model.a(), model.b());
+    let (mut c, mut d) = (DMatrix::zeros(sensors.len(), model.order()), DVector::zeros(sensors.len()));
+    for (i, s) in sensors.iter().enumerate() {
+        let (row, derivative) = sensor_row(model, *s)?;
+        if derivative {
+            c.row_mut(i).copy_from(&(&row * &a));
+            d[i] = (&row * &b)[0];
+        } else {
+            c.row_mut(i).copy_from(&row);
+        }
+    }
+    Ok((c, d))
 }
 
 /// How a road enters a model: `x' = A x + B u + E w`, with `w` the road's
@@ -255,6 +296,10 @@ impl Model for QuarterCar4 {
         let kt = self.params.tyre_stiffness;
         Some((DMatrix::from_row_slice(1, 4, &[-kt, 0.0, 0.0, 0.0]), kt))
     }
+    /// `x3`.
+    fn wheel_velocity_row(&self) -> Option<DMatrix<f64>> {
+        Some(DMatrix::from_row_slice(1, 4, &[0.0, 0.0, 1.0, 0.0]))
+    }
 }
 
 impl Model for QuarterCar4Ride {
@@ -288,6 +333,10 @@ impl Model for QuarterCar4Ride {
     /// `-lambda_t (x_w - r)`.
     fn tyre_load(&self) -> Option<(DMatrix<f64>, f64)> {
         Some((DMatrix::from_row_slice(1, 4, &[0.0, 0.0, -self.params.tyre_stiffness, 0.0]), 0.0))
+    }
+    /// `x4`.
+    fn wheel_velocity_row(&self) -> Option<DMatrix<f64>> {
+        Some(DMatrix::from_row_slice(1, 4, &[0.0, 0.0, 0.0, 1.0]))
     }
 }
 

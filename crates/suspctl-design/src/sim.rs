@@ -2,7 +2,7 @@
 //! on-line controller of a table (the exact code a firmware runs).
 
 use crate::laws::{Action, ControlLaw, Sensors};
-use crate::{check, DesignError, Model, Result, RoadInput};
+use crate::{check, DesignError, Model, Result, RoadInput, Sensor};
 use nalgebra::{DMatrix, DVector};
 use suspctl_core::Mode;
 
@@ -260,10 +260,10 @@ fn advance(model: &dyn Model, plant: &Plant<'_>, k: usize, x: &DVector<f64>, mod
     }
 }
 
-/// The body acceleration an accelerometer reads at sample `k` (m/s^2):
-/// `C_1 (A x + B force + E r)`, `C_1` the body-velocity row (`y[1]`) of the
-/// model's `c`, with the force still applied from the previous sample.
-fn body_acceleration(model: &dyn Model, c: &DMatrix<f64>, plant: &Plant<'_>, k: usize, x: &DVector<f64>, force: f64) -> f64 {
+/// What an accelerometer reads at sample `k`: `row (A x + B force + E w)`,
+/// `row` the velocity it differentiates ([`crate::sensor_row`]), with the
+/// force still applied from the previous sample.
+fn derivative(model: &dyn Model, row: &DMatrix<f64>, plant: &Plant<'_>, k: usize, x: &DVector<f64>, force: f64) -> f64 {
     let mut dx = model.a() * x + model.b() * force;
     if let Some(rd) = &plant.road {
         let i = k * rd.sub;
@@ -273,25 +273,38 @@ fn body_acceleration(model: &dyn Model, c: &DMatrix<f64>, plant: &Plant<'_>, k: 
         };
         dx += rd.e.e() * w;
     }
-    (c.row(1) * dx)[0]
+    (row * dx)[0]
+}
+
+/// The force acting on the plant at the start of the sample after one with
+/// coefficient `f` (semiactive: the damper's at the new state `x`) or the
+/// applied force `u` (active, force held); before the first sample
+/// (`None`), the damper at `f_min` (none in active mode).
+fn force_in_force(model: &dyn Model, mode: Mode, last: Option<(Option<f64>, f64)>, x: &DVector<f64>) -> Result<f64> {
+    let p = model.params();
+    let (d, v) = model.deflection(x.as_slice());
+    Ok(match (mode, last) {
+        (Mode::Active, None) => 0.0,
+        (_, None) => p.damper()?.force(p.f_min, d, v)?,
+        (Mode::Semiactive, Some((Some(f), _))) => p.damper()?.force(f, d, v)?,
+        (_, Some((_, u))) => u,
+    })
 }
 
 /// A table reads only `y`, so it runs on any plant whose force-to-`y`
-/// response is its observer's: the Markov parameters `C G^k H`, k < 2 (n + n_table),
-/// must agree to 1e-9 of the largest (the ride designs' tables carry filter
-/// states `y` does not see and run on [`crate::QuarterCar4`]; a 2nd-order
-/// table on the 4th-order car is refused).
-fn same_measurements(model: &dyn Model, ctl: &suspctl_core::Controller<'_, f64>) -> Result<()> {
-    let nt = ctl.header().n;
-    let (g, h, c) = ctl.observer_model();
-    let (gt, ht, ct) = (DMatrix::from_row_slice(nt, nt, g), DMatrix::from_column_slice(nt, 1, h), DMatrix::from_row_slice(2, nt, c));
+/// response is its observer's: the feedthrough `D` and the Markov
+/// parameters `C G^k H`, k < 2 (n + n_table), of the table's sensors on the
+/// plant must agree to 1e-9 of the largest (the ride designs' tables carry
+/// filter states `y` does not see and run on [`crate::QuarterCar4`]; a
+/// 2nd-order table on the 4th-order car is refused).
+fn same_measurements(model: &dyn Model, ctl: &suspctl_core::Controller<'_, f64>, sensors: &[Sensor]) -> Result<()> {
+    let (nt, np) = (ctl.header().n, sensors.len());
+    let (g, h, c, d) = ctl.observer_model();
+    let (gt, ht, ct) = (DMatrix::from_row_slice(nt, nt, g), DMatrix::from_column_slice(nt, 1, h), DMatrix::from_row_slice(np, nt, c));
     let (gm, hm) = model.discretize()?;
-    let cm = model.c();
-    if cm.nrows() != 2 {
-        return Err(DesignError::Invalid { name: "model", reason: format!("tables read 2 measurements, the model has {}", cm.nrows()) });
-    }
+    let (cm, dm) = crate::sensor_rows(model, sensors)?;
     let (mut xt, mut xm) = (ht, hm);
-    let mut pairs = Vec::new();
+    let mut pairs = vec![(DMatrix::from_column_slice(np, 1, d), DMatrix::from_column_slice(np, 1, dm.as_slice()))];
     for _ in 0..2 * (nt + model.order()) {
         pairs.push((&ct * &xt, &cm * &xm));
         xt = &gt * xt;
@@ -301,34 +314,40 @@ fn same_measurements(model: &dyn Model, ctl: &suspctl_core::Controller<'_, f64>)
     if pairs.iter().any(|(a, b)| (a - b).amax() > 1e-9 * scale) {
         return Err(DesignError::Invalid {
             name: "table",
-            reason: format!("its observer's model ({nt} states) does not respond to the force as this {}-state model's y does: made for another car", model.order()),
+            reason: format!("its observer's model ({nt} states) does not respond to the force as this {}-state model's sensors do: made for another car", model.order()),
         });
     }
     Ok(())
 }
 
 /// Simulates the on-line controller of a table (the exact bytes a firmware
-/// runs) on `model`: each sample it measures `y = C x` (the model's `C`,
-/// noise-free), steps the controller from a zero estimate, and applies its
-/// command. The table's mode decides both what it commands and how the
-/// plant realises it. `road` as in [`simulate`]: the table does not see it.
+/// runs) on `model`: each sample it reads the table's sensors on the plant
+/// (noise-free: `y = C x`, an accelerometer with the force still applied
+/// from the previous sample, [`crate::sensor_row`]), steps the controller
+/// from a zero estimate, and applies its command. The table's mode decides
+/// both what it commands and how the plant realises it. `road` as in
+/// [`simulate`]: the table does not see it.
 pub fn simulate_table(model: &dyn Model, ctl: &suspctl_core::Controller<'_, f64>, x0: &[f64], steps: usize, road: Option<&[f64]>) -> Result<Trajectory> {
-    same_measurements(model, ctl)?;
+    let sensors: Vec<Sensor> = (0..ctl.header().measurements).filter_map(|i| ctl.sensor(i)).collect();
+    same_measurements(model, ctl, &sensors)?;
+    let rows = sensors.iter().map(|s| crate::sensor_row(model, *s)).collect::<Result<Vec<_>>>()?;
     let mode = ctl.header().mode;
     let mut tr = Trajectory::begin(model, x0, steps, mode)?;
     let plant = Plant::new(model, road, steps)?;
-    let c = model.c();
     let mut x = DVector::from_column_slice(x0);
     let mut st = suspctl_core::State::<f64>::default();
+    let mut last = None;
     for k in 0..steps {
-        let y = &c * &x;
-        let cmd = ctl.step(&mut st, [y[0], y[1]]);
+        let force = force_in_force(model, mode, last, &x)?;
+        let y: Vec<f64> = rows.iter().map(|(row, der)| if *der { derivative(model, row, &plant, k, &x, force) } else { (row * &x)[0] }).collect();
+        let cmd = ctl.step(&mut st, &y);
         if let Some(fs) = tr.f.as_mut() {
             fs.push(cmd.f);
         }
         let (u, next, fine) = advance(model, &plant, k, &x, mode, cmd.u_target, Some(cmd.f))?;
         tr.record_stops(model, &x, fine.as_ref().map_or(core::slice::from_ref(&next), |(_, s)| s));
         x = next;
+        last = Some((Some(cmd.f), u));
         tr.record(k, cmd.u_target, u, cmd.region, &x)?;
         tr.record_fine(fine);
     }
@@ -356,18 +375,15 @@ pub fn simulate(model: &dyn Model, law: &dyn ControlLaw, x0: &[f64], steps: usiz
     let plant = Plant::new(model, road, steps)?;
     let mut x = DVector::from_column_slice(x0);
     let c = model.c();
-    let mut last_force: Option<f64> = None;
+    let mut last = None;
     let mut y_before = (&c * &x).as_slice().to_vec();
+    let body = c.rows(1, 1).into_owned();
     for k in 0..steps {
         let (d, v) = model.deflection(x.as_slice());
         // The force still acting from the previous sample (f_min before the first).
-        let before = match last_force {
-            Some(u) => u,
-            None if mode == Mode::Active => 0.0,
-            None => damper.force(p.f_min, d, v)?,
-        };
+        let before = force_in_force(model, mode, last, &x)?;
         let y = (&c * &x).as_slice().to_vec();
-        let sensors = Sensors { y: &y, y_before: &y_before, a_body: body_acceleration(model, &c, &plant, k, &x, before), dt: p.sample_time };
+        let sensors = Sensors { y: &y, y_before: &y_before, a_body: derivative(model, &body, &plant, k, &x, before), dt: p.sample_time };
         let demand = law.demand_sensed(x.as_slice(), &sensors)?;
         y_before = y;
         let target = match demand.action {
@@ -400,13 +416,7 @@ pub fn simulate(model: &dyn Model, law: &dyn ControlLaw, x0: &[f64], steps: usiz
         tr.record_stops(model, &x, fine.as_ref().map_or(core::slice::from_ref(&x_next), |(_, s)| s));
         x = x_next;
         tr.record_fine(fine);
-        last_force = Some(match (mode, f) {
-            (Mode::Semiactive, Some(f)) => {
-                let (d, v) = model.deflection(x.as_slice());
-                damper.force(f, d, v)?
-            }
-            _ => u_applied,
-        });
+        last = Some((f, u_applied));
         tr.record(k, target, u_applied, demand.region, &x)?;
     }
     Ok(tr)

@@ -76,7 +76,7 @@ fn six_state_table_steps_like_the_written_out_controller() {
         let y = &c * &x + DVector::from_fn(2, |_, _| 1e-3 * rng.normal());
         let mut st = State::<f64>::default();
         st.x_hat[..n].copy_from_slice(x.as_slice());
-        let cmd = ctl.step(&mut st, [y[0], y[1]]);
+        let cmd = ctl.step(&mut st, &[y[0], y[1]]);
         // Written out: correction, highest region holding x_c, clip, damper rule, prediction.
         let xc = &x + &l * (&y - &c * &x);
         let found = (0..ogs.regions().len()).rev().find(|&i| ogs.regions()[i].contains_point(xc.as_slice(), 0.0));
@@ -112,7 +112,7 @@ fn outside_every_region_is_region_zero_everywhere_and_never_one() {
     let ctl = Controller::<f64>::from_bytes(&blob).unwrap();
     let mut st = State::<f64>::default();
     st.x_hat[..2].copy_from_slice(&far);
-    let cmd = ctl.step(&mut st, far); // C = I, so no innovation
+    let cmd = ctl.step(&mut st, &far); // C = I, so no innovation
     assert_eq!((cmd.region, cmd.status), (0, StepStatus::OutsideRegions));
     assert_eq!(simulate_table(&model, &ctl, &far, 1, None).unwrap().region[0], 0);
     // A law without regions reports the same 0; inside, regions count from 1.

@@ -3,10 +3,10 @@
 
 use nalgebra::DVector;
 use proptest::prelude::*;
-use suspctl_core::table::{HEADER, MAX_STATES};
+use suspctl_core::table::{checksum, padded, Sensor, HEADER, MAX_STATES};
 use suspctl_core::table::TableError;
 use suspctl_core::{Controller, Mode, State, StepStatus};
-use suspctl_design::export::{observer_gain, rust_source, write_table, AlignedBytes, Float};
+use suspctl_design::export::{observer_gain, rust_source, sensed_observer_gain, write_sensed_table, write_table, AlignedBytes, Float};
 use std::sync::OnceLock;
 use suspctl_design::laws::empc::{design_empc, EmpcSettings, EmpcTables, Terminal};
 use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings};
@@ -70,7 +70,7 @@ fn round_trip_gives_the_design_law() {
             let y = &c * DVector::from_column_slice(&x);
             let mut st = State::<f64>::default();
             st.x_hat[..n].copy_from_slice(&x);
-            let cmd = ctl.step(&mut st, [y[0], y[1]]);
+            let cmd = ctl.step(&mut st, &[y[0], y[1]]);
             let e = ctl.law().evaluate(&x).unwrap();
             assert_eq!(cmd.u_target, e.u.clamp(-3000.0, 3000.0), "{name}");
             assert!((800.0..=3000.0).contains(&cmd.f));
@@ -98,7 +98,7 @@ fn observer_converges_in_closed_loop() {
         let xh = DVector::from_column_slice(&st.x_hat[..4]);
         let err = (&x - xh).norm();
         first_err.get_or_insert(err);
-        let cmd = ctl.step(&mut st, [y[0], y[1]]);
+        let cmd = ctl.step(&mut st, &[y[0], y[1]]);
         assert!(cmd.u_target.abs() <= 3000.0, "step {k}");
         x = &g * &x + &h * cmd.u_target;
     }
@@ -184,14 +184,55 @@ fn non_finite_measurements_fail_safe_without_poisoning() {
     let mut st = State::<f64>::default();
     st.x_hat[..2].copy_from_slice(&model.x0());
     for y in [[f64::NAN, 0.0], [0.0, f64::INFINITY], [f64::NEG_INFINITY, f64::NAN]] {
-        let cmd = ctl.step(&mut st, y);
+        let cmd = ctl.step(&mut st, &y);
         assert_eq!(cmd.status, StepStatus::MeasurementFault);
         assert_eq!((cmd.f, cmd.u_target, cmd.region), (3000.0, 0.0, 0));
         assert!(st.x_hat.iter().all(|v| v.is_finite()));
     }
+    // A reading of the wrong length is a fault too (the table reads 2).
+    for y in [&[0.0][..], &[0.0, 0.0, 0.0][..]] {
+        assert_eq!(ctl.step(&mut st, y).status, StepStatus::MeasurementFault);
+    }
     // And the next good measurement is used normally.
-    let cmd = ctl.step(&mut st, [0.0, 0.0]);
+    let cmd = ctl.step(&mut st, &[0.0, 0.0]);
     assert_ne!(cmd.status, StepStatus::MeasurementFault);
+}
+
+/// `blob` with byte `at` set to `v` and its checksum made right again.
+fn patched(blob: &[u8], at: usize, v: u8) -> AlignedBytes {
+    let mut bad = blob.to_vec();
+    bad[at] = v;
+    let crc = checksum(&bad);
+    bad[36..40].copy_from_slice(&crc.to_le_bytes());
+    AlignedBytes::new(&bad)
+}
+
+#[test]
+fn versions_measurement_counts_and_sensors_are_checked() {
+    let model = QuarterCar4::default();
+    let ogs = design_ogs(&model, &OgsSettings::defaults(&model)).unwrap();
+    let sensors = [Sensor::Deflection, Sensor::BodyVelocity, Sensor::WheelAcceleration];
+    let l = sensed_observer_gain(&model, &sensors, None, None).unwrap();
+    let blob = write_sensed_table(&model, &sensors, ogs.tables(), &l, Mode::Semiactive, Float::F64).unwrap();
+    let ctl = Controller::<f64>::from_bytes(&AlignedBytes::new(&blob)).map(|c| (c.header().measurements, c.sensor(2))).unwrap();
+    assert_eq!(ctl, (3, Some(Sensor::WheelAcceleration)));
+    // A version-5 table is refused naming its version.
+    assert_eq!(Controller::<f64>::from_bytes(&patched(&blob, 8, 5)).err(), Some(TableError::UnsupportedVersion(5)));
+    // More measurements than a table may hold, or none.
+    for p in [0, 5] {
+        assert_eq!(Controller::<f64>::from_bytes(&patched(&blob, 14, p)).err(), Some(TableError::BadDimensions), "p = {p}");
+    }
+    // An unknown sensor code: the codes follow params, the deflection rows, G, H, C, D and L.
+    let (n, p) = (4, 3);
+    let codes = HEADER + [5, 2 * n, n * n, n, p * n, p, n * p].iter().map(|&k| padded(k, 8)).sum::<usize>();
+    assert_eq!(&blob[codes..codes + 3], &[1, 2, 4]);
+    let bad = patched(&blob, codes + 2, 9);
+    let r = Controller::<f64>::from_bytes(&bad).map(|_| ());
+    assert!(matches!(r, Err(TableError::BadValue(what)) if what.contains("sensor")), "{r:?}");
+    // The writer wants the paper's two first.
+    let wrong = [Sensor::BodyVelocity, Sensor::Deflection];
+    let err = write_sensed_table(&model, &wrong, ogs.tables(), &observer_gain(&model, None, None).unwrap(), Mode::Semiactive, Float::F64).unwrap_err();
+    assert!(err.to_string().contains("sensors"), "{err}");
 }
 
 #[test]
@@ -240,7 +281,7 @@ proptest! {
         let mut st = State::<f64>::default();
         st.x_hat.copy_from_slice(&x0);
         for (a, b) in ys {
-            let cmd = ctl.step(&mut st, [a, b]);
+            let cmd = ctl.step(&mut st, &[a, b]);
             prop_assert!(cmd.f.is_finite() && (800.0..=3000.0).contains(&cmd.f));
             prop_assert!(cmd.u_target.is_finite() && cmd.u_target.abs() <= 3000.0);
             prop_assert!(st.x_hat.iter().all(|v| v.is_finite()));

@@ -9,9 +9,6 @@ use pyo3::types::{PyBytes, PyDict, PyList};
 use suspctl_design::geometry::Polytope;
 use suspctl_design::laws::{self, DvscOptions, DvscTime, OgsOptions};
 
-/// Observer noise covariances `(W, V)`.
-pub type Noise = (nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>);
-
 fn vec_rows(v: &[nalgebra::DVector<f64>]) -> Vec<Vec<f64>> {
     v.iter().map(|k| k.iter().copied().collect()).collect()
 }
@@ -36,14 +33,14 @@ macro_rules! controller_methods {
             #[pyo3(signature = (dtype="f64", mode=None, W=None, V=None))]
             #[allow(non_snake_case)]
             fn to_bytes<'py>(&self, py: Python<'py>, dtype: &str, mode: Option<&str>, W: Option<&Bound<'py, PyAny>>, V: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyBytes>> {
-                let blob = crate::tables::blob(self.model.as_ref(), self.inner.tables(), dtype, mode, W, V, self.noise.as_ref())?;
+                let blob = crate::tables::blob(self.model.as_ref(), self.inner.tables(), dtype, mode, W, V, self.ride.as_ref())?;
                 Ok(PyBytes::new(py, &blob))
             }
             /// Writes the table as Rust source for a firmware to ``include!``.
             #[pyo3(signature = (path, name="controller", dtype="f32", mode=None, W=None, V=None))]
             #[allow(non_snake_case, clippy::too_many_arguments)]
             fn export_rust(&self, path: std::path::PathBuf, name: &str, dtype: &str, mode: Option<&str>, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<std::path::PathBuf> {
-                let blob = crate::tables::blob(self.model.as_ref(), self.inner.tables(), dtype, mode, W, V, self.noise.as_ref())?;
+                let blob = crate::tables::blob(self.model.as_ref(), self.inner.tables(), dtype, mode, W, V, self.ride.as_ref())?;
                 crate::tables::write_source(&path, &blob, name, dtype)?;
                 Ok(path)
             }
@@ -63,8 +60,8 @@ pub struct PyOgs {
     pub inner: laws::Ogs,
     /// The model it was designed for.
     pub model: ModelArc,
-    /// The observer noise `(W, V)` its tables take by default (a ride design's road), else the model's.
-    pub noise: Option<Noise>,
+    /// The observer its tables take by default (a ride design's road and sensors), else the paper's.
+    pub ride: Option<suspctl_design::laws::ride::RideObserver>,
 }
 
 controller_methods!(PyOgs, {
@@ -118,8 +115,8 @@ pub struct PyDvsc {
     pub inner: laws::Dvsc,
     /// The model it was designed for.
     pub model: ModelArc,
-    /// The observer noise `(W, V)` its tables take by default (a ride design's road), else the model's.
-    pub noise: Option<Noise>,
+    /// The observer its tables take by default (a ride design's road and sensors), else the paper's.
+    pub ride: Option<suspctl_design::laws::ride::RideObserver>,
 }
 
 controller_methods!(PyDvsc, {
@@ -198,7 +195,7 @@ pub fn design_ogs(
     };
     let settings = options.settings(model.as_ref()).map_err(py_err)?;
     let inner = py.detach(|| laws::design_ogs(model.as_ref(), &settings)).map_err(py_err)?;
-    Ok(PyOgs { inner, model, noise: None })
+    Ok(PyOgs { inner, model, ride: None })
 }
 
 /// Designs dVSC (see the Python wrapper ``suspctl.design_dvsc`` for the docs).
@@ -224,7 +221,7 @@ pub fn design_dvsc(
     };
     let settings = options.settings(model.as_ref()).map_err(py_err)?;
     let inner = py.detach(|| laws::design_dvsc(model.as_ref(), &settings)).map_err(py_err)?;
-    Ok(PyDvsc { inner, model, noise: None })
+    Ok(PyDvsc { inner, model, ride: None })
 }
 
 /// Searches a dVSC ``R_1`` (see the Python wrapper ``suspctl.search_r1``).

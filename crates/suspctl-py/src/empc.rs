@@ -105,9 +105,9 @@ pub struct PyEmpc {
     tree: TreeSettings,
     /// For an ITOC design: horizons tried and why it is partial, if it is.
     itoc: Option<(Vec<(usize, usize, usize)>, Option<String>)>,
-    /// The observer noise `(W, V)` its tables take by default (a ride
-    /// design's road); `None`: the documented default.
-    noise: Option<(nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>)>,
+    /// The observer its tables take by default (a ride design's road and
+    /// sensors); `None`: the documented default on the paper's two sensors.
+    ride: Option<suspctl_design::laws::ride::RideObserver>,
 }
 
 impl PyEmpc {
@@ -261,14 +261,14 @@ impl PyEmpc {
     #[pyo3(signature = (dtype="f64", mode=None, W=None, V=None))]
     #[allow(non_snake_case)]
     fn to_bytes<'py>(&self, py: Python<'py>, dtype: &str, mode: Option<&str>, W: Option<&Bound<'py, PyAny>>, V: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyBytes>> {
-        let blob = crate::tables::blob(self.model.as_ref(), self.online(py)?.tables(), dtype, mode, W, V, self.noise.as_ref())?;
+        let blob = crate::tables::blob(self.model.as_ref(), self.online(py)?.tables(), dtype, mode, W, V, self.ride.as_ref())?;
         Ok(PyBytes::new(py, &blob))
     }
     /// Writes the table as Rust source for a firmware to ``include!``.
     #[pyo3(signature = (path, name="controller", dtype="f32", mode=None, W=None, V=None))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
     fn export_rust(&self, py: Python<'_>, path: std::path::PathBuf, name: &str, dtype: &str, mode: Option<&str>, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<std::path::PathBuf> {
-        let blob = crate::tables::blob(self.model.as_ref(), self.online(py)?.tables(), dtype, mode, W, V, self.noise.as_ref())?;
+        let blob = crate::tables::blob(self.model.as_ref(), self.online(py)?.tables(), dtype, mode, W, V, self.ride.as_ref())?;
         crate::tables::write_source(&path, &blob, name, dtype)?;
         Ok(path)
     }
@@ -314,7 +314,7 @@ pub(crate) fn ride_empc(design: suspctl_design::laws::ride::RideEmpc) -> PyEmpc 
         online: std::sync::OnceLock::new(),
         tree: tree_settings(None),
         itoc: None,
-        noise: Some(design.noise),
+        ride: Some(design.observer),
     }
 }
 
@@ -341,7 +341,7 @@ pub fn design_empc(
     let s = empc_settings(model.as_ref(), N, Terminal::from_name(terminal).map_err(py_err)?, Q, R, state_box, settings(max_regions, max_time, threads)?)?;
     let mut cb = reporter(progress);
     let inner = py.detach(|| empc::design_empc(model.as_ref(), &s, &mut cb)).map_err(py_err)?;
-    Ok(PyEmpc { inner, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), tree, itoc: None, noise: None })
+    Ok(PyEmpc { inner, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), tree, itoc: None, ride: None })
 }
 
 /// Designs the infinite-horizon controller (see ``suspctl.design_itoc``).
@@ -366,7 +366,7 @@ pub fn design_itoc(
     let s = empc_settings(model.as_ref(), N0, Terminal::None, Q, R, state_box, settings(None, max_time, threads)?)?;
     let mut cb = reporter(progress);
     let it = py.detach(|| empc::design_itoc(model.as_ref(), &s, max_horizon, &mut cb)).map_err(py_err)?;
-    Ok(PyEmpc { inner: it.empc, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), tree, itoc: Some((it.tried, it.partial)), noise: None })
+    Ok(PyEmpc { inner: it.empc, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), tree, itoc: Some((it.tried, it.partial)), ride: None })
 }
 
 /// The explicit solution of an mpQP (see ``suspctl.solve_mpqp``).

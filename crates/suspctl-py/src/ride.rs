@@ -8,7 +8,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use suspctl_design::export::Float;
 use crate::controllers::{PyDvsc, PyOgs};
-use suspctl_design::laws::ride::{RideDvsc, RideEmpc, RideLqr, RideOgs, RideOptions, RideWeights};
+use suspctl_design::laws::ride::{Accelerometers, RideDvsc, RideEmpc, RideLqr, RideOgs, RideOptions, RideWeights};
+use suspctl_design::Sensor;
 use suspctl_design::laws::ControlLaw;
 use suspctl_design::{Params, QuarterCar4Ride};
 
@@ -32,10 +33,10 @@ impl PyRide {
     fn k<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         to_numpy(py, self.inner.k())
     }
-    /// Observer gain ``L`` (4 x 2), filter form.
+    /// Observer gain ``L`` (n x p, a column per sensor), filter form.
     #[getter(L)]
     fn l<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        to_numpy(py, self.inner.observer())
+        to_numpy(py, self.inner.gain())
     }
     /// The car (ride coordinates) it was designed on.
     #[getter]
@@ -72,8 +73,8 @@ impl PyRide {
     }
     /// The design: method, weights, road (and ``road_velocity_intensity``, the two-sided
     /// PSD of its velocity, m^2/s), sensors, ``frequency_weighting``, the design model's
-    /// ``order``, ``G``, ``H``, ``C``, the sampled cost ``Q``, ``N``, ``R``,
-    /// the observer's noise ``W`` (n x n) and ``V`` (2 x 2), and the closed-loop eigenvalue moduli.
+    /// ``order``, ``G``, ``H``, the sensors' ``C`` (p x n) and ``D`` (p, per N of force), the sampled cost ``Q``, ``N``, ``R``,
+    /// the observer's noise ``W`` (n x n) and ``V`` (p x p), and the closed-loop eigenvalue moduli.
     #[getter]
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
@@ -86,19 +87,21 @@ impl PyRide {
         d.set_item("speed", o.speed)?;
         let gd = suspctl_design::laws::ride::iso8608_gd(o.road_class).map_err(py_err)?;
         d.set_item("road_velocity_intensity", suspctl_design::laws::ride::road_velocity_intensity(gd, o.speed).map_err(py_err)?)?;
-        d.set_item("sensors", ["deflection", "body_velocity"])?;
+        d.set_item("sensors", self.inner.observer().sensors.iter().map(|s| s.name()).collect::<Vec<_>>())?;
         d.set_item("frequency_weighting", o.frequency_weighting)?;
         let plant = self.inner.model();
         d.set_item("order", suspctl_design::Model::order(plant))?;
         let (g, h) = suspctl_design::Model::discretize(plant).map_err(py_err)?;
         d.set_item("G", to_numpy(py, &g))?;
         d.set_item("H", to_numpy(py, &h))?;
-        d.set_item("C", to_numpy(py, &suspctl_design::Model::c(plant)))?;
+        let (c, dd) = suspctl_design::sensor_rows(plant, &self.inner.observer().sensors).map_err(py_err)?;
+        d.set_item("C", to_numpy(py, &c))?;
+        d.set_item("D", dd.iter().copied().collect::<Vec<_>>())?;
         let (q, n, r) = self.inner.cost();
         d.set_item("Q", to_numpy(py, q))?;
         d.set_item("N", to_numpy(py, n))?;
         d.set_item("R", r[(0, 0)])?;
-        let (w, v) = self.inner.noise();
+        let (w, v) = &self.inner.observer().noise;
         d.set_item("W", to_numpy(py, w))?;
         d.set_item("V", to_numpy(py, v))?;
         d.set_item("closed_loop_moduli", self.inner.lqr().e.iter().map(|e| e.norm()).collect::<Vec<_>>())?;
@@ -118,7 +121,7 @@ impl PyRide {
 /// `progress` are its own). `None` takes `RideOptions::default()`'s value
 /// (the design crate holds the defaults).
 #[pyfunction]
-#[pyo3(signature = (car, method, road_holding, travel, force, road_class, speed, measurement_std, force_std, frequency_weighting, horizon, terminal, progress, m, rho_1, h))]
+#[pyo3(signature = (car, method, road_holding, travel, force, road_class, speed, measurement_std, force_std, frequency_weighting, horizon, terminal, progress, m, rho_1, h, sensors, accelerometer_std))]
 #[allow(clippy::too_many_arguments)]
 fn design_ride(
     py: Python<'_>,
@@ -138,9 +141,15 @@ fn design_ride(
     m: Option<usize>,
     rho_1: Option<f64>,
     h: Option<f64>,
+    sensors: Option<Vec<String>>,
+    accelerometer_std: Option<f64>,
 ) -> PyResult<Py<PyAny>> {
     let model = QuarterCar4Ride::new(extract_params(car)?).map_err(py_err)?;
-    let options = options(road_holding, travel, force, road_class, speed, measurement_std, force_std, frequency_weighting)?;
+    let mut options = options(road_holding, travel, force, road_class, speed, measurement_std, force_std, frequency_weighting)?;
+    options.accelerometers = accelerometers(sensors.as_deref())?;
+    if let Some(s) = accelerometer_std {
+        options.accelerometer_std = s;
+    }
     match method {
         "clipped_lqr" => {
             let inner = py.detach(|| RideLqr::design(&model, &options)).map_err(py_err)?;
@@ -154,14 +163,39 @@ fn design_ride(
         }
         "ogs" => {
             let design = py.detach(|| RideOgs::design(&model, &options, m.unwrap_or(RideOgs::DEFAULT_M), rho_1.unwrap_or(RideOgs::DEFAULT_RHO_1))).map_err(py_err)?;
-            Ok(Py::new(py, PyOgs { inner: design.ogs, model: std::sync::Arc::new(design.plant), noise: Some(design.noise) })?.into_any())
+            Ok(Py::new(py, PyOgs { inner: design.ogs, model: std::sync::Arc::new(design.plant), ride: Some(design.observer) })?.into_any())
         }
         "dvsc" => {
             let design = py.detach(|| RideDvsc::design(&model, &options, m.unwrap_or(RideDvsc::DEFAULT_M), h.unwrap_or(RideDvsc::DEFAULT_H))).map_err(py_err)?;
-            Ok(Py::new(py, PyDvsc { inner: design.dvsc, model: std::sync::Arc::new(design.plant), noise: Some(design.noise) })?.into_any())
+            Ok(Py::new(py, PyDvsc { inner: design.dvsc, model: std::sync::Arc::new(design.plant), ride: Some(design.observer) })?.into_any())
         }
         _ => Err(crate::errors::InvalidInputError::new_err(format!("method must be 'clipped_lqr', 'ogs', 'dvsc' or 'empc', got {method:?}"))),
     }
+}
+
+/// The accelerometers among `sensors` (names), which must begin with the paper's two; `None`: none.
+fn accelerometers(sensors: Option<&[String]>) -> PyResult<Accelerometers> {
+    let Some(names) = sensors else { return Ok(Accelerometers::default()) };
+    let paper: Vec<&str> = Sensor::PAPER.iter().map(|s| s.name()).collect();
+    let bad = || crate::errors::InvalidInputError::new_err(format!(
+        "sensors must be {paper:?} followed by any of 'body_acceleration', 'wheel_acceleration' (each once), got {names:?}"
+    ));
+    if names.len() < 2 || names[..2] != paper[..] {
+        return Err(bad());
+    }
+    let mut a = Accelerometers::default();
+    for name in &names[2..] {
+        let slot = match name.as_str() {
+            "body_acceleration" => &mut a.body,
+            "wheel_acceleration" => &mut a.wheel,
+            _ => return Err(bad()),
+        };
+        if *slot {
+            return Err(bad());
+        }
+        *slot = true;
+    }
+    Ok(a)
 }
 
 /// The design options from the Python arguments; `None` takes `RideOptions::default()`'s value.
@@ -194,6 +228,7 @@ fn options(
         measurement_std: measurement_std.unwrap_or(d.measurement_std),
         force_std: force_std.unwrap_or(d.force_std),
         frequency_weighting: frequency_weighting.unwrap_or(d.frequency_weighting),
+        ..d
     })
 }
 

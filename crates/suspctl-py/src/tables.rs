@@ -6,14 +6,16 @@ use crate::models::extract_model;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use suspctl_core::table::{header, TableError, MAX_STATES};
+use suspctl_core::table::{header, TableError};
 use suspctl_core::{Controller, State};
-use suspctl_design::export::{observer_gain, rust_source, write_table, AlignedBytes, Float, LawTables};
+use suspctl_design::export::{rust_source, sensed_observer_gain, write_sensed_table, AlignedBytes, Float, LawTables};
+use suspctl_design::laws::ride::RideObserver;
+use suspctl_design::Sensor;
 use suspctl_design::Model;
 
 /// The table bytes of a designed law, with a Kalman observer from `W`, `V`;
-/// either left out takes the design's own (`noise`, a ride design's road)
-/// or else the documented default.
+/// either left out takes the design's own (`ride`: a ride design's road and
+/// sensors) or else the documented default on the paper's two sensors.
 #[allow(non_snake_case)]
 pub fn blob(
     model: &dyn Model,
@@ -22,13 +24,14 @@ pub fn blob(
     mode: Option<&str>,
     W: Option<&Bound<'_, PyAny>>,
     V: Option<&Bound<'_, PyAny>>,
-    noise: Option<&(nalgebra::DMatrix<f64>, nalgebra::DMatrix<f64>)>,
+    ride: Option<&RideObserver>,
 ) -> PyResult<Vec<u8>> {
     let mode = crate::mode(mode)?;
-    let w = W.map(|w| matrix("W", w)).transpose()?.or_else(|| noise.map(|n| n.0.clone()));
-    let v = V.map(|v| matrix("V", v)).transpose()?.or_else(|| noise.map(|n| n.1.clone()));
-    let l = observer_gain(model, w.as_ref(), v.as_ref()).map_err(py_err)?;
-    write_table(model, law, &l, mode, Float::from_name(dtype).map_err(py_err)?).map_err(py_err)
+    let w = W.map(|w| matrix("W", w)).transpose()?.or_else(|| ride.map(|r| r.noise.0.clone()));
+    let v = V.map(|v| matrix("V", v)).transpose()?.or_else(|| ride.map(|r| r.noise.1.clone()));
+    let sensors = ride.map_or(&Sensor::PAPER[..], |r| &r.sensors[..]);
+    let l = sensed_observer_gain(model, sensors, w.as_ref(), v.as_ref()).map_err(py_err)?;
+    write_sensed_table(model, sensors, law, &l, mode, Float::from_name(dtype).map_err(py_err)?).map_err(py_err)
 }
 
 /// Writes Rust source for `blob` to `path`.
@@ -52,7 +55,10 @@ pub struct PyTable {
     bytes: AlignedBytes,
     f32: bool,
     order: usize,
-    x_hat: [f64; MAX_STATES],
+    /// Measurements per sample p.
+    measurements: usize,
+    /// The controller state between calls (an f32 table's, widened).
+    state: State<f64>,
 }
 
 impl PyTable {
@@ -69,60 +75,62 @@ impl PyTable {
         }
     }
 
-    /// Steps through `ys` from the current estimate; rows of (f, u_target, region, status).
-    fn run_rows(&mut self, ys: &[[f64; 2]]) -> PyResult<Vec<[f64; 4]>> {
-        let x = self.x_hat;
-        let (rows, x) = self.with(
+    /// Steps through `ys` (p values per sample, row after row) from the
+    /// current state; rows of (f, u_target, region, status).
+    fn run_rows(&mut self, ys: &[f64]) -> PyResult<Vec<[f64; 4]>> {
+        let (st0, p) = (self.state, self.measurements);
+        let (rows, st) = self.with(
             |c| {
-                let mut st = State { x_hat: x.map(|v| v as f32) };
+                let mut st = State { x_hat: st0.x_hat.map(|v| v as f32), f: st0.f as f32, u: st0.u as f32 };
                 let rows = ys
-                    .iter()
+                    .chunks(p)
                     .map(|y| {
-                        let k = c.step(&mut st, [y[0] as f32, y[1] as f32]);
+                        let k = c.step(&mut st, &y.iter().map(|&v| v as f32).collect::<Vec<_>>());
                         [f64::from(k.f), f64::from(k.u_target), k.region as f64, f64::from(k.status.code())]
                     })
                     .collect::<Vec<_>>();
-                (rows, st.x_hat.map(f64::from))
+                (rows, State { x_hat: st.x_hat.map(f64::from), f: f64::from(st.f), u: f64::from(st.u) })
             },
             |c| {
-                let mut st = State { x_hat: x };
+                let mut st = st0;
                 let rows = ys
-                    .iter()
+                    .chunks(p)
                     .map(|y| {
-                        let k = c.step(&mut st, *y);
+                        let k = c.step(&mut st, y);
                         [k.f, k.u_target, k.region as f64, f64::from(k.status.code())]
                     })
                     .collect::<Vec<_>>();
-                (rows, st.x_hat)
+                (rows, st)
             },
         )?;
-        self.x_hat = x;
+        self.state = st;
         Ok(rows)
     }
 }
 
 #[pymethods]
 impl PyTable {
-    /// One sample: ``y`` = (deflection measurement, body velocity) as the
-    /// model's ``C x``. Returns ``(f, u_target, region, status)`` with status
+    /// One sample: ``y`` = the table's ``p`` measurements (``header["sensors"]``;
+    /// the paper's (deflection measurement, body velocity) as the model's ``C x``).
+    /// Returns ``(f, u_target, region, status)`` with status
     /// 0 ok, 1 outside every region, 2 measurement fault, 3 estimator reset.
     fn step(&mut self, y: &Bound<'_, PyAny>) -> PyResult<(f64, f64, usize, u8)> {
         let y = vector("y", y)?;
-        if y.len() != 2 {
-            return Err(crate::errors::DimensionError::new_err(format!("y must have 2 entries, got {}", y.len())));
+        if y.len() != self.measurements {
+            return Err(crate::errors::DimensionError::new_err(format!("y must have {} entries (the table's sensors), got {}", self.measurements, y.len())));
         }
-        let r = self.run_rows(&[[y[0], y[1]]])?[0];
+        let r = self.run_rows(&y)?[0];
         Ok((r[0], r[1], r[2] as usize, r[3] as u8))
     }
-    /// Steps through the rows of ``Y`` (N, 2); returns a dict of arrays
+    /// Steps through the rows of ``Y`` (N, p); returns a dict of arrays
     /// ``f``, ``u_target``, ``region``, ``status``.
     #[allow(non_snake_case)]
     fn run<'py>(&mut self, py: Python<'py>, Y: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
         let y = matrix("Y", Y)?;
-        if y.ncols() != 2 {
-            return Err(crate::errors::DimensionError::new_err(format!("Y must have shape (N, 2), got {:?}", y.shape())));
+        if y.ncols() != self.measurements {
+            return Err(crate::errors::DimensionError::new_err(format!("Y must have shape (N, {}) (the table's sensors), got {:?}", self.measurements, y.shape())));
         }
-        let ys: Vec<[f64; 2]> = y.row_iter().map(|r| [r[0], r[1]]).collect();
+        let ys: Vec<f64> = y.transpose().iter().copied().collect();
         let rows = py.detach(|| self.run_rows(&ys))?;
         let d = PyDict::new(py);
         for (i, name) in ["f", "u_target", "region", "status"].iter().enumerate() {
@@ -135,24 +143,24 @@ impl PyTable {
         }
         Ok(d)
     }
-    /// Sets the estimate (default zero).
+    /// Sets the estimate (default zero) and forgets the command in force.
     #[pyo3(signature = (x_hat=None))]
     fn reset(&mut self, x_hat: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         let n = self.order;
-        self.x_hat = [0.0; MAX_STATES];
+        self.state = State::default();
         if let Some(x) = x_hat {
             let x = vector("x_hat", x)?;
             if x.len() != n || x.iter().any(|v| !v.is_finite()) {
                 return Err(InvalidInputError::new_err(format!("x_hat must hold {n} finite values")));
             }
-            self.x_hat[..n].copy_from_slice(&x);
+            self.state.x_hat[..n].copy_from_slice(&x);
         }
         Ok(())
     }
     /// The current estimate.
     #[getter]
     fn x_hat<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.x_hat[..self.order].to_vec().into_pyarray(py)
+        self.state.x_hat[..self.order].to_vec().into_pyarray(py)
     }
     /// ``(u, region)`` of the table's law at state ``x`` (no observer): the
     /// force in N before the damper rule and the 1-based region (0 outside
@@ -189,7 +197,7 @@ impl PyTable {
         ns.sort_by(f64::total_cmp);
         Ok(ns[ns.len() / 2] / rows.len() as f64)
     }
-    /// Header fields: dtype, law, order, mode, regions, rows, nested,
+    /// Header fields: dtype, law, order, mode, sensors (what each entry of ``y`` is), regions, rows, nested,
     /// and for kind 3 tree_nodes, tree_leaves, hot_regions (regions tried
     /// before the tree walk), hot_rows (their rows, also written out for a
     /// SIMD check), hyperplanes (the shared pool), index_bytes
@@ -203,6 +211,8 @@ impl PyTable {
         d.set_item("law", h.kind.name())?;
         d.set_item("order", h.n)?;
         d.set_item("mode", h.mode.name())?;
+        let sensors = self.with(|c| (0..h.measurements).filter_map(|i| c.sensor(i)).map(|s| s.name()).collect::<Vec<_>>(), |c| (0..h.measurements).filter_map(|i| c.sensor(i)).map(|s| s.name()).collect())?;
+        d.set_item("sensors", sensors)?;
         d.set_item("regions", h.regions)?;
         d.set_item("rows", h.rows)?;
         d.set_item("nested", h.nested)?;
@@ -233,7 +243,7 @@ pub fn load_table(data: &[u8]) -> PyResult<PyTable> {
     } else {
         Controller::<f64>::from_bytes(&bytes).map_err(table_err)?;
     }
-    Ok(PyTable { bytes, f32, order: h.n, x_hat: [0.0; MAX_STATES] })
+    Ok(PyTable { bytes, f32, order: h.n, measurements: h.measurements, state: State::default() })
 }
 
 /// Simulates a table controller in closed loop (see the Python wrapper).

@@ -19,7 +19,7 @@ pub fn firmware_main(mut sample: impl FnMut() -> [f32; 2], mut command: impl FnM
         Ok(ctl) => {
             let mut st = State::default();
             loop {
-                command(ctl.step(&mut st, sample()).f);
+                command(ctl.step(&mut st, &sample()).f);
             }
         }
         Err(_) => loop {
@@ -38,7 +38,7 @@ pub extern "C" fn suspctl_fw_selftest(steps: u32) -> i32 {
     let mut st = State::default();
     let mut y = [-0.085_f32, 0.0];
     for _ in 0..steps {
-        let cmd = ctl.step(&mut st, y);
+        let cmd = ctl.step(&mut st, &y);
         if !(cmd.f >= d.f_min() && cmd.f <= d.f_max()) {
             return 1;
         }
@@ -71,7 +71,7 @@ pub unsafe extern "C" fn suspctl_fw_run_f64(blob: *const u8, len: usize, ys: *co
     let Ok(ctl) = Controller::<f64>::from_bytes(blob) else { return -1 };
     let mut st = State::default();
     for (y, o) in ys.chunks_exact(2).zip(out.chunks_exact_mut(4)) {
-        let Command { f, u_target, region, status } = ctl.step(&mut st, [y[0], y[1]]);
+        let Command { f, u_target, region, status } = ctl.step(&mut st, &[y[0], y[1]]);
         o.copy_from_slice(&[f, u_target, region as f64, f64::from(status.code())]);
     }
     0

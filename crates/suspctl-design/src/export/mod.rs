@@ -5,7 +5,7 @@
 use crate::control::kalman_gain;
 use crate::{check, DesignError, Model, Result};
 use nalgebra::{DMatrix, DVector};
-use suspctl_core::table::{checksum, padded, payload_len, LawKind, TreeSize, HEADER, MAGIC, MAX_STATES, MEASUREMENTS, VERSION};
+use suspctl_core::table::{checksum, padded, payload_len, LawKind, Sensor, TreeSize, HEADER, MAGIC, MAX_MEASUREMENTS, MAX_STATES, VERSION};
 use suspctl_core::{Damper, Mode};
 
 /// Float type of an exported table.
@@ -108,19 +108,37 @@ pub enum LawTables<'a> {
 
 /// Default measurement noise std: deflection 0.1 mm, body velocity 1 mm/s.
 pub const DEFAULT_MEASUREMENT_STD: [f64; 2] = [1e-4, 1e-3];
+/// Default accelerometer noise std, m/s^2 (a MEMS accelerometer at 100 Hz).
+pub const DEFAULT_ACCELEROMETER_STD: f64 = 0.05;
 /// Default process noise: a force disturbance of 100 N std through `H`.
 pub const DEFAULT_FORCE_STD: f64 = 100.0;
 
-/// The observer gain of a table: [`kalman_gain`] on the model's ZOH
-/// discretisation and measurement `C`, with process noise `W` (n x n) and
-/// measurement noise `V` (2 x 2); `None` takes the documented defaults
-/// ([`DEFAULT_FORCE_STD`] through `H`, plus 1e-14 I; [`DEFAULT_MEASUREMENT_STD`]).
+/// The observer gain of a table on the paper's two measurements: [`sensed_observer_gain`] of [`Sensor::PAPER`].
 pub fn observer_gain(model: &dyn Model, w: Option<&DMatrix<f64>>, v: Option<&DMatrix<f64>>) -> Result<DMatrix<f64>> {
+    sensed_observer_gain(model, &Sensor::PAPER, w, v)
+}
+
+/// The observer gain (n x p) of a table reading `sensors`: [`kalman_gain`]
+/// on the model's ZOH discretisation and the sensors' `C`
+/// ([`crate::sensor_rows`]; the force in `D u` is known), with process noise
+/// `W` (n x n) and measurement noise `V` (p x p); `None` takes the
+/// documented defaults ([`DEFAULT_FORCE_STD`] through `H`, plus 1e-14 I;
+/// [`DEFAULT_MEASUREMENT_STD`], then [`DEFAULT_ACCELEROMETER_STD`] per accelerometer).
+pub fn sensed_observer_gain(model: &dyn Model, sensors: &[Sensor], w: Option<&DMatrix<f64>>, v: Option<&DMatrix<f64>>) -> Result<DMatrix<f64>> {
     let n = model.order();
     let (g, h) = model.discretize()?;
     let w = w.cloned().unwrap_or_else(|| &h * h.transpose() * DEFAULT_FORCE_STD.powi(2) + DMatrix::identity(n, n) * 1e-14);
-    let v = v.cloned().unwrap_or_else(|| DMatrix::from_diagonal(&DVector::from_iterator(2, DEFAULT_MEASUREMENT_STD.iter().map(|s| s * s))));
-    kalman_gain(&g, &model.c(), &w, &v)
+    let v = v.cloned().unwrap_or_else(|| DMatrix::from_diagonal(&DVector::from_iterator(sensors.len(), sensors.iter().map(|s| default_std(*s).powi(2)))));
+    kalman_gain(&g, &crate::sensor_rows(model, sensors)?.0, &w, &v)
+}
+
+/// The default noise std of `sensor` (m, m/s or m/s^2).
+pub fn default_std(sensor: Sensor) -> f64 {
+    match sensor {
+        Sensor::Deflection => DEFAULT_MEASUREMENT_STD[0],
+        Sensor::BodyVelocity => DEFAULT_MEASUREMENT_STD[1],
+        Sensor::BodyAcceleration | Sensor::WheelAcceleration => DEFAULT_ACCELEROMETER_STD,
+    }
 }
 
 /// A table's bytes in an 8-byte aligned buffer, as the core reads them (a
@@ -181,17 +199,29 @@ fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
 }
 
 /// Writes a table (`suspctl_core::table` layout) for `law` on `model` with
-/// observer gain `l` (n x 2, e.g. [`observer_gain`]) and the given mode.
+/// observer gain `l` (n x 2, e.g. [`observer_gain`]) and the given mode,
+/// reading the paper's two measurements ([`Sensor::PAPER`]).
 pub fn write_table(model: &dyn Model, law: LawTables<'_>, l: &DMatrix<f64>, mode: Mode, float: Float) -> Result<Vec<u8>> {
+    write_sensed_table(model, &Sensor::PAPER, law, l, mode, float)
+}
+
+/// [`write_table`] for a table reading `sensors` (the paper's two first,
+/// then accelerometers; [`crate::sensor_rows`] gives their `C` and `D`),
+/// with `l` n x p.
+pub fn write_sensed_table(model: &dyn Model, sensors: &[Sensor], law: LawTables<'_>, l: &DMatrix<f64>, mode: Mode, float: Float) -> Result<Vec<u8>> {
     let n = model.order();
     if n == 0 || n > MAX_STATES {
         return Err(DesignError::Invalid { name: "model", reason: format!("tables hold 1 to {MAX_STATES} states, the model has {n}") });
     }
-    check::shape("L", l, n, MEASUREMENTS, "observer gain, n x 2")?;
+    let np = sensors.len();
+    if sensors.get(..2) != Some(&Sensor::PAPER[..]) || np > MAX_MEASUREMENTS {
+        return Err(DesignError::Invalid { name: "sensors", reason: format!("a table reads deflection and body velocity first, then up to {} accelerometers", MAX_MEASUREMENTS - 2) });
+    }
+    check::shape("L", l, n, np, "observer gain, n x p (a column per measurement)")?;
     let p = model.params();
     let (g, h) = model.discretize()?;
-    let c = model.c();
-    check::shape("C (model measurement)", &c, MEASUREMENTS, n, "2 measurements")?;
+    let (c, d) = crate::sensor_rows(model, sensors)?;
+    check::shape("C (model measurement)", &model.c(), 2, n, "2 measurements")?;
     let (cd, cv) = model.deflection_rows();
     let mut tree = TreeSize::default();
     let (kind, m, rows, flags) = match law {
@@ -211,11 +241,11 @@ pub fn write_table(model: &dyn Model, law: LawTables<'_>, l: &DMatrix<f64>, mode
         }
     };
     let fb = float.bytes();
-    let payload = payload_len(fb, kind, n, m, rows, tree);
+    let payload = payload_len(fb, kind, n, np, m, rows, tree);
     let mut out = Vec::with_capacity(HEADER + payload);
     out.extend_from_slice(&MAGIC);
     out.extend_from_slice(&VERSION.to_le_bytes());
-    out.extend_from_slice(&[fb as u8, kind as u8, 0, n as u8, MEASUREMENTS as u8, mode as u8]);
+    out.extend_from_slice(&[fb as u8, kind as u8, 0, n as u8, np as u8, mode as u8]);
     let axis = tree.mirror.unwrap_or(0);
     for v in [m as u32, rows as u32, tree.nodes as u32, flags, payload as u32, 0, tree.leaves as u32, tree.entries as u32, tree.hot as u32, tree.hyperplanes as u32, axis as u32, tree.hot_rows as u32] {
         out.extend_from_slice(&v.to_le_bytes());
@@ -227,7 +257,11 @@ pub fn write_table(model: &dyn Model, law: LawTables<'_>, l: &DMatrix<f64>, mode
     put(&mut out, &row_major(&g), float);
     put(&mut out, h.as_slice(), float);
     put(&mut out, &row_major(&c), float);
+    put(&mut out, d.as_slice(), float);
     put(&mut out, &row_major(l), float);
+    let codes: Vec<u8> = sensors.iter().map(|s| *s as u8).collect();
+    out.extend_from_slice(&codes);
+    out.resize(out.len() + padded(np, 1) - np, 0);
     match law {
         LawTables::Polytopes { starts, facets, offsets, gains, .. } => {
             put_u32(&mut out, starts);

@@ -11,9 +11,9 @@
 //! under a held force has a state-force cross term ([`sampled_cost`]).
 
 use super::ClippedLqr;
-use crate::control::{dlqr_cross, kalman_gain, sampled_cost, sampled_noise, Lqr, C64};
-use crate::export::{write_table, Float, LawTables, DEFAULT_FORCE_STD, DEFAULT_MEASUREMENT_STD};
-use crate::{check, DesignError, Model, QuarterCar4Ride, Result, RoadInput};
+use crate::control::{dlqr_cross, sampled_cost, sampled_noise, Lqr, C64};
+use crate::export::{write_sensed_table, Float, LawTables, DEFAULT_ACCELEROMETER_STD, DEFAULT_FORCE_STD, DEFAULT_MEASUREMENT_STD};
+use crate::{check, DesignError, Model, QuarterCar4Ride, Result, RoadInput, Sensor};
 use nalgebra::DMatrix;
 use suspctl_core::Mode;
 
@@ -199,6 +199,9 @@ impl Model for RidePlant {
     fn tyre_load(&self) -> Option<(DMatrix<f64>, f64)> {
         self.car.tyre_load().map(|(l, g)| (self.widen(l), g))
     }
+    fn wheel_velocity_row(&self) -> Option<DMatrix<f64>> {
+        self.car.wheel_velocity_row().map(|r| self.widen(r))
+    }
 }
 
 /// Weights of the ride cost against the body acceleration's (1 per (m/s^2)^2).
@@ -283,6 +286,10 @@ pub struct RideOptions {
     /// Std of the force the observer cannot know (the damper's error), N,
     /// through `H` (default [`DEFAULT_FORCE_STD`]).
     pub force_std: f64,
+    /// Accelerometers the observer reads beside `y` (default none: the paper's two sensors).
+    pub accelerometers: Accelerometers,
+    /// Their noise std, m/s^2 (default [`DEFAULT_ACCELEROMETER_STD`]).
+    pub accelerometer_std: f64,
     /// Weigh the body acceleration through ISO 2631-1 Wk ([`wk_filter`],
     /// 4 more states), as comfort is judged (default true).
     pub frequency_weighting: bool,
@@ -296,15 +303,57 @@ impl Default for RideOptions {
             speed: 20.0,
             measurement_std: DEFAULT_MEASUREMENT_STD,
             force_std: DEFAULT_FORCE_STD,
+            accelerometers: Accelerometers::default(),
+            accelerometer_std: DEFAULT_ACCELEROMETER_STD,
             frequency_weighting: true,
         }
+    }
+}
+
+/// The accelerometers a ride design's observer reads beside the paper's
+/// deflection and body velocity (a production car carries both kinds).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Accelerometers {
+    /// A body accelerometer above the wheel.
+    pub body: bool,
+    /// A wheel (unsprung mass) accelerometer: it reads the tyre load, which
+    /// the paper's two sensors barely see.
+    pub wheel: bool,
+}
+
+impl RideOptions {
+    /// The sensors of the design's table: [`Sensor::PAPER`], then the accelerometers.
+    pub fn sensors(&self) -> Vec<Sensor> {
+        let extra = [(self.accelerometers.body, Sensor::BodyAcceleration), (self.accelerometers.wheel, Sensor::WheelAcceleration)];
+        Sensor::PAPER.into_iter().chain(extra.into_iter().filter(|(on, _)| *on).map(|(_, s)| s)).collect()
+    }
+}
+
+/// A ride design's observer: the sensors it reads and the road's noise `(W, V)` ([`ride_noise`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RideObserver {
+    /// The table's sensors ([`RideOptions::sensors`]).
+    pub sensors: Vec<Sensor>,
+    /// Process and measurement noise.
+    pub noise: Noise,
+}
+
+impl RideObserver {
+    /// The observer of `options` on `model`.
+    pub fn new(model: &dyn Model, options: &RideOptions) -> Result<Self> {
+        Ok(Self { sensors: options.sensors(), noise: ride_noise(model, options)? })
+    }
+
+    /// Its steady-state Kalman gain on `model` (n x p).
+    pub fn gain(&self, model: &dyn Model) -> Result<DMatrix<f64>> {
+        crate::export::sensed_observer_gain(model, &self.sensors, Some(&self.noise.0), Some(&self.noise.1))
     }
 }
 
 /// The noise covariances `(W, V)` of the ride observer: the road velocity
 /// of `options` as process noise (exactly sampled, [`sampled_noise`]) plus
 /// `force_std` through `H` (n x n), and the measurements' `measurement_std`
-/// (2 x 2, diagonal).
+/// and `accelerometer_std` (p x p, diagonal, in [`RideOptions::sensors`]' order).
 pub fn ride_noise(model: &dyn Model, options: &RideOptions) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
     let Some(RoadInput::Velocity(e)) = model.road_input() else {
         return Err(DesignError::Invalid { name: "model", reason: "the ride observer needs a model driven by the road velocity (QuarterCar4Ride)".into() });
@@ -314,9 +363,15 @@ pub fn ride_noise(model: &dyn Model, options: &RideOptions) -> Result<(DMatrix<f
     for s in options.measurement_std {
         check::positive("measurement_std", s)?;
     }
+    check::positive("accelerometer_std (m/s^2)", options.accelerometer_std)?;
     let (_, h) = model.discretize()?;
     let w = sampled_noise(&model.a(), &e, q, model.params().sample_time)? + &h * h.transpose() * options.force_std.powi(2);
-    let v = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(2, options.measurement_std.iter().map(|s| s * s)));
+    let std: Vec<f64> = options.sensors().iter().map(|s| match s {
+        Sensor::Deflection => options.measurement_std[0],
+        Sensor::BodyVelocity => options.measurement_std[1],
+        Sensor::BodyAcceleration | Sensor::WheelAcceleration => options.accelerometer_std,
+    }).collect();
+    let v = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(std.len(), std.iter().map(|s| s * s)));
     Ok((w, v))
 }
 
@@ -328,9 +383,9 @@ pub struct RideLqr {
     model: RidePlant,
     options: RideOptions,
     lqr: Lqr,
-    observer: DMatrix<f64>,
-    noise: (DMatrix<f64>, DMatrix<f64>),
-    cost: (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>),
+    observer: RideObserver,
+    gain: DMatrix<f64>,
+    cost: Cost,
 }
 
 impl RideLqr {
@@ -340,9 +395,9 @@ impl RideLqr {
         let cost = ride_cost(&model, &options.weights)?;
         let (g, h) = model.discretize()?;
         let lqr = dlqr_cross(&g, &h, &cost.0, &cost.2, &cost.1)?;
-        let noise = ride_noise(&model, options)?;
-        let observer = kalman_gain(&g, &model.c(), &noise.0, &noise.1)?;
-        Ok(Self { model, options: *options, lqr, observer, noise, cost })
+        let observer = RideObserver::new(&model, options)?;
+        let gain = observer.gain(&model)?;
+        Ok(Self { model, options: *options, lqr, observer, gain, cost })
     }
 
     /// The gain row `K` (1 x n: 4, or 8 with the Wk filter), N per state unit.
@@ -360,14 +415,14 @@ impl RideLqr {
         &self.cost
     }
 
-    /// The observer gain `L` (n x 2), [`kalman_gain`] of [`RideLqr::noise`].
-    pub fn observer(&self) -> &DMatrix<f64> {
-        &self.observer
+    /// The observer gain `L` (n x p), [`RideObserver::gain`].
+    pub fn gain(&self) -> &DMatrix<f64> {
+        &self.gain
     }
 
-    /// The observer's noise covariances `(W, V)` ([`ride_noise`]).
-    pub fn noise(&self) -> &(DMatrix<f64>, DMatrix<f64>) {
-        &self.noise
+    /// The observer: its sensors and noise covariances `(W, V)` ([`ride_noise`]).
+    pub fn observer(&self) -> &RideObserver {
+        &self.observer
     }
 
     /// The options it was designed with.
@@ -398,7 +453,7 @@ impl RideLqr {
     pub fn table(&self, mode: Mode, float: Float) -> Result<Vec<u8>> {
         let gains: Vec<f64> = self.lqr.k.iter().copied().collect();
         let law = LawTables::Polytopes { starts: &[0, 0], facets: &[], offsets: &[], gains: &gains, nested: true, symmetric: false };
-        write_table(&self.model, law, &self.observer, mode, float)
+        write_sensed_table(&self.model, &self.observer.sensors, law, &self.gain, mode, float)
     }
 }
 
@@ -418,8 +473,8 @@ pub struct RideEmpc {
     pub empc: super::empc::Empc,
     /// The model it was designed on (unshaped).
     pub plant: RidePlant,
-    /// The observer's noise `(W, V)`.
-    pub noise: Noise,
+    /// The road's observer for its tables.
+    pub observer: RideObserver,
 }
 
 impl RideEmpc {
@@ -431,7 +486,7 @@ impl RideEmpc {
         if !d_max.is_finite() {
             return Err(DesignError::Invalid { name: "travel_limit", reason: "the ride eMPC keeps the travel within the car's travel_limit: give the car a finite one (m)".into() });
         }
-        let (plant, (q, n, r), noise) = unshaped(car, options, "eMPC")?;
+        let (plant, (q, n, r), observer) = unshaped(car, options, "eMPC")?;
         let settings = super::empc::EmpcSettings {
             horizon,
             q,
@@ -443,7 +498,7 @@ impl RideEmpc {
             mpqp: crate::mpqp::Settings::default(),
         };
         let empc = super::empc::design_empc(&plant, &settings, progress)?;
-        Ok(Self { empc, plant, noise })
+        Ok(Self { empc, plant, observer })
     }
 }
 
@@ -454,7 +509,7 @@ pub type Noise = (DMatrix<f64>, DMatrix<f64>);
 
 /// The ride design model without the Wk filter (4 states), its sampled
 /// cost and the road's observer noise: what OGS, dVSC and eMPC share.
-fn unshaped(car: &QuarterCar4Ride, options: &RideOptions, method: &str) -> Result<(RidePlant, Cost, Noise)> {
+fn unshaped(car: &QuarterCar4Ride, options: &RideOptions, method: &str) -> Result<(RidePlant, Cost, RideObserver)> {
     if options.frequency_weighting {
         return Err(DesignError::Invalid {
             name: "frequency_weighting",
@@ -463,8 +518,7 @@ fn unshaped(car: &QuarterCar4Ride, options: &RideOptions, method: &str) -> Resul
     }
     let plant = RidePlant { car: *car, shaped: false };
     let cost = ride_cost(&plant, &options.weights)?;
-    let noise = ride_noise(&plant, options)?;
-    Ok((plant, cost, noise))
+    Ok((plant, cost, RideObserver::new(&plant, options)?))
 }
 
 /// OGS for the road: gains of the family `rho J + (1 - rho) R u^2` (`J` the
@@ -479,8 +533,8 @@ pub struct RideOgs {
     pub ogs: super::Ogs,
     /// The model it was designed on (unshaped).
     pub plant: RidePlant,
-    /// The observer's noise `(W, V)`.
-    pub noise: Noise,
+    /// The road's observer for its tables.
+    pub observer: RideObserver,
 }
 
 impl RideOgs {
@@ -494,7 +548,7 @@ impl RideOgs {
         if !(rho_1 > 0.0 && rho_1 < 1.0) {
             return Err(DesignError::Invalid { name: "rho_1", reason: format!("must be in (0, 1): rho = 1 is the ride LQR, the innermost gain; got {rho_1}") });
         }
-        let (plant, (q, n, r), noise) = unshaped(car, options, "OGS")?;
+        let (plant, (q, n, r), observer) = unshaped(car, options, "OGS")?;
         let d_max = car.params.travel_limit;
         let state_constraints = if d_max.is_finite() {
             let (cd, _) = plant.deflection_rows();
@@ -512,7 +566,7 @@ impl RideOgs {
             state_constraints,
             moas: crate::geometry::MoasSettings::default(),
         };
-        Ok(Self { ogs: super::design_ogs(&plant, &settings)?, plant, noise })
+        Ok(Self { ogs: super::design_ogs(&plant, &settings)?, plant, observer })
     }
 }
 
@@ -529,8 +583,8 @@ pub struct RideDvsc {
     pub dvsc: super::Dvsc,
     /// The model it was designed on (unshaped).
     pub plant: RidePlant,
-    /// The observer's noise `(W, V)`.
-    pub noise: Noise,
+    /// The road's observer for its tables.
+    pub observer: RideObserver,
 }
 
 impl RideDvsc {
@@ -547,7 +601,7 @@ impl RideDvsc {
         if m == 0 {
             return Err(DesignError::Invalid { name: "m", reason: "need at least one subcontroller".into() });
         }
-        let (plant, (q, n, r), noise) = unshaped(car, options, "dVSC")?;
+        let (plant, (q, n, r), observer) = unshaped(car, options, "dVSC")?;
         let (g, hd) = plant.discretize()?;
         let lqr = dlqr_cross(&g, &hd, &q, &r, &n)?;
         let t = car.params.sample_time;
@@ -565,6 +619,6 @@ impl RideDvsc {
         let a1 = &a - &b * crate::control::place(&a, &b, &poles)?;
         let r1 = crate::control::lyap(&a1.transpose(), &scale)?;
         let settings = super::DvscSettings { poles, h, m, r1: (&r1 + r1.transpose()) * 0.5, time: super::DvscTime::Discrete };
-        Ok(Self { dvsc: super::design_dvsc(&plant, &settings)?, plant, noise })
+        Ok(Self { dvsc: super::design_dvsc(&plant, &settings)?, plant, observer })
     }
 }

@@ -1,0 +1,111 @@
+"""Ride designs on more sensors than the paper's two: a wheel and a body
+accelerometer. Their rows against Newton's law written out here, the
+observer against python-control's dlqe, the table's correction (with the
+force feedthrough) against a numpy replica, and the simulator's readings
+against the plant's own trajectory."""
+
+import control
+import numpy as np
+import pytest
+
+import suspctl
+
+CAR = suspctl.QuarterCar4()
+P = CAR.params
+KS, KT, MS, MW = P["spring_stiffness"], P["tyre_stiffness"], P["body_mass"], P["wheel_mass"]
+PAPER = ["deflection", "body_velocity"]
+ALL = PAPER + ["body_acceleration", "wheel_acceleration"]
+
+
+def newton_rows(n):
+    """y = C x + D u in ride coordinates [x_s - x_w, v_s, x_w - r, v_w, filter...], u the force on the body (N)."""
+    C = np.zeros((4, n))
+    C[0, 0] = -1.0  # the paper's y0 = x_w - x_s
+    C[1, 1] = 1.0
+    C[3, 2] = -KT / MW  # wheel: M_w a_w = -k_t (x_w - r) - u
+    return C, np.array([0.0, 0.0, 1.0 / MS, -1.0 / MW])  # body: M_s a_s = u
+
+
+@pytest.mark.parametrize("weighted", [False, True])
+def test_accelerometer_rows_and_observer_follow_newton_and_python_control(weighted):
+    d = suspctl.design_ride(CAR, "clipped_lqr", frequency_weighting=weighted, sensors=ALL)
+    r = d.report
+    assert r["sensors"] == ALL
+    C, D = newton_rows(r["G"].shape[0])
+    assert np.allclose(r["C"], C, rtol=1e-12, atol=1e-12) and np.allclose(r["D"], D, rtol=1e-12)
+    assert np.allclose(r["V"], np.diag([1e-4**2, 1e-3**2, 0.05**2, 0.05**2]))
+    # The Kalman gain on these rows: python-control's dlqe (predictor form) is G L.
+    Lc, _, _ = control.dlqe(r["G"], np.eye(r["G"].shape[0]), C, r["W"], r["V"])
+    assert np.allclose(r["G"] @ d.L, Lc, rtol=1e-8, atol=1e-8 * np.abs(Lc).max())
+
+
+def test_an_accelerometer_table_corrects_with_the_force_in_force():
+    # Active mode: the force in force at a reading is the last saturated command. A numpy
+    # replica of the observer and the clipped gain gives the table's commands.
+    d = suspctl.design_ride(CAR, "clipped_lqr", sensors=PAPER + ["wheel_acceleration"], accelerometer_std=0.02)
+    table = suspctl.load_table(d.to_bytes("f64", mode="active"))
+    assert table.header["sensors"] == PAPER + ["wheel_acceleration"]
+    G, H, K, L = d.report["G"], d.report["H"][:, 0], d.K[0], d.L
+    C, D = newton_rows(G.shape[0])
+    C, D = C[[0, 1, 3]], D[[0, 1, 3]]
+    rng = np.random.default_rng(11)
+    Y = np.cumsum(rng.normal(size=(300, 3)) * [1e-4, 1e-3, 0.3], axis=0)
+    out = table.run(Y)
+
+    def replica(D):
+        x, u, out = np.zeros(G.shape[0]), 0.0, []
+        for y in Y:
+            x = x + L @ (y - C @ x - D * u)
+            u = float(np.clip(-K @ x, -P["u_max"], P["u_max"]))
+            out.append(u)
+            x = G @ x + H * u
+        return np.array(out)
+    want = replica(D)
+    assert np.allclose(out["u_target"], want, rtol=1e-9, atol=1e-9 * P["u_max"])
+    assert np.abs(replica(0 * D) - want).max() > 1.0  # the feedthrough matters (N)
+    with pytest.raises(suspctl.DimensionError, match="3"):
+        table.step([0.0, 0.0])
+
+
+def test_simulate_table_reads_the_wheel_accelerometer_of_the_plant():
+    # Replay: the readings rebuilt from the simulated absolute car by Newton's law, with the
+    # force in force at each sample (the damper at the last coefficient; f_min before the
+    # first), drive a fresh copy of the table to the same coefficients.
+    blob = suspctl.design_ride(CAR, "clipped_lqr", road_holding=8e-6, sensors=PAPER + ["wheel_acceleration"]).to_bytes("f64")
+    road = suspctl.iso8608_road("C", 20.0, 3.0, P["sample_time"] / 10, seed=5)
+    steps = (road.size - 1) // 10
+    sim = suspctl.simulate_table(CAR, suspctl.load_table(blob), np.zeros(4), steps, road=road)
+    xw, xs, vw, vs = sim.x[:steps].T
+    f_before = np.r_[P["f_min"], sim.f[:-1]]
+    u = -KS * (xs - xw) - f_before * (vs - vw)  # the suspension force on the body, N
+    Y = np.c_[xw - xs, vs, (KT * (road[::10][:steps] - xw) - u) / MW]
+    replay = suspctl.load_table(blob).run(Y)
+    assert np.allclose(replay["f"], sim.f, rtol=1e-9, atol=1e-9)
+    assert np.ptp(sim.f) > 100.0  # the damper really switched
+
+
+def test_a_wheel_accelerometer_closes_the_comfort_gap_on_the_road():
+    # The done-when point of issue 26 on a shorter road: at the same weights the table with a
+    # wheel accelerometer rides softer than the paper's two sensors allow, at no cost in grip.
+    road = suspctl.iso8608_road("C", 20.0, 24.0, P["sample_time"] / 10, seed=2026)
+    laws = {"passive": suspctl.Passive(1500.0)}
+    for name, sensors in (("paper", PAPER), ("wheel", PAPER + ["wheel_acceleration"])):
+        laws[name] = suspctl.load_table(suspctl.design_ride(CAR, "clipped_lqr", road_holding=8e-6, sensors=sensors).to_bytes("f64"))
+    rows = {r["law"]: r for r in suspctl.compare(CAR, laws, {"C": road}, baseline="passive", per_period=10, as_frame=False)}
+    paper, wheel = rows["paper"], rows["wheel"]
+    assert wheel["weighted_rms_acceleration_rel"] < paper["weighted_rms_acceleration_rel"] - 0.01
+    assert wheel["rms_tyre_load_rel"] <= paper["rms_tyre_load_rel"]
+
+
+def test_sensors_are_named_and_checked():
+    for bad in (["body_velocity", "deflection"], ["deflection"], PAPER + ["wheel_acceleration"] * 2, PAPER + ["lidar"]):
+        with pytest.raises(suspctl.InvalidInputError, match="sensors"):
+            suspctl.design_ride(CAR, "clipped_lqr", sensors=bad)
+    with pytest.raises(suspctl.InvalidInputError, match="sensors"):
+        suspctl.design_ride(CAR, "clipped_lqr", sensors="deflection")
+    with pytest.raises(suspctl.InvalidInputError, match="accelerometer_std"):
+        suspctl.design_ride(CAR, "clipped_lqr", sensors=ALL, accelerometer_std=0.0)
+    # Every ride method takes them; its table reads them.
+    for method in ("ogs", "dvsc"):
+        table = suspctl.load_table(suspctl.design_ride(CAR, method, sensors=ALL).to_bytes("f64"))
+        assert table.header["sensors"] == ALL
