@@ -220,15 +220,6 @@ def design_ride(
     measurement_std : (float, float), optional
         Noise std of the deflection (m) and body velocity (m/s) sensors
         (default ``(1e-4, 1e-3)``).
-    sensors : sequence of str, optional
-        What the observer reads, in the table's order: ``"deflection"``,
-        ``"body_velocity"`` (the paper's two, always first; the default),
-        then any of ``"body_acceleration"`` and ``"wheel_acceleration"``
-        (accelerometers, which production cars carry; a wheel
-        accelerometer reads the tyre load the paper's two barely see). The
-        table's ``y`` then has one entry per sensor (``header["sensors"]``).
-    accelerometer_std : float, optional
-        Noise std of each accelerometer, m/s^2 (default 0.05).
     force_std : float, optional
         Std of the force error the observer cannot know (the damper's), N,
         as process noise through ``H`` (default 100).
@@ -251,6 +242,15 @@ def design_ride(
         force weighs 100 times the ride cost's).
     h : float, optional
         ``"dvsc"``: the pole ratio between neighbouring subcontrollers, > 1 (default 1.2).
+    sensors : sequence of str, optional
+        What the observer reads, in the table's order: ``"deflection"``,
+        ``"body_velocity"`` (the paper's two, always first; the default),
+        then any of ``"body_acceleration"`` and ``"wheel_acceleration"``
+        (accelerometers, which production cars carry; a wheel
+        accelerometer reads the tyre load the paper's two barely see). The
+        table's ``y`` then has one entry per sensor (``header["sensors"]``).
+    accelerometer_std : float, optional
+        Noise std of each accelerometer, m/s^2 (default 0.05).
 
     Returns
     -------
