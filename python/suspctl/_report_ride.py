@@ -123,9 +123,10 @@ def end_stop_report(dt: float) -> str:
     laws = {"passive f_min": Passive(car.params["f_min"]), BASELINE: Passive(1500.0)}
     for tr in (1e3, 1e5):
         laws[f"ride LQR rh=1e-05 travel={tr:g} table"] = load_table(design_ride(car, "clipped_lqr", road_holding=1e-5, travel=tr).to_bytes("f64"))
-    empc, secs = timed(lambda: design_ride(car, "empc", road_holding=1e-5, horizon=3))
-    say(f"ride: eMPC N = 3 with the travel constrained, {empc.report['regions']} regions in {secs:.1f} s; building its table")
-    laws["ride eMPC N=3 rh=1e-05 table"] = load_table(empc.to_bytes("f64"))
+    for label, sensors in (("", PAPER_SENSORS), (" + wheel acc.", WHEEL_SENSORS)):
+        empc, secs = timed(lambda: design_ride(car, "empc", road_holding=1e-5, horizon=3, sensors=sensors))
+        say(f"ride: eMPC N = 3{label} with the travel constrained, {empc.report['regions']} regions in {secs:.1f} s; building its table")
+        laws[f"ride eMPC N=3{label} rh=1e-05 table"] = load_table(empc.to_bytes("f64"))
     rows = []
     for name, law in laws.items():
         m = ride_metrics(run(car, law, np.zeros(4), steps, course), skip=1.0)

@@ -276,12 +276,14 @@ impl<'a, T: Real> Controller<'a, T> {
         }
         // Correction. Each array is cut to its length once, so the loops index without checks.
         let (c, l) = (&self.c[..p * n], &self.l[..n * p]);
-        let u_hat = if self.feedthrough { self.force_in_force(state, &x, n) } else { T::zero() };
         let mut innov = [T::zero(); P];
         for (i, e) in innov.iter_mut().enumerate().take(p) {
             *e = y[i] - paired_dot(&c[i * n..(i + 1) * n], &x[..n]);
-            if self.feedthrough {
-                *e = *e - self.d[i] * u_hat;
+        }
+        if self.feedthrough {
+            let u_hat = self.force_in_force(state, &x, n);
+            for (e, d) in innov.iter_mut().zip(&self.d[..p]) {
+                *e = *e - *d * u_hat;
             }
         }
         let mut xc = [T::zero(); N];
