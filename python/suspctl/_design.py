@@ -204,7 +204,8 @@ def design_ride(
         ``"empc"``: explicit MPC of the same cost with the force range and
         the car's travel ``|d| <= travel_limit`` as constraints, so the end
         stops stay out of reach (the car must have a finite
-        ``travel_limit``). OGS, dVSC and eMPC are designed without the Wk
+        ``travel_limit``); outside its feasible set it damps as hard as the
+        damper can (``u = -(k_s d + f_max v)``). OGS, dVSC and eMPC are designed without the Wk
         filter (4 states).
     road_holding : float, optional
         Weight of the dynamic tyre load, per N^2 (default 1e-5).

@@ -111,6 +111,8 @@ def fronts_report(out: Path, car: Any, road: np.ndarray, base: Dict[str, float],
 
 #: The end-stop course: travel limit (m) and its pothole and bump (depth / height, length, m, at 10 m/s).
 END_STOP_TRAVEL = 0.045
+#: The ride eMPC's tyre-load weight on the course (1/N^2).
+END_STOP_ROAD_HOLDING = 5e-6
 END_STOP_POTHOLE = dict(depth=0.04, length=0.5, speed=10.0, at=2.0)
 END_STOP_BUMP = dict(height=0.04, length=1.5, speed=10.0, at=5.0)
 
@@ -124,9 +126,9 @@ def end_stop_report(dt: float) -> str:
     for tr in (1e3, 1e5):
         laws[f"ride LQR rh=1e-05 travel={tr:g} table"] = load_table(design_ride(car, "clipped_lqr", road_holding=1e-5, travel=tr).to_bytes("f64"))
     for label, sensors in (("", PAPER_SENSORS), (" + wheel acc.", WHEEL_SENSORS)):
-        empc, secs = timed(lambda: design_ride(car, "empc", road_holding=1e-5, horizon=3, sensors=sensors))
+        empc, secs = timed(lambda s=sensors: design_ride(car, "empc", road_holding=END_STOP_ROAD_HOLDING, horizon=3, sensors=s))
         say(f"ride: eMPC N = 3{label} with the travel constrained, {empc.report['regions']} regions in {secs:.1f} s; building its table")
-        laws[f"ride eMPC N=3{label} rh=1e-05 table"] = load_table(empc.to_bytes("f64"))
+        laws[f"ride eMPC N=3{label} rh={END_STOP_ROAD_HOLDING:g} table"] = load_table(empc.to_bytes("f64"))
     rows = []
     for name, law in laws.items():
         m = ride_metrics(run(car, law, np.zeros(4), steps, course), skip=1.0)
@@ -137,8 +139,9 @@ def end_stop_report(dt: float) -> str:
         f"QuarterCar4 with end stops at +-{END_STOP_TRAVEL * 1e3:g} mm ({car.params['end_stop_stiffness']:g} N/m beyond), "
         "a 40 mm x 0.5 m pothole at 2 s and a 40 mm x 1.5 m bump at 5 s, at 10 m/s; metrics after 1 s. The clipped LQR "
         "avoids the stops only by a travel weight that costs comfort. The ride eMPC constrains the travel in its "
-        "prediction, but it cannot see the road coming within its 30 ms, the damper cannot push, and a state past the "
-        "limit is outside its parameter box (its LQR fallback acts), so it does not keep the stops out of reach.\n",
+        "prediction and, outside its feasible set (a state near the stops), damps as hard as the damper can. On the "
+        "paper's two sensors it learns of the pothole too late; a wheel accelerometer reads the tyre's compression at "
+        "once, and the eMPC then keeps off the stops.\n",
         table(rows)])
 
 

@@ -49,9 +49,11 @@ def simulate_table(model: Model, table: "_suspctl.TableController", x0: "npt.Arr
                    road: "Optional[npt.ArrayLike]" = None) -> Simulation:
     """Simulate a table controller in closed loop, as a firmware would run it.
 
-    Each sample the plant's outputs ``y = C x`` (noise-free) go through the
-    table's observer, region lookup, saturation and damper rule, starting
-    from a zero estimate. The table's mode (chosen at ``to_bytes``) decides
+    Each sample the plant's readings of the table's sensors
+    (``table.header["sensors"]``, noise-free: ``y = C x``, and an
+    accelerometer with the force still in force from the last sample) go
+    through the table's observer, region lookup, saturation and damper
+    rule, starting from a zero estimate. The table's mode (chosen at ``to_bytes``) decides
     both what it commands and how the plant realises it.
 
     Parameters

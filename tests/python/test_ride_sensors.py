@@ -109,3 +109,31 @@ def test_sensors_are_named_and_checked():
     for method in ("ogs", "dvsc"):
         table = suspctl.load_table(suspctl.design_ride(CAR, method, sensors=ALL).to_bytes("f64"))
         assert table.header["sensors"] == ALL
+
+
+STOPS_CAR = suspctl.QuarterCar4(travel_limit=0.045)
+
+
+def test_ride_empc_damps_hard_outside_its_feasible_set():
+    # Outside its parameter box (body velocity beyond 1.5 m/s) the ride eMPC asks for the damper's
+    # hardest law, u = -(k_s d + f_max v) in ride coordinates, so the damper rule gives f_max.
+    e = suspctl.design_ride(STOPS_CAR, "empc", horizon=1)
+    for x in ([0.0, 1.6, 0.0, 1.55], [0.01, 1.7, 0.001, 1.72]):
+        u, region = e.evaluate(x)
+        d, v = x[0], x[1] - x[3]
+        assert region == 0 and u == pytest.approx(-(KS * d + P["f_max"] * v), rel=1e-12)
+
+
+def test_with_a_wheel_accelerometer_the_ride_empc_keeps_off_the_end_stops():
+    # The end-stop course of the report: passive f_min hits its stops; the ride eMPC (the travel
+    # constrained, reading a wheel accelerometer) does not, and rides softer than passive 1500.
+    from suspctl._report_ride import END_STOP_BUMP, END_STOP_POTHOLE, PER_PERIOD
+    dt = P["sample_time"] / PER_PERIOD
+    course = suspctl.pothole(duration=8.0, dt=dt, **END_STOP_POTHOLE) + suspctl.bump(duration=8.0, dt=dt, **END_STOP_BUMP)
+    steps = (course.size - 1) // PER_PERIOD
+    empc = suspctl.design_ride(STOPS_CAR, "empc", road_holding=5e-6, horizon=1, sensors=PAPER + ["wheel_acceleration"])
+    laws = {"f_min": suspctl.Passive(P["f_min"]), "1500": suspctl.Passive(1500.0), "empc": suspctl.load_table(empc.to_bytes("f64"))}
+    m = {k: suspctl.ride_metrics(suspctl.ride.run(STOPS_CAR, law, np.zeros(4), steps, course), skip=1.0) for k, law in laws.items()}
+    assert m["f_min"]["end_stop_hits"] >= 1
+    assert m["empc"]["end_stop_hits"] == 0 and m["empc"]["peak_travel"] < 0.045
+    assert m["empc"]["weighted_rms_acceleration"] < m["1500"]["weighted_rms_acceleration"]

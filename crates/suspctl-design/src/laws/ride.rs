@@ -466,7 +466,9 @@ pub const RIDE_EMPC_BOX: [f64; 3] = [1.5, 0.03, 4.0];
 /// filter: 4 states) over `horizon` periods with the force range and the
 /// car's travel `|d| <= Params::travel_limit` as constraints (the end stops
 /// kept out of reach), the ride state box [`RIDE_EMPC_BOX`], and the road's
-/// Kalman observer ([`ride_noise`]) for its table.
+/// Kalman observer ([`ride_noise`]) for its table. Outside its feasible set
+/// (a state near the stops, or beyond the box) it falls back to the
+/// damper's hardest law `u = -(k_s d + f_max v)`, not the LQR's.
 #[derive(Debug, Clone)]
 pub struct RideEmpc {
     /// The explicit MPC (its law on the ride state).
@@ -497,7 +499,12 @@ impl RideEmpc {
             stage: None,
             mpqp: crate::mpqp::Settings::default(),
         };
-        let empc = super::empc::design_empc(&plant, &settings, progress)?;
+        let mut empc = super::empc::design_empc(&plant, &settings, progress)?;
+        // Outside its feasible set the state is near the stops: the damper's hardest law,
+        // u = -(k_s d + f_max v), whose damper rule gives f_max (not the LQR's soft gain).
+        let (cd, cv) = plant.deflection_rows();
+        let p = car.params;
+        empc.set_fallback((cd * p.spring_stiffness + cv * p.f_max).row(0).transpose());
         Ok(Self { empc, plant, observer })
     }
 }

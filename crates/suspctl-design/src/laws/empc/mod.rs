@@ -337,11 +337,16 @@ impl Empc {
         self.u_max
     }
 
-    /// The LQR gain `k_f` (N per state unit) of the fallback `u = -k_f' x`
-    /// used outside the feasible set (the unconstrained optimum of the same
-    /// `Q`, `R`: the terminal law).
+    /// The gain `k_f` (N per state unit) of the fallback `u = -k_f' x`
+    /// used outside the feasible set (by default the unconstrained optimum
+    /// of the same `Q`, `R`: the terminal law).
     pub fn fallback(&self) -> &DVector<f64> {
         &self.fallback
+    }
+
+    /// Replaces the fallback gain (n entries; a ride design damps hard there).
+    pub(crate) fn set_fallback(&mut self, k: DVector<f64>) {
+        self.fallback = k;
     }
 
     /// The first move as a piecewise-affine law, `u_0 = c_i - k_i' x` (N).
