@@ -4,7 +4,8 @@
 #   2. the no_std core: builds without default features, no std/alloc in its
 #      tree, and as the dependency of a user's crate the README's way;
 #   3. the #![no_std] firmware under tests/embedded (with a generated table),
-#      and a smoke run of the instruction-count script;
+#      for the host and for a Cortex-M4F, and a smoke run of the
+#      instruction-count script;
 #   4. the wheel built into a fresh virtual environment, and pytest against it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -38,6 +39,22 @@ fi
 echo "== 3. no_std firmware: generated tables, then the staticlib"
 cargo run --locked --quiet --release -p suspctl-design --example export_tables -- tests/embedded/generated
 cargo build --quiet --release --manifest-path tests/embedded/Cargo.toml
+
+echo "== 3a. the same firmware for a Cortex-M4F (thumbv7em-none-eabihf)"
+m4=thumbv7em-none-eabihf
+if rustup target list --installed 2>/dev/null | grep -qx "$m4"; then
+    cargo build --quiet --release --manifest-path tests/embedded/Cargo.toml --target "$m4"
+    echo "built with rustup's $m4 target"
+elif [ -x /usr/bin/rustc ] && /usr/bin/rustc --print target-list | grep -qx "$m4" && [ -d /usr/lib/rustlib/src/rust/library/core ]; then
+    # Debian's rustc-web has the target in its LLVM but no prebuilt core: build core from rust-web-src.
+    PATH=/usr/bin:$PATH RUSTC=/usr/bin/rustc RUSTC_BOOTSTRAP=1 /usr/bin/cargo build --quiet --release -Zbuild-std=core \
+        --manifest-path tests/embedded/Cargo.toml --target "$m4" --target-dir target/"$m4"
+    echo "built with Debian's rustc-web (-Zbuild-std=core)"
+elif [ "${SUSPCTL_REQUIRE_M4:-0}" = 1 ]; then
+    echo "SUSPCTL_REQUIRE_M4=1 but no $m4 toolchain (rustup target add $m4, or Debian: rustc-web cargo-web rust-web-src)"; exit 1
+else
+    echo "skipped: no $m4 toolchain (rustup target add $m4, or Debian: apt-get install rustc-web cargo-web rust-web-src)"
+fi
 
 echo "== 3b. instruction-count script (smoke run over 8 states)"
 if command -v valgrind >/dev/null; then bash scripts/instruction_counts.sh 8; else echo "skipped: no valgrind"; fi
