@@ -3,8 +3,9 @@
 #   1. Rust tests of the workspace (core, design, benches compile);
 #   2. the no_std core: builds without default features, no std/alloc in its
 #      tree, and as the dependency of a user's crate the README's way;
-#   3. the #![no_std] firmware under tests/embedded (with a generated table),
-#      for the host and for a Cortex-M4F, and a smoke run of the
+#   3. the #![no_std] firmware under tests/embedded (with a generated table)
+#      and the C ABI staticlib, for the host and for a Cortex-M4F; the C
+#      example against the host staticlib; a smoke run of the
 #      instruction-count script;
 #   4. the wheel built into a fresh virtual environment, and pytest against it.
 set -euo pipefail
@@ -44,11 +45,13 @@ echo "== 3a. the same firmware for a Cortex-M4F (thumbv7em-none-eabihf)"
 m4=thumbv7em-none-eabihf
 if rustup target list --installed 2>/dev/null | grep -qx "$m4"; then
     cargo build --quiet --release --manifest-path tests/embedded/Cargo.toml --target "$m4"
+    cargo build --locked --quiet --release -p suspctl-ffi --target "$m4"
     echo "built with rustup's $m4 target"
 elif [ -x /usr/bin/rustc ] && /usr/bin/rustc --print target-list | grep -qx "$m4" && [ -d /usr/lib/rustlib/src/rust/library/core ]; then
     # Debian's rustc-web has the target in its LLVM but no prebuilt core: build core from rust-web-src.
-    PATH=/usr/bin:$PATH RUSTC=/usr/bin/rustc RUSTC_BOOTSTRAP=1 /usr/bin/cargo build --quiet --release -Zbuild-std=core \
-        --manifest-path tests/embedded/Cargo.toml --target "$m4" --target-dir target/"$m4"
+    debian() { PATH=/usr/bin:$PATH RUSTC=/usr/bin/rustc RUSTC_BOOTSTRAP=1 /usr/bin/cargo build --quiet --release -Zbuild-std=core --target "$m4" --target-dir target/"$m4" "$@"; }
+    debian --manifest-path tests/embedded/Cargo.toml
+    debian --locked -p suspctl-ffi
     echo "built with Debian's rustc-web (-Zbuild-std=core)"
 elif [ "${SUSPCTL_REQUIRE_M4:-0}" = 1 ]; then
     echo "SUSPCTL_REQUIRE_M4=1 but no $m4 toolchain (rustup target add $m4, or Debian: rustc-web cargo-web rust-web-src)"; exit 1
@@ -56,7 +59,15 @@ else
     echo "skipped: no $m4 toolchain (rustup target add $m4, or Debian: apt-get install rustc-web cargo-web rust-web-src)"
 fi
 
-echo "== 3b. instruction-count script (smoke run over 8 states)"
+echo "== 3b. the C ABI: staticlib for the host, then the C example (tests/ffi) against it"
+cargo build --locked --quiet --release -p suspctl-ffi
+mkdir -p target/ffi
+# The host staticlib links std; these are the system libraries rustc names for it (--print native-static-libs).
+gcc -O2 -Wall -Wextra -Werror -std=c99 -Icrates/suspctl-ffi/include tests/ffi/example.c target/release/libsuspctl_ffi.a \
+    -lgcc_s -lutil -lrt -lpthread -lm -ldl -lc -o target/ffi/example
+export SUSPCTL_FFI_EXAMPLE=$PWD/target/ffi/example
+
+echo "== 3c. instruction-count script (smoke run over 8 states)"
 if command -v valgrind >/dev/null; then bash scripts/instruction_counts.sh 8; else echo "skipped: no valgrind"; fi
 
 echo "== 4. wheel into a fresh venv, then pytest"
@@ -65,7 +76,7 @@ python3 -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet --upgrade pip
 "$venv/bin/python" -m pip install --quiet ".[test]"
 # Run from tests/ so the source tree's python/ is never imported instead of the wheel.
-(cd tests && SUSPCTL_REQUIRE_FIRMWARE=1 "$venv/bin/python" -m pytest -q python)
+(cd tests && SUSPCTL_REQUIRE_FIRMWARE=1 SUSPCTL_REQUIRE_FFI=1 "$venv/bin/python" -m pytest -q python)
 
 if [ "$have_sdp" = 1 ]; then
     echo "== 5. the sdp-feature wheel in its own venv: search_r1 from Python"

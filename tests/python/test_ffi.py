@@ -1,0 +1,68 @@
+"""The C ABI (crates/suspctl-ffi) from C: tests/ffi/example.c, built by
+tests/run_all.sh against the staticlib, steps tables to the same commands as
+the Python TableController (the core's Rust) bit for bit, and names every
+error path. SUSPCTL_FFI_EXAMPLE is the built example's path."""
+
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+import suspctl
+
+EXAMPLE = os.environ.get("SUSPCTL_FFI_EXAMPLE")
+pytestmark = pytest.mark.skipif(not EXAMPLE and not os.environ.get("SUSPCTL_REQUIRE_FFI"),
+                                reason="SUSPCTL_FFI_EXAMPLE unset: tests/run_all.sh builds the C example")
+CAR = suspctl.QuarterCar4()
+
+
+def tables():
+    ogs = suspctl.design_ogs(CAR)
+    dvsc = suspctl.design_dvsc(CAR, time="discrete")
+    ride = suspctl.design_ride(CAR, "clipped_lqr", sensors=["deflection", "body_velocity", "wheel_acceleration"])
+    for name, d in (("ogs4", ogs), ("dvsc4", dvsc), ("ride_wheel", ride)):
+        for dtype in ("f32", "f64"):
+            yield f"{name}_{dtype}", dtype, d.to_bytes(dtype)
+
+
+@pytest.mark.parametrize("name,dtype,blob", list(tables()), ids=lambda v: v if isinstance(v, str) else "")
+def test_the_c_example_commands_what_rust_does_bit_for_bit(tmp_path, name, dtype, blob):
+    assert EXAMPLE, "SUSPCTL_REQUIRE_FFI is set but SUSPCTL_FFI_EXAMPLE is not"
+    table = suspctl.load_table(blob)
+    p = len(table.header["sensors"])
+    rng = np.random.default_rng(7)
+    Y = np.cumsum(rng.normal(size=(2000, p)) * [2e-4, 2e-3, 0.5][:p] + [0.0] * p, axis=0) * 0.2
+    Y[700] = np.nan  # a measurement fault on the way
+    (tmp_path / "t.bin").write_bytes(blob)
+    Y.astype("<f8").tofile(tmp_path / "y.bin")
+    out = subprocess.run([EXAMPLE, "run", dtype, str(tmp_path / "t.bin"), str(tmp_path / "y.bin"), str(p)],
+                         capture_output=True, text=True, check=True).stdout.split("\n")[:-1]
+    want = table.run(Y)
+    ftype, utype = ("<f4", "<u4") if dtype == "f32" else ("<f8", "<u8")
+    bits = lambda v: np.asarray(v, dtype=ftype).view(utype)  # noqa: E731
+    got = np.array([line.split() for line in out])
+    assert len(got) == len(Y)
+    assert [int(h, 16) for h in got[:, 0]] == bits(want["f"]).tolist()
+    assert [int(h, 16) for h in got[:, 1]] == bits(want["u_target"]).tolist()
+    assert got[:, 2].astype(int).tolist() == want["region"].tolist()
+    assert got[:, 3].astype(int).tolist() == want["status"].tolist()
+    assert want["status"][700] == 2 and len(set(want["region"].tolist())) > 1
+
+
+def test_the_c_abi_names_every_error_path(tmp_path):
+    assert EXAMPLE
+    (tmp_path / "t.bin").write_bytes(suspctl.design_ogs(CAR).to_bytes("f64"))
+    lines = subprocess.run([EXAMPLE, "errors", str(tmp_path / "t.bin")], capture_output=True, text=True, check=True).stdout
+    got = {line.split(" ", 1)[0]: line.split(" ", 2)[1:] for line in lines.splitlines()}
+    assert got["null_table"] == ["-1", "a pointer argument is null"]
+    assert got["null_out"][0] == "-1" and got["null_y"][0] == "-1"
+    assert got["truncated"] == ["-3", "truncated: shorter than its header says"]
+    assert got["after_failed_load"] == ["-2", "the controller holds no table of this float type"]
+    assert got["wrong_type"] == ["-7", "float type differs from the one requested"]
+    assert got["corrupted"] == ["-11", "checksum mismatch: corrupted table"]
+    assert got["misaligned"] == ["-12", "blob is not 8-byte aligned"]
+    assert got["loaded"] == ["0", "ok"]
+    assert got["step_as_f32"][0] == "-2"
+    assert got["short_y"] == ["0", "2"]  # stepped, as a measurement fault
+    assert got["unknown"] == ["42", "unknown error code"]
