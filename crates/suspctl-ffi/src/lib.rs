@@ -161,14 +161,17 @@ unsafe fn load<T: Real>(table: *const u8, len: usize, out: *mut SuspctlControlle
     }
     // SAFETY: the caller guarantees `len` readable bytes that outlive the controller.
     let bytes: &'static [u8] = unsafe { core::slice::from_raw_parts(table, len) };
+    // Raw writes only: the caller's storage may be uninitialised.
+    let tag_at = core::ptr::addr_of_mut!((*out).tag);
     // SAFETY: `out` is valid for writes (checked non-null; the caller's contract).
-    let out = unsafe { &mut *out };
-    out.tag = 0;
+    unsafe { tag_at.write(0) };
     match Controller::<T>::from_bytes(bytes) {
         Ok(ctl) => {
-            // SAFETY: the storage is 8-byte aligned and large enough (asserted above).
-            unsafe { core::ptr::write(out.view.as_mut_ptr().cast::<Controller<'static, T>>(), ctl) };
-            out.tag = tag;
+            // SAFETY: the view storage is 8-byte aligned and large enough (asserted above).
+            unsafe {
+                core::ptr::addr_of_mut!((*out).view).cast::<Controller<'static, T>>().write(ctl);
+                tag_at.write(tag);
+            }
             SUSPCTL_OK
         }
         Err(e) => table_error_code(e),
