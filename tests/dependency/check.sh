@@ -40,7 +40,7 @@ pub fn coefficient() -> f32 {
 pub fn step(table: &[u8], y: [f32; 2]) -> Option<f32> {
     let ctl = Controller::<f32>::from_bytes(table).ok()?;
     let mut st = State::default();
-    Some(ctl.step(&mut st, y).f)
+    Some(ctl.step(&mut st, &y).f)
 }
 RS
     (cd "$dir" && cargo build --quiet)
