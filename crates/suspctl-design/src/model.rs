@@ -154,6 +154,7 @@ pub trait Model {
 /// [`Model::wheel_velocity_row`].
 pub fn sensor_row(model: &dyn Model, sensor: Sensor) -> Result<(DMatrix<f64>, bool)> {
     let y = model.c();
+    check::shape("C (model measurement)", &y, 2, model.order(), "2 measurements: deflection, body velocity")?;
     Ok(match sensor {
         Sensor::Deflection => (y.rows(0, 1).into_owned(), false),
         Sensor::BodyVelocity => (y.rows(1, 1).into_owned(), false),

@@ -4,7 +4,7 @@
 use crate::laws::{Action, ControlLaw, Sensors};
 use crate::{check, DesignError, Model, Result, RoadInput, Sensor};
 use nalgebra::{DMatrix, DVector};
-use suspctl_core::Mode;
+use suspctl_core::{Damper, Mode};
 
 /// A simulated trajectory over `steps` samples.
 #[derive(Debug, Clone, PartialEq)]
@@ -280,13 +280,12 @@ fn derivative(model: &dyn Model, row: &DMatrix<f64>, plant: &Plant<'_>, k: usize
 /// coefficient `f` (semiactive: the damper's at the new state `x`) or the
 /// applied force `u` (active, force held); before the first sample
 /// (`None`), the damper at `f_min` (none in active mode).
-fn force_in_force(model: &dyn Model, mode: Mode, last: Option<(Option<f64>, f64)>, x: &DVector<f64>) -> Result<f64> {
-    let p = model.params();
+fn force_in_force(model: &dyn Model, damper: &Damper<f64>, mode: Mode, last: Option<(Option<f64>, f64)>, x: &DVector<f64>) -> Result<f64> {
     let (d, v) = model.deflection(x.as_slice());
     Ok(match (mode, last) {
         (Mode::Active, None) => 0.0,
-        (_, None) => p.damper()?.force(p.f_min, d, v)?,
-        (Mode::Semiactive, Some((Some(f), _))) => p.damper()?.force(f, d, v)?,
+        (_, None) => damper.force(model.params().f_min, d, v)?,
+        (Mode::Semiactive, Some((Some(f), _))) => damper.force(f, d, v)?,
         (_, Some((_, u))) => u,
     })
 }
@@ -336,9 +335,11 @@ pub fn simulate_table(model: &dyn Model, ctl: &suspctl_core::Controller<'_, f64>
     let plant = Plant::new(model, road, steps)?;
     let mut x = DVector::from_column_slice(x0);
     let mut st = suspctl_core::State::<f64>::default();
+    let (damper, accelerometer) = (model.params().damper()?, rows.iter().any(|(_, der)| *der));
     let mut last = None;
     for k in 0..steps {
-        let force = force_in_force(model, mode, last, &x)?;
+        // Only an accelerometer reads the force in force.
+        let force = if accelerometer { force_in_force(model, &damper, mode, last, &x)? } else { 0.0 };
         let y: Vec<f64> = rows.iter().map(|(row, der)| if *der { derivative(model, row, &plant, k, &x, force) } else { (row * &x)[0] }).collect();
         let cmd = ctl.step(&mut st, &y);
         if let Some(fs) = tr.f.as_mut() {
@@ -381,7 +382,7 @@ pub fn simulate(model: &dyn Model, law: &dyn ControlLaw, x0: &[f64], steps: usiz
     for k in 0..steps {
         let (d, v) = model.deflection(x.as_slice());
         // The force still acting from the previous sample (f_min before the first).
-        let before = force_in_force(model, mode, last, &x)?;
+        let before = force_in_force(model, &damper, mode, last, &x)?;
         let y = (&c * &x).as_slice().to_vec();
         let sensors = Sensors { y: &y, y_before: &y_before, a_body: derivative(model, &body, &plant, k, &x, before), dt: p.sample_time };
         let demand = law.demand_sensed(x.as_slice(), &sensors)?;

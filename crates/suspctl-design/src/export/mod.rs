@@ -221,7 +221,6 @@ pub fn write_sensed_table(model: &dyn Model, sensors: &[Sensor], law: LawTables<
     let p = model.params();
     let (g, h) = model.discretize()?;
     let (c, d) = crate::sensor_rows(model, sensors)?;
-    check::shape("C (model measurement)", &model.c(), 2, n, "2 measurements")?;
     let (cd, cv) = model.deflection_rows();
     let mut tree = TreeSize::default();
     let (kind, m, rows, flags) = match law {
