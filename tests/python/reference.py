@@ -47,6 +47,12 @@ def dare_errors(G, H, Q, R, S):
     return np.linalg.norm(d), np.linalg.norm(np.linalg.solve(M, H.T @ d @ acl))
 
 
+def dlqr_cross_errors(G, H, Q, R, N, S):
+    """dare_errors of the DARE with a cross weight N: the plain one of G - H R^-1 N', Q - N R^-1 N' (same S, gain error)."""
+    rint = np.linalg.solve(R, N.T)
+    return dare_errors(G - H @ rint, H, Q - N @ rint, R, S)
+
+
 def lyap_error(A, Q, X):
     """Forward error of X in A X + X A' + Q = 0: the correction d with A d + d A' = -residual."""
     return np.linalg.norm(sla.solve_continuous_lyapunov(A, -(A @ X + X @ A.T + Q)))

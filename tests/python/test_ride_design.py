@@ -8,7 +8,7 @@ import pytest
 import scipy.linalg as sla
 
 import suspctl
-from reference import agree, dare_errors
+from reference import agree, dare_errors, dlqr_cross_errors, rel
 from systems import cases, system
 
 CAR = suspctl.QuarterCar4()
@@ -267,11 +267,14 @@ def end_stop_course_road(dt):
 
 
 def ride_lqr_gain(car, rho=1.0, **weights):
-    """python-control's dlqr of the family rho J + (1 - rho) R u^2 of the unweighted ride cost J."""
+    """python-control's dlqr of the family rho J + (1 - rho) R u^2 of the unweighted ride cost J,
+    with its gain's estimated forward error (reference.dlqr_cross_errors)."""
     lqr = suspctl.design_ride(car, "clipped_lqr", frequency_weighting=False, **weights)
     Q, N, R = (lqr.report[k] for k in ("Q", "N", "R"))
-    K, _, E = control.dlqr(lqr.report["G"], lqr.report["H"], rho * Q, R, rho * N)
-    return K[0], E, lqr.report["G"], lqr.report["H"]
+    G, H = lqr.report["G"], lqr.report["H"]
+    K, S, E = control.dlqr(G, H, rho * Q, R, rho * N)
+    _, err = dlqr_cross_errors(G, H, rho * Q, np.atleast_2d(R), rho * N, S)
+    return K[0], err, E, G, H
 
 
 @pytest.mark.parametrize("car", [CAR, STOPS_CAR], ids=["free", "travel_limit"])
@@ -280,11 +283,11 @@ def test_ride_ogs_gains_are_the_family_of_the_ride_cost(car):
     ogs = suspctl.design_ride(car, "ogs", road_holding=2e-5, m=4, rho_1=0.05)
     assert len(ogs.rhos) == 4 and ogs.rhos[0] == pytest.approx(0.05) and ogs.rhos[-1] == pytest.approx(1.0)
     for i in (0, -1):
-        K, _, _, _ = ride_lqr_gain(car, ogs.rhos[i], road_holding=2e-5)
-        assert ogs.gains[i] == pytest.approx(K, rel=1e-8)
+        K, err, _, _, _ = ride_lqr_gain(car, ogs.rhos[i], road_holding=2e-5)
+        assert agree(ogs.gains[i], K, err)
     # Each region is admissible: from its vertices' neighbourhood (sampled inside), the loop of its
     # gain keeps |k x| <= u_max and, with a travel limit, |d| <= travel_limit for 200 samples.
-    _, _, G, H = ride_lqr_gain(car)
+    _, _, _, G, H = ride_lqr_gain(car)
     rng = np.random.default_rng(8)
     for k, (A, b) in zip(ogs.gains, ogs.regions):
         inside = [x for x in rng.normal(size=(4000, 4)) * [0.02, 0.5, 0.005, 1.0] if np.all(A @ x <= b)]
@@ -301,8 +304,8 @@ def test_ride_dvsc_innermost_subcontroller_is_the_ride_lqr():
     # subcontroller p's continuous poles are h^(m - p) times slower than the innermost's.
     m, h = 4, 1.3
     d = suspctl.design_ride(CAR, "dvsc", road_holding=2e-5, m=m, h=h)
-    K, E, G, H = ride_lqr_gain(CAR, road_holding=2e-5)
-    assert d.gains[-1] == pytest.approx(K, rel=1e-6)
+    K, err, E, G, H = ride_lqr_gain(CAR, road_holding=2e-5)
+    assert rel(d.gains[-1], K) <= 1e-6 + 10 * err / np.linalg.norm(K)  # pole placement: its own error floor
     for p, k in enumerate(d.gains):
         want = np.exp(np.log(E.astype(complex)) / h ** (m - 1 - p))
         got = np.linalg.eigvals(G - H @ k[None, :])

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import suspctl
+from reference import agree, dare_errors
 
 CAR = suspctl.QuarterCar4()
 P = CAR.params
@@ -35,8 +36,9 @@ def test_accelerometer_rows_and_observer_follow_newton_and_python_control(weight
     assert np.allclose(r["C"], C, rtol=1e-12, atol=1e-12) and np.allclose(r["D"], D, rtol=1e-12)
     assert np.allclose(r["V"], np.diag([1e-4**2, 1e-3**2, 0.05**2, 0.05**2]))
     # The Kalman gain on these rows: python-control's dlqe (predictor form) is G L.
-    Lc, _, _ = control.dlqe(r["G"], np.eye(r["G"].shape[0]), C, r["W"], r["V"])
-    assert np.allclose(r["G"] @ d.L, Lc, rtol=1e-8, atol=1e-8 * np.abs(Lc).max())
+    Lc, P, _ = control.dlqe(r["G"], np.eye(r["G"].shape[0]), C, r["W"], r["V"])
+    _, err = dare_errors(r["G"].T, C.T, r["W"], r["V"], P)  # the dual DARE: its gain is Lc'
+    assert agree(r["G"] @ d.L, Lc, err)
 
 
 def test_an_accelerometer_table_corrects_with_the_force_in_force():
