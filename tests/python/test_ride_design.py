@@ -8,7 +8,7 @@ import pytest
 import scipy.linalg as sla
 
 import suspctl
-from reference import agree, dare_errors, dlqr_cross_errors, rel
+from reference import agree, dlqr_cross_errors, rel
 from systems import cases, system
 
 CAR = suspctl.QuarterCar4()
@@ -31,9 +31,7 @@ def test_dlqr_with_a_cross_weight_matches_python_control(seed, n, kind):
     Q, N, R = cross_weights(n, seed)
     K, S, E = suspctl.dlqr(G, H, Q, R, N=N)
     Kc, Sc, _ = control.dlqr(G, H, Q, R, N)
-    # The cross-weight problem is the plain one of G - H R^-1 N' and Q - N R^-1 N'.
-    Gs, Qs = G - H @ np.linalg.solve(R, N.T), Q - N @ np.linalg.solve(R, N.T)
-    eS, _ = dare_errors(Gs, H, Qs, R, Sc)
+    eS, _ = dlqr_cross_errors(G, H, Q, R, N, Sc)
     assert agree(S, Sc, eS) and agree(K, Kc, np.linalg.norm(Kc) * eS / np.linalg.norm(Sc))
     assert np.allclose(np.sort_complex(E), np.sort_complex(np.linalg.eigvals(G - H @ K)), atol=1e-12)
 
