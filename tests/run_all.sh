@@ -4,10 +4,12 @@
 #   2. the no_std core: builds without default features, no std/alloc in its
 #      tree, and as the dependency of a user's crate the README's way;
 #   3. the #![no_std] firmware under tests/embedded (with a generated table)
-#      and the C ABI staticlib, for the host and for a Cortex-M4F; the C
+#      and the C ABI staticlib for the host; for a Cortex-M4F, the firmware
+#      of every table (tests/firmware), the staticlib and the C example; the C
 #      example against the host staticlib; a smoke run of the
 #      instruction-count script;
-#   4. the wheel built into a fresh virtual environment, and pytest against it.
+#   4. the wheel built into a fresh virtual environment, and pytest against it
+#      (with the Cortex-M4F images run under QEMU, tests/python/test_m4.py).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -41,23 +43,15 @@ echo "== 3. no_std firmware: generated tables, then the staticlib"
 cargo run --locked --quiet --release -p suspctl-design --example export_tables -- tests/embedded/generated
 cargo build --quiet --release --manifest-path tests/embedded/Cargo.toml
 
-echo "== 3a. the same firmware for a Cortex-M4F (thumbv7em-none-eabihf)"
-m4=thumbv7em-none-eabihf
-if rustup target list --installed 2>/dev/null | grep -qx "$m4"; then
-    cargo build --quiet --release --manifest-path tests/embedded/Cargo.toml --target "$m4"
-    cargo build --locked --quiet --release -p suspctl-ffi --target "$m4"
-    echo "built with rustup's $m4 target"
-elif [ -x /usr/bin/rustc ] && /usr/bin/rustc --print target-list | grep -qx "$m4" && [ -d /usr/lib/rustlib/src/rust/library/core ]; then
-    # Debian's rustc-web has the target in its LLVM but no prebuilt core: build core from rust-web-src.
-    debian() { PATH=/usr/bin:$PATH RUSTC=/usr/bin/rustc RUSTC_BOOTSTRAP=1 /usr/bin/cargo build --quiet --release -Zbuild-std=core --target "$m4" --target-dir target/"$m4" "$@"; }
-    debian --manifest-path tests/embedded/Cargo.toml
-    debian --locked -p suspctl-ffi
-    echo "built with Debian's rustc-web (-Zbuild-std=core)"
-elif [ "${SUSPCTL_REQUIRE_M4:-0}" = 1 ]; then
-    echo "SUSPCTL_REQUIRE_M4=1 but no $m4 toolchain (rustup target add $m4, or Debian: rustc-web cargo-web rust-web-src)"; exit 1
-else
-    echo "skipped: no $m4 toolchain (rustup target add $m4, or Debian: apt-get install rustc-web cargo-web rust-web-src)"
+echo "== 3a. for a Cortex-M4F (thumbv7em-none-eabihf): the firmware of every table, the C ABI and its C example"
+# tests/firmware/build.sh exits 3 when a tool is missing; pytest then runs the images under QEMU (test_m4.py).
+m4=0
+bash tests/firmware/build.sh && m4=1 || { rc=$?; [ "$rc" = 3 ] || exit "$rc"; }
+if [ "$m4" = 0 ] && [ "${SUSPCTL_REQUIRE_M4:-0}" = 1 ]; then
+    echo "SUSPCTL_REQUIRE_M4=1 but the Cortex-M4F build cannot run (above: what is missing)"; exit 1
 fi
+# The firmware tests start from the states benches' step_count counts (seeded, and one per eMPC lookup path).
+cargo build --locked --quiet --release -p suspctl-benches --bin step_count
 
 echo "== 3b. the C ABI: staticlib for the host, then the C example (tests/ffi) against it"
 cargo build --locked --quiet --release -p suspctl-ffi

@@ -6,6 +6,7 @@
  *                                   "f u_target region status" per row (f, u as hex bits)
  *   example errors TABLE            the error paths: codes and messages
  */
+#include <inttypes.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -48,14 +49,16 @@ static int run(const char *type, const char *table_path, const char *y_path, siz
             uint32_t fb, ub;
             memcpy(&fb, &c.f, 4);
             memcpy(&ub, &c.u_target, 4);
-            printf("%08x %08x %u %u\n", fb, ub, c.region, c.status);
+            printf("%08" PRIx32 " %08" PRIx32 " %" PRIu32 " %" PRIu32 "\n", fb, ub, (uint32_t)c.region, (uint32_t)c.status);
         } else {
             SuspctlCommandF64 c;
             if (suspctl_step_f64(&ctl, &s64, &y[r * p], p, &c) != SUSPCTL_OK) return 1;
             uint64_t fb, ub;
             memcpy(&fb, &c.f, 8);
             memcpy(&ub, &c.u_target, 8);
-            printf("%016llx %016llx %u %u\n", (unsigned long long)fb, (unsigned long long)ub, c.region, c.status);
+            /* Each 64-bit word as two 32-bit halves: newlib's <inttypes.h> may lack PRIx64. */
+            printf("%08" PRIx32 "%08" PRIx32 " %08" PRIx32 "%08" PRIx32 " %" PRIu32 " %" PRIu32 "\n", (uint32_t)(fb >> 32), (uint32_t)fb,
+                   (uint32_t)(ub >> 32), (uint32_t)ub, (uint32_t)c.region, (uint32_t)c.status);
         }
     }
     free(table);
@@ -74,33 +77,33 @@ static int errors(const char *table_path) {
     double y[2] = {0.0, 0.0};
     int32_t code;
     code = suspctl_load_f64(NULL, len, &ctl);
-    printf("null_table %d %s\n", code, suspctl_error_message(code));
+    printf("null_table %" PRId32 " %s\n", code, suspctl_error_message(code));
     code = suspctl_load_f64(table, len, NULL);
-    printf("null_out %d %s\n", code, suspctl_error_message(code));
+    printf("null_out %" PRId32 " %s\n", code, suspctl_error_message(code));
     code = suspctl_load_f64(table, len - 1, &ctl);
-    printf("truncated %d %s\n", code, suspctl_error_message(code));
+    printf("truncated %" PRId32 " %s\n", code, suspctl_error_message(code));
     code = suspctl_step_f64(&ctl, &s, y, 2, &c);
-    printf("after_failed_load %d %s\n", code, suspctl_error_message(code));
+    printf("after_failed_load %" PRId32 " %s\n", code, suspctl_error_message(code));
     code = suspctl_load_f32(table, len, &ctl);
-    printf("wrong_type %d %s\n", code, suspctl_error_message(code));
+    printf("wrong_type %" PRId32 " %s\n", code, suspctl_error_message(code));
     table[len / 2] ^= 1;
     code = suspctl_load_f64(table, len, &ctl);
-    printf("corrupted %d %s\n", code, suspctl_error_message(code));
+    printf("corrupted %" PRId32 " %s\n", code, suspctl_error_message(code));
     table[len / 2] ^= 1;
     unsigned char *shifted = malloc(len + 1);
     if (!shifted) return 2;
     memcpy(shifted + 1, table, len);  /* the same bytes, one past an 8-byte boundary */
     code = suspctl_load_f64(shifted + 1, len, &ctl);
-    printf("misaligned %d %s\n", code, suspctl_error_message(code));
+    printf("misaligned %" PRId32 " %s\n", code, suspctl_error_message(code));
     free(shifted);
     code = suspctl_load_f64(table, len, &ctl);
-    printf("loaded %d %s\n", code, suspctl_error_message(code));
+    printf("loaded %" PRId32 " %s\n", code, suspctl_error_message(code));
     code = suspctl_step_f32(&ctl, (SuspctlStateF32 *)&s, (const float *)y, 2, (SuspctlCommandF32 *)&c);
-    printf("step_as_f32 %d %s\n", code, suspctl_error_message(code));
+    printf("step_as_f32 %" PRId32 " %s\n", code, suspctl_error_message(code));
     code = suspctl_step_f64(&ctl, &s, NULL, 2, &c);
-    printf("null_y %d %s\n", code, suspctl_error_message(code));
+    printf("null_y %" PRId32 " %s\n", code, suspctl_error_message(code));
     code = suspctl_step_f64(&ctl, &s, y, 1, &c);
-    printf("short_y %d %u\n", code, c.status);
+    printf("short_y %" PRId32 " %" PRIu32 "\n", code, (uint32_t)c.status);
     printf("unknown %d %s\n", 42, suspctl_error_message(42));
     free(table);
     return 0;

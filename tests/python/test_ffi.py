@@ -1,10 +1,16 @@
 """The C ABI (crates/suspctl-ffi) from C: tests/ffi/example.c, built by
-tests/run_all.sh against the staticlib, steps tables to the same commands as
+tests/run_all.sh against the host staticlib and by tests/firmware/build.sh
+with arm-none-eabi-gcc against the Cortex-M4F one (run under QEMU,
+semihosting for its files and output), steps tables to the same commands as
 the Python TableController (the core's Rust) bit for bit, and names every
-error path. SUSPCTL_FFI_EXAMPLE is the built example's path."""
+error path. SUSPCTL_FFI_EXAMPLE is the host example's path;
+SUSPCTL_REQUIRE_M4=1 insists on the Cortex-M4F one."""
 
 import os
+import shutil
 import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +21,22 @@ EXAMPLE = os.environ.get("SUSPCTL_FFI_EXAMPLE")
 pytestmark = pytest.mark.skipif(not EXAMPLE and not os.environ.get("SUSPCTL_REQUIRE_FFI"),
                                 reason="SUSPCTL_FFI_EXAMPLE unset: tests/run_all.sh builds the C example")
 CAR = suspctl.QuarterCar4()
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
+import m4  # noqa: E402
+
+M4_EXAMPLE = m4.ELF_DIR / "example.elf"
+M4_READY = M4_EXAMPLE.exists() and shutil.which("qemu-system-arm")
+ON = ["host", pytest.param("m4", marks=pytest.mark.skipif(not M4_READY and os.environ.get("SUSPCTL_REQUIRE_M4") != "1",
+                                                          reason=f"no Cortex-M4F example or QEMU (tests/firmware/build.sh; {m4.PACKAGES})"))]
+
+
+def example(on, *args):
+    """The C example's stdout: on the host, or on the Cortex-M4F under QEMU (argv by semihosting)."""
+    if on == "host":
+        assert EXAMPLE, "SUSPCTL_REQUIRE_FFI is set but SUSPCTL_FFI_EXAMPLE is not"
+        return subprocess.run([EXAMPLE, *args], capture_output=True, text=True, check=True).stdout
+    assert M4_READY, f"SUSPCTL_REQUIRE_M4=1 but {M4_EXAMPLE} or qemu-system-arm is missing"
+    return subprocess.run(m4.qemu(M4_EXAMPLE, ("example", *args)), capture_output=True, text=True, check=True, timeout=300).stdout
 
 
 def tables():
@@ -26,9 +48,9 @@ def tables():
             yield f"{name}_{dtype}", dtype, d.to_bytes(dtype)
 
 
+@pytest.mark.parametrize("on", ON)
 @pytest.mark.parametrize("name,dtype,blob", list(tables()), ids=lambda v: v if isinstance(v, str) else "")
-def test_the_c_example_commands_what_rust_does_bit_for_bit(tmp_path, name, dtype, blob):
-    assert EXAMPLE, "SUSPCTL_REQUIRE_FFI is set but SUSPCTL_FFI_EXAMPLE is not"
+def test_the_c_example_commands_what_rust_does_bit_for_bit(tmp_path, name, dtype, blob, on):
     table = suspctl.load_table(blob)
     p = len(table.header["sensors"])
     rng = np.random.default_rng(7)
@@ -36,8 +58,7 @@ def test_the_c_example_commands_what_rust_does_bit_for_bit(tmp_path, name, dtype
     Y[700] = np.nan  # a measurement fault on the way
     (tmp_path / "t.bin").write_bytes(blob)
     Y.astype("<f8").tofile(tmp_path / "y.bin")
-    out = subprocess.run([EXAMPLE, "run", dtype, str(tmp_path / "t.bin"), str(tmp_path / "y.bin"), str(p)],
-                         capture_output=True, text=True, check=True).stdout.split("\n")[:-1]
+    out = example(on, "run", dtype, str(tmp_path / "t.bin"), str(tmp_path / "y.bin"), str(p)).split("\n")[:-1]
     want = table.run(Y)
     ftype, utype = ("<f4", "<u4") if dtype == "f32" else ("<f8", "<u8")
     bits = lambda v: np.asarray(v, dtype=ftype).view(utype)  # noqa: E731
@@ -50,10 +71,10 @@ def test_the_c_example_commands_what_rust_does_bit_for_bit(tmp_path, name, dtype
     assert want["status"][700] == 2 and len(set(want["region"].tolist())) > 1
 
 
-def test_the_c_abi_names_every_error_path(tmp_path):
-    assert EXAMPLE
+@pytest.mark.parametrize("on", ON)
+def test_the_c_abi_names_every_error_path(tmp_path, on):
     (tmp_path / "t.bin").write_bytes(suspctl.design_ogs(CAR).to_bytes("f64"))
-    lines = subprocess.run([EXAMPLE, "errors", str(tmp_path / "t.bin")], capture_output=True, text=True, check=True).stdout
+    lines = example(on, "errors", str(tmp_path / "t.bin"))
     got = {line.split(" ", 1)[0]: line.split(" ", 2)[1:] for line in lines.splitlines()}
     assert got["null_table"] == ["-1", "a pointer argument is null"]
     assert got["null_out"][0] == "-1" and got["null_y"][0] == "-1"

@@ -1,5 +1,5 @@
-//! Writes the paper controllers' tables as Rust source for firmware and
-//! prints their sizes. Run:
+//! Writes the paper controllers' tables as Rust source for firmware (and
+//! their bytes beside, `.bin`) and prints their sizes. Run:
 //! `cargo run --release -p suspctl-design --example export_tables -- tests/embedded/generated`
 use std::mem::size_of;
 use suspctl_core::{Controller, Mode, State};
@@ -25,7 +25,7 @@ fn main() -> Result<()> {
             for float in [Float::F32, Float::F64] {
                 let blob = write_table(model, tables, &l, Mode::Semiactive, float)?;
                 let name = format!("{law}{n}_{}", float.name());
-                std::fs::write(format!("{dir}/{name}.rs"), rust_source(&blob, &name, float)?).map_err(io)?;
+                write(&dir, &name, &blob, float)?;
                 println!("| {law} order {n} | {} | {} |", float.name(), blob.len());
             }
         }
@@ -39,7 +39,7 @@ fn main() -> Result<()> {
         for float in [Float::F32, Float::F64] {
             let blob = write_table(model, online.tables(), &l, Mode::Semiactive, float)?;
             let name = format!("empc{order}_{}", float.name());
-            std::fs::write(format!("{dir}/{name}.rs"), rust_source(&blob, &name, float)?).map_err(io)?;
+            write(&dir, &name, &blob, float)?;
             println!("| empc {problem} ({} regions merged from {}, {} stored, tree of {} nodes) | {} | {} |", online.merge.after, online.merge.before, online.regions(), online.tree.nodes, float.name(), blob.len());
         }
     }
@@ -52,4 +52,11 @@ fn main() -> Result<()> {
         size_of::<Controller<'static, f64>>()
     );
     Ok(())
+}
+
+/// The table as Rust source (`name.rs`, what a firmware includes) and as its bytes (`name.bin`, for the host's checks).
+fn write(dir: &str, name: &str, blob: &[u8], float: Float) -> Result<()> {
+    let io = |e: std::io::Error| DesignError::Invalid { name: "dir", reason: e.to_string() };
+    std::fs::write(format!("{dir}/{name}.rs"), rust_source(blob, name, float)?).map_err(io)?;
+    std::fs::write(format!("{dir}/{name}.bin"), blob).map_err(io)
 }
