@@ -73,6 +73,9 @@ fn row<T>(flat: &[T], i: usize, w: usize) -> &[T] {
 /// SSE registers of f32.
 const HOT_BLOCK: usize = 8;
 
+/// Whether the target has SIMD lanes for [`PwaLaw::holds_hot`]'s blocks.
+const SIMD: bool = cfg!(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64", target_feature = "simd128"));
+
 /// One index width, so the lookup is compiled once per width.
 trait Index: Copy {
     fn at(self) -> usize;
@@ -389,10 +392,14 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         bad
     }
 
-    /// The hot regions, then the walk and the leaf's candidates.
+    /// The hot regions, then the walk and the leaf's candidates. Without
+    /// SIMD lanes (a Cortex-M4F) the written-out columns would only add
+    /// gathers, so the hot regions are checked from the pool's rows: the
+    /// same rows ([`PwaLaw::new`] checks), the same answer.
     #[inline(always)]
     fn locate<I: Index, const N: usize>(&self, rows: &[I], nodes: &[I], leaf_regions: &[I], y: &[T]) -> Option<usize> {
-        if let Some(r) = (0..self.tree.hot).find(|&r| self.holds_hot::<N>(r, y)) {
+        let hot = |r: usize| if SIMD { self.holds_hot::<N>(r, y) } else { self.holds::<I, N>(rows, r, y) };
+        if let Some(r) = (0..self.tree.hot).find(|&r| hot(r)) {
             return Some(r);
         }
         let leaf = self.walk::<I, N>(nodes, y);
