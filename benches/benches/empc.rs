@@ -16,8 +16,8 @@ use std::time::Duration;
 use suspctl_core::table::MAX_STATES;
 use suspctl_core::{Controller, Mode, Real, State};
 use suspctl_design::export::{observer_gain, write_table, AlignedBytes, Float};
-use suspctl_design::laws::empc::{design_empc, EmpcSettings, BENCHMARKS};
-use suspctl_design::mpqp::{sample_feasible, TreeSettings};
+use suspctl_design::laws::empc::{design_empc, EmpcSettings, OnlineSettings, BENCHMARKS};
+use suspctl_design::mpqp::sample_feasible;
 use suspctl_design::solver::qp;
 use suspctl_design::{Model, QuarterCar2, QuarterCar4};
 
@@ -30,7 +30,7 @@ fn empc(c: &mut Criterion) {
         let Some(&(_, order, horizon, terminal)) = BENCHMARKS.iter().find(|b| b.0 == name) else { panic!("unknown problem {name}") };
         let model: Box<dyn Model> = if order == 2 { Box::new(QuarterCar2::default()) } else { Box::new(QuarterCar4::default()) };
         let e = design_empc(model.as_ref(), &EmpcSettings::benchmark(model.as_ref(), horizon, terminal), &mut |_| {}).expect("benchmark design");
-        let online = e.online(&TreeSettings::default()).expect("merge and tree");
+        let online = e.online(&OnlineSettings::default()).expect("merge and tree");
         let xs: Vec<Vec<f64>> = sample_feasible(&e.condensed().problem, STATES, 2026).expect("states").iter().map(|x| x.iter().copied().collect()).collect();
         let l = observer_gain(model.as_ref(), None, None).expect("observer");
         let b64 = AlignedBytes::new(&write_table(model.as_ref(), online.tables(), &l, Mode::Semiactive, Float::F64).expect("table"));

@@ -18,7 +18,7 @@
 use std::hint::black_box;
 use suspctl_core::{Command, Controller, Mode, Real, State};
 use suspctl_design::export::{observer_gain, write_table, AlignedBytes, Float};
-use suspctl_design::laws::empc::{design_empc, EmpcSettings, Terminal};
+use suspctl_design::laws::empc::{design_empc, EmpcSettings, OnlineSettings, Terminal};
 use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings};
 use suspctl_design::mpqp::{path_states, sample_feasible, TreeSettings};
 use suspctl_design::{Model, QuarterCar2, QuarterCar4, Result, Rng};
@@ -79,7 +79,7 @@ fn main() -> Result<()> {
     } else {
         let e = design_empc(model, &EmpcSettings::benchmark(model, 5, Terminal::LqrInvariant), &mut |_| {})?;
         states = sample_feasible(&e.condensed().problem, count, 0x5eed)?.iter().map(|x| x.iter().copied().collect()).collect();
-        let online = e.online(&tree)?;
+        let online = e.online(&OnlineSettings { tree, ..OnlineSettings::default() })?;
         states.extend(path_states(&online.law()?).into_iter().map(|p| p.x));
         write_table(model, online.tables(), &l, Mode::Semiactive, float)?
     };

@@ -4,9 +4,8 @@
 use std::mem::size_of;
 use suspctl_core::{Controller, Mode, State};
 use suspctl_design::export::{observer_gain, rust_source, write_table, Float};
-use suspctl_design::laws::empc::{design_empc, EmpcSettings, BENCHMARKS};
+use suspctl_design::laws::empc::{design_empc, EmpcSettings, OnlineSettings, BENCHMARKS};
 use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings};
-use suspctl_design::mpqp::TreeSettings;
 use suspctl_design::{DesignError, Model, QuarterCar2, QuarterCar4, Result};
 
 fn main() -> Result<()> {
@@ -35,7 +34,7 @@ fn main() -> Result<()> {
         let &(_, order, horizon, terminal) = BENCHMARKS.iter().find(|b| b.0 == problem).expect("a benchmark problem");
         let model = models[usize::from(order == 4)];
         let l = observer_gain(model, None, None)?;
-        let online = design_empc(model, &EmpcSettings::benchmark(model, horizon, terminal), &mut |_| {})?.online(&TreeSettings::default())?;
+        let online = design_empc(model, &EmpcSettings::benchmark(model, horizon, terminal), &mut |_| {})?.online(&OnlineSettings::default())?;
         for float in [Float::F32, Float::F64] {
             let blob = write_table(model, online.tables(), &l, Mode::Semiactive, float)?;
             let name = format!("empc{order}_{}", float.name());

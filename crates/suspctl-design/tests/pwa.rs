@@ -146,7 +146,7 @@ fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
         }
         // The core's lookup of the on-line form (hot regions checked in SIMD
         // blocks, leaves in their sampled order), f64 and the f32 table.
-        let online = e.online_of(&law, merge, &TreeSettings::default()).unwrap();
+        let online = e.online_of(&law, merge, &suspctl_design::laws::empc::OnlineSettings::default()).unwrap();
         let law = online.law().unwrap();
         let l = observer_gain(model, None, None).unwrap();
         let blob = AlignedBytes::new(&write_table(model, online.tables(), &l, Mode::Semiactive, Float::F32).unwrap());
@@ -165,7 +165,7 @@ fn the_on_line_form_gives_the_design_force_inside_and_the_lqr_fallback_outside()
     use suspctl_core::Status;
     let model = QuarterCar2::default();
     let e = design_empc(&model, &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant), &mut |_| {}).unwrap();
-    let online = e.online(&suspctl_design::mpqp::TreeSettings::default()).unwrap();
+    let online = e.online(&suspctl_design::laws::empc::OnlineSettings::default()).unwrap();
     assert!(online.merge.after < online.merge.before && online.tree.nodes > 0);
     let law = online.law().unwrap();
     assert!(online.tree.hot > 0, "{:?}", online.tree);
@@ -199,4 +199,27 @@ fn the_half_with_fewest_rows_is_kept() {
     let centre = Pwa { pieces: vec![square([-1.0, -1.0], [1.0, 1.0], k, 0.0)] };
     assert_eq!(centre.half().unwrap().1.pieces.len(), 1);
     assert!(Pwa { pieces: vec![] }.half().is_err());
+}
+
+#[test]
+fn bad_online_settings_are_named_and_a_higher_hot_share_tries_fewer_regions_first() {
+    use suspctl_design::laws::empc::OnlineSettings;
+    use suspctl_design::DesignError;
+    let model = QuarterCar2::default();
+    let e = design_empc(&model, &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant), &mut |_| {}).unwrap();
+    let d = OnlineSettings::default();
+    for (bad, name) in [
+        (OnlineSettings { hot_share: 0.0, ..d }, "hot_share"),
+        (OnlineSettings { hot_share: f64::NAN, ..d }, "hot_share"),
+        (OnlineSettings { hot_samples: 0, ..d }, "hot_samples"),
+        (OnlineSettings { order_samples: 0, ..d }, "order_samples"),
+    ] {
+        match e.online(&bad) {
+            Err(DesignError::Invalid { name: got, .. }) => assert_eq!(got, name),
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+    // The settings are used: a region holds at most all the states, so a share of 1 admits at most one hot region.
+    let all = e.online(&OnlineSettings { hot_share: 1.0, hot_samples: 500, order_samples: 500, ..d }).unwrap();
+    assert!(all.tree.hot <= 1 && e.online(&d).unwrap().tree.hot >= all.tree.hot);
 }

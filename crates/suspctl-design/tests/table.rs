@@ -8,9 +8,8 @@ use suspctl_core::table::TableError;
 use suspctl_core::{Controller, Mode, State, StepStatus};
 use suspctl_design::export::{observer_gain, rust_source, sensed_observer_gain, write_sensed_table, write_table, AlignedBytes, Float};
 use std::sync::OnceLock;
-use suspctl_design::laws::empc::{design_empc, EmpcSettings, EmpcTables, Terminal};
+use suspctl_design::laws::empc::{design_empc, EmpcSettings, EmpcTables, OnlineSettings, Terminal};
 use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings};
-use suspctl_design::mpqp::TreeSettings;
 use suspctl_design::{Model, QuarterCar2, QuarterCar4};
 
 /// The explicit MPCs of B2-N5-T1 and B4-N3-T0 in on-line form, designed once.
@@ -20,7 +19,7 @@ fn empc_online() -> &'static [(usize, EmpcTables)] {
         let (car2, car4) = (QuarterCar2::default(), QuarterCar4::default());
         [(&car2 as &dyn Model, 5, Terminal::LqrInvariant), (&car4, 3, Terminal::None)]
             .into_iter()
-            .map(|(model, n, t)| (model.order(), design_empc(model, &EmpcSettings::benchmark(model, n, t), &mut |_| {}).unwrap().online(&TreeSettings::default()).unwrap()))
+            .map(|(model, n, t)| (model.order(), design_empc(model, &EmpcSettings::benchmark(model, n, t), &mut |_| {}).unwrap().online(&OnlineSettings::default()).unwrap()))
             .collect()
     })
 }

@@ -9,6 +9,7 @@ use pyo3::types::{PyBytes, PyDict, PyList};
 use std::time::Duration;
 use suspctl_design::geometry::Polytope;
 use suspctl_design::laws::empc::{self, EmpcSettings, Terminal};
+use suspctl_design::laws::empc::OnlineSettings;
 use suspctl_design::mpqp::{self, Mpqp, Progress, Solution, TreeSettings};
 
 /// Calls the Python `progress(dict)` from the search (taking the GIL back).
@@ -101,8 +102,8 @@ pub struct PyEmpc {
     /// (merging and the tree take a while).
     merged: std::sync::OnceLock<(mpqp::Pwa, mpqp::MergeReport)>,
     online: std::sync::OnceLock<empc::EmpcTables>,
-    /// The search tree's settings (``tree_copies``).
-    tree: TreeSettings,
+    /// How the on-line form is built (the tree's ``tree_copies``).
+    online_settings: OnlineSettings,
     /// For an ITOC design: horizons tried and why it is partial, if it is.
     itoc: Option<(Vec<(usize, usize, usize)>, Option<String>)>,
     /// The observer its tables take by default (a ride design's road and
@@ -124,7 +125,7 @@ impl PyEmpc {
             return Ok(t);
         }
         let (law, merge) = self.merged(py)?;
-        let t = py.detach(|| self.inner.online_of(law, *merge, &self.tree)).map_err(py_err)?;
+        let t = py.detach(|| self.inner.online_of(law, *merge, &self.online_settings)).map_err(py_err)?;
         Ok(self.online.get_or_init(|| t))
     }
 }
@@ -249,7 +250,7 @@ impl PyEmpc {
         d.set_item("tree_depth", t.tree.depth)?;
         d.set_item("max_leaf", t.tree.max_leaf)?;
         d.set_item("leaf_entries", t.tree.entries)?;
-        d.set_item("tree_copies", self.tree.copies)?;
+        d.set_item("tree_copies", self.online_settings.tree.copies)?;
         d.set_item("hot_regions", t.tree.hot)?;
         d.set_item("worst_rows", t.tree.worst_rows)?;
         d.set_item("merge_seconds", t.merge.seconds)?;
@@ -280,11 +281,11 @@ impl PyEmpc {
     }
 }
 
-/// The default tree settings with the caller's ``tree_copies`` (the
-/// Python wrapper checks it; the tree build refuses 0 too).
-fn tree_settings(copies: Option<usize>) -> TreeSettings {
-    let d = TreeSettings::default();
-    TreeSettings { copies: copies.unwrap_or(d.copies), ..d }
+/// The default on-line settings with the caller's ``tree_copies`` (the
+/// Python wrapper checks it; [`OnlineSettings::check`] refuses 0 too).
+fn online_settings(copies: Option<usize>) -> OnlineSettings {
+    let d = OnlineSettings::default();
+    OnlineSettings { tree: TreeSettings { copies: copies.unwrap_or(d.tree.copies), ..d.tree }, ..d }
 }
 
 /// The benchmark settings with the caller's overrides.
@@ -312,7 +313,7 @@ pub(crate) fn ride_empc(design: suspctl_design::laws::ride::RideEmpc) -> PyEmpc 
         model,
         merged: std::sync::OnceLock::new(),
         online: std::sync::OnceLock::new(),
-        tree: tree_settings(None),
+        online_settings: online_settings(None),
         itoc: None,
         ride: Some(design.observer),
     }
@@ -337,11 +338,11 @@ pub fn design_empc(
     tree_copies: Option<usize>,
 ) -> PyResult<PyEmpc> {
     let model = extract_model(model)?;
-    let tree = tree_settings(tree_copies);
+    let online_settings = online_settings(tree_copies);
     let s = empc_settings(model.as_ref(), N, Terminal::from_name(terminal).map_err(py_err)?, Q, R, state_box, settings(max_regions, max_time, threads)?)?;
     let mut cb = reporter(progress);
     let inner = py.detach(|| empc::design_empc(model.as_ref(), &s, &mut cb)).map_err(py_err)?;
-    Ok(PyEmpc { inner, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), tree, itoc: None, ride: None })
+    Ok(PyEmpc { inner, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), online_settings, itoc: None, ride: None })
 }
 
 /// Designs the infinite-horizon controller (see ``suspctl.design_itoc``).
@@ -362,11 +363,11 @@ pub fn design_itoc(
     tree_copies: Option<usize>,
 ) -> PyResult<PyEmpc> {
     let model = extract_model(model)?;
-    let tree = tree_settings(tree_copies);
+    let online_settings = online_settings(tree_copies);
     let s = empc_settings(model.as_ref(), N0, Terminal::None, Q, R, state_box, settings(None, max_time, threads)?)?;
     let mut cb = reporter(progress);
     let it = py.detach(|| empc::design_itoc(model.as_ref(), &s, max_horizon, &mut cb)).map_err(py_err)?;
-    Ok(PyEmpc { inner: it.empc, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), tree, itoc: Some((it.tried, it.partial)), ride: None })
+    Ok(PyEmpc { inner: it.empc, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), online_settings, itoc: Some((it.tried, it.partial)), ride: None })
 }
 
 /// The explicit solution of an mpQP (see ``suspctl.solve_mpqp``).

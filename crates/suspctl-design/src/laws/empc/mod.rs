@@ -17,7 +17,7 @@ use crate::mpqp::{self, MergeReport, Mpqp, Progress, Pwa, Solution};
 mod itoc;
 mod online;
 pub use itoc::{design_itoc, Itoc};
-pub use online::{EmpcTables, HOT_SAMPLES, HOT_SEED, HOT_SHARE, ORDER_SAMPLES, ORDER_SEED};
+pub use online::{EmpcTables, OnlineSettings};
 use crate::{check, DesignError, Model, Result};
 use nalgebra::{DMatrix, DVector};
 use suspctl_core::{Evaluation, Status, OUTSIDE};

@@ -175,24 +175,60 @@ fn written_out(planes: &[f64], n: usize, rows: &[u32]) -> Vec<f64> {
         .collect()
 }
 
-/// Seeded feasible states that pick the regions tried first ([`Empc::online_of`]).
-pub const HOT_SAMPLES: usize = 20_000;
+/// How [`Empc::online`] builds the on-line form: the search tree, and the
+/// seeded feasible states that pick the regions tried before the walk and
+/// order what a lookup tries. Every field has its default in
+/// [`OnlineSettings::default`]; [`OnlineSettings::check`] names a bad one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OnlineSettings {
+    /// The search tree ([`TreeSettings`]).
+    pub tree: TreeSettings,
+    /// Seeded feasible states that pick the regions tried first. Default 20,000.
+    pub hot_samples: usize,
+    /// Seed of those states (not the benchmarks' seeds, so they time other states). Default 0x7ee.
+    pub hot_seed: u64,
+    /// Share of those states a region must hold to be tried before the
+    /// tree walk, in (0, 1]. Default a fiftieth, so at most fifty regions
+    /// are. On SIMD targets their rows are checked in lanes (about half a
+    /// nanosecond a row in f32), so a region this likely saves more walks
+    /// (a few hundred nanoseconds on B4-N15-T1) than its rows cost the
+    /// states that miss it (measured on B4-N5-T1: a tenth 55 ns, a
+    /// fiftieth 51 ns, a hundredth 51 ns, f32).
+    pub hot_share: f64,
+    /// Seeded feasible states that order each leaf's candidates and each region's rows. Default 100,000.
+    pub order_samples: usize,
+    /// Seed of those states. Default 0x0de7.
+    pub order_seed: u64,
+}
 
-/// Seed of those states (not the benchmarks' seeds, so they time other states).
-pub const HOT_SEED: u64 = 0x7ee;
+impl Default for OnlineSettings {
+    fn default() -> Self {
+        Self { tree: TreeSettings::default(), hot_samples: 20_000, hot_seed: 0x7ee, hot_share: 0.02, order_samples: 100_000, order_seed: 0x0de7 }
+    }
+}
 
-/// Share of the seeded states a region must hold to be tried before the
-/// tree walk: a fiftieth, so at most fifty regions are. Their rows are
-/// checked in SIMD lanes (about half a nanosecond a row in f32), so a
-/// region this likely saves more walks (a few hundred nanoseconds on
-/// B4-N15-T1) than its rows cost the states that miss it (measured on
-/// B4-N5-T1: a tenth 55 ns, a fiftieth 51 ns, a hundredth 51 ns, f32).
-pub const HOT_SHARE: f64 = 0.02;
+impl OnlineSettings {
+    /// These settings, or an error naming the first bad field (the tree's
+    /// are [`Tree::build`]'s to check).
+    pub fn check(&self) -> Result<&Self> {
+        let bad = |name: &'static str, reason: &str| Err(crate::DesignError::Invalid { name, reason: reason.into() });
+        if self.hot_samples == 0 {
+            return bad("hot_samples", "must be at least 1");
+        }
+        if self.order_samples == 0 {
+            return bad("order_samples", "must be at least 1");
+        }
+        if !(self.hot_share > 0.0 && self.hot_share <= 1.0) {
+            return bad("hot_share", "must be in (0, 1]");
+        }
+        Ok(self)
+    }
+}
 
 impl Empc {
     /// The on-line form: the first-move law merged ([`Empc::merged`]), its
     /// search tree built with `settings`, and the LQR fallback.
-    pub fn online(&self, settings: &TreeSettings) -> Result<EmpcTables> {
+    pub fn online(&self, settings: &OnlineSettings) -> Result<EmpcTables> {
         let (law, merge) = self.merged()?;
         self.online_of(&law, merge, settings)
     }
@@ -202,11 +238,11 @@ impl Empc {
     ///
     /// An odd law (the benchmarks' are) keeps only the regions that meet
     /// one half ([`mpqp::Mpqp::is_odd`], [`Pwa::half`]; B4-N5-T1: 1,475 of 2,703). The stored
-    /// regions that hold at least [`HOT_SHARE`] of [`HOT_SAMPLES`] seeded
-    /// feasible states (the sampler [`mpqp::sample_feasible`],
-    /// [`HOT_SEED`], mirrored into the half) come first, by decreasing
+    /// regions that hold at least `hot_share` of `hot_samples` seeded
+    /// feasible states ([`OnlineSettings`]; the sampler [`mpqp::sample_feasible`],
+    /// mirrored into the half) come first, by decreasing
     /// share, and are tried before the walk; the tree covers the rest. Then
-    /// [`ORDER_SAMPLES`] states located through the tree order each leaf's
+    /// `order_samples` states located through the tree order each leaf's
     /// candidates by decreasing share of its states, so a leaf tries its
     /// likeliest candidate first; those states and one per lookup path
     /// ([`mpqp::path_states`]) order each region's rows so that a state
@@ -220,7 +256,8 @@ impl Empc {
     /// shorter than any walk to it; without it the shares are flatter, and
     /// the mirror adds a region's share to its mirror's (B4-N3-T0: four
     /// stored regions of 12-22 %; B4-N5-T0: four of 10-15 %).
-    pub fn online_of(&self, law: &Pwa, merge: MergeReport, settings: &TreeSettings) -> Result<EmpcTables> {
+    pub fn online_of(&self, law: &Pwa, merge: MergeReport, settings: &OnlineSettings) -> Result<EmpcTables> {
+        settings.check()?;
         // Oddness is the problem's (its data), so it holds for the merged law
         // too; the merged regions meeting the half then give the whole law.
         let (mirror, law) = if self.condensed.problem.is_odd() {
@@ -229,7 +266,7 @@ impl Empc {
         } else {
             (None, law.clone())
         };
-        let xs = mpqp::sample_feasible(&self.condensed.problem, HOT_SAMPLES, HOT_SEED)?;
+        let xs = mpqp::sample_feasible(&self.condensed.problem, settings.hot_samples, settings.hot_seed)?;
         let mut hits = vec![0usize; law.pieces.len()];
         for x in &xs {
             let y = if mirror.is_some_and(|j| x[j] < 0.0) { -x } else { x.clone() };
@@ -240,10 +277,10 @@ impl Empc {
         // By decreasing share (ties: merged order): the hot ones first.
         let mut order: Vec<usize> = (0..law.pieces.len()).collect();
         order.sort_by_key(|&i| std::cmp::Reverse(hits[i]));
-        let hot = order.iter().take_while(|&&i| hits[i] > 0 && hits[i] as f64 >= HOT_SHARE * xs.len() as f64).count();
+        let hot = order.iter().take_while(|&&i| hits[i] > 0 && hits[i] as f64 >= settings.hot_share * xs.len() as f64).count();
         let law = Pwa { pieces: order.iter().map(|&i| law.pieces[i].clone()).collect() };
-        let (tree, report) = Tree::build_after(&law, hot, settings)?;
-        let ys: Vec<DVector<f64>> = mpqp::sample_feasible(&self.condensed.problem, ORDER_SAMPLES, ORDER_SEED)?.into_iter().map(|x| if mirror.is_some_and(|j| x[j] < 0.0) { -x } else { x }).collect();
+        let (tree, report) = Tree::build_after(&law, hot, &settings.tree)?;
+        let ys: Vec<DVector<f64>> = mpqp::sample_feasible(&self.condensed.problem, settings.order_samples, settings.order_seed)?.into_iter().map(|x| if mirror.is_some_and(|j| x[j] < 0.0) { -x } else { x }).collect();
         let tree = likeliest_first(&law, tree, &ys);
         // One state per lookup path joins them, so the rows of a rare
         // leaf's candidates are ordered too (the paths do not depend on the order).
@@ -254,12 +291,6 @@ impl Empc {
         Ok(EmpcTables::new(&law, &row_order, &tree, self.fallback.as_slice(), self.u_max, mirror, merge, report))
     }
 }
-
-/// Seeded feasible states that order what a lookup tries ([`Empc::online_of`]).
-pub const ORDER_SAMPLES: usize = 100_000;
-
-/// Seed of those states.
-pub const ORDER_SEED: u64 = 0x0de7;
 
 /// `tree` with each leaf's candidates ordered by decreasing share of the
 /// states `ys` (in the stored half) it locates there (no share: the wider
