@@ -3,10 +3,10 @@ mps2-an386: writes measurement sequences, runs one table's firmware, reads
 its commands back, and counts Thumb-2 instructions per step from QEMU's
 log of the translation blocks it runs and of the instructions in each.
 
-    python scripts/m4.py counts [states]   the README's table: instructions per
-                                           step (min / median / worst) and flash/RAM
-                                           per table, over the states of
-                                           scripts/instruction_counts.sh
+    python scripts/m4.py counts [states]   the README's table: Thumb-2 instructions
+                                           per step (min / median / worst) and
+                                           flash/RAM per table, over the states of
+                                           scripts/instruction_counts.sh (default 256)
 
 The firmware ELFs are built by tests/firmware/build.sh into target/m4/.
 """
@@ -73,12 +73,17 @@ def disassembly_length(path, function):
 
 
 def sizes(path):
-    """Flash (vector table, .text, .rodata) and static RAM (.data, .bss), bytes."""
+    """Flash (vector table, .text, .rodata), static RAM (.data, .bss) and the
+    controller's code (part of .text), bytes."""
     out = subprocess.run(["arm-none-eabi-size", "-A", str(path)], capture_output=True, text=True, check=True).stdout
     sec = {p[0]: int(p[1]) for p in (line.split() for line in out.splitlines()) if len(p) == 3 and p[1].isdigit()}
     flash = sum(sec.get(s, 0) for s in (".vector_table", ".text", ".rodata", ".data"))
+    # The controller's own code: the step (inlined into fw_step), the core's functions
+    # (loading and validation too) and the compiler's builtins (soft double, memset).
+    code = sum(size for name, (_, size) in symbols(path).items()
+               if name == "fw_step" or "suspctl_core" in name or "compiler_builtins" in name or name.startswith("__aeabi"))
     return {"flash": flash, "text": sec.get(".text", 0), "rodata": sec.get(".rodata", 0),
-            "data_bss": sec.get(".data", 0) + sec.get(".bss", 0)}
+            "data_bss": sec.get(".data", 0) + sec.get(".bss", 0), "code": code}
 
 
 def write_input(path, X0, Y):
@@ -172,19 +177,20 @@ def counts(states):
     then one state per lookup path), flash and RAM."""
     subprocess.run(["cargo", "build", "--locked", "--quiet", "--release", "-p", "suspctl-benches", "--bin", "step_count"],
                    cwd=ROOT, check=True)
-    print("| table | states | min | median | worst | path states | worst path | flash B (.text + .rodata) | table B | RAM B (.data + .bss + stack) |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("| table | seeded states | min | median | worst | path states | worst path "
+          "| flash B (.text + .rodata) | of which the table | of which the controller's code | RAM B (.data + .bss + stack) | stack of the step |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name in TABLES:
         X, blob = step_count_states(name, states)
         if blob != table_bytes(name):
             raise RuntimeError(f"{name}: step_count's table differs from the generated one")
-        C = np.array([[1.0, -1.0, 0, 0], [0, 0, 0, 1.0]]) if X.shape[1] == 4 else np.eye(2)
-        r = run(name, X, (X @ C.T)[:, None, :], trace=True, timeout=1800)
+        C = np.array([[1.0, -1.0, 0, 0], [0, 0, 0, 1.0]]) if order(name) == 4 else np.eye(2)
+        r = run(name, X, (X @ C.T)[:, None, :], trace=True, timeout=3600)
         seeded, paths = r["steps"][:states], r["steps"][states:]
         sz = sizes(elf(name))
         path = f"{len(paths)} | {max(paths)}" if paths else "- | -"
         print(f"| {name} | {len(seeded)} | {min(seeded)} | {int(statistics.median_low(seeded))} | {max(seeded)} | {path} "
-              f"| {sz['text']} + {sz['rodata']} | {len(blob)} | {sz['data_bss']} + {r['stack'][0]} |", flush=True)
+              f"| {sz['text']} + {sz['rodata']} | {len(blob)} | {sz['code']} | {sz['data_bss']} + {r['stack'][0]} | {r['stack'][1]} |", flush=True)
 
 
 def step_count_states(name, states):
