@@ -62,6 +62,11 @@ def test_evaluate_follows_the_region_rule(empc2):
     assert region == 0 and abs(u) <= 3000.0
     moves = empc2.first_moves
     assert moves.shape == (empc2.report["regions"], 3)
+    # One gain convention with the tables: u = c - k' x in the region holding x.
+    for x in empc2.sample_feasible(50, seed=4):
+        u, region = empc2.evaluate(x)
+        k, c = moves[region - 1, :2], moves[region - 1, 2]
+        assert u == pytest.approx(c - k @ x, abs=1e-9 * 3000.0)
 
 
 def test_closed_loop_from_the_paper_state_settles(empc2):

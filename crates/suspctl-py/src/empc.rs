@@ -145,13 +145,13 @@ impl PyEmpc {
     fn regions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         regions(py, self.inner.solution())
     }
-    /// First moves as an (m, n + 1) array: row i is ``[k_i, k_0i]`` with ``u = k_i x + k_0i`` (N).
+    /// First moves as an (m, n + 1) array: row i is ``[k_i, c_i]`` with ``u = c_i - k_i x`` (N), the tables' convention.
     #[getter]
     fn first_moves<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let rows: Vec<Vec<f64>> = (0..self.inner.solution().regions.len())
             .map(|i| {
-                let (k, k0) = self.inner.first_move(i);
-                k.iter().copied().chain([k0]).collect()
+                let (k, c) = self.inner.first_move(i);
+                k.iter().copied().chain([c]).collect()
             })
             .collect();
         rows_to_numpy(py, &rows)

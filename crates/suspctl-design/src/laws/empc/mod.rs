@@ -361,10 +361,11 @@ impl Empc {
         self.law().merge(MERGE_TOL * self.u_max, &self.settings.state_box)
     }
 
-    /// First move `(k, k_0)` of region `i` (0-based): `u_0 = k' x + k_0`, N.
+    /// First move `(k, c)` of region `i` (0-based): `u_0 = c - k' x`, N
+    /// (the tables' convention, [`suspctl_core::PwaLaw`]).
     pub fn first_move(&self, i: usize) -> (DVector<f64>, f64) {
         let r = &self.solution.regions[i];
-        (r.k_th.row(0).transpose(), r.k_0[0])
+        (-r.k_th.row(0).transpose(), r.k_0[0])
     }
 
     /// `u` (N) and region at state `x` by sequential search, under the
