@@ -3,7 +3,7 @@
 //! (valgrind callgrind counts the instructions of each call). OGS and dVSC
 //! run from the paper's x0 scaled and perturbed; eMPC (B2-N5-T1 or
 //! B4-N5-T1, table kind 3) from seeded states inside its feasible set,
-//! then from one state per lookup path ([`path_states`]: every walk, and
+//! then from one state per lookup path (`EmpcTables::path_states`: every walk, and
 //! every candidate of every leaf), so its worst case covers every path.
 //!
 //! Designing an eMPC under valgrind would take minutes, so `--prepare`
@@ -20,7 +20,7 @@ use suspctl_core::{Command, Controller, Mode, Real, State};
 use suspctl_design::export::{observer_gain, write_table, AlignedBytes, Float};
 use suspctl_design::laws::empc::{design_empc, EmpcSettings, OnlineSettings, Terminal};
 use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings};
-use suspctl_design::mpqp::{path_states, sample_feasible, TreeSettings};
+use suspctl_design::mpqp::{sample_feasible, TreeSettings};
 use suspctl_design::{Model, QuarterCar2, QuarterCar4, Result, Rng};
 
 /// One controller step; never inlined so callgrind can isolate it.
@@ -80,7 +80,7 @@ fn main() -> Result<()> {
         let e = design_empc(model, &EmpcSettings::benchmark(model, 5, Terminal::LqrInvariant), &mut |_| {})?;
         states = sample_feasible(&e.condensed().problem, count, 0x5eed)?.iter().map(|x| x.iter().copied().collect()).collect();
         let online = e.online(&OnlineSettings { tree, ..OnlineSettings::default() })?;
-        states.extend(path_states(&online.law()?).into_iter().map(|p| p.x));
+        states.extend(online.path_states()?.into_iter().map(|p| p.x));
         write_table(model, online.tables(), &l, Mode::Semiactive, float)?
     };
     if prepare {

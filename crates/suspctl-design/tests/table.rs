@@ -382,7 +382,7 @@ fn every_lookup_path_has_a_state_the_lookup_finds_there() {
             }
             i - count
         };
-        let states = suspctl_design::mpqp::path_states(&law);
+        let states = online.path_states().unwrap();
         // Every stored region is on some path; a leaf entry meets its cell
         // in a ball, but for a mirrored law perhaps only where x_j < 0 (not looked up there).
         let mut reached = vec![false; law.regions()];

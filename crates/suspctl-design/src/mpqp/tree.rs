@@ -263,7 +263,8 @@ impl Tree {
     }
 }
 
-/// A state that takes one path of the on-line lookup ([`path_states`]).
+/// A state that takes one path of the on-line lookup
+/// ([`crate::laws::empc::EmpcTables::path_states`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PathState {
     /// The state, units of the law's state.
@@ -286,7 +287,7 @@ pub struct PathState {
 /// earlier ones failing first: the paths that bound its work, which a
 /// sample of states can miss (B4-N5-T1: leaves of up to 45 candidates).
 /// In leaf order, hot regions first.
-pub fn path_states(law: &suspctl_core::PwaLaw<'_, f64>) -> Vec<PathState> {
+pub(crate) fn path_states(law: &suspctl_core::PwaLaw<'_, f64>) -> Vec<PathState> {
     let (r, t) = (law.parts(), law.tree());
     let n = r.n;
     // Row reference `k` as `a' x <= b` (see `suspctl_core::Regions`).

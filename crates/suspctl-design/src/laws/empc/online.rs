@@ -121,6 +121,14 @@ impl EmpcTables {
         self.planes.len() / (self.n + 1)
     }
 
+    /// A state inside each path this form's lookup can take to a region
+    /// (every hot region, and every candidate of every leaf within its
+    /// leaf's cell; see [`mpqp::PathState`]): the paths that bound its work,
+    /// which a sample of states can miss (B4-N5-T1: 17,618 of them).
+    pub fn path_states(&self) -> Result<Vec<mpqp::PathState>> {
+        Ok(mpqp::path_states(&self.law()?))
+    }
+
     /// The core's law over these arrays (no copy).
     pub fn law(&self) -> Result<PwaLaw<'_, f64>> {
         let regions = Regions {
@@ -245,7 +253,7 @@ impl Empc {
     /// `order_samples` states located through the tree order each leaf's
     /// candidates by decreasing share of its states, so a leaf tries its
     /// likeliest candidate first; those states and one per lookup path
-    /// ([`mpqp::path_states`]) order each region's rows so that a state
+    /// ([`EmpcTables::path_states`]) order each region's rows so that a state
     /// the region is tried for in vain fails at an early row (greedily:
     /// each next row rejects most of the states no earlier row rejects).
     /// On B4-N5-T1 this took the worst step over the paths from 6,586 to
@@ -285,7 +293,7 @@ impl Empc {
         // One state per lookup path joins them, so the rows of a rare
         // leaf's candidates are ordered too (the paths do not depend on the order).
         let given: Vec<Vec<usize>> = law.pieces.iter().map(|p| (0..p.polytope.rows()).collect()).collect();
-        let paths = mpqp::path_states(&EmpcTables::new(&law, &given, &tree, self.fallback.as_slice(), self.u_max, mirror, merge, report).law()?);
+        let paths = EmpcTables::new(&law, &given, &tree, self.fallback.as_slice(), self.u_max, mirror, merge, report).path_states()?;
         let ys: Vec<DVector<f64>> = ys.into_iter().chain(paths.into_iter().map(|p| DVector::from_vec(p.x))).collect();
         let row_order = rejecting_first(&law, &tree, &ys);
         Ok(EmpcTables::new(&law, &row_order, &tree, self.fallback.as_slice(), self.u_max, mirror, merge, report))
