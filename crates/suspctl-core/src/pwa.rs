@@ -73,8 +73,11 @@ fn row<T>(flat: &[T], i: usize, w: usize) -> &[T] {
 /// SSE registers of f32.
 const HOT_BLOCK: usize = 8;
 
-/// Whether the target has SIMD lanes for [`PwaLaw::holds_hot`]'s blocks.
-const SIMD: bool = cfg!(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64", target_feature = "simd128"));
+/// Whether the target is wide: SIMD lanes for [`PwaLaw::holds_hot`]'s
+/// blocks, and independent instructions issued together for the walk's two
+/// levels at once (x86, AArch64, wasm SIMD). A microcontroller (a
+/// Cortex-M4F) has neither, and takes the plain forms.
+const WIDE: bool = cfg!(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64", target_feature = "simd128"));
 
 /// One index width, so the lookup is compiled once per width.
 trait Index: Copy {
@@ -398,7 +401,7 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     /// same rows ([`PwaLaw::new`] checks), the same answer.
     #[inline(always)]
     fn locate<I: Index, const N: usize>(&self, rows: &[I], nodes: &[I], leaf_regions: &[I], y: &[T]) -> Option<usize> {
-        let hot = |r: usize| if SIMD { self.holds_hot::<N>(r, y) } else { self.holds::<I, N>(rows, r, y) };
+        let hot = |r: usize| if WIDE { self.holds_hot::<N>(r, y) } else { self.holds::<I, N>(rows, r, y) };
         if let Some(r) = (0..self.tree.hot).find(|&r| hot(r)) {
             return Some(r);
         }
@@ -411,7 +414,8 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     /// hyperplanes are evaluated with its own and the walk moves two levels
     /// at once: the three dot products do not wait on each other, so two
     /// levels cost little more than one (a walk is latency-bound). The leaf
-    /// is the one the plain walk reaches.
+    /// is the one the plain walk reaches, which a target that is not
+    /// [`WIDE`] takes (one dot product a level).
     #[inline(always)]
     fn walk<I: Index, const N: usize>(&self, nodes: &[I], y: &[T]) -> usize {
         let (pool, n) = (self.regions.planes, self.regions.n);
@@ -425,7 +429,7 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         let mut i = 0;
         loop {
             let [l, r] = children[i].map(|c| c as usize);
-            let c = if l < count && r < count {
+            let c = if WIDE && l < count && r < count {
                 let (here, left_right, right_right) = (right(i), right(l), right(r));
                 let (c, go) = if here { (r, right_right) } else { (l, left_right) };
                 children[c][usize::from(go)] as usize
