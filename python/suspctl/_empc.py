@@ -128,8 +128,8 @@ def design_empc(
 
 def design_itoc(
     model: Model,
-    N0: int = 10,
-    max_horizon: int = 30,
+    N0: Optional[int] = None,
+    max_horizon: Optional[int] = None,
     Q: Optional[npt.ArrayLike] = None,
     R: Optional[float] = None,
     state_box: Optional[npt.ArrayLike] = None,
@@ -150,10 +150,11 @@ def design_itoc(
     Parameters
     ----------
     model : QuarterCar4 or QuarterCar2
-    N0 : int
-        Starting horizon, samples; also defines ``X0``.
-    max_horizon : int
+    N0 : int, optional
+        Starting horizon, samples; also defines ``X0``. Default 10.
+    max_horizon : int, optional
         Largest horizon tried, samples; reaching it marks the result partial.
+        Default 30.
     Q, R, state_box
         As in ``design_empc``.
     max_time : float, optional

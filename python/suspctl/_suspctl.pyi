@@ -67,8 +67,8 @@ def design_empc(
 ) -> "EmpcController": ...
 def design_itoc(
     model: "Model",
-    N0: int = ...,
-    max_horizon: int = ...,
+    N0: Optional[int] = ...,
+    max_horizon: Optional[int] = ...,
     Q: Optional[ArrayLike] = ...,
     R: Optional[float] = ...,
     state_box: Optional[ArrayLike] = ...,

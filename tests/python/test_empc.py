@@ -95,6 +95,7 @@ def test_bounds_and_progress():
         (lambda: suspctl.design_empc(CAR2, 0), suspctl.InvalidInputError, "N"),
         (lambda: suspctl.design_empc(CAR2, 5, R=-1.0), suspctl.InvalidInputError, "R"),
         (lambda: suspctl.design_empc(CAR2, 5, state_box=[1.0, 0.0]), suspctl.InvalidInputError, "state_box"),
+        (lambda: suspctl.design_empc(CAR2, 5, state_box=[1.0, 1.0, 1.0]), suspctl.DimensionError, "state_box"),
         (lambda: suspctl.design_empc(CAR2, 5, max_time=-1.0), suspctl.InvalidInputError, "max_time"),
         (lambda: suspctl.design_empc(CAR2, 5, threads=0), suspctl.InvalidInputError, "threads"),
         # Negative counts are named too (the native side would raise an unnamed OverflowError).

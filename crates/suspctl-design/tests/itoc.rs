@@ -26,3 +26,21 @@ fn the_infinite_horizon_law_does_not_change_five_steps_later() {
         assert!(gap <= 1e-9 * 3000.0, "{x}: the first {n} moves differ by {gap} N from those at N = {}", n + 5);
     }
 }
+
+#[test]
+fn empc_options_apply_to_the_benchmark_conventions_and_name_a_bad_box() {
+    use suspctl_design::laws::empc::EmpcOptions;
+    use suspctl_design::DesignError;
+    let model = QuarterCar2::default();
+    let base = EmpcOptions { horizon: 4, terminal: Terminal::LqrInvariant, q: None, r: None, state_box: None, mpqp: Default::default() };
+    assert_eq!(base.settings(&model).unwrap(), EmpcSettings::benchmark(&model, 4, Terminal::LqrInvariant));
+    let q = nalgebra::DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![2.0, 0.5]));
+    let s = EmpcOptions { q: Some(q.clone()), r: Some(3e-9), state_box: Some(vec![0.2]), ..base.clone() }.settings(&model).unwrap();
+    assert_eq!((s.q, s.r, s.state_box), (q, 3e-9, vec![0.2, 0.2]));
+    assert_eq!(EmpcOptions { state_box: Some(vec![0.2, 0.3]), ..base.clone() }.settings(&model).unwrap().state_box, vec![0.2, 0.3]);
+    let wrong = EmpcOptions { state_box: Some(vec![0.2; 3]), ..base };
+    match wrong.settings(&model) {
+        Err(DesignError::Shape { name, .. }) => assert_eq!(name, "state_box"),
+        other => panic!("{other:?}"),
+    }
+}

@@ -9,7 +9,7 @@ use pyo3::types::{PyBytes, PyDict, PyList};
 use std::time::Duration;
 use suspctl_design::geometry::Polytope;
 use suspctl_design::laws::empc::{self, EmpcSettings, Terminal};
-use suspctl_design::laws::empc::OnlineSettings;
+use suspctl_design::laws::empc::{EmpcOptions, OnlineSettings, ITOC_MAX_HORIZON, ITOC_N0};
 use suspctl_design::mpqp::{self, Mpqp, Progress, Solution, TreeSettings};
 
 /// Calls the Python `progress(dict)` from the search (taking the GIL back).
@@ -288,21 +288,11 @@ fn online_settings(copies: Option<usize>) -> OnlineSettings {
     OnlineSettings { tree: TreeSettings { copies: copies.unwrap_or(d.tree.copies), ..d.tree }, ..d }
 }
 
-/// The benchmark settings with the caller's overrides.
-fn empc_settings(model: &dyn suspctl_design::Model, n: usize, terminal: Terminal, q: Option<&Bound<'_, PyAny>>, r: Option<f64>, state_box: Option<&Bound<'_, PyAny>>, mpqp: mpqp::Settings) -> PyResult<EmpcSettings> {
-    let mut s = EmpcSettings::benchmark(model, n, terminal);
-    if let Some(q) = q {
-        s.q = matrix("Q", q)?;
-    }
-    if let Some(r) = r {
-        s.r = r;
-    }
-    if let Some(b) = state_box {
-        let v = vector("state_box", b)?;
-        s.state_box = if v.len() == 1 { vec![v[0]; model.order()] } else { v };
-    }
-    s.mpqp = mpqp;
-    Ok(s)
+/// The caller's options, resolved by the design crate ([`EmpcOptions::settings`]).
+fn empc_settings(model: &dyn suspctl_design::Model, horizon: usize, terminal: Terminal, q: Option<&Bound<'_, PyAny>>, r: Option<f64>, state_box: Option<&Bound<'_, PyAny>>, mpqp: mpqp::Settings) -> PyResult<EmpcSettings> {
+    let q = q.map(|q| matrix("Q", q)).transpose()?;
+    let state_box = state_box.map(|b| vector("state_box", b)).transpose()?;
+    EmpcOptions { horizon, terminal, q, r, state_box, mpqp }.settings(model).map_err(py_err)
 }
 
 /// A ride design's explicit MPC: on its ride model, with the road's observer noise for its tables.
@@ -347,13 +337,13 @@ pub fn design_empc(
 
 /// Designs the infinite-horizon controller (see ``suspctl.design_itoc``).
 #[pyfunction]
-#[pyo3(signature = (model, N0=10, max_horizon=30, Q=None, R=None, state_box=None, max_time=None, threads=1, progress=None, tree_copies=None))]
+#[pyo3(signature = (model, N0=None, max_horizon=None, Q=None, R=None, state_box=None, max_time=None, threads=1, progress=None, tree_copies=None))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn design_itoc(
     py: Python<'_>,
     model: &Bound<'_, PyAny>,
-    N0: usize,
-    max_horizon: usize,
+    N0: Option<usize>,
+    max_horizon: Option<usize>,
     Q: Option<&Bound<'_, PyAny>>,
     R: Option<f64>,
     state_box: Option<&Bound<'_, PyAny>>,
@@ -364,9 +354,9 @@ pub fn design_itoc(
 ) -> PyResult<PyEmpc> {
     let model = extract_model(model)?;
     let online_settings = online_settings(tree_copies);
-    let s = empc_settings(model.as_ref(), N0, Terminal::None, Q, R, state_box, settings(None, max_time, threads)?)?;
+    let s = empc_settings(model.as_ref(), N0.unwrap_or(ITOC_N0), Terminal::None, Q, R, state_box, settings(None, max_time, threads)?)?;
     let mut cb = reporter(progress);
-    let it = py.detach(|| empc::design_itoc(model.as_ref(), &s, max_horizon, &mut cb)).map_err(py_err)?;
+    let it = py.detach(|| empc::design_itoc(model.as_ref(), &s, max_horizon.unwrap_or(ITOC_MAX_HORIZON), &mut cb)).map_err(py_err)?;
     Ok(PyEmpc { inner: it.empc, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), online_settings, itoc: Some((it.tried, it.partial)), ride: None })
 }
 

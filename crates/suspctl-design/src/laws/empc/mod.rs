@@ -102,6 +102,55 @@ impl EmpcSettings {
     }
 }
 
+/// A caller's explicit-MPC request: the horizon and terminal option, and
+/// overrides of the benchmark conventions ([`EmpcSettings::benchmark`]);
+/// [`EmpcOptions::settings`] resolves them for a model, so Rust and Python
+/// give the same controller for the same call.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EmpcOptions {
+    /// Horizon N (>= 1); for ITOC the starting horizon `N0`, default [`ITOC_N0`].
+    pub horizon: usize,
+    /// Terminal constraint.
+    pub terminal: Terminal,
+    /// State weight `Q` (n x n).
+    pub q: Option<DMatrix<f64>>,
+    /// Input weight `R`, 1/N^2.
+    pub r: Option<f64>,
+    /// Half widths of the state box, model units: one for every state, or n.
+    pub state_box: Option<Vec<f64>>,
+    /// Settings of the mpQP solver (bounds, threads).
+    pub mpqp: mpqp::Settings,
+}
+
+/// ITOC's default starting horizon `N0`, samples (it also defines `X0`).
+pub const ITOC_N0: usize = 10;
+/// ITOC's default largest horizon, samples.
+pub const ITOC_MAX_HORIZON: usize = 30;
+
+impl EmpcOptions {
+    /// The benchmark settings with every given option applied; a state box
+    /// of one value holds for every state, of another length than 1 or n it
+    /// is an error naming `state_box`.
+    pub fn settings(&self, model: &dyn Model) -> Result<EmpcSettings> {
+        let n = model.order();
+        let mut s = EmpcSettings::benchmark(model, self.horizon, self.terminal);
+        if let Some(q) = &self.q {
+            s.q = q.clone();
+        }
+        if let Some(r) = self.r {
+            s.r = r;
+        }
+        match self.state_box.as_deref() {
+            None => {}
+            Some(&[b]) => s.state_box = vec![b; n],
+            Some(b) if b.len() == n => s.state_box = b.to_vec(),
+            Some(b) => return Err(DesignError::Shape { name: "state_box", expected: format!("1 or {n} values"), found: (b.len(), 1) }),
+        }
+        s.mpqp = self.mpqp.clone();
+        Ok(s)
+    }
+}
+
 /// The explicit-MPC benchmark problems of `shared/benchmarks/empc.json`:
 /// name, model order (2 or 4), horizon N, terminal option; all with
 /// [`EmpcSettings::benchmark`].
