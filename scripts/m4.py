@@ -27,7 +27,7 @@ GENERATED = ROOT / "tests" / "embedded" / "generated"
 #: Every generated table: kind, order, float type.
 TABLES = [f"{kind}{order}_{dtype}" for kind in ("ogs", "dvsc", "empc") for order in (2, 4) for dtype in ("f32", "f64")]
 #: What a machine needs for the firmware runs, as Debian names it.
-PACKAGES = "gcc-arm-none-eabi qemu-system-arm"
+PACKAGES = "gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm"
 
 
 def qemu(kernel, args=(), extra=()):

@@ -20,7 +20,7 @@ else
     echo "no $m4 toolchain (rustup target add $m4, or Debian: apt-get install rustc-web cargo-web rust-web-src)"; exit 3
 fi
 if ! command -v arm-none-eabi-gcc >/dev/null; then
-    echo "no arm-none-eabi-gcc (Debian: apt-get install gcc-arm-none-eabi)"; exit 3
+    echo "no arm-none-eabi-gcc (Debian: apt-get install gcc-arm-none-eabi libnewlib-arm-none-eabi)"; exit 3
 fi
 root=$PWD out=$PWD/target/$m4/$m4/release
 mkdir -p target/m4

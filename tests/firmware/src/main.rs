@@ -1,7 +1,7 @@
 //! Cortex-M4F firmware for QEMU's `mps2-an386`: one generated table (chosen
 //! at build time by `SUSPCTL_FW_TABLE`, see `build.rs`) in flash, measurement
 //! sequences read from the host file `fw_in.bin` and the commands written to
-//! `fw_out.bin`, both by semihosting (`tests/m4/run.py` writes, runs and
+//! `fw_out.bin`, both by semihosting (`scripts/m4.py` writes, runs and
 //! reads them). Every step goes through the never-inlined [`fw_step`], called
 //! only from [`fw_run`], so an instruction trace can count each step.
 //!
