@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+import suspctl
+
 ROOT = Path(__file__).resolve().parents[1]
 ELF_DIR = ROOT / "target" / "m4"
 GENERATED = ROOT / "tests" / "embedded" / "generated"
@@ -48,6 +50,16 @@ def order(name):
     return int(name.split("_")[0][-1])
 
 
+def model(name):
+    """The suspctl model a table of `name` was designed for."""
+    return suspctl.QuarterCar4() if order(name) == 4 else suspctl.QuarterCar2()
+
+
+def own_measurements(name, X):
+    """One sample per state of `X`: its measurements `C x`, shaped (states, 1, p)."""
+    return (X @ np.asarray(model(name).C).T)[:, None, :]
+
+
 def table_bytes(name):
     """The table the firmware of `name` holds, as export_tables wrote it."""
     return (GENERATED / f"{name}.bin").read_bytes()
@@ -73,16 +85,15 @@ def disassembly_length(path, function):
 
 
 def sizes(path):
-    """Flash (vector table, .text, .rodata), static RAM (.data, .bss) and the
+    """Flash (.text, .rodata), static RAM (.data + .bss) and the
     controller's code (part of .text), bytes."""
     out = subprocess.run(["arm-none-eabi-size", "-A", str(path)], capture_output=True, text=True, check=True).stdout
     sec = {p[0]: int(p[1]) for p in (line.split() for line in out.splitlines()) if len(p) == 3 and p[1].isdigit()}
-    flash = sum(sec.get(s, 0) for s in (".vector_table", ".text", ".rodata", ".data"))
     # The controller's own code: the step (inlined into fw_step), the core's functions
     # (loading and validation too) and the compiler's builtins (soft double, memset).
     code = sum(size for name, (_, size) in symbols(path).items()
                if name == "fw_step" or "suspctl_core" in name or "compiler_builtins" in name or name.startswith("__aeabi"))
-    return {"flash": flash, "text": sec.get(".text", 0), "rodata": sec.get(".rodata", 0),
+    return {"text": sec.get(".text", 0), "rodata": sec.get(".rodata", 0),
             "data_bss": sec.get(".data", 0) + sec.get(".bss", 0), "code": code}
 
 
@@ -184,8 +195,7 @@ def counts(states):
         X, blob = step_count_states(name, states)
         if blob != table_bytes(name):
             raise RuntimeError(f"{name}: step_count's table differs from the generated one")
-        C = np.array([[1.0, -1.0, 0, 0], [0, 0, 0, 1.0]]) if order(name) == 4 else np.eye(2)
-        r = run(name, X, (X @ C.T)[:, None, :], trace=True, timeout=3600)
+        r = run(name, X, own_measurements(name, X), trace=True, timeout=3600)
         seeded, paths = r["steps"][:states], r["steps"][states:]
         sz = sizes(elf(name))
         path = f"{len(paths)} | {max(paths)}" if paths else "- | -"

@@ -29,21 +29,18 @@ SEEDED = 10_000
 STEPS = 8
 
 
-def model_of(name):
-    return suspctl.QuarterCar4() if m4.order(name) == 4 else suspctl.QuarterCar2()
-
-
-def sequences(name):
+def sequences(problem):
     """Start estimates (benches' step_count states: seeded, eMPC feasible,
-    then one per lookup path) and measurements: the first the estimate's
-    own `C x` (so step 1 takes that lookup path), then a random walk, with
-    a fault (NaN) in about 1 of 500 samples."""
+    then one per lookup path; the same for the f32 and f64 table) and
+    measurements: the first the estimate's own `C x` (so step 1 takes that
+    lookup path), then a random walk, with a fault (NaN) in about 1 of 500
+    samples."""
+    name = f"{problem}_f64"
     X0, _ = m4.step_count_states(name, SEEDED)
-    C = np.asarray(model_of(name).C)
     rng = np.random.default_rng(2027)
     walk = np.cumsum(rng.normal(0.0, [2e-3, 2e-2], (len(X0), STEPS, 2)), axis=1)
     walk[:, 0] = 0.0
-    Y = (X0 @ C.T)[:, None, :] + walk
+    Y = m4.own_measurements(name, X0) + walk
     Y[rng.random(Y.shape[:2]) < 0.002, 0] = np.nan
     return X0, Y
 
@@ -62,18 +59,21 @@ def python_commands(name, X0, Y):
     return out
 
 
-def firmware_and_python(name):
-    X0, Y = sequences(name)
+def firmware_and_python(name, X0, Y):
     return X0, m4.run(name, X0, Y), python_commands(name, X0, Y)
 
 
 @pytest.fixture(scope="module")
 def runs():
-    """Every table's firmware run and its Python replay, two tables at a
-    time (QEMU is single-threaded; TableController.run releases the GIL)."""
+    """Every table's firmware run and its Python replay, two at a time
+    (QEMU is single-threaded; TableController.run releases the GIL), on
+    sequences made once per problem for its f32 and f64 tables."""
     assert READY, f"SUSPCTL_REQUIRE_M4=1 but QEMU or the images are missing (tests/firmware/build.sh; Debian: {m4.PACKAGES})"
+    problem = {name: name.rsplit("_", 1)[0] for name in m4.TABLES}
+    problems = list(dict.fromkeys(problem.values()))
     with ThreadPoolExecutor(2) as pool:
-        return dict(zip(m4.TABLES, pool.map(firmware_and_python, m4.TABLES)))
+        seqs = dict(zip(problems, pool.map(sequences, problems)))
+        return dict(zip(m4.TABLES, pool.map(lambda name: firmware_and_python(name, *seqs[problem[name]]), m4.TABLES)))
 
 
 @pytest.mark.parametrize("name", m4.TABLES)
@@ -97,7 +97,7 @@ def test_the_instruction_count_is_exact_on_a_known_loop_and_repeats():
     one instruction per block (-singlestep) step by step, and repeat."""
     name = "empc2_f32"
     X0, _ = m4.step_count_states(name, 16)
-    Y = (X0 @ np.asarray(model_of(name).C).T)[:, None, :]
+    Y = m4.own_measurements(name, X0)
     blocks, again, single = (m4.run(name, X0, Y, trace=True, singlestep=s) for s in (False, False, True))
     static = m4.disassembly_length(m4.elf(name), "fw_loop")
     assert blocks["loop"] == single["loop"] == [static - 2 + 2 * 1000, static - 2 + 2 * 3000]

@@ -36,8 +36,8 @@ def test_accelerometer_rows_and_observer_follow_newton_and_python_control(weight
     assert np.allclose(r["C"], C, rtol=1e-12, atol=1e-12) and np.allclose(r["D"], D, rtol=1e-12)
     assert np.allclose(r["V"], np.diag([1e-4**2, 1e-3**2, 0.05**2, 0.05**2]))
     # The Kalman gain on these rows: python-control's dlqe (predictor form) is G L.
-    Lc, P, _ = control.dlqe(r["G"], np.eye(r["G"].shape[0]), C, r["W"], r["V"])
-    _, err = dare_errors(r["G"].T, C.T, r["W"], r["V"], P)  # the dual DARE: its gain is Lc'
+    Lc, Pc, _ = control.dlqe(r["G"], np.eye(r["G"].shape[0]), C, r["W"], r["V"])
+    _, err = dare_errors(r["G"].T, C.T, r["W"], r["V"], Pc)  # the dual DARE: its gain is Lc'
     assert agree(r["G"] @ d.L, Lc, err)
 
 

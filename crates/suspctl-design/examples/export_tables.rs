@@ -10,7 +10,6 @@ use suspctl_design::{DesignError, Model, QuarterCar2, QuarterCar4, Result};
 
 fn main() -> Result<()> {
     let dir = std::env::args().nth(1).unwrap_or_else(|| "tests/embedded/generated".into());
-    let io = |e: std::io::Error| DesignError::Invalid { name: "dir", reason: e.to_string() };
     std::fs::create_dir_all(&dir).map_err(io)?;
     let models: [&dyn Model; 2] = [&QuarterCar2::default(), &QuarterCar4::default()];
     println!("| controller | float | table bytes (flash) |");
@@ -55,7 +54,11 @@ fn main() -> Result<()> {
 
 /// The table as Rust source (`name.rs`, what a firmware includes) and as its bytes (`name.bin`, for the host's checks).
 fn write(dir: &str, name: &str, blob: &[u8], float: Float) -> Result<()> {
-    let io = |e: std::io::Error| DesignError::Invalid { name: "dir", reason: e.to_string() };
     std::fs::write(format!("{dir}/{name}.rs"), rust_source(blob, name, float)?).map_err(io)?;
     std::fs::write(format!("{dir}/{name}.bin"), blob).map_err(io)
+}
+
+/// A failed write into the output directory, as the design crate's error.
+fn io(e: std::io::Error) -> DesignError {
+    DesignError::Invalid { name: "dir", reason: e.to_string() }
 }

@@ -178,6 +178,15 @@ unsafe fn load<T: Real>(table: *const u8, len: usize, out: *mut SuspctlControlle
     }
 }
 
+/// The controller of float type `T` in `storage`, if its tag is `tag` (`T`'s).
+///
+/// # Safety
+/// `storage`'s table is alive, and `tag` is the one `load::<T>` writes.
+unsafe fn view<T: Real>(storage: &SuspctlController, tag: u64) -> Option<&Controller<'static, T>> {
+    // SAFETY: the tag says `load::<T>` wrote a `Controller<'static, T>` there.
+    (storage.tag == tag).then(|| unsafe { &*storage.view.as_ptr().cast::<Controller<'static, T>>() })
+}
+
 /// One step of the controller in `ctl` (tag `tag`).
 ///
 /// # Safety
@@ -188,12 +197,7 @@ unsafe fn step<T: Real>(ctl: *const SuspctlController, tag: u64, state: *mut Sus
         return SUSPCTL_ERR_NULL;
     }
     // SAFETY: non-null and valid for reads (the caller's contract).
-    let storage = unsafe { &*ctl };
-    if storage.tag != tag {
-        return SUSPCTL_ERR_NOT_LOADED;
-    }
-    // SAFETY: the tag says `load::<T>` wrote a `Controller<'static, T>` there.
-    let c = unsafe { &*storage.view.as_ptr().cast::<Controller<'static, T>>() };
+    let Some(c) = (unsafe { view::<T>(&*ctl, tag) }) else { return SUSPCTL_ERR_NOT_LOADED };
     // SAFETY: `y` holds `len` readable values; `state` and `out` are valid (the caller's contract).
     let (ys, st, out) = unsafe { (core::slice::from_raw_parts(y, len), &mut *state, &mut *out) };
     let mut s = State { x_hat: st.x_hat, f: st.f, u: st.u };
@@ -260,14 +264,9 @@ pub unsafe extern "C" fn suspctl_measurements(ctl: *const SuspctlController) -> 
     }
     // SAFETY: non-null and valid for reads (the caller's contract).
     let storage = unsafe { &*ctl };
-    // SAFETY: the tag says which `Controller` type `load` wrote.
-    unsafe {
-        match storage.tag {
-            TAG_F32 => (*storage.view.as_ptr().cast::<Controller<'static, f32>>()).header().measurements,
-            TAG_F64 => (*storage.view.as_ptr().cast::<Controller<'static, f64>>()).header().measurements,
-            _ => 0,
-        }
-    }
+    // SAFETY: `storage` was filled by a load function (the caller's contract).
+    let (f32s, f64s) = unsafe { (view::<f32>(storage, TAG_F32), view::<f64>(storage, TAG_F64)) };
+    f32s.map(|c| c.header().measurements).or(f64s.map(|c| c.header().measurements)).unwrap_or(0)
 }
 
 #[cfg(all(target_os = "none", not(test)))]
