@@ -27,14 +27,49 @@ const STATES: usize = 1024;
 fn empc(c: &mut Criterion) {
     let chosen = std::env::var("SUSPCTL_EMPC_BENCH").unwrap_or_else(|_| "B2-N5-T1,B4-N5-T1".into());
     for name in chosen.split(',').map(str::trim) {
-        let Some(&(_, order, horizon, terminal)) = BENCHMARKS.iter().find(|b| b.0 == name) else { panic!("unknown problem {name}") };
-        let model: Box<dyn Model> = if order == 2 { Box::new(QuarterCar2::default()) } else { Box::new(QuarterCar4::default()) };
-        let e = design_empc(model.as_ref(), &EmpcSettings::benchmark(model.as_ref(), horizon, terminal), &mut |_| {}).expect("benchmark design");
-        let online = e.online(&OnlineSettings::default()).expect("merge and tree");
-        let xs: Vec<Vec<f64>> = sample_feasible(&e.condensed().problem, STATES, 2026).expect("states").iter().map(|x| x.iter().copied().collect()).collect();
+        let Some(&(_, order, horizon, terminal)) = BENCHMARKS.iter().find(|b| b.0 == name) else {
+            panic!("unknown problem {name}")
+        };
+        let model: Box<dyn Model> = if order == 2 {
+            Box::new(QuarterCar2::default())
+        } else {
+            Box::new(QuarterCar4::default())
+        };
+        let e = design_empc(
+            model.as_ref(),
+            &EmpcSettings::benchmark(model.as_ref(), horizon, terminal),
+            &mut |_| {},
+        )
+        .expect("benchmark design");
+        let online = e
+            .online(&OnlineSettings::default())
+            .expect("merge and tree");
+        let xs: Vec<Vec<f64>> = sample_feasible(&e.condensed().problem, STATES, 2026)
+            .expect("states")
+            .iter()
+            .map(|x| x.iter().copied().collect())
+            .collect();
         let l = observer_gain(model.as_ref(), None, None).expect("observer");
-        let b64 = AlignedBytes::new(&write_table(model.as_ref(), online.tables(), &l, Mode::Semiactive, Float::F64).expect("table"));
-        let b32 = AlignedBytes::new(&write_table(model.as_ref(), online.tables(), &l, Mode::Semiactive, Float::F32).expect("table"));
+        let b64 = AlignedBytes::new(
+            &write_table(
+                model.as_ref(),
+                online.tables(),
+                &l,
+                Mode::Semiactive,
+                Float::F64,
+            )
+            .expect("table"),
+        );
+        let b32 = AlignedBytes::new(
+            &write_table(
+                model.as_ref(),
+                online.tables(),
+                &l,
+                Mode::Semiactive,
+                Float::F32,
+            )
+            .expect("table"),
+        );
         println!(
             "{name}: {} regions merged to {}, {} stored (mirror axis {:?}) on {} hyperplanes, tree {:?}; table {} bytes f32, {} bytes f64",
             online.merge.before,
@@ -52,7 +87,9 @@ fn empc(c: &mut Criterion) {
         // The same QP solved on-line with Clarabel (interior point, from cold).
         let p = &e.condensed().problem;
         let mut group = c.benchmark_group("empc_clarabel");
-        group.measurement_time(Duration::from_secs(5)).sample_size(20);
+        group
+            .measurement_time(Duration::from_secs(5))
+            .sample_size(20);
         let mut i = 0;
         group.bench_function(format!("{name}_qp"), |b| {
             b.iter(|| {
@@ -66,10 +103,21 @@ fn empc(c: &mut Criterion) {
 }
 
 /// Tree lookup, sequential search and the full step over one table.
-fn lookups<T: Real>(c: &mut Criterion, id: &str, blob: &[u8], xs: &[Vec<f64>], cm: &nalgebra::DMatrix<f64>) {
+fn lookups<T: Real>(
+    c: &mut Criterion,
+    id: &str,
+    blob: &[u8],
+    xs: &[Vec<f64>],
+    cm: &nalgebra::DMatrix<f64>,
+) {
     let ctl = Controller::<T>::from_bytes(blob).expect("valid table");
-    let suspctl_core::Law::PiecewiseAffine(law) = *ctl.law() else { panic!("kind 3") };
-    let xt: Vec<Vec<T>> = xs.iter().map(|x| x.iter().map(|&v| T::of(v)).collect()).collect();
+    let suspctl_core::Law::PiecewiseAffine(law) = *ctl.law() else {
+        panic!("kind 3")
+    };
+    let xt: Vec<Vec<T>> = xs
+        .iter()
+        .map(|x| x.iter().map(|&v| T::of(v)).collect())
+        .collect();
     let mut i = 0;
     c.bench_function(&format!("empc_tree_{id}"), |b| {
         b.iter(|| {

@@ -21,7 +21,12 @@ fn states_in_polytope(p: &Polytope, rng: &mut Rng) -> Vec<Vec<f64>> {
     (0..STATES)
         .map(|_| {
             let d = DVector::from_fn(p.dim(), |_, _| rng.normal());
-            let t = (p.a() * &d).iter().zip(p.b().iter()).filter(|(ad, _)| **ad > 0.0).map(|(ad, b)| b / ad).fold(f64::INFINITY, f64::min);
+            let t = (p.a() * &d)
+                .iter()
+                .zip(p.b().iter())
+                .filter(|(ad, _)| **ad > 0.0)
+                .map(|(ad, b)| b / ad)
+                .fold(f64::INFINITY, f64::min);
             (d * (t * rng.uniform())).iter().copied().collect()
         })
         .collect()
@@ -32,7 +37,10 @@ fn to_f32(v: &[f64]) -> Vec<f32> {
 }
 
 fn lookups(c: &mut Criterion) {
-    let models: [(&str, &dyn Model); 2] = [("order2", &QuarterCar2::default()), ("order4", &QuarterCar4::default())];
+    let models: [(&str, &dyn Model); 2] = [
+        ("order2", &QuarterCar2::default()),
+        ("order4", &QuarterCar4::default()),
+    ];
     for (name, model) in models {
         let n = model.order();
         let mut rng = Rng::new(0x5eed_0000 + n as u64);
@@ -47,9 +55,21 @@ fn lookups(c: &mut Criterion) {
                 law.evaluate(black_box(&xs[i]))
             })
         });
-        let LawTables::Polytopes { starts, facets, offsets, gains, symmetric, .. } = ogs.tables() else { unreachable!("OGS has polytopes") };
+        let LawTables::Polytopes {
+            starts,
+            facets,
+            offsets,
+            gains,
+            symmetric,
+            ..
+        } = ogs.tables()
+        else {
+            unreachable!("OGS has polytopes")
+        };
         let (f, o, g) = (to_f32(facets), to_f32(offsets), to_f32(gains));
-        let law32 = PolytopeLaw::new(n, 3000.0_f32, &f, &o, starts, &g).expect("f32 OGS law").symmetric(symmetric);
+        let law32 = PolytopeLaw::new(n, 3000.0_f32, &f, &o, starts, &g)
+            .expect("f32 OGS law")
+            .symmetric(symmetric);
         let xs32: Vec<Vec<f32>> = xs.iter().map(|x| to_f32(x)).collect();
         c.bench_function(&format!("ogs_lookup_{name}_f32"), |b| {
             b.iter(|| {
@@ -58,14 +78,21 @@ fn lookups(c: &mut Criterion) {
             })
         });
 
-        let dvsc = design_dvsc(model, &DvscSettings::paper(model, DvscTime::Discrete).expect("paper data")).expect("paper dVSC");
+        let dvsc = design_dvsc(
+            model,
+            &DvscSettings::paper(model, DvscTime::Discrete).expect("paper data"),
+        )
+        .expect("paper dVSC");
         // Inside G_1: x = sqrt(c_1) L^-T z with |z| <= 1 and R_1 = L L'.
         let l = dvsc.shapes()[0].clone().cholesky().expect("R_1 > 0").l();
         let lt_inv = l.transpose().try_inverse().expect("invertible");
         let xs: Vec<Vec<f64>> = (0..STATES)
             .map(|_| {
                 let z = unit_ball_point(n, &mut rng);
-                (&lt_inv * z * dvsc.levels()[0].sqrt()).iter().copied().collect()
+                (&lt_inv * z * dvsc.levels()[0].sqrt())
+                    .iter()
+                    .copied()
+                    .collect()
             })
             .collect();
         let law = dvsc.law().expect("dVSC law");
@@ -75,9 +102,19 @@ fn lookups(c: &mut Criterion) {
                 law.evaluate(black_box(&xs[i]))
             })
         });
-        let LawTables::Ellipsoids { shapes, levels, gains, .. } = dvsc.tables() else { unreachable!("dVSC has ellipsoids") };
+        let LawTables::Ellipsoids {
+            shapes,
+            levels,
+            gains,
+            ..
+        } = dvsc.tables()
+        else {
+            unreachable!("dVSC has ellipsoids")
+        };
         let (r, lv, g) = (to_f32(shapes), to_f32(levels), to_f32(gains));
-        let law32 = EllipsoidLaw::new(n, 3000.0_f32, &r, &lv, &g).expect("f32 dVSC law").assume_nested(dvsc.nested());
+        let law32 = EllipsoidLaw::new(n, 3000.0_f32, &r, &lv, &g)
+            .expect("f32 dVSC law")
+            .assume_nested(dvsc.nested());
         let xs32: Vec<Vec<f32>> = xs.iter().map(|x| to_f32(x)).collect();
         c.bench_function(&format!("dvsc_lookup_{name}_f32"), |b| {
             b.iter(|| {
@@ -90,7 +127,10 @@ fn lookups(c: &mut Criterion) {
         let l = observer_gain(model, None, None).expect("observer");
         let cm = model.c();
         let ogs_states = states_in_polytope(region1, &mut rng);
-        for (law_name, tables, states) in [("ogs", ogs.tables(), &ogs_states), ("dvsc", dvsc.tables(), &xs)] {
+        for (law_name, tables, states) in [
+            ("ogs", ogs.tables(), &ogs_states),
+            ("dvsc", dvsc.tables(), &xs),
+        ] {
             let ys: Vec<[f64; 2]> = states
                 .iter()
                 .map(|x| {
@@ -98,8 +138,26 @@ fn lookups(c: &mut Criterion) {
                     [y[0], y[1]]
                 })
                 .collect();
-            bench_step::<f64>(c, &format!("step_{law_name}_{name}_f64"), model, tables, &l, Float::F64, states, &ys);
-            bench_step::<f32>(c, &format!("step_{law_name}_{name}_f32"), model, tables, &l, Float::F32, states, &ys);
+            bench_step::<f64>(
+                c,
+                &format!("step_{law_name}_{name}_f64"),
+                model,
+                tables,
+                &l,
+                Float::F64,
+                states,
+                &ys,
+            );
+            bench_step::<f32>(
+                c,
+                &format!("step_{law_name}_{name}_f32"),
+                model,
+                tables,
+                &l,
+                Float::F32,
+                states,
+                &ys,
+            );
         }
     }
 }
@@ -117,7 +175,8 @@ fn bench_step<T: Real>(
     states: &[Vec<f64>],
     ys: &[[f64; 2]],
 ) {
-    let blob = AlignedBytes::new(&write_table(model, tables, l, Mode::Semiactive, float).expect("table"));
+    let blob =
+        AlignedBytes::new(&write_table(model, tables, l, Mode::Semiactive, float).expect("table"));
     let ctl = Controller::<T>::from_bytes(&blob).expect("valid table");
     let xs: Vec<[T; MAX_STATES]> = states
         .iter()
@@ -151,8 +210,12 @@ fn unit_ball_point(n: usize, rng: &mut Rng) -> DVector<f64> {
 fn damper(c: &mut Criterion) {
     let d64 = Damper::new(14345.0_f64, 800.0, 3000.0).expect("paper damper");
     let d32 = Damper::new(14345.0_f32, 800.0, 3000.0).expect("paper damper");
-    c.bench_function("damper_coefficient_f64", |b| b.iter(|| d64.coefficient(black_box(-250.0), black_box(0.004), black_box(-0.3))));
-    c.bench_function("damper_coefficient_f32", |b| b.iter(|| d32.coefficient(black_box(-250.0), black_box(0.004), black_box(-0.3))));
+    c.bench_function("damper_coefficient_f64", |b| {
+        b.iter(|| d64.coefficient(black_box(-250.0), black_box(0.004), black_box(-0.3)))
+    });
+    c.bench_function("damper_coefficient_f32", |b| {
+        b.iter(|| d32.coefficient(black_box(-250.0), black_box(0.004), black_box(-0.3)))
+    });
 }
 
 criterion_group!(benches, damper, lookups);

@@ -44,47 +44,105 @@ fn run<T: Real>(blob: &AlignedBytes, model: &dyn Model, states: &[Vec<f64>]) {
 
 fn main() -> Result<()> {
     let which = std::env::args().nth(1).unwrap_or_else(|| "ogs4_f32".into());
-    let count: usize = std::env::args().nth(2).and_then(|s| s.parse().ok()).unwrap_or(256);
-    let order4 = which.trim_start_matches(|c: char| c.is_ascii_alphabetic()).starts_with('4');
-    let model: Box<dyn Model> = if order4 { Box::new(QuarterCar4::default()) } else { Box::new(QuarterCar2::default()) };
+    let count: usize = std::env::args()
+        .nth(2)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(256);
+    let order4 = which
+        .trim_start_matches(|c: char| c.is_ascii_alphabetic())
+        .starts_with('4');
+    let model: Box<dyn Model> = if order4 {
+        Box::new(QuarterCar4::default())
+    } else {
+        Box::new(QuarterCar2::default())
+    };
     let model = model.as_ref();
     let l = observer_gain(model, None, None)?;
-    let float = if which.ends_with("f32") { Float::F32 } else { Float::F64 };
+    let float = if which.ends_with("f32") {
+        Float::F32
+    } else {
+        Float::F64
+    };
     // Seeded states: the paper's x0 scaled and perturbed.
     let mut rng = Rng::new(0x5eed);
     let mut states: Vec<Vec<f64>> = (0..count)
         .map(|_| {
             let s = rng.range(-1.0, 1.0);
-            model.x0().iter().map(|v| v * s + 0.01 * rng.range(-1.0, 1.0)).collect()
+            model
+                .x0()
+                .iter()
+                .map(|v| v * s + 0.01 * rng.range(-1.0, 1.0))
+                .collect()
         })
         .collect();
     let args: Vec<String> = std::env::args().collect();
     let copies = match args.iter().position(|a| a == "--copies") {
-        Some(k) => Some(args.get(k + 1).and_then(|s| s.parse::<usize>().ok()).ok_or_else(|| suspctl_design::DesignError::Invalid { name: "--copies", reason: "needs a count".into() })?),
+        Some(k) => Some(
+            args.get(k + 1)
+                .and_then(|s| s.parse::<usize>().ok())
+                .ok_or_else(|| suspctl_design::DesignError::Invalid {
+                    name: "--copies",
+                    reason: "needs a count".into(),
+                })?,
+        ),
         None => None,
     };
-    let tree = TreeSettings { copies: copies.unwrap_or(TreeSettings::default().copies), ..TreeSettings::default() };
+    let tree = TreeSettings {
+        copies: copies.unwrap_or(TreeSettings::default().copies),
+        ..TreeSettings::default()
+    };
     let tag = copies.map(|c| format!("_copies{c}")).unwrap_or_default();
     let cache = std::env::temp_dir().join(format!("suspctl_step_count_{which}_{count}{tag}.bin"));
     let prepare = args.iter().any(|a| a == "--prepare");
     // `--prepare` always designs anew: a cache left by another build (an
     // interrupted run) would otherwise be counted as this one's.
-    if let Some((table, states)) = std::fs::read(&cache).ok().filter(|_| !prepare).and_then(|b| unpack(&b, model.order())) {
+    if let Some((table, states)) = std::fs::read(&cache)
+        .ok()
+        .filter(|_| !prepare)
+        .and_then(|b| unpack(&b, model.order()))
+    {
         return run_table(&table, model, &states, float);
     }
     let table = if which.starts_with("ogs") {
-        write_table(model, design_ogs(model, &OgsSettings::defaults(model))?.tables(), &l, Mode::Semiactive, float)?
+        write_table(
+            model,
+            design_ogs(model, &OgsSettings::defaults(model))?.tables(),
+            &l,
+            Mode::Semiactive,
+            float,
+        )?
     } else if which.starts_with("dvsc") {
-        write_table(model, design_dvsc(model, &DvscSettings::paper(model, DvscTime::Discrete)?)?.tables(), &l, Mode::Semiactive, float)?
+        write_table(
+            model,
+            design_dvsc(model, &DvscSettings::paper(model, DvscTime::Discrete)?)?.tables(),
+            &l,
+            Mode::Semiactive,
+            float,
+        )?
     } else {
-        let e = design_empc(model, &EmpcSettings::benchmark(model, 5, Terminal::LqrInvariant), &mut |_| {})?;
-        states = sample_feasible(&e.condensed().problem, count, 0x5eed)?.iter().map(|x| x.iter().copied().collect()).collect();
-        let online = e.online(&OnlineSettings { tree, ..OnlineSettings::default() })?;
+        let e = design_empc(
+            model,
+            &EmpcSettings::benchmark(model, 5, Terminal::LqrInvariant),
+            &mut |_| {},
+        )?;
+        states = sample_feasible(&e.condensed().problem, count, 0x5eed)?
+            .iter()
+            .map(|x| x.iter().copied().collect())
+            .collect();
+        let online = e.online(&OnlineSettings {
+            tree,
+            ..OnlineSettings::default()
+        })?;
         states.extend(online.path_states()?.into_iter().map(|p| p.x));
         write_table(model, online.tables(), &l, Mode::Semiactive, float)?
     };
     if prepare {
-        std::fs::write(&cache, pack(&table, &states)).map_err(|e| suspctl_design::DesignError::Invalid { name: "cache", reason: e.to_string() })?;
+        std::fs::write(&cache, pack(&table, &states)).map_err(|e| {
+            suspctl_design::DesignError::Invalid {
+                name: "cache",
+                reason: e.to_string(),
+            }
+        })?;
         return Ok(());
     }
     run_table(&table, model, &states, float)
@@ -110,6 +168,10 @@ fn pack(table: &[u8], states: &[Vec<f64>]) -> Vec<u8> {
 fn unpack(b: &[u8], n: usize) -> Option<(Vec<u8>, Vec<Vec<f64>>)> {
     let len = u64::from_le_bytes(b.get(..8)?.try_into().ok()?) as usize;
     let table = b.get(8..8 + len)?.to_vec();
-    let vals: Vec<f64> = b.get(8 + len..)?.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect();
+    let vals: Vec<f64> = b
+        .get(8 + len..)?
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
+        .collect();
     Some((table, vals.chunks_exact(n).map(<[f64]>::to_vec).collect()))
 }

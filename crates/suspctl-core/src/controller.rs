@@ -3,7 +3,9 @@
 
 use crate::law::{dot, EllipsoidLaw, Evaluation, PolytopeLaw, Status};
 use crate::pwa::{Indices, PwaLaw, Regions, Tree};
-use crate::table::{header, Header, LawKind, Sections, Sensor, TableError, HEADER, MAX_MEASUREMENTS, MAX_STATES};
+use crate::table::{
+    header, Header, LawKind, Sections, Sensor, TableError, HEADER, MAX_MEASUREMENTS, MAX_STATES,
+};
 use crate::{Damper, Error, Input, Real, OUTSIDE};
 
 /// `a . b` for the step's own products (observer rows, deflection and
@@ -14,7 +16,9 @@ use crate::{Damper, Error, Input, Real, OUTSIDE};
 #[inline(always)]
 fn paired_dot<T: Real>(a: &[T], b: &[T]) -> T {
     match (a, b) {
-        ([a0, a1, a2, a3], [b0, b1, b2, b3, ..]) => (*a0 * *b0 + *a1 * *b1) + (*a2 * *b2 + *a3 * *b3),
+        ([a0, a1, a2, a3], [b0, b1, b2, b3, ..]) => {
+            (*a0 * *b0 + *a1 * *b1) + (*a2 * *b2 + *a3 * *b3)
+        }
         _ => dot(a, b),
     }
 }
@@ -56,7 +60,11 @@ pub struct State<T> {
 
 impl<T: Real> Default for State<T> {
     fn default() -> Self {
-        Self { x_hat: [T::zero(); MAX_STATES], f: T::zero(), u: T::zero() }
+        Self {
+            x_hat: [T::zero(); MAX_STATES],
+            f: T::zero(),
+            u: T::zero(),
+        }
     }
 }
 
@@ -123,11 +131,16 @@ impl<'a, T: Real> Controller<'a, T> {
     /// every value finite, bounds) and borrows its arrays; nothing is copied.
     pub fn from_bytes(bytes: &'a [u8]) -> Result<Self, TableError> {
         if cfg!(target_endian = "big") {
-            return Err(TableError::BadValue("tables are little-endian; this target is big-endian"));
+            return Err(TableError::BadValue(
+                "tables are little-endian; this target is big-endian",
+            ));
         }
         let hd = header(bytes)?;
         if hd.float_bytes != T::BYTES {
-            return Err(TableError::FloatType { expected: T::BYTES, found: hd.float_bytes });
+            return Err(TableError::FloatType {
+                expected: T::BYTES,
+                found: hd.float_bytes,
+            });
         }
         if !(bytes.as_ptr() as usize).is_multiple_of(8) {
             return Err(TableError::Misaligned);
@@ -136,11 +149,13 @@ impl<'a, T: Real> Controller<'a, T> {
         let (m, rows) = (hd.regions, hd.rows);
         let mut s = Sections::new(&bytes[HEADER..]);
         let params = s.floats::<T>(5, "params")?;
-        let (u_max, f_min, f_max, k_s, tol) = (params[0], params[1], params[2], params[3], params[4]);
+        let (u_max, f_min, f_max, k_s, tol) =
+            (params[0], params[1], params[2], params[3], params[4]);
         if u_max <= T::zero() {
             return Err(TableError::BadValue("u_max must be > 0"));
         }
-        let damper = Damper::with_rate_tolerance(k_s, f_min, f_max, tol).map_err(|_| TableError::BadValue("damper parameters"))?;
+        let damper = Damper::with_rate_tolerance(k_s, f_min, f_max, tol)
+            .map_err(|_| TableError::BadValue("damper parameters"))?;
         let deflection = s.floats(2 * n, "deflection rows")?;
         let g = s.floats(n * n, "observer G")?;
         let h = s.floats(n, "observer H")?;
@@ -149,7 +164,10 @@ impl<'a, T: Real> Controller<'a, T> {
         let d = s.floats::<T>(p, "observer D")?;
         let l = s.floats(n * p, "observer L")?;
         let sensors: &[u8] = s.take(p)?;
-        if sensors.iter().any(|&code| Sensor::from_code(code).is_none()) {
+        if sensors
+            .iter()
+            .any(|&code| Sensor::from_code(code).is_none())
+        {
             return Err(TableError::BadValue("sensors: an unknown sensor code"));
         }
         let feedthrough = d.iter().any(|v| *v != T::zero());
@@ -161,21 +179,51 @@ impl<'a, T: Real> Controller<'a, T> {
             let facets = s.floats(rows * n, "facets")?;
             let offsets = s.floats(rows, "offsets")?;
             let gains = s.floats(m * n, "gains")?;
-            Ok(PolytopeLaw::new(n, u_max, facets, offsets, starts, gains).map_err(|_| TableError::BadDimensions)?.symmetric(hd.symmetric))
+            Ok(PolytopeLaw::new(n, u_max, facets, offsets, starts, gains)
+                .map_err(|_| TableError::BadDimensions)?
+                .symmetric(hd.symmetric))
         };
         let law = match hd.kind {
             LawKind::Polytopes => Law::Polytopes(polytopes(&mut s)?),
             LawKind::PiecewiseAffine => {
                 let t = hd.tree;
-                let indices = |s: &mut Sections<'a>, count: usize| -> Result<Indices<'a>, TableError> { Ok(if t.narrow { Indices::U16(s.take(count)?) } else { Indices::U32(s.take(count)?) }) };
+                let indices =
+                    |s: &mut Sections<'a>, count: usize| -> Result<Indices<'a>, TableError> {
+                        Ok(if t.narrow {
+                            Indices::U16(s.take(count)?)
+                        } else {
+                            Indices::U32(s.take(count)?)
+                        })
+                    };
                 let starts = s.take(m + 1)?;
                 let planes = s.floats(t.hyperplanes * (n + 1), "hyperplanes")?;
                 let rows_refs = indices(&mut s, rows)?;
                 let hot_rows = s.floats((n + 1) * t.hot_rows, "hot rows")?;
-                let (gains, affine, fallback) = (s.floats(m * n, "gains")?, s.floats(m, "affine offsets")?, s.floats(n + 1, "fallback law")?);
-                let regions = Regions { n, u_max, planes, starts, rows: rows_refs, hot_rows, gains, affine, fallback, mirror: t.mirror };
+                let (gains, affine, fallback) = (
+                    s.floats(m * n, "gains")?,
+                    s.floats(m, "affine offsets")?,
+                    s.floats(n + 1, "fallback law")?,
+                );
+                let regions = Regions {
+                    n,
+                    u_max,
+                    planes,
+                    starts,
+                    rows: rows_refs,
+                    hot_rows,
+                    gains,
+                    affine,
+                    fallback,
+                    mirror: t.mirror,
+                };
                 let nodes = indices(&mut s, t.nodes)?;
-                let tree = Tree { nodes, children: s.take(2 * t.nodes)?, starts: s.take(t.leaves + 1)?, regions: indices(&mut s, t.entries)?, hot: t.hot };
+                let tree = Tree {
+                    nodes,
+                    children: s.take(2 * t.nodes)?,
+                    starts: s.take(t.leaves + 1)?,
+                    regions: indices(&mut s, t.entries)?,
+                    hot: t.hot,
+                };
                 Law::PiecewiseAffine(PwaLaw::new(regions, tree).map_err(|e| match e {
                     Error::Inconsistent(Input::RegionStarts | Input::Rows) => TableError::BadValue("regions: a row names no hyperplane, or the region starts are out of order"),
                     Error::Inconsistent(Input::HotRows) => TableError::BadValue("hot rows: not the hot regions' rows of the pool"),
@@ -186,11 +234,25 @@ impl<'a, T: Real> Controller<'a, T> {
                 let shapes = s.floats(m * n * n, "shapes")?;
                 let levels = s.floats(m, "levels")?;
                 let gains = s.floats(m * n, "gains")?;
-                let law = EllipsoidLaw::new(n, u_max, shapes, levels, gains).map_err(|_| TableError::BadDimensions)?;
+                let law = EllipsoidLaw::new(n, u_max, shapes, levels, gains)
+                    .map_err(|_| TableError::BadDimensions)?;
                 Law::Ellipsoids(law.assume_nested(hd.nested))
             }
         };
-        Ok(Self { header: hd, law, damper, u_max, deflection, g, h, c, d, l, sensors, feedthrough })
+        Ok(Self {
+            header: hd,
+            law,
+            damper,
+            u_max,
+            deflection,
+            g,
+            h,
+            c,
+            d,
+            l,
+            sensors,
+            feedthrough,
+        })
     }
 
     /// The table's header.
@@ -264,7 +326,11 @@ impl<'a, T: Real> Controller<'a, T> {
     #[inline(always)]
     fn step_n<const N: usize, const P: usize>(&self, state: &mut State<T>, y: &[T]) -> Command<T> {
         let n = if N == MAX_STATES { self.n() } else { N };
-        let p = if P == MAX_MEASUREMENTS { self.header.measurements } else { P };
+        let p = if P == MAX_MEASUREMENTS {
+            self.header.measurements
+        } else {
+            P
+        };
         let mut x = [T::zero(); N];
         x[..n].copy_from_slice(&state.x_hat[..n]);
         if y.len() != p || !y.iter().all(|v| v.is_finite()) {
@@ -289,7 +355,10 @@ impl<'a, T: Real> Controller<'a, T> {
         let mut xc = [T::zero(); N];
         for i in 0..n {
             // Added one measurement at a time, as the two-measurement step always did (same bits).
-            xc[i] = l[i * p..(i + 1) * p].iter().zip(&innov[..p]).fold(x[i], |acc, (li, e)| acc + *li * *e);
+            xc[i] = l[i * p..(i + 1) * p]
+                .iter()
+                .zip(&innov[..p])
+                .fold(x[i], |acc, (li, e)| acc + *li * *e);
         }
         // The damper rule and the applied force both need these.
         let dv = self.rates(&xc, n);
@@ -315,7 +384,9 @@ impl<'a, T: Real> Controller<'a, T> {
     #[inline(always)]
     fn force_in_force<const N: usize>(&self, state: &State<T>, x: &[T; N], n: usize) -> T {
         match self.rates(x, n) {
-            Some((d, v)) if self.header.mode == crate::Mode::Semiactive && state.f > T::zero() => self.damper.force_of_finite(state.f, d, v),
+            Some((d, v)) if self.header.mode == crate::Mode::Semiactive && state.f > T::zero() => {
+                self.damper.force_of_finite(state.f, d, v)
+            }
             _ => state.u,
         }
     }
@@ -347,11 +418,21 @@ impl<'a, T: Real> Controller<'a, T> {
             Status::Outside => StepStatus::OutsideRegions,
         };
         let region = e.region;
-        Command { f, u_target: u, region, status }
+        Command {
+            f,
+            u_target: u,
+            region,
+            status,
+        }
     }
 
     fn fail_safe(&self, status: StepStatus) -> Command<T> {
-        Command { f: self.damper.f_max(), u_target: T::zero(), region: OUTSIDE, status }
+        Command {
+            f: self.damper.f_max(),
+            u_target: T::zero(),
+            region: OUTSIDE,
+            status,
+        }
     }
 
     /// The force the plant receives: the saturated target (active) or the

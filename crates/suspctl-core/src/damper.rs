@@ -39,11 +39,21 @@ impl<T: Real> Damper<T> {
     /// assert_eq!(d.coefficient(-500.0, 0.0, 1.0), Ok(800.0));
     /// ```
     pub fn new(spring_stiffness: T, f_min: T, f_max: T) -> Result<Self, Error> {
-        Self::with_rate_tolerance(spring_stiffness, f_min, f_max, T::of(Self::DEFAULT_RATE_TOLERANCE))
+        Self::with_rate_tolerance(
+            spring_stiffness,
+            f_min,
+            f_max,
+            T::of(Self::DEFAULT_RATE_TOLERANCE),
+        )
     }
 
     /// As [`Damper::new`] with an explicit zero-rate tolerance (m/s, >= 0).
-    pub fn with_rate_tolerance(spring_stiffness: T, f_min: T, f_max: T, rate_tolerance: T) -> Result<Self, Error> {
+    pub fn with_rate_tolerance(
+        spring_stiffness: T,
+        f_min: T,
+        f_max: T,
+        rate_tolerance: T,
+    ) -> Result<Self, Error> {
         for (v, i) in [
             (spring_stiffness, Input::SpringStiffness),
             (f_min, Input::FMin),
@@ -58,7 +68,12 @@ impl<T: Real> Damper<T> {
         if f_min > f_max {
             return Err(Error::BoundsReversed);
         }
-        Ok(Self { spring_stiffness, f_min, f_max, rate_tolerance })
+        Ok(Self {
+            spring_stiffness,
+            f_min,
+            f_max,
+            rate_tolerance,
+        })
     }
 
     /// Spring stiffness `lambda_s`, N/m.

@@ -44,7 +44,9 @@ pub struct Evaluation<T> {
 #[inline(always)]
 pub(crate) fn dot<T: Real>(a: &[T], b: &[T]) -> T {
     match (a, b) {
-        ([a0, a1, a2, a3], [b0, b1, b2, b3, ..]) => (*a0 * *b0 + *a2 * *b2) + (*a1 * *b1 + *a3 * *b3),
+        ([a0, a1, a2, a3], [b0, b1, b2, b3, ..]) => {
+            (*a0 * *b0 + *a2 * *b2) + (*a1 * *b1 + *a3 * *b3)
+        }
         ([a0, a1], [b0, b1, ..]) => *a0 * *b0 + *a1 * *b1,
         _ => a.iter().zip(b).fold(T::zero(), |s, (x, y)| s + *x * *y),
     }
@@ -96,17 +98,44 @@ impl<'a, T: Real> PolytopeLaw<'a, T> {
     /// (0-based here) owns facets `starts[i]..starts[i+1]`. `facets` holds
     /// those rows of `H` row-major (`n` entries each), `offsets` the matching
     /// `h`, and `gains` the `m` gains `k_i` (`n` entries each, N per state unit).
-    pub fn new(n: usize, u_max: T, facets: &'a [T], offsets: &'a [T], starts: &'a [u32], gains: &'a [T]) -> Result<Self, Error> {
+    pub fn new(
+        n: usize,
+        u_max: T,
+        facets: &'a [T],
+        offsets: &'a [T],
+        starts: &'a [u32],
+        gains: &'a [T],
+    ) -> Result<Self, Error> {
         check_u_max(u_max)?;
-        let m = starts.len().checked_sub(1).filter(|&m| m > 0).ok_or(Error::NoRegions)?;
+        let m = starts
+            .len()
+            .checked_sub(1)
+            .filter(|&m| m > 0)
+            .ok_or(Error::NoRegions)?;
         if starts[0] != 0 || starts.windows(2).any(|w| w[1] < w[0]) {
             return Err(Error::Inconsistent(Input::RegionStarts));
         }
         let rows = starts[m] as usize;
         check_table(offsets, rows, Input::Offsets)?;
-        check_table(facets, rows.checked_mul(n).ok_or(Error::Length(Input::Facets))?, Input::Facets)?;
-        check_table(gains, m.checked_mul(n).ok_or(Error::Length(Input::Gains))?, Input::Gains)?;
-        Ok(Self { n, u_max, facets, offsets, starts, gains, symmetric: false })
+        check_table(
+            facets,
+            rows.checked_mul(n).ok_or(Error::Length(Input::Facets))?,
+            Input::Facets,
+        )?;
+        check_table(
+            gains,
+            m.checked_mul(n).ok_or(Error::Length(Input::Gains))?,
+            Input::Gains,
+        )?;
+        Ok(Self {
+            n,
+            u_max,
+            facets,
+            offsets,
+            starts,
+            gains,
+            symmetric: false,
+        })
     }
 
     /// Declares every stored facet to stand for the pair `|H_j x| <= h_j`
@@ -148,7 +177,9 @@ impl<'a, T: Real> PolytopeLaw<'a, T> {
     /// The highest region holding `x`, rows of length `N` (0: `n`, at run time).
     #[inline(always)]
     fn find<const N: usize>(&self, x: &[T]) -> Option<usize> {
-        (0..self.regions()).rev().find(|&i| self.contains_n::<N>(i, x))
+        (0..self.regions())
+            .rev()
+            .find(|&i| self.contains_n::<N>(i, x))
     }
 
     #[inline(always)]
@@ -156,7 +187,9 @@ impl<'a, T: Real> PolytopeLaw<'a, T> {
         let n = if N == 0 { self.n } else { N };
         let x = &x[..n];
         let (lo, hi) = (self.starts[i] as usize, self.starts[i + 1] as usize);
-        let mut rows = self.facets[lo * n..hi * n].chunks_exact(n).zip(&self.offsets[lo..hi]);
+        let mut rows = self.facets[lo * n..hi * n]
+            .chunks_exact(n)
+            .zip(&self.offsets[lo..hi]);
         if self.symmetric {
             rows.all(|(a, b)| dot(a, x).abs() <= *b)
         } else {
@@ -196,16 +229,37 @@ impl<'a, T: Real> EllipsoidLaw<'a, T> {
     /// A law over state dimension `n` with force bound `u_max` (N):
     /// `shapes` holds the `m` matrices `R_p` (`n * n` each, row-major),
     /// `levels` the `c_p`, `gains` the `k_p` (`n` each, N per state unit).
-    pub fn new(n: usize, u_max: T, shapes: &'a [T], levels: &'a [T], gains: &'a [T]) -> Result<Self, Error> {
+    pub fn new(
+        n: usize,
+        u_max: T,
+        shapes: &'a [T],
+        levels: &'a [T],
+        gains: &'a [T],
+    ) -> Result<Self, Error> {
         check_u_max(u_max)?;
         let m = levels.len();
         if m == 0 {
             return Err(Error::NoRegions);
         }
         check_table(levels, m, Input::Levels)?;
-        check_table(shapes, m.checked_mul(n * n).ok_or(Error::Length(Input::Shapes))?, Input::Shapes)?;
-        check_table(gains, m.checked_mul(n).ok_or(Error::Length(Input::Gains))?, Input::Gains)?;
-        Ok(Self { n, u_max, shapes, levels, gains, nested: false })
+        check_table(
+            shapes,
+            m.checked_mul(n * n).ok_or(Error::Length(Input::Shapes))?,
+            Input::Shapes,
+        )?;
+        check_table(
+            gains,
+            m.checked_mul(n).ok_or(Error::Length(Input::Gains))?,
+            Input::Gains,
+        )?;
+        Ok(Self {
+            n,
+            u_max,
+            shapes,
+            levels,
+            gains,
+            nested: false,
+        })
     }
 
     /// Declares the ellipsoids nested (`G_(p+1)` inside `G_p`, as the design's
@@ -231,7 +285,10 @@ impl<'a, T: Real> EllipsoidLaw<'a, T> {
     pub fn contains(&self, p: usize, x: &[T]) -> bool {
         let n = self.n;
         let r = &self.shapes[p * n * n..(p + 1) * n * n];
-        let q = r.chunks_exact(n).zip(x).fold(T::zero(), |s, (row, xi)| s + *xi * dot(row, x));
+        let q = r
+            .chunks_exact(n)
+            .zip(x)
+            .fold(T::zero(), |s, (row, xi)| s + *xi * dot(row, x));
         q <= self.levels[p]
     }
 
@@ -261,11 +318,21 @@ impl<'a, T: Real> EllipsoidLaw<'a, T> {
 /// `u = -k' x` for the found region, or the flagged fallback: the
 /// outermost gain (region 1's), saturated, reported as [`OUTSIDE`].
 #[inline]
-fn finish<T: Real>(found: Option<usize>, x: &[T], gains: &[T], n: usize, u_max: T) -> Evaluation<T> {
+fn finish<T: Real>(
+    found: Option<usize>,
+    x: &[T],
+    gains: &[T],
+    n: usize,
+    u_max: T,
+) -> Evaluation<T> {
     let i = found.unwrap_or(0);
     let u = -dot(&gains[i * n..(i + 1) * n], x);
     match found {
-        Some(_) => Evaluation { u, region: i + 1, status: Status::Inside },
+        Some(_) => Evaluation {
+            u,
+            region: i + 1,
+            status: Status::Inside,
+        },
         None => finish_outside(u, u_max),
     }
 }
@@ -273,5 +340,9 @@ fn finish<T: Real>(found: Option<usize>, x: &[T], gains: &[T], n: usize, u_max: 
 /// The fallback's evaluation: `u` saturated at `u_max`, [`OUTSIDE`].
 #[inline]
 pub(crate) fn finish_outside<T: Real>(u: T, u_max: T) -> Evaluation<T> {
-    Evaluation { u: u.clamped(-u_max, u_max), region: OUTSIDE, status: Status::Outside }
+    Evaluation {
+        u: u.clamped(-u_max, u_max),
+        region: OUTSIDE,
+        status: Status::Outside,
+    }
 }

@@ -51,7 +51,9 @@ impl Indices<'_> {
 
 /// `starts[0] = 0`, non-decreasing, ending at `len`: ranges that tile `0..len`.
 fn ranges(starts: &[u32], len: usize) -> bool {
-    starts.first() == Some(&0) && starts.windows(2).all(|w| w[0] <= w[1]) && starts.last().map(|&e| e as usize) == Some(len)
+    starts.first() == Some(&0)
+        && starts.windows(2).all(|w| w[0] <= w[1])
+        && starts.last().map(|&e| e as usize) == Some(len)
 }
 
 /// Row `i` of a row-major array of rows of length `w`. The widths of the
@@ -77,7 +79,12 @@ const HOT_BLOCK: usize = 8;
 /// blocks, and independent instructions issued together for the walk's two
 /// levels at once (x86, AArch64, wasm SIMD). A microcontroller (a
 /// Cortex-M4F) has neither, and takes the plain forms.
-const WIDE: bool = cfg!(any(target_arch = "x86_64", target_arch = "x86", target_arch = "aarch64", target_feature = "simd128"));
+const WIDE: bool = cfg!(any(
+    target_arch = "x86_64",
+    target_arch = "x86",
+    target_arch = "aarch64",
+    target_feature = "simd128"
+));
 
 /// One index width, so the lookup is compiled once per width.
 trait Index: Copy {
@@ -185,7 +192,12 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         if n > MAX_STATES {
             return Err(Error::Length(Input::State));
         }
-        let m = r.starts.len().checked_sub(1).filter(|&m| m > 0).ok_or(Error::NoRegions)?;
+        let m = r
+            .starts
+            .len()
+            .checked_sub(1)
+            .filter(|&m| m > 0)
+            .ok_or(Error::NoRegions)?;
         let pool = r.planes.len() / (n + 1);
         check_table(r.planes, pool * (n + 1), Input::Hyperplanes)?;
         if !ranges(r.starts, r.rows.len()) {
@@ -201,7 +213,11 @@ impl<'a, T: Real> PwaLaw<'a, T> {
             return Err(Error::Inconsistent(Input::Mirror));
         }
         let nodes = tree.nodes.len();
-        let leaves = tree.starts.len().checked_sub(1).ok_or(Error::Inconsistent(Input::Tree))?;
+        let leaves = tree
+            .starts
+            .len()
+            .checked_sub(1)
+            .ok_or(Error::Inconsistent(Input::Tree))?;
         if leaves == 0 || tree.children.len() != 2 * nodes || !tree.nodes.all(|v| v >> 1 < pool) {
             return Err(Error::Inconsistent(Input::Tree));
         }
@@ -215,7 +231,11 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         if !ranges(tree.starts, tree.regions.len()) {
             return Err(Error::Inconsistent(Input::Tree));
         }
-        let same_width = matches!((r.rows, tree.nodes, tree.regions), (Indices::U16(_), Indices::U16(_), Indices::U16(_)) | (Indices::U32(_), Indices::U32(_), Indices::U32(_)));
+        let same_width = matches!(
+            (r.rows, tree.nodes, tree.regions),
+            (Indices::U16(_), Indices::U16(_), Indices::U16(_))
+                | (Indices::U32(_), Indices::U32(_), Indices::U32(_))
+        );
         if !same_width || !tree.regions.all(|v| v < m) || tree.hot > m {
             return Err(Error::Inconsistent(Input::Tree));
         }
@@ -293,7 +313,11 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     /// 0`), finds the region of `y` by `find` and gives its force; `N` is
     /// `n` known at compile time (0: not known).
     #[inline(always)]
-    fn search<const N: usize>(&self, x: &[T], find: impl Fn(&[T]) -> Option<usize>) -> Result<Evaluation<T>, Error> {
+    fn search<const N: usize>(
+        &self,
+        x: &[T],
+        find: impl Fn(&[T]) -> Option<usize>,
+    ) -> Result<Evaluation<T>, Error> {
         let n = if N == 0 { self.order() } else { N };
         check_state(x, n)?;
         // `y` on the stack (`new` bounds n), negated without a branch: with
@@ -306,9 +330,11 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         let y = &y[..n];
         let (i, r) = (find(y), &self.regions);
         Ok(match i {
-            Some(i) => {
-                Evaluation { u: (r.affine[i] - dot(row(r.gains, i, n), y)).negated_if(flip), region: i + 1, status: Status::Inside }
-            }
+            Some(i) => Evaluation {
+                u: (r.affine[i] - dot(row(r.gains, i, n), y)).negated_if(flip),
+                region: i + 1,
+                status: Status::Inside,
+            },
             None => finish_outside(r.fallback[n] - dot(&r.fallback[..n], x), r.u_max),
         })
     }
@@ -317,8 +343,12 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     #[inline(always)]
     fn locate_n<const N: usize>(&self, y: &[T]) -> Option<usize> {
         match (self.regions.rows, self.tree.nodes, self.tree.regions) {
-            (Indices::U16(r), Indices::U16(nd), Indices::U16(l)) => self.locate::<u16, N>(r, nd, l, y),
-            (Indices::U32(r), Indices::U32(nd), Indices::U32(l)) => self.locate::<u32, N>(r, nd, l, y),
+            (Indices::U16(r), Indices::U16(nd), Indices::U16(l)) => {
+                self.locate::<u16, N>(r, nd, l, y)
+            }
+            (Indices::U32(r), Indices::U32(nd), Indices::U32(l)) => {
+                self.locate::<u32, N>(r, nd, l, y)
+            }
             // `new` refuses mixed widths.
             _ => None,
         }
@@ -338,7 +368,9 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     fn holds<I: Index, const N: usize>(&self, rows: &[I], i: usize, y: &[T]) -> bool {
         let (pool, n) = (self.regions.planes, self.regions.n);
         // `new` checked the ranges: a missing one (never) holds nothing.
-        let Some(&[lo, hi]) = self.regions.starts.get(i..i + 2) else { return false };
+        let Some(&[lo, hi]) = self.regions.starts.get(i..i + 2) else {
+            return false;
+        };
         for r in rows.get(lo as usize..hi as usize).unwrap_or_default() {
             // Written so that a NaN (an overflowing state) fails the row.
             if Self::side::<N>(pool, n, r.at(), y) <= T::zero() {
@@ -358,13 +390,21 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     fn holds_hot<const N: usize>(&self, i: usize, y: &[T]) -> bool {
         let n = if N == 0 { self.regions.n } else { N };
         let starts = self.regions.starts;
-        let (total, lo, hi) = (starts[self.tree.hot] as usize, starts[i] as usize, starts[i + 1] as usize);
+        let (total, lo, hi) = (
+            starts[self.tree.hot] as usize,
+            starts[i] as usize,
+            starts[i + 1] as usize,
+        );
         let rows = self.regions.hot_rows;
         let mut from = lo;
         while from < hi {
             let len = (hi - from).min(HOT_BLOCK);
             // A whole block gets its own, fully unrolled copy.
-            let bad = if len == HOT_BLOCK { Self::fails::<N>(rows, n, total, from, HOT_BLOCK, y) } else { Self::fails::<N>(rows, n, total, from, len, y) };
+            let bad = if len == HOT_BLOCK {
+                Self::fails::<N>(rows, n, total, from, HOT_BLOCK, y)
+            } else {
+                Self::fails::<N>(rows, n, total, from, len, y)
+            };
             if bad {
                 return false;
             }
@@ -376,7 +416,14 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     /// Whether any of the written-out rows `from..from + len` fails at `y`
     /// (`total` rows per column; see [`Regions::hot_rows`]).
     #[inline(always)]
-    fn fails<const N: usize>(rows: &[T], n: usize, total: usize, from: usize, len: usize, y: &[T]) -> bool {
+    fn fails<const N: usize>(
+        rows: &[T],
+        n: usize,
+        total: usize,
+        from: usize,
+        len: usize,
+        y: &[T],
+    ) -> bool {
         let n = if N == 0 { n } else { N };
         let col = |j: usize| &rows[j * total + from..j * total + from + len];
         let (b, mut bad) = (col(n), false);
@@ -400,14 +447,32 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     /// gathers, so the hot regions are checked from the pool's rows: the
     /// same rows ([`PwaLaw::new`] checks), the same answer.
     #[inline(always)]
-    fn locate<I: Index, const N: usize>(&self, rows: &[I], nodes: &[I], leaf_regions: &[I], y: &[T]) -> Option<usize> {
-        let hot = |r: usize| if WIDE { self.holds_hot::<N>(r, y) } else { self.holds::<I, N>(rows, r, y) };
+    fn locate<I: Index, const N: usize>(
+        &self,
+        rows: &[I],
+        nodes: &[I],
+        leaf_regions: &[I],
+        y: &[T],
+    ) -> Option<usize> {
+        let hot = |r: usize| {
+            if WIDE {
+                self.holds_hot::<N>(r, y)
+            } else {
+                self.holds::<I, N>(rows, r, y)
+            }
+        };
         if let Some(r) = (0..self.tree.hot).find(|&r| hot(r)) {
             return Some(r);
         }
         let leaf = self.walk::<I, N>(nodes, y);
-        let (lo, hi) = (self.tree.starts[leaf] as usize, self.tree.starts[leaf + 1] as usize);
-        leaf_regions[lo..hi].iter().map(|r| r.at()).find(|&r| self.holds::<I, N>(rows, r, y))
+        let (lo, hi) = (
+            self.tree.starts[leaf] as usize,
+            self.tree.starts[leaf + 1] as usize,
+        );
+        leaf_regions[lo..hi]
+            .iter()
+            .map(|r| r.at())
+            .find(|&r| self.holds::<I, N>(rows, r, y))
     }
 
     /// The leaf of `y`. Where a node's children are both nodes, their
@@ -431,7 +496,11 @@ impl<'a, T: Real> PwaLaw<'a, T> {
             let [l, r] = children[i].map(|c| c as usize);
             let c = if WIDE && l < count && r < count {
                 let (here, left_right, right_right) = (right(i), right(l), right(r));
-                let (c, go) = if here { (r, right_right) } else { (l, left_right) };
+                let (c, go) = if here {
+                    (r, right_right)
+                } else {
+                    (l, left_right)
+                };
                 children[c][usize::from(go)] as usize
             } else if right(i) {
                 r

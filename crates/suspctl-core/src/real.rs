@@ -67,8 +67,14 @@ mod tests {
     /// The sign-bit flip is IEEE negation, signed zeros and infinities included.
     fn agrees<T: Real>(values: &[T]) {
         for &v in values {
-            assert_eq!(v.negated_if(false).to_f64().map(f64::to_bits), v.to_f64().map(f64::to_bits));
-            assert_eq!(v.negated_if(true).to_f64().map(f64::to_bits), (-v).to_f64().map(f64::to_bits));
+            assert_eq!(
+                v.negated_if(false).to_f64().map(f64::to_bits),
+                v.to_f64().map(f64::to_bits)
+            );
+            assert_eq!(
+                v.negated_if(true).to_f64().map(f64::to_bits),
+                (-v).to_f64().map(f64::to_bits)
+            );
         }
         assert!(T::nan().negated_if(true).is_nan());
     }
@@ -76,7 +82,17 @@ mod tests {
     /// `clamped` is `max` then `min`, a NaN and infinities included.
     fn clamps<T: Real>() {
         let (lo, hi) = (T::of(-2.0), T::of(3.0));
-        for v in [-5.0, -2.0, -0.5, 0.0, 3.0, 7.25, f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+        for v in [
+            -5.0,
+            -2.0,
+            -0.5,
+            0.0,
+            3.0,
+            7.25,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ] {
             let v = T::of(v);
             assert_eq!(v.clamped(lo, hi), v.max(lo).min(hi), "{v}");
         }
@@ -90,7 +106,25 @@ mod tests {
 
     #[test]
     fn negated_if_is_negation() {
-        agrees(&[0.0f32, -0.0, 1.5, -3.25e-30, f32::MAX, f32::MIN_POSITIVE / 4.0, f32::INFINITY, f32::NEG_INFINITY]);
-        agrees(&[0.0f64, -0.0, 1.5, -3.25e-300, f64::MAX, f64::MIN_POSITIVE / 4.0, f64::INFINITY, f64::NEG_INFINITY]);
+        agrees(&[
+            0.0f32,
+            -0.0,
+            1.5,
+            -3.25e-30,
+            f32::MAX,
+            f32::MIN_POSITIVE / 4.0,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ]);
+        agrees(&[
+            0.0f64,
+            -0.0,
+            1.5,
+            -3.25e-300,
+            f64::MAX,
+            f64::MIN_POSITIVE / 4.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ]);
     }
 }

@@ -79,7 +79,12 @@ pub enum Sensor {
 
 impl Sensor {
     /// Every sensor, by code.
-    pub const ALL: [Sensor; 4] = [Sensor::Deflection, Sensor::BodyVelocity, Sensor::BodyAcceleration, Sensor::WheelAcceleration];
+    pub const ALL: [Sensor; 4] = [
+        Sensor::Deflection,
+        Sensor::BodyVelocity,
+        Sensor::BodyAcceleration,
+        Sensor::WheelAcceleration,
+    ];
     /// The paper's two measurements, the first two of every table the paper's designs make.
     pub const PAPER: [Sensor; 2] = [Sensor::Deflection, Sensor::BodyVelocity];
 
@@ -158,10 +163,20 @@ impl TableError {
 impl fmt::Display for TableError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            TableError::UnsupportedVersion(v) => write!(f, "{} ({v}, this build reads {VERSION})", self.reason()),
-            TableError::FloatType { expected, found } => write!(f, "{} (table has {found}-byte floats, asked for {expected})", self.reason()),
+            TableError::UnsupportedVersion(v) => {
+                write!(f, "{} ({v}, this build reads {VERSION})", self.reason())
+            }
+            TableError::FloatType { expected, found } => write!(
+                f,
+                "{} (table has {found}-byte floats, asked for {expected})",
+                self.reason()
+            ),
             TableError::UnsupportedKind(k) => write!(f, "{} ({k})", self.reason()),
-            TableError::Checksum { stored, computed } => write!(f, "{} (stored {stored:#010x}, computed {computed:#010x})", self.reason()),
+            TableError::Checksum { stored, computed } => write!(
+                f,
+                "{} (stored {stored:#010x}, computed {computed:#010x})",
+                self.reason()
+            ),
             TableError::BadValue(what) => write!(f, "{}: {what}", self.reason()),
             _ => f.write_str(self.reason()),
         }
@@ -260,7 +275,11 @@ const CRC_TABLE: [u32; 256] = {
         let mut c = i as u32;
         let mut k = 0;
         while k < 8 {
-            c = if c & 1 == 1 { (c >> 1) ^ 0xEDB8_8320 } else { c >> 1 };
+            c = if c & 1 == 1 {
+                (c >> 1) ^ 0xEDB8_8320
+            } else {
+                c >> 1
+            };
             k += 1;
         }
         t[i] = c;
@@ -296,10 +315,23 @@ pub const fn padded(count: usize, size: usize) -> usize {
 }
 
 /// Payload length for the given dimensions (the writer and the reader share it).
-pub fn payload_len(float_bytes: usize, kind: LawKind, n: usize, p: usize, m: usize, rows: usize, tree: TreeSize) -> usize {
+pub fn payload_len(
+    float_bytes: usize,
+    kind: LawKind,
+    n: usize,
+    p: usize,
+    m: usize,
+    rows: usize,
+    tree: TreeSize,
+) -> usize {
     let f = float_bytes;
     let params = padded(5, f) + padded(2 * n, f);
-    let observer = padded(n * n, f) + padded(n, f) + padded(p * n, f) + padded(p, f) + padded(n * p, f) + padded(p, 1);
+    let observer = padded(n * n, f)
+        + padded(n, f)
+        + padded(p * n, f)
+        + padded(p, f)
+        + padded(n * p, f)
+        + padded(p, 1);
     let polytopes = padded(m + 1, 4) + padded(rows * n, f) + padded(rows, f) + padded(m * n, f);
     let law = match kind {
         LawKind::Polytopes => polytopes,
@@ -308,7 +340,15 @@ pub fn payload_len(float_bytes: usize, kind: LawKind, n: usize, p: usize, m: usi
             let (t, ix) = (tree, tree.index_bytes());
             let pool = padded(t.hyperplanes * (n + 1), f);
             let laws = padded(m * n, f) + padded(m, f) + padded(n + 1, f);
-            padded(m + 1, 4) + pool + padded(rows, ix) + padded((n + 1) * t.hot_rows, f) + laws + padded(t.nodes, ix) + padded(2 * t.nodes, 4) + padded(t.leaves + 1, 4) + padded(t.entries, ix)
+            padded(m + 1, 4)
+                + pool
+                + padded(rows, ix)
+                + padded((n + 1) * t.hot_rows, f)
+                + laws
+                + padded(t.nodes, ix)
+                + padded(2 * t.nodes, 4)
+                + padded(t.leaves + 1, 4)
+                + padded(t.entries, ix)
         }
     };
     params + observer + law
@@ -359,21 +399,50 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
     // Bits 0-1 belong to kinds 1-2, bits 2-3 to kind 3; the axis is zero unless mirrored.
     let kind_flags = if has_tree { 4 | 8 } else { 1 | 2 };
     let stray_axis = tree.mirror.is_none() && axis != 0;
-    if bytes[12] != 0 || flags & !kind_flags != 0 || stray_axis || (!has_tree && tree != TreeSize::default()) {
+    if bytes[12] != 0
+        || flags & !kind_flags != 0
+        || stray_axis
+        || (!has_tree && tree != TreeSize::default())
+    {
         return Err(TableError::Reserved);
     }
     // Bounds keep every size computation far from overflow on 32-bit targets.
-    if regions == 0 || regions > 1 << 20 || rows > 1 << 22 || (kind == LawKind::Ellipsoids && rows != 0) {
+    if regions == 0
+        || regions > 1 << 20
+        || rows > 1 << 22
+        || (kind == LawKind::Ellipsoids && rows != 0)
+    {
         return Err(TableError::BadDimensions);
     }
-    if has_tree && (tree.leaves == 0 || tree.nodes > 1 << 22 || tree.leaves > 1 << 22 || tree.entries > 1 << 24 || tree.hot > regions || tree.hot_rows > rows) {
+    if has_tree
+        && (tree.leaves == 0
+            || tree.nodes > 1 << 22
+            || tree.leaves > 1 << 22
+            || tree.entries > 1 << 24
+            || tree.hot > regions
+            || tree.hot_rows > rows)
+    {
         return Err(TableError::BadDimensions);
     }
-    if has_tree && (tree.hyperplanes == 0 || tree.hyperplanes > 1 << 22 || tree.mirror.is_some_and(|j| j >= n)) {
+    if has_tree
+        && (tree.hyperplanes == 0
+            || tree.hyperplanes > 1 << 22
+            || tree.mirror.is_some_and(|j| j >= n))
+    {
         return Err(TableError::BadDimensions);
     }
     let payload = u32_at(bytes, 32) as usize;
-    if payload != payload_len(usize::from(float_bytes), kind, n, measurements, regions, rows, tree) {
+    if payload
+        != payload_len(
+            usize::from(float_bytes),
+            kind,
+            n,
+            measurements,
+            regions,
+            rows,
+            tree,
+        )
+    {
         return Err(TableError::BadDimensions);
     }
     match bytes.len().cmp(&(HEADER + payload)) {
@@ -386,7 +455,19 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
     if stored != computed {
         return Err(TableError::Checksum { stored, computed });
     }
-    Ok(Header { float_bytes, kind, n, measurements, mode, regions, rows, nested: flags & 1 == 1, symmetric: flags & 2 == 2, tree, payload })
+    Ok(Header {
+        float_bytes,
+        kind,
+        n,
+        measurements,
+        mode,
+        regions,
+        rows,
+        nested: flags & 1 == 1,
+        symmetric: flags & 2 == 2,
+        tree,
+        payload,
+    })
 }
 
 /// Walks the payload section by section.
@@ -412,7 +493,11 @@ impl<'a> Sections<'a> {
     }
 
     /// `count` floats, all finite.
-    pub(crate) fn floats<T: Real>(&mut self, count: usize, what: &'static str) -> Result<&'a [T], TableError> {
+    pub(crate) fn floats<T: Real>(
+        &mut self,
+        count: usize,
+        what: &'static str,
+    ) -> Result<&'a [T], TableError> {
         let v: &[T] = self.take(count)?;
         if v.iter().any(|x| !x.is_finite()) {
             return Err(TableError::BadValue(what));

@@ -69,11 +69,26 @@ fn applied_force_inverts_the_rule_inside_range() {
 #[test]
 fn non_finite_inputs_are_errors() {
     let p = paper();
-    assert_eq!(p.coefficient(f64::NAN, 0.0, 0.1), Err(Error::NonFinite(Input::TargetForce)));
-    assert_eq!(p.coefficient(0.0, f64::INFINITY, 0.1), Err(Error::NonFinite(Input::Deflection)));
-    assert_eq!(p.coefficient(0.0, 0.0, f64::NEG_INFINITY), Err(Error::NonFinite(Input::DeflectionRate)));
-    assert_eq!(p.coefficient(0.0, 0.0, f64::NAN), Err(Error::NonFinite(Input::DeflectionRate)));
-    assert_eq!(p.force(f64::NAN, 0.0, 0.1), Err(Error::NonFinite(Input::Coefficient)));
+    assert_eq!(
+        p.coefficient(f64::NAN, 0.0, 0.1),
+        Err(Error::NonFinite(Input::TargetForce))
+    );
+    assert_eq!(
+        p.coefficient(0.0, f64::INFINITY, 0.1),
+        Err(Error::NonFinite(Input::Deflection))
+    );
+    assert_eq!(
+        p.coefficient(0.0, 0.0, f64::NEG_INFINITY),
+        Err(Error::NonFinite(Input::DeflectionRate))
+    );
+    assert_eq!(
+        p.coefficient(0.0, 0.0, f64::NAN),
+        Err(Error::NonFinite(Input::DeflectionRate))
+    );
+    assert_eq!(
+        p.force(f64::NAN, 0.0, 0.1),
+        Err(Error::NonFinite(Input::Coefficient))
+    );
     // Huge but finite inputs still give a bound, never NaN.
     assert_eq!(p.coefficient(f64::MAX, f64::MAX, 1.0).unwrap(), 800.0);
 }
@@ -81,9 +96,18 @@ fn non_finite_inputs_are_errors() {
 #[test]
 fn invalid_configuration_is_rejected() {
     assert_eq!(Damper::new(LS, 3000.0, 800.0), Err(Error::BoundsReversed));
-    assert_eq!(Damper::new(-1.0, 800.0, 3000.0), Err(Error::Negative(Input::SpringStiffness)));
-    assert_eq!(Damper::new(LS, f64::NAN, 3000.0), Err(Error::NonFinite(Input::FMin)));
-    assert_eq!(Damper::with_rate_tolerance(LS, 800.0, 3000.0, -1.0), Err(Error::Negative(Input::RateTolerance)));
+    assert_eq!(
+        Damper::new(-1.0, 800.0, 3000.0),
+        Err(Error::Negative(Input::SpringStiffness))
+    );
+    assert_eq!(
+        Damper::new(LS, f64::NAN, 3000.0),
+        Err(Error::NonFinite(Input::FMin))
+    );
+    assert_eq!(
+        Damper::with_rate_tolerance(LS, 800.0, 3000.0, -1.0),
+        Err(Error::Negative(Input::RateTolerance))
+    );
     let msg = Error::NonFinite(Input::DeflectionRate).to_string();
     assert!(msg.contains("rate"), "{msg}");
 }

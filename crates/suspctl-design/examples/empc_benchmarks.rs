@@ -15,26 +15,72 @@ use suspctl_design::{Model, QuarterCar2, QuarterCar4, Result};
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let verify = args.iter().position(|a| a == "--verify").and_then(|i| args.get(i + 1)).and_then(|v| v.parse().ok()).unwrap_or(0usize);
-    let threads = args.iter().position(|a| a == "--threads").and_then(|i| args.get(i + 1)).and_then(|v| v.parse().ok()).unwrap_or(1usize);
+    let verify = args
+        .iter()
+        .position(|a| a == "--verify")
+        .and_then(|i| args.get(i + 1))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0usize);
+    let threads = args
+        .iter()
+        .position(|a| a == "--threads")
+        .and_then(|i| args.get(i + 1))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1usize);
     let names: Vec<&String> = args.iter().filter(|a| a.starts_with('B')).collect();
     if args.iter().any(|a| a == "--itoc") {
         // Initial states X0 = feasible set of lqr_invariant at N0.
-        let n0 = args.iter().position(|a| a == "--itoc").and_then(|i| args.get(i + 1)).and_then(|v| v.parse().ok()).unwrap_or(10usize);
-        for model in [&QuarterCar2::default() as &dyn Model, &QuarterCar4::default()] {
+        let n0 = args
+            .iter()
+            .position(|a| a == "--itoc")
+            .and_then(|i| args.get(i + 1))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(10usize);
+        for model in [
+            &QuarterCar2::default() as &dyn Model,
+            &QuarterCar4::default(),
+        ] {
             let t = Instant::now();
-            let it = suspctl_design::laws::empc::design_itoc(model, &EmpcSettings::benchmark(model, n0, Terminal::None), 40, &mut |_| {})?;
-            println!("order {}: horizon {} ({:?}) in {:.2} s; tried (N, regions, escaping) {:?}", model.order(), it.horizon(), it.partial, t.elapsed().as_secs_f64(), it.tried);
+            let it = suspctl_design::laws::empc::design_itoc(
+                model,
+                &EmpcSettings::benchmark(model, n0, Terminal::None),
+                40,
+                &mut |_| {},
+            )?;
+            println!(
+                "order {}: horizon {} ({:?}) in {:.2} s; tried (N, regions, escaping) {:?}",
+                model.order(),
+                it.horizon(),
+                it.partial,
+                t.elapsed().as_secs_f64(),
+                it.tried
+            );
         }
         return Ok(());
     }
     if args.iter().any(|a| a == "--monotonic") {
-        for model in [&QuarterCar2::default() as &dyn Model, &QuarterCar4::default()] {
-            let design = |n| design_empc(model, &EmpcSettings::benchmark(model, n, Terminal::LqrInvariant), &mut |_| {});
+        for model in [
+            &QuarterCar2::default() as &dyn Model,
+            &QuarterCar4::default(),
+        ] {
+            let design = |n| {
+                design_empc(
+                    model,
+                    &EmpcSettings::benchmark(model, n, Terminal::LqrInvariant),
+                    &mut |_| {},
+                )
+            };
             let (short, long) = (design(10)?, design(15)?);
             let xs = sample_feasible(&short.condensed().problem, 10_000, 2026)?;
-            let lost = xs.iter().filter(|x| long.evaluate(x.as_slice()).map_or(true, |e| e.region == 0)).count();
-            println!("order {}: {} states feasible at N = 10, {lost} not covered at N = 15", model.order(), xs.len());
+            let lost = xs
+                .iter()
+                .filter(|x| long.evaluate(x.as_slice()).map_or(true, |e| e.region == 0))
+                .count();
+            println!(
+                "order {}: {} states feasible at N = 10, {lost} not covered at N = 15",
+                model.order(),
+                xs.len()
+            );
         }
         return Ok(());
     }
@@ -44,14 +90,22 @@ fn main() -> Result<()> {
         if !names.is_empty() && !names.iter().any(|s| s.as_str() == name) {
             continue;
         }
-        let model: Box<dyn Model> = if order == 2 { Box::new(QuarterCar2::default()) } else { Box::new(QuarterCar4::default()) };
+        let model: Box<dyn Model> = if order == 2 {
+            Box::new(QuarterCar2::default())
+        } else {
+            Box::new(QuarterCar4::default())
+        };
         let mut s = EmpcSettings::benchmark(model.as_ref(), n, terminal);
         s.mpqp.threads = threads;
         let t = Instant::now();
         let e = design_empc(model.as_ref(), &s, &mut |_| {})?;
         let secs = t.elapsed().as_secs_f64();
         let r = &e.solution().report;
-        let v = if verify > 0 { Some(e.verify(verify, 7)?) } else { None };
+        let v = if verify > 0 {
+            Some(e.verify(verify, 7)?)
+        } else {
+            None
+        };
         let (merged, merge) = e.merged()?;
         if args.iter().any(|a| a == "--tree") {
             let (_, tree) = suspctl_design::mpqp::Tree::build(&merged, &Default::default())?;

@@ -9,14 +9,34 @@ fn main() -> Result<()> {
     let (g, h) = model.discretize()?;
     let t = Instant::now();
     let set = terminal_set(&g, &h, &s.lqr(&g, &h)?.k, 3000.0, &s.state_box)?;
-    println!("terminal set {} rows: {:.3} s", set.rows(), t.elapsed().as_secs_f64());
+    println!(
+        "terminal set {} rows: {:.3} s",
+        set.rows(),
+        t.elapsed().as_secs_f64()
+    );
     let t = Instant::now();
     let c = condense(&model, &s)?;
-    println!("condense (with terminal set): {:.3} s", t.elapsed().as_secs_f64());
-    for (name, st) in [("no repair", Settings { repair_samples: 0, ..Settings::default() }), ("default", Settings::default())] {
+    println!(
+        "condense (with terminal set): {:.3} s",
+        t.elapsed().as_secs_f64()
+    );
+    for (name, st) in [
+        (
+            "no repair",
+            Settings {
+                repair_samples: 0,
+                ..Settings::default()
+            },
+        ),
+        ("default", Settings::default()),
+    ] {
         let t = Instant::now();
         let sol = solve_mpqp(&c.problem, &st, &mut |_| {})?;
-        println!("search {name}: {} regions {:.3} s", sol.regions.len(), t.elapsed().as_secs_f64());
+        println!(
+            "search {name}: {} regions {:.3} s",
+            sol.regions.len(),
+            t.elapsed().as_secs_f64()
+        );
     }
     Ok(())
 }

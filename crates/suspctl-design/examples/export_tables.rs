@@ -9,7 +9,9 @@ use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsS
 use suspctl_design::{DesignError, Model, QuarterCar2, QuarterCar4, Result};
 
 fn main() -> Result<()> {
-    let dir = std::env::args().nth(1).unwrap_or_else(|| "tests/embedded/generated".into());
+    let dir = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "tests/embedded/generated".into());
     std::fs::create_dir_all(&dir).map_err(io)?;
     let models: [&dyn Model; 2] = [&QuarterCar2::default(), &QuarterCar4::default()];
     println!("| controller | float | table bytes (flash) |");
@@ -30,10 +32,18 @@ fn main() -> Result<()> {
     }
     // Explicit MPC (table kind 3): the smallest 2nd-order and the paper-sized 4th-order problem.
     for problem in ["B2-N5-T1", "B4-N5-T1"] {
-        let &(_, order, horizon, terminal) = BENCHMARKS.iter().find(|b| b.0 == problem).expect("a benchmark problem");
+        let &(_, order, horizon, terminal) = BENCHMARKS
+            .iter()
+            .find(|b| b.0 == problem)
+            .expect("a benchmark problem");
         let model = models[usize::from(order == 4)];
         let l = observer_gain(model, None, None)?;
-        let online = design_empc(model, &EmpcSettings::benchmark(model, horizon, terminal), &mut |_| {})?.online(&OnlineSettings::default())?;
+        let online = design_empc(
+            model,
+            &EmpcSettings::benchmark(model, horizon, terminal),
+            &mut |_| {},
+        )?
+        .online(&OnlineSettings::default())?;
         for float in [Float::F32, Float::F64] {
             let blob = write_table(model, online.tables(), &l, Mode::Semiactive, float)?;
             let name = format!("empc{order}_{}", float.name());
@@ -60,5 +70,8 @@ fn write(dir: &str, name: &str, blob: &[u8], float: Float) -> Result<()> {
 
 /// A failed write into the output directory, as the design crate's error.
 fn io(e: std::io::Error) -> DesignError {
-    DesignError::Invalid { name: "dir", reason: e.to_string() }
+    DesignError::Invalid {
+        name: "dir",
+        reason: e.to_string(),
+    }
 }

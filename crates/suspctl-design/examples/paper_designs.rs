@@ -11,8 +11,17 @@ fn main() -> Result<()> {
         let n = model.order();
         let t0 = Instant::now();
         let ogs = design_ogs(model, &OgsSettings::defaults(model))?;
-        println!("order {n} OGS ({:.2?}): rhos {:.3?}", t0.elapsed(), ogs.rhos());
-        println!("  rows {:?} horizons {:?} nested {:?}", ogs.regions().iter().map(|r| r.rows()).collect::<Vec<_>>(), ogs.horizons(), ogs.nested());
+        println!(
+            "order {n} OGS ({:.2?}): rhos {:.3?}",
+            t0.elapsed(),
+            ogs.rhos()
+        );
+        println!(
+            "  rows {:?} horizons {:?} nested {:?}",
+            ogs.regions().iter().map(|r| r.rows()).collect::<Vec<_>>(),
+            ogs.horizons(),
+            ogs.nested()
+        );
         println!("  x0 region {:?}", ogs.evaluate(&model.x0())?);
         // How far each region sticks out of the one before it (<= 0: nested).
         for w in ogs.regions().windows(2) {
@@ -28,8 +37,17 @@ fn main() -> Result<()> {
             let d = design_dvsc(model, &DvscSettings::paper(model, time)?)?;
             println!("  dVSC {time:?}: levels {:.3?}", d.levels());
             println!("    nesting {:.3?}", d.nesting());
-            println!("    sampled rho {:.4?}", d.sampled().iter().map(|s| s.spectral_radius).collect::<Vec<_>>());
-            println!("    invariant when sampled {:?}", d.sampled().iter().map(|s| s.ok()).collect::<Vec<_>>());
+            println!(
+                "    sampled rho {:.4?}",
+                d.sampled()
+                    .iter()
+                    .map(|s| s.spectral_radius)
+                    .collect::<Vec<_>>()
+            );
+            println!(
+                "    invariant when sampled {:?}",
+                d.sampled().iter().map(|s| s.ok()).collect::<Vec<_>>()
+            );
             println!("    x0 region {:?}", d.evaluate(&model.x0())?);
         }
     }

@@ -15,16 +15,30 @@ pub fn finite(name: &'static str, m: &DMatrix<f64>) -> Result<()> {
 /// Errors unless `m` is finite, square and non-empty; returns its order.
 pub fn square(name: &'static str, m: &DMatrix<f64>) -> Result<usize> {
     if m.nrows() != m.ncols() || m.nrows() == 0 {
-        return Err(DesignError::Shape { name, expected: "a non-empty square matrix".into(), found: m.shape() });
+        return Err(DesignError::Shape {
+            name,
+            expected: "a non-empty square matrix".into(),
+            found: m.shape(),
+        });
     }
     finite(name, m)?;
     Ok(m.nrows())
 }
 
 /// Errors unless `m` is finite with exactly `rows` x `cols`.
-pub fn shape(name: &'static str, m: &DMatrix<f64>, rows: usize, cols: usize, like: &str) -> Result<()> {
+pub fn shape(
+    name: &'static str,
+    m: &DMatrix<f64>,
+    rows: usize,
+    cols: usize,
+    like: &str,
+) -> Result<()> {
     if m.shape() != (rows, cols) {
-        return Err(DesignError::Shape { name, expected: format!("{rows}x{cols} ({like})"), found: m.shape() });
+        return Err(DesignError::Shape {
+            name,
+            expected: format!("{rows}x{cols} ({like})"),
+            found: m.shape(),
+        });
     }
     finite(name, m)
 }
@@ -32,7 +46,11 @@ pub fn shape(name: &'static str, m: &DMatrix<f64>, rows: usize, cols: usize, lik
 /// Errors unless `m` is finite with `rows` rows and at least one column; returns the column count.
 pub fn rows(name: &'static str, m: &DMatrix<f64>, rows: usize, like: &str) -> Result<usize> {
     if m.nrows() != rows || m.ncols() == 0 {
-        return Err(DesignError::Shape { name, expected: format!("{rows}xm with m >= 1 ({like})"), found: m.shape() });
+        return Err(DesignError::Shape {
+            name,
+            expected: format!("{rows}xm with m >= 1 ({like})"),
+            found: m.shape(),
+        });
     }
     finite(name, m)?;
     Ok(m.ncols())
@@ -42,7 +60,10 @@ pub fn rows(name: &'static str, m: &DMatrix<f64>, rows: usize, like: &str) -> Re
 pub fn symmetric(name: &'static str, m: &DMatrix<f64>) -> Result<()> {
     let scale = m.amax().max(f64::MIN_POSITIVE);
     if (m - m.transpose()).amax() > 1e-10 * scale {
-        return Err(DesignError::Invalid { name, reason: "must be symmetric".into() });
+        return Err(DesignError::Invalid {
+            name,
+            reason: "must be symmetric".into(),
+        });
     }
     Ok(())
 }
@@ -56,8 +77,15 @@ pub fn definite(name: &'static str, m: &DMatrix<f64>, strict: bool) -> Result<()
     if ok {
         Ok(())
     } else {
-        let kind = if strict { "positive definite" } else { "positive semidefinite" };
-        Err(DesignError::Invalid { name, reason: format!("must be {kind} (smallest eigenvalue {min:.3e})") })
+        let kind = if strict {
+            "positive definite"
+        } else {
+            "positive semidefinite"
+        };
+        Err(DesignError::Invalid {
+            name,
+            reason: format!("must be {kind} (smallest eigenvalue {min:.3e})"),
+        })
     }
 }
 
@@ -67,15 +95,29 @@ pub fn positive(name: &'static str, v: f64) -> Result<()> {
         return Err(DesignError::NonFinite { name });
     }
     if v <= 0.0 {
-        return Err(DesignError::Invalid { name, reason: format!("must be > 0, got {v}") });
+        return Err(DesignError::Invalid {
+            name,
+            reason: format!("must be > 0, got {v}"),
+        });
     }
     Ok(())
 }
 
 /// The option of `all` whose `name` is `given`, or an error on `arg` listing the names.
-pub fn named<T: Copy>(arg: &'static str, all: &[T], name: impl Fn(T) -> &'static str, given: &str) -> Result<T> {
-    all.iter().copied().find(|&t| name(t) == given).ok_or_else(|| {
-        let names: Vec<String> = all.iter().map(|&t| format!("'{}'", name(t))).collect();
-        DesignError::Invalid { name: arg, reason: format!("must be one of {}, got {given:?}", names.join(", ")) }
-    })
+pub fn named<T: Copy>(
+    arg: &'static str,
+    all: &[T],
+    name: impl Fn(T) -> &'static str,
+    given: &str,
+) -> Result<T> {
+    all.iter()
+        .copied()
+        .find(|&t| name(t) == given)
+        .ok_or_else(|| {
+            let names: Vec<String> = all.iter().map(|&t| format!("'{}'", name(t))).collect();
+            DesignError::Invalid {
+                name: arg,
+                reason: format!("must be one of {}, got {given:?}", names.join(", ")),
+            }
+        })
 }

@@ -62,9 +62,19 @@ impl DesignError {
     /// wrappers whose arguments have other names than the function they call).
     pub fn renamed(self, from: &str, to: &'static str) -> Self {
         match self {
-            DesignError::Shape { name, expected, found } if name == from => DesignError::Shape { name: to, expected, found },
+            DesignError::Shape {
+                name,
+                expected,
+                found,
+            } if name == from => DesignError::Shape {
+                name: to,
+                expected,
+                found,
+            },
             DesignError::NonFinite { name } if name == from => DesignError::NonFinite { name: to },
-            DesignError::Invalid { name, reason } if name == from => DesignError::Invalid { name: to, reason },
+            DesignError::Invalid { name, reason } if name == from => {
+                DesignError::Invalid { name: to, reason }
+            }
             e => e,
         }
     }

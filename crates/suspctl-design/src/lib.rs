@@ -34,6 +34,8 @@ pub mod sim;
 pub mod solver;
 
 pub use error::{DesignError, Result};
-pub use model::{sensor_row, sensor_rows, Model, Params, QuarterCar2, QuarterCar4, QuarterCar4Ride, RoadInput};
-pub use suspctl_core::table::Sensor;
+pub use model::{
+    sensor_row, sensor_rows, Model, Params, QuarterCar2, QuarterCar4, QuarterCar4Ride, RoadInput,
+};
 pub use rng::Rng;
+pub use suspctl_core::table::Sensor;

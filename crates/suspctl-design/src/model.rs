@@ -58,10 +58,22 @@ impl Params {
     /// or `f_min > f_max`.
     pub fn validate(&self) -> Result<()> {
         if self.travel_limit.is_nan() || self.travel_limit <= 0.0 {
-            return Err(crate::DesignError::Invalid { name: "travel_limit", reason: format!("must be > 0 (m; infinite: no end stops), got {}", self.travel_limit) });
+            return Err(crate::DesignError::Invalid {
+                name: "travel_limit",
+                reason: format!(
+                    "must be > 0 (m; infinite: no end stops), got {}",
+                    self.travel_limit
+                ),
+            });
         }
         if !self.end_stop_stiffness.is_finite() || self.end_stop_stiffness < 0.0 {
-            return Err(crate::DesignError::Invalid { name: "end_stop_stiffness", reason: format!("must be finite and >= 0 (N/m), got {}", self.end_stop_stiffness) });
+            return Err(crate::DesignError::Invalid {
+                name: "end_stop_stiffness",
+                reason: format!(
+                    "must be finite and >= 0 (N/m), got {}",
+                    self.end_stop_stiffness
+                ),
+            });
         }
         check::positive("wheel_mass", self.wheel_mass)?;
         check::positive("body_mass", self.body_mass)?;
@@ -70,7 +82,10 @@ impl Params {
         check::positive("f_max", self.f_max)?;
         Damper::new(self.spring_stiffness, self.f_min, self.f_max)?;
         if !self.tyre_stiffness.is_finite() || self.tyre_stiffness < 0.0 {
-            return Err(crate::DesignError::Invalid { name: "tyre_stiffness", reason: "must be finite and >= 0".into() });
+            return Err(crate::DesignError::Invalid {
+                name: "tyre_stiffness",
+                reason: "must be finite and >= 0".into(),
+            });
         }
         Ok(())
     }
@@ -79,7 +94,13 @@ impl Params {
     /// deflection `d` (m): `-k (d - d_max)` beyond `d_max`, `-k (d + d_max)`
     /// below `-d_max`, 0 between.
     pub fn end_stop_force(&self, d: f64) -> f64 {
-        let over = if d > self.travel_limit { d - self.travel_limit } else if d < -self.travel_limit { d + self.travel_limit } else { 0.0 };
+        let over = if d > self.travel_limit {
+            d - self.travel_limit
+        } else if d < -self.travel_limit {
+            d + self.travel_limit
+        } else {
+            0.0
+        };
         -self.end_stop_stiffness * over
     }
 
@@ -154,14 +175,24 @@ pub trait Model {
 /// [`Model::wheel_velocity_row`].
 pub fn sensor_row(model: &dyn Model, sensor: Sensor) -> Result<(DMatrix<f64>, bool)> {
     let y = model.c();
-    check::shape("C (model measurement)", &y, 2, model.order(), "2 measurements: deflection, body velocity")?;
+    check::shape(
+        "C (model measurement)",
+        &y,
+        2,
+        model.order(),
+        "2 measurements: deflection, body velocity",
+    )?;
     Ok(match sensor {
         Sensor::Deflection => (y.rows(0, 1).into_owned(), false),
         Sensor::BodyVelocity => (y.rows(1, 1).into_owned(), false),
         Sensor::BodyAcceleration => (y.rows(1, 1).into_owned(), true),
-        Sensor::WheelAcceleration => {
-            (model.wheel_velocity_row().ok_or(DesignError::Invalid { name: "sensors", reason: "wheel_acceleration needs a model with a wheel".into() })?, true)
-        }
+        Sensor::WheelAcceleration => (
+            model.wheel_velocity_row().ok_or(DesignError::Invalid {
+                name: "sensors",
+                reason: "wheel_acceleration needs a model with a wheel".into(),
+            })?,
+            true,
+        ),
     })
 }
 
@@ -170,7 +201,10 @@ pub fn sensor_row(model: &dyn Model, sensor: Sensor) -> Result<(DMatrix<f64>, bo
 /// `C = c A`, `D = c B` (its road term left out: the observer takes it as noise).
 pub fn sensor_rows(model: &dyn Model, sensors: &[Sensor]) -> Result<(DMatrix<f64>, DVector<f64>)> {
     let (a, b) = (model.a(), model.b());
-    let (mut c, mut d) = (DMatrix::zeros(sensors.len(), model.order()), DVector::zeros(sensors.len()));
+    let (mut c, mut d) = (
+        DMatrix::zeros(sensors.len(), model.order()),
+        DVector::zeros(sensors.len()),
+    );
     for (i, s) in sensors.iter().enumerate() {
         let (row, derivative) = sensor_row(model, *s)?;
         if derivative {
@@ -270,11 +304,37 @@ impl Model for QuarterCar4 {
         DMatrix::from_row_slice(
             4,
             4,
-            &[0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, -p.tyre_stiffness / p.wheel_mass, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            &[
+                0.0,
+                0.0,
+                1.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                1.0,
+                -p.tyre_stiffness / p.wheel_mass,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+            ],
         )
     }
     fn b(&self) -> DMatrix<f64> {
-        DMatrix::from_column_slice(4, 1, &[0.0, 0.0, -1.0 / self.params.wheel_mass, 1.0 / self.params.body_mass])
+        DMatrix::from_column_slice(
+            4,
+            1,
+            &[
+                0.0,
+                0.0,
+                -1.0 / self.params.wheel_mass,
+                1.0 / self.params.body_mass,
+            ],
+        )
     }
     /// `C = [1 -1 0 0; 0 0 0 1]`: (minus the) suspension deflection (m)
     /// and body velocity (m/s), §5.1.1.
@@ -283,14 +343,26 @@ impl Model for QuarterCar4 {
     }
     /// Deflection `x2 - x1`, rate `x4 - x3`.
     fn deflection_rows(&self) -> (DMatrix<f64>, DMatrix<f64>) {
-        (DMatrix::from_row_slice(1, 4, &[-1.0, 1.0, 0.0, 0.0]), DMatrix::from_row_slice(1, 4, &[0.0, 0.0, -1.0, 1.0]))
+        (
+            DMatrix::from_row_slice(1, 4, &[-1.0, 1.0, 0.0, 0.0]),
+            DMatrix::from_row_slice(1, 4, &[0.0, 0.0, -1.0, 1.0]),
+        )
     }
     fn x0(&self) -> Vec<f64> {
         vec![0.015, 0.1, 0.0, 0.0]
     }
     /// The road pushes the wheel through the tyre spring: `E = [0 0 lambda_t/M_w 0]'` (displacement).
     fn road_input(&self) -> Option<RoadInput> {
-        Some(RoadInput::Displacement(DMatrix::from_column_slice(4, 1, &[0.0, 0.0, self.params.tyre_stiffness / self.params.wheel_mass, 0.0])))
+        Some(RoadInput::Displacement(DMatrix::from_column_slice(
+            4,
+            1,
+            &[
+                0.0,
+                0.0,
+                self.params.tyre_stiffness / self.params.wheel_mass,
+                0.0,
+            ],
+        )))
     }
     /// `lambda_t (r - x_w)`.
     fn tyre_load(&self) -> Option<(DMatrix<f64>, f64)> {
@@ -309,10 +381,40 @@ impl Model for QuarterCar4Ride {
     }
     fn a(&self) -> DMatrix<f64> {
         let p = &self.params;
-        DMatrix::from_row_slice(4, 4, &[0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, -p.tyre_stiffness / p.wheel_mass, 0.0])
+        DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                0.0,
+                1.0,
+                0.0,
+                -1.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                0.0,
+                1.0,
+                0.0,
+                0.0,
+                -p.tyre_stiffness / p.wheel_mass,
+                0.0,
+            ],
+        )
     }
     fn b(&self) -> DMatrix<f64> {
-        DMatrix::from_column_slice(4, 1, &[0.0, 1.0 / self.params.body_mass, 0.0, -1.0 / self.params.wheel_mass])
+        DMatrix::from_column_slice(
+            4,
+            1,
+            &[
+                0.0,
+                1.0 / self.params.body_mass,
+                0.0,
+                -1.0 / self.params.wheel_mass,
+            ],
+        )
     }
     /// `C = [-1 0 0 0; 0 1 0 0]`: the same `y` as [`QuarterCar4`]'s, (minus
     /// the) suspension deflection (m) and body velocity (m/s).
@@ -321,7 +423,10 @@ impl Model for QuarterCar4Ride {
     }
     /// Deflection `x1`, rate `x2 - x4`.
     fn deflection_rows(&self) -> (DMatrix<f64>, DMatrix<f64>) {
-        (DMatrix::from_row_slice(1, 4, &[1.0, 0.0, 0.0, 0.0]), DMatrix::from_row_slice(1, 4, &[0.0, 1.0, 0.0, -1.0]))
+        (
+            DMatrix::from_row_slice(1, 4, &[1.0, 0.0, 0.0, 0.0]),
+            DMatrix::from_row_slice(1, 4, &[0.0, 1.0, 0.0, -1.0]),
+        )
     }
     /// [`QuarterCar4`]'s `x0` on a flat road.
     fn x0(&self) -> Vec<f64> {
@@ -329,11 +434,18 @@ impl Model for QuarterCar4Ride {
     }
     /// The road velocity lengthens the tyre: `E = [0 0 -1 0]'` (velocity).
     fn road_input(&self) -> Option<RoadInput> {
-        Some(RoadInput::Velocity(DMatrix::from_column_slice(4, 1, &[0.0, 0.0, -1.0, 0.0])))
+        Some(RoadInput::Velocity(DMatrix::from_column_slice(
+            4,
+            1,
+            &[0.0, 0.0, -1.0, 0.0],
+        )))
     }
     /// `-lambda_t (x_w - r)`.
     fn tyre_load(&self) -> Option<(DMatrix<f64>, f64)> {
-        Some((DMatrix::from_row_slice(1, 4, &[0.0, 0.0, -self.params.tyre_stiffness, 0.0]), 0.0))
+        Some((
+            DMatrix::from_row_slice(1, 4, &[0.0, 0.0, -self.params.tyre_stiffness, 0.0]),
+            0.0,
+        ))
     }
     /// `x4`.
     fn wheel_velocity_row(&self) -> Option<DMatrix<f64>> {
@@ -357,7 +469,10 @@ impl Model for QuarterCar2 {
     }
     /// Deflection `x1` (the wheel rigid on the road), rate `x2`.
     fn deflection_rows(&self) -> (DMatrix<f64>, DMatrix<f64>) {
-        (DMatrix::from_row_slice(1, 2, &[1.0, 0.0]), DMatrix::from_row_slice(1, 2, &[0.0, 1.0]))
+        (
+            DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+            DMatrix::from_row_slice(1, 2, &[0.0, 1.0]),
+        )
     }
     fn x0(&self) -> Vec<f64> {
         vec![0.01, 0.1]

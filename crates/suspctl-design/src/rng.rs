@@ -10,7 +10,11 @@ impl Rng {
     /// A generator from `seed` (0 is replaced by a fixed non-zero state,
     /// which xorshift needs).
     pub fn new(seed: u64) -> Self {
-        Self(if seed == 0 { 0x9E37_79B9_7F4A_7C15 } else { seed })
+        Self(if seed == 0 {
+            0x9E37_79B9_7F4A_7C15
+        } else {
+            seed
+        })
     }
 
     /// The next 64 random bits.
@@ -49,7 +53,10 @@ mod tests {
         let mean = xs.iter().sum::<f64>() / xs.len() as f64;
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / xs.len() as f64;
         // U(0,1): mean 1/2, variance 1/12; 5 standard errors.
-        assert!((mean - 0.5).abs() < 5.0 * (1.0 / 12.0 / 1e5_f64).sqrt(), "{mean}");
+        assert!(
+            (mean - 0.5).abs() < 5.0 * (1.0 / 12.0 / 1e5_f64).sqrt(),
+            "{mean}"
+        );
         assert!((var - 1.0 / 12.0).abs() < 2e-3, "{var}");
         assert!(xs.iter().all(|x| (0.0..1.0).contains(x)));
         assert_eq!(Rng::new(7).next_u64(), Rng::new(7).next_u64());

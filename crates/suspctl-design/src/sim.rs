@@ -44,14 +44,23 @@ impl Trajectory {
         let n = model.order();
         model.params().validate()?;
         if x0.len() != n {
-            return Err(DesignError::Shape { name: "x0", expected: format!("{n} states"), found: (x0.len(), 1) });
+            return Err(DesignError::Shape {
+                name: "x0",
+                expected: format!("{n} states"),
+                found: (x0.len(), 1),
+            });
         }
         check::finite("x0", &DMatrix::from_column_slice(n, 1, x0))?;
         if steps == 0 || steps > 10_000_000 {
-            return Err(DesignError::Invalid { name: "steps", reason: format!("must be in 1..=10000000, got {steps}") });
+            return Err(DesignError::Invalid {
+                name: "steps",
+                reason: format!("must be in 1..=10000000, got {steps}"),
+            });
         }
         Ok(Self {
-            t: (0..=steps).map(|k| k as f64 * model.params().sample_time).collect(),
+            t: (0..=steps)
+                .map(|k| k as f64 * model.params().sample_time)
+                .collect(),
             x: vec![x0.to_vec()],
             u_target: Vec::with_capacity(steps),
             u_applied: Vec::with_capacity(steps),
@@ -88,13 +97,23 @@ impl Trajectory {
             self.x_fine.push(self.x[0].clone());
         }
         self.u_fine.extend(forces);
-        self.x_fine.extend(states.into_iter().map(|x| x.as_slice().to_vec()));
+        self.x_fine
+            .extend(states.into_iter().map(|x| x.as_slice().to_vec()));
     }
 
     /// Appends sample `k`; a non-finite next state is divergence.
-    fn record(&mut self, k: usize, target: f64, applied: f64, region: usize, x: &DVector<f64>) -> Result<()> {
+    fn record(
+        &mut self,
+        k: usize,
+        target: f64,
+        applied: f64,
+        region: usize,
+        x: &DVector<f64>,
+    ) -> Result<()> {
         if !x.iter().all(|v| v.is_finite()) {
-            return Err(DesignError::NoConvergence(format!("simulation diverged at step {k}")));
+            return Err(DesignError::NoConvergence(format!(
+                "simulation diverged at step {k}"
+            )));
         }
         self.u_target.push(target);
         self.u_applied.push(applied);
@@ -144,7 +163,10 @@ fn road_inputs(a: &DMatrix<f64>, e: &RoadInput, dt: f64) -> Result<(DMatrix<f64>
     m[(n, n + 1)] = 1.0;
     let x = m.exp();
     check::finite("exp of the road-input matrix (A*dt too large)", &x)?;
-    let (step, ramp) = (x.view((0, n), (n, 1)).into_owned(), x.view((0, n + 1), (n, 1)).into_owned());
+    let (step, ramp) = (
+        x.view((0, n), (n, 1)).into_owned(),
+        x.view((0, n + 1), (n, 1)).into_owned(),
+    );
     Ok(match e {
         RoadInput::Displacement(_) => (step, ramp),
         RoadInput::Velocity(_) => (DMatrix::zeros(n, 1), step / dt),
@@ -166,7 +188,10 @@ impl<'r> Plant<'r> {
         if r.len() < steps + 1 || !(r.len() - 1).is_multiple_of(steps) {
             return Err(DesignError::Shape {
                 name: "road",
-                expected: format!("steps * k + 1 samples (k = 1, 2, ... per period; here {} for k = 1), m", steps + 1),
+                expected: format!(
+                    "steps * k + 1 samples (k = 1, 2, ... per period; here {} for k = 1), m",
+                    steps + 1
+                ),
                 found: (r.len(), 1),
             });
         }
@@ -175,7 +200,17 @@ impl<'r> Plant<'r> {
         let dt = model.params().sample_time / sub as f64;
         let (g_s, h_s) = crate::control::c2d(&model.a(), &model.b(), dt)?;
         let (g0, g1) = road_inputs(&model.a(), &e, dt)?;
-        Ok(Self { g, h, road: Some(Road { e, sub, dt, active: (g_s, h_s, g0, g1), r }) })
+        Ok(Self {
+            g,
+            h,
+            road: Some(Road {
+                e,
+                sub,
+                dt,
+                active: (g_s, h_s, g0, g1),
+                r,
+            }),
+        })
     }
 }
 
@@ -186,7 +221,15 @@ impl Road<'_> {
     /// road this is the road-free arithmetic.
     /// `stop`: the end stops' input matrix over one step and their force at a
     /// state, held over each step (none when the model has no end stops).
-    fn run(&self, g_s: &DMatrix<f64>, f: Option<DMatrix<f64>>, (g0, g1): (&DMatrix<f64>, &DMatrix<f64>), x: &DVector<f64>, k: usize, stop: Option<&Stop<'_>>) -> Vec<DVector<f64>> {
+    fn run(
+        &self,
+        g_s: &DMatrix<f64>,
+        f: Option<DMatrix<f64>>,
+        (g0, g1): (&DMatrix<f64>, &DMatrix<f64>),
+        x: &DVector<f64>,
+        k: usize,
+        stop: Option<&Stop<'_>>,
+    ) -> Vec<DVector<f64>> {
         let mut out: Vec<DVector<f64>> = Vec::with_capacity(self.sub);
         for i in k * self.sub..(k + 1) * self.sub {
             let now = out.last().unwrap_or(x);
@@ -208,7 +251,15 @@ impl Road<'_> {
 /// stops (their force held over each road sample, or over the period
 /// without a road); returns the force applied at the period's start, the
 /// next state, and on a road the period's road samples ([`Fine`]).
-fn advance(model: &dyn Model, plant: &Plant<'_>, k: usize, x: &DVector<f64>, mode: Mode, u_sat: f64, f: Option<f64>) -> Result<(f64, DVector<f64>, Fine)> {
+fn advance(
+    model: &dyn Model,
+    plant: &Plant<'_>,
+    k: usize,
+    x: &DVector<f64>,
+    mode: Mode,
+    u_sat: f64,
+    f: Option<f64>,
+) -> Result<(f64, DVector<f64>, Fine)> {
     let p = model.params();
     let stops = p.travel_limit.is_finite();
     let stop_at = |x: &DVector<f64>| p.end_stop_force(model.deflection(x.as_slice()).0);
@@ -218,7 +269,10 @@ fn advance(model: &dyn Model, plant: &Plant<'_>, k: usize, x: &DVector<f64>, mod
             let (g_s, h_s, g0, g1) = &rd.active;
             let stop: Option<Stop<'_>> = stops.then_some((h_s, &stop_at));
             let states = rd.run(g_s, Some(h_s * u), (g0, g1), x, k, stop.as_ref());
-            let forces = core::iter::once(x).chain(&states[..states.len() - 1]).map(|s| u + if stops { stop_at(s) } else { 0.0 }).collect();
+            let forces = core::iter::once(x)
+                .chain(&states[..states.len() - 1])
+                .map(|s| u + if stops { stop_at(s) } else { 0.0 })
+                .collect();
             (states[states.len() - 1].clone(), Some((forces, states)))
         }
         None if stops => (&plant.g * x + &plant.h * (u + stop_at(x)), None),
@@ -242,7 +296,11 @@ fn advance(model: &dyn Model, plant: &Plant<'_>, k: usize, x: &DVector<f64>, mod
     match &plant.road {
         Some(rd) => {
             let (g0, g1) = road_inputs(&a, &rd.e, rd.dt)?;
-            let h_f = if stops { crate::control::c2d(&a, &model.b(), rd.dt)?.1 } else { DMatrix::zeros(0, 0) };
+            let h_f = if stops {
+                crate::control::c2d(&a, &model.b(), rd.dt)?.1
+            } else {
+                DMatrix::zeros(0, 0)
+            };
             let stop: Option<Stop<'_>> = stops.then_some((&h_f, &stop_at));
             let states = rd.run(&(&a * rd.dt).exp(), None, (&g0, &g1), x, k, stop.as_ref());
             // The damper force moves with the state between controller samples.
@@ -263,7 +321,14 @@ fn advance(model: &dyn Model, plant: &Plant<'_>, k: usize, x: &DVector<f64>, mod
 /// What an accelerometer reads at sample `k`: `row (A x + B force + E w)`,
 /// `row` the velocity it differentiates ([`crate::sensor_row`]), with the
 /// force still applied from the previous sample.
-fn derivative(model: &dyn Model, row: &DMatrix<f64>, plant: &Plant<'_>, k: usize, x: &DVector<f64>, force: f64) -> f64 {
+fn derivative(
+    model: &dyn Model,
+    row: &DMatrix<f64>,
+    plant: &Plant<'_>,
+    k: usize,
+    x: &DVector<f64>,
+    force: f64,
+) -> f64 {
     let mut dx = model.a() * x + model.b() * force;
     if let Some(rd) = &plant.road {
         let i = k * rd.sub;
@@ -280,7 +345,13 @@ fn derivative(model: &dyn Model, row: &DMatrix<f64>, plant: &Plant<'_>, k: usize
 /// coefficient `f` (semiactive: the damper's at the new state `x`) or the
 /// applied force `u` (active, force held); before the first sample
 /// (`None`), the damper at `f_min` (none in active mode).
-fn force_in_force(model: &dyn Model, damper: &Damper<f64>, mode: Mode, last: Option<(Option<f64>, f64)>, x: &DVector<f64>) -> Result<f64> {
+fn force_in_force(
+    model: &dyn Model,
+    damper: &Damper<f64>,
+    mode: Mode,
+    last: Option<(Option<f64>, f64)>,
+    x: &DVector<f64>,
+) -> Result<f64> {
     let (d, v) = model.deflection(x.as_slice());
     Ok(match (mode, last) {
         (Mode::Active, None) => 0.0,
@@ -296,20 +367,35 @@ fn force_in_force(model: &dyn Model, damper: &Damper<f64>, mode: Mode, last: Opt
 /// plant must agree to 1e-9 of the largest (the ride designs' tables carry
 /// filter states `y` does not see and run on [`crate::QuarterCar4`]; a
 /// 2nd-order table on the 4th-order car is refused).
-fn same_measurements(model: &dyn Model, ctl: &suspctl_core::Controller<'_, f64>, sensors: &[Sensor]) -> Result<()> {
+fn same_measurements(
+    model: &dyn Model,
+    ctl: &suspctl_core::Controller<'_, f64>,
+    sensors: &[Sensor],
+) -> Result<()> {
     let (nt, np) = (ctl.header().n, sensors.len());
     let (g, h, c, d) = ctl.observer_model();
-    let (gt, ht, ct) = (DMatrix::from_row_slice(nt, nt, g), DMatrix::from_column_slice(nt, 1, h), DMatrix::from_row_slice(np, nt, c));
+    let (gt, ht, ct) = (
+        DMatrix::from_row_slice(nt, nt, g),
+        DMatrix::from_column_slice(nt, 1, h),
+        DMatrix::from_row_slice(np, nt, c),
+    );
     let (gm, hm) = model.discretize()?;
     let (cm, dm) = crate::sensor_rows(model, sensors)?;
     let (mut xt, mut xm) = (ht, hm);
-    let mut pairs = vec![(DMatrix::from_column_slice(np, 1, d), DMatrix::from_column_slice(np, 1, dm.as_slice()))];
+    let mut pairs = vec![(
+        DMatrix::from_column_slice(np, 1, d),
+        DMatrix::from_column_slice(np, 1, dm.as_slice()),
+    )];
     for _ in 0..2 * (nt + model.order()) {
         pairs.push((&ct * &xt, &cm * &xm));
         xt = &gt * xt;
         xm = &gm * xm;
     }
-    let scale = pairs.iter().map(|(a, b)| a.amax().max(b.amax())).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+    let scale = pairs
+        .iter()
+        .map(|(a, b)| a.amax().max(b.amax()))
+        .fold(0.0, f64::max)
+        .max(f64::MIN_POSITIVE);
     if pairs.iter().any(|(a, b)| (a - b).amax() > 1e-9 * scale) {
         return Err(DesignError::Invalid {
             name: "table",
@@ -326,10 +412,21 @@ fn same_measurements(model: &dyn Model, ctl: &suspctl_core::Controller<'_, f64>,
 /// from a zero estimate, and applies its command. The table's mode decides
 /// both what it commands and how the plant realises it. `road` as in
 /// [`simulate`]: the table does not see it.
-pub fn simulate_table(model: &dyn Model, ctl: &suspctl_core::Controller<'_, f64>, x0: &[f64], steps: usize, road: Option<&[f64]>) -> Result<Trajectory> {
-    let sensors: Vec<Sensor> = (0..ctl.header().measurements).filter_map(|i| ctl.sensor(i)).collect();
+pub fn simulate_table(
+    model: &dyn Model,
+    ctl: &suspctl_core::Controller<'_, f64>,
+    x0: &[f64],
+    steps: usize,
+    road: Option<&[f64]>,
+) -> Result<Trajectory> {
+    let sensors: Vec<Sensor> = (0..ctl.header().measurements)
+        .filter_map(|i| ctl.sensor(i))
+        .collect();
     same_measurements(model, ctl, &sensors)?;
-    let rows = sensors.iter().map(|s| crate::sensor_row(model, *s)).collect::<Result<Vec<_>>>()?;
+    let rows = sensors
+        .iter()
+        .map(|s| crate::sensor_row(model, *s))
+        .collect::<Result<Vec<_>>>()?;
     let mode = ctl.header().mode;
     let mut tr = Trajectory::begin(model, x0, steps, mode)?;
     let plant = Plant::new(model, road, steps)?;
@@ -339,14 +436,32 @@ pub fn simulate_table(model: &dyn Model, ctl: &suspctl_core::Controller<'_, f64>
     let mut last = None;
     for k in 0..steps {
         // Only an accelerometer reads the force in force.
-        let force = if accelerometer { force_in_force(model, &damper, mode, last, &x)? } else { 0.0 };
-        let y: Vec<f64> = rows.iter().map(|(row, der)| if *der { derivative(model, row, &plant, k, &x, force) } else { (row * &x)[0] }).collect();
+        let force = if accelerometer {
+            force_in_force(model, &damper, mode, last, &x)?
+        } else {
+            0.0
+        };
+        let y: Vec<f64> = rows
+            .iter()
+            .map(|(row, der)| {
+                if *der {
+                    derivative(model, row, &plant, k, &x, force)
+                } else {
+                    (row * &x)[0]
+                }
+            })
+            .collect();
         let cmd = ctl.step(&mut st, &y);
         if let Some(fs) = tr.f.as_mut() {
             fs.push(cmd.f);
         }
         let (u, next, fine) = advance(model, &plant, k, &x, mode, cmd.u_target, Some(cmd.f))?;
-        tr.record_stops(model, &x, fine.as_ref().map_or(core::slice::from_ref(&next), |(_, s)| s));
+        tr.record_stops(
+            model,
+            &x,
+            fine.as_ref()
+                .map_or(core::slice::from_ref(&next), |(_, s)| s),
+        );
         x = next;
         last = Some((Some(cmd.f), u));
         tr.record(k, cmd.u_target, u, cmd.region, &x)?;
@@ -369,7 +484,14 @@ pub fn simulate_table(model: &dyn Model, ctl: &suspctl_core::Controller<'_, f64>
 /// before the first). `None` is a flat road; zeros at
 /// `k = 1` give the same trajectory as `None`; a model without
 /// [`Model::road_input`] takes no road.
-pub fn simulate(model: &dyn Model, law: &dyn ControlLaw, x0: &[f64], steps: usize, mode: Mode, road: Option<&[f64]>) -> Result<Trajectory> {
+pub fn simulate(
+    model: &dyn Model,
+    law: &dyn ControlLaw,
+    x0: &[f64],
+    steps: usize,
+    mode: Mode,
+    road: Option<&[f64]>,
+) -> Result<Trajectory> {
     let p = *model.params();
     let mut tr = Trajectory::begin(model, x0, steps, mode)?;
     let damper = p.damper()?;
@@ -384,7 +506,12 @@ pub fn simulate(model: &dyn Model, law: &dyn ControlLaw, x0: &[f64], steps: usiz
         // The force still acting from the previous sample (f_min before the first).
         let before = force_in_force(model, &damper, mode, last, &x)?;
         let y = (&c * &x).as_slice().to_vec();
-        let sensors = Sensors { y: &y, y_before: &y_before, a_body: derivative(model, &body, &plant, k, &x, before), dt: p.sample_time };
+        let sensors = Sensors {
+            y: &y,
+            y_before: &y_before,
+            a_body: derivative(model, &body, &plant, k, &x, before),
+            dt: p.sample_time,
+        };
         let demand = law.demand_sensed(x.as_slice(), &sensors)?;
         y_before = y;
         let target = match demand.action {
@@ -393,7 +520,10 @@ pub fn simulate(model: &dyn Model, law: &dyn ControlLaw, x0: &[f64], steps: usiz
                 if !(p.f_min..=p.f_max).contains(&f) {
                     return Err(DesignError::Invalid {
                         name: "f (passive law)",
-                        reason: format!("{f} N s/m is outside [f_min, f_max] = [{}, {}]", p.f_min, p.f_max),
+                        reason: format!(
+                            "{f} N s/m is outside [f_min, f_max] = [{}, {}]",
+                            p.f_min, p.f_max
+                        ),
                     });
                 }
                 damper.force(f, d, v)?
@@ -414,7 +544,12 @@ pub fn simulate(model: &dyn Model, law: &dyn ControlLaw, x0: &[f64], steps: usiz
             fs.push(f);
         }
         let (u_applied, x_next, fine) = advance(model, &plant, k, &x, mode, u_sat, f)?;
-        tr.record_stops(model, &x, fine.as_ref().map_or(core::slice::from_ref(&x_next), |(_, s)| s));
+        tr.record_stops(
+            model,
+            &x,
+            fine.as_ref()
+                .map_or(core::slice::from_ref(&x_next), |(_, s)| s),
+        );
         x = x_next;
         tr.record_fine(fine);
         last = Some((f, u_applied));

@@ -31,7 +31,9 @@ fn cut_and_vertices() {
     let v = sq.vertices_2d().unwrap();
     assert_eq!(v.len(), 4);
     for corner in [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]] {
-        assert!(v.iter().any(|p| (p[0] - corner[0]).abs() < 1e-12 && (p[1] - corner[1]).abs() < 1e-12));
+        assert!(v
+            .iter()
+            .any(|p| (p[0] - corner[0]).abs() < 1e-12 && (p[1] - corner[1]).abs() < 1e-12));
     }
     // A cut outside the cube is the empty set (not a polytope without rows,
     // which would be the whole plane), and has no vertices.
@@ -44,7 +46,10 @@ fn cut_and_vertices() {
 fn vertices_2d_recovers_a_hexagon_from_its_edges_with_repeated_redundant_and_degenerate_rows() {
     // Known corners; the edges as rows, one repeated, one redundant row
     // through a corner, one far redundant row.
-    let corners: Vec<[f64; 2]> = (0..6).map(|k| f64::from(k) * std::f64::consts::PI / 3.0 + 0.2).map(|t| [2.0 + 1e-3 * t.cos(), -1.0 + 5e-2 * t.sin()]).collect();
+    let corners: Vec<[f64; 2]> = (0..6)
+        .map(|k| f64::from(k) * std::f64::consts::PI / 3.0 + 0.2)
+        .map(|t| [2.0 + 1e-3 * t.cos(), -1.0 + 5e-2 * t.sin()])
+        .collect();
     let mut rows = Vec::new();
     for k in 0..6 {
         let (p, q) = (corners[k], corners[(k + 1) % 6]);
@@ -59,24 +64,43 @@ fn vertices_2d_recovers_a_hexagon_from_its_edges_with_repeated_redundant_and_deg
     let b = DVector::from_iterator(rows.len(), rows.iter().map(|r| r.1));
     let v = Polytope::new(a, b).unwrap().vertices_2d().unwrap();
     for c in &corners {
-        assert!(v.iter().any(|p| (p[0] - c[0]).hypot(p[1] - c[1]) < 1e-12), "corner {c:?} missing from {v:?}");
+        assert!(
+            v.iter().any(|p| (p[0] - c[0]).hypot(p[1] - c[1]) < 1e-12),
+            "corner {c:?} missing from {v:?}"
+        );
     }
-    assert_eq!(v.len(), 6, "no extra vertex from the repeated or redundant rows: {v:?}");
+    assert_eq!(
+        v.len(),
+        6,
+        "no extra vertex from the repeated or redundant rows: {v:?}"
+    );
     // Counter-clockwise: positive shoelace area.
-    let area: f64 = (0..v.len()).map(|i| v[i][0] * v[(i + 1) % v.len()][1] - v[(i + 1) % v.len()][0] * v[i][1]).sum();
+    let area: f64 = (0..v.len())
+        .map(|i| v[i][0] * v[(i + 1) % v.len()][1] - v[(i + 1) % v.len()][0] * v[i][1])
+        .sum();
     assert!(area > 0.0);
     // A segment (two opposite rows meeting) has no area and no vertices.
     let flat = Polytope::from_box(&[0.0, 1.0], &[1.0, 1.0]).unwrap();
     assert!(flat.vertices_2d().unwrap().is_empty());
     // An unbounded set is an error, not a huge polygon.
-    let half = Polytope::new(DMatrix::from_row_slice(1, 2, &[1.0, 0.0]), DVector::from_element(1, 1.0)).unwrap();
+    let half = Polytope::new(
+        DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+        DVector::from_element(1, 1.0),
+    )
+    .unwrap();
     assert!(half.vertices_2d().is_err());
 }
 
 #[test]
 fn moas_of_a_scalar_contraction_is_the_constraint() {
     // x+ = 0.5 x, |x| <= 1: admissible forever iff |x| <= 1; horizon 0.
-    let (o, t) = max_output_admissible(&dmatrix![0.5], &dmatrix![1.0; -1.0], &dvector![1.0, 1.0], MoasSettings::default()).unwrap();
+    let (o, t) = max_output_admissible(
+        &dmatrix![0.5],
+        &dmatrix![1.0; -1.0],
+        &dvector![1.0, 1.0],
+        MoasSettings::default(),
+    )
+    .unwrap();
     assert_eq!((o.rows(), t), (2, 0));
 }
 
@@ -84,9 +108,18 @@ fn moas_of_a_scalar_contraction_is_the_constraint() {
 fn moas_of_a_rotation_needs_more_rows() {
     // x+ = 0.9 R(45 deg) x with |x1| <= 1: a known finitely determined set;
     // check it against direct simulation of its vertices and just outside them.
-    let (c, s) = (std::f64::consts::FRAC_1_SQRT_2, std::f64::consts::FRAC_1_SQRT_2);
+    let (c, s) = (
+        std::f64::consts::FRAC_1_SQRT_2,
+        std::f64::consts::FRAC_1_SQRT_2,
+    );
     let a: DMatrix<f64> = dmatrix![c, -s; s, c] * 0.9;
-    let (o, t) = max_output_admissible(&a, &dmatrix![1.0, 0.0; -1.0, 0.0], &dvector![1.0, 1.0], MoasSettings::default()).unwrap();
+    let (o, t) = max_output_admissible(
+        &a,
+        &dmatrix![1.0, 0.0; -1.0, 0.0],
+        &dvector![1.0, 1.0],
+        MoasSettings::default(),
+    )
+    .unwrap();
     assert!(t >= 1 && o.rows() > 2);
     let admissible = |x: [f64; 2]| {
         let mut x = nalgebra::Vector2::new(x[0], x[1]);
@@ -105,12 +138,30 @@ fn moas_of_a_rotation_needs_more_rows() {
 
 #[test]
 fn moas_errors() {
-    let r = max_output_admissible(&dmatrix![1.5], &dmatrix![1.0; -1.0], &dvector![1.0, 1.0], MoasSettings::default());
+    let r = max_output_admissible(
+        &dmatrix![1.5],
+        &dmatrix![1.0; -1.0],
+        &dvector![1.0, 1.0],
+        MoasSettings::default(),
+    );
     assert!(matches!(r, Err(DesignError::Invalid { name: "A", .. })));
     // A slowly contracting rotation needs many steps: a cap of 3 ends in a clear error.
     let rot: DMatrix<f64> = dmatrix![0.99, -0.1; 0.1, 0.99];
-    let r = max_output_admissible(&rot, &dmatrix![1.0, 0.0; -1.0, 0.0], &dvector![1.0, 1.0], MoasSettings { max_steps: 3, ..Default::default() });
+    let r = max_output_admissible(
+        &rot,
+        &dmatrix![1.0, 0.0; -1.0, 0.0],
+        &dvector![1.0, 1.0],
+        MoasSettings {
+            max_steps: 3,
+            ..Default::default()
+        },
+    );
     assert!(matches!(r, Err(DesignError::NoConvergence(_))), "{r:?}");
-    let r = max_output_admissible(&dmatrix![0.5], &dmatrix![1.0], &dvector![0.0], MoasSettings::default());
+    let r = max_output_admissible(
+        &dmatrix![0.5],
+        &dmatrix![1.0],
+        &dvector![0.0],
+        MoasSettings::default(),
+    );
     assert!(matches!(r, Err(DesignError::Invalid { name: "d", .. })));
 }

@@ -35,7 +35,13 @@ fn c2d_scalar_closed_form() {
 fn scalar_dare_closed_form() {
     // a = 1, b = 1: S^2 - q S - q r = 0 -> S = (q + sqrt(q^2 + 4 q r)) / 2.
     let (q, r) = (2.0_f64, 3.0);
-    let lqr = dlqr(&m(1, 1, &[1.0]), &m(1, 1, &[1.0]), &m(1, 1, &[q]), &m(1, 1, &[r])).unwrap();
+    let lqr = dlqr(
+        &m(1, 1, &[1.0]),
+        &m(1, 1, &[1.0]),
+        &m(1, 1, &[q]),
+        &m(1, 1, &[r]),
+    )
+    .unwrap();
     let s = (q + (q * q + 4.0 * q * r).sqrt()) / 2.0;
     assert!((lqr.s[0] - s).abs() < 1e-12 * s);
     assert!((lqr.k[0] - s / (r + s)).abs() < 1e-12);
@@ -45,8 +51,14 @@ fn scalar_dare_closed_form() {
 #[test]
 fn dare_residual_on_paper_models() {
     for (model, q) in [
-        (&QuarterCar4::default() as &dyn Model, DMatrix::from_diagonal(&nalgebra::dvector![1e6, 1e6, 1e4, 1e4])),
-        (&QuarterCar2::default() as &dyn Model, DMatrix::from_diagonal(&nalgebra::dvector![1e6, 1e4])),
+        (
+            &QuarterCar4::default() as &dyn Model,
+            DMatrix::from_diagonal(&nalgebra::dvector![1e6, 1e6, 1e4, 1e4]),
+        ),
+        (
+            &QuarterCar2::default() as &dyn Model,
+            DMatrix::from_diagonal(&nalgebra::dvector![1e6, 1e4]),
+        ),
     ] {
         let (g, h) = model.discretize().unwrap();
         let r = m(1, 1, &[1.0]);
@@ -71,20 +83,36 @@ fn lyapunov_residuals() {
 #[test]
 fn lyapunov_singular_operator_is_an_error() {
     let a = m(2, 2, &[0.0, 1.0, 0.0, 0.0]); // eigenvalues 0 + 0 = 0
-    assert!(matches!(lyap(&a, &DMatrix::identity(2, 2)), Err(DesignError::Singular(_))));
+    assert!(matches!(
+        lyap(&a, &DMatrix::identity(2, 2)),
+        Err(DesignError::Singular(_))
+    ));
     let a = m(2, 2, &[1.0, 0.0, 0.0, 0.5]); // 1 * 1 = 1
-    assert!(matches!(dlyap(&a, &DMatrix::identity(2, 2)), Err(DesignError::Singular(_))));
+    assert!(matches!(
+        dlyap(&a, &DMatrix::identity(2, 2)),
+        Err(DesignError::Singular(_))
+    ));
 }
 
 #[test]
 fn place_puts_poles_including_at_open_loop_eigenvalues() {
     let model = QuarterCar4::default();
     let (a, b) = (model.a(), model.b());
-    let want = [C64::new(-4.5893, 73.7067), C64::new(-4.5893, -73.7067), C64::new(-2.9243, 2.2560), C64::new(-2.9243, -2.2560)];
+    let want = [
+        C64::new(-4.5893, 73.7067),
+        C64::new(-4.5893, -73.7067),
+        C64::new(-2.9243, 2.2560),
+        C64::new(-2.9243, -2.2560),
+    ];
     let k = place(&a, &b, &want).unwrap();
     let mut got = eigenvalues(&(&a - &b * &k)).unwrap();
     for w in want {
-        let (i, d) = got.iter().enumerate().map(|(i, g)| (i, (g - w).norm())).min_by(|x, y| x.1.total_cmp(&y.1)).unwrap();
+        let (i, d) = got
+            .iter()
+            .enumerate()
+            .map(|(i, g)| (i, (g - w).norm()))
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .unwrap();
         assert!(d < 1e-9 * w.norm(), "pole {w} missed by {d}");
         got.remove(i);
     }
@@ -100,11 +128,23 @@ fn place_rejects_impossible_requests() {
     let m2 = QuarterCar2::default();
     let (a, b) = (m2.a(), m2.b());
     let p = |v: &[(f64, f64)]| v.iter().map(|&(r, i)| C64::new(r, i)).collect::<Vec<_>>();
-    assert!(matches!(place(&a, &b, &p(&[(-1.0, 0.0), (-1.0, 0.0)])), Err(DesignError::PoleRequest(_))));
-    assert!(matches!(place(&a, &b, &p(&[(-1.0, 1.0), (-2.0, 0.0)])), Err(DesignError::PoleRequest(_))));
-    assert!(matches!(place(&a, &b, &p(&[(-1.0, 0.0)])), Err(DesignError::PoleRequest(_))));
+    assert!(matches!(
+        place(&a, &b, &p(&[(-1.0, 0.0), (-1.0, 0.0)])),
+        Err(DesignError::PoleRequest(_))
+    ));
+    assert!(matches!(
+        place(&a, &b, &p(&[(-1.0, 1.0), (-2.0, 0.0)])),
+        Err(DesignError::PoleRequest(_))
+    ));
+    assert!(matches!(
+        place(&a, &b, &p(&[(-1.0, 0.0)])),
+        Err(DesignError::PoleRequest(_))
+    ));
     let unctrb = m(2, 1, &[1.0, 0.0]); // only x1 driven, x2' = 0 untouched
-    assert!(matches!(place(&a, &unctrb, &p(&[(-1.0, 0.0), (-2.0, 0.0)])), Err(DesignError::PoleRequest(_))));
+    assert!(matches!(
+        place(&a, &unctrb, &p(&[(-1.0, 0.0), (-2.0, 0.0)])),
+        Err(DesignError::PoleRequest(_))
+    ));
 }
 
 #[test]
@@ -127,13 +167,36 @@ fn dlqr_errors() {
     let a = m(2, 2, &[2.0, 0.0, 0.0, 0.5]);
     let q = DMatrix::identity(2, 2);
     let r = m(1, 1, &[1.0]);
-    assert!(matches!(dlqr(&a, &m(2, 1, &[0.0, 1.0]), &q, &r), Err(DesignError::NotStabilisable(_))));
-    assert!(matches!(dlqr(&a, &m(3, 1, &[0.0, 1.0, 1.0]), &q, &r), Err(DesignError::Shape { name: "H", .. })));
-    assert!(matches!(dlqr(&a, &m(2, 1, &[1.0, 1.0]), &q, &m(1, 1, &[-1.0])), Err(DesignError::Invalid { name: "R", .. })));
-    assert!(matches!(dlqr(&a, &m(2, 1, &[1.0, f64::NAN]), &q, &r), Err(DesignError::NonFinite { name: "H" })));
-    assert!(matches!(dlqr(&a, &m(2, 1, &[1.0, 1.0]), &m(2, 2, &[1.0, 1.0, 0.0, 1.0]), &r), Err(DesignError::Invalid { name: "Q", .. })));
+    assert!(matches!(
+        dlqr(&a, &m(2, 1, &[0.0, 1.0]), &q, &r),
+        Err(DesignError::NotStabilisable(_))
+    ));
+    assert!(matches!(
+        dlqr(&a, &m(3, 1, &[0.0, 1.0, 1.0]), &q, &r),
+        Err(DesignError::Shape { name: "H", .. })
+    ));
+    assert!(matches!(
+        dlqr(&a, &m(2, 1, &[1.0, 1.0]), &q, &m(1, 1, &[-1.0])),
+        Err(DesignError::Invalid { name: "R", .. })
+    ));
+    assert!(matches!(
+        dlqr(&a, &m(2, 1, &[1.0, f64::NAN]), &q, &r),
+        Err(DesignError::NonFinite { name: "H" })
+    ));
+    assert!(matches!(
+        dlqr(
+            &a,
+            &m(2, 1, &[1.0, 1.0]),
+            &m(2, 2, &[1.0, 1.0, 0.0, 1.0]),
+            &r
+        ),
+        Err(DesignError::Invalid { name: "Q", .. })
+    ));
     // Q = 0 leaves the unstable mode 2 undetectable.
-    assert!(matches!(dlqr(&a, &m(2, 1, &[1.0, 1.0]), &DMatrix::zeros(2, 2), &r), Err(DesignError::NotStabilisable(_))));
+    assert!(matches!(
+        dlqr(&a, &m(2, 1, &[1.0, 1.0]), &DMatrix::zeros(2, 2), &r),
+        Err(DesignError::NotStabilisable(_))
+    ));
 }
 
 /// Composite Simpson's rule of `f` over `[0, t]` with `steps` (even) intervals.
@@ -159,11 +222,25 @@ fn sampled_cost_and_noise_are_the_integrals_they_state() {
     let mut f = DMatrix::zeros(5, 5);
     f.view_mut((0, 0), (4, 4)).copy_from(&a);
     f.view_mut((0, 4), (4, 1)).copy_from(&b);
-    let want = simpson(|t| (&f * t).exp().transpose() * &m_c * (&f * t).exp(), dt, 2000);
+    let want = simpson(
+        |t| (&f * t).exp().transpose() * &m_c * (&f * t).exp(),
+        dt,
+        2000,
+    );
     let got = sampled_cost(&a, &b, &m_c, dt).unwrap();
-    assert!((&got - &want).norm() <= 1e-8 * want.norm(), "{got} vs {want}");
+    assert!(
+        (&got - &want).norm() <= 1e-8 * want.norm(),
+        "{got} vs {want}"
+    );
     let e = DMatrix::from_column_slice(4, 1, &[0.0, 0.0, -1.0, 0.0]);
-    let want = simpson(|s| (&a * s).exp() * &e * e.transpose() * 0.3 * (&a * s).exp().transpose(), dt, 2000);
+    let want = simpson(
+        |s| (&a * s).exp() * &e * e.transpose() * 0.3 * (&a * s).exp().transpose(),
+        dt,
+        2000,
+    );
     let got = sampled_noise(&a, &e, 0.3, dt).unwrap();
-    assert!((&got - &want).norm() <= 1e-8 * want.norm(), "{got} vs {want}");
+    assert!(
+        (&got - &want).norm() <= 1e-8 * want.norm(),
+        "{got} vs {want}"
+    );
 }

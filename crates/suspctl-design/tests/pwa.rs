@@ -10,57 +10,113 @@ use suspctl_design::{QuarterCar2, Rng};
 fn square(lo: [f64; 2], hi: [f64; 2], gain: DVector<f64>, offset: f64) -> Piece {
     let polytope = Polytope::from_box(&lo, &hi).unwrap();
     let (centre, radius) = polytope.chebyshev(10.0).unwrap().unwrap();
-    Piece { polytope, gain, offset, centre, radius }
+    Piece {
+        polytope,
+        gain,
+        offset,
+        centre,
+        radius,
+    }
 }
 
 #[test]
 fn two_halves_of_a_rectangle_with_one_law_merge_into_the_rectangle() {
     let k = dvector![1.0, -2.0];
-    let pwa = Pwa { pieces: vec![square([0.0, 0.0], [1.0, 1.0], k.clone(), 0.5), square([1.0, 0.0], [2.0, 1.0], k.clone(), 0.5)] };
+    let pwa = Pwa {
+        pieces: vec![
+            square([0.0, 0.0], [1.0, 1.0], k.clone(), 0.5),
+            square([1.0, 0.0], [2.0, 1.0], k.clone(), 0.5),
+        ],
+    };
     let (m, rep) = pwa.merge(1e-12, &[2.0, 2.0]).unwrap();
     assert_eq!((rep.before, rep.after), (2, 1));
     let whole = Polytope::from_box(&[0.0, 0.0], &[2.0, 1.0]).unwrap();
     let p = &m.pieces[0].polytope;
-    assert!(p.contains(&whole).unwrap() && whole.contains(p).unwrap(), "merged {p:?}");
+    assert!(
+        p.contains(&whole).unwrap() && whole.contains(p).unwrap(),
+        "merged {p:?}"
+    );
     assert_eq!(p.rows(), 4, "irredundant: the shared facet is gone");
     // A different offset keeps them apart.
-    let pwa = Pwa { pieces: vec![square([0.0, 0.0], [1.0, 1.0], k.clone(), 0.5), square([1.0, 0.0], [2.0, 1.0], k, 0.6)] };
+    let pwa = Pwa {
+        pieces: vec![
+            square([0.0, 0.0], [1.0, 1.0], k.clone(), 0.5),
+            square([1.0, 0.0], [2.0, 1.0], k, 0.6),
+        ],
+    };
     assert_eq!(pwa.merge(1e-12, &[2.0, 2.0]).unwrap().1.after, 2);
 }
 
 #[test]
 fn an_l_shape_is_not_convex_so_three_squares_become_two_regions() {
     let k = dvector![0.0, 0.0];
-    let pieces = vec![square([0.0, 0.0], [1.0, 1.0], k.clone(), 1.0), square([1.0, 0.0], [2.0, 1.0], k.clone(), 1.0), square([0.0, 1.0], [1.0, 2.0], k, 1.0)];
+    let pieces = vec![
+        square([0.0, 0.0], [1.0, 1.0], k.clone(), 1.0),
+        square([1.0, 0.0], [2.0, 1.0], k.clone(), 1.0),
+        square([0.0, 1.0], [1.0, 2.0], k, 1.0),
+    ];
     let (m, rep) = Pwa { pieces }.merge(0.0, &[2.0, 2.0]).unwrap();
-    assert_eq!(rep.after, 2, "square 0 takes square 1 (lowest index first); the L with square 2 is not convex");
+    assert_eq!(
+        rep.after, 2,
+        "square 0 takes square 1 (lowest index first); the L with square 2 is not convex"
+    );
     let bottom = Polytope::from_box(&[0.0, 0.0], &[2.0, 1.0]).unwrap();
-    assert!(m.pieces[0].polytope.contains(&bottom).unwrap() && bottom.contains(&m.pieces[0].polytope).unwrap());
+    assert!(
+        m.pieces[0].polytope.contains(&bottom).unwrap()
+            && bottom.contains(&m.pieces[0].polytope).unwrap()
+    );
 }
 
 #[test]
 fn merging_an_explicit_mpc_keeps_its_law_and_its_domain() {
     let model = QuarterCar2::default();
-    let e = design_empc(&model, &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant), &mut |_| {}).unwrap();
+    let e = design_empc(
+        &model,
+        &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant),
+        &mut |_| {},
+    )
+    .unwrap();
     let (law, (merged, rep)) = (e.law(), e.merged().unwrap());
-    assert!(rep.after < rep.before && rep.before == law.pieces.len(), "{rep:?}");
+    assert!(
+        rep.after < rep.before && rep.before == law.pieces.len(),
+        "{rep:?}"
+    );
     for x in sample_feasible(&e.condensed().problem, 10_000, 5).unwrap() {
-        let (_, u) = law.evaluate(x.as_slice()).expect("feasible states are covered");
-        let (_, v) = merged.evaluate(x.as_slice()).expect("merging keeps every feasible state covered");
+        let (_, u) = law
+            .evaluate(x.as_slice())
+            .expect("feasible states are covered");
+        let (_, v) = merged
+            .evaluate(x.as_slice())
+            .expect("merging keeps every feasible state covered");
         assert!((u - v).abs() <= 1e-9 * e.u_max(), "{x}: {u} vs {v}");
     }
     // States outside the feasible set stay outside.
     let mut rng = Rng::new(9);
     for _ in 0..10_000 {
         let x = [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)];
-        assert_eq!(law.evaluate(&x).is_some(), merged.evaluate(&x).is_some(), "{x:?}");
+        assert_eq!(
+            law.evaluate(&x).is_some(),
+            merged.evaluate(&x).is_some(),
+            "{x:?}"
+        );
     }
 }
 
 /// The region the core's sequential rule picks: the first whose rows all
 /// hold exactly (no tolerance), written out here.
 fn sequential(law: &Pwa, x: &[f64]) -> Option<usize> {
-    law.pieces.iter().position(|p| (0..p.polytope.rows()).all(|r| p.polytope.a().row(r).iter().zip(x).map(|(a, v)| a * v).sum::<f64>() <= p.polytope.b()[r]))
+    law.pieces.iter().position(|p| {
+        (0..p.polytope.rows()).all(|r| {
+            p.polytope
+                .a()
+                .row(r)
+                .iter()
+                .zip(x)
+                .map(|(a, v)| a * v)
+                .sum::<f64>()
+                <= p.polytope.b()[r]
+        })
+    })
 }
 
 #[test]
@@ -69,10 +125,17 @@ fn the_search_tree_separates_strips_whose_walls_mirror_each_other() {
     // x1 <= -1, -1 <= x1 <= 1, x1 >= 1 in [-3, 3]^2: once one wall is a cell
     // wall, the other (same normal, offset negated) must still be tried.
     let k = dvector![0.0, 0.0];
-    let strips: Vec<Piece> = [(-3.0, -1.0), (-1.0, 1.0), (1.0, 3.0)].iter().map(|&(lo, hi)| square([lo, -3.0], [hi, 3.0], k.clone(), lo)).collect();
+    let strips: Vec<Piece> = [(-3.0, -1.0), (-1.0, 1.0), (1.0, 3.0)]
+        .iter()
+        .map(|&(lo, hi)| square([lo, -3.0], [hi, 3.0], k.clone(), lo))
+        .collect();
     let law = Pwa { pieces: strips };
     let (tree, rep) = Tree::build(&law, &TreeSettings::default()).unwrap();
-    assert_eq!((rep.nodes, rep.leaves, rep.depth, rep.max_leaf), (2, 3, 2, 1), "{rep:?}");
+    assert_eq!(
+        (rep.nodes, rep.leaves, rep.depth, rep.max_leaf),
+        (2, 3, 2, 1),
+        "{rep:?}"
+    );
     for (x, strip) in [([-2.0, 0.5], 0), ([0.0, -2.5], 1), ([2.5, 2.0], 2)] {
         assert_eq!(tree.locate(&law, &x), Some(strip), "{x:?}");
     }
@@ -84,20 +147,52 @@ fn a_pinwheel_needs_copies_and_the_copy_budget_bounds_them() {
     // Four rectangles around a centre square in [0, 3]^2: every facet line
     // cuts one rectangle, so any split lists a region twice.
     let k = dvector![0.0, 0.0];
-    let boxes = [([0.0, 0.0], [2.0, 1.0]), ([2.0, 0.0], [3.0, 2.0]), ([1.0, 2.0], [3.0, 3.0]), ([0.0, 1.0], [1.0, 3.0]), ([1.0, 1.0], [2.0, 2.0])];
-    let law = Pwa { pieces: boxes.iter().map(|&(lo, hi)| square(lo, hi, k.clone(), 0.0)).collect() };
+    let boxes = [
+        ([0.0, 0.0], [2.0, 1.0]),
+        ([2.0, 0.0], [3.0, 2.0]),
+        ([1.0, 2.0], [3.0, 3.0]),
+        ([0.0, 1.0], [1.0, 3.0]),
+        ([1.0, 1.0], [2.0, 2.0]),
+    ];
+    let law = Pwa {
+        pieces: boxes
+            .iter()
+            .map(|&(lo, hi)| square(lo, hi, k.clone(), 0.0))
+            .collect(),
+    };
     let (tree, rep) = Tree::build(&law, &TreeSettings::default()).unwrap();
-    assert!(rep.max_leaf == 1 && rep.entries > 5 && rep.worst_rows == 4, "{rep:?}");
+    assert!(
+        rep.max_leaf == 1 && rep.entries > 5 && rep.worst_rows == 4,
+        "{rep:?}"
+    );
     for (r, (lo, hi)) in boxes.iter().enumerate() {
         let x = [0.3 * lo[0] + 0.7 * hi[0], 0.6 * lo[1] + 0.4 * hi[1]];
         assert_eq!(tree.locate(&law, &x), Some(r), "{x:?}");
     }
     // One entry per region: no split fits, the root is the one leaf.
-    let (tree, rep) = Tree::build(&law, &TreeSettings { copies: 1, ..TreeSettings::default() }).unwrap();
-    assert_eq!((rep.nodes, rep.leaves, rep.entries, rep.worst_rows), (0, 1, 5, 20), "{rep:?}");
+    let (tree, rep) = Tree::build(
+        &law,
+        &TreeSettings {
+            copies: 1,
+            ..TreeSettings::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        (rep.nodes, rep.leaves, rep.entries, rep.worst_rows),
+        (0, 1, 5, 20),
+        "{rep:?}"
+    );
     assert_eq!(tree.locate(&law, &[1.5, 1.5]), Some(4));
     // No entry per region would list none: refused, by name.
-    let err = Tree::build(&law, &TreeSettings { copies: 0, ..TreeSettings::default() }).unwrap_err();
+    let err = Tree::build(
+        &law,
+        &TreeSettings {
+            copies: 0,
+            ..TreeSettings::default()
+        },
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("copies"), "{err}");
 }
 
@@ -109,18 +204,43 @@ fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
     use suspctl_design::QuarterCar4;
     let car4 = QuarterCar4::default();
     let car2 = QuarterCar2::default();
-    for (model, n, terminal, draws, anywhere) in [(&car2 as &dyn suspctl_design::Model, 10, Terminal::LqrInvariant, 2_000, 18_000), (&car4, 3, Terminal::None, 5_000, 95_000)] {
-        let e = design_empc(model, &EmpcSettings::benchmark(model, n, terminal), &mut |_| {}).unwrap();
+    for (model, n, terminal, draws, anywhere) in [
+        (
+            &car2 as &dyn suspctl_design::Model,
+            10,
+            Terminal::LqrInvariant,
+            2_000,
+            18_000,
+        ),
+        (&car4, 3, Terminal::None, 5_000, 95_000),
+    ] {
+        let e = design_empc(
+            model,
+            &EmpcSettings::benchmark(model, n, terminal),
+            &mut |_| {},
+        )
+        .unwrap();
         let (law, merge) = e.merged().unwrap();
         // Drawn inside the feasible set (hit-and-run), and anywhere in the box:
         // 100,000 states for the 4th-order partition.
-        let mut xs: Vec<Vec<f64>> = sample_feasible(&e.condensed().problem, draws, 21).unwrap().iter().map(|x| x.iter().copied().collect()).collect();
+        let mut xs: Vec<Vec<f64>> = sample_feasible(&e.condensed().problem, draws, 21)
+            .unwrap()
+            .iter()
+            .map(|x| x.iter().copied().collect())
+            .collect();
         let mut rng = Rng::new(22);
-        xs.extend((0..anywhere).map(|_| (0..model.order()).map(|_| rng.range(-1.0, 1.0)).collect::<Vec<f64>>()));
+        xs.extend((0..anywhere).map(|_| {
+            (0..model.order())
+                .map(|_| rng.range(-1.0, 1.0))
+                .collect::<Vec<f64>>()
+        }));
         // The plain tree, and one with the first 5 regions tried before the walk.
         for hot in [0, 5] {
             let (tree, rep) = Tree::build_after(&law, hot, &TreeSettings::default()).unwrap();
-            assert_eq!((rep.nodes, rep.leaves, rep.hot, tree.hot), (tree.nodes.len(), tree.leaves.len(), hot, hot));
+            assert_eq!(
+                (rep.nodes, rep.leaves, rep.hot, tree.hot),
+                (tree.nodes.len(), tree.leaves.len(), hot, hot)
+            );
             assert!(rep.nodes > 10 && rep.depth <= 64, "{rep:?}");
             // Breadth first: children after parents; leaves list real regions, increasing.
             for (i, node) in tree.nodes.iter().enumerate() {
@@ -131,31 +251,60 @@ fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
                     }
                 }
             }
-            assert!(tree.leaves.iter().all(|l| l.windows(2).all(|w| w[0] < w[1]) && l.iter().all(|&i| i >= hot && i < law.pieces.len())));
+            assert!(tree.leaves.iter().all(|l| l.windows(2).all(|w| w[0] < w[1])
+                && l.iter().all(|&i| i >= hot && i < law.pieces.len())));
             let mut inside = 0;
             for x in &xs {
                 let s = sequential(&law, x);
                 inside += usize::from(s.is_some());
                 assert_eq!(tree.locate(&law, x), s, "{x:?}");
                 // The rows of every region the lookup tries stay within the reported bound.
-                let tried: Vec<usize> = (0..hot).chain(tree.leaves[tree.leaf(x)].iter().copied()).collect();
-                let upto = s.and_then(|r| tried.iter().position(|&i| i == r)).map_or(tried.len(), |p| p + 1);
-                assert!(tried[..upto].iter().map(|&i| law.pieces[i].polytope.rows()).sum::<usize>() <= rep.worst_rows, "{x:?}");
+                let tried: Vec<usize> = (0..hot)
+                    .chain(tree.leaves[tree.leaf(x)].iter().copied())
+                    .collect();
+                let upto = s
+                    .and_then(|r| tried.iter().position(|&i| i == r))
+                    .map_or(tried.len(), |p| p + 1);
+                assert!(
+                    tried[..upto]
+                        .iter()
+                        .map(|&i| law.pieces[i].polytope.rows())
+                        .sum::<usize>()
+                        <= rep.worst_rows,
+                    "{x:?}"
+                );
             }
-            assert!(inside >= draws, "the feasible draws are all inside: {inside}");
+            assert!(
+                inside >= draws,
+                "the feasible draws are all inside: {inside}"
+            );
         }
         // The core's lookup of the on-line form (hot regions checked in SIMD
         // blocks, leaves in their sampled order), f64 and the f32 table.
-        let online = e.online_of(&law, merge, &suspctl_design::laws::empc::OnlineSettings::default()).unwrap();
+        let online = e
+            .online_of(
+                &law,
+                merge,
+                &suspctl_design::laws::empc::OnlineSettings::default(),
+            )
+            .unwrap();
         let law = online.law().unwrap();
         let l = observer_gain(model, None, None).unwrap();
-        let blob = AlignedBytes::new(&write_table(model, online.tables(), &l, Mode::Semiactive, Float::F32).unwrap());
+        let blob = AlignedBytes::new(
+            &write_table(model, online.tables(), &l, Mode::Semiactive, Float::F32).unwrap(),
+        );
         let ctl = Controller::<f32>::from_bytes(&blob).unwrap();
-        let Law::PiecewiseAffine(law32) = *ctl.law() else { panic!("kind 3") };
+        let Law::PiecewiseAffine(law32) = *ctl.law() else {
+            panic!("kind 3")
+        };
         for x in &xs {
             assert_eq!(law.evaluate(x), law.evaluate_sequential(x), "{x:?}");
             let x32: Vec<f32> = x.iter().map(|&v| v as f32).collect();
-            assert_eq!(law32.evaluate(&x32), law32.evaluate_sequential(&x32), "{x:?}");
+            assert_eq!(
+                law32.evaluate(&x32),
+                law32.evaluate_sequential(&x32),
+                "{x:?}"
+            );
         }
     }
 }
@@ -164,27 +313,55 @@ fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
 fn the_on_line_form_gives_the_design_force_inside_and_the_lqr_fallback_outside() {
     use suspctl_core::Status;
     let model = QuarterCar2::default();
-    let e = design_empc(&model, &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant), &mut |_| {}).unwrap();
-    let online = e.online(&suspctl_design::laws::empc::OnlineSettings::default()).unwrap();
+    let e = design_empc(
+        &model,
+        &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant),
+        &mut |_| {},
+    )
+    .unwrap();
+    let online = e
+        .online(&suspctl_design::laws::empc::OnlineSettings::default())
+        .unwrap();
     assert!(online.merge.after < online.merge.before && online.tree.nodes > 0);
     let law = online.law().unwrap();
     assert!(online.tree.hot > 0, "{:?}", online.tree);
     let mut hits = vec![0usize; law.regions() + 1];
     for x in sample_feasible(&e.condensed().problem, 2000, 8).unwrap() {
-        let (a, b) = (e.evaluate(x.as_slice()).unwrap(), online.evaluate(x.as_slice()).unwrap());
-        assert!(a.status == Status::Inside && b.status == Status::Inside, "{x}");
-        assert!((a.u - b.u).abs() <= 1e-9 * e.u_max(), "{x}: {} vs {}", a.u, b.u);
+        let (a, b) = (
+            e.evaluate(x.as_slice()).unwrap(),
+            online.evaluate(x.as_slice()).unwrap(),
+        );
+        assert!(
+            a.status == Status::Inside && b.status == Status::Inside,
+            "{x}"
+        );
+        assert!(
+            (a.u - b.u).abs() <= 1e-9 * e.u_max(),
+            "{x}: {} vs {}",
+            a.u,
+            b.u
+        );
         assert_eq!(law.evaluate_sequential(x.as_slice()).unwrap(), b, "{x}");
         hits[b.region] += 1;
     }
     // The region most states fall in comes first (chosen on other seeded states than these).
-    assert_eq!(hits.iter().enumerate().max_by_key(|(_, h)| **h).map(|(r, _)| r), Some(1), "{hits:?}");
+    assert_eq!(
+        hits.iter()
+            .enumerate()
+            .max_by_key(|(_, h)| **h)
+            .map(|(r, _)| r),
+        Some(1),
+        "{hits:?}"
+    );
     // Far outside: both use the LQR law of the same Q, R, saturated.
     let x = [0.9, -0.9];
     let (a, b) = (e.evaluate(&x).unwrap(), online.evaluate(&x).unwrap());
     let lqr = -(e.fallback()[0] * x[0] + e.fallback()[1] * x[1]);
     assert_eq!((a.status, b.status), (Status::Outside, Status::Outside));
-    assert_eq!((a.u, b.u), (lqr.clamp(-3000.0, 3000.0), lqr.clamp(-3000.0, 3000.0)));
+    assert_eq!(
+        (a.u, b.u),
+        (lqr.clamp(-3000.0, 3000.0), lqr.clamp(-3000.0, 3000.0))
+    );
 }
 
 #[test]
@@ -192,11 +369,18 @@ fn the_half_with_fewest_rows_is_kept() {
     let k = dvector![1.0, 2.0];
     // [0, 1] x [-1, 1] and its mirror [-1, 0] x [-1, 1]: x1 >= 0 meets one (4 rows), x2 >= 0 both (8 rows).
     let right = square([0.0, -1.0], [1.0, 1.0], k.clone(), 0.5);
-    let odd = Pwa { pieces: vec![square([-1.0, -1.0], [0.0, 1.0], k.clone(), -0.5), right.clone()] };
+    let odd = Pwa {
+        pieces: vec![
+            square([-1.0, -1.0], [0.0, 1.0], k.clone(), -0.5),
+            right.clone(),
+        ],
+    };
     let (axis, half) = odd.half().unwrap();
     assert_eq!((axis, half.pieces), (0, vec![right]));
     // A region about 0 meets every half.
-    let centre = Pwa { pieces: vec![square([-1.0, -1.0], [1.0, 1.0], k, 0.0)] };
+    let centre = Pwa {
+        pieces: vec![square([-1.0, -1.0], [1.0, 1.0], k, 0.0)],
+    };
     assert_eq!(centre.half().unwrap().1.pieces.len(), 1);
     assert!(Pwa { pieces: vec![] }.half().is_err());
 }
@@ -206,13 +390,42 @@ fn bad_online_settings_are_named_and_a_higher_hot_share_tries_fewer_regions_firs
     use suspctl_design::laws::empc::OnlineSettings;
     use suspctl_design::DesignError;
     let model = QuarterCar2::default();
-    let e = design_empc(&model, &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant), &mut |_| {}).unwrap();
+    let e = design_empc(
+        &model,
+        &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant),
+        &mut |_| {},
+    )
+    .unwrap();
     let d = OnlineSettings::default();
     for (bad, name) in [
-        (OnlineSettings { hot_share: 0.0, ..d }, "hot_share"),
-        (OnlineSettings { hot_share: f64::NAN, ..d }, "hot_share"),
-        (OnlineSettings { hot_samples: 0, ..d }, "hot_samples"),
-        (OnlineSettings { order_samples: 0, ..d }, "order_samples"),
+        (
+            OnlineSettings {
+                hot_share: 0.0,
+                ..d
+            },
+            "hot_share",
+        ),
+        (
+            OnlineSettings {
+                hot_share: f64::NAN,
+                ..d
+            },
+            "hot_share",
+        ),
+        (
+            OnlineSettings {
+                hot_samples: 0,
+                ..d
+            },
+            "hot_samples",
+        ),
+        (
+            OnlineSettings {
+                order_samples: 0,
+                ..d
+            },
+            "order_samples",
+        ),
     ] {
         match e.online(&bad) {
             Err(DesignError::Invalid { name: got, .. }) => assert_eq!(got, name),
@@ -220,6 +433,13 @@ fn bad_online_settings_are_named_and_a_higher_hot_share_tries_fewer_regions_firs
         }
     }
     // The settings are used: a region holds at most all the states, so a share of 1 admits at most one hot region.
-    let all = e.online(&OnlineSettings { hot_share: 1.0, hot_samples: 500, order_samples: 500, ..d }).unwrap();
+    let all = e
+        .online(&OnlineSettings {
+            hot_share: 1.0,
+            hot_samples: 500,
+            order_samples: 500,
+            ..d
+        })
+        .unwrap();
     assert!(all.tree.hot <= 1 && e.online(&d).unwrap().tree.hot >= all.tree.hot);
 }

@@ -3,20 +3,35 @@
 
 use std::cell::RefCell;
 use suspctl_core::Mode;
-use suspctl_design::laws::{Action, ClippedLqr, ControlLaw, Demand, Passive, Semiactive, SemiactiveKind, Sensors};
+use suspctl_design::laws::{
+    Action, ClippedLqr, ControlLaw, Demand, Passive, Semiactive, SemiactiveKind, Sensors,
+};
 use suspctl_design::sim::simulate;
 use suspctl_design::{DesignError, Model, QuarterCar2, QuarterCar4, QuarterCar4Ride, Result};
 
 #[test]
 fn a_flat_road_changes_no_bit() {
     let car = QuarterCar4::default();
-    let lqr = ClippedLqr::new(nalgebra::DMatrix::from_row_slice(1, 4, &[1e4, -1e4, 10.0, 500.0])).unwrap();
+    let lqr = ClippedLqr::new(nalgebra::DMatrix::from_row_slice(
+        1,
+        4,
+        &[1e4, -1e4, 10.0, 500.0],
+    ))
+    .unwrap();
     let sky = Semiactive::new(&car, SemiactiveKind::Skyhook { c_sky: 2000.0 }).unwrap();
-    for (law, mode) in [(&lqr as &dyn ControlLaw, Mode::Active), (&sky, Mode::Semiactive), (&sky, Mode::SemiactiveForceHeld)] {
+    for (law, mode) in [
+        (&lqr as &dyn ControlLaw, Mode::Active),
+        (&sky, Mode::Semiactive),
+        (&sky, Mode::SemiactiveForceHeld),
+    ] {
         let flat = simulate(&car, law, &car.x0(), 300, mode, None).unwrap();
         let mut zeros = simulate(&car, law, &car.x0(), 300, mode, Some(&[0.0; 301])).unwrap();
         // One road sample per period: the road samples are the controller samples.
-        assert_eq!((&zeros.x_fine, &zeros.u_fine), (&zeros.x, &zeros.u_applied), "{mode:?}");
+        assert_eq!(
+            (&zeros.x_fine, &zeros.u_fine),
+            (&zeros.x, &zeros.u_applied),
+            "{mode:?}"
+        );
         (zeros.x_fine, zeros.u_fine) = (Vec::new(), Vec::new());
         assert_eq!(flat, zeros, "{mode:?}");
     }
@@ -28,7 +43,15 @@ fn on_a_raised_road_the_car_rests_on_it() {
     let car = QuarterCar4::default();
     for per_period in [1, 3] {
         let road = vec![0.03; 1000 * per_period + 1];
-        let tr = simulate(&car, &Passive::new(1500.0).unwrap(), &[0.0; 4], 1000, Mode::Semiactive, Some(&road)).unwrap();
+        let tr = simulate(
+            &car,
+            &Passive::new(1500.0).unwrap(),
+            &[0.0; 4],
+            1000,
+            Mode::Semiactive,
+            Some(&road),
+        )
+        .unwrap();
         let last = tr.x.last().unwrap();
         for (got, want) in last.iter().zip([0.03, 0.03, 0.0, 0.0]) {
             assert!((got - want).abs() < 1e-7, "{last:?}");
@@ -42,13 +65,23 @@ fn a_ramp_road_is_the_same_on_any_grid() {
     // so 1 and 4 road samples per period must give the same states.
     let car = QuarterCar4::default();
     let dt = car.params.sample_time;
-    let ramp = |k: usize| (0..=200 * k).map(|i| 0.05 * i as f64 * dt / k as f64).collect::<Vec<_>>();
+    let ramp = |k: usize| {
+        (0..=200 * k)
+            .map(|i| 0.05 * i as f64 * dt / k as f64)
+            .collect::<Vec<_>>()
+    };
     for mode in [Mode::Active, Mode::Semiactive, Mode::SemiactiveForceHeld] {
         let law = Passive::new(1200.0).unwrap();
-        let (a, b) = (simulate(&car, &law, &[0.0; 4], 200, mode, Some(&ramp(1))).unwrap(), simulate(&car, &law, &[0.0; 4], 200, mode, Some(&ramp(4))).unwrap());
+        let (a, b) = (
+            simulate(&car, &law, &[0.0; 4], 200, mode, Some(&ramp(1))).unwrap(),
+            simulate(&car, &law, &[0.0; 4], 200, mode, Some(&ramp(4))).unwrap(),
+        );
         for (xa, xb) in a.x.iter().zip(&b.x) {
             for (p, q) in xa.iter().zip(xb) {
-                assert!((p - q).abs() <= 1e-12 + 1e-9 * q.abs(), "{mode:?}: {xa:?} vs {xb:?}");
+                assert!(
+                    (p - q).abs() <= 1e-12 + 1e-9 * q.abs(),
+                    "{mode:?}: {xa:?} vs {xb:?}"
+                );
             }
         }
     }
@@ -58,13 +91,32 @@ fn a_ramp_road_is_the_same_on_any_grid() {
 fn road_inputs_are_checked() {
     let (car2, car4) = (QuarterCar2::default(), QuarterCar4::default());
     let p = Passive::new(1500.0).unwrap();
-    assert!(matches!(simulate(&car2, &p, &[0.0; 2], 10, Mode::Semiactive, Some(&[0.0; 11])), Err(DesignError::Invalid { name: "road", .. })));
+    assert!(matches!(
+        simulate(&car2, &p, &[0.0; 2], 10, Mode::Semiactive, Some(&[0.0; 11])),
+        Err(DesignError::Invalid { name: "road", .. })
+    ));
     for bad in [10, 12, 25] {
-        assert!(matches!(simulate(&car4, &p, &[0.0; 4], 10, Mode::Semiactive, Some(&vec![0.0; bad])), Err(DesignError::Shape { name: "road", .. })), "{bad}");
+        assert!(
+            matches!(
+                simulate(
+                    &car4,
+                    &p,
+                    &[0.0; 4],
+                    10,
+                    Mode::Semiactive,
+                    Some(&vec![0.0; bad])
+                ),
+                Err(DesignError::Shape { name: "road", .. })
+            ),
+            "{bad}"
+        );
     }
     let mut nan = [0.0; 11];
     nan[4] = f64::NAN;
-    assert!(matches!(simulate(&car4, &p, &[0.0; 4], 10, Mode::Semiactive, Some(&nan)), Err(DesignError::NonFinite { name: "road" })));
+    assert!(matches!(
+        simulate(&car4, &p, &[0.0; 4], 10, Mode::Semiactive, Some(&nan)),
+        Err(DesignError::NonFinite { name: "road" })
+    ));
 }
 
 /// A passive law that records the body acceleration the simulator measures.
@@ -75,10 +127,15 @@ struct Recorder {
 
 impl ControlLaw for Recorder {
     fn demand(&self, _x: &[f64]) -> Result<Demand> {
-        Ok(Demand { action: Action::Coefficient(self.f), region: 0 })
+        Ok(Demand {
+            action: Action::Coefficient(self.f),
+            region: 0,
+        })
     }
     fn demand_sensed(&self, x: &[f64], s: &Sensors) -> Result<Demand> {
-        self.seen.borrow_mut().push((s.a_body, s.y.to_vec(), s.y_before.to_vec()));
+        self.seen
+            .borrow_mut()
+            .push((s.a_body, s.y.to_vec(), s.y_before.to_vec()));
         self.demand(x)
     }
 }
@@ -89,17 +146,26 @@ fn the_sensors_read_y_and_the_force_of_the_previous_sample() {
     // first); y = [x1 - x2, x4] now and one sample before (now, at the first).
     let car = QuarterCar4::default();
     let p = car.params;
-    let law = Recorder { f: 2500.0, seen: RefCell::new(Vec::new()) };
+    let law = Recorder {
+        f: 2500.0,
+        seen: RefCell::new(Vec::new()),
+    };
     let road: Vec<f64> = (0..=100).map(|i| 0.02 * (i as f64 * 0.3).sin()).collect();
     let tr = simulate(&car, &law, &car.x0(), 100, Mode::Semiactive, Some(&road)).unwrap();
     for (k, (a, y, y_before)) in law.seen.borrow().iter().enumerate() {
         let x = &tr.x[k];
         let prev = &tr.x[k.saturating_sub(1)];
-        assert_eq!((y.clone(), y_before.clone()), (vec![x[0] - x[1], x[3]], vec![prev[0] - prev[1], prev[3]]));
+        assert_eq!(
+            (y.clone(), y_before.clone()),
+            (vec![x[0] - x[1], x[3]], vec![prev[0] - prev[1], prev[3]])
+        );
         let (d, v) = (x[1] - x[0], x[3] - x[2]);
         let f = if k == 0 { p.f_min } else { law.f };
         let want = -(p.spring_stiffness * d + f * v) / p.body_mass;
-        assert!((a - want).abs() <= 1e-9 * want.abs().max(1.0), "k = {k}: {a} vs {want}");
+        assert!(
+            (a - want).abs() <= 1e-9 * want.abs().max(1.0),
+            "k = {k}: {a} vs {want}"
+        );
     }
 }
 
@@ -117,21 +183,51 @@ fn reference_laws_follow_their_rules() {
     let ground = law(SemiactiveKind::Groundhook { c_ground: 2000.0 });
     // v_w = v_s - v = -0.1: wanted force on the wheel +200 N = f v -> f = 2000
     assert_eq!(ground.coefficient(0.1, 0.0, 0.0), 2000.0);
-    let hybrid = law(SemiactiveKind::Hybrid { c_sky: 2000.0, c_ground: 2000.0, alpha: 0.5 });
+    let hybrid = law(SemiactiveKind::Hybrid {
+        c_sky: 2000.0,
+        c_ground: 2000.0,
+        alpha: 0.5,
+    });
     // 0.5 * 2000 * 0.1 - 0.5 * 2000 * (0.1 - 0.1) = 100 N at v = 0.1 -> 1000
     assert_eq!(hybrid.coefficient(0.1, 0.1, 0.0), 1000.0);
     let two = law(SemiactiveKind::SkyhookTwoState);
-    assert_eq!((two.coefficient(0.1, 0.2, 0.0), two.coefficient(-0.1, 0.2, 0.0)), (hi, lo));
+    assert_eq!(
+        (
+            two.coefficient(0.1, 0.2, 0.0),
+            two.coefficient(-0.1, 0.2, 0.0)
+        ),
+        (hi, lo)
+    );
     let add = law(SemiactiveKind::Add);
-    assert_eq!((add.coefficient(0.1, 0.0, 1.0), add.coefficient(0.1, 0.0, -1.0)), (hi, lo));
+    assert_eq!(
+        (
+            add.coefficient(0.1, 0.0, 1.0),
+            add.coefficient(0.1, 0.0, -1.0)
+        ),
+        (hi, lo)
+    );
     let mixed = law(SemiactiveKind::MixedShAdd { crossover: 10.0 });
     // |a_s| = 5 < 10 |v_s| = 10: skyhook's rule (v_s v > 0), else ADD's (a_s v > 0)
     assert_eq!(mixed.coefficient(0.1, 1.0, -5.0), hi);
     assert_eq!(mixed.coefficient(0.1, 0.1, -5.0), lo);
-    for bad in [SemiactiveKind::Skyhook { c_sky: -1.0 }, SemiactiveKind::Hybrid { c_sky: 1.0, c_ground: 1.0, alpha: 2.0 }, SemiactiveKind::MixedShAdd { crossover: 0.0 }] {
-        assert!(matches!(Semiactive::new(&car, bad), Err(DesignError::Invalid { .. })), "{bad:?}");
+    for bad in [
+        SemiactiveKind::Skyhook { c_sky: -1.0 },
+        SemiactiveKind::Hybrid {
+            c_sky: 1.0,
+            c_ground: 1.0,
+            alpha: 2.0,
+        },
+        SemiactiveKind::MixedShAdd { crossover: 0.0 },
+    ] {
+        assert!(
+            matches!(Semiactive::new(&car, bad), Err(DesignError::Invalid { .. })),
+            "{bad:?}"
+        );
     }
-    assert!(matches!(add.demand(&[0.0; 4]), Err(DesignError::Invalid { name: "law", .. })));
+    assert!(matches!(
+        add.demand(&[0.0; 4]),
+        Err(DesignError::Invalid { name: "law", .. })
+    ));
 }
 
 #[test]
@@ -140,14 +236,28 @@ fn a_sensor_law_differentiates_the_deflection_sensor() {
     // skyhook with v_s = 0.15 wants 2000 * 0.15 = 300 N = f * 0.2 -> f = 1500.
     let car = QuarterCar4::default();
     let sky = Semiactive::new(&car, SemiactiveKind::Skyhook { c_sky: 2000.0 }).unwrap();
-    let s = Sensors { y: &[-0.012, 0.15], y_before: &[-0.010, 0.15], a_body: 0.0, dt: 0.01 };
+    let s = Sensors {
+        y: &[-0.012, 0.15],
+        y_before: &[-0.010, 0.15],
+        a_body: 0.0,
+        dt: 0.01,
+    };
     match sky.demand_sensed(&[0.0; 4], &s).unwrap().action {
         Action::Coefficient(f) => assert!((f - 1500.0).abs() < 1e-9, "{f}"),
         other => panic!("{other:?}"),
     }
     // The 2nd-order model reads the deflection with the other sign: y[0] = x1 = d.
-    let sky2 = Semiactive::new(&QuarterCar2::default(), SemiactiveKind::Skyhook { c_sky: 2000.0 }).unwrap();
-    let s2 = Sensors { y: &[0.012, 0.15], y_before: &[0.010, 0.15], a_body: 0.0, dt: 0.01 };
+    let sky2 = Semiactive::new(
+        &QuarterCar2::default(),
+        SemiactiveKind::Skyhook { c_sky: 2000.0 },
+    )
+    .unwrap();
+    let s2 = Sensors {
+        y: &[0.012, 0.15],
+        y_before: &[0.010, 0.15],
+        a_body: 0.0,
+        dt: 0.01,
+    };
     match sky2.demand_sensed(&[0.0; 2], &s2).unwrap().action {
         Action::Coefficient(f) => assert!((f - 1500.0).abs() < 1e-9, "{f}"),
         other => panic!("{other:?}"),
@@ -156,12 +266,28 @@ fn a_sensor_law_differentiates_the_deflection_sensor() {
 
 /// Body acceleration (m/s^2), dynamic tyre load (N) and travel (m) per sample
 /// of a run, from the model's own rows (the road read at the sample starts).
-fn ride_outputs(model: &dyn Model, tr: &suspctl_design::sim::Trajectory, road: &[f64]) -> Vec<[f64; 3]> {
+fn ride_outputs(
+    model: &dyn Model,
+    tr: &suspctl_design::sim::Trajectory,
+    road: &[f64],
+) -> Vec<[f64; 3]> {
     let sub = (road.len() - 1) / tr.u_applied.len();
     let (l, g) = model.tyre_load().unwrap();
     let (cd, _) = model.deflection_rows();
-    let dot = |row: &nalgebra::DMatrix<f64>, x: &[f64]| row.iter().zip(x).map(|(a, b)| a * b).sum::<f64>();
-    tr.u_applied.iter().enumerate().map(|(k, u)| [u / model.params().body_mass, dot(&l, &tr.x[k]) + g * road[k * sub], dot(&cd, &tr.x[k])]).collect()
+    let dot = |row: &nalgebra::DMatrix<f64>, x: &[f64]| {
+        row.iter().zip(x).map(|(a, b)| a * b).sum::<f64>()
+    };
+    tr.u_applied
+        .iter()
+        .enumerate()
+        .map(|(k, u)| {
+            [
+                u / model.params().body_mass,
+                dot(&l, &tr.x[k]) + g * road[k * sub],
+                dot(&cd, &tr.x[k]),
+            ]
+        })
+        .collect()
 }
 
 #[test]
@@ -170,8 +296,14 @@ fn ride_coordinates_are_the_same_physics_on_any_road() {
     // one road both give the same acceleration, tyre load and travel, and the map holds.
     let (abs, ride) = (QuarterCar4::default(), QuarterCar4Ride::default());
     let mut rng = suspctl_design::Rng::new(26);
-    let sky = (Semiactive::new(&abs, SemiactiveKind::Skyhook { c_sky: 2500.0 }).unwrap(), Semiactive::new(&ride, SemiactiveKind::Skyhook { c_sky: 2500.0 }).unwrap());
-    let add = (Semiactive::new(&abs, SemiactiveKind::Add).unwrap(), Semiactive::new(&ride, SemiactiveKind::Add).unwrap());
+    let sky = (
+        Semiactive::new(&abs, SemiactiveKind::Skyhook { c_sky: 2500.0 }).unwrap(),
+        Semiactive::new(&ride, SemiactiveKind::Skyhook { c_sky: 2500.0 }).unwrap(),
+    );
+    let add = (
+        Semiactive::new(&abs, SemiactiveKind::Add).unwrap(),
+        Semiactive::new(&ride, SemiactiveKind::Add).unwrap(),
+    );
     let passive = Passive::new(1500.0).unwrap();
     for per_period in [1, 4] {
         // A rough random road: a random walk of 5 mm steps per sample plus a 40 mm bump.
@@ -179,25 +311,46 @@ fn ride_coordinates_are_the_same_physics_on_any_road() {
         let road: Vec<f64> = (0..=400 * per_period)
             .map(|i| {
                 r += 0.005 * rng.normal() / (per_period as f64).sqrt();
-                r + if (100 * per_period..120 * per_period).contains(&i) { 0.04 } else { 0.0 }
+                r + if (100 * per_period..120 * per_period).contains(&i) {
+                    0.04
+                } else {
+                    0.0
+                }
             })
             .collect();
         let x0 = [0.01, -0.02, 0.3, -0.1];
         let z0 = QuarterCar4Ride::from_absolute(&x0, road[0]);
-        let cases: [(&dyn ControlLaw, &dyn ControlLaw, Mode); 4] =
-            [(&passive, &passive, Mode::Semiactive), (&sky.0, &sky.1, Mode::Semiactive), (&sky.0, &sky.1, Mode::SemiactiveForceHeld), (&add.0, &add.1, Mode::Semiactive)];
+        let cases: [(&dyn ControlLaw, &dyn ControlLaw, Mode); 4] = [
+            (&passive, &passive, Mode::Semiactive),
+            (&sky.0, &sky.1, Mode::Semiactive),
+            (&sky.0, &sky.1, Mode::SemiactiveForceHeld),
+            (&add.0, &add.1, Mode::Semiactive),
+        ];
         for (la, lr, mode) in cases {
             let ta = simulate(&abs, la, &x0, 400, mode, Some(&road)).unwrap();
             let tz = simulate(&ride, lr, &z0, 400, mode, Some(&road)).unwrap();
             for k in 0..=400 {
-                let want = QuarterCar4Ride::from_absolute(&ta.x[k].clone().try_into().unwrap(), road[k * per_period]);
+                let want = QuarterCar4Ride::from_absolute(
+                    &ta.x[k].clone().try_into().unwrap(),
+                    road[k * per_period],
+                );
                 for (z, w) in tz.x[k].iter().zip(want) {
-                    assert!((z - w).abs() <= 1e-9 * (1.0 + w.abs()), "{mode:?} k {k}: {:?} vs {want:?}", tz.x[k]);
+                    assert!(
+                        (z - w).abs() <= 1e-9 * (1.0 + w.abs()),
+                        "{mode:?} k {k}: {:?} vs {want:?}",
+                        tz.x[k]
+                    );
                 }
             }
-            for (a, z) in ride_outputs(&abs, &ta, &road).iter().zip(ride_outputs(&ride, &tz, &road)) {
+            for (a, z) in ride_outputs(&abs, &ta, &road)
+                .iter()
+                .zip(ride_outputs(&ride, &tz, &road))
+            {
                 for (p, q) in a.iter().zip(z) {
-                    assert!((p - q).abs() <= 1e-9 * (1.0 + p.abs()), "{mode:?}: {a:?} vs {z:?}");
+                    assert!(
+                        (p - q).abs() <= 1e-9 * (1.0 + p.abs()),
+                        "{mode:?}: {a:?} vs {z:?}"
+                    );
                 }
             }
         }

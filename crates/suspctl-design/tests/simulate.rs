@@ -12,7 +12,15 @@ fn semiactive_passive_matches_damped_oscillator() {
     let car = QuarterCar2::default();
     let (ms, k, f) = (288.90_f64, 14345.0_f64, 1500.0_f64);
     let x0 = [0.01, 0.1];
-    let tr = simulate(&car, &Passive::new(f).unwrap(), &x0, 200, Mode::Semiactive, None).unwrap();
+    let tr = simulate(
+        &car,
+        &Passive::new(f).unwrap(),
+        &x0,
+        200,
+        Mode::Semiactive,
+        None,
+    )
+    .unwrap();
     let sigma = f / (2.0 * ms);
     let wd = (k / ms - sigma * sigma).sqrt();
     let (c1, c2) = (x0[0], (x0[1] + sigma * x0[0]) / wd);
@@ -54,7 +62,10 @@ fn lqr_force_and_coefficient_stay_in_bounds() {
                     assert!((800.0..=3000.0).contains(fk), "{mode:?}: f = {fk}");
                     let (d, v) = (x[1] - x[0], x[3] - x[2]);
                     let force = -(14345.0 * d + fk * v);
-                    assert!((a - force).abs() <= 1e-9 * force.abs().max(1.0), "{mode:?}: {a} vs {force}");
+                    assert!(
+                        (a - force).abs() <= 1e-9 * force.abs().max(1.0),
+                        "{mode:?}: {a} vs {force}"
+                    );
                 }
             }
         }
@@ -70,7 +81,15 @@ fn lqr_force_and_coefficient_stay_in_bounds() {
 fn semiactive_force_held_step_matches_zoh() {
     let car = QuarterCar2::default();
     let (g, h) = car.discretize().unwrap();
-    let tr = simulate(&car, &Passive::new(1000.0).unwrap(), &[0.01, 0.1], 1, Mode::SemiactiveForceHeld, None).unwrap();
+    let tr = simulate(
+        &car,
+        &Passive::new(1000.0).unwrap(),
+        &[0.01, 0.1],
+        1,
+        Mode::SemiactiveForceHeld,
+        None,
+    )
+    .unwrap();
     let u = -(14345.0 * 0.01 + 1000.0 * 0.1);
     assert!((tr.u_applied[0] - u).abs() < 1e-12);
     let x1 = &g * DMatrix::from_column_slice(2, 1, &[0.01, 0.1]) + &h * u;
@@ -81,11 +100,32 @@ fn semiactive_force_held_step_matches_zoh() {
 fn simulate_rejects_bad_input() {
     let car = QuarterCar2::default();
     let p = Passive::new(1500.0).unwrap();
-    assert!(matches!(simulate(&car, &p, &[0.0; 3], 10, Mode::Active, None), Err(DesignError::Shape { name: "x0", .. })));
-    assert!(matches!(simulate(&car, &p, &[f64::NAN, 0.0], 10, Mode::Active, None), Err(DesignError::NonFinite { name: "x0" })));
-    assert!(matches!(simulate(&car, &p, &[0.0, 0.0], 0, Mode::Active, None), Err(DesignError::Invalid { name: "steps", .. })));
+    assert!(matches!(
+        simulate(&car, &p, &[0.0; 3], 10, Mode::Active, None),
+        Err(DesignError::Shape { name: "x0", .. })
+    ));
+    assert!(matches!(
+        simulate(&car, &p, &[f64::NAN, 0.0], 10, Mode::Active, None),
+        Err(DesignError::NonFinite { name: "x0" })
+    ));
+    assert!(matches!(
+        simulate(&car, &p, &[0.0, 0.0], 0, Mode::Active, None),
+        Err(DesignError::Invalid { name: "steps", .. })
+    ));
     let bad = Passive::new(100.0).unwrap();
-    assert!(matches!(simulate(&car, &bad, &[0.0, 0.0], 10, Mode::Semiactive, None), Err(DesignError::Invalid { .. })));
-    let params = Params { body_mass: -1.0, ..Params::default() };
-    assert!(matches!(QuarterCar2::new(params), Err(DesignError::Invalid { name: "body_mass", .. })));
+    assert!(matches!(
+        simulate(&car, &bad, &[0.0, 0.0], 10, Mode::Semiactive, None),
+        Err(DesignError::Invalid { .. })
+    ));
+    let params = Params {
+        body_mass: -1.0,
+        ..Params::default()
+    };
+    assert!(matches!(
+        QuarterCar2::new(params),
+        Err(DesignError::Invalid {
+            name: "body_mass",
+            ..
+        })
+    ));
 }

@@ -3,11 +3,14 @@
 
 use nalgebra::DVector;
 use proptest::prelude::*;
-use suspctl_core::table::{checksum, padded, Sensor, HEADER, MAX_STATES};
-use suspctl_core::table::TableError;
-use suspctl_core::{Controller, Mode, State, StepStatus};
-use suspctl_design::export::{observer_gain, rust_source, sensed_observer_gain, write_sensed_table, write_table, AlignedBytes, Float};
 use std::sync::OnceLock;
+use suspctl_core::table::TableError;
+use suspctl_core::table::{checksum, padded, Sensor, HEADER, MAX_STATES};
+use suspctl_core::{Controller, Mode, State, StepStatus};
+use suspctl_design::export::{
+    observer_gain, rust_source, sensed_observer_gain, write_sensed_table, write_table,
+    AlignedBytes, Float,
+};
 use suspctl_design::laws::empc::{design_empc, EmpcSettings, EmpcTables, OnlineSettings, Terminal};
 use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings};
 use suspctl_design::{Model, QuarterCar2, QuarterCar4};
@@ -17,10 +20,21 @@ fn empc_online() -> &'static [(usize, EmpcTables)] {
     static ONLINE: OnceLock<Vec<(usize, EmpcTables)>> = OnceLock::new();
     ONLINE.get_or_init(|| {
         let (car2, car4) = (QuarterCar2::default(), QuarterCar4::default());
-        [(&car2 as &dyn Model, 5, Terminal::LqrInvariant), (&car4, 3, Terminal::None)]
-            .into_iter()
-            .map(|(model, n, t)| (model.order(), design_empc(model, &EmpcSettings::benchmark(model, n, t), &mut |_| {}).unwrap().online(&OnlineSettings::default()).unwrap()))
-            .collect()
+        [
+            (&car2 as &dyn Model, 5, Terminal::LqrInvariant),
+            (&car4, 3, Terminal::None),
+        ]
+        .into_iter()
+        .map(|(model, n, t)| {
+            (
+                model.order(),
+                design_empc(model, &EmpcSettings::benchmark(model, n, t), &mut |_| {})
+                    .unwrap()
+                    .online(&OnlineSettings::default())
+                    .unwrap(),
+            )
+        })
+        .collect()
     })
 }
 
@@ -34,16 +48,27 @@ fn model_of(order: usize) -> Box<dyn Model> {
 
 fn paper_tables(float: Float) -> Vec<(String, Box<dyn Model>, Vec<u8>)> {
     let mut out = Vec::new();
-    let models: Vec<Box<dyn Model>> = vec![Box::new(QuarterCar2::default()), Box::new(QuarterCar4::default())];
+    let models: Vec<Box<dyn Model>> = vec![
+        Box::new(QuarterCar2::default()),
+        Box::new(QuarterCar4::default()),
+    ];
     for model in models {
         let n = model.order();
         let l = observer_gain(model.as_ref(), None, None).unwrap();
         let ogs = design_ogs(model.as_ref(), &OgsSettings::defaults(model.as_ref())).unwrap();
-        let dvsc = design_dvsc(model.as_ref(), &DvscSettings::paper(model.as_ref(), DvscTime::Discrete).unwrap()).unwrap();
+        let dvsc = design_dvsc(
+            model.as_ref(),
+            &DvscSettings::paper(model.as_ref(), DvscTime::Discrete).unwrap(),
+        )
+        .unwrap();
         let a = write_table(model.as_ref(), ogs.tables(), &l, Mode::Semiactive, float).unwrap();
         let b = write_table(model.as_ref(), dvsc.tables(), &l, Mode::Active, float).unwrap();
         out.push((format!("ogs{n}"), model, a));
-        let model: Box<dyn Model> = if n == 2 { Box::new(QuarterCar2::default()) } else { Box::new(QuarterCar4::default()) };
+        let model: Box<dyn Model> = if n == 2 {
+            Box::new(QuarterCar2::default())
+        } else {
+            Box::new(QuarterCar4::default())
+        };
         out.push((format!("dvsc{n}"), model, b));
     }
     for (order, online) in empc_online() {
@@ -57,7 +82,10 @@ fn paper_tables(float: Float) -> Vec<(String, Box<dyn Model>, Vec<u8>)> {
 
 #[test]
 fn round_trip_gives_the_design_law() {
-    for (name, model, blob) in paper_tables(Float::F64).into_iter().filter(|t| !t.0.starts_with("empc")) {
+    for (name, model, blob) in paper_tables(Float::F64)
+        .into_iter()
+        .filter(|t| !t.0.starts_with("empc"))
+    {
         let buf = AlignedBytes::new(&blob);
         let ctl = Controller::<f64>::from_bytes(&buf).unwrap();
         let n = model.order();
@@ -73,7 +101,10 @@ fn round_trip_gives_the_design_law() {
             let e = ctl.law().evaluate(&x).unwrap();
             assert_eq!(cmd.u_target, e.u.clamp(-3000.0, 3000.0), "{name}");
             assert!((800.0..=3000.0).contains(&cmd.f));
-            assert!(cmd.region >= 1 && cmd.status == StepStatus::Ok, "{name} {cmd:?}");
+            assert!(
+                cmd.region >= 1 && cmd.status == StepStatus::Ok,
+                "{name} {cmd:?}"
+            );
         }
     }
 }
@@ -85,7 +116,11 @@ fn observer_converges_in_closed_loop() {
     let (g, h) = model.discretize().unwrap();
     let c = model.c();
     let l = observer_gain(&model, None, None).unwrap();
-    let dvsc = design_dvsc(&model, &DvscSettings::paper(&model, DvscTime::Discrete).unwrap()).unwrap();
+    let dvsc = design_dvsc(
+        &model,
+        &DvscSettings::paper(&model, DvscTime::Discrete).unwrap(),
+    )
+    .unwrap();
     let blob = write_table(&model, dvsc.tables(), &l, Mode::Active, Float::F64).unwrap();
     let buf = AlignedBytes::new(&blob);
     let ctl = Controller::<f64>::from_bytes(&buf).unwrap();
@@ -102,7 +137,10 @@ fn observer_converges_in_closed_loop() {
         x = &g * &x + &h * cmd.u_target;
     }
     let xh = DVector::from_column_slice(&st.x_hat[..4]);
-    assert!((&x - xh).norm() < 1e-6 * first_err.unwrap(), "estimate did not converge");
+    assert!(
+        (&x - xh).norm() < 1e-6 * first_err.unwrap(),
+        "estimate did not converge"
+    );
     assert!(x.norm() < 1e-3, "loop did not settle: {x}");
 }
 
@@ -121,7 +159,10 @@ fn every_truncation_is_rejected() {
         let mut long = blob.clone();
         long.push(0);
         let buf = AlignedBytes::new(&long);
-        assert_eq!(Controller::<f32>::from_bytes(&buf).err(), Some(TableError::TrailingBytes));
+        assert_eq!(
+            Controller::<f32>::from_bytes(&buf).err(),
+            Some(TableError::TrailingBytes)
+        );
     }
 }
 
@@ -164,14 +205,24 @@ fn wrong_type_and_alignment_are_rejected() {
     let (_, _, blob) = paper_tables(Float::F32).remove(0);
     let buf = AlignedBytes::new(&blob);
     let r = Controller::<f64>::from_bytes(&buf);
-    assert_eq!(r.err(), Some(TableError::FloatType { expected: 8, found: 4 }));
+    assert_eq!(
+        r.err(),
+        Some(TableError::FloatType {
+            expected: 8,
+            found: 4
+        })
+    );
     // Shift by one byte: misaligned.
     let mut shifted = vec![0u8];
     shifted.extend_from_slice(&blob);
     let buf = AlignedBytes::new(&shifted);
     let r = Controller::<f32>::from_bytes(&buf[1..]);
     assert_eq!(r.err(), Some(TableError::Misaligned));
-    let msg = TableError::Checksum { stored: 1, computed: 2 }.to_string();
+    let msg = TableError::Checksum {
+        stored: 1,
+        computed: 2,
+    }
+    .to_string();
     assert!(msg.contains("corrupted"), "{msg}");
 }
 
@@ -182,7 +233,11 @@ fn non_finite_measurements_fail_safe_without_poisoning() {
     let ctl = Controller::<f64>::from_bytes(&buf).unwrap();
     let mut st = State::<f64>::default();
     st.x_hat[..2].copy_from_slice(&model.x0());
-    for y in [[f64::NAN, 0.0], [0.0, f64::INFINITY], [f64::NEG_INFINITY, f64::NAN]] {
+    for y in [
+        [f64::NAN, 0.0],
+        [0.0, f64::INFINITY],
+        [f64::NEG_INFINITY, f64::NAN],
+    ] {
         let cmd = ctl.step(&mut st, &y);
         assert_eq!(cmd.status, StepStatus::MeasurementFault);
         assert_eq!((cmd.f, cmd.u_target, cmd.region), (3000.0, 0.0, 0));
@@ -210,27 +265,63 @@ fn patched(blob: &[u8], at: usize, v: u8) -> AlignedBytes {
 fn versions_measurement_counts_and_sensors_are_checked() {
     let model = QuarterCar4::default();
     let ogs = design_ogs(&model, &OgsSettings::defaults(&model)).unwrap();
-    let sensors = [Sensor::Deflection, Sensor::BodyVelocity, Sensor::WheelAcceleration];
+    let sensors = [
+        Sensor::Deflection,
+        Sensor::BodyVelocity,
+        Sensor::WheelAcceleration,
+    ];
     let l = sensed_observer_gain(&model, &sensors, None, None).unwrap();
-    let blob = write_sensed_table(&model, &sensors, ogs.tables(), &l, Mode::Semiactive, Float::F64).unwrap();
-    let ctl = Controller::<f64>::from_bytes(&AlignedBytes::new(&blob)).map(|c| (c.header().measurements, c.sensor(2))).unwrap();
+    let blob = write_sensed_table(
+        &model,
+        &sensors,
+        ogs.tables(),
+        &l,
+        Mode::Semiactive,
+        Float::F64,
+    )
+    .unwrap();
+    let ctl = Controller::<f64>::from_bytes(&AlignedBytes::new(&blob))
+        .map(|c| (c.header().measurements, c.sensor(2)))
+        .unwrap();
     assert_eq!(ctl, (3, Some(Sensor::WheelAcceleration)));
     // A version-5 table is refused naming its version.
-    assert_eq!(Controller::<f64>::from_bytes(&patched(&blob, 8, 5)).err(), Some(TableError::UnsupportedVersion(5)));
+    assert_eq!(
+        Controller::<f64>::from_bytes(&patched(&blob, 8, 5)).err(),
+        Some(TableError::UnsupportedVersion(5))
+    );
     // More measurements than a table may hold, or none.
     for p in [0, 5] {
-        assert_eq!(Controller::<f64>::from_bytes(&patched(&blob, 14, p)).err(), Some(TableError::BadDimensions), "p = {p}");
+        assert_eq!(
+            Controller::<f64>::from_bytes(&patched(&blob, 14, p)).err(),
+            Some(TableError::BadDimensions),
+            "p = {p}"
+        );
     }
     // An unknown sensor code: the codes follow params, the deflection rows, G, H, C, D and L.
     let (n, p) = (4, 3);
-    let codes = HEADER + [5, 2 * n, n * n, n, p * n, p, n * p].iter().map(|&k| padded(k, 8)).sum::<usize>();
+    let codes = HEADER
+        + [5, 2 * n, n * n, n, p * n, p, n * p]
+            .iter()
+            .map(|&k| padded(k, 8))
+            .sum::<usize>();
     assert_eq!(&blob[codes..codes + 3], &[1, 2, 4]);
     let bad = patched(&blob, codes + 2, 9);
     let r = Controller::<f64>::from_bytes(&bad).map(|_| ());
-    assert!(matches!(r, Err(TableError::BadValue(what)) if what.contains("sensor")), "{r:?}");
+    assert!(
+        matches!(r, Err(TableError::BadValue(what)) if what.contains("sensor")),
+        "{r:?}"
+    );
     // The writer wants the paper's two first.
     let wrong = [Sensor::BodyVelocity, Sensor::Deflection];
-    let err = write_sensed_table(&model, &wrong, ogs.tables(), &observer_gain(&model, None, None).unwrap(), Mode::Semiactive, Float::F64).unwrap_err();
+    let err = write_sensed_table(
+        &model,
+        &wrong,
+        ogs.tables(),
+        &observer_gain(&model, None, None).unwrap(),
+        Mode::Semiactive,
+        Float::F64,
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("sensors"), "{err}");
 }
 
@@ -244,7 +335,10 @@ fn rust_source_embeds_the_bytes() {
 }
 
 fn sample_blobs() -> Vec<Vec<u8>> {
-    paper_tables(Float::F64).into_iter().map(|(_, _, b)| b).collect()
+    paper_tables(Float::F64)
+        .into_iter()
+        .map(|(_, _, b)| b)
+        .collect()
 }
 
 proptest! {
@@ -297,11 +391,46 @@ fn explicit_mpc_tables_give_the_design_law_bit_for_bit_in_f64() {
     for (order, online) in empc_online() {
         let model = model_of(*order);
         let l = observer_gain(model.as_ref(), None, None).unwrap();
-        let (b64, b32) = (write_table(model.as_ref(), online.tables(), &l, Mode::Semiactive, Float::F64).unwrap(), write_table(model.as_ref(), online.tables(), &l, Mode::Semiactive, Float::F32).unwrap());
+        let (b64, b32) = (
+            write_table(
+                model.as_ref(),
+                online.tables(),
+                &l,
+                Mode::Semiactive,
+                Float::F64,
+            )
+            .unwrap(),
+            write_table(
+                model.as_ref(),
+                online.tables(),
+                &l,
+                Mode::Semiactive,
+                Float::F32,
+            )
+            .unwrap(),
+        );
         let (buf64, buf32) = (AlignedBytes::new(&b64), AlignedBytes::new(&b32));
-        let (c64, c32) = (Controller::<f64>::from_bytes(&buf64).unwrap(), Controller::<f32>::from_bytes(&buf32).unwrap());
+        let (c64, c32) = (
+            Controller::<f64>::from_bytes(&buf64).unwrap(),
+            Controller::<f32>::from_bytes(&buf32).unwrap(),
+        );
         let hd = c64.header();
-        assert_eq!((hd.regions, hd.tree.nodes, hd.tree.leaves, hd.tree.hyperplanes, hd.tree.mirror), (online.regions(), online.tree.nodes, online.tree.leaves, online.hyperplanes(), online.mirror));
+        assert_eq!(
+            (
+                hd.regions,
+                hd.tree.nodes,
+                hd.tree.leaves,
+                hd.tree.hyperplanes,
+                hd.tree.mirror
+            ),
+            (
+                online.regions(),
+                online.tree.nodes,
+                online.tree.leaves,
+                online.hyperplanes(),
+                online.mirror
+            )
+        );
         let mut rng = suspctl_design::Rng::new(5);
         let scale = if *order == 2 { 0.3 } else { 0.05 };
         for _ in 0..2000 {
@@ -311,7 +440,10 @@ fn explicit_mpc_tables_give_the_design_law_bit_for_bit_in_f64() {
             // f32: the same law to float rounding (the law is continuous inside).
             let x32: Vec<f32> = x.iter().map(|&v| v as f32).collect();
             let e32 = c32.law().evaluate(&x32).unwrap();
-            assert!((f64::from(e32.u) - e.u).abs() <= 1e-3 * 3000.0 && e32.status == e.status, "{x:?}: {e32:?} vs {e:?}");
+            assert!(
+                (f64::from(e32.u) - e.u).abs() <= 1e-3 * 3000.0 && e32.status == e.status,
+                "{x:?}: {e32:?} vs {e:?}"
+            );
         }
     }
 }
@@ -321,44 +453,215 @@ fn explicit_mpc_tables_with_a_broken_tree_are_rejected_with_a_reason() {
     let (order, online) = &empc_online()[1];
     let model = model_of(*order);
     let l = observer_gain(model.as_ref(), None, None).unwrap();
-    let suspctl_design::export::LawTables::PiecewiseAffine { starts, planes, rows, hot_rows, gains, affine, fallback, nodes, children, leaf_starts, leaf_regions, hot, mirror } = online.tables() else { panic!("kind 3") };
+    let suspctl_design::export::LawTables::PiecewiseAffine {
+        starts,
+        planes,
+        rows,
+        hot_rows,
+        gains,
+        affine,
+        fallback,
+        nodes,
+        children,
+        leaf_starts,
+        leaf_regions,
+        hot,
+        mirror,
+    } = online.tables()
+    else {
+        panic!("kind 3")
+    };
     let count = nodes.len() as u32;
     let leaves = leaf_starts.len() as u32 - 1;
     let no_plane = 2 * (planes.len() / (order + 1)) as u32;
     // Each corruption keeps the sizes (so the checksum is valid) and breaks one rule.
-    let cycle = { let mut c = children.to_vec(); c[3] = 0; c };
-    let beyond = { let mut c = children.to_vec(); c[0] = count + leaves; c };
-    let no_region = { let mut r = leaf_regions.to_vec(); r[0] = starts.len() as u32 - 1; r };
-    let unordered = { let mut s = leaf_starts.to_vec(); s.swap(1, 2); if s[1] == s[2] { s[1] += 1; } s };
-    let node_off_pool = { let mut v = nodes.to_vec(); v[0] = no_plane; v };
-    let row_off_pool = { let mut v = rows.to_vec(); v[0] = no_plane + 1; v };
-    let hot_off_pool = { let mut v = hot_rows.to_vec(); v[1] *= 1.0 + 4.0 * f64::EPSILON; v };
-    let written = |hot_rows, rows, nodes, children, leaf_starts, leaf_regions, hot, mirror| {
-        let law = suspctl_design::export::LawTables::PiecewiseAffine { starts, planes, rows, hot_rows, gains, affine, fallback, nodes, children, leaf_starts, leaf_regions, hot, mirror };
-        AlignedBytes::new(&write_table(model.as_ref(), law, &l, Mode::Semiactive, Float::F64).unwrap())
+    let cycle = {
+        let mut c = children.to_vec();
+        c[3] = 0;
+        c
     };
-    let table = |rows, nodes, children, leaf_starts, leaf_regions, hot, mirror| written(hot_rows, rows, nodes, children, leaf_starts, leaf_regions, hot, mirror);
-    assert!(hot > 0 && hot_rows[1] != 0.0, "the benchmark has hot regions");
-    match Controller::<f64>::from_bytes(&written(&hot_off_pool, rows, nodes, children, leaf_starts, leaf_regions, hot, mirror)) {
+    let beyond = {
+        let mut c = children.to_vec();
+        c[0] = count + leaves;
+        c
+    };
+    let no_region = {
+        let mut r = leaf_regions.to_vec();
+        r[0] = starts.len() as u32 - 1;
+        r
+    };
+    let unordered = {
+        let mut s = leaf_starts.to_vec();
+        s.swap(1, 2);
+        if s[1] == s[2] {
+            s[1] += 1;
+        }
+        s
+    };
+    let node_off_pool = {
+        let mut v = nodes.to_vec();
+        v[0] = no_plane;
+        v
+    };
+    let row_off_pool = {
+        let mut v = rows.to_vec();
+        v[0] = no_plane + 1;
+        v
+    };
+    let hot_off_pool = {
+        let mut v = hot_rows.to_vec();
+        v[1] *= 1.0 + 4.0 * f64::EPSILON;
+        v
+    };
+    let written = |hot_rows, rows, nodes, children, leaf_starts, leaf_regions, hot, mirror| {
+        let law = suspctl_design::export::LawTables::PiecewiseAffine {
+            starts,
+            planes,
+            rows,
+            hot_rows,
+            gains,
+            affine,
+            fallback,
+            nodes,
+            children,
+            leaf_starts,
+            leaf_regions,
+            hot,
+            mirror,
+        };
+        AlignedBytes::new(
+            &write_table(model.as_ref(), law, &l, Mode::Semiactive, Float::F64).unwrap(),
+        )
+    };
+    let table = |rows, nodes, children, leaf_starts, leaf_regions, hot, mirror| {
+        written(
+            hot_rows,
+            rows,
+            nodes,
+            children,
+            leaf_starts,
+            leaf_regions,
+            hot,
+            mirror,
+        )
+    };
+    assert!(
+        hot > 0 && hot_rows[1] != 0.0,
+        "the benchmark has hot regions"
+    );
+    match Controller::<f64>::from_bytes(&written(
+        &hot_off_pool,
+        rows,
+        nodes,
+        children,
+        leaf_starts,
+        leaf_regions,
+        hot,
+        mirror,
+    )) {
         Err(TableError::BadValue(reason)) => assert!(reason.starts_with("hot rows"), "{reason}"),
         other => panic!("hot rows off the pool: {other:?}"),
     }
     for (what, why, rows, nodes, children, leaf_starts, leaf_regions) in [
-        ("cycle", "search tree", rows, nodes, &cycle[..], leaf_starts, leaf_regions),
-        ("child out of range", "search tree", rows, nodes, &beyond[..], leaf_starts, leaf_regions),
-        ("leaf names no region", "search tree", rows, nodes, children, leaf_starts, &no_region[..]),
-        ("leaf ranges out of order", "search tree", rows, nodes, children, &unordered[..], leaf_regions),
-        ("node names no hyperplane", "search tree", rows, &node_off_pool[..], children, leaf_starts, leaf_regions),
-        ("row names no hyperplane", "regions", &row_off_pool[..], nodes, children, leaf_starts, leaf_regions),
+        (
+            "cycle",
+            "search tree",
+            rows,
+            nodes,
+            &cycle[..],
+            leaf_starts,
+            leaf_regions,
+        ),
+        (
+            "child out of range",
+            "search tree",
+            rows,
+            nodes,
+            &beyond[..],
+            leaf_starts,
+            leaf_regions,
+        ),
+        (
+            "leaf names no region",
+            "search tree",
+            rows,
+            nodes,
+            children,
+            leaf_starts,
+            &no_region[..],
+        ),
+        (
+            "leaf ranges out of order",
+            "search tree",
+            rows,
+            nodes,
+            children,
+            &unordered[..],
+            leaf_regions,
+        ),
+        (
+            "node names no hyperplane",
+            "search tree",
+            rows,
+            &node_off_pool[..],
+            children,
+            leaf_starts,
+            leaf_regions,
+        ),
+        (
+            "row names no hyperplane",
+            "regions",
+            &row_off_pool[..],
+            nodes,
+            children,
+            leaf_starts,
+            leaf_regions,
+        ),
     ] {
-        match Controller::<f64>::from_bytes(&table(rows, nodes, children, leaf_starts, leaf_regions, hot, mirror)) {
-            Err(TableError::BadValue(reason)) => assert!(reason.starts_with(why), "{what}: {reason}"),
+        match Controller::<f64>::from_bytes(&table(
+            rows,
+            nodes,
+            children,
+            leaf_starts,
+            leaf_regions,
+            hot,
+            mirror,
+        )) {
+            Err(TableError::BadValue(reason)) => {
+                assert!(reason.starts_with(why), "{what}: {reason}")
+            }
             other => panic!("{what}: {other:?}"),
         }
     }
     // More regions tried before the walk than there are, or a mirror axis past n: the header is inconsistent.
-    assert_eq!(Controller::<f64>::from_bytes(&table(rows, nodes, children, leaf_starts, leaf_regions, starts.len(), mirror)).err(), Some(TableError::BadDimensions), "hot regions beyond the table");
-    assert_eq!(Controller::<f64>::from_bytes(&table(rows, nodes, children, leaf_starts, leaf_regions, hot, Some(*order))).err(), Some(TableError::BadDimensions), "mirror axis beyond the state");
+    assert_eq!(
+        Controller::<f64>::from_bytes(&table(
+            rows,
+            nodes,
+            children,
+            leaf_starts,
+            leaf_regions,
+            starts.len(),
+            mirror
+        ))
+        .err(),
+        Some(TableError::BadDimensions),
+        "hot regions beyond the table"
+    );
+    assert_eq!(
+        Controller::<f64>::from_bytes(&table(
+            rows,
+            nodes,
+            children,
+            leaf_starts,
+            leaf_regions,
+            hot,
+            Some(*order)
+        ))
+        .err(),
+        Some(TableError::BadDimensions),
+        "mirror axis beyond the state"
+    );
 }
 
 #[test]
@@ -387,19 +690,30 @@ fn every_lookup_path_has_a_state_the_lookup_finds_there() {
         // in a ball, but for a mirrored law perhaps only where x_j < 0 (not looked up there).
         let mut reached = vec![false; law.regions()];
         states.iter().for_each(|s| reached[s.region] = true);
-        assert!(reached.iter().all(|&r| r), "order {n}: unreached {:?}", (0..law.regions()).filter(|&i| !reached[i]).collect::<Vec<_>>());
+        assert!(
+            reached.iter().all(|&r| r),
+            "order {n}: unreached {:?}",
+            (0..law.regions())
+                .filter(|&i| !reached[i])
+                .collect::<Vec<_>>()
+        );
         assert!(states.len() <= tree.hot + tree.regions.len());
         for s in &states {
             match s.leaf {
                 None => assert!(s.region < tree.hot),
                 Some(l) => {
                     assert_eq!(leaf_of(&s.x), l, "{s:?}");
-                    let mut listed = (tree.starts[l] as usize..tree.starts[l + 1] as usize).map(|e| tree.regions.get(e));
+                    let mut listed = (tree.starts[l] as usize..tree.starts[l + 1] as usize)
+                        .map(|e| tree.regions.get(e));
                     assert!(listed.any(|r| r == s.region), "{s:?}");
                 }
             }
             let e = law.evaluate(&s.x).unwrap();
-            assert_eq!((e.region, e.status), (s.region + 1, suspctl_core::Status::Inside), "{s:?}");
+            assert_eq!(
+                (e.region, e.status),
+                (s.region + 1, suspctl_core::Status::Inside),
+                "{s:?}"
+            );
             assert_eq!(law.evaluate_sequential(&s.x).unwrap(), e, "{s:?}");
         }
     }

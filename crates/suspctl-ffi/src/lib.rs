@@ -107,9 +107,13 @@ pub struct SuspctlController {
 const TAG_F32: u64 = 0x5355_5350_4354_0004;
 const TAG_F64: u64 = 0x5355_5350_4354_0008;
 // The view must fit the storage, in size and alignment (u64 words: 8-byte aligned).
-const _: () = assert!(core::mem::size_of::<Controller<'static, f64>>() <= 8 * SUSPCTL_CONTROLLER_WORDS);
-const _: () = assert!(core::mem::size_of::<Controller<'static, f32>>() <= 8 * SUSPCTL_CONTROLLER_WORDS);
-const _: () = assert!(core::mem::align_of::<Controller<'static, f64>>() <= core::mem::align_of::<SuspctlController>());
+const _: () =
+    assert!(core::mem::size_of::<Controller<'static, f64>>() <= 8 * SUSPCTL_CONTROLLER_WORDS);
+const _: () =
+    assert!(core::mem::size_of::<Controller<'static, f32>>() <= 8 * SUSPCTL_CONTROLLER_WORDS);
+const _: () = assert!(
+    core::mem::align_of::<Controller<'static, f64>>() <= core::mem::align_of::<SuspctlController>()
+);
 
 /// A control loop's state: the estimate and the command in force
 /// (`suspctl_core::State`). Zero-initialise it before the first step
@@ -155,7 +159,12 @@ pub type SuspctlCommandF64 = SuspctlCommand<f64>;
 /// # Safety
 /// `table` points to `len` readable bytes that outlive every use of `out`;
 /// `out` points to writable storage.
-unsafe fn load<T: Real>(table: *const u8, len: usize, out: *mut SuspctlController, tag: u64) -> i32 {
+unsafe fn load<T: Real>(
+    table: *const u8,
+    len: usize,
+    out: *mut SuspctlController,
+    tag: u64,
+) -> i32 {
     if table.is_null() || out.is_null() {
         return SUSPCTL_ERR_NULL;
     }
@@ -169,7 +178,9 @@ unsafe fn load<T: Real>(table: *const u8, len: usize, out: *mut SuspctlControlle
         Ok(ctl) => {
             // SAFETY: the view storage is 8-byte aligned and large enough (asserted above).
             unsafe {
-                core::ptr::addr_of_mut!((*out).view).cast::<Controller<'static, T>>().write(ctl);
+                core::ptr::addr_of_mut!((*out).view)
+                    .cast::<Controller<'static, T>>()
+                    .write(ctl);
                 tag_at.write(tag);
             }
             SUSPCTL_OK
@@ -184,7 +195,8 @@ unsafe fn load<T: Real>(table: *const u8, len: usize, out: *mut SuspctlControlle
 /// `storage`'s table is alive, and `tag` is the one `load::<T>` writes.
 unsafe fn view<T: Real>(storage: &SuspctlController, tag: u64) -> Option<&Controller<'static, T>> {
     // SAFETY: the tag says `load::<T>` wrote a `Controller<'static, T>` there.
-    (storage.tag == tag).then(|| unsafe { &*storage.view.as_ptr().cast::<Controller<'static, T>>() })
+    (storage.tag == tag)
+        .then(|| unsafe { &*storage.view.as_ptr().cast::<Controller<'static, T>>() })
 }
 
 /// One step of the controller in `ctl` (tag `tag`).
@@ -192,18 +204,40 @@ unsafe fn view<T: Real>(storage: &SuspctlController, tag: u64) -> Option<&Contro
 /// # Safety
 /// Each pointer is null or valid: `ctl` for reads, `state` and `out` for
 /// reads and writes, `y` for `len` reads; the table `ctl` was loaded from is alive.
-unsafe fn step<T: Real>(ctl: *const SuspctlController, tag: u64, state: *mut SuspctlState<T>, y: *const T, len: usize, out: *mut SuspctlCommand<T>) -> i32 {
+unsafe fn step<T: Real>(
+    ctl: *const SuspctlController,
+    tag: u64,
+    state: *mut SuspctlState<T>,
+    y: *const T,
+    len: usize,
+    out: *mut SuspctlCommand<T>,
+) -> i32 {
     if ctl.is_null() || state.is_null() || y.is_null() || out.is_null() {
         return SUSPCTL_ERR_NULL;
     }
     // SAFETY: non-null and valid for reads (the caller's contract).
-    let Some(c) = (unsafe { view::<T>(&*ctl, tag) }) else { return SUSPCTL_ERR_NOT_LOADED };
+    let Some(c) = (unsafe { view::<T>(&*ctl, tag) }) else {
+        return SUSPCTL_ERR_NOT_LOADED;
+    };
     // SAFETY: `y` holds `len` readable values; `state` and `out` are valid (the caller's contract).
     let (ys, st, out) = unsafe { (core::slice::from_raw_parts(y, len), &mut *state, &mut *out) };
-    let mut s = State { x_hat: st.x_hat, f: st.f, u: st.u };
+    let mut s = State {
+        x_hat: st.x_hat,
+        f: st.f,
+        u: st.u,
+    };
     let cmd = c.step(&mut s, ys);
-    *st = SuspctlState { x_hat: s.x_hat, f: s.f, u: s.u };
-    *out = SuspctlCommand { f: cmd.f, u_target: cmd.u_target, region: cmd.region as u32, status: cmd.status.code() };
+    *st = SuspctlState {
+        x_hat: s.x_hat,
+        f: s.f,
+        u: s.u,
+    };
+    *out = SuspctlCommand {
+        f: cmd.f,
+        u_target: cmd.u_target,
+        region: cmd.region as u32,
+        status: cmd.status.code(),
+    };
     SUSPCTL_OK
 }
 
@@ -215,7 +249,11 @@ unsafe fn step<T: Real>(ctl: *const SuspctlController, tag: u64, state: *mut Sus
 /// `table` points to `len` readable bytes that stay alive and unchanged
 /// while `out` is used; `out` points to a writable [`SuspctlController`].
 #[no_mangle]
-pub unsafe extern "C" fn suspctl_load_f32(table: *const u8, len: usize, out: *mut SuspctlController) -> i32 {
+pub unsafe extern "C" fn suspctl_load_f32(
+    table: *const u8,
+    len: usize,
+    out: *mut SuspctlController,
+) -> i32 {
     // SAFETY: the caller's contract is `load`'s.
     unsafe { load::<f32>(table, len, out, TAG_F32) }
 }
@@ -225,7 +263,11 @@ pub unsafe extern "C" fn suspctl_load_f32(table: *const u8, len: usize, out: *mu
 /// # Safety
 /// As [`suspctl_load_f32`].
 #[no_mangle]
-pub unsafe extern "C" fn suspctl_load_f64(table: *const u8, len: usize, out: *mut SuspctlController) -> i32 {
+pub unsafe extern "C" fn suspctl_load_f64(
+    table: *const u8,
+    len: usize,
+    out: *mut SuspctlController,
+) -> i32 {
     // SAFETY: the caller's contract is `load`'s.
     unsafe { load::<f64>(table, len, out, TAG_F64) }
 }
@@ -238,7 +280,13 @@ pub unsafe extern "C" fn suspctl_load_f64(table: *const u8, len: usize, out: *mu
 /// `ctl` was filled by [`suspctl_load_f32`] and its table is alive; `state`
 /// and `out` are valid for reads and writes; `y` for `len` reads.
 #[no_mangle]
-pub unsafe extern "C" fn suspctl_step_f32(ctl: *const SuspctlController, state: *mut SuspctlStateF32, y: *const f32, len: usize, out: *mut SuspctlCommandF32) -> i32 {
+pub unsafe extern "C" fn suspctl_step_f32(
+    ctl: *const SuspctlController,
+    state: *mut SuspctlStateF32,
+    y: *const f32,
+    len: usize,
+    out: *mut SuspctlCommandF32,
+) -> i32 {
     // SAFETY: the caller's contract is `step`'s.
     unsafe { step(ctl, TAG_F32, state, y, len, out) }
 }
@@ -248,7 +296,13 @@ pub unsafe extern "C" fn suspctl_step_f32(ctl: *const SuspctlController, state: 
 /// # Safety
 /// As [`suspctl_step_f32`], with `ctl` from [`suspctl_load_f64`].
 #[no_mangle]
-pub unsafe extern "C" fn suspctl_step_f64(ctl: *const SuspctlController, state: *mut SuspctlStateF64, y: *const f64, len: usize, out: *mut SuspctlCommandF64) -> i32 {
+pub unsafe extern "C" fn suspctl_step_f64(
+    ctl: *const SuspctlController,
+    state: *mut SuspctlStateF64,
+    y: *const f64,
+    len: usize,
+    out: *mut SuspctlCommandF64,
+) -> i32 {
     // SAFETY: the caller's contract is `step`'s.
     unsafe { step(ctl, TAG_F64, state, y, len, out) }
 }
@@ -266,7 +320,9 @@ pub unsafe extern "C" fn suspctl_measurements(ctl: *const SuspctlController) -> 
     let storage = unsafe { &*ctl };
     // SAFETY: `storage` was filled by a load function (the caller's contract).
     let (f32s, f64s) = unsafe { (view::<f32>(storage, TAG_F32), view::<f64>(storage, TAG_F64)) };
-    f32s.map(|c| c.header().measurements).or(f64s.map(|c| c.header().measurements)).unwrap_or(0)
+    f32s.map(|c| c.header().measurements)
+        .or(f64s.map(|c| c.header().measurements))
+        .unwrap_or(0)
 }
 
 #[cfg(all(target_os = "none", not(test)))]

@@ -3,11 +3,15 @@
 
 use std::ffi::CStr;
 use suspctl_core::table::TableError;
-use suspctl_ffi::{suspctl_error_message, table_error_code, SUSPCTL_ERR_NOT_LOADED, SUSPCTL_ERR_NULL, SUSPCTL_OK};
+use suspctl_ffi::{
+    suspctl_error_message, table_error_code, SUSPCTL_ERR_NOT_LOADED, SUSPCTL_ERR_NULL, SUSPCTL_OK,
+};
 
 fn message(code: i32) -> &'static str {
     // SAFETY: suspctl_error_message returns a static NUL-terminated string for every code.
-    unsafe { CStr::from_ptr(suspctl_error_message(code)) }.to_str().expect("ASCII")
+    unsafe { CStr::from_ptr(suspctl_error_message(code)) }
+        .to_str()
+        .expect("ASCII")
 }
 
 #[test]
@@ -17,11 +21,17 @@ fn table_error_codes_are_distinct_and_carry_the_cores_reason() {
         TableError::TrailingBytes,
         TableError::BadMagic,
         TableError::UnsupportedVersion(1),
-        TableError::FloatType { expected: 4, found: 8 },
+        TableError::FloatType {
+            expected: 4,
+            found: 8,
+        },
         TableError::UnsupportedKind(9),
         TableError::BadDimensions,
         TableError::Reserved,
-        TableError::Checksum { stored: 1, computed: 2 },
+        TableError::Checksum {
+            stored: 1,
+            computed: 2,
+        },
         TableError::Misaligned,
         TableError::BadValue("x"),
     ];

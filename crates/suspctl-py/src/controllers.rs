@@ -75,7 +75,10 @@ controller_methods!(PyOgs, {
     fn regions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let out = PyList::empty(py);
         for r in self.inner.regions() {
-            out.append((to_numpy(py, r.a()), r.b().iter().copied().collect::<Vec<_>>()))?;
+            out.append((
+                to_numpy(py, r.a()),
+                r.b().iter().copied().collect::<Vec<_>>(),
+            ))?;
         }
         Ok(out)
     }
@@ -84,7 +87,14 @@ controller_methods!(PyOgs, {
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("regions", self.inner.regions().len())?;
-        d.set_item("rows", self.inner.regions().iter().map(Polytope::rows).collect::<Vec<_>>())?;
+        d.set_item(
+            "rows",
+            self.inner
+                .regions()
+                .iter()
+                .map(Polytope::rows)
+                .collect::<Vec<_>>(),
+        )?;
         d.set_item("horizons", self.inner.horizons().to_vec())?;
         d.set_item("nested", self.inner.nested().to_vec())?;
         d.set_item("u_max", self.inner.u_max())?;
@@ -93,14 +103,25 @@ controller_methods!(PyOgs, {
     /// Vertices (k, 2) of region ``i`` (1-based) cut with the coordinates
     /// ``fixed`` (dict index -> value) held; 2 free coordinates must remain.
     #[pyo3(signature = (i, fixed=None))]
-    fn cut_vertices<'py>(&self, py: Python<'py>, i: usize, fixed: Option<Vec<(usize, f64)>>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn cut_vertices<'py>(
+        &self,
+        py: Python<'py>,
+        i: usize,
+        fixed: Option<Vec<(usize, f64)>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let regions = self.inner.regions();
-        let r = regions
-            .get(i.wrapping_sub(1))
-            .ok_or_else(|| crate::errors::InvalidInputError::new_err(format!("i must be in 1..={}, got {i}", regions.len())))?;
+        let r = regions.get(i.wrapping_sub(1)).ok_or_else(|| {
+            crate::errors::InvalidInputError::new_err(format!(
+                "i must be in 1..={}, got {i}",
+                regions.len()
+            ))
+        })?;
         let cut = r.cut(&fixed.unwrap_or_default()).map_err(py_err)?;
         let v = cut.vertices_2d().map_err(py_err)?;
-        Ok(rows_to_numpy(py, &v.iter().map(|p| p.to_vec()).collect::<Vec<_>>()))
+        Ok(rows_to_numpy(
+            py,
+            &v.iter().map(|p| p.to_vec()).collect::<Vec<_>>(),
+        ))
     }
 });
 
@@ -138,7 +159,10 @@ controller_methods!(PyDvsc, {
     /// Poles of each subcontroller (continuous: s-plane; discrete: z-plane).
     #[getter]
     fn poles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        PyList::new(py, self.inner.poles().iter().map(|p| complex_to_numpy(py, p)))
+        PyList::new(
+            py,
+            self.inner.poles().iter().map(|p| complex_to_numpy(py, p)),
+        )
     }
     /// Design report: time domain, nesting eigenvalues (22), sampled-loop checks.
     #[getter]
@@ -148,9 +172,24 @@ controller_methods!(PyDvsc, {
         d.set_item("time", self.inner.time().name())?;
         d.set_item("nesting_min_eig", self.inner.nesting().to_vec())?;
         d.set_item("nested", self.inner.nested())?;
-        d.set_item("sampled_spectral_radius", sampled.iter().map(|s| s.spectral_radius).collect::<Vec<_>>())?;
-        d.set_item("sampled_lyapunov_increase", sampled.iter().map(|s| s.lyapunov_increase).collect::<Vec<_>>())?;
-        d.set_item("sampled_ok", sampled.iter().map(|s| s.ok()).collect::<Vec<_>>())?;
+        d.set_item(
+            "sampled_spectral_radius",
+            sampled
+                .iter()
+                .map(|s| s.spectral_radius)
+                .collect::<Vec<_>>(),
+        )?;
+        d.set_item(
+            "sampled_lyapunov_increase",
+            sampled
+                .iter()
+                .map(|s| s.lyapunov_increase)
+                .collect::<Vec<_>>(),
+        )?;
+        d.set_item(
+            "sampled_ok",
+            sampled.iter().map(|s| s.ok()).collect::<Vec<_>>(),
+        )?;
         d.set_item("u_max", self.inner.u_max())?;
         Ok(d)
     }
@@ -194,8 +233,14 @@ pub fn design_ogs(
         state_constraints,
     };
     let settings = options.settings(model.as_ref()).map_err(py_err)?;
-    let inner = py.detach(|| laws::design_ogs(model.as_ref(), &settings)).map_err(py_err)?;
-    Ok(PyOgs { inner, model, ride: None })
+    let inner = py
+        .detach(|| laws::design_ogs(model.as_ref(), &settings))
+        .map_err(py_err)?;
+    Ok(PyOgs {
+        inner,
+        model,
+        ride: None,
+    })
 }
 
 /// Designs dVSC (see the Python wrapper ``suspctl.design_dvsc`` for the docs).
@@ -220,14 +265,26 @@ pub fn design_dvsc(
         time: Some(DvscTime::from_name(time).map_err(py_err)?),
     };
     let settings = options.settings(model.as_ref()).map_err(py_err)?;
-    let inner = py.detach(|| laws::design_dvsc(model.as_ref(), &settings)).map_err(py_err)?;
-    Ok(PyDvsc { inner, model, ride: None })
+    let inner = py
+        .detach(|| laws::design_dvsc(model.as_ref(), &settings))
+        .map_err(py_err)?;
+    Ok(PyDvsc {
+        inner,
+        model,
+        ride: None,
+    })
 }
 
 /// Searches a dVSC ``R_1`` (see the Python wrapper ``suspctl.search_r1``).
 #[pyfunction]
 #[pyo3(signature = (model, cover, time="continuous", max_rounds=30))]
-pub fn search_r1<'py>(py: Python<'py>, model: &Bound<'py, PyAny>, cover: &Bound<'py, PyAny>, time: &str, max_rounds: usize) -> PyResult<Bound<'py, PyDict>> {
+pub fn search_r1<'py>(
+    py: Python<'py>,
+    model: &Bound<'py, PyAny>,
+    cover: &Bound<'py, PyAny>,
+    time: &str,
+    max_rounds: usize,
+) -> PyResult<Bound<'py, PyDict>> {
     let model = extract_model(model)?;
     let cover = points("cover", cover)?;
     let time = DvscTime::from_name(time).map_err(py_err)?;
@@ -235,7 +292,9 @@ pub fn search_r1<'py>(py: Python<'py>, model: &Bound<'py, PyAny>, cover: &Bound<
     {
         let s = laws::DvscSettings::paper(model.as_ref(), time).map_err(py_err)?;
         let search = laws::R1Search { cover, max_rounds };
-        let out = py.detach(|| laws::search_r1(model.as_ref(), &s, &search)).map_err(py_err)?;
+        let out = py
+            .detach(|| laws::search_r1(model.as_ref(), &s, &search))
+            .map_err(py_err)?;
         let d = PyDict::new(py);
         match out {
             laws::R1Outcome::Found { r1, rounds } => {

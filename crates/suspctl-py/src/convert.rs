@@ -11,24 +11,31 @@ use suspctl_design::control::C64;
 /// A real matrix from any array-like: 0-d gives 1x1, 2-d as is; others are a
 /// `DimensionError` naming `name`.
 pub fn matrix(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<DMatrix<f64>> {
-    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> =
-        obj.extract().map_err(|_| PyTypeError::new_err(format!("{name} must be a real array-like of numbers")))?;
+    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|_| {
+        PyTypeError::new_err(format!("{name} must be a real array-like of numbers"))
+    })?;
     let v = arr.as_array();
     match v.shape() {
         [] => Ok(DMatrix::from_element(1, 1, v[[]])),
         &[r, c] => Ok(DMatrix::from_fn(r, c, |i, j| v[[i, j]])),
-        s => Err(DimensionError::new_err(format!("{name} must be a 2-D array (or a scalar), got shape {s:?}"))),
+        s => Err(DimensionError::new_err(format!(
+            "{name} must be a 2-D array (or a scalar), got shape {s:?}"
+        ))),
     }
 }
 
 /// A real vector from any 1-D array-like (or scalar), named `name` in errors.
 pub fn vector(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
-    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> =
-        obj.extract().map_err(|_| PyTypeError::new_err(format!("{name} must be a real array-like of numbers")))?;
+    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|_| {
+        PyTypeError::new_err(format!("{name} must be a real array-like of numbers"))
+    })?;
     let v = arr.as_array();
     match v.ndim() {
         0 | 1 => Ok(v.iter().copied().collect()),
-        _ => Err(DimensionError::new_err(format!("{name} must be a 1-D array, got shape {:?}", v.shape()))),
+        _ => Err(DimensionError::new_err(format!(
+            "{name} must be a 1-D array, got shape {:?}",
+            v.shape()
+        ))),
     }
 }
 
@@ -40,7 +47,9 @@ pub fn points(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<Vec<f64>>> {
 
 /// Complex values from any array-like of numbers (`poles`).
 pub fn complex_vector(obj: &Bound<'_, PyAny>) -> PyResult<Vec<C64>> {
-    let p: PyArrayLikeDyn<'_, C64, AllowTypeChange> = obj.extract().map_err(|_| PyTypeError::new_err("poles must be an array-like of (complex) numbers"))?;
+    let p: PyArrayLikeDyn<'_, C64, AllowTypeChange> = obj
+        .extract()
+        .map_err(|_| PyTypeError::new_err("poles must be an array-like of (complex) numbers"))?;
     Ok(p.as_array().iter().copied().collect())
 }
 

@@ -31,13 +31,24 @@ pub(crate) fn reporter(cb: Option<Py<PyAny>>) -> impl FnMut(&Progress) {
     }
 }
 
-fn settings(max_regions: Option<usize>, max_time: Option<f64>, threads: usize) -> PyResult<mpqp::Settings> {
+fn settings(
+    max_regions: Option<usize>,
+    max_time: Option<f64>,
+    threads: usize,
+) -> PyResult<mpqp::Settings> {
     if let Some(t) = max_time {
         if !(t.is_finite() && t > 0.0) {
-            return Err(InvalidInputError::new_err(format!("max_time must be a finite number of seconds > 0, got {t}")));
+            return Err(InvalidInputError::new_err(format!(
+                "max_time must be a finite number of seconds > 0, got {t}"
+            )));
         }
     }
-    Ok(mpqp::Settings { max_regions, max_time: max_time.map(Duration::from_secs_f64), threads, ..mpqp::Settings::default() })
+    Ok(mpqp::Settings {
+        max_regions,
+        max_time: max_time.map(Duration::from_secs_f64),
+        threads,
+        ..mpqp::Settings::default()
+    })
 }
 
 fn report<'py>(py: Python<'py>, s: &Solution) -> PyResult<Bound<'py, PyDict>> {
@@ -76,12 +87,15 @@ fn regions<'py>(py: Python<'py>, s: &Solution) -> PyResult<Bound<'py, PyList>> {
 }
 
 fn cut(s: &Solution, i: usize, fixed: Option<Vec<(usize, f64)>>) -> PyResult<Vec<Vec<f64>>> {
-    let r = s
-        .regions
-        .get(i.wrapping_sub(1))
-        .ok_or_else(|| InvalidInputError::new_err(format!("i must be in 1..={}, got {i}", s.regions.len())))?;
+    let r = s.regions.get(i.wrapping_sub(1)).ok_or_else(|| {
+        InvalidInputError::new_err(format!("i must be in 1..={}, got {i}", s.regions.len()))
+    })?;
     let c = r.polytope.cut(&fixed.unwrap_or_default()).map_err(py_err)?;
-    Ok(c.vertices_2d().map_err(py_err)?.iter().map(|p| p.to_vec()).collect())
+    Ok(c.vertices_2d()
+        .map_err(py_err)?
+        .iter()
+        .map(|p| p.to_vec())
+        .collect())
 }
 
 /// An explicit MPC controller, made by ``suspctl.design_empc``.
@@ -125,7 +139,9 @@ impl PyEmpc {
             return Ok(t);
         }
         let (law, merge) = self.merged(py)?;
-        let t = py.detach(|| self.inner.online_of(law, *merge, &self.online_settings)).map_err(py_err)?;
+        let t = py
+            .detach(|| self.inner.online_of(law, *merge, &self.online_settings))
+            .map_err(py_err)?;
         Ok(self.online.get_or_init(|| t))
     }
 }
@@ -196,8 +212,15 @@ impl PyEmpc {
     /// Checks the partition at ``samples`` seeded feasible states against
     /// direct QP solutions: ``max_error`` (N), ``uncovered``, ``conflicts``.
     #[pyo3(signature = (samples=10000, seed=1))]
-    fn verify<'py>(&self, py: Python<'py>, samples: usize, seed: u64) -> PyResult<Bound<'py, PyDict>> {
-        let v = py.detach(|| self.inner.verify(samples, seed)).map_err(py_err)?;
+    fn verify<'py>(
+        &self,
+        py: Python<'py>,
+        samples: usize,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let v = py
+            .detach(|| self.inner.verify(samples, seed))
+            .map_err(py_err)?;
         let d = PyDict::new(py);
         d.set_item("samples", v.samples)?;
         d.set_item("max_error", v.max_error)?;
@@ -209,9 +232,21 @@ impl PyEmpc {
     /// (m, m/s): hit-and-run in the joint polytope of states and input
     /// sequences, so uniform there however small the set is in the box.
     #[pyo3(signature = (count, seed=1))]
-    fn sample_feasible<'py>(&self, py: Python<'py>, count: usize, seed: u64) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let xs = py.detach(|| mpqp::sample_feasible(&self.inner.condensed().problem, count, seed)).map_err(py_err)?;
-        Ok(rows_to_numpy(py, &xs.iter().map(|x| x.iter().copied().collect()).collect::<Vec<Vec<f64>>>()))
+    fn sample_feasible<'py>(
+        &self,
+        py: Python<'py>,
+        count: usize,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let xs = py
+            .detach(|| mpqp::sample_feasible(&self.inner.condensed().problem, count, seed))
+            .map_err(py_err)?;
+        Ok(rows_to_numpy(
+            py,
+            &xs.iter()
+                .map(|x| x.iter().copied().collect())
+                .collect::<Vec<Vec<f64>>>(),
+        ))
     }
     /// Merging alone (no search tree, so fast on the largest partitions):
     /// ``regions_before``, ``regions_after`` and ``seconds``.
@@ -261,22 +296,59 @@ impl PyEmpc {
     /// LQR fallback; see ``suspctl.load_table``).
     #[pyo3(signature = (dtype="f64", mode=None, W=None, V=None))]
     #[allow(non_snake_case)]
-    fn to_bytes<'py>(&self, py: Python<'py>, dtype: &str, mode: Option<&str>, W: Option<&Bound<'py, PyAny>>, V: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyBytes>> {
-        let blob = crate::tables::blob(self.model.as_ref(), self.online(py)?.tables(), dtype, mode, W, V, self.ride.as_ref())?;
+    fn to_bytes<'py>(
+        &self,
+        py: Python<'py>,
+        dtype: &str,
+        mode: Option<&str>,
+        W: Option<&Bound<'py, PyAny>>,
+        V: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyBytes>> {
+        let blob = crate::tables::blob(
+            self.model.as_ref(),
+            self.online(py)?.tables(),
+            dtype,
+            mode,
+            W,
+            V,
+            self.ride.as_ref(),
+        )?;
         Ok(PyBytes::new(py, &blob))
     }
     /// Writes the table as Rust source for a firmware to ``include!``.
     #[pyo3(signature = (path, name="controller", dtype="f32", mode=None, W=None, V=None))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
-    fn export_rust(&self, py: Python<'_>, path: std::path::PathBuf, name: &str, dtype: &str, mode: Option<&str>, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<std::path::PathBuf> {
-        let blob = crate::tables::blob(self.model.as_ref(), self.online(py)?.tables(), dtype, mode, W, V, self.ride.as_ref())?;
+    fn export_rust(
+        &self,
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        name: &str,
+        dtype: &str,
+        mode: Option<&str>,
+        W: Option<&Bound<'_, PyAny>>,
+        V: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<std::path::PathBuf> {
+        let blob = crate::tables::blob(
+            self.model.as_ref(),
+            self.online(py)?.tables(),
+            dtype,
+            mode,
+            W,
+            V,
+            self.ride.as_ref(),
+        )?;
         crate::tables::write_source(&path, &blob, name, dtype)?;
         Ok(path)
     }
     /// Vertices (k, 2) of region ``i`` (1-based) cut with the coordinates
     /// ``fixed`` (index, value) held; 2 free coordinates must remain.
     #[pyo3(signature = (i, fixed=None))]
-    fn cut_vertices<'py>(&self, py: Python<'py>, i: usize, fixed: Option<Vec<(usize, f64)>>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn cut_vertices<'py>(
+        &self,
+        py: Python<'py>,
+        i: usize,
+        fixed: Option<Vec<(usize, f64)>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         Ok(rows_to_numpy(py, &cut(self.inner.solution(), i, fixed)?))
     }
 }
@@ -285,14 +357,37 @@ impl PyEmpc {
 /// Python wrapper checks it; [`OnlineSettings::check`] refuses 0 too).
 fn online_settings(copies: Option<usize>) -> OnlineSettings {
     let d = OnlineSettings::default();
-    OnlineSettings { tree: TreeSettings { copies: copies.unwrap_or(d.tree.copies), ..d.tree }, ..d }
+    OnlineSettings {
+        tree: TreeSettings {
+            copies: copies.unwrap_or(d.tree.copies),
+            ..d.tree
+        },
+        ..d
+    }
 }
 
 /// The caller's options, resolved by the design crate ([`EmpcOptions::settings`]).
-fn empc_settings(model: &dyn suspctl_design::Model, horizon: usize, terminal: Terminal, q: Option<&Bound<'_, PyAny>>, r: Option<f64>, state_box: Option<&Bound<'_, PyAny>>, mpqp: mpqp::Settings) -> PyResult<EmpcSettings> {
+fn empc_settings(
+    model: &dyn suspctl_design::Model,
+    horizon: usize,
+    terminal: Terminal,
+    q: Option<&Bound<'_, PyAny>>,
+    r: Option<f64>,
+    state_box: Option<&Bound<'_, PyAny>>,
+    mpqp: mpqp::Settings,
+) -> PyResult<EmpcSettings> {
     let q = q.map(|q| matrix("Q", q)).transpose()?;
     let state_box = state_box.map(|b| vector("state_box", b)).transpose()?;
-    EmpcOptions { horizon, terminal, q, r, state_box, mpqp }.settings(model).map_err(py_err)
+    EmpcOptions {
+        horizon,
+        terminal,
+        q,
+        r,
+        state_box,
+        mpqp,
+    }
+    .settings(model)
+    .map_err(py_err)
 }
 
 /// A ride design's explicit MPC: on its ride model, with the road's observer noise for its tables.
@@ -329,10 +424,28 @@ pub fn design_empc(
 ) -> PyResult<PyEmpc> {
     let model = extract_model(model)?;
     let online_settings = online_settings(tree_copies);
-    let s = empc_settings(model.as_ref(), N, Terminal::from_name(terminal).map_err(py_err)?, Q, R, state_box, settings(max_regions, max_time, threads)?)?;
+    let s = empc_settings(
+        model.as_ref(),
+        N,
+        Terminal::from_name(terminal).map_err(py_err)?,
+        Q,
+        R,
+        state_box,
+        settings(max_regions, max_time, threads)?,
+    )?;
     let mut cb = reporter(progress);
-    let inner = py.detach(|| empc::design_empc(model.as_ref(), &s, &mut cb)).map_err(py_err)?;
-    Ok(PyEmpc { inner, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), online_settings, itoc: None, ride: None })
+    let inner = py
+        .detach(|| empc::design_empc(model.as_ref(), &s, &mut cb))
+        .map_err(py_err)?;
+    Ok(PyEmpc {
+        inner,
+        model,
+        merged: std::sync::OnceLock::new(),
+        online: std::sync::OnceLock::new(),
+        online_settings,
+        itoc: None,
+        ride: None,
+    })
 }
 
 /// Designs the infinite-horizon controller (see ``suspctl.design_itoc``).
@@ -354,10 +467,35 @@ pub fn design_itoc(
 ) -> PyResult<PyEmpc> {
     let model = extract_model(model)?;
     let online_settings = online_settings(tree_copies);
-    let s = empc_settings(model.as_ref(), N0.unwrap_or(ITOC_N0), Terminal::None, Q, R, state_box, settings(None, max_time, threads)?)?;
+    let s = empc_settings(
+        model.as_ref(),
+        N0.unwrap_or(ITOC_N0),
+        Terminal::None,
+        Q,
+        R,
+        state_box,
+        settings(None, max_time, threads)?,
+    )?;
     let mut cb = reporter(progress);
-    let it = py.detach(|| empc::design_itoc(model.as_ref(), &s, max_horizon.unwrap_or(ITOC_MAX_HORIZON), &mut cb)).map_err(py_err)?;
-    Ok(PyEmpc { inner: it.empc, model, merged: std::sync::OnceLock::new(), online: std::sync::OnceLock::new(), online_settings, itoc: Some((it.tried, it.partial)), ride: None })
+    let it = py
+        .detach(|| {
+            empc::design_itoc(
+                model.as_ref(),
+                &s,
+                max_horizon.unwrap_or(ITOC_MAX_HORIZON),
+                &mut cb,
+            )
+        })
+        .map_err(py_err)?;
+    Ok(PyEmpc {
+        inner: it.empc,
+        model,
+        merged: std::sync::OnceLock::new(),
+        online: std::sync::OnceLock::new(),
+        online_settings,
+        itoc: Some((it.tried, it.partial)),
+        ride: None,
+    })
 }
 
 /// The explicit solution of an mpQP (see ``suspctl.solve_mpqp``).
@@ -370,10 +508,20 @@ pub struct PyMpqp {
 impl PyMpqp {
     /// ``(region, z)`` at ``th``: the 0-based index of the first region
     /// holding it and the optimiser, or ``(None, None)`` if none does.
-    fn evaluate<'py>(&self, py: Python<'py>, th: &Bound<'py, PyAny>) -> PyResult<(Option<usize>, Option<Bound<'py, PyAny>>)> {
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        th: &Bound<'py, PyAny>,
+    ) -> PyResult<(Option<usize>, Option<Bound<'py, PyAny>>)> {
         let th = vector("th", th)?;
         Ok(match self.inner.evaluate(&th) {
-            Some((i, z)) => (Some(i), Some(numpy::IntoPyArray::into_pyarray(z.iter().copied().collect::<Vec<_>>(), py).into_any())),
+            Some((i, z)) => (
+                Some(i),
+                Some(
+                    numpy::IntoPyArray::into_pyarray(z.iter().copied().collect::<Vec<_>>(), py)
+                        .into_any(),
+                ),
+            ),
             None => (None, None),
         })
     }
@@ -409,7 +557,10 @@ pub fn solve_mpqp(
 ) -> PyResult<PyMpqp> {
     let bx = matrix("th_box", th_box)?;
     if bx.ncols() != 2 {
-        return Err(crate::errors::DimensionError::new_err(format!("th_box must have shape (n, 2) of (low, high), got {:?}", bx.shape())));
+        return Err(crate::errors::DimensionError::new_err(format!(
+            "th_box must have shape (n, 2) of (low, high), got {:?}",
+            bx.shape()
+        )));
     }
     let lo: Vec<f64> = bx.column(0).iter().copied().collect();
     let hi: Vec<f64> = bx.column(1).iter().copied().collect();
@@ -426,7 +577,9 @@ pub fn solve_mpqp(
     .map_err(py_err)?;
     let s = settings(max_regions, max_time, threads)?;
     let mut cb = reporter(progress);
-    let inner = py.detach(|| mpqp::solve_mpqp(&p, &s, &mut cb)).map_err(py_err)?;
+    let inner = py
+        .detach(|| mpqp::solve_mpqp(&p, &s, &mut cb))
+        .map_err(py_err)?;
     Ok(PyMpqp { inner })
 }
 

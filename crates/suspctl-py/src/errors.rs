@@ -7,12 +7,42 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use suspctl_design::DesignError;
 
-create_exception!(suspctl, DimensionError, PyValueError, "An array argument has the wrong shape.");
-create_exception!(suspctl, NonFiniteError, PyValueError, "An argument contains NaN or an infinity.");
-create_exception!(suspctl, InvalidInputError, PyValueError, "An argument has a value outside its domain.");
-create_exception!(suspctl, NotStabilisableError, PyValueError, "(A, B) is not stabilisable or (Q, A) not detectable.");
-create_exception!(suspctl, PoleRequestError, PyValueError, "Requested poles cannot be placed (repeated, unpaired, wrong count, or uncontrollable mode).");
-create_exception!(suspctl, NumericalError, PyRuntimeError, "A computation failed numerically (singular operator, no convergence, divergence).");
+create_exception!(
+    suspctl,
+    DimensionError,
+    PyValueError,
+    "An array argument has the wrong shape."
+);
+create_exception!(
+    suspctl,
+    NonFiniteError,
+    PyValueError,
+    "An argument contains NaN or an infinity."
+);
+create_exception!(
+    suspctl,
+    InvalidInputError,
+    PyValueError,
+    "An argument has a value outside its domain."
+);
+create_exception!(
+    suspctl,
+    NotStabilisableError,
+    PyValueError,
+    "(A, B) is not stabilisable or (Q, A) not detectable."
+);
+create_exception!(
+    suspctl,
+    PoleRequestError,
+    PyValueError,
+    "Requested poles cannot be placed (repeated, unpaired, wrong count, or uncontrollable mode)."
+);
+create_exception!(
+    suspctl,
+    NumericalError,
+    PyRuntimeError,
+    "A computation failed numerically (singular operator, no convergence, divergence)."
+);
 
 /// Converts a design error to the matching Python exception.
 pub fn py_err(e: DesignError) -> PyErr {
@@ -23,7 +53,9 @@ pub fn py_err(e: DesignError) -> PyErr {
         DesignError::Invalid { .. } => InvalidInputError::new_err(msg),
         DesignError::NotStabilisable(_) => NotStabilisableError::new_err(msg),
         DesignError::PoleRequest(_) => PoleRequestError::new_err(msg),
-        DesignError::Singular(_) | DesignError::NoConvergence(_) | DesignError::SolverSetup(_) => NumericalError::new_err(msg),
+        DesignError::Singular(_) | DesignError::NoConvergence(_) | DesignError::SolverSetup(_) => {
+            NumericalError::new_err(msg)
+        }
         DesignError::Core(c) => core_err(c),
     }
 }
@@ -42,7 +74,10 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("DimensionError", py.get_type::<DimensionError>())?;
     m.add("NonFiniteError", py.get_type::<NonFiniteError>())?;
     m.add("InvalidInputError", py.get_type::<InvalidInputError>())?;
-    m.add("NotStabilisableError", py.get_type::<NotStabilisableError>())?;
+    m.add(
+        "NotStabilisableError",
+        py.get_type::<NotStabilisableError>(),
+    )?;
     m.add("PoleRequestError", py.get_type::<PoleRequestError>())?;
     m.add("NumericalError", py.get_type::<NumericalError>())?;
     Ok(())

@@ -1,8 +1,8 @@
 //! Thin pyo3 wrapper: converts arguments, releases the GIL, maps errors.
 //! All logic lives in `suspctl-design` and `suspctl-core`.
 
-mod convert;
 mod controllers;
+mod convert;
 mod empc;
 mod errors;
 mod models;
@@ -46,7 +46,12 @@ type Mat<'py> = Bound<'py, PyArray2<f64>>;
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(name = "c2d")]
-fn c2d_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, B: &Bound<'py, PyAny>, dt: f64) -> PyResult<(Mat<'py>, Mat<'py>)> {
+fn c2d_py<'py>(
+    py: Python<'py>,
+    A: &Bound<'py, PyAny>,
+    B: &Bound<'py, PyAny>,
+    dt: f64,
+) -> PyResult<(Mat<'py>, Mat<'py>)> {
     let (a, b) = (matrix("A", A)?, matrix("B", B)?);
     let (g, h) = py.detach(|| control::c2d(&a, &b, dt)).map_err(py_err)?;
     Ok((to_numpy(py, &g), to_numpy(py, &h)))
@@ -101,7 +106,12 @@ fn dlqr_py<'py>(
     R: &Bound<'py, PyAny>,
     N: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(Mat<'py>, Mat<'py>, Bound<'py, PyArray1<C64>>)> {
-    let (g, h, q, r) = (matrix("G", G)?, matrix("H", H)?, matrix("Q", Q)?, matrix("R", R)?);
+    let (g, h, q, r) = (
+        matrix("G", G)?,
+        matrix("H", H)?,
+        matrix("Q", Q)?,
+        matrix("R", R)?,
+    );
     let n = N.map(|n| matrix("N", n)).transpose()?;
     let lqr = py
         .detach(|| match &n {
@@ -109,7 +119,11 @@ fn dlqr_py<'py>(
             None => control::dlqr(&g, &h, &q, &r),
         })
         .map_err(py_err)?;
-    Ok((to_numpy(py, &lqr.k), to_numpy(py, &lqr.s), complex_to_numpy(py, &lqr.e)))
+    Ok((
+        to_numpy(py, &lqr.k),
+        to_numpy(py, &lqr.s),
+        complex_to_numpy(py, &lqr.e),
+    ))
 }
 
 /// Solve the continuous Lyapunov equation ``A X + X A' + Q = 0``.
@@ -131,7 +145,11 @@ fn dlqr_py<'py>(
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(name = "lyap")]
-fn lyap_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, Q: &Bound<'py, PyAny>) -> PyResult<Mat<'py>> {
+fn lyap_py<'py>(
+    py: Python<'py>,
+    A: &Bound<'py, PyAny>,
+    Q: &Bound<'py, PyAny>,
+) -> PyResult<Mat<'py>> {
     let (a, q) = (matrix("A", A)?, matrix("Q", Q)?);
     let x = py.detach(|| control::lyap(&a, &q)).map_err(py_err)?;
     Ok(to_numpy(py, &x))
@@ -156,7 +174,11 @@ fn lyap_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, Q: &Bound<'py, PyAny>) -
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(name = "dlyap")]
-fn dlyap_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, Q: &Bound<'py, PyAny>) -> PyResult<Mat<'py>> {
+fn dlyap_py<'py>(
+    py: Python<'py>,
+    A: &Bound<'py, PyAny>,
+    Q: &Bound<'py, PyAny>,
+) -> PyResult<Mat<'py>> {
     let (a, q) = (matrix("A", A)?, matrix("Q", Q)?);
     let x = py.detach(|| control::dlyap(&a, &q)).map_err(py_err)?;
     Ok(to_numpy(py, &x))
@@ -188,10 +210,16 @@ fn dlyap_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, Q: &Bound<'py, PyAny>) 
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(name = "place")]
-fn place_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, B: &Bound<'py, PyAny>, poles: &Bound<'py, PyAny>) -> PyResult<Mat<'py>> {
+fn place_py<'py>(
+    py: Python<'py>,
+    A: &Bound<'py, PyAny>,
+    B: &Bound<'py, PyAny>,
+    poles: &Bound<'py, PyAny>,
+) -> PyResult<Mat<'py>> {
     let (a, b) = (matrix("A", A)?, matrix("B", B)?);
-    let p: PyArrayLikeDyn<'_, C64, AllowTypeChange> =
-        poles.extract().map_err(|_| PyTypeError::new_err("poles must be an array-like of (complex) numbers"))?;
+    let p: PyArrayLikeDyn<'_, C64, AllowTypeChange> = poles
+        .extract()
+        .map_err(|_| PyTypeError::new_err("poles must be an array-like of (complex) numbers"))?;
     let p: Vec<C64> = p.as_array().iter().copied().collect();
     let k = py.detach(|| control::place(&a, &b, &p)).map_err(py_err)?;
     Ok(to_numpy(py, &k))
@@ -210,8 +238,15 @@ fn place_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, B: &Bound<'py, PyAny>, 
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(name = "ctrb")]
-fn ctrb_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, B: &Bound<'py, PyAny>) -> PyResult<Mat<'py>> {
-    Ok(to_numpy(py, &control::ctrb(&matrix("A", A)?, &matrix("B", B)?).map_err(py_err)?))
+fn ctrb_py<'py>(
+    py: Python<'py>,
+    A: &Bound<'py, PyAny>,
+    B: &Bound<'py, PyAny>,
+) -> PyResult<Mat<'py>> {
+    Ok(to_numpy(
+        py,
+        &control::ctrb(&matrix("A", A)?, &matrix("B", B)?).map_err(py_err)?,
+    ))
 }
 
 /// Observability matrix ``[C; C A; ...; C A^(n-1)]``.
@@ -227,8 +262,15 @@ fn ctrb_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, B: &Bound<'py, PyAny>) -
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(name = "obsv")]
-fn obsv_py<'py>(py: Python<'py>, A: &Bound<'py, PyAny>, C: &Bound<'py, PyAny>) -> PyResult<Mat<'py>> {
-    Ok(to_numpy(py, &control::obsv(&matrix("A", A)?, &matrix("C", C)?).map_err(py_err)?))
+fn obsv_py<'py>(
+    py: Python<'py>,
+    A: &Bound<'py, PyAny>,
+    C: &Bound<'py, PyAny>,
+) -> PyResult<Mat<'py>> {
+    Ok(to_numpy(
+        py,
+        &control::obsv(&matrix("A", A)?, &matrix("C", C)?).map_err(py_err)?,
+    ))
 }
 
 /// Whether (A, B) is controllable (PBH rank test via SVD).
@@ -280,8 +322,16 @@ fn is_observable_py(A: &Bound<'_, PyAny>, C: &Bound<'_, PyAny>) -> PyResult<bool
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(name = "is_stabilisable", signature = (A, B, discrete))]
-fn is_stabilisable_py(A: &Bound<'_, PyAny>, B: &Bound<'_, PyAny>, discrete: bool) -> PyResult<bool> {
-    let domain = if discrete { control::Domain::Discrete } else { control::Domain::Continuous };
+fn is_stabilisable_py(
+    A: &Bound<'_, PyAny>,
+    B: &Bound<'_, PyAny>,
+    discrete: bool,
+) -> PyResult<bool> {
+    let domain = if discrete {
+        control::Domain::Discrete
+    } else {
+        control::Domain::Continuous
+    };
     control::is_stabilisable(&matrix("A", A)?, &matrix("B", B)?, domain).map_err(py_err)
 }
 
@@ -315,7 +365,14 @@ fn is_stabilisable_py(A: &Bound<'_, PyAny>, B: &Bound<'_, PyAny>, discrete: bool
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(signature = (u, deflection, rate, spring_stiffness, f_min, f_max))]
-fn damper_coefficient(u: f64, deflection: f64, rate: f64, spring_stiffness: f64, f_min: f64, f_max: f64) -> PyResult<f64> {
+fn damper_coefficient(
+    u: f64,
+    deflection: f64,
+    rate: f64,
+    spring_stiffness: f64,
+    f_min: f64,
+    f_max: f64,
+) -> PyResult<f64> {
     let d = Damper::new(spring_stiffness, f_min, f_max).map_err(core_err)?;
     d.coefficient(u, deflection, rate).map_err(core_err)
 }
@@ -347,7 +404,9 @@ fn damper_force(f: f64, deflection: f64, rate: f64, spring_stiffness: f64) -> Py
 
 /// The one mode parser: a name of `suspctl_core::Mode`, or its default for `None`.
 pub(crate) fn mode(name: Option<&str>) -> PyResult<Mode> {
-    let Some(name) = name else { return Ok(Mode::default()) };
+    let Some(name) = name else {
+        return Ok(Mode::default());
+    };
     Mode::from_name(name).ok_or_else(|| {
         let names: Vec<&str> = Mode::ALL.iter().map(|m| m.name()).collect();
         errors::InvalidInputError::new_err(format!("mode must be one of {names:?}, got {name:?}"))
@@ -372,12 +431,27 @@ fn simulate_py<'py>(
     let x0 = vector("x0", x0)?;
     let mode = self::mode(mode)?;
     let road = road.map(|r| vector("road", r)).transpose()?;
-    let tr = py.detach(|| suspctl_design::sim::simulate(model.as_ref(), law.as_ref(), &x0, steps, mode, road.as_deref())).map_err(py_err)?;
+    let tr = py
+        .detach(|| {
+            suspctl_design::sim::simulate(
+                model.as_ref(),
+                law.as_ref(),
+                &x0,
+                steps,
+                mode,
+                road.as_deref(),
+            )
+        })
+        .map_err(py_err)?;
     trajectory_dict(py, tr, mode)
 }
 
 /// A trajectory as a dict of numpy arrays, with the mode's name.
-pub(crate) fn trajectory_dict(py: Python<'_>, tr: suspctl_design::sim::Trajectory, mode: Mode) -> PyResult<Bound<'_, PyDict>> {
+pub(crate) fn trajectory_dict(
+    py: Python<'_>,
+    tr: suspctl_design::sim::Trajectory,
+    mode: Mode,
+) -> PyResult<Bound<'_, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("t", tr.t.into_pyarray(py))?;
     out.set_item("x", rows_to_numpy(py, &tr.x))?;

@@ -186,19 +186,34 @@ end_stop_stiffness : float, optional
     };
 }
 
-model_class!(PyQuarterCar4, design::QuarterCar4, "QuarterCar4", concat!(r#"4th-order quarter car (paper §5.1), state ``[x_w, x_s, v_w, v_s]`` (m, m, m/s, m/s).
+model_class!(
+    PyQuarterCar4,
+    design::QuarterCar4,
+    "QuarterCar4",
+    concat!(
+        r#"4th-order quarter car (paper §5.1), state ``[x_w, x_s, v_w, v_s]`` (m, m, m/s, m/s).
 
 The active model ``x' = A x + B u``: the actuator force ``u`` (N) stands
 in for spring and damper. Measurements ``y = C x`` are (minus the)
 deflection ``x_w - x_s`` and the body velocity; the deflection is
 ``x_s - x_w``, its rate ``v_s - v_w``.
-"#, model_parameters_doc!(), r#"
+"#,
+        model_parameters_doc!(),
+        r#"
 Examples
 --------
 >>> suspctl.QuarterCar4().x0
 [0.015, 0.1, 0.0, 0.0]
-"#), {});
-model_class!(PyQuarterCar4Ride, design::QuarterCar4Ride, "QuarterCar4Ride", concat!(r#"The 4th-order quarter car in ride coordinates, state ``[x_s - x_w, v_s, x_w - r, v_w]`` (m, m/s, m, m/s).
+"#
+    ),
+    {}
+);
+model_class!(
+    PyQuarterCar4Ride,
+    design::QuarterCar4Ride,
+    "QuarterCar4Ride",
+    concat!(
+        r#"The 4th-order quarter car in ride coordinates, state ``[x_s - x_w, v_s, x_w - r, v_w]`` (m, m/s, m, m/s).
 
 Suspension deflection, body velocity, tyre deflection and wheel velocity,
 driven by the road velocity (``road_enters == "velocity"``): the same physics
@@ -206,22 +221,37 @@ and measurements ``y`` as ``QuarterCar4`` with the same parameters, so a
 law designed on it rides on the road's low frequencies instead of fighting
 them. ``simulate`` takes the road as displacement samples, as for
 ``QuarterCar4``.
-"#, model_parameters_doc!(), r#"
+"#,
+        model_parameters_doc!(),
+        r#"
 Examples
 --------
 >>> [round(v, 3) for v in suspctl.QuarterCar4Ride().x0]
 [0.085, 0.0, 0.015, 0.0]
-"#), {});
-model_class!(PyQuarterCar2, design::QuarterCar2, "QuarterCar2", concat!(r#"2nd-order model (paper §5.2): the body on a rigid wheel, state ``[x_s, v_s]`` (m, m/s).
+"#
+    ),
+    {}
+);
+model_class!(
+    PyQuarterCar2,
+    design::QuarterCar2,
+    "QuarterCar2",
+    concat!(
+        r#"2nd-order model (paper §5.2): the body on a rigid wheel, state ``[x_s, v_s]`` (m, m/s).
 
 The active model ``x' = A x + B u``; ``C`` is the identity; the deflection
 is ``x_s``, its rate ``v_s``. Wheel mass and tyre stiffness are unused.
-"#, model_parameters_doc!(), r#"
+"#,
+        model_parameters_doc!(),
+        r#"
 Examples
 --------
 >>> float(suspctl.QuarterCar2(body_mass=300.0).B[1, 0]) * 300.0
 1.0
-"#), {});
+"#
+    ),
+    {}
+);
 
 /// A passive damper of constant coefficient ``f``.
 ///
@@ -245,7 +275,9 @@ pub struct PyPassive {
 impl PyPassive {
     #[new]
     fn new(f: f64) -> PyResult<Self> {
-        Ok(Self { inner: design::laws::Passive::new(f).map_err(py_err)? })
+        Ok(Self {
+            inner: design::laws::Passive::new(f).map_err(py_err)?,
+        })
     }
     #[getter]
     fn f(&self) -> f64 {
@@ -294,10 +326,19 @@ pub struct PySemiactive {
 impl PySemiactive {
     #[new]
     #[pyo3(signature = (model, kind, c_sky=None, c_ground=None, alpha=None, crossover=None))]
-    fn new(model: &Bound<'_, PyAny>, kind: &str, c_sky: Option<f64>, c_ground: Option<f64>, alpha: Option<f64>, crossover: Option<f64>) -> PyResult<Self> {
+    fn new(
+        model: &Bound<'_, PyAny>,
+        kind: &str,
+        c_sky: Option<f64>,
+        c_ground: Option<f64>,
+        alpha: Option<f64>,
+        crossover: Option<f64>,
+    ) -> PyResult<Self> {
         use design::laws::SemiactiveKind as K;
         let model = extract_model(model)?;
-        let need = |name: &str, v: Option<f64>| v.ok_or_else(|| InvalidInputError::new_err(format!("kind {kind:?} needs {name}")));
+        let need = |name: &str, v: Option<f64>| {
+            v.ok_or_else(|| InvalidInputError::new_err(format!("kind {kind:?} needs {name}")))
+        };
         let k = match kind {
             "skyhook_two_state" => K::SkyhookTwoState,
             "skyhook" => K::Skyhook { c_sky: need("c_sky", c_sky)? },
@@ -311,7 +352,12 @@ impl PySemiactive {
                 )))
             }
         };
-        let used = [("c_sky", c_sky), ("c_ground", c_ground), ("alpha", alpha), ("crossover", crossover)];
+        let used = [
+            ("c_sky", c_sky),
+            ("c_ground", c_ground),
+            ("alpha", alpha),
+            ("crossover", crossover),
+        ];
         let wanted: &[&str] = match k {
             K::Skyhook { .. } => &["c_sky"],
             K::Groundhook { .. } => &["c_ground"],
@@ -319,12 +365,27 @@ impl PySemiactive {
             K::MixedShAdd { .. } => &["crossover"],
             K::SkyhookTwoState | K::Add => &[],
         };
-        if let Some((name, _)) = used.iter().find(|(name, v)| v.is_some() && !wanted.contains(name)) {
-            return Err(InvalidInputError::new_err(format!("kind {kind:?} takes no {name}")));
+        if let Some((name, _)) = used
+            .iter()
+            .find(|(name, v)| v.is_some() && !wanted.contains(name))
+        {
+            return Err(InvalidInputError::new_err(format!(
+                "kind {kind:?} takes no {name}"
+            )));
         }
-        let args: Vec<String> = used.iter().filter_map(|(n, v)| v.map(|v| format!("{n}={v:?}"))).collect();
-        let name = [format!("kind={kind:?}").replace('"', "'")].into_iter().chain(args).collect::<Vec<_>>().join(", ");
-        Ok(Self { inner: design::laws::Semiactive::new(model.as_ref(), k).map_err(py_err)?, name })
+        let args: Vec<String> = used
+            .iter()
+            .filter_map(|(n, v)| v.map(|v| format!("{n}={v:?}")))
+            .collect();
+        let name = [format!("kind={kind:?}").replace('"', "'")]
+            .into_iter()
+            .chain(args)
+            .collect::<Vec<_>>()
+            .join(", ");
+        Ok(Self {
+            inner: design::laws::Semiactive::new(model.as_ref(), k).map_err(py_err)?,
+            name,
+        })
     }
     fn __repr__(&self) -> String {
         format!("SemiactiveLaw({})", self.name)
@@ -353,16 +414,25 @@ impl PyClippedLqr {
     #[new]
     #[allow(non_snake_case)]
     fn new(K: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Ok(Self { inner: design::laws::ClippedLqr::new(matrix("K", K)?).map_err(py_err)? })
+        Ok(Self {
+            inner: design::laws::ClippedLqr::new(matrix("K", K)?).map_err(py_err)?,
+        })
     }
     /// Discrete LQR on the model's discretisation.
     #[staticmethod]
     #[pyo3(name = "design", signature = (model, Q, R))]
     #[allow(non_snake_case)]
-    fn design_py(py: Python<'_>, model: &Bound<'_, PyAny>, Q: &Bound<'_, PyAny>, R: &Bound<'_, PyAny>) -> PyResult<Self> {
+    fn design_py(
+        py: Python<'_>,
+        model: &Bound<'_, PyAny>,
+        Q: &Bound<'_, PyAny>,
+        R: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
         let model = extract_model(model)?;
         let (q, r) = (matrix("Q", Q)?, matrix("R", R)?);
-        let inner = py.detach(|| design::laws::ClippedLqr::design(model.as_ref(), &q, &r)).map_err(py_err)?;
+        let inner = py
+            .detach(|| design::laws::ClippedLqr::design(model.as_ref(), &q, &r))
+            .map_err(py_err)?;
         Ok(Self { inner })
     }
     #[getter(K)]
@@ -387,7 +457,9 @@ pub fn extract_model(obj: &Bound<'_, PyAny>) -> PyResult<ModelArc> {
     if let Ok(m) = obj.cast::<PyQuarterCar2>() {
         return Ok(Arc::new(m.get().inner));
     }
-    Err(PyTypeError::new_err("model must be a suspctl.QuarterCar4, QuarterCar4Ride or QuarterCar2"))
+    Err(PyTypeError::new_err(
+        "model must be a suspctl.QuarterCar4, QuarterCar4Ride or QuarterCar2",
+    ))
 }
 
 /// Extracts `law` (any of the law classes).

@@ -1,5 +1,6 @@
 //! Python class for designs for the road (`suspctl_design::laws::ride`): conversion only.
 
+use crate::controllers::{PyDvsc, PyOgs};
 use crate::convert::{to_numpy, vector};
 use crate::errors::py_err;
 use crate::models::PyClippedLqr;
@@ -7,10 +8,11 @@ use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use suspctl_design::export::Float;
-use crate::controllers::{PyDvsc, PyOgs};
-use suspctl_design::laws::ride::{Accelerometers, RideDvsc, RideEmpc, RideLqr, RideOgs, RideOptions, RideWeights};
-use suspctl_design::Sensor;
+use suspctl_design::laws::ride::{
+    Accelerometers, RideDvsc, RideEmpc, RideLqr, RideOgs, RideOptions, RideWeights,
+};
 use suspctl_design::laws::ControlLaw;
+use suspctl_design::Sensor;
 use suspctl_design::{Params, QuarterCar4Ride};
 
 /// A numpy matrix handed to Python.
@@ -41,33 +43,61 @@ impl PyRide {
     /// The car (ride coordinates) it was designed on.
     #[getter]
     fn model(&self) -> crate::models::PyQuarterCar4Ride {
-        crate::models::PyQuarterCar4Ride { inner: self.inner.model().car }
+        crate::models::PyQuarterCar4Ride {
+            inner: self.inner.model().car,
+        }
     }
     /// The state-feedback law on the ride state (for ``simulate`` on ``QuarterCar4Ride``);
     /// an error for a Wk-weighted design, which runs as its table.
     #[getter]
     fn law(&self) -> PyResult<PyClippedLqr> {
-        Ok(PyClippedLqr { inner: self.inner.law().map_err(py_err)? })
+        Ok(PyClippedLqr {
+            inner: self.inner.law().map_err(py_err)?,
+        })
     }
     /// ``(u, region)`` at ride state ``x`` (unweighted designs): ``-K x`` in N (unsaturated) and region 0.
     fn evaluate(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, usize)> {
-        let d = self.inner.law().map_err(py_err)?.demand(&vector("x", x)?).map_err(py_err)?;
+        let d = self
+            .inner
+            .law()
+            .map_err(py_err)?
+            .demand(&vector("x", x)?)
+            .map_err(py_err)?;
         // A clipped LQR always asks for a force; say so rather than panic if that changes.
         let suspctl_design::laws::Action::Force(u) = d.action else {
-            return Err(pyo3::exceptions::PyRuntimeError::new_err("the ride law asked for a coefficient, not a force"));
+            return Err(pyo3::exceptions::PyRuntimeError::new_err(
+                "the ride law asked for a coefficient, not a force",
+            ));
         };
         Ok((u, d.region))
     }
     /// The table blob (one region holding ``K``, and ``L``).
     #[pyo3(signature = (dtype="f64", mode=None))]
-    fn to_bytes<'py>(&self, py: Python<'py>, dtype: &str, mode: Option<&str>) -> PyResult<Bound<'py, PyBytes>> {
-        let blob = self.inner.table(crate::mode(mode)?, Float::from_name(dtype).map_err(py_err)?).map_err(py_err)?;
+    fn to_bytes<'py>(
+        &self,
+        py: Python<'py>,
+        dtype: &str,
+        mode: Option<&str>,
+    ) -> PyResult<Bound<'py, PyBytes>> {
+        let blob = self
+            .inner
+            .table(crate::mode(mode)?, Float::from_name(dtype).map_err(py_err)?)
+            .map_err(py_err)?;
         Ok(PyBytes::new(py, &blob))
     }
     /// Writes the table as Rust source for a firmware to ``include!``.
     #[pyo3(signature = (path, name="controller", dtype="f32", mode=None))]
-    fn export_rust(&self, path: std::path::PathBuf, name: &str, dtype: &str, mode: Option<&str>) -> PyResult<std::path::PathBuf> {
-        let blob = self.inner.table(crate::mode(mode)?, Float::from_name(dtype).map_err(py_err)?).map_err(py_err)?;
+    fn export_rust(
+        &self,
+        path: std::path::PathBuf,
+        name: &str,
+        dtype: &str,
+        mode: Option<&str>,
+    ) -> PyResult<std::path::PathBuf> {
+        let blob = self
+            .inner
+            .table(crate::mode(mode)?, Float::from_name(dtype).map_err(py_err)?)
+            .map_err(py_err)?;
         crate::tables::write_source(&path, &blob, name, dtype)?;
         Ok(path)
     }
@@ -86,15 +116,27 @@ impl PyRide {
         d.set_item("road_class", o.road_class.to_string())?;
         d.set_item("speed", o.speed)?;
         let gd = suspctl_design::laws::ride::iso8608_gd(o.road_class).map_err(py_err)?;
-        d.set_item("road_velocity_intensity", suspctl_design::laws::ride::road_velocity_intensity(gd, o.speed).map_err(py_err)?)?;
-        d.set_item("sensors", self.inner.observer().sensors.iter().map(|s| s.name()).collect::<Vec<_>>())?;
+        d.set_item(
+            "road_velocity_intensity",
+            suspctl_design::laws::ride::road_velocity_intensity(gd, o.speed).map_err(py_err)?,
+        )?;
+        d.set_item(
+            "sensors",
+            self.inner
+                .observer()
+                .sensors
+                .iter()
+                .map(|s| s.name())
+                .collect::<Vec<_>>(),
+        )?;
         d.set_item("frequency_weighting", o.frequency_weighting)?;
         let plant = self.inner.model();
         d.set_item("order", suspctl_design::Model::order(plant))?;
         let (g, h) = suspctl_design::Model::discretize(plant).map_err(py_err)?;
         d.set_item("G", to_numpy(py, &g))?;
         d.set_item("H", to_numpy(py, &h))?;
-        let (c, dd) = suspctl_design::sensor_rows(plant, &self.inner.observer().sensors).map_err(py_err)?;
+        let (c, dd) =
+            suspctl_design::sensor_rows(plant, &self.inner.observer().sensors).map_err(py_err)?;
         d.set_item("C", to_numpy(py, &c))?;
         d.set_item("D", dd.iter().copied().collect::<Vec<_>>())?;
         let (q, n, r) = self.inner.cost();
@@ -104,12 +146,23 @@ impl PyRide {
         let (w, v) = &self.inner.observer().noise;
         d.set_item("W", to_numpy(py, w))?;
         d.set_item("V", to_numpy(py, v))?;
-        d.set_item("closed_loop_moduli", self.inner.lqr().e.iter().map(|e| e.norm()).collect::<Vec<_>>())?;
+        d.set_item(
+            "closed_loop_moduli",
+            self.inner
+                .lqr()
+                .e
+                .iter()
+                .map(|e| e.norm())
+                .collect::<Vec<_>>(),
+        )?;
         Ok(d)
     }
     fn __repr__(&self) -> String {
         let w = self.inner.options().weights;
-        format!("RideController(clipped_lqr, road_holding={}, travel={})", w.road_holding, w.travel)
+        format!(
+            "RideController(clipped_lqr, road_holding={}, travel={})",
+            w.road_holding, w.travel
+        )
     }
 }
 
@@ -145,41 +198,95 @@ fn design_ride(
     accelerometer_std: Option<f64>,
 ) -> PyResult<Py<PyAny>> {
     let model = QuarterCar4Ride::new(extract_params(car)?).map_err(py_err)?;
-    let mut options = options(road_holding, travel, force, road_class, speed, measurement_std, force_std, frequency_weighting)?;
+    let mut options = options(
+        road_holding,
+        travel,
+        force,
+        road_class,
+        speed,
+        measurement_std,
+        force_std,
+        frequency_weighting,
+    )?;
     options.accelerometers = accelerometers(sensors.as_deref())?;
     if let Some(s) = accelerometer_std {
         options.accelerometer_std = s;
     }
     match method {
         "clipped_lqr" => {
-            let inner = py.detach(|| RideLqr::design(&model, &options)).map_err(py_err)?;
+            let inner = py
+                .detach(|| RideLqr::design(&model, &options))
+                .map_err(py_err)?;
             Ok(Py::new(py, PyRide { inner })?.into_any())
         }
         "empc" => {
-            let terminal = suspctl_design::laws::empc::Terminal::from_name(terminal).map_err(py_err)?;
+            let terminal =
+                suspctl_design::laws::empc::Terminal::from_name(terminal).map_err(py_err)?;
             let mut cb = crate::empc::reporter(progress);
-            let design = py.detach(|| RideEmpc::design(&model, &options, horizon, terminal, &mut cb)).map_err(py_err)?;
+            let design = py
+                .detach(|| RideEmpc::design(&model, &options, horizon, terminal, &mut cb))
+                .map_err(py_err)?;
             Ok(Py::new(py, crate::empc::ride_empc(design))?.into_any())
         }
         "ogs" => {
-            let design = py.detach(|| RideOgs::design(&model, &options, m.unwrap_or(RideOgs::DEFAULT_M), rho_1.unwrap_or(RideOgs::DEFAULT_RHO_1))).map_err(py_err)?;
-            Ok(Py::new(py, PyOgs { inner: design.ogs, model: std::sync::Arc::new(design.plant), ride: Some(design.observer) })?.into_any())
+            let design = py
+                .detach(|| {
+                    RideOgs::design(
+                        &model,
+                        &options,
+                        m.unwrap_or(RideOgs::DEFAULT_M),
+                        rho_1.unwrap_or(RideOgs::DEFAULT_RHO_1),
+                    )
+                })
+                .map_err(py_err)?;
+            Ok(Py::new(
+                py,
+                PyOgs {
+                    inner: design.ogs,
+                    model: std::sync::Arc::new(design.plant),
+                    ride: Some(design.observer),
+                },
+            )?
+            .into_any())
         }
         "dvsc" => {
-            let design = py.detach(|| RideDvsc::design(&model, &options, m.unwrap_or(RideDvsc::DEFAULT_M), h.unwrap_or(RideDvsc::DEFAULT_H))).map_err(py_err)?;
-            Ok(Py::new(py, PyDvsc { inner: design.dvsc, model: std::sync::Arc::new(design.plant), ride: Some(design.observer) })?.into_any())
+            let design = py
+                .detach(|| {
+                    RideDvsc::design(
+                        &model,
+                        &options,
+                        m.unwrap_or(RideDvsc::DEFAULT_M),
+                        h.unwrap_or(RideDvsc::DEFAULT_H),
+                    )
+                })
+                .map_err(py_err)?;
+            Ok(Py::new(
+                py,
+                PyDvsc {
+                    inner: design.dvsc,
+                    model: std::sync::Arc::new(design.plant),
+                    ride: Some(design.observer),
+                },
+            )?
+            .into_any())
         }
-        _ => Err(crate::errors::InvalidInputError::new_err(format!("method must be 'clipped_lqr', 'ogs', 'dvsc' or 'empc', got {method:?}"))),
+        _ => Err(crate::errors::InvalidInputError::new_err(format!(
+            "method must be 'clipped_lqr', 'ogs', 'dvsc' or 'empc', got {method:?}"
+        ))),
     }
 }
 
 /// The accelerometers among `sensors` (names), which must begin with the paper's two; `None`: none.
 fn accelerometers(sensors: Option<&[String]>) -> PyResult<Accelerometers> {
-    let Some(names) = sensors else { return Ok(Accelerometers::default()) };
+    let Some(names) = sensors else {
+        return Ok(Accelerometers::default());
+    };
     let paper: Vec<&str> = Sensor::PAPER.iter().map(|s| s.name()).collect();
-    let bad = || crate::errors::InvalidInputError::new_err(format!(
+    let bad = || {
+        crate::errors::InvalidInputError::new_err(format!(
         "sensors must be {paper:?} followed by any of 'body_acceleration', 'wheel_acceleration' (each once), got {names:?}"
-    ));
+    ))
+    };
     if names.len() < 2 || names[..2] != paper[..] {
         return Err(bad());
     }
@@ -214,7 +321,11 @@ fn options(
     let class = match road_class {
         None => d.road_class,
         Some(s) if s.chars().count() == 1 => s.chars().next().unwrap_or(d.road_class),
-        Some(s) => return Err(crate::errors::InvalidInputError::new_err(format!("road_class must be one letter A to H (ISO 8608), got {s:?}"))),
+        Some(s) => {
+            return Err(crate::errors::InvalidInputError::new_err(format!(
+                "road_class must be one letter A to H (ISO 8608), got {s:?}"
+            )))
+        }
     };
     let weights = RideWeights {
         road_holding: road_holding.unwrap_or(d.weights.road_holding),

@@ -8,10 +8,12 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use suspctl_core::table::{header, TableError};
 use suspctl_core::{Controller, State};
-use suspctl_design::export::{rust_source, sensed_observer_gain, write_sensed_table, AlignedBytes, Float, LawTables};
+use suspctl_design::export::{
+    rust_source, sensed_observer_gain, write_sensed_table, AlignedBytes, Float, LawTables,
+};
 use suspctl_design::laws::ride::RideObserver;
-use suspctl_design::Sensor;
 use suspctl_design::Model;
+use suspctl_design::Sensor;
 
 /// The table bytes of a designed law, with a Kalman observer from `W`, `V`;
 /// either left out takes the design's own (`ride`: a ride design's road and
@@ -27,17 +29,32 @@ pub fn blob(
     ride: Option<&RideObserver>,
 ) -> PyResult<Vec<u8>> {
     let mode = crate::mode(mode)?;
-    let w = W.map(|w| matrix("W", w)).transpose()?.or_else(|| ride.map(|r| r.noise.0.clone()));
-    let v = V.map(|v| matrix("V", v)).transpose()?.or_else(|| ride.map(|r| r.noise.1.clone()));
+    let w = W
+        .map(|w| matrix("W", w))
+        .transpose()?
+        .or_else(|| ride.map(|r| r.noise.0.clone()));
+    let v = V
+        .map(|v| matrix("V", v))
+        .transpose()?
+        .or_else(|| ride.map(|r| r.noise.1.clone()));
     let sensors = ride.map_or(&Sensor::PAPER[..], |r| &r.sensors[..]);
     let l = sensed_observer_gain(model, sensors, w.as_ref(), v.as_ref()).map_err(py_err)?;
-    write_sensed_table(model, sensors, law, &l, mode, Float::from_name(dtype).map_err(py_err)?).map_err(py_err)
+    write_sensed_table(
+        model,
+        sensors,
+        law,
+        &l,
+        mode,
+        Float::from_name(dtype).map_err(py_err)?,
+    )
+    .map_err(py_err)
 }
 
 /// Writes Rust source for `blob` to `path`.
 pub fn write_source(path: &std::path::Path, blob: &[u8], name: &str, dtype: &str) -> PyResult<()> {
     let src = rust_source(blob, name, Float::from_name(dtype).map_err(py_err)?).map_err(py_err)?;
-    std::fs::write(path, src).map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("path {}: {e}", path.display())))
+    std::fs::write(path, src)
+        .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("path {}: {e}", path.display())))
 }
 
 fn table_err(e: TableError) -> PyErr {
@@ -67,11 +84,19 @@ impl PyTable {
     }
 
     /// Runs `f` with the parsed controller (validated again: cheap next to Python).
-    fn with<R>(&self, f32_run: impl FnOnce(&Controller<'_, f32>) -> R, f64_run: impl FnOnce(&Controller<'_, f64>) -> R) -> PyResult<R> {
+    fn with<R>(
+        &self,
+        f32_run: impl FnOnce(&Controller<'_, f32>) -> R,
+        f64_run: impl FnOnce(&Controller<'_, f64>) -> R,
+    ) -> PyResult<R> {
         if self.f32 {
-            Ok(f32_run(&Controller::<f32>::from_bytes(self.bytes()).map_err(table_err)?))
+            Ok(f32_run(
+                &Controller::<f32>::from_bytes(self.bytes()).map_err(table_err)?,
+            ))
         } else {
-            Ok(f64_run(&Controller::<f64>::from_bytes(self.bytes()).map_err(table_err)?))
+            Ok(f64_run(
+                &Controller::<f64>::from_bytes(self.bytes()).map_err(table_err)?,
+            ))
         }
     }
 
@@ -81,15 +106,31 @@ impl PyTable {
         let (st0, p) = (self.state, self.measurements);
         let (rows, st) = self.with(
             |c| {
-                let mut st = State { x_hat: st0.x_hat.map(|v| v as f32), f: st0.f as f32, u: st0.u as f32 };
+                let mut st = State {
+                    x_hat: st0.x_hat.map(|v| v as f32),
+                    f: st0.f as f32,
+                    u: st0.u as f32,
+                };
                 let rows = ys
                     .chunks(p)
                     .map(|y| {
                         let k = c.step(&mut st, &y.iter().map(|&v| v as f32).collect::<Vec<_>>());
-                        [f64::from(k.f), f64::from(k.u_target), k.region as f64, f64::from(k.status.code())]
+                        [
+                            f64::from(k.f),
+                            f64::from(k.u_target),
+                            k.region as f64,
+                            f64::from(k.status.code()),
+                        ]
                     })
                     .collect::<Vec<_>>();
-                (rows, State { x_hat: st.x_hat.map(f64::from), f: f64::from(st.f), u: f64::from(st.u) })
+                (
+                    rows,
+                    State {
+                        x_hat: st.x_hat.map(f64::from),
+                        f: f64::from(st.f),
+                        u: f64::from(st.u),
+                    },
+                )
             },
             |c| {
                 let mut st = st0;
@@ -117,7 +158,11 @@ impl PyTable {
     fn step(&mut self, y: &Bound<'_, PyAny>) -> PyResult<(f64, f64, usize, u8)> {
         let y = vector("y", y)?;
         if y.len() != self.measurements {
-            return Err(crate::errors::DimensionError::new_err(format!("y must have {} entries (the table's sensors), got {}", self.measurements, y.len())));
+            return Err(crate::errors::DimensionError::new_err(format!(
+                "y must have {} entries (the table's sensors), got {}",
+                self.measurements,
+                y.len()
+            )));
         }
         let r = self.run_rows(&y)?[0];
         Ok((r[0], r[1], r[2] as usize, r[3] as u8))
@@ -128,7 +173,11 @@ impl PyTable {
     fn run<'py>(&mut self, py: Python<'py>, Y: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
         let y = matrix("Y", Y)?;
         if y.ncols() != self.measurements {
-            return Err(crate::errors::DimensionError::new_err(format!("Y must have shape (N, {}) (the table's sensors), got {:?}", self.measurements, y.shape())));
+            return Err(crate::errors::DimensionError::new_err(format!(
+                "Y must have shape (N, {}) (the table's sensors), got {:?}",
+                self.measurements,
+                y.shape()
+            )));
         }
         let ys: Vec<f64> = y.transpose().iter().copied().collect();
         let rows = py.detach(|| self.run_rows(&ys))?;
@@ -136,7 +185,13 @@ impl PyTable {
         for (i, name) in ["f", "u_target", "region", "status"].iter().enumerate() {
             let col: Vec<f64> = rows.iter().map(|r| r[i]).collect();
             if i >= 2 {
-                d.set_item(name, col.iter().map(|&v| v as i64).collect::<Vec<_>>().into_pyarray(py))?;
+                d.set_item(
+                    name,
+                    col.iter()
+                        .map(|&v| v as i64)
+                        .collect::<Vec<_>>()
+                        .into_pyarray(py),
+                )?;
             } else {
                 d.set_item(name, col.into_pyarray(py))?;
             }
@@ -151,7 +206,9 @@ impl PyTable {
         if let Some(x) = x_hat {
             let x = vector("x_hat", x)?;
             if x.len() != n || x.iter().any(|v| !v.is_finite()) {
-                return Err(InvalidInputError::new_err(format!("x_hat must hold {n} finite values")));
+                return Err(InvalidInputError::new_err(format!(
+                    "x_hat must hold {n} finite values"
+                )));
             }
             self.state.x_hat[..n].copy_from_slice(&x);
         }
@@ -171,7 +228,11 @@ impl PyTable {
     fn evaluate(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, usize)> {
         let x = vector("x", x)?;
         let e = self.with(
-            |c| c.law().evaluate(&x.iter().map(|&v| v as f32).collect::<Vec<_>>()).map(|e| (f64::from(e.u), e.region)),
+            |c| {
+                c.law()
+                    .evaluate(&x.iter().map(|&v| v as f32).collect::<Vec<_>>())
+                    .map(|e| (f64::from(e.u), e.region))
+            },
             |c| c.law().evaluate(&x).map(|e| (e.u, e.region)),
         )?;
         e.map_err(|e| InvalidInputError::new_err(format!("x: {e}")))
@@ -185,13 +246,33 @@ impl PyTable {
     fn latency(&self, py: Python<'_>, X: &Bound<'_, PyAny>, repeats: usize) -> PyResult<f64> {
         let xs = matrix("X", X)?;
         if xs.nrows() == 0 || repeats == 0 {
-            return Err(InvalidInputError::new_err("latency needs at least one state (a row of X) and repeats >= 1"));
+            return Err(InvalidInputError::new_err(
+                "latency needs at least one state (a row of X) and repeats >= 1",
+            ));
         }
         let rows: Vec<Vec<f64>> = xs.row_iter().map(|r| r.iter().copied().collect()).collect();
-        let narrow: Vec<Vec<f32>> = rows.iter().map(|r| r.iter().map(|&v| v as f32).collect()).collect();
+        let narrow: Vec<Vec<f32>> = rows
+            .iter()
+            .map(|r| r.iter().map(|&v| v as f32).collect())
+            .collect();
         let passes = self.with(
-            |c| py.detach(|| time_passes(repeats, || narrow.iter().try_fold(0, |n, x| c.law().evaluate(x).map(|e| n + e.region)))),
-            |c| py.detach(|| time_passes(repeats, || rows.iter().try_fold(0, |n, x| c.law().evaluate(x).map(|e| n + e.region)))),
+            |c| {
+                py.detach(|| {
+                    time_passes(repeats, || {
+                        narrow
+                            .iter()
+                            .try_fold(0, |n, x| c.law().evaluate(x).map(|e| n + e.region))
+                    })
+                })
+            },
+            |c| {
+                py.detach(|| {
+                    time_passes(repeats, || {
+                        rows.iter()
+                            .try_fold(0, |n, x| c.law().evaluate(x).map(|e| n + e.region))
+                    })
+                })
+            },
         )?;
         let mut ns = passes.map_err(|e| InvalidInputError::new_err(format!("X: {e}")))?;
         ns.sort_by(f64::total_cmp);
@@ -211,7 +292,20 @@ impl PyTable {
         d.set_item("law", h.kind.name())?;
         d.set_item("order", h.n)?;
         d.set_item("mode", h.mode.name())?;
-        let sensors = self.with(|c| (0..h.measurements).filter_map(|i| c.sensor(i)).map(|s| s.name()).collect::<Vec<_>>(), |c| (0..h.measurements).filter_map(|i| c.sensor(i)).map(|s| s.name()).collect())?;
+        let sensors = self.with(
+            |c| {
+                (0..h.measurements)
+                    .filter_map(|i| c.sensor(i))
+                    .map(|s| s.name())
+                    .collect::<Vec<_>>()
+            },
+            |c| {
+                (0..h.measurements)
+                    .filter_map(|i| c.sensor(i))
+                    .map(|s| s.name())
+                    .collect()
+            },
+        )?;
         d.set_item("sensors", sensors)?;
         d.set_item("regions", h.regions)?;
         d.set_item("rows", h.rows)?;
@@ -243,7 +337,13 @@ pub fn load_table(data: &[u8]) -> PyResult<PyTable> {
     } else {
         Controller::<f64>::from_bytes(&bytes).map_err(table_err)?;
     }
-    Ok(PyTable { bytes, f32, order: h.n, measurements: h.measurements, state: State::default() })
+    Ok(PyTable {
+        bytes,
+        f32,
+        order: h.n,
+        measurements: h.measurements,
+        state: State::default(),
+    })
 }
 
 /// Simulates a table controller in closed loop (see the Python wrapper).
@@ -261,10 +361,16 @@ pub fn simulate_table<'py>(
     let x0 = vector("x0", x0)?;
     let road = road.map(|r| vector("road", r)).transpose()?;
     if table.f32 {
-        return Err(InvalidInputError::new_err("simulate_table runs f64 tables; export with dtype='f64'"));
+        return Err(InvalidInputError::new_err(
+            "simulate_table runs f64 tables; export with dtype='f64'",
+        ));
     }
     let ctl = Controller::<f64>::from_bytes(table.bytes()).map_err(table_err)?;
-    let tr = py.detach(|| suspctl_design::sim::simulate_table(model.as_ref(), &ctl, &x0, steps, road.as_deref())).map_err(py_err)?;
+    let tr = py
+        .detach(|| {
+            suspctl_design::sim::simulate_table(model.as_ref(), &ctl, &x0, steps, road.as_deref())
+        })
+        .map_err(py_err)?;
     crate::trajectory_dict(py, tr, ctl.header().mode)
 }
 

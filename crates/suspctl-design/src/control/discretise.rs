@@ -18,7 +18,10 @@ pub fn c2d(a: &DMatrix<f64>, b: &DMatrix<f64>, dt: f64) -> Result<(DMatrix<f64>,
     aug.view_mut((0, n), (n, m)).copy_from(&(b * dt));
     let e = aug.exp();
     check::finite("exp([A B; 0 0] dt) (A*dt too large)", &e)?;
-    Ok((e.view((0, 0), (n, n)).into_owned(), e.view((0, n), (n, m)).into_owned()))
+    Ok((
+        e.view((0, 0), (n, n)).into_owned(),
+        e.view((0, n), (n, m)).into_owned(),
+    ))
 }
 
 /// The exact sampled cost of `int_0^T z' z dt` for `x' = A x + B u` with
@@ -28,10 +31,21 @@ pub fn c2d(a: &DMatrix<f64>, b: &DMatrix<f64>, dt: f64) -> Result<(DMatrix<f64>,
 /// symmetric PSD) is the continuous weight of `[x; u]`; `dt` in s. From one
 /// exponential of `[[-F', M_c], [0, F]] dt`, `F = [[A, B], [0, 0]]`:
 /// `M_d = e^{F dt}' X_12`.
-pub fn sampled_cost(a: &DMatrix<f64>, b: &DMatrix<f64>, m_c: &DMatrix<f64>, dt: f64) -> Result<DMatrix<f64>> {
+pub fn sampled_cost(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    m_c: &DMatrix<f64>,
+    dt: f64,
+) -> Result<DMatrix<f64>> {
     let n = check::square("A", a)?;
     let m = check::rows("B", b, n, "rows like A")?;
-    check::shape("M_c", m_c, n + m, n + m, "(n + m) square, the weight of [x; u]")?;
+    check::shape(
+        "M_c",
+        m_c,
+        n + m,
+        n + m,
+        "(n + m) square, the weight of [x; u]",
+    )?;
     check::symmetric("M_c", m_c)?;
     check::positive("dt", dt)?;
     let k = n + m;
@@ -39,7 +53,8 @@ pub fn sampled_cost(a: &DMatrix<f64>, b: &DMatrix<f64>, m_c: &DMatrix<f64>, dt: 
     f.view_mut((0, 0), (n, n)).copy_from(a);
     f.view_mut((0, n), (n, m)).copy_from(b);
     let mut big = DMatrix::zeros(2 * k, 2 * k);
-    big.view_mut((0, 0), (k, k)).copy_from(&(-f.transpose() * dt));
+    big.view_mut((0, 0), (k, k))
+        .copy_from(&(-f.transpose() * dt));
     big.view_mut((0, k), (k, k)).copy_from(&(m_c * dt));
     big.view_mut((k, k), (k, k)).copy_from(&(&f * dt));
     let e = big.exp();
@@ -56,13 +71,18 @@ pub fn sampled_noise(a: &DMatrix<f64>, e: &DMatrix<f64>, q: f64, dt: f64) -> Res
     let n = check::square("A", a)?;
     check::shape("E", e, n, 1, "n x 1 (rows like A)")?;
     if !q.is_finite() || q < 0.0 {
-        return Err(crate::DesignError::Invalid { name: "q (noise intensity)", reason: format!("must be finite and >= 0, got {q}") });
+        return Err(crate::DesignError::Invalid {
+            name: "q (noise intensity)",
+            reason: format!("must be finite and >= 0, got {q}"),
+        });
     }
     check::positive("dt", dt)?;
     let mut big = DMatrix::zeros(2 * n, 2 * n);
     big.view_mut((0, 0), (n, n)).copy_from(&(-a * dt));
-    big.view_mut((0, n), (n, n)).copy_from(&(e * e.transpose() * (q * dt)));
-    big.view_mut((n, n), (n, n)).copy_from(&(a.transpose() * dt));
+    big.view_mut((0, n), (n, n))
+        .copy_from(&(e * e.transpose() * (q * dt)));
+    big.view_mut((n, n), (n, n))
+        .copy_from(&(a.transpose() * dt));
     let x = big.exp();
     check::finite("exp of the Van Loan matrix (A*dt too large)", &x)?;
     let w = x.view((n, n), (n, n)).transpose() * x.view((0, n), (n, n));

@@ -33,7 +33,8 @@ pub(crate) const MAX_QR_ITER: usize = 10_000;
 /// accuracy, bounded iterations).
 pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<C64>> {
     let m = faer::Mat::<f64>::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)]);
-    m.eigenvalues().map_err(|e| DesignError::NoConvergence(format!("eigenvalues did not converge: {e:?}")))
+    m.eigenvalues()
+        .map_err(|e| DesignError::NoConvergence(format!("eigenvalues did not converge: {e:?}")))
 }
 
 /// Smallest eigenvalue of the symmetric part of `m` (symmetric QR, capped).
@@ -51,7 +52,9 @@ pub(crate) fn null_vector(m: DMatrix<C64>) -> Result<DVector<C64>> {
         .try_svd(false, true, f64::EPSILON, MAX_QR_ITER)
         .ok_or_else(|| DesignError::NoConvergence("SVD did not converge".into()))?;
     let imin = svd.singular_values.imin();
-    let vt = svd.v_t.ok_or_else(|| DesignError::NoConvergence("SVD returned no V".into()))?;
+    let vt = svd
+        .v_t
+        .ok_or_else(|| DesignError::NoConvergence("SVD returned no V".into()))?;
     Ok(vt.row(imin).transpose().map(|z| z.conj()))
 }
 

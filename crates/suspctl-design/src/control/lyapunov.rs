@@ -70,10 +70,9 @@ pub fn dlyap(a: &DMatrix<f64>, q: &DMatrix<f64>) -> Result<DMatrix<f64>> {
 /// Solves `op vec X = -vec Q` and reshapes; symmetric `Q` gives symmetric `X`.
 fn solve_vec(op: DMatrix<f64>, q: &DMatrix<f64>, n: usize, what: &str) -> Result<DMatrix<f64>> {
     let rhs = DVector::from_iterator(n * n, q.iter().map(|v| -v));
-    let x = op
-        .full_piv_lu()
-        .solve(&rhs)
-        .ok_or_else(|| DesignError::Singular(format!("{what}: the Kronecker operator is singular")))?;
+    let x = op.full_piv_lu().solve(&rhs).ok_or_else(|| {
+        DesignError::Singular(format!("{what}: the Kronecker operator is singular"))
+    })?;
     let x = DMatrix::from_column_slice(n, n, x.as_slice());
     check::finite("Lyapunov solution (operator nearly singular)", &x)?;
     let sym = (q - q.transpose()).amax() <= 1e-14 * q.amax();

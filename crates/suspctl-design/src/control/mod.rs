@@ -19,4 +19,6 @@ pub use linalg::{eigenvalues, spectral_radius, Domain, C64};
 pub use lyapunov::{dlyap, lyap};
 pub use place::place;
 pub use riccati::{dare, dlqr, dlqr_cross, riccati_residual, Lqr};
-pub use structure::{ctrb, is_controllable, is_observable, is_stabilisable, obsv, uncontrollable_mode};
+pub use structure::{
+    ctrb, is_controllable, is_observable, is_stabilisable, obsv, uncontrollable_mode,
+};

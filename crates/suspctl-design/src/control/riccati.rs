@@ -13,7 +13,12 @@ use nalgebra::DMatrix;
 /// afterwards by its relative residual and by the closed-loop spectral radius.
 /// Requires `Q = Q' >= 0`, `R = R' > 0`, `(A, B)` stabilisable and `(Q, A)`
 /// detectable (both PBH-tested first).
-pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>) -> Result<DMatrix<f64>> {
+pub fn dare(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+) -> Result<DMatrix<f64>> {
     let n = check::square("A", a)?;
     let m = check::rows("B", b, n, "rows like A")?;
     check::shape("Q", q, n, n, "like A")?;
@@ -30,7 +35,10 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
             "(Q, A) is not detectable: the mode at {l:.6} (|lambda| >= 1) is not weighted by Q"
         )));
     }
-    let chol = r.clone().cholesky().ok_or(DesignError::Invalid { name: "R", reason: "must be positive definite".into() })?;
+    let chol = r.clone().cholesky().ok_or(DesignError::Invalid {
+        name: "R",
+        reason: "must be positive definite".into(),
+    })?;
     let eye = DMatrix::<f64>::identity(n, n);
     let mut ak = a.clone();
     let mut gk = b * chol.solve(&b.transpose());
@@ -40,7 +48,9 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
     for _ in 0..MAX_ITER {
         let lu = (&eye + &gk * &hk).lu();
         let (Some(wa), Some(wg)) = (lu.solve(&ak), lu.solve(&gk)) else {
-            return Err(DesignError::Singular("DARE doubling: I + G H became singular".into()));
+            return Err(DesignError::Singular(
+                "DARE doubling: I + G H became singular".into(),
+            ));
         };
         let h_next = symmetrise(&(&hk + ak.transpose() * &hk * &wa));
         let g_next = symmetrise(&(&gk + &ak * &wg * ak.transpose()));
@@ -55,36 +65,58 @@ pub fn dare(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
         }
     }
     if !converged {
-        return Err(DesignError::NoConvergence(format!("DARE doubling did not converge in {MAX_ITER} iterations")));
+        return Err(DesignError::NoConvergence(format!(
+            "DARE doubling did not converge in {MAX_ITER} iterations"
+        )));
     }
     let s = hk;
     let k = lqr_gain(a, b, r, &s)?;
     let rho = spectral_radius(&(a - b * &k))?;
     if rho >= 1.0 {
-        return Err(DesignError::NotStabilisable(format!("DARE solution does not stabilise: closed-loop spectral radius {rho}")));
+        return Err(DesignError::NotStabilisable(format!(
+            "DARE solution does not stabilise: closed-loop spectral radius {rho}"
+        )));
     }
     // Relative to the size of the equation's terms, which is what rounding scales with.
     let res = riccati_residual(a, b, q, r, &s);
     let terms = a.norm().powi(2) * s.norm() + s.norm() + q.norm();
     if res > 1e-10 * terms.max(1e-300) {
-        return Err(DesignError::NoConvergence(format!("DARE residual {res:.3e} too large relative to its terms ({terms:.3e})")));
+        return Err(DesignError::NoConvergence(format!(
+            "DARE residual {res:.3e} too large relative to its terms ({terms:.3e})"
+        )));
     }
     Ok(s)
 }
 
 /// `K = (R + B' S B)^-1 B' S A`.
-fn lqr_gain(a: &DMatrix<f64>, b: &DMatrix<f64>, r: &DMatrix<f64>, s: &DMatrix<f64>) -> Result<DMatrix<f64>> {
+fn lqr_gain(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    s: &DMatrix<f64>,
+) -> Result<DMatrix<f64>> {
     let bts = b.transpose() * s;
     (r + &bts * b)
         .cholesky()
         .map(|c| c.solve(&(bts * a)))
-        .ok_or(DesignError::Singular("R + B' S B is not positive definite".into()))
+        .ok_or(DesignError::Singular(
+            "R + B' S B is not positive definite".into(),
+        ))
 }
 
 /// Frobenius norm of `A' S A - S - A' S B (R + B' S B)^-1 B' S A + Q`.
-pub fn riccati_residual(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>, s: &DMatrix<f64>) -> f64 {
+pub fn riccati_residual(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    s: &DMatrix<f64>,
+) -> f64 {
     let bts_a = b.transpose() * s * a;
-    let mid = (r + b.transpose() * s * b).lu().solve(&bts_a).unwrap_or_else(|| DMatrix::from_element(b.ncols(), a.ncols(), f64::NAN));
+    let mid = (r + b.transpose() * s * b)
+        .lu()
+        .solve(&bts_a)
+        .unwrap_or_else(|| DMatrix::from_element(b.ncols(), a.ncols(), f64::NAN));
     (a.transpose() * s * a - s - bts_a.transpose() * mid + q).norm()
 }
 
@@ -114,25 +146,43 @@ pub fn dlqr(g: &DMatrix<f64>, h: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
 /// `[Q N; N' R] >= 0`. Solved as the plain problem of `G - H R^-1 N'` and
 /// `Q - N R^-1 N'` (the input shifted by `R^-1 N' x`); the gain is
 /// `K = (R + H' S H)^-1 (H' S G + N')`, `u = -K x`.
-pub fn dlqr_cross(g: &DMatrix<f64>, h: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>, n: &DMatrix<f64>) -> Result<Lqr> {
+pub fn dlqr_cross(
+    g: &DMatrix<f64>,
+    h: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    n: &DMatrix<f64>,
+) -> Result<Lqr> {
     let rows = check::square("G", g)?;
     let m = check::rows("H", h, rows, "rows like G")?;
     check::shape("N", n, rows, m, "n x m (rows like G, a column per input)")?;
     check::shape("R", r, m, m, "one row and column per input")?;
     check::finite("N", n)?;
-    let chol = r.clone().cholesky().ok_or(DesignError::Invalid { name: "R", reason: "must be positive definite".into() })?;
+    let chol = r.clone().cholesky().ok_or(DesignError::Invalid {
+        name: "R",
+        reason: "must be positive definite".into(),
+    })?;
     let rinv_nt = chol.solve(&n.transpose());
     let q_shift = symmetrise(&(q - n * &rinv_nt));
     if q_shift.symmetric_eigenvalues().min() < -1e-12 * q.norm().max(f64::MIN_POSITIVE) {
-        return Err(DesignError::Invalid { name: "N", reason: "[Q N; N' R] must be positive semidefinite (Q - N R^-1 N' is not)".into() });
+        return Err(DesignError::Invalid {
+            name: "N",
+            reason: "[Q N; N' R] must be positive semidefinite (Q - N R^-1 N' is not)".into(),
+        });
     }
     let g_shift = g - h * &rinv_nt;
-    let s = dare(&g_shift, h, &q_shift, r).map_err(|e| e.renamed("A", "G - H R^-1 N'").renamed("B", "H").renamed("Q", "Q - N R^-1 N'"))?;
+    let s = dare(&g_shift, h, &q_shift, r).map_err(|e| {
+        e.renamed("A", "G - H R^-1 N'")
+            .renamed("B", "H")
+            .renamed("Q", "Q - N R^-1 N'")
+    })?;
     let hts = h.transpose() * &s;
     let k = (r + &hts * h)
         .cholesky()
         .map(|c| c.solve(&(hts * g + n.transpose())))
-        .ok_or(DesignError::Singular("R + H' S H is not positive definite".into()))?;
+        .ok_or(DesignError::Singular(
+            "R + H' S H is not positive definite".into(),
+        ))?;
     let e = eigenvalues(&(g - h * &k))?;
     Ok(Lqr { k, s, e })
 }

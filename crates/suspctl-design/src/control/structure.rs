@@ -8,7 +8,12 @@ use nalgebra::DMatrix;
 /// returns the first eigenvalue `lambda` of `A` (in `domain`'s unstable
 /// region if `only_unstable`) with `rank [A - lambda I, B] < n`, judged by the
 /// smallest singular value against `1e-9 * max(1, ||[A B]||)`.
-pub fn uncontrollable_mode(a: &DMatrix<f64>, b: &DMatrix<f64>, domain: Domain, only_unstable: bool) -> Result<Option<C64>> {
+pub fn uncontrollable_mode(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    domain: Domain,
+    only_unstable: bool,
+) -> Result<Option<C64>> {
     let n = a.nrows();
     let m = b.ncols();
     let scale = a.norm().max(b.norm()).max(1.0);
@@ -43,7 +48,11 @@ pub fn ctrb(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<DMatrix<f64>> {
 pub fn obsv(a: &DMatrix<f64>, c: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     check::square("A", a)?;
     if c.ncols() != a.nrows() {
-        return Err(DesignError::Shape { name: "C", expected: format!("px{} (columns like A)", a.nrows()), found: c.shape() });
+        return Err(DesignError::Shape {
+            name: "C",
+            expected: format!("px{} (columns like A)", a.nrows()),
+            found: c.shape(),
+        });
     }
     Ok(ctrb(&a.transpose(), &c.transpose())?.transpose())
 }
@@ -60,7 +69,11 @@ pub fn is_controllable(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<bool> {
 pub fn is_observable(a: &DMatrix<f64>, c: &DMatrix<f64>) -> Result<bool> {
     let n = check::square("A", a)?;
     if c.ncols() != n || c.nrows() == 0 {
-        return Err(DesignError::Shape { name: "C", expected: format!("px{n} (columns like A)"), found: c.shape() });
+        return Err(DesignError::Shape {
+            name: "C",
+            expected: format!("px{n} (columns like A)"),
+            found: c.shape(),
+        });
     }
     check::finite("C", c)?;
     is_controllable(&a.transpose(), &c.transpose())

@@ -5,7 +5,10 @@
 use crate::control::kalman_gain;
 use crate::{check, DesignError, Model, Result};
 use nalgebra::{DMatrix, DVector};
-use suspctl_core::table::{checksum, padded, payload_len, LawKind, Sensor, TreeSize, HEADER, MAGIC, MAX_MEASUREMENTS, MAX_STATES, VERSION};
+use suspctl_core::table::{
+    checksum, padded, payload_len, LawKind, Sensor, TreeSize, HEADER, MAGIC, MAX_MEASUREMENTS,
+    MAX_STATES, VERSION,
+};
 use suspctl_core::{Damper, Mode};
 
 /// Float type of an exported table.
@@ -39,7 +42,10 @@ impl Float {
         match name {
             "f32" | "float32" => Ok(Float::F32),
             "f64" | "float64" => Ok(Float::F64),
-            _ => Err(DesignError::Invalid { name: "dtype", reason: format!("must be 'f32' or 'f64', got {name:?}") }),
+            _ => Err(DesignError::Invalid {
+                name: "dtype",
+                reason: format!("must be 'f32' or 'f64', got {name:?}"),
+            }),
         }
     }
 }
@@ -114,7 +120,11 @@ pub const DEFAULT_ACCELEROMETER_STD: f64 = 0.05;
 pub const DEFAULT_FORCE_STD: f64 = 100.0;
 
 /// The observer gain of a table on the paper's two measurements: [`sensed_observer_gain`] of [`Sensor::PAPER`].
-pub fn observer_gain(model: &dyn Model, w: Option<&DMatrix<f64>>, v: Option<&DMatrix<f64>>) -> Result<DMatrix<f64>> {
+pub fn observer_gain(
+    model: &dyn Model,
+    w: Option<&DMatrix<f64>>,
+    v: Option<&DMatrix<f64>>,
+) -> Result<DMatrix<f64>> {
     sensed_observer_gain(model, &Sensor::PAPER, w, v)
 }
 
@@ -124,11 +134,23 @@ pub fn observer_gain(model: &dyn Model, w: Option<&DMatrix<f64>>, v: Option<&DMa
 /// `W` (n x n) and measurement noise `V` (p x p); `None` takes the
 /// documented defaults ([`DEFAULT_FORCE_STD`] through `H`, plus 1e-14 I;
 /// [`DEFAULT_MEASUREMENT_STD`], then [`DEFAULT_ACCELEROMETER_STD`] per accelerometer).
-pub fn sensed_observer_gain(model: &dyn Model, sensors: &[Sensor], w: Option<&DMatrix<f64>>, v: Option<&DMatrix<f64>>) -> Result<DMatrix<f64>> {
+pub fn sensed_observer_gain(
+    model: &dyn Model,
+    sensors: &[Sensor],
+    w: Option<&DMatrix<f64>>,
+    v: Option<&DMatrix<f64>>,
+) -> Result<DMatrix<f64>> {
     let n = model.order();
     let (g, h) = model.discretize()?;
-    let w = w.cloned().unwrap_or_else(|| &h * h.transpose() * DEFAULT_FORCE_STD.powi(2) + DMatrix::identity(n, n) * 1e-14);
-    let v = v.cloned().unwrap_or_else(|| DMatrix::from_diagonal(&DVector::from_iterator(sensors.len(), sensors.iter().map(|s| default_std(*s).powi(2)))));
+    let w = w.cloned().unwrap_or_else(|| {
+        &h * h.transpose() * DEFAULT_FORCE_STD.powi(2) + DMatrix::identity(n, n) * 1e-14
+    });
+    let v = v.cloned().unwrap_or_else(|| {
+        DMatrix::from_diagonal(&DVector::from_iterator(
+            sensors.len(),
+            sensors.iter().map(|s| default_std(*s).powi(2)),
+        ))
+    });
     kalman_gain(&g, &crate::sensor_rows(model, sensors)?.0, &w, &v)
 }
 
@@ -154,7 +176,10 @@ impl AlignedBytes {
     pub fn new(bytes: &[u8]) -> Self {
         let mut words = vec![0u64; bytes.len().div_ceil(8)];
         bytemuck::cast_slice_mut::<u64, u8>(&mut words)[..bytes.len()].copy_from_slice(bytes);
-        Self { words, len: bytes.len() }
+        Self {
+            words,
+            len: bytes.len(),
+        }
     }
 
     /// The bytes (aligned to 8).
@@ -201,42 +226,116 @@ fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
 /// Writes a table (`suspctl_core::table` layout) for `law` on `model` with
 /// observer gain `l` (n x 2, e.g. [`observer_gain`]) and the given mode,
 /// reading the paper's two measurements ([`Sensor::PAPER`]).
-pub fn write_table(model: &dyn Model, law: LawTables<'_>, l: &DMatrix<f64>, mode: Mode, float: Float) -> Result<Vec<u8>> {
+pub fn write_table(
+    model: &dyn Model,
+    law: LawTables<'_>,
+    l: &DMatrix<f64>,
+    mode: Mode,
+    float: Float,
+) -> Result<Vec<u8>> {
     write_sensed_table(model, &Sensor::PAPER, law, l, mode, float)
 }
 
 /// [`write_table`] for a table reading `sensors` (the paper's two first,
 /// then accelerometers; [`crate::sensor_rows`] gives their `C` and `D`),
 /// with `l` n x p.
-pub fn write_sensed_table(model: &dyn Model, sensors: &[Sensor], law: LawTables<'_>, l: &DMatrix<f64>, mode: Mode, float: Float) -> Result<Vec<u8>> {
+pub fn write_sensed_table(
+    model: &dyn Model,
+    sensors: &[Sensor],
+    law: LawTables<'_>,
+    l: &DMatrix<f64>,
+    mode: Mode,
+    float: Float,
+) -> Result<Vec<u8>> {
     let n = model.order();
     if n == 0 || n > MAX_STATES {
-        return Err(DesignError::Invalid { name: "model", reason: format!("tables hold 1 to {MAX_STATES} states, the model has {n}") });
+        return Err(DesignError::Invalid {
+            name: "model",
+            reason: format!("tables hold 1 to {MAX_STATES} states, the model has {n}"),
+        });
     }
     let np = sensors.len();
     if sensors.get(..2) != Some(&Sensor::PAPER[..]) || np > MAX_MEASUREMENTS {
-        return Err(DesignError::Invalid { name: "sensors", reason: format!("a table reads deflection and body velocity first, then up to {} accelerometers", MAX_MEASUREMENTS - 2) });
+        return Err(DesignError::Invalid {
+            name: "sensors",
+            reason: format!(
+                "a table reads deflection and body velocity first, then up to {} accelerometers",
+                MAX_MEASUREMENTS - 2
+            ),
+        });
     }
-    check::shape("L", l, n, np, "observer gain, n x p (a column per measurement)")?;
+    check::shape(
+        "L",
+        l,
+        n,
+        np,
+        "observer gain, n x p (a column per measurement)",
+    )?;
     let p = model.params();
     let (g, h) = model.discretize()?;
     let (c, d) = crate::sensor_rows(model, sensors)?;
     let (cd, cv) = model.deflection_rows();
     let mut tree = TreeSize::default();
     let (kind, m, rows, flags) = match law {
-        LawTables::Polytopes { starts, nested, symmetric, .. } => {
-            (LawKind::Polytopes, starts.len() - 1, *starts.last().unwrap_or(&0) as usize, u32::from(nested) | u32::from(symmetric) << 1)
+        LawTables::Polytopes {
+            starts,
+            nested,
+            symmetric,
+            ..
+        } => (
+            LawKind::Polytopes,
+            starts.len() - 1,
+            *starts.last().unwrap_or(&0) as usize,
+            u32::from(nested) | u32::from(symmetric) << 1,
+        ),
+        LawTables::Ellipsoids { levels, nested, .. } => {
+            (LawKind::Ellipsoids, levels.len(), 0, u32::from(nested))
         }
-        LawTables::Ellipsoids { levels, nested, .. } => (LawKind::Ellipsoids, levels.len(), 0, u32::from(nested)),
-        LawTables::PiecewiseAffine { starts, planes, rows, hot_rows, nodes, leaf_starts, leaf_regions, hot, mirror, .. } => {
+        LawTables::PiecewiseAffine {
+            starts,
+            planes,
+            rows,
+            hot_rows,
+            nodes,
+            leaf_starts,
+            leaf_regions,
+            hot,
+            mirror,
+            ..
+        } => {
             if planes.is_empty() || planes.len() % (n + 1) != 0 {
-                return Err(DesignError::Invalid { name: "planes", reason: format!("{} numbers, not a positive multiple of n + 1 = {}", planes.len(), n + 1) });
+                return Err(DesignError::Invalid {
+                    name: "planes",
+                    reason: format!(
+                        "{} numbers, not a positive multiple of n + 1 = {}",
+                        planes.len(),
+                        n + 1
+                    ),
+                });
             }
             // 16-bit indices when every reference and leaf region fits.
-            let narrow = rows.iter().chain(nodes).chain(leaf_regions).all(|&v| v <= u32::from(u16::MAX));
+            let narrow = rows
+                .iter()
+                .chain(nodes)
+                .chain(leaf_regions)
+                .all(|&v| v <= u32::from(u16::MAX));
             let hot_total = hot_rows.len() / (n + 1);
-            tree = TreeSize { nodes: nodes.len(), leaves: leaf_starts.len() - 1, entries: leaf_regions.len(), hot, hot_rows: hot_total, hyperplanes: planes.len() / (n + 1), narrow, mirror };
-            (LawKind::PiecewiseAffine, starts.len() - 1, rows.len(), u32::from(narrow) << 2 | u32::from(mirror.is_some()) << 3)
+            tree = TreeSize {
+                nodes: nodes.len(),
+                leaves: leaf_starts.len() - 1,
+                entries: leaf_regions.len(),
+                hot,
+                hot_rows: hot_total,
+                hyperplanes: planes.len() / (n + 1),
+                narrow,
+                mirror,
+            };
+            (
+                LawKind::PiecewiseAffine,
+                starts.len() - 1,
+                rows.len(),
+                u32::from(narrow) << 2 | u32::from(mirror.is_some()) << 3,
+            )
         }
     };
     let fb = float.bytes();
@@ -246,12 +345,29 @@ pub fn write_sensed_table(model: &dyn Model, sensors: &[Sensor], law: LawTables<
     out.extend_from_slice(&VERSION.to_le_bytes());
     out.extend_from_slice(&[fb as u8, kind as u8, 0, n as u8, np as u8, mode as u8]);
     let axis = tree.mirror.unwrap_or(0);
-    for v in [m as u32, rows as u32, tree.nodes as u32, flags, payload as u32, 0, tree.leaves as u32, tree.entries as u32, tree.hot as u32, tree.hyperplanes as u32, axis as u32, tree.hot_rows as u32] {
+    for v in [
+        m as u32,
+        rows as u32,
+        tree.nodes as u32,
+        flags,
+        payload as u32,
+        0,
+        tree.leaves as u32,
+        tree.entries as u32,
+        tree.hot as u32,
+        tree.hyperplanes as u32,
+        axis as u32,
+        tree.hot_rows as u32,
+    ] {
         out.extend_from_slice(&v.to_le_bytes());
     }
     out.resize(HEADER, 0);
     let tol = Damper::<f64>::DEFAULT_RATE_TOLERANCE;
-    put(&mut out, &[p.u_max, p.f_min, p.f_max, p.spring_stiffness, tol], float);
+    put(
+        &mut out,
+        &[p.u_max, p.f_min, p.f_max, p.spring_stiffness, tol],
+        float,
+    );
     put(&mut out, &[cd.as_slice(), cv.as_slice()].concat(), float);
     put(&mut out, &row_major(&g), float);
     put(&mut out, h.as_slice(), float);
@@ -262,13 +378,32 @@ pub fn write_sensed_table(model: &dyn Model, sensors: &[Sensor], law: LawTables<
     out.extend_from_slice(&codes);
     out.resize(out.len() + padded(np, 1) - np, 0);
     match law {
-        LawTables::Polytopes { starts, facets, offsets, gains, .. } => {
+        LawTables::Polytopes {
+            starts,
+            facets,
+            offsets,
+            gains,
+            ..
+        } => {
             put_u32(&mut out, starts);
             put(&mut out, facets, float);
             put(&mut out, offsets, float);
             put(&mut out, gains, float);
         }
-        LawTables::PiecewiseAffine { starts, planes, rows, hot_rows, gains, affine, fallback, nodes, children, leaf_starts, leaf_regions, .. } => {
+        LawTables::PiecewiseAffine {
+            starts,
+            planes,
+            rows,
+            hot_rows,
+            gains,
+            affine,
+            fallback,
+            nodes,
+            children,
+            leaf_starts,
+            leaf_regions,
+            ..
+        } => {
             let indices = |out: &mut Vec<u8>, v: &[u32]| put_ints(out, v, tree.index_bytes());
             put_u32(&mut out, starts);
             put(&mut out, planes, float);
@@ -282,7 +417,12 @@ pub fn write_sensed_table(model: &dyn Model, sensors: &[Sensor], law: LawTables<
             put_u32(&mut out, leaf_starts);
             indices(&mut out, leaf_regions);
         }
-        LawTables::Ellipsoids { shapes, levels, gains, .. } => {
+        LawTables::Ellipsoids {
+            shapes,
+            levels,
+            gains,
+            ..
+        } => {
             put(&mut out, shapes, float);
             put(&mut out, levels, float);
             put(&mut out, gains, float);
@@ -298,8 +438,14 @@ pub fn write_sensed_table(model: &dyn Model, sensors: &[Sensor], law: LawTables<
 /// `static` byte array named `<NAME>` and a constructor `<name>()`.
 /// `name` must be a Rust identifier (letters, digits, `_`).
 pub fn rust_source(bytes: &[u8], name: &str, float: Float) -> Result<String> {
-    if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') || name.starts_with(|c: char| c.is_ascii_digit()) {
-        return Err(DesignError::Invalid { name: "name", reason: format!("{name:?} is not a Rust identifier") });
+    if name.is_empty()
+        || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+        || name.starts_with(|c: char| c.is_ascii_digit())
+    {
+        return Err(DesignError::Invalid {
+            name: "name",
+            reason: format!("{name:?} is not a Rust identifier"),
+        });
     }
     let ty = float.name();
     let upper = name.to_ascii_uppercase();

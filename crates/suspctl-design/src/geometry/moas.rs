@@ -17,7 +17,10 @@ pub struct MoasSettings {
 
 impl Default for MoasSettings {
     fn default() -> Self {
-        Self { tol: LP_TOL, max_steps: 2000 }
+        Self {
+            tol: LP_TOL,
+            max_steps: 2000,
+        }
     }
 }
 
@@ -29,17 +32,34 @@ impl Default for MoasSettings {
 /// Needs `d > 0` (the origin strictly admissible) and a Schur-stable `A`
 /// (both checked), which make the set finitely determined; if the horizon
 /// still exceeds `max_steps` a `NoConvergence` error says so.
-pub fn max_output_admissible(a: &DMatrix<f64>, c: &DMatrix<f64>, d: &DVector<f64>, settings: MoasSettings) -> Result<(Polytope, usize)> {
+pub fn max_output_admissible(
+    a: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    d: &DVector<f64>,
+    settings: MoasSettings,
+) -> Result<(Polytope, usize)> {
     let n = crate::check::square("A", a)?;
     if c.ncols() != n || c.nrows() != d.len() || c.nrows() == 0 {
-        return Err(DesignError::Shape { name: "C", expected: format!("px{n} with p = len(d)"), found: c.shape() });
+        return Err(DesignError::Shape {
+            name: "C",
+            expected: format!("px{n} with p = len(d)"),
+            found: c.shape(),
+        });
     }
     if d.iter().any(|&v| !(v > 0.0 && v.is_finite())) {
-        return Err(DesignError::Invalid { name: "d", reason: "every bound must be finite and > 0 (origin strictly admissible)".into() });
+        return Err(DesignError::Invalid {
+            name: "d",
+            reason: "every bound must be finite and > 0 (origin strictly admissible)".into(),
+        });
     }
     let rho = crate::control::spectral_radius(a)?;
     if rho >= 1.0 {
-        return Err(DesignError::Invalid { name: "A", reason: format!("must be Schur stable for a finitely determined set (spectral radius {rho:.6})") });
+        return Err(DesignError::Invalid {
+            name: "A",
+            reason: format!(
+                "must be Schur stable for a finitely determined set (spectral radius {rho:.6})"
+            ),
+        });
     }
     let mut set = Polytope::new(c.clone(), d.clone())?;
     let mut cat = c * a;
@@ -49,7 +69,12 @@ pub fn max_output_admissible(a: &DMatrix<f64>, c: &DMatrix<f64>, d: &DVector<f64
         for i in 0..next.rows() {
             match set.maximize(&next.a().row(i).transpose())? {
                 LpMax::Optimal(v, _) if v <= next.b()[i] + settings.tol => {}
-                LpMax::Infeasible => return Err(DesignError::Invalid { name: "d", reason: "the constraint set is empty".into() }),
+                LpMax::Infeasible => {
+                    return Err(DesignError::Invalid {
+                        name: "d",
+                        reason: "the constraint set is empty".into(),
+                    })
+                }
                 _ => {
                     implied = false;
                     break;

@@ -23,18 +23,27 @@ impl Polytope {
     /// distances. Errors on mismatched sizes, non-finite entries, zero rows.
     pub fn new(a: DMatrix<f64>, b: DVector<f64>) -> Result<Self> {
         if a.nrows() != b.len() || a.ncols() == 0 {
-            return Err(DesignError::Shape { name: "A (polytope)", expected: format!("{}xn with n >= 1, rows like b", b.len()), found: a.shape() });
+            return Err(DesignError::Shape {
+                name: "A (polytope)",
+                expected: format!("{}xn with n >= 1, rows like b", b.len()),
+                found: a.shape(),
+            });
         }
         crate::check::finite("A (polytope)", &a)?;
         if b.iter().any(|v| !v.is_finite()) {
-            return Err(DesignError::NonFinite { name: "b (polytope)" });
+            return Err(DesignError::NonFinite {
+                name: "b (polytope)",
+            });
         }
         let mut a = a;
         let mut b = b;
         for i in 0..a.nrows() {
             let nrm = a.row(i).norm();
             if nrm == 0.0 {
-                return Err(DesignError::Invalid { name: "A (polytope)", reason: format!("row {i} is zero") });
+                return Err(DesignError::Invalid {
+                    name: "A (polytope)",
+                    reason: format!("row {i} is zero"),
+                });
             }
             a.row_mut(i).unscale_mut(nrm);
             b[i] /= nrm;
@@ -48,7 +57,10 @@ impl Polytope {
         let mut a = DMatrix::zeros(2, n);
         a[(0, 0)] = 1.0;
         a[(1, 0)] = -1.0;
-        Polytope { a, b: DVector::from_element(2, -1.0) }
+        Polytope {
+            a,
+            b: DVector::from_element(2, -1.0),
+        }
     }
 
     /// `{x : A x <= b}` from rows already of unit norm (not checked again).
@@ -61,7 +73,11 @@ impl Polytope {
     pub fn from_box(lo: &[f64], hi: &[f64]) -> Result<Self> {
         let n = lo.len();
         if hi.len() != n || n == 0 {
-            return Err(DesignError::Shape { name: "box bounds", expected: "lo and hi of equal non-zero length".into(), found: (lo.len(), hi.len()) });
+            return Err(DesignError::Shape {
+                name: "box bounds",
+                expected: "lo and hi of equal non-zero length".into(),
+                found: (lo.len(), hi.len()),
+            });
         }
         let mut a = DMatrix::zeros(2 * n, n);
         let mut b = DVector::zeros(2 * n);
@@ -98,7 +114,9 @@ impl Polytope {
     /// (a NaN fails), as the on-line core tests them.
     #[allow(clippy::neg_cmp_op_on_partial_ord)] // negated so that a NaN fails
     pub fn violated<'a>(&'a self, x: &'a [f64]) -> impl Iterator<Item = usize> + 'a {
-        (0..self.rows()).filter(move |&r| !(self.a.row(r).iter().zip(x).map(|(a, v)| a * v).sum::<f64>() <= self.b[r]))
+        (0..self.rows()).filter(move |&r| {
+            !(self.a.row(r).iter().zip(x).map(|(a, v)| a * v).sum::<f64>() <= self.b[r])
+        })
     }
 
     /// Whether `x` satisfies every inequality within `tol` (distance).
@@ -145,7 +163,9 @@ impl Polytope {
         match lp_max(&c, &a, &b)? {
             LpMax::Optimal(r, x) if r > 0.0 => Ok(Some((x.rows(0, n).into_owned(), r))),
             LpMax::Optimal(..) | LpMax::Infeasible => Ok(None),
-            LpMax::Unbounded => Err(DesignError::NoConvergence("Chebyshev LP unbounded despite the radius cap".into())),
+            LpMax::Unbounded => Err(DesignError::NoConvergence(
+                "Chebyshev LP unbounded despite the radius cap".into(),
+            )),
         }
     }
 
@@ -169,11 +189,17 @@ impl Polytope {
     /// The intersection (rows stacked; call [`Polytope::minimal`] to prune).
     pub fn intersect(&self, other: &Polytope) -> Result<Polytope> {
         if other.dim() != self.dim() {
-            return Err(DesignError::Shape { name: "other (polytope)", expected: format!("dimension {}", self.dim()), found: (other.rows(), other.dim()) });
+            return Err(DesignError::Shape {
+                name: "other (polytope)",
+                expected: format!("dimension {}", self.dim()),
+                found: (other.rows(), other.dim()),
+            });
         }
         let mut a = DMatrix::zeros(self.rows() + other.rows(), self.dim());
-        a.view_mut((0, 0), (self.rows(), self.dim())).copy_from(&self.a);
-        a.view_mut((self.rows(), 0), (other.rows(), self.dim())).copy_from(&other.a);
+        a.view_mut((0, 0), (self.rows(), self.dim()))
+            .copy_from(&self.a);
+        a.view_mut((self.rows(), 0), (other.rows(), self.dim()))
+            .copy_from(&other.a);
         let b = DVector::from_iterator(a.nrows(), self.b.iter().chain(other.b.iter()).copied());
         Ok(Polytope { a, b })
     }
@@ -187,7 +213,11 @@ impl Polytope {
         // here were most of `terminal_set`).
         let mut keep: Vec<usize> = (0..self.rows()).collect();
         if let Some((lo, hi)) = self.bounding_box()? {
-            let reach = |r: usize| (0..self.dim()).map(|c| (self.a[(r, c)] * lo[c]).max(self.a[(r, c)] * hi[c])).sum::<f64>();
+            let reach = |r: usize| {
+                (0..self.dim())
+                    .map(|c| (self.a[(r, c)] * lo[c]).max(self.a[(r, c)] * hi[c]))
+                    .sum::<f64>()
+            };
             keep.retain(|&r| reach(r) >= self.b[r] - LP_TOL);
         }
         let mut i = 0;
@@ -205,7 +235,10 @@ impl Polytope {
                 _ => i += 1,
             }
         }
-        Ok(Polytope { a: self.a.select_rows(&keep), b: DVector::from_iterator(keep.len(), keep.iter().map(|&j| self.b[j])) })
+        Ok(Polytope {
+            a: self.a.select_rows(&keep),
+            b: DVector::from_iterator(keep.len(), keep.iter().map(|&j| self.b[j])),
+        })
     }
 
     /// The cut through the polytope with coordinates `fixed` (index, value)
@@ -213,17 +246,31 @@ impl Polytope {
     pub fn cut(&self, fixed: &[(usize, f64)]) -> Result<Polytope> {
         let n = self.dim();
         if fixed.iter().any(|&(i, v)| i >= n || !v.is_finite()) {
-            return Err(DesignError::Invalid { name: "fixed", reason: format!("indices must be < {n} and values finite") });
+            return Err(DesignError::Invalid {
+                name: "fixed",
+                reason: format!("indices must be < {n} and values finite"),
+            });
         }
-        let free: Vec<usize> = (0..n).filter(|i| !fixed.iter().any(|f| f.0 == *i)).collect();
+        let free: Vec<usize> = (0..n)
+            .filter(|i| !fixed.iter().any(|f| f.0 == *i))
+            .collect();
         let a = self.a.select_columns(&free);
-        let b = DVector::from_iterator(self.rows(), (0..self.rows()).map(|r| self.b[r] - fixed.iter().map(|&(i, v)| self.a[(r, i)] * v).sum::<f64>()));
+        let b = DVector::from_iterator(
+            self.rows(),
+            (0..self.rows())
+                .map(|r| self.b[r] - fixed.iter().map(|&(i, v)| self.a[(r, i)] * v).sum::<f64>()),
+        );
         // Rows that vanish in the cut are either always true or make it empty.
-        let live: Vec<usize> = (0..a.nrows()).filter(|&r| a.row(r).norm() > 1e-12).collect();
+        let live: Vec<usize> = (0..a.nrows())
+            .filter(|&r| a.row(r).norm() > 1e-12)
+            .collect();
         if (0..a.nrows()).any(|r| !live.contains(&r) && b[r] < -LP_TOL) {
             return Ok(Polytope::empty_set(free.len()));
         }
-        Polytope::new(a.select_rows(&live), DVector::from_iterator(live.len(), live.iter().map(|&r| b[r])))
+        Polytope::new(
+            a.select_rows(&live),
+            DVector::from_iterator(live.len(), live.iter().map(|&r| b[r])),
+        )
     }
 
     /// Vertices of a bounded 2-D polytope in counter-clockwise order (for
@@ -232,7 +279,10 @@ impl Polytope {
     /// special case), then each vertex is solved again from its two lines.
     pub fn vertices_2d(&self) -> Result<Vec<[f64; 2]>> {
         if self.dim() != 2 {
-            return Err(DesignError::Invalid { name: "polytope", reason: format!("vertices_2d needs dimension 2, got {}", self.dim()) });
+            return Err(DesignError::Invalid {
+                name: "polytope",
+                reason: format!("vertices_2d needs dimension 2, got {}", self.dim()),
+            });
         }
         // Rows are unit-norm, so a bounded set lies well inside this square;
         // its sides are lines m..m+4 after the m rows.
@@ -244,7 +294,12 @@ impl Polytope {
             }
         };
         // Each vertex with the line of the edge that leaves it.
-        let mut v: Vec<([f64; 2], usize)> = vec![([-l, -l], m), ([l, -l], m + 1), ([l, l], m + 2), ([-l, l], m + 3)];
+        let mut v: Vec<([f64; 2], usize)> = vec![
+            ([-l, -l], m),
+            ([l, -l], m + 1),
+            ([l, l], m + 2),
+            ([-l, l], m + 3),
+        ];
         for r in 0..m {
             let (a, b) = line(r);
             let slack = |p: &[f64; 2]| b - a[0] * p[0] - a[1] * p[1];
@@ -269,7 +324,10 @@ impl Polytope {
             }
         }
         if v.iter().any(|&(_, e)| e >= m) {
-            return Err(DesignError::Invalid { name: "polytope", reason: "vertices_2d needs a bounded polytope".into() });
+            return Err(DesignError::Invalid {
+                name: "polytope",
+                reason: "vertices_2d needs a bounded polytope".into(),
+            });
         }
         let mut pts: Vec<[f64; 2]> = (0..v.len())
             .map(|i| {
@@ -283,12 +341,27 @@ impl Polytope {
                 }
             })
             .collect();
-        let scale = 1.0 + pts.iter().map(|p| p[0].abs().max(p[1].abs())).fold(0.0, f64::max);
+        let scale = 1.0
+            + pts
+                .iter()
+                .map(|p| p[0].abs().max(p[1].abs()))
+                .fold(0.0, f64::max);
         pts.dedup_by(|p, q| (p[0] - q[0]).hypot(p[1] - q[1]) <= 1e-12 * scale);
-        while pts.len() > 1 && (pts[0][0] - pts[pts.len() - 1][0]).hypot(pts[0][1] - pts[pts.len() - 1][1]) <= 1e-12 * scale {
+        while pts.len() > 1
+            && (pts[0][0] - pts[pts.len() - 1][0]).hypot(pts[0][1] - pts[pts.len() - 1][1])
+                <= 1e-12 * scale
+        {
             pts.pop();
         }
-        let area: f64 = (0..pts.len()).map(|i| pts[i][0] * pts[(i + 1) % pts.len()][1] - pts[(i + 1) % pts.len()][0] * pts[i][1]).sum();
-        Ok(if pts.len() < 3 || area <= 0.0 { Vec::new() } else { pts })
+        let area: f64 = (0..pts.len())
+            .map(|i| {
+                pts[i][0] * pts[(i + 1) % pts.len()][1] - pts[(i + 1) % pts.len()][0] * pts[i][1]
+            })
+            .sum();
+        Ok(if pts.len() < 3 || area <= 0.0 {
+            Vec::new()
+        } else {
+            pts
+        })
     }
 }

@@ -16,10 +16,15 @@ impl Passive {
     /// also checks it against the model's `[f_min, f_max]`).
     pub fn new(f: f64) -> Result<Self> {
         if !f.is_finite() {
-            return Err(DesignError::NonFinite { name: "f (passive damping, N s/m)" });
+            return Err(DesignError::NonFinite {
+                name: "f (passive damping, N s/m)",
+            });
         }
         if f < 0.0 {
-            return Err(DesignError::Invalid { name: "f (passive damping, N s/m)", reason: format!("must be >= 0, got {f}") });
+            return Err(DesignError::Invalid {
+                name: "f (passive damping, N s/m)",
+                reason: format!("must be >= 0, got {f}"),
+            });
         }
         Ok(Self { f })
     }
@@ -32,7 +37,10 @@ impl Passive {
 
 impl ControlLaw for Passive {
     fn demand(&self, _x: &[f64]) -> Result<Demand> {
-        Ok(Demand { action: Action::Coefficient(self.f), region: OUTSIDE })
+        Ok(Demand {
+            action: Action::Coefficient(self.f),
+            region: OUTSIDE,
+        })
     }
 }
 
@@ -46,7 +54,11 @@ impl ClippedLqr {
     /// The law of a gain row `K` (1 x n, finite), N per state unit.
     pub fn new(k: DMatrix<f64>) -> Result<Self> {
         if k.nrows() != 1 || k.ncols() == 0 {
-            return Err(DesignError::Shape { name: "K", expected: "1xn (one input)".into(), found: k.shape() });
+            return Err(DesignError::Shape {
+                name: "K",
+                expected: "1xn (one input)".into(),
+                found: k.shape(),
+            });
         }
         check::finite("K", &k)?;
         Ok(Self { k })
@@ -67,9 +79,16 @@ impl ClippedLqr {
 impl ControlLaw for ClippedLqr {
     fn demand(&self, x: &[f64]) -> Result<Demand> {
         if x.len() != self.k.ncols() {
-            return Err(DesignError::Shape { name: "x", expected: format!("{} states (like K)", self.k.ncols()), found: (x.len(), 1) });
+            return Err(DesignError::Shape {
+                name: "x",
+                expected: format!("{} states (like K)", self.k.ncols()),
+                found: (x.len(), 1),
+            });
         }
         let u = -self.k.row(0).iter().zip(x).map(|(k, x)| k * x).sum::<f64>();
-        Ok(Demand { action: Action::Force(u), region: OUTSIDE })
+        Ok(Demand {
+            action: Action::Force(u),
+            region: OUTSIDE,
+        })
     }
 }

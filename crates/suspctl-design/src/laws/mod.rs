@@ -75,7 +75,10 @@ pub struct Sensors<'a> {
 
 /// A switching law's on-line evaluation as a demand.
 fn switching_demand(e: Evaluation<f64>) -> Demand {
-    Demand { action: Action::Force(e.u), region: e.region }
+    Demand {
+        action: Action::Force(e.u),
+        region: e.region,
+    }
 }
 
 /// The laws whose on-line form is a `suspctl_core` law: evaluate it.

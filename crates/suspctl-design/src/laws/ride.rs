@@ -12,24 +12,39 @@
 
 use super::ClippedLqr;
 use crate::control::{dlqr_cross, sampled_cost, sampled_noise, Lqr, C64};
-use crate::export::{write_sensed_table, Float, LawTables, DEFAULT_ACCELEROMETER_STD, DEFAULT_FORCE_STD, DEFAULT_MEASUREMENT_STD};
+use crate::export::{
+    write_sensed_table, Float, LawTables, DEFAULT_ACCELEROMETER_STD, DEFAULT_FORCE_STD,
+    DEFAULT_MEASUREMENT_STD,
+};
 use crate::{check, DesignError, Model, QuarterCar4Ride, Result, RoadInput, Sensor};
 use nalgebra::DMatrix;
 use suspctl_core::Mode;
 
 /// ISO 8608 road classes `A` to `H`: `G_d(n_0)` (m^3) of each, the
 /// geometric mean of its band, `16e-6 * 4^i` (class A is `16e-6`, C `256e-6`).
-pub const ISO8608_CLASSES: [(char, f64); 8] =
-    [('A', 16e-6), ('B', 64e-6), ('C', 256e-6), ('D', 1024e-6), ('E', 4096e-6), ('F', 16384e-6), ('G', 65536e-6), ('H', 262144e-6)];
+pub const ISO8608_CLASSES: [(char, f64); 8] = [
+    ('A', 16e-6),
+    ('B', 64e-6),
+    ('C', 256e-6),
+    ('D', 1024e-6),
+    ('E', 4096e-6),
+    ('F', 16384e-6),
+    ('G', 65536e-6),
+    ('H', 262144e-6),
+];
 /// ISO 8608 reference spatial frequency `n_0`, cycles/m.
 pub const ISO8608_N0: f64 = 0.1;
 
 /// `G_d(n_0)` (m^3) of ISO 8608 class `class` (`'A'` to `'H'`).
 pub fn iso8608_gd(class: char) -> Result<f64> {
-    ISO8608_CLASSES.iter().find(|(c, _)| *c == class).map(|(_, g)| *g).ok_or_else(|| DesignError::Invalid {
-        name: "road_class",
-        reason: format!("must be one of A to H (ISO 8608), got {class:?}"),
-    })
+    ISO8608_CLASSES
+        .iter()
+        .find(|(c, _)| *c == class)
+        .map(|(_, g)| *g)
+        .ok_or_else(|| DesignError::Invalid {
+            name: "road_class",
+            reason: format!("must be one of A to H (ISO 8608), got {class:?}"),
+        })
 }
 
 /// The road velocity's intensity `q` (two-sided PSD, m^2/s) under a car at
@@ -46,7 +61,11 @@ pub fn road_velocity_intensity(gd: f64, speed: f64) -> Result<f64> {
 /// One second-order section `(b2 s^2 + b1 s + b0) / (s^2 + a1 s + w^2)` as
 /// `(A, B, C, D)` with states scaled by `w` (`[w q, q']`), so their entries
 /// stay of the size of `w`.
-fn biquad(w: f64, a1: f64, (b2, b1, b0): (f64, f64, f64)) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, f64) {
+fn biquad(
+    w: f64,
+    a1: f64,
+    (b2, b1, b0): (f64, f64, f64),
+) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, f64) {
     (
         DMatrix::from_row_slice(2, 2, &[0.0, w, -w, -a1]),
         DMatrix::from_column_slice(2, 1, &[0.0, 1.0]),
@@ -60,7 +79,9 @@ fn biquad(w: f64, a1: f64, (b2, b1, b0): (f64, f64, f64)) -> (DMatrix<f64>, DMat
 /// (a..g in Hz and Hz^2, k in 1/s^2) with the smallest largest relative error against
 /// [`ISO2631_WK_TABLE`] over 0.5-80 Hz of any such 4-state fit found (`scripts/fit_wk.py`,
 /// 5.5 %, equal ripple at the 23 centres).
-pub const WK_FIT: [f64; 7] = [5.99818245, 11.2523867, 5.80625428, 25.5743639, 76.8968796, 1033.67401, 40234.5398];
+pub const WK_FIT: [f64; 7] = [
+    5.99818245, 11.2523867, 5.80625428, 25.5743639, 76.8968796, 1033.67401, 40234.5398,
+];
 
 /// ISO 2631-1 Wk for design, `(A_w, B_w, C_w)` (4 states, no feedthrough):
 /// the rational fit [`WK_FIT`] of the whole weighting, band limits included,
@@ -87,9 +108,29 @@ pub fn wk_filter() -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
 /// ISO 2631-1:1997 Table 3: Wk (x 1000) at the one-third-octave centres
 /// 0.5 to 80 Hz.
 pub const ISO2631_WK_TABLE: [(f64, f64); 23] = [
-    (0.5, 418.0), (0.63, 459.0), (0.8, 477.0), (1.0, 482.0), (1.25, 484.0), (1.6, 494.0), (2.0, 531.0), (2.5, 631.0),
-    (3.15, 804.0), (4.0, 967.0), (5.0, 1039.0), (6.3, 1054.0), (8.0, 1036.0), (10.0, 988.0), (12.5, 902.0), (16.0, 768.0),
-    (20.0, 636.0), (25.0, 513.0), (31.5, 405.0), (40.0, 314.0), (50.0, 246.0), (63.0, 186.0), (80.0, 132.0),
+    (0.5, 418.0),
+    (0.63, 459.0),
+    (0.8, 477.0),
+    (1.0, 482.0),
+    (1.25, 484.0),
+    (1.6, 494.0),
+    (2.0, 531.0),
+    (2.5, 631.0),
+    (3.15, 804.0),
+    (4.0, 967.0),
+    (5.0, 1039.0),
+    (6.3, 1054.0),
+    (8.0, 1036.0),
+    (10.0, 988.0),
+    (12.5, 902.0),
+    (16.0, 768.0),
+    (20.0, 636.0),
+    (25.0, 513.0),
+    (31.5, 405.0),
+    (40.0, 314.0),
+    (50.0, 246.0),
+    (63.0, 186.0),
+    (80.0, 132.0),
 ];
 
 /// The largest relative error of [`wk_filter`]'s gain against
@@ -97,10 +138,17 @@ pub const ISO2631_WK_TABLE: [(f64, f64); 23] = [
 pub fn wk_filter_error(lo: f64, hi: f64) -> (f64, f64) {
     let (a, b, c) = wk_filter();
     let mut worst = (0.0, lo);
-    for &(f, k) in ISO2631_WK_TABLE.iter().filter(|(f, _)| (lo..=hi).contains(f)) {
+    for &(f, k) in ISO2631_WK_TABLE
+        .iter()
+        .filter(|(f, _)| (lo..=hi).contains(f))
+    {
         let s = C64::new(0.0, 2.0 * core::f64::consts::PI * f);
-        let m = DMatrix::<C64>::from_fn(4, 4, |i, j| if i == j { s } else { C64::new(0.0, 0.0) }) - a.map(|v| C64::new(v, 0.0));
-        let x = m.lu().solve(&b.map(|v| C64::new(v, 0.0))).unwrap_or_else(|| DMatrix::zeros(4, 1));
+        let m = DMatrix::<C64>::from_fn(4, 4, |i, j| if i == j { s } else { C64::new(0.0, 0.0) })
+            - a.map(|v| C64::new(v, 0.0));
+        let x = m
+            .lu()
+            .solve(&b.map(|v| C64::new(v, 0.0)))
+            .unwrap_or_else(|| DMatrix::zeros(4, 1));
         let gain = (c.map(|v| C64::new(v, 0.0)) * x)[0].norm();
         let err = (gain * 1000.0 / k - 1.0).abs();
         if err > worst.0 {
@@ -153,7 +201,11 @@ impl Model for RidePlant {
         &self.car.params
     }
     fn order(&self) -> usize {
-        if self.shaped { 8 } else { 4 }
+        if self.shaped {
+            8
+        } else {
+            4
+        }
     }
     fn a(&self) -> DMatrix<f64> {
         let a4 = self.car.a();
@@ -177,7 +229,8 @@ impl Model for RidePlant {
         let c1 = self.car.c().rows(1, 1).into_owned();
         let mut b = DMatrix::zeros(8, 1);
         b.view_mut((0, 0), (4, 1)).copy_from(&b4);
-        b.view_mut((4, 0), (4, 1)).copy_from(&(&bw * (&c1 * &b4)[0]));
+        b.view_mut((4, 0), (4, 1))
+            .copy_from(&(&bw * (&c1 * &b4)[0]));
         b
     }
     fn c(&self) -> DMatrix<f64> {
@@ -194,7 +247,9 @@ impl Model for RidePlant {
     }
     fn road_input(&self) -> Option<RoadInput> {
         let e = self.car.road_input()?;
-        Some(RoadInput::Velocity(self.widen(e.e().transpose()).transpose()))
+        Some(RoadInput::Velocity(
+            self.widen(e.e().transpose()).transpose(),
+        ))
     }
     fn tyre_load(&self) -> Option<(DMatrix<f64>, f64)> {
         self.car.tyre_load().map(|(l, g)| (self.widen(l), g))
@@ -228,13 +283,23 @@ impl RideWeights {
     /// of 0 (nothing else sees the deflection's drift: the body
     /// acceleration is the force's alone, so the car would sink to its stops).
     pub fn validate(&self) -> Result<()> {
-        for (name, v) in [("road_holding", self.road_holding), ("travel", self.travel), ("force", self.force)] {
+        for (name, v) in [
+            ("road_holding", self.road_holding),
+            ("travel", self.travel),
+            ("force", self.force),
+        ] {
             if !v.is_finite() || v < 0.0 {
-                return Err(DesignError::Invalid { name, reason: format!("must be finite and >= 0, got {v}") });
+                return Err(DesignError::Invalid {
+                    name,
+                    reason: format!("must be finite and >= 0, got {v}"),
+                });
             }
         }
         if self.travel == 0.0 {
-            return Err(DesignError::Invalid { name: "travel", reason: "must be > 0: the deflection's drift is weighted by nothing else".into() });
+            return Err(DesignError::Invalid {
+                name: "travel",
+                reason: "must be > 0: the deflection's drift is weighted by nothing else".into(),
+            });
         }
         Ok(())
     }
@@ -242,7 +307,11 @@ impl RideWeights {
 
 impl Default for RideWeights {
     fn default() -> Self {
-        Self { road_holding: Self::DEFAULT_ROAD_HOLDING, travel: Self::DEFAULT_TRAVEL, force: 0.0 }
+        Self {
+            road_holding: Self::DEFAULT_ROAD_HOLDING,
+            travel: Self::DEFAULT_TRAVEL,
+            force: 0.0,
+        }
     }
 }
 
@@ -250,11 +319,17 @@ impl Default for RideWeights {
 /// sample time: `sum x' Q x + 2 x' N u + u' R u` equals the integral of the
 /// continuous cost over each period with the force held (the comfort term
 /// Wk-filtered if the plant is shaped).
-pub fn ride_cost(plant: &RidePlant, weights: &RideWeights) -> Result<(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)> {
+pub fn ride_cost(
+    plant: &RidePlant,
+    weights: &RideWeights,
+) -> Result<(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)> {
     weights.validate()?;
     let (a, b) = (plant.a(), plant.b());
     let n = a.nrows();
-    let (tyre, _) = plant.tyre_load().ok_or(DesignError::Invalid { name: "model", reason: "the ride cost needs a tyre".into() })?;
+    let (tyre, _) = plant.tyre_load().ok_or(DesignError::Invalid {
+        name: "model",
+        reason: "the ride cost needs a tyre".into(),
+    })?;
     let (cd, _) = plant.deflection_rows();
     let (comfort, feed) = plant.comfort();
     // Outputs z = Cz [x; u]: comfort, tyre load, travel, force.
@@ -264,10 +339,24 @@ pub fn ride_cost(plant: &RidePlant, weights: &RideWeights) -> Result<(DMatrix<f6
     cz.view_mut((1, 0), (1, n)).copy_from(&tyre);
     cz.view_mut((2, 0), (1, n)).copy_from(&cd);
     cz[(3, n)] = 1.0;
-    let w = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1.0, weights.road_holding, weights.travel, weights.force]));
+    let w = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![
+        1.0,
+        weights.road_holding,
+        weights.travel,
+        weights.force,
+    ]));
     let m_c = cz.transpose() * w * &cz;
-    let m_d = sampled_cost(&a, &b, &((&m_c + m_c.transpose()) * 0.5), plant.params().sample_time)?;
-    Ok((m_d.view((0, 0), (n, n)).into_owned(), m_d.view((0, n), (n, 1)).into_owned(), m_d.view((n, n), (1, 1)).into_owned()))
+    let m_d = sampled_cost(
+        &a,
+        &b,
+        &((&m_c + m_c.transpose()) * 0.5),
+        plant.params().sample_time,
+    )?;
+    Ok((
+        m_d.view((0, 0), (n, n)).into_owned(),
+        m_d.view((0, n), (n, 1)).into_owned(),
+        m_d.view((n, n), (1, 1)).into_owned(),
+    ))
 }
 
 /// What a ride design is asked for: the cost weights, the road the
@@ -324,8 +413,14 @@ pub struct Accelerometers {
 impl RideOptions {
     /// The sensors of the design's table: [`Sensor::PAPER`], then the accelerometers.
     pub fn sensors(&self) -> Vec<Sensor> {
-        let extra = [(self.accelerometers.body, Sensor::BodyAcceleration), (self.accelerometers.wheel, Sensor::WheelAcceleration)];
-        Sensor::PAPER.into_iter().chain(extra.into_iter().filter(|(on, _)| *on).map(|(_, s)| s)).collect()
+        let extra = [
+            (self.accelerometers.body, Sensor::BodyAcceleration),
+            (self.accelerometers.wheel, Sensor::WheelAcceleration),
+        ];
+        Sensor::PAPER
+            .into_iter()
+            .chain(extra.into_iter().filter(|(on, _)| *on).map(|(_, s)| s))
+            .collect()
     }
 }
 
@@ -341,12 +436,20 @@ pub struct RideObserver {
 impl RideObserver {
     /// The observer of `options` on `model`.
     pub fn new(model: &dyn Model, options: &RideOptions) -> Result<Self> {
-        Ok(Self { sensors: options.sensors(), noise: ride_noise(model, options)? })
+        Ok(Self {
+            sensors: options.sensors(),
+            noise: ride_noise(model, options)?,
+        })
     }
 
     /// Its steady-state Kalman gain on `model` (n x p).
     pub fn gain(&self, model: &dyn Model) -> Result<DMatrix<f64>> {
-        crate::export::sensed_observer_gain(model, &self.sensors, Some(&self.noise.0), Some(&self.noise.1))
+        crate::export::sensed_observer_gain(
+            model,
+            &self.sensors,
+            Some(&self.noise.0),
+            Some(&self.noise.1),
+        )
     }
 }
 
@@ -354,9 +457,16 @@ impl RideObserver {
 /// of `options` as process noise (exactly sampled, [`sampled_noise`]) plus
 /// `force_std` through `H` (n x n), and the measurements' `measurement_std`
 /// and `accelerometer_std` (p x p, diagonal, in [`RideOptions::sensors`]' order).
-pub fn ride_noise(model: &dyn Model, options: &RideOptions) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
+pub fn ride_noise(
+    model: &dyn Model,
+    options: &RideOptions,
+) -> Result<(DMatrix<f64>, DMatrix<f64>)> {
     let Some(RoadInput::Velocity(e)) = model.road_input() else {
-        return Err(DesignError::Invalid { name: "model", reason: "the ride observer needs a model driven by the road velocity (QuarterCar4Ride)".into() });
+        return Err(DesignError::Invalid {
+            name: "model",
+            reason: "the ride observer needs a model driven by the road velocity (QuarterCar4Ride)"
+                .into(),
+        });
     };
     let q = road_velocity_intensity(iso8608_gd(options.road_class)?, options.speed)?;
     check::positive("force_std (N)", options.force_std)?;
@@ -365,13 +475,21 @@ pub fn ride_noise(model: &dyn Model, options: &RideOptions) -> Result<(DMatrix<f
     }
     check::positive("accelerometer_std (m/s^2)", options.accelerometer_std)?;
     let (_, h) = model.discretize()?;
-    let w = sampled_noise(&model.a(), &e, q, model.params().sample_time)? + &h * h.transpose() * options.force_std.powi(2);
-    let std: Vec<f64> = options.sensors().iter().map(|s| match s {
-        Sensor::Deflection => options.measurement_std[0],
-        Sensor::BodyVelocity => options.measurement_std[1],
-        Sensor::BodyAcceleration | Sensor::WheelAcceleration => options.accelerometer_std,
-    }).collect();
-    let v = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(std.len(), std.iter().map(|s| s * s)));
+    let w = sampled_noise(&model.a(), &e, q, model.params().sample_time)?
+        + &h * h.transpose() * options.force_std.powi(2);
+    let std: Vec<f64> = options
+        .sensors()
+        .iter()
+        .map(|s| match s {
+            Sensor::Deflection => options.measurement_std[0],
+            Sensor::BodyVelocity => options.measurement_std[1],
+            Sensor::BodyAcceleration | Sensor::WheelAcceleration => options.accelerometer_std,
+        })
+        .collect();
+    let v = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
+        std.len(),
+        std.iter().map(|s| s * s),
+    ));
     Ok((w, v))
 }
 
@@ -391,13 +509,23 @@ pub struct RideLqr {
 impl RideLqr {
     /// Designs the law and its observer.
     pub fn design(car: &QuarterCar4Ride, options: &RideOptions) -> Result<Self> {
-        let model = RidePlant { car: *car, shaped: options.frequency_weighting };
+        let model = RidePlant {
+            car: *car,
+            shaped: options.frequency_weighting,
+        };
         let cost = ride_cost(&model, &options.weights)?;
         let (g, h) = model.discretize()?;
         let lqr = dlqr_cross(&g, &h, &cost.0, &cost.2, &cost.1)?;
         let observer = RideObserver::new(&model, options)?;
         let gain = observer.gain(&model)?;
-        Ok(Self { model, options: *options, lqr, observer, gain, cost })
+        Ok(Self {
+            model,
+            options: *options,
+            lqr,
+            observer,
+            gain,
+            cost,
+        })
     }
 
     /// The gain row `K` (1 x n: 4, or 8 with the Wk filter), N per state unit.
@@ -452,8 +580,22 @@ impl RideLqr {
     /// [`crate::QuarterCar4`] as on the ride model.
     pub fn table(&self, mode: Mode, float: Float) -> Result<Vec<u8>> {
         let gains: Vec<f64> = self.lqr.k.iter().copied().collect();
-        let law = LawTables::Polytopes { starts: &[0, 0], facets: &[], offsets: &[], gains: &gains, nested: true, symmetric: false };
-        write_sensed_table(&self.model, &self.observer.sensors, law, &self.gain, mode, float)
+        let law = LawTables::Polytopes {
+            starts: &[0, 0],
+            facets: &[],
+            offsets: &[],
+            gains: &gains,
+            nested: true,
+            symmetric: false,
+        };
+        write_sensed_table(
+            &self.model,
+            &self.observer.sensors,
+            law,
+            &self.gain,
+            mode,
+            float,
+        )
     }
 }
 
@@ -483,7 +625,13 @@ impl RideEmpc {
     /// Designs it; `options.frequency_weighting` must be false (the filter's
     /// 4 more parameters are not built for explicit MPC yet), and the car
     /// must have a finite `travel_limit`.
-    pub fn design(car: &QuarterCar4Ride, options: &RideOptions, horizon: usize, terminal: super::empc::Terminal, progress: &mut dyn FnMut(&crate::mpqp::Progress)) -> Result<Self> {
+    pub fn design(
+        car: &QuarterCar4Ride,
+        options: &RideOptions,
+        horizon: usize,
+        terminal: super::empc::Terminal,
+        progress: &mut dyn FnMut(&crate::mpqp::Progress),
+    ) -> Result<Self> {
         let d_max = car.params.travel_limit;
         if !d_max.is_finite() {
             return Err(DesignError::Invalid { name: "travel_limit", reason: "the ride eMPC keeps the travel within the car's travel_limit: give the car a finite one (m)".into() });
@@ -505,7 +653,11 @@ impl RideEmpc {
         let (cd, cv) = plant.deflection_rows();
         let p = car.params;
         empc.set_fallback((cd * p.spring_stiffness + cv * p.f_max).row(0).transpose());
-        Ok(Self { empc, plant, observer })
+        Ok(Self {
+            empc,
+            plant,
+            observer,
+        })
     }
 }
 
@@ -516,14 +668,21 @@ pub type Noise = (DMatrix<f64>, DMatrix<f64>);
 
 /// The ride design model without the Wk filter (4 states), its sampled
 /// cost and the road's observer noise: what OGS, dVSC and eMPC share.
-fn unshaped(car: &QuarterCar4Ride, options: &RideOptions, method: &str) -> Result<(RidePlant, Cost, RideObserver)> {
+fn unshaped(
+    car: &QuarterCar4Ride,
+    options: &RideOptions,
+    method: &str,
+) -> Result<(RidePlant, Cost, RideObserver)> {
     if options.frequency_weighting {
         return Err(DesignError::Invalid {
             name: "frequency_weighting",
             reason: format!("the ride {method} is designed without the Wk filter (its 4 more states are not built for it yet): pass false"),
         });
     }
-    let plant = RidePlant { car: *car, shaped: false };
+    let plant = RidePlant {
+        car: *car,
+        shaped: false,
+    };
     let cost = ride_cost(&plant, &options.weights)?;
     Ok((plant, cost, RideObserver::new(&plant, options)?))
 }
@@ -551,16 +710,29 @@ impl RideOgs {
     pub const DEFAULT_RHO_1: f64 = 0.01;
 
     /// Designs it with `m` gains, the softest at `rho_1` in (0, 1).
-    pub fn design(car: &QuarterCar4Ride, options: &RideOptions, m: usize, rho_1: f64) -> Result<Self> {
+    pub fn design(
+        car: &QuarterCar4Ride,
+        options: &RideOptions,
+        m: usize,
+        rho_1: f64,
+    ) -> Result<Self> {
         if !(rho_1 > 0.0 && rho_1 < 1.0) {
-            return Err(DesignError::Invalid { name: "rho_1", reason: format!("must be in (0, 1): rho = 1 is the ride LQR, the innermost gain; got {rho_1}") });
+            return Err(DesignError::Invalid {
+                name: "rho_1",
+                reason: format!(
+                    "must be in (0, 1): rho = 1 is the ride LQR, the innermost gain; got {rho_1}"
+                ),
+            });
         }
         let (plant, (q, n, r), observer) = unshaped(car, options, "OGS")?;
         let d_max = car.params.travel_limit;
         let state_constraints = if d_max.is_finite() {
             let (cd, _) = plant.deflection_rows();
             let a = DMatrix::from_fn(2, 4, |i, j| if i == 0 { cd[j] } else { -cd[j] });
-            Some(crate::geometry::Polytope::new(a, nalgebra::DVector::from_element(2, d_max))?)
+            Some(crate::geometry::Polytope::new(
+                a,
+                nalgebra::DVector::from_element(2, d_max),
+            )?)
         } else {
             None
         };
@@ -573,7 +745,11 @@ impl RideOgs {
             state_constraints,
             moas: crate::geometry::MoasSettings::default(),
         };
-        Ok(Self { ogs: super::design_ogs(&plant, &settings)?, plant, observer })
+        Ok(Self {
+            ogs: super::design_ogs(&plant, &settings)?,
+            plant,
+            observer,
+        })
     }
 }
 
@@ -603,10 +779,16 @@ impl RideDvsc {
     /// Designs it with `m` subcontrollers at pole ratio `h > 1`.
     pub fn design(car: &QuarterCar4Ride, options: &RideOptions, m: usize, h: f64) -> Result<Self> {
         if !(h.is_finite() && h > 1.0) {
-            return Err(DesignError::Invalid { name: "h", reason: format!("pole ratio must be finite and > 1, got {h}") });
+            return Err(DesignError::Invalid {
+                name: "h",
+                reason: format!("pole ratio must be finite and > 1, got {h}"),
+            });
         }
         if m == 0 {
-            return Err(DesignError::Invalid { name: "m", reason: "need at least one subcontroller".into() });
+            return Err(DesignError::Invalid {
+                name: "m",
+                reason: "need at least one subcontroller".into(),
+            });
         }
         let (plant, (q, n, r), observer) = unshaped(car, options, "dVSC")?;
         let (g, hd) = plant.discretize()?;
@@ -620,12 +802,34 @@ impl RideDvsc {
             }
             poles.push(z.ln() / (t * slower));
         }
-        let half = [if car.params.travel_limit.is_finite() { car.params.travel_limit } else { 0.03 }, RIDE_EMPC_BOX[0], RIDE_EMPC_BOX[1], RIDE_EMPC_BOX[2]];
-        let scale = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(4, half.iter().map(|v| 1.0 / (v * v))));
+        let half = [
+            if car.params.travel_limit.is_finite() {
+                car.params.travel_limit
+            } else {
+                0.03
+            },
+            RIDE_EMPC_BOX[0],
+            RIDE_EMPC_BOX[1],
+            RIDE_EMPC_BOX[2],
+        ];
+        let scale = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(
+            4,
+            half.iter().map(|v| 1.0 / (v * v)),
+        ));
         let (a, b) = (plant.a(), plant.b());
         let a1 = &a - &b * crate::control::place(&a, &b, &poles)?;
         let r1 = crate::control::lyap(&a1.transpose(), &scale)?;
-        let settings = super::DvscSettings { poles, h, m, r1: (&r1 + r1.transpose()) * 0.5, time: super::DvscTime::Discrete };
-        Ok(Self { dvsc: super::design_dvsc(&plant, &settings)?, plant, observer })
+        let settings = super::DvscSettings {
+            poles,
+            h,
+            m,
+            r1: (&r1 + r1.transpose()) * 0.5,
+            time: super::DvscTime::Discrete,
+        };
+        Ok(Self {
+            dvsc: super::design_dvsc(&plant, &settings)?,
+            plant,
+            observer,
+        })
     }
 }

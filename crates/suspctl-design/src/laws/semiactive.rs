@@ -74,18 +74,28 @@ impl Semiactive {
         model.params().validate()?;
         let gain = |name: &'static str, v: f64| {
             if !v.is_finite() || v < 0.0 {
-                return Err(DesignError::Invalid { name, reason: format!("must be finite and >= 0 (N s/m), got {v}") });
+                return Err(DesignError::Invalid {
+                    name,
+                    reason: format!("must be finite and >= 0 (N s/m), got {v}"),
+                });
             }
             Ok(())
         };
         match kind {
             SemiactiveKind::Skyhook { c_sky } => gain("c_sky", c_sky)?,
             SemiactiveKind::Groundhook { c_ground } => gain("c_ground", c_ground)?,
-            SemiactiveKind::Hybrid { c_sky, c_ground, alpha } => {
+            SemiactiveKind::Hybrid {
+                c_sky,
+                c_ground,
+                alpha,
+            } => {
                 gain("c_sky", c_sky)?;
                 gain("c_ground", c_ground)?;
                 if !(0.0..=1.0).contains(&alpha) {
-                    return Err(DesignError::Invalid { name: "alpha", reason: format!("must be in [0, 1], got {alpha}") });
+                    return Err(DesignError::Invalid {
+                        name: "alpha",
+                        reason: format!("must be in [0, 1], got {alpha}"),
+                    });
                 }
             }
             SemiactiveKind::MixedShAdd { crossover } => check::positive("crossover", crossover)?,
@@ -95,10 +105,20 @@ impl Semiactive {
         let c = model.c();
         let sign = (&cd * c.row(0).transpose())[0].signum();
         if (&cd - c.row(0) * sign).amax() > 1e-12 {
-            return Err(DesignError::Invalid { name: "model", reason: "its first output y[0] must read the deflection (+ or -)".into() });
+            return Err(DesignError::Invalid {
+                name: "model",
+                reason: "its first output y[0] must read the deflection (+ or -)".into(),
+            });
         }
         let p = model.params();
-        Ok(Self { kind, c_v: cv.iter().copied().collect(), body_velocity: c.row(1).iter().copied().collect(), sign, f_min: p.f_min, f_max: p.f_max })
+        Ok(Self {
+            kind,
+            c_v: cv.iter().copied().collect(),
+            body_velocity: c.row(1).iter().copied().collect(),
+            sign,
+            f_min: p.f_min,
+            f_max: p.f_max,
+        })
     }
 
     /// The law and its gains.
@@ -123,14 +143,27 @@ impl Semiactive {
             SemiactiveKind::SkyhookTwoState => on_off(v_s),
             SemiactiveKind::Skyhook { c_sky } => closest(c_sky * v_s),
             SemiactiveKind::Groundhook { c_ground } => closest(-c_ground * v_w),
-            SemiactiveKind::Hybrid { c_sky, c_ground, alpha } => closest(alpha * c_sky * v_s - (1.0 - alpha) * c_ground * v_w),
+            SemiactiveKind::Hybrid {
+                c_sky,
+                c_ground,
+                alpha,
+            } => closest(alpha * c_sky * v_s - (1.0 - alpha) * c_ground * v_w),
             SemiactiveKind::Add => on_off(a_s),
-            SemiactiveKind::MixedShAdd { crossover } => on_off(if a_s * a_s > crossover * crossover * v_s * v_s { a_s } else { v_s }),
+            SemiactiveKind::MixedShAdd { crossover } => {
+                on_off(if a_s * a_s > crossover * crossover * v_s * v_s {
+                    a_s
+                } else {
+                    v_s
+                })
+            }
         }
     }
 
     fn needs_acceleration(&self) -> bool {
-        matches!(self.kind, SemiactiveKind::Add | SemiactiveKind::MixedShAdd { .. })
+        matches!(
+            self.kind,
+            SemiactiveKind::Add | SemiactiveKind::MixedShAdd { .. }
+        )
     }
 }
 
@@ -140,19 +173,34 @@ impl ControlLaw for Semiactive {
     /// [`ControlLaw::demand_sensed`]).
     fn demand(&self, x: &[f64]) -> Result<Demand> {
         if self.needs_acceleration() {
-            return Err(DesignError::Invalid { name: "law", reason: "ADD and mixed SH-ADD read the body acceleration: use demand_sensed".into() });
+            return Err(DesignError::Invalid {
+                name: "law",
+                reason: "ADD and mixed SH-ADD read the body acceleration: use demand_sensed".into(),
+            });
         }
         if x.len() != self.c_v.len() {
-            return Err(DesignError::Shape { name: "x", expected: format!("{} states", self.c_v.len()), found: (x.len(), 1) });
+            return Err(DesignError::Shape {
+                name: "x",
+                expected: format!("{} states", self.c_v.len()),
+                found: (x.len(), 1),
+            });
         }
         let dot = |r: &[f64]| r.iter().zip(x).map(|(a, b)| a * b).sum::<f64>();
-        Ok(coefficient(self.coefficient(dot(&self.c_v), dot(&self.body_velocity), 0.0)))
+        Ok(coefficient(self.coefficient(
+            dot(&self.c_v),
+            dot(&self.body_velocity),
+            0.0,
+        )))
     }
 
     /// The law on a car's sensors (see the module note).
     fn demand_sensed(&self, _x: &[f64], s: &Sensors) -> Result<Demand> {
         if s.y.len() < 2 || s.y_before.len() < 2 {
-            return Err(DesignError::Shape { name: "y", expected: "2 outputs".into(), found: (s.y.len(), 1) });
+            return Err(DesignError::Shape {
+                name: "y",
+                expected: "2 outputs".into(),
+                found: (s.y.len(), 1),
+            });
         }
         let rate = self.sign * (s.y[0] - s.y_before[0]) / s.dt;
         Ok(coefficient(self.coefficient(rate, s.y[1], s.a_body)))
@@ -161,5 +209,8 @@ impl ControlLaw for Semiactive {
 
 /// A coefficient demand (no regions).
 fn coefficient(f: f64) -> Demand {
-    Demand { action: Action::Coefficient(f), region: OUTSIDE }
+    Demand {
+        action: Action::Coefficient(f),
+        region: OUTSIDE,
+    }
 }

@@ -36,7 +36,15 @@ pub struct Settings {
 
 impl Default for Settings {
     fn default() -> Self {
-        Self { max_regions: None, max_time: None, radius_tol: 1e-9, repair_samples: 512, seed: 1, prune: true, threads: 1 }
+        Self {
+            max_regions: None,
+            max_time: None,
+            radius_tol: 1e-9,
+            repair_samples: 512,
+            seed: 1,
+            prune: true,
+            threads: 1,
+        }
     }
 }
 
@@ -123,12 +131,21 @@ impl Search<'_> {
     /// same partition.
     fn run_queue(&mut self, progress: &mut dyn FnMut(&Progress)) {
         while !self.queue.is_empty() {
-            let batch: Vec<(Vec<usize>, Vec<f64>)> = self.queue.drain(..self.queue.len().min(BATCH)).collect();
+            let batch: Vec<(Vec<usize>, Vec<f64>)> =
+                self.queue.drain(..self.queue.len().min(BATCH)).collect();
             let (p, settings) = (self.p, self.settings);
-            let assess_all = || -> Vec<Assessed> { batch.par_iter().map(|(set, near)| assess(p, settings, set, near)).collect() };
+            let assess_all = || -> Vec<Assessed> {
+                batch
+                    .par_iter()
+                    .map(|(set, near)| assess(p, settings, set, near))
+                    .collect()
+            };
             let found = match &self.pool {
                 Some(pool) => pool.install(assess_all),
-                None => batch.iter().map(|(set, near)| assess(p, settings, set, near)).collect(),
+                None => batch
+                    .iter()
+                    .map(|(set, near)| assess(p, settings, set, near))
+                    .collect(),
             };
             for ((set, _), f) in batch.into_iter().zip(found) {
                 if let Some(why) = self.bound_hit() {
@@ -146,7 +163,12 @@ impl Search<'_> {
     }
 
     fn progress(&self) -> Progress {
-        Progress { regions: self.regions.len(), pending: self.queue.len(), candidates: self.report.candidates, seconds: self.start.elapsed().as_secs_f64() }
+        Progress {
+            regions: self.regions.len(),
+            pending: self.queue.len(),
+            candidates: self.report.candidates,
+            seconds: self.start.elapsed().as_secs_f64(),
+        }
     }
 
     /// Applies the assessment of one candidate: counts it, and stores and
@@ -180,11 +202,16 @@ impl Search<'_> {
     /// the optimisers differ there by more than [`LAW_TOL`]. Returns
     /// (pairs, overlaps, conflicts).
     fn overlaps(&self) -> (usize, usize, usize) {
-        let index: std::collections::HashMap<&Vec<usize>, usize> = self.sets.iter().enumerate().map(|(i, s)| (s, i)).collect();
+        let index: std::collections::HashMap<&Vec<usize>, usize> =
+            self.sets.iter().enumerate().map(|(i, s)| (s, i)).collect();
         // Each unordered pair of neighbours once, in a deterministic order.
         let mut neighbour_pairs = std::collections::BTreeSet::new();
         for (i, sets) in self.neighbours.iter().enumerate() {
-            for j in sets.iter().filter_map(|s| index.get(s).copied()).filter(|&j| j != i) {
+            for j in sets
+                .iter()
+                .filter_map(|s| index.get(s).copied())
+                .filter(|&j| j != i)
+            {
                 neighbour_pairs.insert((i.min(j), i.max(j)));
             }
         }
@@ -195,7 +222,10 @@ impl Search<'_> {
             // A facet of one that is a facet of the other, facing away, puts
             // them on two sides of one hyperplane: no shared interior, no LP.
             let (pi, pj) = (&ri.polytope, &rj.polytope);
-            let opposite = |a: usize, b: usize| (pi.b()[a] + pj.b()[b]).abs() <= TOL && (0..n).all(|c| (pi.a()[(a, c)] + pj.a()[(b, c)]).abs() <= TOL);
+            let opposite = |a: usize, b: usize| {
+                (pi.b()[a] + pj.b()[b]).abs() <= TOL
+                    && (0..n).all(|c| (pi.a()[(a, c)] + pj.a()[(b, c)]).abs() <= TOL)
+            };
             if (0..pi.rows()).any(|a| (0..pj.rows()).any(|b| opposite(a, b))) {
                 return (false, false);
             }
@@ -203,7 +233,9 @@ impl Search<'_> {
             let mut rhs = Vec::new();
             rows.append(pi, &mut rhs);
             rows.append(pj, &mut rhs);
-            let Some((c, rad)) = chebyshev(&rows, &rhs, ri.centre.as_slice(), 1.0) else { return (false, false) };
+            let Some((c, rad)) = chebyshev(&rows, &rhs, ri.centre.as_slice(), 1.0) else {
+                return (false, false);
+            };
             // The ball must really be inside both (the dense LP can end at an
             // infeasible point on degenerate vertices; see the note).
             let inside = (0..rhs.len()).all(|q| dot(rows.row(q), &c) <= rhs[q] - 0.5 * rad);
@@ -224,7 +256,14 @@ impl Search<'_> {
 }
 
 /// The stored region in the original variables.
-fn region(p: &Scaled, set: &[usize], cand: &Candidate, fac: &[usize], c: Vec<f64>, r: f64) -> CriticalRegion {
+fn region(
+    p: &Scaled,
+    set: &[usize],
+    cand: &Candidate,
+    fac: &[usize],
+    c: Vec<f64>,
+    r: f64,
+) -> CriticalRegion {
     let (n, nz) = (p.n, p.nz);
     // y = -H^-1 (F th + f + A_act' lambda(th)), lambda = l_th th + l_0.
     let mut rhs_th = DMatrix::from_row_slice(nz, n, &p.f_th);
@@ -276,7 +315,10 @@ enum Kind {
     Empty,
     /// A sliver (radius below the tolerance): not stored, but the sets its
     /// facets name are offered, from its centre.
-    LowerDimensional { offers: Vec<Offer>, centre: Vec<f64> },
+    LowerDimensional {
+        offers: Vec<Offer>,
+        centre: Vec<f64>,
+    },
     /// A full-dimensional region and the sets its facets name, each with
     /// the rows that may leave it if it is dependent (the LICQ exchanges).
     Region(Box<CriticalRegion>, Vec<Offer>),
@@ -289,9 +331,15 @@ type Offer = (Vec<usize>, Vec<usize>);
 /// so candidates can be assessed in any order or in parallel).
 fn assess(p: &Scaled, settings: &Settings, set: &[usize], near: &[f64]) -> Assessed {
     let done = |lps, kind| Assessed { lps, kind };
-    let Some(l) = factor(p, set) else { return done(0, Kind::LicqFailure) };
-    let Some(cand) = Candidate::new(p, set, &l) else { return done(0, Kind::Empty) };
-    let Some((c, r)) = chebyshev(&cand.g_mat, &cand.g, near, 1.0) else { return done(1, Kind::Empty) };
+    let Some(l) = factor(p, set) else {
+        return done(0, Kind::LicqFailure);
+    };
+    let Some(cand) = Candidate::new(p, set, &l) else {
+        return done(0, Kind::Empty);
+    };
+    let Some((c, r)) = chebyshev(&cand.g_mat, &cand.g, near, 1.0) else {
+        return done(1, Kind::Empty);
+    };
     if r <= -TOL {
         return done(1, Kind::Empty);
     }
@@ -316,7 +364,10 @@ fn offers_of(p: &Scaled, set: &[usize], l: &[f64], cand: &Candidate, fac: &[usiz
                 next.sort_unstable();
                 offers.push((next, leaving(p, set, l, cand, fac, f, i)));
             }
-            Origin::Dual(j) => offers.push((set.iter().copied().filter(|&x| x != j).collect(), Vec::new())),
+            Origin::Dual(j) => offers.push((
+                set.iter().copied().filter(|&x| x != j).collect(),
+                Vec::new(),
+            )),
             Origin::Theta(_) => {}
         }
     }
@@ -329,17 +380,34 @@ fn offers_of(p: &Scaled, set: &[usize], l: &[f64], cand: &Candidate, fac: &[usiz
 /// `lambda - t alpha`, `lambda_i = t >= 0`, so row `j` leaves first only if
 /// `alpha_j > 0`, or if `lambda_j` vanishes on the whole facet (its dual
 /// row is the facet row: a degenerate vertex), where `t = 0`.
-fn leaving(p: &Scaled, set: &[usize], l: &[f64], cand: &Candidate, fac: &[usize], f: usize, i: usize) -> Vec<usize> {
+fn leaving(
+    p: &Scaled,
+    set: &[usize],
+    l: &[f64],
+    cand: &Candidate,
+    fac: &[usize],
+    f: usize,
+    i: usize,
+) -> Vec<usize> {
     let alpha = dependence(p, set, l, i);
     let top = alpha.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
     let tied = |j: usize| {
         fac.iter().any(|&q| {
             cand.origin[q] == Origin::Dual(j)
                 && (cand.g[q] - cand.g[f]).abs() <= TIE_TOL
-                && cand.g_mat.row(q).iter().zip(cand.g_mat.row(f)).all(|(a, b)| (a - b).abs() <= TIE_TOL)
+                && cand
+                    .g_mat
+                    .row(q)
+                    .iter()
+                    .zip(cand.g_mat.row(f))
+                    .all(|(a, b)| (a - b).abs() <= TIE_TOL)
         })
     };
-    set.iter().zip(&alpha).filter(|&(&j, &a)| a > ALPHA_TOL * top || tied(j)).map(|(&j, _)| j).collect()
+    set.iter()
+        .zip(&alpha)
+        .filter(|&(&j, &a)| a > ALPHA_TOL * top || tied(j))
+        .map(|(&j, _)| j)
+        .collect()
 }
 
 /// Drops constraints implied by the others and the parameter set in the
@@ -349,16 +417,25 @@ fn prune(s: Scaled, p: &Mpqp) -> Result<(Scaled, usize)> {
     let (joint, rhs) = joint_rows(&s);
     let start = vec![0.0; s.n + s.nz];
     let Some((c, r)) = chebyshev(&joint, &rhs, &start, 1.0) else {
-        return Err(DesignError::Invalid { name: "A", reason: "the constraints admit no (z, th) with th in theta".into() });
+        return Err(DesignError::Invalid {
+            name: "A",
+            reason: "the constraints admit no (z, th) with th in theta".into(),
+        });
     };
     if r <= TOL {
-        return Err(DesignError::Invalid { name: "A", reason: "the feasible set of (z, th) has no interior".into() });
+        return Err(DesignError::Invalid {
+            name: "A",
+            reason: "the feasible set of (z, th) has no interior".into(),
+        });
     }
     // `facets` reports a row stated twice with its twin; one copy is kept
     // (the terminal set repeats state-box rows of x_N: with both, every
     // region where that row is active is found once per copy).
     let mut keep: Vec<usize> = Vec::new();
-    for i in facets(&joint, &rhs, &c, TOL).into_iter().filter(|&i| i < s.m) {
+    for i in facets(&joint, &rhs, &c, TOL)
+        .into_iter()
+        .filter(|&i| i < s.m)
+    {
         if !keep.iter().any(|&k| joint.same(&rhs, k, i, TOL)) {
             keep.push(i);
         }
@@ -407,7 +484,9 @@ fn joint_rows(s: &Scaled) -> (Rows, Vec<f64>) {
 pub(crate) fn sample(s: &Scaled, count: usize, seed: u64) -> Vec<Vec<f64>> {
     let (rows, rhs) = joint_rows(s);
     let dim = s.n + s.nz;
-    let Some((mut x, r)) = chebyshev(&rows, &rhs, &vec![0.0; dim], 1.0) else { return Vec::new() };
+    let Some((mut x, r)) = chebyshev(&rows, &rhs, &vec![0.0; dim], 1.0) else {
+        return Vec::new();
+    };
     if r <= TOL {
         return Vec::new();
     }
@@ -437,16 +516,34 @@ pub(crate) fn sample(s: &Scaled, count: usize, seed: u64) -> Vec<Vec<f64>> {
     out
 }
 
-pub(super) fn run(problem: &Mpqp, settings: &Settings, progress: &mut dyn FnMut(&Progress)) -> Result<Solution> {
+pub(super) fn run(
+    problem: &Mpqp,
+    settings: &Settings,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Solution> {
     if !(settings.radius_tol.is_finite() && settings.radius_tol > 0.0) {
-        return Err(DesignError::Invalid { name: "radius_tol", reason: format!("must be finite and > 0, got {}", settings.radius_tol) });
+        return Err(DesignError::Invalid {
+            name: "radius_tol",
+            reason: format!("must be finite and > 0, got {}", settings.radius_tol),
+        });
     }
     if settings.threads == 0 {
-        return Err(DesignError::Invalid { name: "threads", reason: "must be at least 1".into() });
+        return Err(DesignError::Invalid {
+            name: "threads",
+            reason: "must be at least 1".into(),
+        });
     }
     let pool = match settings.threads {
         1 => None,
-        t => Some(rayon::ThreadPoolBuilder::new().num_threads(t).build().map_err(|e| DesignError::Invalid { name: "threads", reason: format!("no thread pool of {t}: {e}") })?),
+        t => Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .map_err(|e| DesignError::Invalid {
+                    name: "threads",
+                    reason: format!("no thread pool of {t}: {e}"),
+                })?,
+        ),
     };
     let start = Instant::now();
     let mut s = Scaled::new(problem)?;
@@ -463,7 +560,10 @@ pub(super) fn run(problem: &Mpqp, settings: &Settings, progress: &mut dyn FnMut(
         sets: Vec::new(),
         neighbours: Vec::new(),
         offered: Vec::new(),
-        report: Report { redundant_constraints: dropped, ..Report::default() },
+        report: Report {
+            redundant_constraints: dropped,
+            ..Report::default()
+        },
         start,
         last_progress: start,
         pool,
@@ -476,13 +576,21 @@ pub(super) fn run(problem: &Mpqp, settings: &Settings, progress: &mut dyn FnMut(
             search.offer(act, th, &[]);
         }
     }
-    search.offer(Vec::new(), seeds.first().map_or(&[][..], |v| v.as_slice()), &[]);
+    search.offer(
+        Vec::new(),
+        seeds.first().map_or(&[][..], |v| v.as_slice()),
+        &[],
+    );
     search.run_queue(progress);
     // Coverage check: locate sampled feasible parameters; solve the holes directly.
     if settings.repair_samples > 0 && search.report.partial.is_none() {
         for round in 0..8 {
             let mut holes = 0;
-            for th in sample(&s, settings.repair_samples, settings.seed.wrapping_add(round + 1)) {
+            for th in sample(
+                &s,
+                settings.repair_samples,
+                settings.seed.wrapping_add(round + 1),
+            ) {
                 if search.regions.iter().any(|r| r.contains(&th, TOL)) {
                     continue;
                 }
@@ -500,12 +608,28 @@ pub(super) fn run(problem: &Mpqp, settings: &Settings, progress: &mut dyn FnMut(
             search.run_queue(progress);
         }
     }
-    (search.report.neighbour_pairs, search.report.overlaps, search.report.overlap_conflicts) = search.overlaps();
-    let Search { regions, mut report, .. } = search;
-    let regions: Vec<CriticalRegion> = regions.into_iter().map(|r| with_value(problem, r)).collect();
+    (
+        search.report.neighbour_pairs,
+        search.report.overlaps,
+        search.report.overlap_conflicts,
+    ) = search.overlaps();
+    let Search {
+        regions,
+        mut report,
+        ..
+    } = search;
+    let regions: Vec<CriticalRegion> = regions
+        .into_iter()
+        .map(|r| with_value(problem, r))
+        .collect();
     report.regions = regions.len();
     report.seconds = start.elapsed().as_secs_f64();
-    progress(&Progress { regions: regions.len(), pending: 0, candidates: report.candidates, seconds: report.seconds });
+    progress(&Progress {
+        regions: regions.len(),
+        pending: 0,
+        candidates: report.candidates,
+        seconds: report.seconds,
+    });
     Ok(Solution { regions, report })
 }
 
@@ -537,7 +661,9 @@ mod tests {
         )
         .unwrap();
         let xs = super::super::sample_feasible(&p, 2000, 3).unwrap();
-        assert!(xs.iter().all(|x| (-1.0 - 1e-9..=2.0 + 1e-9).contains(&x[0])));
+        assert!(xs
+            .iter()
+            .all(|x| (-1.0 - 1e-9..=2.0 + 1e-9).contains(&x[0])));
         let low = xs.iter().filter(|x| x[0] < 0.0).count() as f64 / 2000.0;
         // Uniform in the joint set: area 4, of which 1/2 has th < 0.
         assert!(low > 0.05 && low < 0.25, "{low}");

@@ -15,7 +15,10 @@ pub(crate) struct Rows {
 
 impl Rows {
     pub(crate) fn new(cols: usize) -> Self {
-        Self { cols, data: Vec::new() }
+        Self {
+            cols,
+            data: Vec::new(),
+        }
     }
 
     pub(crate) fn row(&self, i: usize) -> &[f64] {
@@ -30,7 +33,12 @@ impl Rows {
     /// Whether rows `i` and `k` with offsets `g` state one half-space: every
     /// entry and the offsets within `tol` (unit-norm rows, units of `th`).
     pub(crate) fn same(&self, g: &[f64], i: usize, k: usize, tol: f64) -> bool {
-        (g[i] - g[k]).abs() <= tol && self.row(i).iter().zip(self.row(k)).all(|(a, b)| (a - b).abs() <= tol)
+        (g[i] - g[k]).abs() <= tol
+            && self
+                .row(i)
+                .iter()
+                .zip(self.row(k))
+                .all(|(a, b)| (a - b).abs() <= tol)
     }
 
     /// Appends the rows of `p` here and its offsets to `rhs`.
@@ -72,7 +80,13 @@ struct Basis {
 
 impl Basis {
     fn new(n: usize) -> Self {
-        Self { n, work: Vec::with_capacity(n), spare: Vec::with_capacity(n), q: vec![0.0; n * n], r: vec![0.0; n * n] }
+        Self {
+            n,
+            work: Vec::with_capacity(n),
+            spare: Vec::with_capacity(n),
+            q: vec![0.0; n * n],
+            r: vec![0.0; n * n],
+        }
     }
 
     /// Empties the basis for `n` columns, keeping the buffers.
@@ -121,7 +135,13 @@ impl Basis {
     fn remove(&mut self, gm: &Rows, i: usize) {
         let mut rows = std::mem::take(&mut self.spare);
         rows.clear();
-        rows.extend(self.work.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, &k)| k));
+        rows.extend(
+            self.work
+                .iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .map(|(_, &k)| k),
+        );
         self.work.clear();
         for &k in &rows {
             self.push(gm, k);
@@ -165,7 +185,14 @@ pub(crate) fn maximize(c: &[f64], gm: &Rows, g: &[f64], rows: Option<&[usize]>, 
 
 /// [`maximize`], also giving the rows of the final working set in `work`
 /// (at an optimal vertex: the rows that define it).
-pub(crate) fn maximize_with(c: &[f64], gm: &Rows, g: &[f64], rows: Option<&[usize]>, x0: &[f64], work: &mut Vec<usize>) -> Lp {
+pub(crate) fn maximize_with(
+    c: &[f64],
+    gm: &Rows,
+    g: &[f64],
+    rows: Option<&[usize]>,
+    x0: &[f64],
+    work: &mut Vec<usize>,
+) -> Lp {
     // Hundreds of thousands of calls: the buffers are kept per thread
     // (profiled: allocation was ~15 % of the search).
     SPACE.with_borrow_mut(|space| {
@@ -190,7 +217,17 @@ thread_local! {
 }
 
 #[allow(clippy::too_many_arguments)]
-fn solve(c: &[f64], gm: &Rows, g: &[f64], rows: Option<&[usize]>, x0: &[f64], basis: &mut Basis, d: &mut [f64], qc: &mut [f64], mu: &mut [f64]) -> Lp {
+fn solve(
+    c: &[f64],
+    gm: &Rows,
+    g: &[f64],
+    rows: Option<&[usize]>,
+    x0: &[f64],
+    basis: &mut Basis,
+    d: &mut [f64],
+    qc: &mut [f64],
+    mu: &mut [f64],
+) -> Lp {
     let n = c.len();
     let count = rows.map_or(g.len(), <[usize]>::len);
     let row_at = |i: usize| rows.map_or(i, |r| r[i]);
@@ -204,7 +241,12 @@ fn solve(c: &[f64], gm: &Rows, g: &[f64], rows: Option<&[usize]>, x0: &[f64], ba
             // multiplier is >= 0; else leave the row of the most negative.
             let b = basis.work.len();
             basis.multipliers(&qc[..b], &mut mu[..b]);
-            match mu[..b].iter().enumerate().filter(|(_, &m)| m < -EPS * cnorm).min_by(|a, b| a.1.total_cmp(b.1)) {
+            match mu[..b]
+                .iter()
+                .enumerate()
+                .filter(|(_, &m)| m < -EPS * cnorm)
+                .min_by(|a, b| a.1.total_cmp(b.1))
+            {
                 None => {
                     let v = dot(c, &x);
                     return Lp::Optimal(x, v);
@@ -234,7 +276,9 @@ fn solve(c: &[f64], gm: &Rows, g: &[f64], rows: Option<&[usize]>, x0: &[f64], ba
             }
         }
         let Some(k) = block else { return Lp::Unbounded };
-        x.iter_mut().zip(d.iter()).for_each(|(xi, di)| *xi += step * di);
+        x.iter_mut()
+            .zip(d.iter())
+            .for_each(|(xi, di)| *xi += step * di);
         if !basis.push(gm, k) {
             return Lp::Stalled;
         }

@@ -131,24 +131,64 @@ impl Mpqp {
     /// (nz), `F` (nz x n), `A` (m x nz), `b` (m), `B` (m x n) and the
     /// parameter set `theta` (a bounded polytope in n dimensions).
     #[allow(clippy::too_many_arguments)]
-    pub fn new(h: DMatrix<f64>, f: DVector<f64>, f_th: DMatrix<f64>, a: DMatrix<f64>, b: DVector<f64>, b_th: DMatrix<f64>, theta: Polytope) -> Result<Self> {
+    pub fn new(
+        h: DMatrix<f64>,
+        f: DVector<f64>,
+        f_th: DMatrix<f64>,
+        a: DMatrix<f64>,
+        b: DVector<f64>,
+        b_th: DMatrix<f64>,
+        theta: Polytope,
+    ) -> Result<Self> {
         let nz = check::square("H", &h)?;
         check::definite("H", &h, true)?;
         let n = theta.dim();
-        check::shape("f", &DMatrix::from_column_slice(f.len(), 1, f.as_slice()), nz, 1, "one entry per variable")?;
+        check::shape(
+            "f",
+            &DMatrix::from_column_slice(f.len(), 1, f.as_slice()),
+            nz,
+            1,
+            "one entry per variable",
+        )?;
         check::shape("F", &f_th, nz, n, "variables x parameters")?;
         let m = a.nrows();
         check::shape("A", &a, m, nz, "one column per variable")?;
-        check::shape("b", &DMatrix::from_column_slice(b.len(), 1, b.as_slice()), m, 1, "one entry per row of A")?;
+        check::shape(
+            "b",
+            &DMatrix::from_column_slice(b.len(), 1, b.as_slice()),
+            m,
+            1,
+            "one entry per row of A",
+        )?;
         check::shape("B", &b_th, m, n, "rows like A, one column per parameter")?;
         if theta.chebyshev(f64::INFINITY)?.is_none() {
-            return Err(DesignError::Invalid { name: "theta", reason: "the parameter set has no interior".into() });
+            return Err(DesignError::Invalid {
+                name: "theta",
+                reason: "the parameter set has no interior".into(),
+            });
         }
-        Ok(Self { h, f, f_th, a, b, b_th, theta })
+        Ok(Self {
+            h,
+            f,
+            f_th,
+            a,
+            b,
+            b_th,
+            theta,
+        })
     }
 
     /// The data `(H, f, F, A, b, B)` as given.
-    pub fn data(&self) -> (&DMatrix<f64>, &DVector<f64>, &DMatrix<f64>, &DMatrix<f64>, &DVector<f64>, &DMatrix<f64>) {
+    pub fn data(
+        &self,
+    ) -> (
+        &DMatrix<f64>,
+        &DVector<f64>,
+        &DMatrix<f64>,
+        &DMatrix<f64>,
+        &DVector<f64>,
+        &DMatrix<f64>,
+    ) {
         (&self.h, &self.f, &self.f_th, &self.a, &self.b, &self.b_th)
     }
 
@@ -181,16 +221,33 @@ impl Mpqp {
     /// data, so it holds whatever slivers the computed partition has.
     pub fn is_odd(&self) -> bool {
         let scale = self.f_th.amax().max(self.h.amax());
-        let rows: Vec<Vec<f64>> = (0..self.a.nrows()).map(|i| self.a.row(i).iter().chain(self.b_th.row(i).iter()).chain([&self.b[i]]).copied().collect()).collect();
+        let rows: Vec<Vec<f64>> = (0..self.a.nrows())
+            .map(|i| {
+                self.a
+                    .row(i)
+                    .iter()
+                    .chain(self.b_th.row(i).iter())
+                    .chain([&self.b[i]])
+                    .copied()
+                    .collect()
+            })
+            .collect();
         let (ta, tb) = (self.theta.a(), self.theta.b());
-        let theta: Vec<Vec<f64>> = (0..ta.nrows()).map(|i| ta.row(i).iter().chain([&tb[i]]).copied().collect()).collect();
+        let theta: Vec<Vec<f64>> = (0..ta.nrows())
+            .map(|i| ta.row(i).iter().chain([&tb[i]]).copied().collect())
+            .collect();
         self.f.amax() <= 1e-12 * scale && paired(&rows) && paired(&theta)
     }
 
     /// The QP at one parameter, `(H, F th + f, A, b + B th)`, in the original variables.
     pub fn qp_at(&self, th: &[f64]) -> (DMatrix<f64>, DVector<f64>, DMatrix<f64>, DVector<f64>) {
         let t = DVector::from_column_slice(th);
-        (self.h.clone(), &self.f_th * &t + &self.f, self.a.clone(), &self.b + &self.b_th * &t)
+        (
+            self.h.clone(),
+            &self.f_th * &t + &self.f,
+            self.a.clone(),
+            &self.b + &self.b_th * &t,
+        )
     }
 
     /// Solves the QP at one parameter directly (the dual active-set method
@@ -217,7 +274,9 @@ impl Direct {
         match qp::solve(&self.0, th) {
             qp::Direct::Solved(y, _) => Ok(Some(self.0.unscale(&y))),
             qp::Direct::Infeasible => Ok(None),
-            qp::Direct::Failed => Err(DesignError::NoConvergence(format!("direct QP at th = {th:?}: the active-set method did not converge"))),
+            qp::Direct::Failed => Err(DesignError::NoConvergence(format!(
+                "direct QP at th = {th:?}: the active-set method did not converge"
+            ))),
         }
     }
 }
@@ -260,15 +319,21 @@ impl Scaled {
         let hy = &dm * &p.h * &dm;
         let hy = (&hy + hy.transpose()) * 0.5;
         let h_rows = row_major(&hy);
-        let chol = hy.cholesky().ok_or_else(|| DesignError::Singular("H is not positive definite after scaling".into()))?;
+        let chol = hy.cholesky().ok_or_else(|| {
+            DesignError::Singular("H is not positive definite after scaling".into())
+        })?;
         let h_inv = chol.inverse();
         let ay = &p.a * &dm;
-        let (mut a, mut b, mut b_th, mut index) = (lp::Rows::new(nz), Vec::new(), Vec::new(), Vec::new());
+        let (mut a, mut b, mut b_th, mut index) =
+            (lp::Rows::new(nz), Vec::new(), Vec::new(), Vec::new());
         for i in 0..p.constraints() {
             let nrm = (ay.row(i).norm_squared() + p.b_th.row(i).norm_squared()).sqrt();
             if nrm <= 1e-300 {
                 if p.b[i] < 0.0 {
-                    return Err(DesignError::Invalid { name: "b", reason: format!("row {i} reads 0 <= {} and is never satisfied", p.b[i]) });
+                    return Err(DesignError::Invalid {
+                        name: "b",
+                        reason: format!("row {i} reads 0 <= {} and is never satisfied", p.b[i]),
+                    });
                 }
                 continue;
             }
@@ -395,12 +460,17 @@ pub struct Solution {
 impl Solution {
     /// Indices of every region holding `th` within `tol`.
     pub fn locate_all(&self, th: &[f64], tol: f64) -> Vec<usize> {
-        (0..self.regions.len()).filter(|&i| self.regions[i].contains(th, tol)).collect()
+        (0..self.regions.len())
+            .filter(|&i| self.regions[i].contains(th, tol))
+            .collect()
     }
 
     /// The first region holding `th` (within 1e-9) and its optimiser.
     pub fn evaluate(&self, th: &[f64]) -> Option<(usize, DVector<f64>)> {
-        self.regions.iter().position(|r| r.contains(th, 1e-9)).map(|i| (i, self.regions[i].optimiser(th)))
+        self.regions
+            .iter()
+            .position(|r| r.contains(th, 1e-9))
+            .map(|i| (i, self.regions[i].optimiser(th)))
     }
 }
 
@@ -408,8 +478,15 @@ impl Solution {
 /// a partner `[-a, b]` among `rows`, to 1e-12 of the row's largest entry.
 fn paired(rows: &[Vec<f64>]) -> bool {
     rows.iter().all(|r| {
-        let (last, tol) = (r.len() - 1, 1e-12 * r.iter().fold(0.0f64, |m, v| m.max(v.abs())));
-        rows.iter().any(|q| q.iter().enumerate().all(|(k, v)| (v - if k == last { r[k] } else { -r[k] }).abs() <= tol))
+        let (last, tol) = (
+            r.len() - 1,
+            1e-12 * r.iter().fold(0.0f64, |m, v| m.max(v.abs())),
+        );
+        rows.iter().any(|q| {
+            q.iter()
+                .enumerate()
+                .all(|(k, v)| (v - if k == last { r[k] } else { -r[k] }).abs() <= tol)
+        })
     })
 }
 
@@ -440,7 +517,11 @@ pub fn max_each(parts: &[&Polytope], cs: &[Vec<f64>], near: &[f64]) -> Option<Ve
 
 /// Solves `problem` explicitly. `progress` is called about every 0.2 s (and
 /// at the end) with the regions found, candidates left and time elapsed.
-pub fn solve_mpqp(problem: &Mpqp, settings: &Settings, progress: &mut dyn FnMut(&Progress)) -> Result<Solution> {
+pub fn solve_mpqp(
+    problem: &Mpqp,
+    settings: &Settings,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Solution> {
     explore::run(problem, settings, progress)
 }
 
@@ -451,5 +532,8 @@ pub fn solve_mpqp(problem: &Mpqp, settings: &Settings, progress: &mut dyn FnMut(
 /// feasible set is next to the parameter box.
 pub fn sample_feasible(problem: &Mpqp, count: usize, seed: u64) -> Result<Vec<DVector<f64>>> {
     let s = Scaled::new(problem)?;
-    Ok(explore::sample(&s, count, seed).into_iter().map(DVector::from_vec).collect())
+    Ok(explore::sample(&s, count, seed)
+        .into_iter()
+        .map(DVector::from_vec)
+        .collect())
 }

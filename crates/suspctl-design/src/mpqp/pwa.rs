@@ -73,19 +73,31 @@ impl Pwa {
     pub fn from_solution(solution: &Solution, row: usize) -> Result<Self> {
         let nz = solution.regions.first().map_or(0, |r| r.k_0.len());
         if row >= nz {
-            return Err(DesignError::Invalid { name: "row", reason: format!("the optimiser has {nz} entries, asked for entry {row}") });
+            return Err(DesignError::Invalid {
+                name: "row",
+                reason: format!("the optimiser has {nz} entries, asked for entry {row}"),
+            });
         }
         let pieces = solution
             .regions
             .iter()
-            .map(|r| Piece { polytope: r.polytope.clone(), gain: -r.k_th.row(row).transpose(), offset: r.k_0[row], centre: r.centre.clone(), radius: r.radius })
+            .map(|r| Piece {
+                polytope: r.polytope.clone(),
+                gain: -r.k_th.row(row).transpose(),
+                offset: r.k_0[row],
+                centre: r.centre.clone(),
+                radius: r.radius,
+            })
             .collect();
         Ok(Self { pieces })
     }
 
     /// The first region holding `x` (within 1e-9) and its value.
     pub fn evaluate(&self, x: &[f64]) -> Option<(usize, f64)> {
-        self.pieces.iter().position(|p| p.polytope.contains_point(x, TOL)).map(|i| (i, self.pieces[i].value(x)))
+        self.pieces
+            .iter()
+            .position(|p| p.polytope.contains_point(x, TOL))
+            .map(|i| (i, self.pieces[i].value(x)))
     }
 
     /// The axis `j` whose half `x_j >= 0` meets the fewest facet rows, and
@@ -95,17 +107,42 @@ impl Pwa {
     pub fn half(&self) -> Result<(usize, Pwa)> {
         let n = self.pieces.first().map_or(0, |p| p.gain.len());
         if n == 0 {
-            return Err(DesignError::Invalid { name: "law", reason: "has no regions".into() });
+            return Err(DesignError::Invalid {
+                name: "law",
+                reason: "has no regions".into(),
+            });
         }
         // max x_j over each region, every axis at once.
-        let axes: Vec<Vec<f64>> = (0..n).map(|j| (0..n).map(|i| f64::from(u8::from(i == j))).collect()).collect();
-        let tops: Vec<Vec<f64>> = self.pieces.iter().map(|p| max_each(&[&p.polytope], &axes, p.centre.as_slice()).unwrap_or_else(|| vec![f64::INFINITY; n])).collect();
+        let axes: Vec<Vec<f64>> = (0..n)
+            .map(|j| (0..n).map(|i| f64::from(u8::from(i == j))).collect())
+            .collect();
+        let tops: Vec<Vec<f64>> = self
+            .pieces
+            .iter()
+            .map(|p| {
+                max_each(&[&p.polytope], &axes, p.centre.as_slice())
+                    .unwrap_or_else(|| vec![f64::INFINITY; n])
+            })
+            .collect();
         // A stalled LP (NaN) keeps its region: keeping one too many is safe.
         #[allow(clippy::neg_cmp_op_on_partial_ord)]
         let meets = |t: &Vec<f64>, j: usize| !(t[j] <= TOL);
-        let rows = |j: usize| self.pieces.iter().zip(&tops).filter(|(_, t)| meets(t, j)).map(|(p, _)| p.polytope.rows()).sum::<usize>();
+        let rows = |j: usize| {
+            self.pieces
+                .iter()
+                .zip(&tops)
+                .filter(|(_, t)| meets(t, j))
+                .map(|(p, _)| p.polytope.rows())
+                .sum::<usize>()
+        };
         let axis = (0..n).min_by_key(|&j| rows(j)).unwrap_or(0);
-        let pieces = self.pieces.iter().zip(&tops).filter(|(_, t)| meets(t, axis)).map(|(p, _)| p.clone()).collect();
+        let pieces = self
+            .pieces
+            .iter()
+            .zip(&tops)
+            .filter(|(_, t)| meets(t, axis))
+            .map(|(p, _)| p.clone())
+            .collect();
         Ok((axis, Pwa { pieces }))
     }
 
@@ -115,32 +152,53 @@ impl Pwa {
     /// boxes that touch (1e-7): a plane shared by k regions a side, far
     /// apart, would otherwise give k^2 pairs (6.5 GB on B4-N15-T1).
     pub fn neighbours(&self) -> Vec<BTreeSet<usize>> {
-        let key = |a: &[f64], b: f64, sign: f64| -> Vec<i64> { a.iter().chain([b].iter()).map(|v| (sign * v * 1e7).round() as i64).collect() };
+        let key = |a: &[f64], b: f64, sign: f64| -> Vec<i64> {
+            a.iter()
+                .chain([b].iter())
+                .map(|v| (sign * v * 1e7).round() as i64)
+                .collect()
+        };
         let boxes: Vec<Option<(Vec<f64>, Vec<f64>)>> = self
             .pieces
             .iter()
             .map(|p| {
                 let c = Cell::of(p);
-                bounding_box(&c.rows, &c.rhs, &(0..c.rhs.len()).collect::<Vec<_>>(), &c.centre)
+                bounding_box(
+                    &c.rows,
+                    &c.rhs,
+                    &(0..c.rhs.len()).collect::<Vec<_>>(),
+                    &c.centre,
+                )
             })
             .collect();
         // An unbounded region (no box) touches everything.
         let touch = |i: usize, j: usize| match (&boxes[i], &boxes[j]) {
-            (Some((li, hi)), Some((lj, hj))) => li.iter().zip(hi).zip(lj.iter().zip(hj)).all(|((li, hi), (lj, hj))| *li <= hj + 1e-7 && *lj <= hi + 1e-7),
+            (Some((li, hi)), Some((lj, hj))) => li
+                .iter()
+                .zip(hi)
+                .zip(lj.iter().zip(hj))
+                .all(|((li, hi), (lj, hj))| *li <= hj + 1e-7 && *lj <= hi + 1e-7),
             _ => true,
         };
         let mut by_row: HashMap<Vec<i64>, Vec<usize>> = HashMap::new();
         for (i, p) in self.pieces.iter().enumerate() {
             for r in 0..p.polytope.rows() {
                 let a: Vec<f64> = p.polytope.a().row(r).iter().copied().collect();
-                by_row.entry(key(&a, p.polytope.b()[r], 1.0)).or_default().push(i);
+                by_row
+                    .entry(key(&a, p.polytope.b()[r], 1.0))
+                    .or_default()
+                    .push(i);
             }
         }
         let mut out = vec![BTreeSet::new(); self.pieces.len()];
         for (i, p) in self.pieces.iter().enumerate() {
             for r in 0..p.polytope.rows() {
                 let a: Vec<f64> = p.polytope.a().row(r).iter().copied().collect();
-                for &j in by_row.get(&key(&a, p.polytope.b()[r], -1.0)).into_iter().flatten() {
+                for &j in by_row
+                    .get(&key(&a, p.polytope.b()[r], -1.0))
+                    .into_iter()
+                    .flatten()
+                {
                     if j != i && touch(i, j) {
                         out[i].insert(j);
                     }
@@ -158,12 +216,27 @@ impl Pwa {
         let start = std::time::Instant::now();
         let n = self.pieces.first().map_or(0, |p| p.gain.len());
         if bound.len() != n || bound.iter().any(|b| !(b.is_finite() && *b > 0.0)) {
-            return Err(DesignError::Invalid { name: "bound", reason: format!("needs {n} finite half widths > 0") });
+            return Err(DesignError::Invalid {
+                name: "bound",
+                reason: format!("needs {n} finite half widths > 0"),
+            });
         }
         if !(tol.is_finite() && tol >= 0.0) {
-            return Err(DesignError::Invalid { name: "tol", reason: format!("must be finite and >= 0, got {tol}") });
+            return Err(DesignError::Invalid {
+                name: "tol",
+                reason: format!("must be finite and >= 0, got {tol}"),
+            });
         }
-        let same = |a: &Piece, b: &Piece| (a.offset - b.offset).abs() + a.gain.iter().zip(&b.gain).zip(bound).map(|((x, y), w)| (x - y).abs() * w).sum::<f64>() <= tol;
+        let same = |a: &Piece, b: &Piece| {
+            (a.offset - b.offset).abs()
+                + a.gain
+                    .iter()
+                    .zip(&b.gain)
+                    .zip(bound)
+                    .map(|((x, y), w)| (x - y).abs() * w)
+                    .sum::<f64>()
+                <= tol
+        };
         let mut cells: Vec<Cell> = self.pieces.iter().map(Cell::of).collect();
         let mut alive = vec![true; cells.len()];
         let mut nbrs = self.neighbours();
@@ -172,7 +245,11 @@ impl Pwa {
             while alive[i] {
                 let mut joined = None;
                 for &j in &nbrs[i] {
-                    if alive[j] && j != i && same(&self.pieces[i], &self.pieces[j]) && !gap_between(&cells[i], &cells[j]) {
+                    if alive[j]
+                        && j != i
+                        && same(&self.pieces[i], &self.pieces[j])
+                        && !gap_between(&cells[i], &cells[j])
+                    {
                         tested += 1;
                         if let Some(env) = convex_union(&cells[i], &cells[j]) {
                             joined = Some((j, env));
@@ -195,8 +272,16 @@ impl Pwa {
                 nbrs[i].remove(&i);
             }
         }
-        let pieces: Vec<Piece> = (0..cells.len()).filter(|&i| alive[i]).map(|i| cells[i].piece(&self.pieces[i])).collect();
-        let report = MergeReport { before: self.pieces.len(), after: pieces.len(), tested, seconds: start.elapsed().as_secs_f64() };
+        let pieces: Vec<Piece> = (0..cells.len())
+            .filter(|&i| alive[i])
+            .map(|i| cells[i].piece(&self.pieces[i]))
+            .collect();
+        let report = MergeReport {
+            before: self.pieces.len(),
+            after: pieces.len(),
+            tested,
+            seconds: start.elapsed().as_secs_f64(),
+        };
         Ok((Pwa { pieces }, report))
     }
 }
@@ -214,13 +299,24 @@ impl Cell {
     fn of(p: &Piece) -> Self {
         let (mut rows, mut rhs) = (Rows::new(p.polytope.dim()), Vec::new());
         rows.append(&p.polytope, &mut rhs);
-        Self { rows, rhs, centre: p.centre.iter().copied().collect(), radius: p.radius }
+        Self {
+            rows,
+            rhs,
+            centre: p.centre.iter().copied().collect(),
+            radius: p.radius,
+        }
     }
 
     fn piece(&self, law: &Piece) -> Piece {
         let n = self.rows.cols;
         let a = DMatrix::from_row_slice(self.rhs.len(), n, &self.rows.data);
-        Piece { polytope: Polytope::from_unit_rows(a, DVector::from_column_slice(&self.rhs)), gain: law.gain.clone(), offset: law.offset, centre: DVector::from_column_slice(&self.centre), radius: self.radius }
+        Piece {
+            polytope: Polytope::from_unit_rows(a, DVector::from_column_slice(&self.rhs)),
+            gain: law.gain.clone(),
+            offset: law.offset,
+            centre: DVector::from_column_slice(&self.centre),
+            radius: self.radius,
+        }
     }
 
     /// `max a' x` over the cell.
@@ -239,7 +335,10 @@ impl Cell {
 /// LPs of [`convex_union`], and never a convex one (1e-7 margin).
 fn gap_between(p: &Cell, q: &Cell) -> bool {
     let n = p.rows.cols;
-    let outside = |c: &Cell, x: &[f64]| (0..c.rhs.len()).any(|r| c.rows.row(r).iter().zip(x).map(|(a, v)| a * v).sum::<f64>() > c.rhs[r] + 1e-7);
+    let outside = |c: &Cell, x: &[f64]| {
+        (0..c.rhs.len())
+            .any(|r| c.rows.row(r).iter().zip(x).map(|(a, v)| a * v).sum::<f64>() > c.rhs[r] + 1e-7)
+    };
     let ends = |c: &Cell| {
         let mut pts = vec![c.centre.clone()];
         for i in 0..n {
@@ -261,7 +360,8 @@ fn gap_between(p: &Cell, q: &Cell) -> bool {
             outside(p, x) && outside(q, x)
         })
     };
-    ends(p).iter().any(|a| leaves(a, &q.centre, &mut x)) || ends(q).iter().any(|b| leaves(&p.centre, b, &mut x))
+    ends(p).iter().any(|a| leaves(a, &q.centre, &mut x))
+        || ends(q).iter().any(|b| leaves(&p.centre, b, &mut x))
 }
 
 /// The union of `p` and `q` as one cell if it is convex, else `None`.
@@ -310,7 +410,14 @@ fn convex_union(p: &Cell, q: &Cell) -> Option<Cell> {
     // Facets, each once (both regions may carry the same boundary row).
     let mut fac: Vec<usize> = Vec::new();
     for f in facets(&env, &rhs, &c, TOL) {
-        if !fac.iter().any(|&g| (rhs[g] - rhs[f]).abs() <= TOL && env.row(g).iter().zip(env.row(f)).all(|(a, b)| (a - b).abs() <= TOL)) {
+        if !fac.iter().any(|&g| {
+            (rhs[g] - rhs[f]).abs() <= TOL
+                && env
+                    .row(g)
+                    .iter()
+                    .zip(env.row(f))
+                    .all(|(a, b)| (a - b).abs() <= TOL)
+        }) {
             fac.push(f);
         }
     }
@@ -321,5 +428,10 @@ fn convex_union(p: &Cell, q: &Cell) -> Option<Cell> {
     let g: Vec<f64> = fac.iter().map(|&f| rhs[f]).collect();
     // A bounded envelope is a polytope; unbounded cannot be a union of two.
     bounding_box(&rows, &g, &(0..fac.len()).collect::<Vec<_>>(), &c)?;
-    Some(Cell { rows, rhs: g, centre: c, radius: r })
+    Some(Cell {
+        rows,
+        rhs: g,
+        centre: c,
+        radius: r,
+    })
 }

@@ -44,13 +44,19 @@ impl Factors {
         let h = nalgebra::DMatrix::from_row_slice(nz, nz, &s.h);
         let l = h.cholesky()?.l();
         let j = l.transpose().try_inverse()?;
-        Some(Self { nz, j: j.transpose().iter().copied().collect(), r: Vec::new() })
+        Some(Self {
+            nz,
+            j: j.transpose().iter().copied().collect(),
+            r: Vec::new(),
+        })
     }
 
     /// `J' v`.
     fn jt(&self, v: &[f64]) -> Vec<f64> {
         let nz = self.nz;
-        (0..nz).map(|c| (0..nz).map(|i| self.j[i * nz + c] * v[i]).sum()).collect()
+        (0..nz)
+            .map(|c| (0..nz).map(|i| self.j[i * nz + c] * v[i]).sum())
+            .collect()
     }
 
     /// Rotates columns `c` and `c + 1` of `J` so that `(d[c], d[c+1])`
@@ -107,7 +113,9 @@ impl Factors {
     /// The primal step `z = J_2 d_2` and the dual step `R^-1 d_1`.
     fn steps(&self, d: &[f64]) -> (Vec<f64>, Vec<f64>) {
         let (nz, q) = (self.nz, self.r.len());
-        let z: Vec<f64> = (0..nz).map(|i| (q..nz).map(|c| self.j[i * nz + c] * d[c]).sum()).collect();
+        let z: Vec<f64> = (0..nz)
+            .map(|i| (q..nz).map(|c| self.j[i * nz + c] * d[c]).sum())
+            .collect();
         let mut r = d[..q].to_vec();
         for k in (0..q).rev() {
             r[k] = (r[k] - (k + 1..q).map(|c| self.r[c][k] * r[c]).sum::<f64>()) / self.r[k][k];
@@ -119,16 +127,28 @@ impl Factors {
 /// Solves the scaled QP `min 1/2 y'Hy + q'y s.t. A y <= rhs` at `th`.
 pub(crate) fn solve(s: &Scaled, th: &[f64]) -> Direct {
     let (nz, m, n) = (s.nz, s.m, s.n);
-    let rhs: Vec<f64> = (0..m).map(|i| s.b[i] + dot(&s.b_th[i * n..(i + 1) * n], th)).collect();
-    let q: Vec<f64> = (0..nz).map(|i| s.f[i] + dot(&s.f_th[i * n..(i + 1) * n], th)).collect();
-    let Some(mut fac) = Factors::new(s) else { return Direct::Failed };
+    let rhs: Vec<f64> = (0..m)
+        .map(|i| s.b[i] + dot(&s.b_th[i * n..(i + 1) * n], th))
+        .collect();
+    let q: Vec<f64> = (0..nz)
+        .map(|i| s.f[i] + dot(&s.f_th[i * n..(i + 1) * n], th))
+        .collect();
+    let Some(mut fac) = Factors::new(s) else {
+        return Direct::Failed;
+    };
     // The unconstrained optimum; constraints are `n_i' y >= -rhs_i` with `n_i = -a_i`.
-    let mut y: Vec<f64> = (0..nz).map(|i| -dot(&s.h_inv[i * nz..(i + 1) * nz], &q)).collect();
+    let mut y: Vec<f64> = (0..nz)
+        .map(|i| -dot(&s.h_inv[i * nz..(i + 1) * nz], &q))
+        .collect();
     let (mut act, mut u): (Vec<usize>, Vec<f64>) = (Vec::new(), Vec::new());
     let slack = |y: &[f64], i: usize| rhs[i] - dot(s.a.row(i), y);
     for _ in 0..10 * (m + nz) + 50 {
         // Step 1: the most violated constraint, or optimal.
-        let Some((p, _)) = (0..m).map(|i| (i, slack(&y, i))).filter(|&(i, v)| v < -FEAS_TOL && !act.contains(&i)).min_by(|a, b| a.1.total_cmp(&b.1)) else {
+        let Some((p, _)) = (0..m)
+            .map(|i| (i, slack(&y, i)))
+            .filter(|&(i, v)| v < -FEAS_TOL && !act.contains(&i))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+        else {
             return Direct::Solved(y, act);
         };
         let normal: Vec<f64> = s.a.row(p).iter().map(|v| -v).collect();
@@ -146,7 +166,11 @@ pub(crate) fn solve(s: &Scaled, th: &[f64]) -> Direct {
                 }
             }
             // Full step: the one that makes p active; none if `n_p` depends on the active normals.
-            let t2 = if dot(&d[q..], &d[q..]).sqrt() > LICQ_TOL * dot(&d, &d).sqrt() { slack(&y, p).abs() / dot(&z, &normal) } else { f64::INFINITY };
+            let t2 = if dot(&d[q..], &d[q..]).sqrt() > LICQ_TOL * dot(&d, &d).sqrt() {
+                slack(&y, p).abs() / dot(&z, &normal)
+            } else {
+                f64::INFINITY
+            };
             let t = t1.min(t2);
             if t.is_infinite() {
                 return Direct::Infeasible;

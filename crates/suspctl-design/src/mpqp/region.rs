@@ -55,7 +55,10 @@ fn chol_solve(l: &[f64], k: usize, v: &mut [f64]) {
 pub(crate) fn factor(p: &Scaled, active: &[usize]) -> Option<Vec<f64>> {
     let k = active.len();
     let mut l = vec![0.0; k * k];
-    let scale = active.iter().map(|&i| p.gram[i * p.m + i]).fold(0.0, f64::max);
+    let scale = active
+        .iter()
+        .map(|&i| p.gram[i * p.m + i])
+        .fold(0.0, f64::max);
     for i in 0..k {
         for j in 0..=i {
             let mut s = p.gram[active[i] * p.m + active[j]];
@@ -101,8 +104,17 @@ impl Candidate {
         let mut l_0: Vec<f64> = active.iter().map(|&i| -p.w_0[i]).collect();
         chol_solve(l, k, &mut l_0);
         let rows = m + p.theta_b.len();
-        let g_mat = Rows { cols: n, data: Vec::with_capacity(rows * n) };
-        let mut out = Self { g_mat, g: Vec::with_capacity(rows), origin: Vec::with_capacity(rows), l_th, l_0 };
+        let g_mat = Rows {
+            cols: n,
+            data: Vec::with_capacity(rows * n),
+        };
+        let mut out = Self {
+            g_mat,
+            g: Vec::with_capacity(rows),
+            origin: Vec::with_capacity(rows),
+            l_th,
+            l_0,
+        };
         let mut row = vec![0.0; n];
         // Inactive constraints: slack_i = w_i + W_i th + Gram[i, A] lambda >= 0.
         let mut is_active = vec![false; m];
@@ -161,7 +173,10 @@ impl Candidate {
 /// norm), radius capped at `cap`, from the feasible start `(th0, min slack)`.
 pub(crate) fn chebyshev(gm: &Rows, g: &[f64], th0: &[f64], cap: f64) -> Option<(Vec<f64>, f64)> {
     let n = gm.cols;
-    let mut aug = Rows { cols: n + 1, data: Vec::with_capacity((g.len() + 1) * (n + 1)) };
+    let mut aug = Rows {
+        cols: n + 1,
+        data: Vec::with_capacity((g.len() + 1) * (n + 1)),
+    };
     let mut rhs = Vec::with_capacity(g.len() + 1);
     let mut row = vec![0.0; n + 1];
     for (i, &gi) in g.iter().enumerate() {
@@ -174,7 +189,11 @@ pub(crate) fn chebyshev(gm: &Rows, g: &[f64], th0: &[f64], cap: f64) -> Option<(
     row[n] = 1.0;
     aug.push(&row);
     rhs.push(cap);
-    let r0 = g.iter().enumerate().map(|(i, gi)| gi - dot(gm.row(i), th0)).fold(cap, f64::min);
+    let r0 = g
+        .iter()
+        .enumerate()
+        .map(|(i, gi)| gi - dot(gm.row(i), th0))
+        .fold(cap, f64::min);
     let mut x0 = th0.to_vec();
     x0.push(r0);
     let mut c = vec![0.0; n + 1];
@@ -199,7 +218,10 @@ impl Vertices {
     fn max_of(&self, a: &[f64]) -> Option<(f64, &[f64])> {
         let n = self.n;
         let optimal = |binv: &[f64]| (0..n).all(|j| dot(&binv[j * n..(j + 1) * n], a) >= -CONE_TOL);
-        self.list.iter().find(|(_, binv)| optimal(binv)).map(|(x, _)| (dot(a, x), x.as_slice()))
+        self.list
+            .iter()
+            .find(|(_, binv)| optimal(binv))
+            .map(|(x, _)| (dot(a, x), x.as_slice()))
     }
 
     /// Stores the end `x` of an LP if its working rows `work` (all facets
@@ -248,7 +270,10 @@ pub(crate) fn facets(gm: &Rows, g: &[f64], c: &[f64], tol: f64) -> Vec<usize> {
     // region): a row that cannot be reached within it is redundant, no LP needed.
     let mut bbox: Option<(Vec<f64>, Vec<f64>)> = None;
     let mut box_for = usize::MAX;
-    let mut verts = Vertices { n, list: Vec::new() };
+    let mut verts = Vertices {
+        n,
+        list: Vec::new(),
+    };
     let mut work = Vec::new();
     for &k in &order {
         if found.contains(&k) {
@@ -260,7 +285,12 @@ pub(crate) fn facets(gm: &Rows, g: &[f64], c: &[f64], tol: f64) -> Vec<usize> {
             box_for = found.len();
         }
         if let Some((lo, hi)) = &bbox {
-            let reach: f64 = gm.row(k).iter().zip(lo.iter().zip(hi)).map(|(a, (l, h))| (a * l).max(a * h)).sum();
+            let reach: f64 = gm
+                .row(k)
+                .iter()
+                .zip(lo.iter().zip(hi))
+                .map(|(a, (l, h))| (a * l).max(a * h))
+                .sum();
             if reach <= g[k] + tol {
                 continue;
             }
@@ -287,7 +317,11 @@ pub(crate) fn facets(gm: &Rows, g: &[f64], c: &[f64], tol: f64) -> Vec<usize> {
                 Lp::Optimal(_, v) if v <= g[k] + tol => break,
                 Lp::Optimal(x, _) => x,
                 // Unbounded over the found rows: shoot along the row's normal.
-                Lp::Unbounded | Lp::Stalled => c.iter().zip(gm.row(k)).map(|(ci, ai)| ci + ai * (slack[k] + 1.0)).collect(),
+                Lp::Unbounded | Lp::Stalled => c
+                    .iter()
+                    .zip(gm.row(k))
+                    .map(|(ci, ai)| ci + ai * (slack[k] + 1.0))
+                    .collect(),
             };
             let d: Vec<f64> = x.iter().zip(c).map(|(xi, ci)| xi - ci).collect();
             let mut best = (f64::INFINITY, usize::MAX);
@@ -330,13 +364,33 @@ pub(crate) fn facets(gm: &Rows, g: &[f64], c: &[f64], tol: f64) -> Vec<usize> {
 
 /// The box `[lo, hi]` of `{G_S th <= g_S}` by 2n LPs from the interior
 /// point `c`; `None` if it is unbounded.
-pub(crate) fn bounding_box(gm: &Rows, g: &[f64], rows: &[usize], c: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
-    box_from(gm, g, rows, c, &mut Vertices { n: gm.cols, list: Vec::new() })
+pub(crate) fn bounding_box(
+    gm: &Rows,
+    g: &[f64],
+    rows: &[usize],
+    c: &[f64],
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    box_from(
+        gm,
+        g,
+        rows,
+        c,
+        &mut Vertices {
+            n: gm.cols,
+            list: Vec::new(),
+        },
+    )
 }
 
 /// [`bounding_box`], skipping the LPs that stored vertices answer and
 /// storing the vertices of the others.
-fn box_from(gm: &Rows, g: &[f64], rows: &[usize], c: &[f64], verts: &mut Vertices) -> Option<(Vec<f64>, Vec<f64>)> {
+fn box_from(
+    gm: &Rows,
+    g: &[f64],
+    rows: &[usize],
+    c: &[f64],
+    verts: &mut Vertices,
+) -> Option<(Vec<f64>, Vec<f64>)> {
     let n = gm.cols;
     let (mut lo, mut hi) = (vec![0.0; n], vec![0.0; n]);
     let mut e = vec![0.0; n];
@@ -382,7 +436,11 @@ mod tests {
                 let a: Vec<f64> = (0..n).map(|_| r.normal()).collect();
                 let nrm = dot(&a, &a).sqrt();
                 gm.push(&a.iter().map(|v| v / nrm).collect::<Vec<_>>());
-                g.push(if i % 3 == 0 { r.range(1.5, 3.0) } else { r.range(0.8, 1.2) });
+                g.push(if i % 3 == 0 {
+                    r.range(1.5, 3.0)
+                } else {
+                    r.range(0.8, 1.2)
+                });
             }
             for i in 0..n {
                 for s in [1.0, -1.0] {
@@ -397,18 +455,42 @@ mod tests {
             let mut decided = 0;
             for i in 0..m {
                 let others: Vec<usize> = (0..m).filter(|&j| j != i).collect();
-                let a = DMatrix::from_fn(m, n, |q, c| if q < m - 1 { gm.row(others[q])[c] } else { gm.row(i)[c] });
-                let b = DVector::from_fn(m, |q, _| if q < m - 1 { g[others[q]] } else { g[i] + 1.0 });
-                let LpMax::Optimal(v, _) = Polytope::new(a, b).unwrap().maximize(&DVector::from_column_slice(gm.row(i))).unwrap() else { panic!("bounded") };
+                let a = DMatrix::from_fn(m, n, |q, c| {
+                    if q < m - 1 {
+                        gm.row(others[q])[c]
+                    } else {
+                        gm.row(i)[c]
+                    }
+                });
+                let b =
+                    DVector::from_fn(m, |q, _| if q < m - 1 { g[others[q]] } else { g[i] + 1.0 });
+                let LpMax::Optimal(v, _) = Polytope::new(a, b)
+                    .unwrap()
+                    .maximize(&DVector::from_column_slice(gm.row(i)))
+                    .unwrap()
+                else {
+                    panic!("bounded")
+                };
                 if v > g[i] + 1e-6 {
-                    assert!(found.contains(&i), "seed {seed}: row {i} is a facet (reach {v} > {})", g[i]);
+                    assert!(
+                        found.contains(&i),
+                        "seed {seed}: row {i} is a facet (reach {v} > {})",
+                        g[i]
+                    );
                     decided += 1;
                 } else if v < g[i] - 1e-6 {
-                    assert!(!found.contains(&i), "seed {seed}: row {i} is redundant (reach {v} < {})", g[i]);
+                    assert!(
+                        !found.contains(&i),
+                        "seed {seed}: row {i} is redundant (reach {v} < {})",
+                        g[i]
+                    );
                     decided += 1;
                 }
             }
-            assert!(decided >= m - 2, "seed {seed}: only {decided} of {m} rows decided");
+            assert!(
+                decided >= m - 2,
+                "seed {seed}: only {decided} of {m} rows decided"
+            );
         }
     }
 }

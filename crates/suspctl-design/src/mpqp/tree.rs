@@ -59,7 +59,11 @@ pub struct TreeSettings {
 
 impl Default for TreeSettings {
     fn default() -> Self {
-        Self { max_depth: 64, sampled: 24, copies: 12 }
+        Self {
+            max_depth: 64,
+            sampled: 24,
+            copies: 12,
+        }
     }
 }
 
@@ -146,7 +150,11 @@ enum Made {
 /// The tree of `made` (item 0 the root), nodes and leaves numbered breadth
 /// first, and its depth.
 fn number(mut made: Vec<Option<Made>>, hot: usize) -> (Tree, usize) {
-    let mut tree = Tree { nodes: Vec::new(), leaves: Vec::new(), hot };
+    let mut tree = Tree {
+        nodes: Vec::new(),
+        leaves: Vec::new(),
+        hot,
+    };
     let mut depth = 0;
     // (item, parent node and side, depth)
     let mut queue = VecDeque::from([(0, None, 0)]);
@@ -156,7 +164,12 @@ fn number(mut made: Vec<Option<Made>>, hot: usize) -> (Tree, usize) {
         let child = match made[k].take().unwrap_or(Made::Leaf(Vec::new())) {
             Made::Split(a, b, l, r) => {
                 let id = tree.nodes.len();
-                tree.nodes.push(Node { a, b, left: Child::Leaf(usize::MAX), right: Child::Leaf(usize::MAX) });
+                tree.nodes.push(Node {
+                    a,
+                    b,
+                    left: Child::Leaf(usize::MAX),
+                    right: Child::Leaf(usize::MAX),
+                });
                 queue.extend([(l, Some((id, true)), d + 1), (r, Some((id, false)), d + 1)]);
                 Child::Node(id)
             }
@@ -168,7 +181,11 @@ fn number(mut made: Vec<Option<Made>>, hot: usize) -> (Tree, usize) {
         };
         if let Some((parent, is_left)) = slot {
             let node: &mut Node = &mut tree.nodes[parent];
-            *(if is_left { &mut node.left } else { &mut node.right }) = child;
+            *(if is_left {
+                &mut node.left
+            } else {
+                &mut node.right
+            }) = child;
         }
     }
     (tree, depth)
@@ -182,21 +199,45 @@ impl Tree {
 
     /// Builds the tree of `law` over its regions from `hot` on; regions
     /// `0..hot` are tried in order before the walk.
-    pub fn build_after(law: &Pwa, hot: usize, settings: &TreeSettings) -> Result<(Tree, TreeReport)> {
+    pub fn build_after(
+        law: &Pwa,
+        hot: usize,
+        settings: &TreeSettings,
+    ) -> Result<(Tree, TreeReport)> {
         let start = std::time::Instant::now();
         if law.pieces.is_empty() {
-            return Err(DesignError::Invalid { name: "law", reason: "has no regions".into() });
+            return Err(DesignError::Invalid {
+                name: "law",
+                reason: "has no regions".into(),
+            });
         }
         if hot > law.pieces.len() {
-            return Err(DesignError::Invalid { name: "hot", reason: format!("{hot} regions tried first, the law has {}", law.pieces.len()) });
+            return Err(DesignError::Invalid {
+                name: "hot",
+                reason: format!(
+                    "{hot} regions tried first, the law has {}",
+                    law.pieces.len()
+                ),
+            });
         }
         if settings.sampled == 0 {
-            return Err(DesignError::Invalid { name: "sampled", reason: "must be at least 1".into() });
+            return Err(DesignError::Invalid {
+                name: "sampled",
+                reason: "must be at least 1".into(),
+            });
         }
         if settings.copies == 0 {
-            return Err(DesignError::Invalid { name: "copies", reason: "must be at least 1 (every region is listed once)".into() });
+            return Err(DesignError::Invalid {
+                name: "copies",
+                reason: "must be at least 1 (every region is listed once)".into(),
+            });
         }
-        let regions: Vec<Region> = law.pieces.iter().enumerate().map(|(i, p)| region(i, p)).collect::<Result<_>>()?;
+        let regions: Vec<Region> = law
+            .pieces
+            .iter()
+            .enumerate()
+            .map(|(i, p)| region(i, p))
+            .collect::<Result<_>>()?;
         let rows_of = |set: &[usize]| set.iter().map(|&i| regions[i].rhs.len()).sum::<usize>();
         // Built in order of most rows first (ties: first made); `made[k]` is
         // work item k's outcome, a split naming its children's items.
@@ -204,14 +245,24 @@ impl Tree {
         let root: Vec<usize> = (hot..regions.len()).collect();
         let mut entries = root.len();
         let mut heap = BinaryHeap::from([(rows_of(&root), Reverse(0))]);
-        let mut open = vec![Some(Work { cell: Vec::new(), set: root, depth: 0 })];
+        let mut open = vec![Some(Work {
+            cell: Vec::new(),
+            set: root,
+            depth: 0,
+        })];
         let mut made: Vec<Option<Made>> = vec![None];
         let mut full = false;
         while let Some((_, Reverse(k))) = heap.pop() {
             let Some(w) = open[k].take() else { continue };
-            let split = if !full && w.set.len() > 1 && w.depth < settings.max_depth { best_split(&regions, &w, settings) } else { None };
+            let split = if !full && w.set.len() > 1 && w.depth < settings.max_depth {
+                best_split(&regions, &w, settings)
+            } else {
+                None
+            };
             made[k] = Some(match split {
-                Some((a, b, left, right)) if entries + left.len() + right.len() - w.set.len() <= budget => {
+                Some((a, b, left, right))
+                    if entries + left.len() + right.len() - w.set.len() <= budget =>
+                {
                     entries += left.len() + right.len() - w.set.len();
                     let neg: Vec<f64> = a.iter().map(|v| -v).collect();
                     let (l, r) = (made.len(), made.len() + 1);
@@ -219,7 +270,11 @@ impl Tree {
                         let mut cell = w.cell.clone();
                         cell.push(row);
                         heap.push((rows_of(&set), Reverse(id)));
-                        open.push(Some(Work { cell, set, depth: w.depth + 1 }));
+                        open.push(Some(Work {
+                            cell,
+                            set,
+                            depth: w.depth + 1,
+                        }));
                         made.push(None);
                     }
                     Made::Split(a, b, l, r)
@@ -235,20 +290,38 @@ impl Tree {
         let (tree, depth) = number(made, hot);
         let entries = tree.leaves.iter().map(Vec::len).sum();
         let max_leaf = tree.leaves.iter().map(Vec::len).max().unwrap_or(0);
-        let worst_rows = rows_of(&(0..hot).collect::<Vec<_>>()) + tree.leaves.iter().map(|l| rows_of(l)).max().unwrap_or(0);
-        let report = TreeReport { nodes: tree.nodes.len(), leaves: tree.leaves.len(), depth, max_leaf, entries, hot, worst_rows, seconds: start.elapsed().as_secs_f64() };
+        let worst_rows = rows_of(&(0..hot).collect::<Vec<_>>())
+            + tree.leaves.iter().map(|l| rows_of(l)).max().unwrap_or(0);
+        let report = TreeReport {
+            nodes: tree.nodes.len(),
+            leaves: tree.leaves.len(),
+            depth,
+            max_leaf,
+            entries,
+            hot,
+            worst_rows,
+            seconds: start.elapsed().as_secs_f64(),
+        };
         Ok((tree, report))
     }
 
     /// The leaf of `x`.
     pub fn leaf(&self, x: &[f64]) -> usize {
-        let mut at = if self.nodes.is_empty() { Child::Leaf(0) } else { Child::Node(0) };
+        let mut at = if self.nodes.is_empty() {
+            Child::Leaf(0)
+        } else {
+            Child::Node(0)
+        };
         loop {
             match at {
                 Child::Leaf(l) => return l,
                 Child::Node(i) => {
                     let node = &self.nodes[i];
-                    at = if dot(&node.a, x) <= node.b { node.left } else { node.right };
+                    at = if dot(&node.a, x) <= node.b {
+                        node.left
+                    } else {
+                        node.right
+                    };
                 }
             }
         }
@@ -259,7 +332,9 @@ impl Tree {
     /// checks it), or `None`.
     pub fn locate(&self, law: &Pwa, x: &[f64]) -> Option<usize> {
         let holds = |i: &usize| law.pieces[*i].polytope.violated(x).next().is_none();
-        (0..self.hot).find(holds).or_else(|| self.leaves[self.leaf(x)].iter().copied().find(holds))
+        (0..self.hot)
+            .find(holds)
+            .or_else(|| self.leaves[self.leaf(x)].iter().copied().find(holds))
     }
 }
 
@@ -297,20 +372,42 @@ pub(crate) fn path_states(law: &suspctl_core::PwaLaw<'_, f64>) -> Vec<PathState>
         (p[..n].iter().map(|v| s * v).collect(), s * p[n])
     };
     // A mirrored law is looked up at -x where x_j < 0: stay in x_j >= 0.
-    let half: Option<(Vec<f64>, f64)> = r.mirror.map(|j| ((0..n).map(|i| if i == j { -1.0 } else { 0.0 }).collect(), 0.0));
+    let half: Option<(Vec<f64>, f64)> = r.mirror.map(|j| {
+        (
+            (0..n).map(|i| if i == j { -1.0 } else { 0.0 }).collect(),
+            0.0,
+        )
+    });
     let centre = |region: usize, cell: &[(Vec<f64>, f64)]| -> Option<(Vec<f64>, f64)> {
         let (mut rows, mut g) = (Rows::new(n), Vec::new());
         let refs = r.starts[region] as usize..r.starts[region + 1] as usize;
-        for (a, b) in refs.map(|k| oriented(r.rows.get(k))).chain(cell.iter().cloned()).chain(half.clone()) {
+        for (a, b) in refs
+            .map(|k| oriented(r.rows.get(k)))
+            .chain(cell.iter().cloned())
+            .chain(half.clone())
+        {
             rows.push(&a);
             g.push(b);
         }
         chebyshev(&rows, &g, &vec![0.0; n], 1.0).filter(|(_, rad)| *rad > RADIUS_TOL)
     };
-    let mut out: Vec<PathState> = (0..t.hot).filter_map(|region| centre(region, &[]).map(|(x, radius)| PathState { x, leaf: None, region, radius })).collect();
+    let mut out: Vec<PathState> = (0..t.hot)
+        .filter_map(|region| {
+            centre(region, &[]).map(|(x, radius)| PathState {
+                x,
+                leaf: None,
+                region,
+                radius,
+            })
+        })
+        .collect();
     let count = t.nodes.len();
     // Every node's cell, depth first; a child code `c >= count` is leaf `c - count`.
-    let (mut stack, mut leaves) = if count == 0 { (Vec::new(), vec![(0, Vec::new())]) } else { (vec![(0usize, Vec::new())], Vec::new()) };
+    let (mut stack, mut leaves) = if count == 0 {
+        (Vec::new(), vec![(0, Vec::new())])
+    } else {
+        (vec![(0usize, Vec::new())], Vec::new())
+    };
     while let Some((i, cell)) = stack.pop() {
         let (a, b) = oriented(t.nodes.get(i));
         let right = (a.iter().map(|v| -v).collect::<Vec<f64>>(), -b);
@@ -329,7 +426,12 @@ pub(crate) fn path_states(law: &suspctl_core::PwaLaw<'_, f64>) -> Vec<PathState>
     for (l, cell) in leaves {
         for e in t.starts[l] as usize..t.starts[l + 1] as usize {
             let region = t.regions.get(e);
-            out.extend(centre(region, &cell).map(|(x, radius)| PathState { x, leaf: Some(l), region, radius }));
+            out.extend(centre(region, &cell).map(|(x, radius)| PathState {
+                x,
+                leaf: Some(l),
+                region,
+                radius,
+            }));
         }
     }
     out
@@ -341,8 +443,18 @@ fn region(i: usize, p: &super::pwa::Piece) -> Result<Region> {
     rows.append(&p.polytope, &mut rhs);
     let centre: Vec<f64> = p.centre.iter().copied().collect();
     let all: Vec<usize> = (0..rhs.len()).collect();
-    let (lo, hi) = bounding_box(&rows, &rhs, &all, &centre).ok_or_else(|| DesignError::Invalid { name: "law", reason: format!("region {i} is unbounded") })?;
-    Ok(Region { rows, rhs, centre, lo, hi })
+    let (lo, hi) =
+        bounding_box(&rows, &rhs, &all, &centre).ok_or_else(|| DesignError::Invalid {
+            name: "law",
+            reason: format!("region {i} is unbounded"),
+        })?;
+    Ok(Region {
+        rows,
+        rhs,
+        centre,
+        lo,
+        hi,
+    })
 }
 
 /// Which side(s) of `a' x <= b` region `r` meets within `cell`: (left, right).
@@ -355,7 +467,10 @@ fn sides(r: &Region, cell: &[(Vec<f64>, f64)], a: &[f64], b: f64) -> (bool, bool
         return (false, true);
     }
     // Region, cell and the plane in one set of rows; the plane's sign flips for the right side.
-    let mut rows = Rows { cols: r.rows.cols, data: Vec::with_capacity(r.rows.data.len() + (cell.len() + 1) * a.len()) };
+    let mut rows = Rows {
+        cols: r.rows.cols,
+        data: Vec::with_capacity(r.rows.data.len() + (cell.len() + 1) * a.len()),
+    };
     rows.data.extend_from_slice(&r.rows.data);
     let mut g = Vec::with_capacity(r.rhs.len() + cell.len() + 1);
     g.extend_from_slice(&r.rhs);
@@ -367,7 +482,9 @@ fn sides(r: &Region, cell: &[(Vec<f64>, f64)], a: &[f64], b: f64) -> (bool, bool
     g.push(b);
     let last = g.len() - 1;
     let left = chebyshev(&rows, &g, &r.centre, 1.0).is_some_and(|(_, rad)| rad > RADIUS_TOL);
-    rows.data[last * a.len()..].iter_mut().for_each(|v| *v = -*v);
+    rows.data[last * a.len()..]
+        .iter_mut()
+        .for_each(|v| *v = -*v);
     g[last] = -b;
     let right = chebyshev(&rows, &g, &r.centre, 1.0).is_some_and(|(_, rad)| rad > RADIUS_TOL);
     (left, right)
@@ -391,13 +508,19 @@ const EXACT: usize = 6;
 /// Whether `c' x <= g` and `a' x <= b` (unit normals) lie on one plane,
 /// either orientation.
 fn same_plane(c: &[f64], g: f64, a: &[f64], b: f64) -> bool {
-    let near = |s: f64| (g - s * b).abs() <= 1e-9 && c.iter().zip(a).all(|(p, q)| (p - s * q).abs() <= 1e-9);
+    let near = |s: f64| {
+        (g - s * b).abs() <= 1e-9 && c.iter().zip(a).all(|(p, q)| (p - s * q).abs() <= 1e-9)
+    };
     near(1.0) || near(-1.0)
 }
 
 /// The best hyperplane of the node and its two sides, or `None` for a leaf.
 #[allow(clippy::type_complexity)]
-fn best_split(regions: &[Region], w: &Work, settings: &TreeSettings) -> Option<(Vec<f64>, f64, Vec<usize>, Vec<usize>)> {
+fn best_split(
+    regions: &[Region],
+    w: &Work,
+    settings: &TreeSettings,
+) -> Option<(Vec<f64>, f64, Vec<usize>, Vec<usize>)> {
     let s = &w.set;
     let k = settings.sampled.min(s.len());
     // Box scores of the sampled regions' facets: the larger child, then the straddlers.
@@ -428,7 +551,8 @@ fn best_split(regions: &[Region], w: &Work, settings: &TreeSettings) -> Option<(
     scored.sort();
     scored.dedup_by(|x, y| {
         let (a, b) = (regions[x.1].rows.row(x.2), regions[y.1].rows.row(y.2));
-        (regions[x.1].rhs[x.2] - regions[y.1].rhs[y.2]).abs() <= 1e-12 && a.iter().zip(b).all(|(p, q)| (p - q).abs() <= 1e-12)
+        (regions[x.1].rhs[x.2] - regions[y.1].rhs[y.2]).abs() <= 1e-12
+            && a.iter().zip(b).all(|(p, q)| (p - q).abs() <= 1e-12)
     });
     // The exact split of the best few that shrink the larger side: the
     // smaller larger side (depth), then fewer copies (size).
@@ -461,4 +585,3 @@ fn best_split(regions: &[Region], w: &Work, settings: &TreeSettings) -> Option<(
     }
     best.map(|(_, a, b, left, right)| (a, b, left, right))
 }
-

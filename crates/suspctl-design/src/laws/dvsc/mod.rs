@@ -38,7 +38,12 @@ impl DvscTime {
 
     /// The domain of a name given by [`DvscTime::name`].
     pub fn from_name(name: &str) -> Result<Self> {
-        check::named("time", &[DvscTime::Continuous, DvscTime::Discrete], DvscTime::name, name)
+        check::named(
+            "time",
+            &[DvscTime::Continuous, DvscTime::Discrete],
+            DvscTime::name,
+            name,
+        )
     }
 }
 
@@ -132,7 +137,15 @@ impl DvscOptions {
     pub fn settings(&self, model: &dyn Model) -> Result<DvscSettings> {
         let time = self.time.unwrap_or(DvscTime::Continuous);
         let mut s = match (&self.poles, self.h, self.m, &self.r1) {
-            (Some(poles), Some(h), Some(m), Some(r1)) => return Ok(DvscSettings { poles: poles.clone(), h, m, r1: r1.clone(), time }),
+            (Some(poles), Some(h), Some(m), Some(r1)) => {
+                return Ok(DvscSettings {
+                    poles: poles.clone(),
+                    h,
+                    m,
+                    r1: r1.clone(),
+                    time,
+                })
+            }
             _ => DvscSettings::paper(model, time)?,
         };
         if let Some(p) = &self.poles {
@@ -189,14 +202,31 @@ pub fn design_dvsc(model: &dyn Model, s: &DvscSettings) -> Result<Dvsc> {
         .collect::<Result<Vec<_>>>()?;
     let nesting = nesting(&shapes, &levels)?;
     let gains: Vec<DVector<f64>> = subs.gains.iter().map(|k| k.row(0).transpose()).collect();
-    let shape_table = shapes.iter().flat_map(|r| r.transpose().iter().copied().collect::<Vec<_>>()).collect();
+    let shape_table = shapes
+        .iter()
+        .flat_map(|r| r.transpose().iter().copied().collect::<Vec<_>>())
+        .collect();
     let gain_table = gains.iter().flat_map(|k| k.iter().copied()).collect();
-    Ok(Dvsc { time: s.time, poles: subs.poles, gains, shapes, levels, q1, nesting, sampled, u_max: subs.u_max, shape_table, gain_table })
+    Ok(Dvsc {
+        time: s.time,
+        poles: subs.poles,
+        gains,
+        shapes,
+        levels,
+        q1,
+        nesting,
+        sampled,
+        u_max: subs.u_max,
+        shape_table,
+        gain_table,
+    })
 }
 
 /// Smallest eigenvalue of each nesting matrix `R_{p+1}/c_{p+1} - R_p/c_p` (eq. 22).
 pub(crate) fn nesting(shapes: &[DMatrix<f64>], levels: &[f64]) -> Result<Vec<f64>> {
-    (0..shapes.len().saturating_sub(1)).map(|p| min_eig(&(&shapes[p + 1] / levels[p + 1] - &shapes[p] / levels[p]))).collect()
+    (0..shapes.len().saturating_sub(1))
+        .map(|p| min_eig(&(&shapes[p + 1] / levels[p + 1] - &shapes[p] / levels[p])))
+        .collect()
 }
 
 pub(crate) fn check_q1(q1: &DMatrix<f64>) -> Result<()> {
@@ -258,7 +288,14 @@ impl Dvsc {
 
     /// The on-line law over this controller's tables (no copy).
     pub fn law(&self) -> Result<EllipsoidLaw<'_, f64>> {
-        Ok(EllipsoidLaw::new(self.gains[0].len(), self.u_max, &self.shape_table, &self.levels, &self.gain_table)?.assume_nested(self.nested()))
+        Ok(EllipsoidLaw::new(
+            self.gains[0].len(),
+            self.u_max,
+            &self.shape_table,
+            &self.levels,
+            &self.gain_table,
+        )?
+        .assume_nested(self.nested()))
     }
 
     /// `u` (N) and region at state `x`, as the on-line core computes them.
@@ -273,6 +310,11 @@ impl Dvsc {
 
     /// The law's arrays in the core's layout, for export.
     pub fn tables(&self) -> LawTables<'_> {
-        LawTables::Ellipsoids { shapes: &self.shape_table, levels: &self.levels, gains: &self.gain_table, nested: self.nested() }
+        LawTables::Ellipsoids {
+            shapes: &self.shape_table,
+            levels: &self.levels,
+            gains: &self.gain_table,
+            nested: self.nested(),
+        }
     }
 }

@@ -2,7 +2,7 @@
 //! the ellipsoids, shared by the design and the automatic `R_1` search.
 
 use super::{DvscSettings, DvscTime};
-use crate::control::{c2d, lyap, dlyap, place, C64};
+use crate::control::{c2d, dlyap, lyap, place, C64};
 use crate::{DesignError, Model, Result};
 use nalgebra::DMatrix;
 
@@ -36,10 +36,16 @@ impl Subcontrollers {
             )));
         }
         if !(s.h.is_finite() && s.h > 1.0) {
-            return Err(DesignError::Invalid { name: "h", reason: format!("pole ratio must be > 1, got {}", s.h) });
+            return Err(DesignError::Invalid {
+                name: "h",
+                reason: format!("pole ratio must be > 1, got {}", s.h),
+            });
         }
         if s.m == 0 {
-            return Err(DesignError::Invalid { name: "m", reason: "need at least one subcontroller".into() });
+            return Err(DesignError::Invalid {
+                name: "m",
+                reason: "need at least one subcontroller".into(),
+            });
         }
         let (a, b) = (model.a(), model.b());
         let (g, hd) = c2d(&a, &b, model.params().sample_time)?;
@@ -66,7 +72,16 @@ impl Subcontrollers {
             gains.push(k);
             loops.push(lp);
         }
-        Ok(Self { time: s.time, poles, gains, a1, loops, sampled, sample_time: t, u_max: model.params().u_max })
+        Ok(Self {
+            time: s.time,
+            poles,
+            gains,
+            a1,
+            loops,
+            sampled,
+            sample_time: t,
+            u_max: model.params().u_max,
+        })
     }
 
     /// `Q_1` for a given `R_1`: `-(A_1' R_1 + R_1 A_1)`, times `T` in discrete time.
@@ -89,16 +104,23 @@ impl Subcontrollers {
     /// `Q_1`, every `R_p` and every level `c_p` for a given `R_1`.
     pub(crate) fn ellipsoids(&self, r1: &DMatrix<f64>) -> Result<Ellipsoids> {
         let q1 = self.q1(r1);
-        let shapes: Vec<DMatrix<f64>> = (0..self.gains.len()).map(|p| self.shape(p, &q1)).collect::<Result<_>>()?;
-        let levels = shapes.iter().enumerate().map(|(p, r)| self.level(p, r)).collect::<Result<_>>()?;
+        let shapes: Vec<DMatrix<f64>> = (0..self.gains.len())
+            .map(|p| self.shape(p, &q1))
+            .collect::<Result<_>>()?;
+        let levels = shapes
+            .iter()
+            .enumerate()
+            .map(|(p, r)| self.level(p, r))
+            .collect::<Result<_>>()?;
         Ok((q1, shapes, levels))
     }
 
     /// Level `c_p = u_max^2 / (k_p R_p^-1 k_p')` (eq. 20).
     pub(crate) fn level(&self, p: usize, r: &DMatrix<f64>) -> Result<f64> {
         let k = self.gains[p].transpose();
-        let chol = r.clone().cholesky().ok_or_else(|| DesignError::Singular(format!("R_{} is not positive definite", p + 1)))?;
+        let chol = r.clone().cholesky().ok_or_else(|| {
+            DesignError::Singular(format!("R_{} is not positive definite", p + 1))
+        })?;
         Ok(self.u_max * self.u_max / (k.transpose() * chol.solve(&k))[0])
     }
 }
-

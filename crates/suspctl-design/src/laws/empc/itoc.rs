@@ -67,7 +67,8 @@ fn escaping(model: &dyn Model, e: &Empc, o_inf: &Polytope, x0: &Mpqp, u_max: f64
     let mut ja = DMatrix::zeros(a.nrows() + box_rows, n + nz);
     ja.view_mut((0, 0), (a.nrows(), n)).copy_from(&(-b_th));
     ja.view_mut((0, n), (a.nrows(), nz)).copy_from(&(a * u_max));
-    ja.view_mut((a.nrows(), 0), (box_rows, n)).copy_from(x0.theta().a());
+    ja.view_mut((a.nrows(), 0), (box_rows, n))
+        .copy_from(x0.theta().a());
     let jb = DVector::from_iterator(ja.nrows(), b.iter().chain(x0.theta().b().iter()).copied());
     let joint = Polytope::new(ja, jb)?;
     let mut count = 0;
@@ -77,19 +78,31 @@ fn escaping(model: &dyn Model, e: &Empc, o_inf: &Polytope, x0: &Mpqp, u_max: f64
         let rows: Vec<(Vec<f64>, f64)> = (0..o_inf.rows())
             .map(|i| {
                 let t = o_inf.a().row(i);
-                ((t * &lin).iter().copied().collect(), o_inf.b()[i] - (t * &off)[0])
+                (
+                    (t * &lin).iter().copied().collect(),
+                    o_inf.b()[i] - (t * &off)[0],
+                )
             })
             .collect();
         let cs: Vec<Vec<f64>> = rows.iter().map(|r| r.0.clone()).collect();
-        let alone = max_each(&[&r.polytope], &cs, r.centre.as_slice()).unwrap_or_else(|| vec![f64::NEG_INFINITY; cs.len()]);
-        let open: Vec<usize> = (0..rows.len()).filter(|&i| !(alone[i] <= rows[i].1 + 1e-9)).collect();
+        let alone = max_each(&[&r.polytope], &cs, r.centre.as_slice())
+            .unwrap_or_else(|| vec![f64::NEG_INFINITY; cs.len()]);
+        let open: Vec<usize> = (0..rows.len())
+            .filter(|&i| !(alone[i] <= rows[i].1 + 1e-9))
+            .collect();
         if open.is_empty() {
             continue;
         }
         let mut la = DMatrix::zeros(r.polytope.rows(), n + nz);
-        la.view_mut((0, 0), (r.polytope.rows(), n)).copy_from(r.polytope.a());
+        la.view_mut((0, 0), (r.polytope.rows(), n))
+            .copy_from(r.polytope.a());
         let lifted = Polytope::new(la, r.polytope.b().clone())?;
-        let lift = |c: &[f64]| c.iter().copied().chain(std::iter::repeat_n(0.0, nz)).collect::<Vec<f64>>();
+        let lift = |c: &[f64]| {
+            c.iter()
+                .copied()
+                .chain(std::iter::repeat_n(0.0, nz))
+                .collect::<Vec<f64>>()
+        };
         let near = lift(r.centre.as_slice());
         let cs: Vec<Vec<f64>> = open.iter().map(|&i| lift(&rows[i].0)).collect();
         if let Some(v) = max_each(&[&lifted, &joint], &cs, &near) {
@@ -103,27 +116,71 @@ fn escaping(model: &dyn Model, e: &Empc, o_inf: &Polytope, x0: &Mpqp, u_max: f64
 /// none) up to `max_horizon` until from every state of `X0` (module note)
 /// the optimal `x_N` stays in `O_inf`; a bound reached gives the last
 /// controller marked partial.
-pub fn design_itoc(model: &dyn Model, settings: &EmpcSettings, max_horizon: usize, progress: &mut dyn FnMut(&Progress)) -> Result<Itoc> {
+pub fn design_itoc(
+    model: &dyn Model,
+    settings: &EmpcSettings,
+    max_horizon: usize,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Itoc> {
     if settings.horizon == 0 || max_horizon < settings.horizon {
-        return Err(DesignError::Invalid { name: "max_horizon", reason: format!("must be at least the starting horizon {}", settings.horizon) });
+        return Err(DesignError::Invalid {
+            name: "max_horizon",
+            reason: format!("must be at least the starting horizon {}", settings.horizon),
+        });
     }
     let (g, h) = model.discretize()?;
-    let o_inf = terminal_set(&g, &h, &settings.lqr(&g, &h)?.k, model.params().u_max, &settings.state_box)?;
-    let x0 = design_empc(model, &EmpcSettings { terminal: Terminal::LqrInvariant, ..settings.clone() }, progress)?;
+    let o_inf = terminal_set(
+        &g,
+        &h,
+        &settings.lqr(&g, &h)?.k,
+        model.params().u_max,
+        &settings.state_box,
+    )?;
+    let x0 = design_empc(
+        model,
+        &EmpcSettings {
+            terminal: Terminal::LqrInvariant,
+            ..settings.clone()
+        },
+        progress,
+    )?;
     let mut tried = Vec::new();
-    let mut s = EmpcSettings { terminal: Terminal::None, ..settings.clone() };
+    let mut s = EmpcSettings {
+        terminal: Terminal::None,
+        ..settings.clone()
+    };
     loop {
         let e = design_empc(model, &s, progress)?;
         if let Some(why) = &e.solution().report.partial {
-            return Ok(Itoc { empc: e.clone(), tried, partial: Some(format!("the mpQP at N = {} is partial: {why}", s.horizon)) });
+            return Ok(Itoc {
+                empc: e.clone(),
+                tried,
+                partial: Some(format!("the mpQP at N = {} is partial: {why}", s.horizon)),
+            });
         }
-        let bad = escaping(model, &e, &o_inf, &x0.condensed().problem, model.params().u_max)?;
+        let bad = escaping(
+            model,
+            &e,
+            &o_inf,
+            &x0.condensed().problem,
+            model.params().u_max,
+        )?;
         tried.push((s.horizon, e.solution().regions.len(), bad));
         if bad == 0 {
-            return Ok(Itoc { empc: e, tried, partial: None });
+            return Ok(Itoc {
+                empc: e,
+                tried,
+                partial: None,
+            });
         }
         if s.horizon >= max_horizon {
-            return Ok(Itoc { empc: e, tried, partial: Some(format!("{bad} regions still leave O_inf at max_horizon = {max_horizon}")) });
+            return Ok(Itoc {
+                empc: e,
+                tried,
+                partial: Some(format!(
+                    "{bad} regions still leave O_inf at max_horizon = {max_horizon}"
+                )),
+            });
         }
         s.horizon += 1;
     }

@@ -16,10 +16,10 @@ use crate::mpqp::{self, MergeReport, Mpqp, Progress, Pwa, Solution};
 
 mod itoc;
 mod online;
-pub use itoc::{design_itoc, Itoc};
-pub use online::{EmpcTables, OnlineSettings};
 use crate::{check, DesignError, Model, Result};
+pub use itoc::{design_itoc, Itoc};
 use nalgebra::{DMatrix, DVector};
+pub use online::{EmpcTables, OnlineSettings};
 use suspctl_core::{Evaluation, Status, OUTSIDE};
 
 /// The terminal constraint of the finite-horizon problem.
@@ -42,7 +42,12 @@ impl Terminal {
 
     /// The terminal option of a name given by [`Terminal::name`].
     pub fn from_name(name: &str) -> Result<Self> {
-        check::named("terminal", &[Terminal::None, Terminal::LqrInvariant], Terminal::name, name)
+        check::named(
+            "terminal",
+            &[Terminal::None, Terminal::LqrInvariant],
+            Terminal::name,
+            name,
+        )
     }
 }
 
@@ -88,7 +93,16 @@ impl EmpcSettings {
     pub fn benchmark(model: &dyn Model, horizon: usize, terminal: Terminal) -> Self {
         let n = model.order();
         let q = super::OgsSettings::defaults(model).q;
-        Self { horizon, q, r: 1e-10, cross: None, terminal, state_box: vec![1.0; n], stage: None, mpqp: mpqp::Settings::default() }
+        Self {
+            horizon,
+            q,
+            r: 1e-10,
+            cross: None,
+            terminal,
+            state_box: vec![1.0; n],
+            stage: None,
+            mpqp: mpqp::Settings::default(),
+        }
     }
 
     /// The LQR of the stage cost on `(G, H)`: its Riccati solution is the
@@ -144,7 +158,13 @@ impl EmpcOptions {
             None => {}
             Some(&[b]) => s.state_box = vec![b; n],
             Some(b) if b.len() == n => s.state_box = b.to_vec(),
-            Some(b) => return Err(DesignError::Shape { name: "state_box", expected: format!("1 or {n} values"), found: (b.len(), 1) }),
+            Some(b) => {
+                return Err(DesignError::Shape {
+                    name: "state_box",
+                    expected: format!("1 or {n} values"),
+                    found: (b.len(), 1),
+                })
+            }
         }
         s.mpqp = self.mpqp.clone();
         Ok(s)
@@ -184,13 +204,19 @@ pub fn condense(model: &dyn Model, s: &EmpcSettings) -> Result<Condensed> {
     let n = model.order();
     let nn = s.horizon;
     if nn == 0 || nn > 100 {
-        return Err(DesignError::Invalid { name: "N", reason: format!("horizon must be in 1..=100, got {nn}") });
+        return Err(DesignError::Invalid {
+            name: "N",
+            reason: format!("horizon must be in 1..=100, got {nn}"),
+        });
     }
     check::shape("Q", &s.q, n, n, "like the model's state")?;
     check::definite("Q", &s.q, false)?;
     check::positive("R", s.r)?;
     if s.state_box.len() != n || s.state_box.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-        return Err(DesignError::Invalid { name: "state_box", reason: format!("need {n} finite half widths > 0") });
+        return Err(DesignError::Invalid {
+            name: "state_box",
+            reason: format!("need {n} finite half widths > 0"),
+        });
     }
     if let Some(c) = &s.cross {
         check::shape("N (cross weight)", c, n, 1, "n x 1, like the model's state")?;
@@ -239,7 +265,8 @@ pub fn condense(model: &dyn Model, s: &EmpcSettings) -> Result<Condensed> {
     let hq = &hq + hq.transpose();
     let fq = fq * 2.0;
     // Constraints, as rows of A U <= b + B x0.
-    let (mut a_rows, mut b_rows, mut bth_rows): (Vec<Vec<f64>>, Vec<f64>, Vec<Vec<f64>>) = (vec![], vec![], vec![]);
+    let (mut a_rows, mut b_rows, mut bth_rows): (Vec<Vec<f64>>, Vec<f64>, Vec<Vec<f64>>) =
+        (vec![], vec![], vec![]);
     let mut add = |a: Vec<f64>, b: f64, bt: Vec<f64>| {
         a_rows.push(a);
         b_rows.push(b);
@@ -256,22 +283,48 @@ pub fn condense(model: &dyn Model, s: &EmpcSettings) -> Result<Condensed> {
         let (a, b) = (su(k), sx(k));
         for i in 0..n {
             for sign in [1.0, -1.0] {
-                add(a.row(i).iter().map(|v| sign * v).collect(), s.state_box[i], b.row(i).iter().map(|v| -sign * v).collect());
+                add(
+                    a.row(i).iter().map(|v| sign * v).collect(),
+                    s.state_box[i],
+                    b.row(i).iter().map(|v| -sign * v).collect(),
+                );
             }
         }
     }
     if let Some(st) = &s.stage {
         let rows = st.e.nrows();
-        check::shape("E", &st.e, rows, n, "stage constraints, one column per state")?;
-        check::shape("L", &st.l, rows, 1, "stage constraints, one column (the force)")?;
-        check::shape("M", &DMatrix::from_column_slice(st.m.len(), 1, st.m.as_slice()), rows, 1, "one bound per row of E")?;
+        check::shape(
+            "E",
+            &st.e,
+            rows,
+            n,
+            "stage constraints, one column per state",
+        )?;
+        check::shape(
+            "L",
+            &st.l,
+            rows,
+            1,
+            "stage constraints, one column (the force)",
+        )?;
+        check::shape(
+            "M",
+            &DMatrix::from_column_slice(st.m.len(), 1, st.m.as_slice()),
+            rows,
+            1,
+            "one bound per row of E",
+        )?;
         for k in 0..nn {
             let (a, b) = (su(k), sx(k));
             for i in 0..rows {
                 // E (Sx_k x0 + Su_k U) + L u_k <= M.
                 let mut row: Vec<f64> = (st.e.row(i) * &a).iter().copied().collect();
                 row[k] += st.l[(i, 0)];
-                add(row, st.m[i], (-(st.e.row(i) * &b)).iter().copied().collect());
+                add(
+                    row,
+                    st.m[i],
+                    (-(st.e.row(i) * &b)).iter().copied().collect(),
+                );
             }
         }
     }
@@ -282,7 +335,11 @@ pub fn condense(model: &dyn Model, s: &EmpcSettings) -> Result<Condensed> {
         let (a, b) = (su(nn), sx(nn));
         for i in 0..set.rows() {
             let t = set.a().row(i);
-            add((t * &a).iter().copied().collect(), set.b()[i], (-(t * &b)).iter().copied().collect());
+            add(
+                (t * &a).iter().copied().collect(),
+                set.b()[i],
+                (-(t * &b)).iter().copied().collect(),
+            );
         }
     }
     let m = b_rows.len();
@@ -290,13 +347,31 @@ pub fn condense(model: &dyn Model, s: &EmpcSettings) -> Result<Condensed> {
     let b_th = DMatrix::from_row_iterator(m, n, bth_rows.into_iter().flatten());
     let hi: Vec<f64> = s.state_box.clone();
     let lo: Vec<f64> = hi.iter().map(|v| -v).collect();
-    let problem = Mpqp::new(hq, DVector::zeros(nn), fq, a, DVector::from_vec(b_rows), b_th, Polytope::from_box(&lo, &hi)?)?;
-    Ok(Condensed { problem, p, terminal_rows })
+    let problem = Mpqp::new(
+        hq,
+        DVector::zeros(nn),
+        fq,
+        a,
+        DVector::from_vec(b_rows),
+        b_th,
+        Polytope::from_box(&lo, &hi)?,
+    )?;
+    Ok(Condensed {
+        problem,
+        p,
+        terminal_rows,
+    })
 }
 
 /// The maximal admissible set of `x+ = (G - H K) x` under `|K x| <= u_max`
 /// and the state box, `K` (1 x n) the LQR gain of the stage cost ([`EmpcSettings::lqr`]).
-pub fn terminal_set(g: &DMatrix<f64>, h: &DMatrix<f64>, k: &DMatrix<f64>, u_max: f64, state_box: &[f64]) -> Result<Polytope> {
+pub fn terminal_set(
+    g: &DMatrix<f64>,
+    h: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    u_max: f64,
+    state_box: &[f64],
+) -> Result<Polytope> {
     let n = g.nrows();
     let acl = g - h * k;
     let mut c = DMatrix::zeros(2 + 2 * n, n);
@@ -334,16 +409,29 @@ pub struct Empc {
 
 /// Designs the explicit MPC of `model`: condenses and solves the mpQP;
 /// `progress` sees the search (about every 0.2 s).
-pub fn design_empc(model: &dyn Model, settings: &EmpcSettings, progress: &mut dyn FnMut(&Progress)) -> Result<Empc> {
+pub fn design_empc(
+    model: &dyn Model,
+    settings: &EmpcSettings,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Empc> {
     let t0 = std::time::Instant::now();
     let condensed = condense(model, settings)?;
     let solution = mpqp::solve_mpqp(&condensed.problem, &settings.mpqp, progress)?;
     if solution.regions.is_empty() {
-        return Err(DesignError::NoConvergence("explicit MPC: no critical region found".into()));
+        return Err(DesignError::NoConvergence(
+            "explicit MPC: no critical region found".into(),
+        ));
     }
     let (g, h) = model.discretize()?;
     let fallback = settings.lqr(&g, &h)?.k.row(0).transpose();
-    Ok(Empc { solution, condensed, settings: settings.clone(), u_max: model.params().u_max, fallback, seconds: t0.elapsed().as_secs_f64() })
+    Ok(Empc {
+        solution,
+        condensed,
+        settings: settings.clone(),
+        u_max: model.params().u_max,
+        fallback,
+        seconds: t0.elapsed().as_secs_f64(),
+    })
 }
 
 /// What [`Empc::verify`] found.
@@ -407,7 +495,8 @@ impl Empc {
     /// where their union is convex: laws equal to [`MERGE_TOL`] u_max over
     /// the state box.
     pub fn merged(&self) -> Result<(Pwa, MergeReport)> {
-        self.law().merge(MERGE_TOL * self.u_max, &self.settings.state_box)
+        self.law()
+            .merge(MERGE_TOL * self.u_max, &self.settings.state_box)
     }
 
     /// First move `(k, c)` of region `i` (0-based): `u_0 = c - k' x`, N
@@ -425,13 +514,26 @@ impl Empc {
     pub fn evaluate(&self, x: &[f64]) -> Result<Evaluation<f64>> {
         let n = self.condensed.problem.parameters();
         if x.len() != n {
-            return Err(DesignError::Shape { name: "x", expected: format!("{n} states"), found: (x.len(), 1) });
+            return Err(DesignError::Shape {
+                name: "x",
+                expected: format!("{n} states"),
+                found: (x.len(), 1),
+            });
         }
         check::finite("x", &DMatrix::from_column_slice(n, 1, x))?;
         let regions = &self.solution.regions;
         Ok(match regions.iter().position(|r| r.contains(x, 1e-9)) {
-            Some(i) => Evaluation { u: regions[i].optimiser(x)[0].clamp(-self.u_max, self.u_max), region: i + 1, status: Status::Inside },
-            None => Evaluation { u: (-self.fallback.dot(&DVector::from_column_slice(x))).clamp(-self.u_max, self.u_max), region: OUTSIDE, status: Status::Outside },
+            Some(i) => Evaluation {
+                u: regions[i].optimiser(x)[0].clamp(-self.u_max, self.u_max),
+                region: i + 1,
+                status: Status::Inside,
+            },
+            None => Evaluation {
+                u: (-self.fallback.dot(&DVector::from_column_slice(x)))
+                    .clamp(-self.u_max, self.u_max),
+                region: OUTSIDE,
+                status: Status::Outside,
+            },
         })
     }
 
@@ -442,10 +544,17 @@ impl Empc {
     pub fn verify(&self, samples: usize, seed: u64) -> Result<Verification> {
         let p = &self.condensed.problem;
         let direct = p.direct()?;
-        let mut out = Verification { samples: 0, max_error: 0.0, uncovered: 0, conflicts: 0 };
+        let mut out = Verification {
+            samples: 0,
+            max_error: 0.0,
+            uncovered: 0,
+            conflicts: 0,
+        };
         for x in mpqp::sample_feasible(p, samples, seed)? {
             out.samples += 1;
-            let Some(z) = direct.solve(x.as_slice())? else { continue };
+            let Some(z) = direct.solve(x.as_slice())? else {
+                continue;
+            };
             let found = self.solution.locate_all(x.as_slice(), 1e-9);
             let Some(&first) = found.first() else {
                 out.uncovered += 1;
@@ -453,7 +562,10 @@ impl Empc {
             };
             let u0 = |i: usize| self.solution.regions[i].optimiser(x.as_slice())[0];
             out.max_error = out.max_error.max((u0(first) - z[0]).abs());
-            if found.iter().any(|&i| (u0(i) - u0(first)).abs() > mpqp::LAW_TOL * self.u_max) {
+            if found
+                .iter()
+                .any(|&i| (u0(i) - u0(first)).abs() > mpqp::LAW_TOL * self.u_max)
+            {
                 out.conflicts += 1;
             }
         }

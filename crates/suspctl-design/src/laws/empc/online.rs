@@ -50,12 +50,26 @@ struct Pool {
 impl Pool {
     /// The reference of row `a' x <= b`: `2 p` if plane `p` is `(a, b)`, `2 p + 1` if it is `(-a, -b)`.
     fn reference(&mut self, a: &[f64], b: f64) -> u32 {
-        let key = |s: f64| -> Vec<i64> { a.iter().chain([&b]).map(|v| (s * v * 1e10).round() as i64).collect() };
+        let key = |s: f64| -> Vec<i64> {
+            a.iter()
+                .chain([&b])
+                .map(|v| (s * v * 1e10).round() as i64)
+                .collect()
+        };
         let (k, flipped) = (key(1.0), key(-1.0));
-        let (k, sign) = if k <= flipped { (k, 1.0) } else { (flipped, -1.0) };
+        let (k, sign) = if k <= flipped {
+            (k, 1.0)
+        } else {
+            (flipped, -1.0)
+        };
         let w = a.len() + 1;
         // The key proposes an entry; the values decide (a rounding cast saturates far out).
-        let same = |p: usize| self.planes[p * w..(p + 1) * w].iter().zip(a.iter().chain([&b])).all(|(x, y)| (x - sign * y).abs() <= 1e-10);
+        let same = |p: usize| {
+            self.planes[p * w..(p + 1) * w]
+                .iter()
+                .zip(a.iter().chain([&b]))
+                .all(|(x, y)| (x - sign * y).abs() <= 1e-10)
+        };
         let p = match self.index.get(&k) {
             Some(&p) if same(p) => p,
             _ => {
@@ -75,10 +89,20 @@ impl EmpcTables {
     /// [`EmpcTables::mirror`].
     /// Region `i`'s rows are stored in the order `row_order[i]`.
     #[allow(clippy::too_many_arguments)]
-    pub(super) fn new(law: &Pwa, row_order: &[Vec<usize>], tree: &Tree, fallback: &[f64], u_max: f64, mirror: Option<usize>, merge: MergeReport, report: TreeReport) -> Self {
+    pub(super) fn new(
+        law: &Pwa,
+        row_order: &[Vec<usize>],
+        tree: &Tree,
+        fallback: &[f64],
+        u_max: f64,
+        mirror: Option<usize>,
+        merge: MergeReport,
+        report: TreeReport,
+    ) -> Self {
         let n = fallback.len();
         let mut pool = Pool::default();
-        let (mut starts, mut rows, mut gains, mut affine) = (vec![0u32], Vec::new(), Vec::new(), Vec::new());
+        let (mut starts, mut rows, mut gains, mut affine) =
+            (vec![0u32], Vec::new(), Vec::new(), Vec::new());
         for (p, order) in law.pieces.iter().zip(row_order) {
             let poly = &p.polytope;
             for &r in order {
@@ -108,7 +132,24 @@ impl EmpcTables {
         let fallback = [fallback, &[0.0]].concat();
         let planes = pool.planes;
         let hot_rows = written_out(&planes, n, &rows[..starts[report.hot] as usize]);
-        Self { n, u_max, starts, planes, rows, hot_rows, gains, affine, fallback, nodes, children, leaf_starts, leaf_regions, mirror, merge, tree: report }
+        Self {
+            n,
+            u_max,
+            starts,
+            planes,
+            rows,
+            hot_rows,
+            gains,
+            affine,
+            fallback,
+            nodes,
+            children,
+            leaf_starts,
+            leaf_regions,
+            mirror,
+            merge,
+            tree: report,
+        }
     }
 
     /// Regions stored (those of the half when mirrored).
@@ -143,7 +184,13 @@ impl EmpcTables {
             fallback: &self.fallback,
             mirror: self.mirror,
         };
-        let tree = suspctl_core::Tree { nodes: Indices::U32(&self.nodes), children: &self.children, starts: &self.leaf_starts, regions: Indices::U32(&self.leaf_regions), hot: self.tree.hot };
+        let tree = suspctl_core::Tree {
+            nodes: Indices::U32(&self.nodes),
+            children: &self.children,
+            starts: &self.leaf_starts,
+            regions: Indices::U32(&self.leaf_regions),
+            hot: self.tree.hot,
+        };
         Ok(PwaLaw::new(regions, tree)?)
     }
 
@@ -178,7 +225,8 @@ impl EmpcTables {
 fn written_out(planes: &[f64], n: usize, rows: &[u32]) -> Vec<f64> {
     (0..=n)
         .flat_map(|j| {
-            rows.iter().map(move |&r| planes[(r as usize >> 1) * (n + 1) + j].negated_if(r & 1 == 1))
+            rows.iter()
+                .map(move |&r| planes[(r as usize >> 1) * (n + 1) + j].negated_if(r & 1 == 1))
         })
         .collect()
 }
@@ -211,7 +259,14 @@ pub struct OnlineSettings {
 
 impl Default for OnlineSettings {
     fn default() -> Self {
-        Self { tree: TreeSettings::default(), hot_samples: 20_000, hot_seed: 0x7ee, hot_share: 0.02, order_samples: 100_000, order_seed: 0x0de7 }
+        Self {
+            tree: TreeSettings::default(),
+            hot_samples: 20_000,
+            hot_seed: 0x7ee,
+            hot_share: 0.02,
+            order_samples: 100_000,
+            order_seed: 0x0de7,
+        }
     }
 }
 
@@ -219,7 +274,12 @@ impl OnlineSettings {
     /// These settings, or an error naming the first bad field (the tree's
     /// are [`Tree::build`]'s to check).
     pub fn check(&self) -> Result<&Self> {
-        let bad = |name: &'static str, reason: &str| Err(crate::DesignError::Invalid { name, reason: reason.into() });
+        let bad = |name: &'static str, reason: &str| {
+            Err(crate::DesignError::Invalid {
+                name,
+                reason: reason.into(),
+            })
+        };
         if self.hot_samples == 0 {
             return bad("hot_samples", "must be at least 1");
         }
@@ -264,7 +324,12 @@ impl Empc {
     /// shorter than any walk to it; without it the shares are flatter, and
     /// the mirror adds a region's share to its mirror's (B4-N3-T0: four
     /// stored regions of 12-22 %; B4-N5-T0: four of 10-15 %).
-    pub fn online_of(&self, law: &Pwa, merge: MergeReport, settings: &OnlineSettings) -> Result<EmpcTables> {
+    pub fn online_of(
+        &self,
+        law: &Pwa,
+        merge: MergeReport,
+        settings: &OnlineSettings,
+    ) -> Result<EmpcTables> {
         settings.check()?;
         // Oddness is the problem's (its data), so it holds for the merged law
         // too; the merged regions meeting the half then give the whole law.
@@ -274,10 +339,18 @@ impl Empc {
         } else {
             (None, law.clone())
         };
-        let xs = mpqp::sample_feasible(&self.condensed.problem, settings.hot_samples, settings.hot_seed)?;
+        let xs = mpqp::sample_feasible(
+            &self.condensed.problem,
+            settings.hot_samples,
+            settings.hot_seed,
+        )?;
         let mut hits = vec![0usize; law.pieces.len()];
         for x in &xs {
-            let y = if mirror.is_some_and(|j| x[j] < 0.0) { -x } else { x.clone() };
+            let y = if mirror.is_some_and(|j| x[j] < 0.0) {
+                -x
+            } else {
+                x.clone()
+            };
             if let Some((i, _)) = law.evaluate(y.as_slice()) {
                 hits[i] += 1;
             }
@@ -285,18 +358,62 @@ impl Empc {
         // By decreasing share (ties: merged order): the hot ones first.
         let mut order: Vec<usize> = (0..law.pieces.len()).collect();
         order.sort_by_key(|&i| std::cmp::Reverse(hits[i]));
-        let hot = order.iter().take_while(|&&i| hits[i] > 0 && hits[i] as f64 >= settings.hot_share * xs.len() as f64).count();
-        let law = Pwa { pieces: order.iter().map(|&i| law.pieces[i].clone()).collect() };
+        let hot = order
+            .iter()
+            .take_while(|&&i| hits[i] > 0 && hits[i] as f64 >= settings.hot_share * xs.len() as f64)
+            .count();
+        let law = Pwa {
+            pieces: order.iter().map(|&i| law.pieces[i].clone()).collect(),
+        };
         let (tree, report) = Tree::build_after(&law, hot, &settings.tree)?;
-        let ys: Vec<DVector<f64>> = mpqp::sample_feasible(&self.condensed.problem, settings.order_samples, settings.order_seed)?.into_iter().map(|x| if mirror.is_some_and(|j| x[j] < 0.0) { -x } else { x }).collect();
+        let ys: Vec<DVector<f64>> = mpqp::sample_feasible(
+            &self.condensed.problem,
+            settings.order_samples,
+            settings.order_seed,
+        )?
+        .into_iter()
+        .map(|x| {
+            if mirror.is_some_and(|j| x[j] < 0.0) {
+                -x
+            } else {
+                x
+            }
+        })
+        .collect();
         let tree = likeliest_first(&law, tree, &ys);
         // One state per lookup path joins them, so the rows of a rare
         // leaf's candidates are ordered too (the paths do not depend on the order).
-        let given: Vec<Vec<usize>> = law.pieces.iter().map(|p| (0..p.polytope.rows()).collect()).collect();
-        let paths = EmpcTables::new(&law, &given, &tree, self.fallback.as_slice(), self.u_max, mirror, merge, report).path_states()?;
-        let ys: Vec<DVector<f64>> = ys.into_iter().chain(paths.into_iter().map(|p| DVector::from_vec(p.x))).collect();
+        let given: Vec<Vec<usize>> = law
+            .pieces
+            .iter()
+            .map(|p| (0..p.polytope.rows()).collect())
+            .collect();
+        let paths = EmpcTables::new(
+            &law,
+            &given,
+            &tree,
+            self.fallback.as_slice(),
+            self.u_max,
+            mirror,
+            merge,
+            report,
+        )
+        .path_states()?;
+        let ys: Vec<DVector<f64>> = ys
+            .into_iter()
+            .chain(paths.into_iter().map(|p| DVector::from_vec(p.x)))
+            .collect();
         let row_order = rejecting_first(&law, &tree, &ys);
-        Ok(EmpcTables::new(&law, &row_order, &tree, self.fallback.as_slice(), self.u_max, mirror, merge, report))
+        Ok(EmpcTables::new(
+            &law,
+            &row_order,
+            &tree,
+            self.fallback.as_slice(),
+            self.u_max,
+            mirror,
+            merge,
+            report,
+        ))
     }
 }
 
@@ -318,7 +435,10 @@ fn likeliest_first(law: &Pwa, mut tree: Tree, ys: &[DVector<f64>]) -> Tree {
     for (leaf, count) in tree.leaves.iter_mut().zip(&hits) {
         // Candidates no state hit: the wider first (their Chebyshev radius).
         let mut by: Vec<(usize, usize)> = count.iter().copied().zip(leaf.iter().copied()).collect();
-        by.sort_by(|&(c, i), &(d, j)| d.cmp(&c).then(law.pieces[j].radius.total_cmp(&law.pieces[i].radius)));
+        by.sort_by(|&(c, i), &(d, j)| {
+            d.cmp(&c)
+                .then(law.pieces[j].radius.total_cmp(&law.pieces[i].radius))
+        });
         *leaf = by.into_iter().map(|(_, i)| i).collect();
     }
     tree
@@ -340,7 +460,10 @@ fn rejecting_first(law: &Pwa, tree: &Tree, ys: &[DVector<f64>]) -> Vec<Vec<usize
             vain[i].push(rows);
         }
     }
-    vain.iter().zip(&law.pieces).map(|(states, p)| first_rejecting(states, p.polytope.rows())).collect()
+    vain.iter()
+        .zip(&law.pieces)
+        .map(|(states, p)| first_rejecting(states, p.polytope.rows()))
+        .collect()
 }
 
 /// An order of `rows` rows in which each of `states` (the rows it
@@ -354,8 +477,14 @@ fn first_rejecting(states: &[Vec<usize>], rows: usize) -> Vec<usize> {
     let mut count = vec![0usize; rows];
     while !left.is_empty() {
         count.iter_mut().for_each(|c| *c = 0);
-        left.iter().for_each(|s| s.iter().for_each(|&r| count[r] += 1));
-        let Some(best) = (0..rows).filter(|&r| !used[r]).max_by_key(|&r| (count[r], std::cmp::Reverse(r))) else { break };
+        left.iter()
+            .for_each(|s| s.iter().for_each(|&r| count[r] += 1));
+        let Some(best) = (0..rows)
+            .filter(|&r| !used[r])
+            .max_by_key(|&r| (count[r], std::cmp::Reverse(r)))
+        else {
+            break;
+        };
         if count[best] == 0 {
             break;
         }
@@ -377,15 +506,31 @@ mod tests {
     fn cell(lo: [f64; 2], hi: [f64; 2]) -> Piece {
         let polytope = Polytope::from_box(&lo, &hi).unwrap();
         let centre = DVector::from_iterator(2, lo.iter().zip(&hi).map(|(l, h)| (l + h) / 2.0));
-        Piece { polytope, gain: dvector![0.0, 0.0], offset: 0.0, centre, radius: 0.5 }
+        Piece {
+            polytope,
+            gain: dvector![0.0, 0.0],
+            offset: 0.0,
+            centre,
+            radius: 0.5,
+        }
     }
 
     #[test]
     fn the_likeliest_candidate_comes_first_and_its_rejecting_row_first() {
         // Hot C = [3, 4] x [0, 1]; one leaf lists A = [0, 1] x [0, 1], then
         // B = [1, 3] x [0, 1]. B holds 10 states, A 3, C 1.
-        let law = Pwa { pieces: vec![cell([3.0, 0.0], [4.0, 1.0]), cell([0.0, 0.0], [1.0, 1.0]), cell([1.0, 0.0], [3.0, 1.0])] };
-        let tree = Tree { nodes: Vec::new(), leaves: vec![vec![1, 2]], hot: 1 };
+        let law = Pwa {
+            pieces: vec![
+                cell([3.0, 0.0], [4.0, 1.0]),
+                cell([0.0, 0.0], [1.0, 1.0]),
+                cell([1.0, 0.0], [3.0, 1.0]),
+            ],
+        };
+        let tree = Tree {
+            nodes: Vec::new(),
+            leaves: vec![vec![1, 2]],
+            hot: 1,
+        };
         let at = |x: f64, k: usize| std::iter::repeat_n(dvector![x, 0.5], k);
         let ys: Vec<DVector<f64>> = at(3.5, 1).chain(at(0.5, 3)).chain(at(2.0, 10)).collect();
         let tree = likeliest_first(&law, tree, &ys);
@@ -395,7 +540,10 @@ mod tests {
         // A's and B's states are tried at C first and fail at its row
         // -x <= -3 (box row 1); A's then at B, failing at -x <= -1. Those
         // rows now come first; no state fails at A.
-        assert_eq!(rows, vec![vec![1, 0, 2, 3], vec![0, 1, 2, 3], vec![1, 0, 2, 3]]);
+        assert_eq!(
+            rows,
+            vec![vec![1, 0, 2, 3], vec![0, 1, 2, 3], vec![1, 0, 2, 3]]
+        );
     }
 
     #[test]

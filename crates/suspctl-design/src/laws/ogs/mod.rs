@@ -68,16 +68,26 @@ impl OgsSettings {
     pub fn defaults(model: &dyn Model) -> Self {
         let n = model.order();
         let half = n / 2;
-        let q: Vec<f64> = (0..n).map(|i| if i < half.max(1) { 1.0 } else { 0.01 }).collect();
+        let q: Vec<f64> = (0..n)
+            .map(|i| if i < half.max(1) { 1.0 } else { 0.01 })
+            .collect();
         let m = if n == 2 { 5 } else { 10 };
         let x0 = model.x0();
-        let small: Vec<f64> = x0.iter().enumerate().map(|(i, v)| (0.1 * v.abs()).max(if i < half { 1e-3 } else { 1e-2 })).collect();
+        let small: Vec<f64> = x0
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (0.1 * v.abs()).max(if i < half { 1e-3 } else { 1e-2 }))
+            .collect();
         Self {
             q: DMatrix::from_diagonal(&DVector::from_vec(q)),
             r: 1.0,
             cross: None,
             m,
-            rho: RhoSpec::Auto { cover: vec![x0], last_cover: box_vertices(&small), margin: 0.0 },
+            rho: RhoSpec::Auto {
+                cover: vec![x0],
+                last_cover: box_vertices(&small),
+                margin: 0.0,
+            },
             state_constraints: None,
             moas: MoasSettings::default(),
         }
@@ -160,7 +170,19 @@ impl OgsOptions {
 /// The `2^n` vertices of the box `|x_i| <= half_i`.
 pub fn box_vertices(half: &[f64]) -> Vec<Vec<f64>> {
     let n = half.len();
-    (0..1usize << n).map(|mask| (0..n).map(|i| if mask >> i & 1 == 1 { half[i] } else { -half[i] }).collect()).collect()
+    (0..1usize << n)
+        .map(|mask| {
+            (0..n)
+                .map(|i| {
+                    if mask >> i & 1 == 1 {
+                        half[i]
+                    } else {
+                        -half[i]
+                    }
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// A designed OGS controller. Read-only: every view is derived from the
@@ -190,7 +212,13 @@ pub(super) struct Loop {
     d: DVector<f64>,
 }
 
-fn lqr_loop(g: &DMatrix<f64>, h: &DMatrix<f64>, s: &OgsSettings, rho: f64, u_max: f64) -> Result<Loop> {
+fn lqr_loop(
+    g: &DMatrix<f64>,
+    h: &DMatrix<f64>,
+    s: &OgsSettings,
+    rho: f64,
+    u_max: f64,
+) -> Result<Loop> {
     let r = DMatrix::from_element(1, 1, s.r);
     let lqr = match &s.cross {
         Some(n) => dlqr_cross(g, h, &(&s.q * rho), &r, &(n * rho))?,
@@ -221,11 +249,18 @@ pub fn design_ogs(model: &dyn Model, s: &OgsSettings) -> Result<Ogs> {
         check::shape("N", n, model.order(), 1, "n x 1 (the cross weight)")?;
     }
     if s.m == 0 {
-        return Err(DesignError::Invalid { name: "m", reason: "need at least one gain".into() });
+        return Err(DesignError::Invalid {
+            name: "m",
+            reason: "need at least one gain".into(),
+        });
     }
     if let Some(sc) = &s.state_constraints {
         if sc.dim() != n {
-            return Err(DesignError::Shape { name: "state_constraints", expected: format!("{n} columns (like the state)"), found: (sc.rows(), sc.dim()) });
+            return Err(DesignError::Shape {
+                name: "state_constraints",
+                expected: format!("{n} columns (like the state)"),
+                found: (sc.rows(), sc.dim()),
+            });
         }
     }
     let (g, h) = model.discretize()?;
@@ -233,13 +268,23 @@ pub fn design_ogs(model: &dyn Model, s: &OgsSettings) -> Result<Ogs> {
     let norm_k = |rho: f64| -> Result<f64> { Ok(lqr_loop(&g, &h, s, rho, u_max)?.k.norm()) };
     let rhos = match &s.rho {
         RhoSpec::Explicit(r) => {
-            if r.len() != s.m || r.iter().any(|v| !(v.is_finite() && *v > 0.0)) || r.windows(2).any(|w| w[1] <= w[0]) {
-                return Err(DesignError::Invalid { name: "rho", reason: format!("need {} finite, positive, increasing weights", s.m) });
+            if r.len() != s.m
+                || r.iter().any(|v| !(v.is_finite() && *v > 0.0))
+                || r.windows(2).any(|w| w[1] <= w[0])
+            {
+                return Err(DesignError::Invalid {
+                    name: "rho",
+                    reason: format!("need {} finite, positive, increasing weights", s.m),
+                });
             }
             r.clone()
         }
         RhoSpec::Ends { rho_1, rho_m } => rho::spaced(*rho_1, *rho_m, s.m, &norm_k)?,
-        RhoSpec::Auto { cover, last_cover, margin } => {
+        RhoSpec::Auto {
+            cover,
+            last_cover,
+            margin,
+        } => {
             let (rho_1, rho_m) = rho::automatic(&g, &h, s, cover, last_cover, *margin, u_max)?;
             rho::spaced(rho_1, rho_m, s.m, &norm_k)?
         }
@@ -254,12 +299,19 @@ pub fn design_ogs(model: &dyn Model, s: &OgsSettings) -> Result<Ogs> {
         regions.push(set);
         horizons.push(t);
     }
-    let nested = regions.windows(2).map(|w| w[0].contains(&w[1])).collect::<Result<Vec<_>>>()?;
+    let nested = regions
+        .windows(2)
+        .map(|w| w[0].contains(&w[1]))
+        .collect::<Result<Vec<_>>>()?;
     let halves: Vec<Option<Vec<usize>>> = regions.iter().map(symmetric_half).collect();
     let symmetric = halves.iter().all(Option::is_some);
     let (mut facets, mut offsets, mut starts) = (Vec::new(), Vec::new(), vec![0u32]);
     for (r, half) in regions.iter().zip(halves) {
-        let rows = if symmetric { half.unwrap_or_default() } else { (0..r.rows()).collect() };
+        let rows = if symmetric {
+            half.unwrap_or_default()
+        } else {
+            (0..r.rows()).collect()
+        };
         for i in rows {
             facets.extend(r.a().row(i).iter());
             offsets.push(r.b()[i]);
@@ -267,7 +319,19 @@ pub fn design_ogs(model: &dyn Model, s: &OgsSettings) -> Result<Ogs> {
         starts.push(offsets.len() as u32);
     }
     let gain_table = gains.iter().flat_map(|k| k.iter().copied()).collect();
-    Ok(Ogs { rhos, gains, regions, horizons, nested, u_max, symmetric, facets, offsets, starts, gain_table })
+    Ok(Ogs {
+        rhos,
+        gains,
+        regions,
+        horizons,
+        nested,
+        u_max,
+        symmetric,
+        facets,
+        offsets,
+        starts,
+        gain_table,
+    })
 }
 
 /// One row of each pair `a x <= b`, `-a x <= b` if every row of `p` has its
@@ -280,7 +344,11 @@ fn symmetric_half(p: &Polytope) -> Option<Vec<usize>> {
         if paired[j] {
             continue;
         }
-        let mirror = (j + 1..p.rows()).find(|&k| !paired[k] && (a.row(j) + a.row(k)).amax() <= 1e-9 && (b[j] - b[k]).abs() <= 1e-9 * b[j].abs().max(1.0))?;
+        let mirror = (j + 1..p.rows()).find(|&k| {
+            !paired[k]
+                && (a.row(j) + a.row(k)).amax() <= 1e-9
+                && (b[j] - b[k]).abs() <= 1e-9 * b[j].abs().max(1.0)
+        })?;
         paired[j] = true;
         paired[mirror] = true;
         half.push(j);
@@ -328,7 +396,15 @@ impl Ogs {
     /// The on-line law over this controller's tables (no copy).
     pub fn law(&self) -> Result<PolytopeLaw<'_, f64>> {
         let n = self.gains[0].len();
-        Ok(PolytopeLaw::new(n, self.u_max, &self.facets, &self.offsets, &self.starts, &self.gain_table)?.symmetric(self.symmetric))
+        Ok(PolytopeLaw::new(
+            n,
+            self.u_max,
+            &self.facets,
+            &self.offsets,
+            &self.starts,
+            &self.gain_table,
+        )?
+        .symmetric(self.symmetric))
     }
 
     /// `u` (N) and region at state `x`, as the on-line core computes them.

@@ -27,10 +27,18 @@ pub(super) enum Admissible {
 /// every constraint (`P` from the loop's discrete Lyapunov equation,
 /// solved once), failing at the first violated constraint. Bounded by
 /// `max_steps` samples per point.
-pub(super) fn admissible(l: &Loop, pts: &[Vec<f64>], scale: f64, max_steps: usize) -> Result<Admissible> {
+pub(super) fn admissible(
+    l: &Loop,
+    pts: &[Vec<f64>],
+    scale: f64,
+    max_steps: usize,
+) -> Result<Admissible> {
     let n = l.acl.nrows();
     let p = dlyap(&l.acl.transpose(), &DMatrix::identity(n, n))?;
-    let pinv = p.clone().try_inverse().ok_or_else(|| DesignError::Singular("Lyapunov matrix of the loop is singular".into()))?;
+    let pinv = p
+        .clone()
+        .try_inverse()
+        .ok_or_else(|| DesignError::Singular("Lyapunov matrix of the loop is singular".into()))?;
     let gamma = (0..l.c.nrows())
         .map(|i| {
             let ci = l.c.row(i);
@@ -57,9 +65,18 @@ pub(super) fn admissible(l: &Loop, pts: &[Vec<f64>], scale: f64, max_steps: usiz
 /// Largest `rho` in `[lo, hi]` (log-bisection to 1e-4 in `ln rho`) for
 /// which `ok(rho)` holds, assuming `ok` holds below some threshold and
 /// fails above it.
-fn largest_rho(lo: f64, hi: f64, mut ok: impl FnMut(f64) -> Result<bool>, name: &'static str, what: &str) -> Result<f64> {
+fn largest_rho(
+    lo: f64,
+    hi: f64,
+    mut ok: impl FnMut(f64) -> Result<bool>,
+    name: &'static str,
+    what: &str,
+) -> Result<f64> {
     if !ok(lo)? {
-        return Err(DesignError::Invalid { name, reason: format!("{what}: not possible even with rho = {lo:e}") });
+        return Err(DesignError::Invalid {
+            name,
+            reason: format!("{what}: not possible even with rho = {lo:e}"),
+        });
     }
     if ok(hi)? {
         return Ok(hi);
@@ -80,11 +97,28 @@ fn largest_rho(lo: f64, hi: f64, mut ok: impl FnMut(f64) -> Result<bool>, name: 
 /// bisection takes an undecided test (a slow loop) as a pass; the weight it
 /// ends at must then be decided exactly, or the cover is reported as too
 /// large to decide within the sample cap.
-fn largest_covering(g: &DMatrix<f64>, h: &DMatrix<f64>, s: &OgsSettings, pts: &[Vec<f64>], scale: f64, u_max: f64, name: &'static str) -> Result<f64> {
+fn largest_covering(
+    g: &DMatrix<f64>,
+    h: &DMatrix<f64>,
+    s: &OgsSettings,
+    pts: &[Vec<f64>],
+    scale: f64,
+    u_max: f64,
+    name: &'static str,
+) -> Result<f64> {
     let cap = s.moas.max_steps;
     let test = |rho: f64| admissible(&lqr_loop(g, h, s, rho, u_max)?, pts, scale, cap);
-    let what = format!("no weight rho in [{:e}, {:e}] gives a region that holds every {name} point", RHO_RANGE.0, RHO_RANGE.1);
-    let rho = largest_rho(RHO_RANGE.0, RHO_RANGE.1, |r| Ok(test(r)? != Admissible::No), name, &what)?;
+    let what = format!(
+        "no weight rho in [{:e}, {:e}] gives a region that holds every {name} point",
+        RHO_RANGE.0, RHO_RANGE.1
+    );
+    let rho = largest_rho(
+        RHO_RANGE.0,
+        RHO_RANGE.1,
+        |r| Ok(test(r)? != Admissible::No),
+        name,
+        &what,
+    )?;
     if test(rho)? == Admissible::Undecided {
         return Err(DesignError::Invalid {
             name,
@@ -98,15 +132,29 @@ fn largest_covering(g: &DMatrix<f64>, h: &DMatrix<f64>, s: &OgsSettings, pts: &[
 }
 
 /// `(rho_1, rho_m)` chosen from the cover sets (see [`super::RhoSpec::Auto`]).
-pub(super) fn automatic(g: &DMatrix<f64>, h: &DMatrix<f64>, s: &OgsSettings, cover: &[Vec<f64>], last_cover: &[Vec<f64>], margin: f64, u_max: f64) -> Result<(f64, f64)> {
+pub(super) fn automatic(
+    g: &DMatrix<f64>,
+    h: &DMatrix<f64>,
+    s: &OgsSettings,
+    cover: &[Vec<f64>],
+    last_cover: &[Vec<f64>],
+    margin: f64,
+    u_max: f64,
+) -> Result<(f64, f64)> {
     let n = g.nrows();
     for p in cover.iter().chain(last_cover) {
         if p.len() != n || p.iter().any(|v| !v.is_finite()) {
-            return Err(DesignError::Invalid { name: "cover", reason: format!("every point needs {n} finite entries") });
+            return Err(DesignError::Invalid {
+                name: "cover",
+                reason: format!("every point needs {n} finite entries"),
+            });
         }
     }
     if !(margin.is_finite() && margin >= 0.0) {
-        return Err(DesignError::Invalid { name: "margin", reason: format!("must be finite and >= 0, got {margin}") });
+        return Err(DesignError::Invalid {
+            name: "margin",
+            reason: format!("must be finite and >= 0, got {margin}"),
+        });
     }
     let norm_k = |rho: f64| -> Result<f64> { Ok(lqr_loop(g, h, s, rho, u_max)?.k.norm()) };
     let rho_1 = largest_covering(g, h, s, cover, 1.0 + margin, u_max, "cover")?;
@@ -116,7 +164,13 @@ pub(super) fn automatic(g: &DMatrix<f64>, h: &DMatrix<f64>, s: &OgsSettings, cov
         // stop where a larger weight no longer changes the gain by 0.1 %.
         let limit = norm_k(RHO_RANGE.1)?;
         if norm_k(rho_1)? < 0.999 * limit {
-            rho_m = largest_rho(rho_1, RHO_RANGE.1, |r| Ok(norm_k(r)? < 0.999 * limit), "rho", "gain limit")?;
+            rho_m = largest_rho(
+                rho_1,
+                RHO_RANGE.1,
+                |r| Ok(norm_k(r)? < 0.999 * limit),
+                "rho",
+                "gain limit",
+            )?;
         }
     }
     if s.m > 1 && rho_m <= rho_1 * (1.0 + 1e-3) {
@@ -130,9 +184,17 @@ pub(super) fn automatic(g: &DMatrix<f64>, h: &DMatrix<f64>, s: &OgsSettings, cov
 
 /// `m` weights from `rho_1` to `rho_m` whose gain norms grow by a constant
 /// ratio (eq. 9 with exponent `1/(m-1)`), each found by log-bisection.
-pub(super) fn spaced(rho_1: f64, rho_m: f64, m: usize, norm_k: &dyn Fn(f64) -> Result<f64>) -> Result<Vec<f64>> {
+pub(super) fn spaced(
+    rho_1: f64,
+    rho_m: f64,
+    m: usize,
+    norm_k: &dyn Fn(f64) -> Result<f64>,
+) -> Result<Vec<f64>> {
     if !(rho_1 > 0.0 && rho_m.is_finite() && rho_m >= rho_1) {
-        return Err(DesignError::Invalid { name: "rho", reason: format!("need 0 < rho_1 <= rho_m, got {rho_1:e}, {rho_m:e}") });
+        return Err(DesignError::Invalid {
+            name: "rho",
+            reason: format!("need 0 < rho_1 <= rho_m, got {rho_1:e}, {rho_m:e}"),
+        });
     }
     if m == 1 {
         return Ok(vec![rho_1]);
