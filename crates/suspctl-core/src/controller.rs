@@ -222,6 +222,7 @@ impl<'a, T: Real> Controller<'a, T> {
                     children: s.take(2 * t.nodes)?,
                     starts: s.take(t.leaves + 1)?,
                     regions: indices(&mut s, t.entries)?,
+                    laws: t.laws,
                     hot: t.hot,
                 };
                 Law::PiecewiseAffine(PwaLaw::new(regions, tree).map_err(|e| match e {

@@ -142,7 +142,13 @@ pub struct Regions<'a, T> {
 
 /// The search tree of a [`PwaLaw`]: `nodes` internal nodes, each a row
 /// reference (the walk goes left where it holds) and two children;
-/// `leaves` candidate lists; and `hot` regions tried before the walk.
+/// `leaves` entry lists; and `hot` regions tried before the walk.
+///
+/// A leaf's entries are candidate regions, checked in turn; or, with
+/// [`Tree::laws`], a region whose law holds in the whole leaf, followed by
+/// row references (the feasible set's facets that cut the leaf's cell):
+/// where they all hold the state is in the feasible set and the leaf's law
+/// is its law, so no region is checked (an empty leaf: outside).
 ///
 /// Child `c` of a node is node `c` when `c < nodes` (and then above the
 /// node's own index, so the walk ends within `nodes` steps), else leaf
@@ -155,8 +161,11 @@ pub struct Tree<'a> {
     pub children: &'a [u32],
     /// Leaf `j` lists `regions[starts[j]..starts[j+1]]`, `leaves + 1` entries.
     pub starts: &'a [u32],
-    /// Candidate regions (0-based) of all leaves.
+    /// The entries of all leaves: candidate regions (0-based), or with
+    /// `laws` per leaf a region then row references.
     pub regions: Indices<'a>,
+    /// Whether each leaf holds one law (see above).
+    pub laws: bool,
     /// Regions `0..hot` are tried in order before the walk (the design puts
     /// the ones most states fall in first, so most lookups end there).
     pub hot: usize,
@@ -170,9 +179,10 @@ pub struct Tree<'a> {
 /// else `y = x`; the first of regions `0..hot` holding `y`, else the leaf
 /// of `y` and the first of its candidates holding `y`; `u = s (c_i - k_i'
 /// y)` with `s = -1` for a mirrored state, and the region reported is `i`
-/// (1-based) either way. Outside: `u = c_f - k_f' x` saturated at `u_max`,
+/// (1-based) either way; with law leaves, the leaf's region when its
+/// facet rows hold at `y`. Outside: `u = c_f - k_f' x` saturated at `u_max`,
 /// region [`crate::OUTSIDE`], [`Status::Outside`]. The cost is at most
-/// `hot` regions, the tree's depth and one leaf's candidates, fixed by the table.
+/// `hot` regions, the tree's depth and one leaf's entries, fixed by the table.
 #[derive(Debug, Clone, Copy)]
 pub struct PwaLaw<'a, T> {
     regions: Regions<'a, T>,
@@ -236,7 +246,18 @@ impl<'a, T: Real> PwaLaw<'a, T> {
             (Indices::U16(_), Indices::U16(_), Indices::U16(_))
                 | (Indices::U32(_), Indices::U32(_), Indices::U32(_))
         );
-        if !same_width || !tree.regions.all(|v| v < m) || tree.hot > m {
+        // A law leaf's first entry is a region, the rest row references.
+        let entry_ok = |j: usize| {
+            let (lo, hi) = (tree.starts[j] as usize, tree.starts[j + 1] as usize);
+            (lo..hi).all(|k| {
+                if !tree.laws || k == lo {
+                    tree.regions.get(k) < m
+                } else {
+                    tree.regions.get(k) >> 1 < pool
+                }
+            })
+        };
+        if !same_width || !(0..leaves).all(entry_ok) || tree.hot > m {
             return Err(Error::Inconsistent(Input::Tree));
         }
         // The hot rows must be the pool's rows, oriented: the fast check
@@ -469,7 +490,17 @@ impl<'a, T: Real> PwaLaw<'a, T> {
             self.tree.starts[leaf] as usize,
             self.tree.starts[leaf + 1] as usize,
         );
-        leaf_regions[lo..hi]
+        let entries = &leaf_regions[lo..hi];
+        if self.tree.laws {
+            let (pool, n) = (self.regions.planes, self.regions.n);
+            let (region, checks) = entries.split_first()?;
+            // Written so that a NaN (an overflowing state) fails the row.
+            return checks
+                .iter()
+                .all(|r| Self::side::<N>(pool, n, r.at(), y) <= T::zero())
+                .then(|| region.at());
+        }
+        entries
             .iter()
             .map(|r| r.at())
             .find(|&r| self.holds::<I, N>(rows, r, y))

@@ -1,12 +1,12 @@
 //! The controller table: a versioned, self-describing, checksummed byte
 //! blob, read in place (no allocation, no copy) from `&[u8]`.
 //!
-//! Layout (little-endian), version 6:
+//! Layout (little-endian), version 7:
 //!
 //! | bytes | field |
 //! |---|---|
 //! | 0..8 | magic `b"SUSPCTL\0"` |
-//! | 8..10 | format version (u16) = 6 |
+//! | 8..10 | format version (u16) = 7 |
 //! | 10 | float size in bytes: 4 (`f32`) or 8 (`f64`) |
 //! | 11 | law kind: 1 polytopes (OGS), 2 ellipsoids (dVSC), 3 piecewise affine with a search tree (explicit MPC) |
 //! | 12 | reserved, zero (version 1: the model code) |
@@ -16,11 +16,11 @@
 //! | 16..20 | regions m (u32) |
 //! | 20..24 | facet rows in all (u32; 0 for ellipsoids; kind 3: row references) |
 //! | 24..28 | search-tree nodes (u32; 0 in kinds 1-2) |
-//! | 28..32 | flags (u32): bit 0 = regions verified nested; bit 1 = each facet row stands for `|H_j x| <= h_j` (symmetric polytopes, kind 1); bit 2 = 16-bit indices (kind 3); bit 3 = odd law stored for `x_j >= 0` (kind 3) |
+//! | 28..32 | flags (u32): bit 0 = regions verified nested; bit 1 = each facet row stands for `|H_j x| <= h_j` (symmetric polytopes, kind 1); bit 2 = 16-bit indices (kind 3); bit 3 = odd law stored for `x_j >= 0` (kind 3); bit 4 = each leaf holds one law, its entries a region then row references (kind 3) |
 //! | 32..36 | payload length in bytes (u32) |
 //! | 36..40 | CRC-32 (IEEE) of bytes 0..36, then 40..64, then the payload |
 //! | 40..44 | search-tree leaves (u32; kind 3, >= 1; 0 in kinds 1-2) |
-//! | 44..48 | candidate entries in all leaves (u32; kind 3; 0 in kinds 1-2) |
+//! | 44..48 | entries in all leaves (u32; kind 3; 0 in kinds 1-2) |
 //! | 48..52 | regions tried before the walk (u32; kind 3, <= m; 0 in kinds 1-2) |
 //! | 52..56 | hyperplanes in the pool (u32; kind 3, >= 1; 0 in kinds 1-2) |
 //! | 56..60 | mirror axis `j` (u32; kind 3 with flag bit 3, < n; else 0) |
@@ -45,7 +45,7 @@
 //! bit 2, else u32. See [`crate::Regions`] and [`crate::Tree`] for their
 //! meaning. Version 4 replaced version 3's per-region facet rows and tree
 //! planes by the shared pool; version 5 added the hot rows; version 6 the
-//! measurement count, `D` and the sensors.
+//! measurement count, `D` and the sensors; version 7 the law leaves (bit 4).
 
 use crate::{Mode, Real};
 use core::fmt;
@@ -53,7 +53,7 @@ use core::fmt;
 /// Magic bytes at the start of every table.
 pub const MAGIC: [u8; 8] = *b"SUSPCTL\0";
 /// Format version this crate reads and writes.
-pub const VERSION: u16 = 6;
+pub const VERSION: u16 = 7;
 /// Header size in bytes; the payload starts here.
 pub const HEADER: usize = 64;
 /// Largest state dimension a table may have: the paper's models have 2 and
@@ -227,6 +227,8 @@ pub struct TreeSize {
     pub narrow: bool,
     /// The odd law's mirror axis ([`crate::Regions::mirror`]).
     pub mirror: Option<usize>,
+    /// Each leaf holds one law ([`crate::Tree::laws`]).
+    pub laws: bool,
 }
 
 impl TreeSize {
@@ -395,9 +397,10 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
         hyperplanes: u32_at(bytes, 52) as usize,
         narrow: flags & 4 == 4,
         mirror: (flags & 8 == 8).then_some(axis),
+        laws: flags & 16 == 16,
     };
-    // Bits 0-1 belong to kinds 1-2, bits 2-3 to kind 3; the axis is zero unless mirrored.
-    let kind_flags = if has_tree { 4 | 8 } else { 1 | 2 };
+    // Bits 0-1 belong to kinds 1-2, bits 2-4 to kind 3; the axis is zero unless mirrored.
+    let kind_flags = if has_tree { 4 | 8 | 16 } else { 1 | 2 };
     let stray_axis = tree.mirror.is_none() && axis != 0;
     if bytes[12] != 0
         || flags & !kind_flags != 0

@@ -192,6 +192,7 @@ mod pwa {
                 children,
                 starts,
                 regions: Indices::U32(leaf_regions),
+                laws: false,
                 hot,
             },
         )
@@ -257,6 +258,7 @@ mod pwa {
             children: &children,
             starts: &[0, 2, 3, 4, 5, 6, 7, 8],
             regions: Indices::U32(&[4, 5, 0, 1, 2, 3, 6, 7]),
+            laws: false,
             hot: 0,
         };
         let law = PwaLaw::new(r, tree).unwrap();
@@ -288,6 +290,7 @@ mod pwa {
                 children: &[1, 2],
                 starts: &[0, 1, 2],
                 regions: Indices::U16(&[0, 1]),
+                laws: false,
                 hot: 0,
             },
         )
@@ -303,6 +306,7 @@ mod pwa {
                 children: &[1, 2],
                 starts: &[0, 1, 2],
                 regions: Indices::U16(&[0, 1]),
+                laws: false,
                 hot: 0,
             },
         );
@@ -327,6 +331,7 @@ mod pwa {
                 children: &[],
                 starts: &[0, 1],
                 regions: Indices::U32(&[0]),
+                laws: false,
                 hot: 0,
             },
         )
@@ -354,6 +359,7 @@ mod pwa {
                     children: &[],
                     starts: &[0, 1],
                     regions: Indices::U32(&[0]),
+                    laws: false,
                     hot: 0
                 }
             )
@@ -402,6 +408,7 @@ mod pwa {
             children: &[1, 2],
             starts: &[0, 0, 1],
             regions: Indices::U32(&[1]),
+            laws: false,
             hot: 1,
         };
         let with = |hot_rows: &[f64]| {
@@ -427,6 +434,73 @@ mod pwa {
             with(&[1.0, -1.0, 0.0, 2.0 + f64::EPSILON * 2.0]),
             bad,
             "an offset one unit in the last place off"
+        );
+    }
+
+    #[test]
+    fn law_leaves_check_only_their_facets_and_are_validated() {
+        // Leaf 0 = region 1's law where x >= -2 (reference 5), leaf 1 =
+        // region 2's where x <= 2 (reference 2): the feasible set [-2, 2].
+        let tree = |starts: &'static [u32], entries: &'static [u32], laws: bool| Tree {
+            nodes: Indices::U32(&[0]),
+            children: &[1, 2],
+            starts,
+            regions: Indices::U32(entries),
+            laws,
+            hot: 0,
+        };
+        let l = PwaLaw::new(
+            regions(Indices::U32(&ROWS), None),
+            tree(&[0, 2, 4], &[0, 5, 1, 2], true),
+        )
+        .unwrap();
+        for (x, u, region) in [
+            (-1.5, 5.5, 1),
+            (-2.0, 7.0, 1),
+            (0.5, 1.5, 2),
+            (2.0, 3.0, 2),
+            (3.0, -50.0, OUTSIDE),
+            (-2.5, 50.0, OUTSIDE),
+        ] {
+            let e = l.evaluate(&[x]).unwrap();
+            assert_eq!((e.u, e.region), (u, region), "x = {x}");
+            assert_eq!(e.u, l.evaluate_sequential(&[x]).unwrap().u, "x = {x}");
+        }
+        // An empty law leaf is outside the feasible set.
+        let empty = PwaLaw::new(
+            regions(Indices::U32(&ROWS), None),
+            tree(&[0, 2, 2], &[0, 5], true),
+        )
+        .unwrap();
+        assert_eq!(empty.evaluate(&[0.5]).unwrap().status, Status::Outside);
+        let bad = Err(Error::Inconsistent(Input::Tree));
+        assert_eq!(
+            PwaLaw::new(
+                regions(Indices::U32(&ROWS), None),
+                tree(&[0, 2, 4], &[2, 5, 1, 2], true)
+            )
+            .map(|_| ()),
+            bad,
+            "a law leaf naming region 3 of 2"
+        );
+        assert_eq!(
+            PwaLaw::new(
+                regions(Indices::U32(&ROWS), None),
+                tree(&[0, 2, 4], &[0, 6, 1, 2], true)
+            )
+            .map(|_| ()),
+            bad,
+            "a check naming plane 4 of 3"
+        );
+        // Read as candidates, the references would be regions 6 and 3 of 2.
+        assert_eq!(
+            PwaLaw::new(
+                regions(Indices::U32(&ROWS), None),
+                tree(&[0, 2, 4], &[0, 5, 1, 2], false)
+            )
+            .map(|_| ()),
+            bad,
+            "candidates"
         );
     }
 
@@ -465,6 +539,7 @@ mod pwa {
                 children: &[1, 2],
                 starts: &[0, 1, 2],
                 regions: Indices::U32(&[0, 1]),
+                laws: false,
                 hot: 0,
             },
         );
@@ -476,6 +551,7 @@ mod pwa {
                 children: &[1, 2],
                 starts: &[0, 1, 2],
                 regions: Indices::U32(&[0, 1]),
+                laws: false,
                 hot: 0,
             },
         );
@@ -500,6 +576,7 @@ mod pwa {
             children: &[],
             starts: &[0, 1],
             regions: Indices::U32(&[0]),
+            laws: false,
             hot: 0,
         };
         for (n, ok) in [
