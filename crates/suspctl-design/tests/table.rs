@@ -284,10 +284,10 @@ fn versions_measurement_counts_and_sensors_are_checked() {
         .map(|c| (c.header().measurements, c.sensor(2)))
         .unwrap();
     assert_eq!(ctl, (3, Some(Sensor::WheelAcceleration)));
-    // A version-5 table is refused naming its version.
+    // A version-6 table (before law leaves) is refused naming its version.
     assert_eq!(
-        Controller::<f64>::from_bytes(&patched(&blob, 8, 5)).err(),
-        Some(TableError::UnsupportedVersion(5))
+        Controller::<f64>::from_bytes(&patched(&blob, 8, 6)).err(),
+        Some(TableError::UnsupportedVersion(6))
     );
     // More measurements than a table may hold, or none.
     for p in [0, 5] {
@@ -467,6 +467,7 @@ fn explicit_mpc_tables_with_a_broken_tree_are_rejected_with_a_reason() {
         leaf_regions,
         hot,
         mirror,
+        laws,
     } = online.tables()
     else {
         panic!("kind 3")
@@ -528,6 +529,7 @@ fn explicit_mpc_tables_with_a_broken_tree_are_rejected_with_a_reason() {
             leaf_regions,
             hot,
             mirror,
+            laws,
         };
         AlignedBytes::new(
             &write_table(model.as_ref(), law, &l, Mode::Semiactive, Float::F64).unwrap(),
@@ -662,6 +664,101 @@ fn explicit_mpc_tables_with_a_broken_tree_are_rejected_with_a_reason() {
         Some(TableError::BadDimensions),
         "mirror axis beyond the state"
     );
+}
+
+#[test]
+fn a_law_leaf_table_with_a_broken_leaf_is_rejected_and_a_sound_one_read_back() {
+    use suspctl_design::mpqp::{Leaves, TreeSettings};
+    let model = QuarterCar2::default();
+    let settings = OnlineSettings {
+        tree: TreeSettings {
+            leaves: Leaves::Law,
+            ..TreeSettings::default()
+        },
+        ..OnlineSettings::default()
+    };
+    let online = design_empc(
+        &model,
+        &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant),
+        &mut |_| {},
+    )
+    .unwrap()
+    .online(&settings)
+    .unwrap();
+    let l = observer_gain(&model, None, None).unwrap();
+    let suspctl_design::export::LawTables::PiecewiseAffine {
+        starts,
+        planes,
+        rows,
+        hot_rows,
+        gains,
+        affine,
+        fallback,
+        nodes,
+        children,
+        leaf_starts,
+        leaf_regions,
+        hot,
+        mirror,
+        laws,
+    } = online.tables()
+    else {
+        panic!("kind 3")
+    };
+    assert!(laws);
+    let table = |leaf_regions: &[u32]| {
+        let law = suspctl_design::export::LawTables::PiecewiseAffine {
+            starts,
+            planes,
+            rows,
+            hot_rows,
+            gains,
+            affine,
+            fallback,
+            nodes,
+            children,
+            leaf_starts,
+            leaf_regions,
+            hot,
+            mirror,
+            laws,
+        };
+        AlignedBytes::new(&write_table(&model, law, &l, Mode::Semiactive, Float::F64).unwrap())
+    };
+    let sound = table(leaf_regions);
+    assert!(
+        Controller::<f64>::from_bytes(&sound)
+            .unwrap()
+            .header()
+            .tree
+            .laws
+    );
+    // A leaf with a region and a check: break each.
+    let leaf = (0..leaf_starts.len() - 1)
+        .find(|&j| leaf_starts[j + 1] - leaf_starts[j] >= 2)
+        .expect("a leaf that checks a facet") as usize;
+    let at = leaf_starts[leaf] as usize;
+    let no_region = {
+        let mut r = leaf_regions.to_vec();
+        r[at] = starts.len() as u32 - 1;
+        r
+    };
+    let no_plane = {
+        let mut r = leaf_regions.to_vec();
+        r[at + 1] = 2 * (planes.len() / 3) as u32;
+        r
+    };
+    for (what, broken) in [
+        ("law leaf names no region", no_region),
+        ("check names no hyperplane", no_plane),
+    ] {
+        match Controller::<f64>::from_bytes(&table(&broken)) {
+            Err(TableError::BadValue(reason)) => {
+                assert!(reason.starts_with("search tree"), "{what}: {reason}")
+            }
+            other => panic!("{what}: {other:?}"),
+        }
+    }
 }
 
 #[test]

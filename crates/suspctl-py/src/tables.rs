@@ -283,7 +283,8 @@ impl PyTable {
     /// before the tree walk), hot_rows (their rows, also written out for a
     /// SIMD check), hyperplanes (the shared pool), index_bytes
     /// (2 or 4), mirror_axis (the odd law's stored half is x[j] >= 0;
-    /// None if every region is stored); then bytes.
+    /// None if every region is stored), law_leaves (each leaf holds one
+    /// law and checks only feasible-set facets); then bytes.
     #[getter]
     fn header<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let h = header(self.bytes()).map_err(table_err)?;
@@ -317,6 +318,7 @@ impl PyTable {
         d.set_item("hyperplanes", h.tree.hyperplanes)?;
         d.set_item("index_bytes", h.tree.index_bytes())?;
         d.set_item("mirror_axis", h.tree.mirror)?;
+        d.set_item("law_leaves", h.tree.laws)?;
         d.set_item("bytes", self.bytes.len())?;
         Ok(d)
     }

@@ -109,6 +109,8 @@ pub enum LawTables<'a> {
         hot: usize,
         /// The odd law's mirror axis, if any.
         mirror: Option<usize>,
+        /// Each leaf holds one law: a region, then row references.
+        laws: bool,
     },
 }
 
@@ -301,6 +303,7 @@ pub fn write_sensed_table(
             leaf_regions,
             hot,
             mirror,
+            laws,
             ..
         } => {
             if planes.is_empty() || planes.len() % (n + 1) != 0 {
@@ -329,12 +332,13 @@ pub fn write_sensed_table(
                 hyperplanes: planes.len() / (n + 1),
                 narrow,
                 mirror,
+                laws,
             };
             (
                 LawKind::PiecewiseAffine,
                 starts.len() - 1,
                 rows.len(),
-                u32::from(narrow) << 2 | u32::from(mirror.is_some()) << 3,
+                u32::from(narrow) << 2 | u32::from(mirror.is_some()) << 3 | u32::from(laws) << 4,
             )
         }
     };

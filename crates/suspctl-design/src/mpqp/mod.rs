@@ -101,7 +101,7 @@ mod tree;
 pub use explore::{Progress, Settings};
 pub use pwa::{MergeReport, Piece, Pwa};
 pub(crate) use tree::path_states;
-pub use tree::{Child, Node, PathState, Tree, TreeReport, TreeSettings};
+pub use tree::{Child, Domain, Leaves, Node, PathState, Tree, TreeReport, TreeSettings};
 
 /// Relative difference (`|z_1 - z_2|_inf <= LAW_TOL (1 + |z_1|_inf)`) below
 /// which two optimisers are one law: where two regions share a sliver no

@@ -146,6 +146,81 @@ impl Pwa {
         Ok((axis, Pwa { pieces }))
     }
 
+    /// A number per region naming its law: regions `i < j` get `i`'s
+    /// number when their laws differ by at most `tol` (units of u) in
+    /// `|x_i| <= bound_i` (as [`Pwa::merge`] compares them), the first such
+    /// earlier law; numbers are `0..` distinct laws, in order of first use.
+    pub fn laws(&self, tol: f64, bound: &[f64]) -> Vec<usize> {
+        let mut first: Vec<usize> = Vec::new();
+        self.pieces
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                match first
+                    .iter()
+                    .position(|&j| same_law(&self.pieces[j], p, tol, bound))
+                {
+                    Some(k) => k,
+                    None => {
+                        first.push(i);
+                        first.len() - 1
+                    }
+                }
+            })
+            .collect()
+    }
+
+    /// The facets `a' x <= b` (unit `a`, each once) of the set the regions
+    /// tile, when it is convex (an mpQP's feasible set): the region rows
+    /// that every region satisfies to 1e-9. A facet of a convex union is a
+    /// facet of a region on it, and the union lies on one side of it.
+    pub fn domain(&self) -> Vec<(Vec<f64>, f64)> {
+        let cells: Vec<Cell> = self.pieces.iter().map(Cell::of).collect();
+        // Bounding boxes spare most LPs (an unbounded region has none).
+        let boxes: Vec<Option<Extent>> = cells
+            .iter()
+            .map(|c| {
+                bounding_box(
+                    &c.rows,
+                    &c.rhs,
+                    &(0..c.rhs.len()).collect::<Vec<_>>(),
+                    &c.centre,
+                )
+            })
+            .collect();
+        let top = |a: &[f64], (lo, hi): &Extent| {
+            a.iter()
+                .zip(lo.iter().zip(hi))
+                .map(|(v, (l, h))| (v * l).max(v * h))
+                .sum::<f64>()
+        };
+        let mut out: Vec<(Vec<f64>, f64)> = Vec::new();
+        let mut tried = std::collections::HashSet::new();
+        for c in &cells {
+            for r in 0..c.rhs.len() {
+                let (a, b) = (c.rows.row(r), c.rhs[r]);
+                if !tried.insert(
+                    a.iter()
+                        .chain([&b])
+                        .map(|v| (v * 1e9).round() as i64)
+                        .collect::<Vec<i64>>(),
+                ) {
+                    continue;
+                }
+                // The centres reject most rows at once; then one LP per region.
+                let bounds = |d: &Cell| dot(a, &d.centre) <= b + TOL;
+                let holds = |(d, bx): (&Cell, &Option<Extent>)| {
+                    bx.as_ref().is_some_and(|bx| top(a, bx) <= b + TOL)
+                        || d.max(a).is_some_and(|v| v <= b + TOL)
+                };
+                if cells.iter().all(bounds) && cells.iter().zip(&boxes).all(holds) {
+                    out.push((a.to_vec(), b));
+                }
+            }
+        }
+        out
+    }
+
     /// Pairs of regions sharing a facet: rows `(a, b)` and `(-a, -b)` equal
     /// to 1e-7 (compared after rounding, so a pair may be missed at a
     /// rounding boundary; that only leaves a merge undone), with bounding
@@ -158,7 +233,7 @@ impl Pwa {
                 .map(|v| (sign * v * 1e7).round() as i64)
                 .collect()
         };
-        let boxes: Vec<Option<(Vec<f64>, Vec<f64>)>> = self
+        let boxes: Vec<Option<Extent>> = self
             .pieces
             .iter()
             .map(|p| {
@@ -227,16 +302,7 @@ impl Pwa {
                 reason: format!("must be finite and >= 0, got {tol}"),
             });
         }
-        let same = |a: &Piece, b: &Piece| {
-            (a.offset - b.offset).abs()
-                + a.gain
-                    .iter()
-                    .zip(&b.gain)
-                    .zip(bound)
-                    .map(|((x, y), w)| (x - y).abs() * w)
-                    .sum::<f64>()
-                <= tol
-        };
+        let same = |a: &Piece, b: &Piece| same_law(a, b, tol, bound);
         let mut cells: Vec<Cell> = self.pieces.iter().map(Cell::of).collect();
         let mut alive = vec![true; cells.len()];
         let mut nbrs = self.neighbours();
@@ -284,6 +350,22 @@ impl Pwa {
         };
         Ok((Pwa { pieces }, report))
     }
+}
+
+/// A bounding box, `(lo, hi)`.
+type Extent = (Vec<f64>, Vec<f64>);
+
+/// Whether `a` and `b` differ by at most `tol` (units of u) anywhere in
+/// `|x_i| <= bound_i`.
+fn same_law(a: &Piece, b: &Piece, tol: f64, bound: &[f64]) -> bool {
+    (a.offset - b.offset).abs()
+        + a.gain
+            .iter()
+            .zip(&b.gain)
+            .zip(bound)
+            .map(|((x, y), w)| (x - y).abs() * w)
+            .sum::<f64>()
+        <= tol
 }
 
 /// A region in the dense form the small LPs use.

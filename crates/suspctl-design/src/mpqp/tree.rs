@@ -31,7 +31,7 @@
 
 use super::lp::{dot, Rows};
 use super::pwa::Pwa;
-use super::region::{bounding_box, chebyshev};
+use super::region::{bounding_box, chebyshev, facets as facets_of};
 use crate::{DesignError, Result};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, VecDeque};
@@ -55,6 +55,9 @@ pub struct TreeSettings {
     /// lookup; 12 give 209,584 B and 478; 19 give 247,104 B and 321; with
     /// no bound, 77,750 entries, 1,406,200 B and 112).
     pub copies: usize,
+    /// What a leaf holds. Default [`Leaves::Candidates`] (see
+    /// [`Leaves::Law`] for why).
+    pub leaves: Leaves,
 }
 
 impl Default for TreeSettings {
@@ -63,8 +66,39 @@ impl Default for TreeSettings {
             max_depth: 64,
             sampled: 24,
             copies: 12,
+            leaves: Leaves::Candidates,
         }
     }
+}
+
+/// What a leaf of a [`Tree`] holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Leaves {
+    /// The regions meeting its cell, checked in turn (Tøndel et al.);
+    /// bounded by [`TreeSettings::copies`].
+    Candidates,
+    /// One law: the node is split until its cell meets regions of one law
+    /// only, so the lookup checks no region, only the facets of the feasible
+    /// set that cut the cell ([`Domain`]; after ParametricDAQP, Arnström &
+    /// Axehill). [`TreeSettings::copies`] does not apply. Exact, but not
+    /// the default: merged regions of one law are seldom neighbours, so a
+    /// leaf of one law is nearly a leaf of one region, and the cuts copy
+    /// regions many times over (B4-N5-T1: 504 laws in 1,475 stored regions
+    /// take 36,972 nodes, 48 deep, 802,296 B in f32, where the candidate
+    /// tree takes 209,600 B).
+    Law,
+}
+
+/// The set a law's regions tile, for [`Leaves::Law`]: the facets
+/// `a' x <= b` (unit `a`) of the feasible set (convex for an mpQP:
+/// [`Pwa::domain`]), and `Some(j)` when the tree covers only the half
+/// `x_j >= 0` (a mirrored law, [`Pwa::half`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Domain {
+    /// The facets, units of x.
+    pub facets: Vec<(Vec<f64>, f64)>,
+    /// The half `x_j >= 0` the tree covers, if any.
+    pub half: Option<usize>,
 }
 
 /// Where a branch of a node leads.
@@ -94,8 +128,16 @@ pub struct Node {
 pub struct Tree {
     /// Internal nodes, breadth first.
     pub nodes: Vec<Node>,
-    /// Candidate regions per leaf (indices into the law's pieces), increasing.
+    /// Candidate regions per leaf (indices into the law's pieces); with
+    /// [`Leaves::Law`], at most one: a region of the leaf's law (none: the
+    /// cell is outside the feasible set).
     pub leaves: Vec<Vec<usize>>,
+    /// With [`Leaves::Law`], per leaf the facets of the feasible set that
+    /// cut its cell, `a' x <= b`: where they hold, the leaf's law is the
+    /// state's. Empty lists for [`Leaves::Candidates`].
+    pub checks: Vec<Vec<(Vec<f64>, f64)>>,
+    /// What the leaves hold.
+    pub kind: Leaves,
     /// Regions `0..hot` are tried in order before the walk; the leaves list
     /// only later ones.
     pub hot: usize,
@@ -117,9 +159,15 @@ pub struct TreeReport {
     /// Regions tried before the walk.
     pub hot: usize,
     /// Most facet rows one lookup can evaluate: every row of the hot
-    /// regions and of the largest leaf's candidates (with `depth` nodes, a
+    /// regions and of the largest leaf's candidates, or with
+    /// [`Leaves::Law`] its feasible-set checks (with `depth` nodes, a
     /// bound on the lookup's work at any state).
     pub worst_rows: usize,
+    /// Law leaves whose cell meets regions of several laws that no facet
+    /// separates: overlapping regions (a degenerate solution's duplicates,
+    /// laws equal to rounding; B4-N5-T1 has one pair, 2e-7 u_max apart),
+    /// which take the first region's law. 0 for candidate leaves.
+    pub overlaps: usize,
     /// Wall time, s.
     pub seconds: f64,
 }
@@ -133,26 +181,53 @@ struct Region {
     hi: Vec<f64>,
 }
 
-/// A node to build: the cell (path rows), its regions and depth.
+/// A node to build: the cell (path rows), its regions, depth and (law
+/// leaves) the feasible set's facets that cut the cell.
 struct Work {
     cell: Vec<(Vec<f64>, f64)>,
     set: Vec<usize>,
     depth: usize,
+    cuts: Vec<usize>,
 }
 
 /// What a work item became: a split (hyperplane, left and right items) or
-/// a leaf (candidates).
+/// a leaf (candidates, feasible-set facets to check).
 enum Made {
     Split(Vec<f64>, f64, usize, usize),
-    Leaf(Vec<usize>),
+    Leaf(Vec<usize>, Vec<usize>),
+}
+
+/// A law-leaf tree's laws and feasible set.
+struct Exact<'a> {
+    /// The law of each region (equal numbers: one law).
+    laws: &'a [usize],
+    domain: &'a Domain,
+}
+
+impl Exact<'_> {
+    /// Distinct laws among the regions `set`.
+    fn count(&self, set: &[usize], seen: &mut Vec<usize>) -> usize {
+        seen.clear();
+        seen.extend(set.iter().map(|&i| self.laws[i]));
+        seen.sort_unstable();
+        seen.dedup();
+        seen.len()
+    }
 }
 
 /// The tree of `made` (item 0 the root), nodes and leaves numbered breadth
 /// first, and its depth.
-fn number(mut made: Vec<Option<Made>>, hot: usize) -> (Tree, usize) {
+fn number(mut made: Vec<Option<Made>>, hot: usize, exact: Option<&Exact>) -> (Tree, usize) {
+    let kind = if exact.is_some() {
+        Leaves::Law
+    } else {
+        Leaves::Candidates
+    };
     let mut tree = Tree {
         nodes: Vec::new(),
         leaves: Vec::new(),
+        checks: Vec::new(),
+        kind,
         hot,
     };
     let mut depth = 0;
@@ -161,7 +236,7 @@ fn number(mut made: Vec<Option<Made>>, hot: usize) -> (Tree, usize) {
     while let Some((k, slot, d)) = queue.pop_front() {
         // Every item is made once (the heap is drained); an item left
         // unmade would be an empty leaf, the fallback.
-        let child = match made[k].take().unwrap_or(Made::Leaf(Vec::new())) {
+        let child = match made[k].take().unwrap_or(Made::Leaf(Vec::new(), Vec::new())) {
             Made::Split(a, b, l, r) => {
                 let id = tree.nodes.len();
                 tree.nodes.push(Node {
@@ -173,8 +248,11 @@ fn number(mut made: Vec<Option<Made>>, hot: usize) -> (Tree, usize) {
                 queue.extend([(l, Some((id, true)), d + 1), (r, Some((id, false)), d + 1)]);
                 Child::Node(id)
             }
-            Made::Leaf(set) => {
+            Made::Leaf(set, cuts) => {
                 depth = depth.max(d);
+                let facets = exact.map_or(&[][..], |e| &e.domain.facets[..]);
+                tree.checks
+                    .push(cuts.iter().map(|&f| facets[f].clone()).collect());
                 tree.leaves.push(set);
                 Child::Leaf(tree.leaves.len() - 1)
             }
@@ -192,16 +270,83 @@ fn number(mut made: Vec<Option<Made>>, hot: usize) -> (Tree, usize) {
 }
 
 impl Tree {
-    /// Builds the tree of `law` (see the module note).
+    /// Builds the candidate tree of `law` (see the module note).
     pub fn build(law: &Pwa, settings: &TreeSettings) -> Result<(Tree, TreeReport)> {
         Self::build_after(law, 0, settings)
     }
 
-    /// Builds the tree of `law` over its regions from `hot` on; regions
-    /// `0..hot` are tried in order before the walk.
+    /// Builds the candidate tree ([`Leaves::Candidates`]) of `law` over its
+    /// regions from `hot` on; regions `0..hot` are tried in order before
+    /// the walk. A law-leaf tree needs the laws and the feasible set:
+    /// [`Tree::build_laws`].
     pub fn build_after(
         law: &Pwa,
         hot: usize,
+        settings: &TreeSettings,
+    ) -> Result<(Tree, TreeReport)> {
+        if settings.leaves == Leaves::Law {
+            return Err(DesignError::Invalid {
+                name: "leaves",
+                reason: "law leaves need the laws and the feasible set (Tree::build_laws)".into(),
+            });
+        }
+        Self::grow(law, hot, None, settings)
+    }
+
+    /// Builds the law-leaf tree ([`Leaves::Law`]) of `law` over its
+    /// regions from `hot` on: `laws[i]` numbers region `i`'s law (equal
+    /// numbers, one law: [`Pwa::laws`]), and `domain` is the feasible set
+    /// the regions tile ([`Pwa::domain`]). A node is split, by the
+    /// hyperplane whose larger side meets the fewest laws (then the fewest
+    /// in all), until its cell meets one law; each leaf keeps the facets
+    /// of `domain` that cut its cell. Exact: at a state of a leaf's cell
+    /// where those facets hold, the state lies in a region (not a hot one)
+    /// of the leaf's law, up to slivers thinner than 1e-9.
+    pub fn build_laws(
+        law: &Pwa,
+        hot: usize,
+        laws: &[usize],
+        domain: &Domain,
+        settings: &TreeSettings,
+    ) -> Result<(Tree, TreeReport)> {
+        if laws.len() != law.pieces.len() {
+            return Err(DesignError::Invalid {
+                name: "laws",
+                reason: format!(
+                    "{} law numbers for {} regions",
+                    laws.len(),
+                    law.pieces.len()
+                ),
+            });
+        }
+        let n = law.pieces.first().map_or(0, |p| p.gain.len());
+        if domain
+            .facets
+            .iter()
+            .any(|(a, b)| a.len() != n || !b.is_finite())
+            || domain.half.is_some_and(|j| j >= n)
+        {
+            return Err(DesignError::Invalid {
+                name: "domain",
+                reason: format!("needs finite facets of {n} states and a half axis below {n}"),
+            });
+        }
+        Self::grow(
+            law,
+            hot,
+            Some(&Exact { laws, domain }),
+            &TreeSettings {
+                leaves: Leaves::Law,
+                ..*settings
+            },
+        )
+    }
+
+    /// The tree of either kind: candidate leaves without `exact`.
+    fn grow(
+        law: &Pwa,
+        hot: usize,
+        exact: Option<&Exact>,
         settings: &TreeSettings,
     ) -> Result<(Tree, TreeReport)> {
         let start = std::time::Instant::now();
@@ -226,7 +371,7 @@ impl Tree {
                 reason: "must be at least 1".into(),
             });
         }
-        if settings.copies == 0 {
+        if settings.copies == 0 && exact.is_none() {
             return Err(DesignError::Invalid {
                 name: "copies",
                 reason: "must be at least 1 (every region is listed once)".into(),
@@ -241,24 +386,60 @@ impl Tree {
         let rows_of = |set: &[usize]| set.iter().map(|&i| regions[i].rhs.len()).sum::<usize>();
         // Built in order of most rows first (ties: first made); `made[k]` is
         // work item k's outcome, a split naming its children's items.
-        let budget = settings.copies.saturating_mul(regions.len() - hot);
+        let budget = if exact.is_some() {
+            usize::MAX
+        } else {
+            settings.copies.saturating_mul(regions.len() - hot)
+        };
         let root: Vec<usize> = (hot..regions.len()).collect();
         let mut entries = root.len();
+        // A mirrored law's tree covers x_j >= 0 only: its root cell.
+        let n = regions[0].rows.cols;
+        let half = exact.and_then(|e| e.domain.half).map(|j| {
+            (
+                (0..n)
+                    .map(|i| if i == j { -1.0 } else { 0.0 })
+                    .collect::<Vec<f64>>(),
+                0.0,
+            )
+        });
+        let cuts = exact.map_or(Vec::new(), |e| (0..e.domain.facets.len()).collect());
         let mut heap = BinaryHeap::from([(rows_of(&root), Reverse(0))]);
         let mut open = vec![Some(Work {
-            cell: Vec::new(),
+            cell: half.into_iter().collect(),
             set: root,
             depth: 0,
+            cuts,
         })];
         let mut made: Vec<Option<Made>> = vec![None];
         let mut full = false;
+        let (mut seen, mut overlaps) = (Vec::new(), 0);
         while let Some((_, Reverse(k))) = heap.pop() {
             let Some(w) = open[k].take() else { continue };
-            let split = if !full && w.set.len() > 1 && w.depth < settings.max_depth {
-                best_split(&regions, &w, settings)
+            let more = match exact {
+                Some(e) => e.count(&w.set, &mut seen) > 1,
+                None => w.set.len() > 1,
+            };
+            let split = if !full && more && w.depth < settings.max_depth {
+                best_split(&regions, &w, settings, exact)
             } else {
                 None
             };
+            // Regions no facet separates overlap: a degenerate solution's
+            // duplicates, whose laws differ by rounding; the leaf takes the
+            // first's, as the sequential rule does where they overlap.
+            if more && exact.is_some() && split.is_none() {
+                if w.depth >= settings.max_depth {
+                    return Err(DesignError::Invalid {
+                        name: "max_depth",
+                        reason: format!(
+                            "a cell at depth {} still meets several laws (max_depth {})",
+                            w.depth, settings.max_depth
+                        ),
+                    });
+                }
+                overlaps += 1;
+            }
             made[k] = Some(match split {
                 Some((a, b, left, right))
                     if entries + left.len() + right.len() - w.set.len() <= budget =>
@@ -269,11 +450,14 @@ impl Tree {
                     for (set, row, id) in [(left, (a.clone(), b), l), (right, (neg, -b), r)] {
                         let mut cell = w.cell.clone();
                         cell.push(row);
+                        let cuts = exact
+                            .map_or(Vec::new(), |e| cutting(&e.domain.facets, &w.cuts, &cell, n));
                         heap.push((rows_of(&set), Reverse(id)));
                         open.push(Some(Work {
                             cell,
                             set,
                             depth: w.depth + 1,
+                            cuts,
                         }));
                         made.push(None);
                     }
@@ -282,16 +466,27 @@ impl Tree {
                 Some(_) => {
                     // The budget is spent: every node still open becomes a leaf.
                     full = true;
-                    Made::Leaf(w.set)
+                    Made::Leaf(w.set, w.cuts)
                 }
-                None => Made::Leaf(w.set),
+                // A law leaf keeps its first region (of its one law).
+                None if exact.is_some() => {
+                    Made::Leaf(w.set.iter().copied().min().into_iter().collect(), w.cuts)
+                }
+                None => Made::Leaf(w.set, w.cuts),
             });
         }
-        let (tree, depth) = number(made, hot);
+        let (tree, depth) = number(made, hot, exact);
         let entries = tree.leaves.iter().map(Vec::len).sum();
         let max_leaf = tree.leaves.iter().map(Vec::len).max().unwrap_or(0);
+        let leaf_rows = |l: usize| {
+            if exact.is_some() {
+                tree.checks[l].len()
+            } else {
+                rows_of(&tree.leaves[l])
+            }
+        };
         let worst_rows = rows_of(&(0..hot).collect::<Vec<_>>())
-            + tree.leaves.iter().map(|l| rows_of(l)).max().unwrap_or(0);
+            + (0..tree.leaves.len()).map(leaf_rows).max().unwrap_or(0);
         let report = TreeReport {
             nodes: tree.nodes.len(),
             leaves: tree.leaves.len(),
@@ -300,6 +495,7 @@ impl Tree {
             entries,
             hot,
             worst_rows,
+            overlaps,
             seconds: start.elapsed().as_secs_f64(),
         };
         Ok((tree, report))
@@ -327,14 +523,23 @@ impl Tree {
         }
     }
 
-    /// The first of the hot regions, else of `x`'s leaf's candidates, whose
-    /// region holds `x` (every row `a' x <= b`, no tolerance, as the core
-    /// checks it), or `None`.
+    /// The first of the hot regions whose region holds `x` (every row
+    /// `a' x <= b`, no tolerance, as the core checks it), else of `x`'s
+    /// leaf's candidates; for [`Leaves::Law`], else the leaf's region if its
+    /// checks hold at `x`; or `None`.
     pub fn locate(&self, law: &Pwa, x: &[f64]) -> Option<usize> {
         let holds = |i: &usize| law.pieces[*i].polytope.violated(x).next().is_none();
-        (0..self.hot)
-            .find(holds)
-            .or_else(|| self.leaves[self.leaf(x)].iter().copied().find(holds))
+        if let Some(i) = (0..self.hot).find(holds) {
+            return Some(i);
+        }
+        let leaf = self.leaf(x);
+        match self.kind {
+            Leaves::Candidates => self.leaves[leaf].iter().copied().find(holds),
+            Leaves::Law => self.leaves[leaf]
+                .first()
+                .copied()
+                .filter(|_| self.checks[leaf].iter().all(|(a, b)| dot(a, x) <= *b)),
+        }
     }
 }
 
@@ -346,9 +551,11 @@ pub struct PathState {
     pub x: Vec<f64>,
     /// The leaf the walk reaches (`None`: a hot region, found before the walk).
     pub leaf: Option<usize>,
-    /// The region (0-based) holding `x`.
+    /// The region (0-based) the lookup returns: the one holding `x`, or a
+    /// law leaf's region (of the law holding at `x`).
     pub region: usize,
-    /// Radius of the ball about `x` inside the region and the leaf's cell, units of x.
+    /// Radius of the ball about `x` inside the region (a law leaf: the
+    /// feasible set) and the leaf's cell, units of x.
     pub radius: f64,
 }
 
@@ -357,7 +564,8 @@ pub struct PathState {
 /// region, and of every leaf candidate within its leaf's cell (the cell
 /// of the core's tree: the walk's node rows down to the leaf), where the
 /// two share a ball of radius above 1e-9 (and, for a mirrored law, in
-/// the half `x_j >= 0` it stores). Over these states the lookup takes
+/// the half `x_j >= 0` it stores); of a law leaf, of its cell within its
+/// facet checks. Over these states the lookup takes
 /// every walk and, in every leaf, stops at every candidate in turn, the
 /// earlier ones failing first: the paths that bound its work, which a
 /// sample of states can miss (B4-N5-T1: leaves of up to 45 candidates).
@@ -423,8 +631,30 @@ pub(crate) fn path_states(law: &suspctl_core::PwaLaw<'_, f64>) -> Vec<PathState>
         }
     }
     leaves.sort_by_key(|(l, _)| *l);
-    for (l, cell) in leaves {
-        for e in t.starts[l] as usize..t.starts[l + 1] as usize {
+    for (l, mut cell) in leaves {
+        let entries = t.starts[l] as usize..t.starts[l + 1] as usize;
+        if t.laws {
+            // One path: the walk, then every facet check passing.
+            let Some(region) = entries.clone().next().map(|e| t.regions.get(e)) else {
+                continue;
+            };
+            cell.extend(entries.skip(1).map(|e| oriented(t.regions.get(e))));
+            let (mut rows, mut g) = (Rows::new(n), Vec::new());
+            for (a, b) in cell.iter().chain(half.iter()) {
+                rows.push(a);
+                g.push(*b);
+            }
+            let ball =
+                chebyshev(&rows, &g, &vec![0.0; n], 1.0).filter(|(_, rad)| *rad > RADIUS_TOL);
+            out.extend(ball.map(|(x, radius)| PathState {
+                x,
+                leaf: Some(l),
+                region,
+                radius,
+            }));
+            continue;
+        }
+        for e in entries {
             let region = t.regions.get(e);
             out.extend(centre(region, &cell).map(|(x, radius)| PathState {
                 x,
@@ -435,6 +665,37 @@ pub(crate) fn path_states(law: &suspctl_core::PwaLaw<'_, f64>) -> Vec<PathState>
         }
     }
     out
+}
+
+/// The facets of `facets` among `of` (a parent cell's, within which they
+/// give the feasible set) that `cell`'s part of the feasible set needs:
+/// its facets that are not the cell's walls (Clarkson, from a point deep
+/// inside). Where they hold in `cell`, so do all the others. With no
+/// interior point, all of `of` (checking more is safe).
+fn cutting(
+    facets: &[(Vec<f64>, f64)],
+    of: &[usize],
+    cell: &[(Vec<f64>, f64)],
+    n: usize,
+) -> Vec<usize> {
+    let (mut rows, mut g) = (Rows::new(n), Vec::new());
+    for (a, b) in cell.iter().chain(of.iter().map(|&f| &facets[f])) {
+        rows.push(a);
+        g.push(*b);
+    }
+    let Some((centre, _)) =
+        chebyshev(&rows, &g, &vec![0.0; n], 1.0).filter(|(_, r)| *r > RADIUS_TOL)
+    else {
+        return of.to_vec();
+    };
+    let mut kept: Vec<usize> = facets_of(&rows, &g, &centre, RADIUS_TOL)
+        .into_iter()
+        .filter(|&i| i >= cell.len())
+        .map(|i| of[i - cell.len()])
+        .collect();
+    kept.sort_unstable();
+    kept.dedup();
+    kept
 }
 
 fn region(i: usize, p: &super::pwa::Piece) -> Result<Region> {
@@ -515,16 +776,23 @@ fn same_plane(c: &[f64], g: f64, a: &[f64], b: f64) -> bool {
 }
 
 /// The best hyperplane of the node and its two sides, or `None` for a leaf.
+/// Candidate leaves count regions a side; law leaves (`exact`) count
+/// distinct laws, then regions.
 #[allow(clippy::type_complexity)]
 fn best_split(
     regions: &[Region],
     w: &Work,
     settings: &TreeSettings,
+    exact: Option<&Exact>,
 ) -> Option<(Vec<f64>, f64, Vec<usize>, Vec<usize>)> {
     let s = &w.set;
     let k = settings.sampled.min(s.len());
+    let mut seen = Vec::new();
+    // A side's size: its regions, or its distinct laws.
+    let mut size = |set: &[usize]| exact.map_or(set.len(), |e| e.count(set, &mut seen));
     // Box scores of the sampled regions' facets: the larger child, then the straddlers.
     let mut scored: Vec<((usize, usize), usize, usize)> = Vec::new();
+    let (mut left, mut right) = (Vec::new(), Vec::new());
     for t in 0..k {
         let ri = s[t * s.len() / k];
         let r = &regions[ri];
@@ -534,18 +802,20 @@ fn best_split(
             if w.cell.iter().any(|(c, g)| same_plane(c, *g, a, b)) {
                 continue;
             }
-            let (mut left, mut right, mut both) = (0, 0, 0);
+            let mut both = 0;
+            left.clear();
+            right.clear();
             for &i in s {
                 let (lo, hi) = box_range(&regions[i], a);
-                if hi <= b {
-                    left += 1;
-                } else if lo > b {
-                    right += 1;
-                } else {
-                    both += 1;
+                if hi > b {
+                    right.push(i);
                 }
+                if lo <= b {
+                    left.push(i);
+                }
+                both += usize::from(hi > b && lo <= b);
             }
-            scored.push((((left + both).max(right + both), both), ri, f));
+            scored.push(((size(&left).max(size(&right)), both), ri, f));
         }
     }
     scored.sort();
@@ -556,7 +826,8 @@ fn best_split(
     });
     // The exact split of the best few that shrink the larger side: the
     // smaller larger side (depth), then fewer copies (size).
-    let mut best: Option<((usize, usize), Vec<f64>, f64, Vec<usize>, Vec<usize>)> = None;
+    let mut best: Option<((usize, usize, usize), Vec<f64>, f64, Vec<usize>, Vec<usize>)> = None;
+    let mut fallback = None;
     let mut valid = 0;
     for &(_, ri, f) in &scored {
         if valid == EXACT {
@@ -573,15 +844,56 @@ fn best_split(
                 right.push(i);
             }
         }
-        let score = (left.len().max(right.len()), left.len() + right.len());
-        // A split must shrink the larger side, else it is no help.
-        if left.is_empty() || right.is_empty() || left.len().max(right.len()) == s.len() {
+        // A split must shrink the larger side, else it is no help; a law
+        // leaf takes one that only shrinks the cell when no other does
+        // (regions apart but no facet of either between them: in 3-D and
+        // up, two of them may cross every facet of the other).
+        let stuck = left.len().max(right.len()) == s.len();
+        if left.is_empty()
+            || right.is_empty()
+            || stuck && (exact.is_none() || valid > 0 || fallback.is_some())
+        {
             continue;
         }
+        if stuck {
+            fallback = Some((a, b, left, right));
+            continue;
+        }
+        let (sl, sr) = (size(&left), size(&right));
+        let score = (sl.max(sr), sl + sr, left.len().max(right.len()));
         valid += 1;
         if best.as_ref().is_none_or(|x| score < x.0) {
             best = Some((score, a, b, left, right));
         }
     }
+    if best.is_none() && exact.is_some() && overlapping(regions, w, exact) {
+        return None;
+    }
     best.map(|(_, a, b, left, right)| (a, b, left, right))
+        .or(fallback)
+}
+
+/// Whether two regions of the node's set with different laws share a ball
+/// of radius above 1e-9 in its cell: duplicates no split can part.
+fn overlapping(regions: &[Region], w: &Work, exact: Option<&Exact>) -> bool {
+    let Some(e) = exact else { return false };
+    let s = &w.set;
+    (0..s.len()).any(|p| {
+        (p + 1..s.len()).any(|q| {
+            let (i, j) = (s[p], s[q]);
+            if e.laws[i] == e.laws[j] {
+                return false;
+            }
+            let (mut rows, mut g) = (regions[i].rows.clone(), regions[i].rhs.clone());
+            for k in 0..regions[j].rhs.len() {
+                rows.push(regions[j].rows.row(k));
+                g.push(regions[j].rhs[k]);
+            }
+            for (a, b) in &w.cell {
+                rows.push(a);
+                g.push(*b);
+            }
+            chebyshev(&rows, &g, &regions[i].centre, 1.0).is_some_and(|(_, r)| r > RADIUS_TOL)
+        })
+    })
 }

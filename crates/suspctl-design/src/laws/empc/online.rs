@@ -5,7 +5,7 @@
 
 use super::Empc;
 use crate::export::LawTables;
-use crate::mpqp::{self, Child, MergeReport, Pwa, Tree, TreeReport, TreeSettings};
+use crate::mpqp::{self, Child, Domain, Leaves, MergeReport, Pwa, Tree, TreeReport, TreeSettings};
 use crate::Result;
 use nalgebra::DVector;
 use std::collections::HashMap;
@@ -27,6 +27,8 @@ pub struct EmpcTables {
     children: Vec<u32>,
     leaf_starts: Vec<u32>,
     leaf_regions: Vec<u32>,
+    /// Whether each leaf holds one law ([`mpqp::Leaves::Law`]).
+    pub laws: bool,
     /// The odd law's mirror axis `j`: only regions meeting `x_j >= 0` are
     /// stored ([`mpqp::Mpqp::is_odd`], [`Pwa::half`]); `None` stores them all.
     pub mirror: Option<usize>,
@@ -125,13 +127,18 @@ impl EmpcTables {
         }
         let mut leaf_starts = vec![0u32];
         let mut leaf_regions = Vec::new();
-        for leaf in &tree.leaves {
+        for (leaf, checks) in tree.leaves.iter().zip(&tree.checks) {
             leaf_regions.extend(leaf.iter().map(|&i| i as u32));
+            // A law leaf's facet checks follow its region (none: outside).
+            if tree.kind == Leaves::Law && !leaf.is_empty() {
+                leaf_regions.extend(checks.iter().map(|(a, b)| pool.reference(a, *b)));
+            }
             leaf_starts.push(leaf_regions.len() as u32);
         }
         let fallback = [fallback, &[0.0]].concat();
         let planes = pool.planes;
         let hot_rows = written_out(&planes, n, &rows[..starts[report.hot] as usize]);
+        let laws = tree.kind == Leaves::Law;
         Self {
             n,
             u_max,
@@ -146,6 +153,7 @@ impl EmpcTables {
             children,
             leaf_starts,
             leaf_regions,
+            laws,
             mirror,
             merge,
             tree: report,
@@ -189,6 +197,7 @@ impl EmpcTables {
             children: &self.children,
             starts: &self.leaf_starts,
             regions: Indices::U32(&self.leaf_regions),
+            laws: self.laws,
             hot: self.tree.hot,
         };
         Ok(PwaLaw::new(regions, tree)?)
@@ -215,6 +224,7 @@ impl EmpcTables {
             leaf_regions: &self.leaf_regions,
             hot: self.tree.hot,
             mirror: self.mirror,
+            laws: self.laws,
         }
     }
 }
@@ -333,7 +343,8 @@ impl Empc {
         settings.check()?;
         // Oddness is the problem's (its data), so it holds for the merged law
         // too; the merged regions meeting the half then give the whole law.
-        let (mirror, law) = if self.condensed.problem.is_odd() {
+        let (mirror, whole) = (self.condensed.problem.is_odd(), law);
+        let (mirror, law) = if mirror {
             let (axis, half) = law.half()?;
             (Some(axis), half)
         } else {
@@ -365,7 +376,20 @@ impl Empc {
         let law = Pwa {
             pieces: order.iter().map(|&i| law.pieces[i].clone()).collect(),
         };
-        let (tree, report) = Tree::build_after(&law, hot, &settings.tree)?;
+        let (tree, report) = match settings.tree.leaves {
+            Leaves::Candidates => Tree::build_after(&law, hot, &settings.tree)?,
+            // The feasible set from the whole law: the half's regions need not tile a convex set.
+            Leaves::Law => Tree::build_laws(
+                &law,
+                hot,
+                &law.laws(super::MERGE_TOL * self.u_max, &self.settings.state_box),
+                &Domain {
+                    facets: whole.domain(),
+                    half: mirror,
+                },
+                &settings.tree,
+            )?,
+        };
         let ys: Vec<DVector<f64>> = mpqp::sample_feasible(
             &self.condensed.problem,
             settings.order_samples,
@@ -451,8 +475,14 @@ fn rejecting_first(law: &Pwa, tree: &Tree, ys: &[DVector<f64>]) -> Vec<Vec<usize
     // Per region, the rows each state tried there in vain violates.
     let mut vain: Vec<Vec<Vec<usize>>> = vec![Vec::new(); law.pieces.len()];
     for y in ys.iter().map(|y| y.as_slice()) {
-        // What the lookup tries: the hot regions, then the leaf's candidates.
-        for i in (0..tree.hot).chain(tree.leaves[tree.leaf(y)].iter().copied()) {
+        // What the lookup tries: the hot regions, then the leaf's candidates
+        // (a law leaf checks no region).
+        let leaf: &[usize] = if tree.kind == Leaves::Candidates {
+            &tree.leaves[tree.leaf(y)]
+        } else {
+            &[]
+        };
+        for i in (0..tree.hot).chain(leaf.iter().copied()) {
             let rows: Vec<usize> = law.pieces[i].polytope.violated(y).collect();
             if rows.is_empty() {
                 break;
@@ -529,6 +559,8 @@ mod tests {
         let tree = Tree {
             nodes: Vec::new(),
             leaves: vec![vec![1, 2]],
+            checks: vec![Vec::new()],
+            kind: Leaves::Candidates,
             hot: 1,
         };
         let at = |x: f64, k: usize| std::iter::repeat_n(dvector![x, 0.5], k);
