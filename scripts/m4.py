@@ -28,6 +28,8 @@ ELF_DIR = ROOT / "target" / "m4"
 GENERATED = ROOT / "tests" / "embedded" / "generated"
 #: Every generated table: kind, order, float type.
 TABLES = [f"{kind}{order}_{dtype}" for kind in ("ogs", "dvsc", "empc") for order in (2, 4) for dtype in ("f32", "f64")]
+#: B2-N5-T1 with law leaves (Leaves::Law): the other layout of table kind 3.
+TABLES += ["empclaw2_f32", "empclaw2_f64"]
 #: What a machine needs for the firmware runs, as Debian names it.
 PACKAGES = "gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm"
 

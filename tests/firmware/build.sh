@@ -8,7 +8,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 m4=thumbv7em-none-eabihf
-tables="ogs2_f32 ogs2_f64 dvsc2_f32 dvsc2_f64 ogs4_f32 ogs4_f64 dvsc4_f32 dvsc4_f64 empc2_f32 empc2_f64 empc4_f32 empc4_f64"
+tables="ogs2_f32 ogs2_f64 dvsc2_f32 dvsc2_f64 ogs4_f32 ogs4_f64 dvsc4_f32 dvsc4_f64 empc2_f32 empc2_f64 empc4_f32 empc4_f64 empclaw2_f32 empclaw2_f64"
 if rustup target list --installed 2>/dev/null | grep -qx "$m4"; then
     how="rustup's $m4 target"
     build() { cargo build --quiet --release --target "$m4" --target-dir "$root/target/$m4" "$@"; }
@@ -34,4 +34,4 @@ done
 arm-none-eabi-gcc -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16 -O2 -Wall -Wextra -Werror -std=c99 \
     --specs=rdimon.specs -Wl,--no-warn-execstack -T tests/ffi/m4/mps2-an386.ld -Icrates/suspctl-ffi/include \
     tests/ffi/m4/start.c tests/ffi/example.c "$out/libsuspctl_ffi.a" -o target/m4/example.elf
-echo "built with $how: target/m4/ (12 firmware images, example.elf)"
+echo "built with $how: target/m4/ ($(wc -w <<< "$tables") firmware images, example.elf)"

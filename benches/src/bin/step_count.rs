@@ -12,15 +12,16 @@
 //! arguments only loads them.
 //!
 //! `--copies K` builds the eMPC search tree with `TreeSettings::copies`
-//! = K (default: the default settings), to measure what flash buys.
+//! = K (default: the default settings), to measure what flash buys;
+//! `empclaw` builds the law-leaf tree (`Leaves::Law`) of the same problem.
 //!
-//! Usage: `step_count <ogs|dvsc|empc><2|4>_<f32|f64> [states] [--copies K] [--prepare]`
+//! Usage: `step_count <ogs|dvsc|empc|empclaw><2|4>_<f32|f64> [states] [--copies K] [--prepare]`
 use std::hint::black_box;
 use suspctl_core::{Command, Controller, Mode, Real, State};
 use suspctl_design::export::{observer_gain, write_table, AlignedBytes, Float};
 use suspctl_design::laws::empc::{design_empc, EmpcSettings, OnlineSettings, Terminal};
 use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings};
-use suspctl_design::mpqp::{sample_feasible, TreeSettings};
+use suspctl_design::mpqp::{sample_feasible, Leaves, TreeSettings};
 use suspctl_design::{Model, QuarterCar2, QuarterCar4, Result, Rng};
 
 /// One controller step; never inlined so callgrind can isolate it.
@@ -87,8 +88,16 @@ fn main() -> Result<()> {
         ),
         None => None,
     };
+    // `empclaw<order>`: the law-leaf tree (`Leaves::Law`).
+    let law_leaves = which.starts_with("empclaw");
+    let leaves = if law_leaves {
+        Leaves::Law
+    } else {
+        Leaves::Candidates
+    };
     let tree = TreeSettings {
         copies: copies.unwrap_or(TreeSettings::default().copies),
+        leaves,
         ..TreeSettings::default()
     };
     let tag = copies.map(|c| format!("_copies{c}")).unwrap_or_default();

@@ -6,6 +6,7 @@ use suspctl_core::{Controller, Mode, State};
 use suspctl_design::export::{observer_gain, rust_source, write_table, Float};
 use suspctl_design::laws::empc::{design_empc, EmpcSettings, OnlineSettings, BENCHMARKS};
 use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings};
+use suspctl_design::mpqp::{Leaves, TreeSettings};
 use suspctl_design::{DesignError, Model, QuarterCar2, QuarterCar4, Result};
 
 fn main() -> Result<()> {
@@ -30,8 +31,20 @@ fn main() -> Result<()> {
             }
         }
     }
-    // Explicit MPC (table kind 3): the smallest 2nd-order and the paper-sized 4th-order problem.
-    for problem in ["B2-N5-T1", "B4-N5-T1"] {
+    // Explicit MPC (table kind 3): the smallest 2nd-order and the
+    // paper-sized 4th-order problem, and the smallest with law leaves.
+    let law = OnlineSettings {
+        tree: TreeSettings {
+            leaves: Leaves::Law,
+            ..TreeSettings::default()
+        },
+        ..OnlineSettings::default()
+    };
+    for (problem, kind, settings) in [
+        ("B2-N5-T1", "empc", OnlineSettings::default()),
+        ("B4-N5-T1", "empc", OnlineSettings::default()),
+        ("B2-N5-T1", "empclaw", law),
+    ] {
         let &(_, order, horizon, terminal) = BENCHMARKS
             .iter()
             .find(|b| b.0 == problem)
@@ -43,12 +56,12 @@ fn main() -> Result<()> {
             &EmpcSettings::benchmark(model, horizon, terminal),
             &mut |_| {},
         )?
-        .online(&OnlineSettings::default())?;
+        .online(&settings)?;
         for float in [Float::F32, Float::F64] {
             let blob = write_table(model, online.tables(), &l, Mode::Semiactive, float)?;
-            let name = format!("empc{order}_{}", float.name());
+            let name = format!("{kind}{order}_{}", float.name());
             write(&dir, &name, &blob, float)?;
-            println!("| empc {problem} ({} regions merged from {}, {} stored, tree of {} nodes) | {} | {} |", online.merge.after, online.merge.before, online.regions(), online.tree.nodes, float.name(), blob.len());
+            println!("| {kind} {problem} ({} regions merged from {}, {} stored, tree of {} nodes) | {} | {} |", online.merge.after, online.merge.before, online.regions(), online.tree.nodes, float.name(), blob.len());
         }
     }
     println!();
