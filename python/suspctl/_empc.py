@@ -70,7 +70,6 @@ def design_empc(
     max_time: Optional[float] = None,
     threads: int = 1,
     progress: Any = True,
-    tree_copies: Optional[int] = None,
 ) -> "_suspctl.EmpcController":
     """Design an explicit MPC controller (paper §4): the exact mpQP partition.
 
@@ -103,18 +102,18 @@ def design_empc(
     progress : bool or callable
         True (default) draws a progress line on stderr for runs over 1 s;
         a callable receives dicts ``regions``, ``pending``, ``candidates``, ``seconds``.
-    tree_copies : int, optional
-        Leaf entries allowed per region in the table's search tree (at
-        least 1; default 12): more give a shorter worst-case lookup and a
-        larger table. B4-N5-T1 in f32: 4 give 174,832 bytes and at most
-        1,323 facet rows a lookup, 12 give 209,584 and 478, 19 give 247,104
-        and 321. ``online`` reports what a value gives.
 
     Returns
     -------
     EmpcController
         With ``evaluate(x) -> (u, region)``, ``regions``, ``first_moves``,
-        ``report``, ``verify(samples, seed)`` and ``cut_vertices``.
+        ``report``, ``verify(samples, seed)`` and ``cut_vertices``; its
+        table is made by ``to_bytes`` or ``export_rust``, whose
+        ``tree_copies`` (leaf entries per region, at least 1; default 12:
+        more give a shorter worst-case lookup and a larger table) and
+        ``leaves`` (``"candidates"``, the default, or ``"law"``: one law
+        per leaf) shape its search tree, and ``online(tree_copies, leaves)``
+        reports what they give.
 
     Examples
     --------
@@ -122,8 +121,8 @@ def design_empc(
     >>> e.report["regions"], e.report["partial"]
     (109, None)
     """
-    _counts(N=N, threads=threads, max_regions=max_regions, tree_copies=tree_copies)
-    return _suspctl.design_empc(model, N, Q, R, terminal, state_box, max_regions, max_time, threads, _resolve(progress), tree_copies)
+    _counts(N=N, threads=threads, max_regions=max_regions)
+    return _suspctl.design_empc(model, N, Q, R, terminal, state_box, max_regions, max_time, threads, _resolve(progress))
 
 
 def design_itoc(
@@ -136,7 +135,6 @@ def design_itoc(
     max_time: Optional[float] = None,
     threads: int = 1,
     progress: Any = True,
-    tree_copies: Optional[int] = None,
 ) -> "_suspctl.EmpcController":
     """Design the constrained infinite-horizon LQR (ITOC) explicitly.
 
@@ -159,7 +157,7 @@ def design_itoc(
         As in ``design_empc``.
     max_time : float, optional
         Bound on each mpQP, s; an mpQP that hits it makes the result partial.
-    threads, progress, tree_copies
+    threads, progress
         As in ``design_empc``.
 
     Returns
@@ -177,8 +175,8 @@ def design_itoc(
     >>> it.report["horizon"], it.report["partial"]
     (12, None)
     """
-    _counts(N0=N0, max_horizon=max_horizon, threads=threads, tree_copies=tree_copies)
-    return _suspctl.design_itoc(model, N0, max_horizon, Q, R, state_box, max_time, threads, _resolve(progress), tree_copies)
+    _counts(N0=N0, max_horizon=max_horizon, threads=threads)
+    return _suspctl.design_itoc(model, N0, max_horizon, Q, R, state_box, max_time, threads, _resolve(progress))
 
 
 def solve_mpqp(

@@ -169,7 +169,7 @@ def empc_report(out: Path, classical: Dict[int, Dict[str, Tuple[Any, float]]], p
         for name, ctrl, secs in entries:
             ns, size = latency_ns(ctrl, states)
             regions = e.merge["regions_after"] if ctrl is e else len(getattr(ctrl, "regions", getattr(ctrl, "levels", [])))
-            stored = e.online["table_regions"] if ctrl is e else regions
+            stored = e.online()["table_regions"] if ctrl is e else regions
             s = summarize(runs[order][(name.split(" ")[0], "semiactive")], order, model.params["u_max"])
             rows.append({"model": f"order {order}", "method": name, "regions": regions, "table regions": stored, "offline s": secs,
                          "lookup ns (f32 table)": ns, "table bytes (f32)": size,

@@ -63,7 +63,6 @@ def design_empc(
     max_time: Optional[float] = ...,
     threads: int = ...,
     progress: Any = ...,
-    tree_copies: Optional[int] = ...,
 ) -> "EmpcController": ...
 def design_itoc(
     model: "Model",
@@ -75,7 +74,6 @@ def design_itoc(
     max_time: Optional[float] = ...,
     threads: int = ...,
     progress: Any = ...,
-    tree_copies: Optional[int] = ...,
 ) -> "EmpcController": ...
 def solve_mpqp(
     H: ArrayLike,
@@ -245,8 +243,27 @@ class EmpcController(_Exportable):
     def report(self) -> dict: ...
     def verify(self, samples: int = ..., seed: int = ...) -> dict: ...
     def cut_vertices(self, i: int, fixed: Optional[Sequence[Tuple[int, float]]] = ...) -> F64: ...
-    @property
-    def online(self) -> dict: ...
+    def online(self, tree_copies: Optional[int] = ..., leaves: Optional[str] = ...) -> dict: ...
+    def to_bytes(
+        self,
+        dtype: str = ...,
+        mode: Optional[str] = ...,
+        W: Optional[ArrayLike] = ...,
+        V: Optional[ArrayLike] = ...,
+        tree_copies: Optional[int] = ...,
+        leaves: Optional[str] = ...,
+    ) -> bytes: ...
+    def export_rust(
+        self,
+        path: Union[str, PathLike],
+        name: str = ...,
+        dtype: str = ...,
+        mode: Optional[str] = ...,
+        W: Optional[ArrayLike] = ...,
+        V: Optional[ArrayLike] = ...,
+        tree_copies: Optional[int] = ...,
+        leaves: Optional[str] = ...,
+    ) -> PathLike: ...
     def sample_feasible(self, count: int, seed: int = ...) -> F64: ...
     @property
     def merge(self) -> dict: ...

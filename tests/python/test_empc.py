@@ -167,7 +167,7 @@ def test_merging_keeps_the_law_and_reports_counts():
     m = e.merge
     assert m["regions_before"] == e.report["regions"] >= m["regions_after"] > 0
     t = suspctl.load_table(e.to_bytes("f64"))
-    on = e.online
+    on = e.online()
     assert m["regions_after"] == on["regions_after"] >= on["table_regions"] == t.header["regions"]
     u_max = e.report["u_max"]
     for x in e.sample_feasible(500, seed=5):

@@ -104,7 +104,8 @@ def test_stubs_match_the_native_signatures():
 
     def methods(cls):
         out = {}
-        for c in [cls] + [stub_classes[b.id] for b in cls.bases if isinstance(b, ast.Name) and b.id in stub_classes]:
+        # Bases first, so a class's own stub overrides what it inherits.
+        for c in [stub_classes[b.id] for b in cls.bases if isinstance(b, ast.Name) and b.id in stub_classes] + [cls]:
             out.update({f.name: f for f in c.body if isinstance(f, ast.FunctionDef)})
         return out
 

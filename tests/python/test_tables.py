@@ -194,7 +194,7 @@ def test_table_evaluate_is_the_design_law_for_every_kind(designs, empcs):
 
 def test_empc_table_reports_its_merging_and_tree(empcs):
     for name, (model, e) in empcs.items():
-        on = e.online
+        on = e.online()
         assert on["regions_after"] <= on["regions_before"] == e.report["regions"]
         assert on["tree_nodes"] >= 1 and on["tree_depth"] >= 1 and on["max_leaf"] >= 1
         h = suspctl.load_table(e.to_bytes(dtype="f32")).header
@@ -207,28 +207,36 @@ def test_empc_table_reports_its_merging_and_tree(empcs):
         assert h["index_bytes"] == 2 and on["hyperplanes"] < 2**15
 
 
-def test_tree_copies_trade_table_size_for_shorter_leaves_and_keep_the_law():
+def test_tree_copies_and_leaves_shape_the_table_and_keep_the_law():
     model = MODELS["order4"]
-    lean, wide = (suspctl.design_empc(model, 3, progress=False, tree_copies=c) for c in (1, 1000))
-    a, b = lean.online, wide.online
-    assert (a["tree_copies"], b["tree_copies"]) == (1, 1000)
+    e = suspctl.design_empc(model, 3, progress=False)
+    a, b = e.online(tree_copies=1), e.online(tree_copies=1000)
+    law = e.online(leaves="law")
+    assert (a["tree_copies"], b["tree_copies"], law["leaves"], a["leaves"]) == (1, 1000, "law", "candidates")
     # One entry per region: every region past the hot ones is listed exactly once.
     assert a["leaf_entries"] == a["table_regions"] - a["hot_regions"]
     assert b["leaf_entries"] <= 1000 * (b["table_regions"] - b["hot_regions"])
     assert b["max_leaf"] < a["max_leaf"] and b["worst_rows"] < a["worst_rows"]
-    assert len(wide.to_bytes(dtype="f32")) > len(lean.to_bytes(dtype="f32"))
-    # Either table runs the design's law (the unmerged partition, searched in order).
+    blobs = [e.to_bytes(dtype="f64", tree_copies=c) for c in (1, 1000)] + [e.to_bytes(dtype="f64", leaves="law")]
+    assert len(blobs[1]) > len(blobs[0])
+    assert [suspctl.load_table(blob).header["law_leaves"] for blob in blobs] == [False, False, True]
+    # Every table runs the design's law (the unmerged partition, searched in order).
     rng = np.random.default_rng(31)
-    xs = np.vstack([lean.sample_feasible(300, seed=32), rng.uniform(-0.3, 0.3, (300, 4))])
-    for e in (lean, wide):
-        t = suspctl.load_table(e.to_bytes(dtype="f64"))
+    xs = np.vstack([e.sample_feasible(300, seed=32), rng.uniform(-0.3, 0.3, (300, 4))])
+    for blob in blobs:
+        t = suspctl.load_table(blob)
         for x in xs:
             u, region = t.evaluate(x)
             u_design, region_design = e.evaluate(x)
             assert (region == 0) == (region_design == 0) and u == pytest.approx(u_design, abs=1e-9 * 3000.0), x
     for bad in (0, 1.5):
-        with pytest.raises(suspctl.InvalidInputError, match="tree_copies"):
-            suspctl.design_empc(model, 3, progress=False, tree_copies=bad)
+        with pytest.raises((suspctl.InvalidInputError, TypeError), match="tree_copies"):
+            e.to_bytes(tree_copies=bad)
+    with pytest.raises(suspctl.InvalidInputError, match="leaves"):
+        e.online(leaves="one")
+    # The tree's knobs belong to the table, not to the design.
+    with pytest.raises(TypeError, match="tree_copies"):
+        suspctl.design_empc(model, 3, progress=False, tree_copies=4)
 
 
 def test_benchmark_laws_are_odd_and_their_tables_store_one_half(empcs):
@@ -238,7 +246,7 @@ def test_benchmark_laws_are_odd_and_their_tables_store_one_half(empcs):
         xs = e.sample_feasible(300, seed=21)
         for x in xs:
             assert e.evaluate(-x)[0] == pytest.approx(-e.evaluate(x)[0], abs=1e-9 * 3000.0), (name, x)
-        on = e.online
+        on = e.online()
         assert on["mirror_axis"] in range(model.order) and on["table_regions"] < on["regions_after"], (name, on)
         t = suspctl.load_table(e.to_bytes(dtype="f64"))
         for x in xs:

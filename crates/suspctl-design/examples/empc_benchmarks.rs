@@ -108,7 +108,7 @@ fn main() -> Result<()> {
         };
         let (merged, merge) = e.merged()?;
         if args.iter().any(|a| a == "--tree") {
-            let (_, tree) = suspctl_design::mpqp::Tree::build(&merged, &Default::default())?;
+            let (_, tree) = suspctl_design::mpqp::Tree::build(merged, &Default::default())?;
             eprintln!("{name}: tree {tree:?}");
         }
         println!(

@@ -236,7 +236,7 @@ fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
         }));
         // The plain tree, and one with the first 5 regions tried before the walk.
         for hot in [0, 5] {
-            let (tree, rep) = Tree::build_after(&law, hot, &TreeSettings::default()).unwrap();
+            let (tree, rep) = Tree::build_after(law, hot, &TreeSettings::default()).unwrap();
             assert_eq!(
                 (rep.nodes, rep.leaves, rep.hot, tree.hot),
                 (tree.nodes.len(), tree.leaves.len(), hot, hot)
@@ -255,9 +255,9 @@ fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
                 && l.iter().all(|&i| i >= hot && i < law.pieces.len())));
             let mut inside = 0;
             for x in &xs {
-                let s = sequential(&law, x);
+                let s = sequential(law, x);
                 inside += usize::from(s.is_some());
-                assert_eq!(tree.locate(&law, x), s, "{x:?}");
+                assert_eq!(tree.locate(law, x), s, "{x:?}");
                 // The rows of every region the lookup tries stay within the reported bound.
                 let tried: Vec<usize> = (0..hot)
                     .chain(tree.leaves[tree.leaf(x)].iter().copied())
@@ -283,8 +283,8 @@ fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
         // blocks, leaves in their sampled order), f64 and the f32 table.
         let online = e
             .online_of(
-                &law,
-                merge,
+                law,
+                *merge,
                 &suspctl_design::laws::empc::OnlineSettings::default(),
             )
             .unwrap();
@@ -445,6 +445,63 @@ fn bad_online_settings_are_named_and_a_higher_hot_share_tries_fewer_regions_firs
 }
 
 #[test]
+fn the_design_keeps_its_on_line_forms_by_settings_and_table_knobs_are_named() {
+    use std::sync::Arc;
+    use suspctl_design::laws::empc::{OnlineSettings, TableOptions};
+    use suspctl_design::mpqp::Leaves;
+    use suspctl_design::DesignError;
+    let model = QuarterCar2::default();
+    let e = design_empc(
+        &model,
+        &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant),
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(
+        TableOptions::default().settings().unwrap(),
+        OnlineSettings::default()
+    );
+    let knobs = |c: usize| TableOptions {
+        tree_copies: Some(c),
+        leaves: None,
+    };
+    // Few samples, so the builds are quick (they order rows, not decide the law).
+    let quick = |o: TableOptions| OnlineSettings {
+        hot_samples: 300,
+        order_samples: 300,
+        ..o.settings().unwrap()
+    };
+    let first = e.online(&quick(knobs(1))).unwrap();
+    assert_eq!(first.settings.tree.copies, 1);
+    // Asked again with equal settings: the form kept, not a new build.
+    assert!(Arc::ptr_eq(&first, &e.online(&quick(knobs(1))).unwrap()));
+    let law = TableOptions {
+        tree_copies: None,
+        leaves: Some(Leaves::from_name("law").unwrap()),
+    };
+    let law = e.online(&quick(law)).unwrap();
+    assert!(law.laws && !first.laws && law.settings.tree.leaves == Leaves::Law);
+    // A bounded number are kept: after enough other settings the first is built anew, to the same arrays.
+    for c in 2..6 {
+        e.online(&quick(knobs(c))).unwrap();
+    }
+    let again = e.online(&quick(knobs(1))).unwrap();
+    assert!(!Arc::ptr_eq(&first, &again));
+    assert_eq!(
+        format!("{:?}", first.tables()),
+        format!("{:?}", again.tables())
+    );
+    match knobs(0).settings() {
+        Err(DesignError::Invalid { name, .. }) => assert_eq!(name, "tree_copies"),
+        other => panic!("{other:?}"),
+    }
+    match Leaves::from_name("one") {
+        Err(DesignError::Invalid { name, .. }) => assert_eq!(name, "leaves"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
 fn a_law_leaf_tree_gives_each_state_its_law_and_checks_only_the_boundary() {
     use suspctl_design::mpqp::{Domain, Leaves, Tree, TreeSettings};
     // The pinwheel of five boxes in [0, 3]^2, with two laws shared: the
@@ -558,7 +615,7 @@ fn the_law_leaf_table_gives_the_merged_law_and_agrees_with_the_sequential_search
         },
         ..OnlineSettings::default()
     };
-    let online = e.online_of(&merged, merge, &settings).unwrap();
+    let online = e.online_of(merged, *merge, &settings).unwrap();
     assert!(
         online.laws && online.tree.max_leaf == 1 && online.tree.nodes > 0,
         "{:?}",

@@ -16,8 +16,8 @@ use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsS
 use suspctl_design::{Model, QuarterCar2, QuarterCar4};
 
 /// The explicit MPCs of B2-N5-T1 and B4-N3-T0 in on-line form, designed once.
-fn empc_online() -> &'static [(usize, EmpcTables)] {
-    static ONLINE: OnceLock<Vec<(usize, EmpcTables)>> = OnceLock::new();
+fn empc_online() -> &'static [(usize, std::sync::Arc<EmpcTables>)] {
+    static ONLINE: OnceLock<Vec<(usize, std::sync::Arc<EmpcTables>)>> = OnceLock::new();
     ONLINE.get_or_init(|| {
         let (car2, car4) = (QuarterCar2::default(), QuarterCar4::default());
         [

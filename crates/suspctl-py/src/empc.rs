@@ -6,11 +6,12 @@ use crate::models::{extract_model, ModelArc};
 use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
+use std::sync::Arc;
 use std::time::Duration;
 use suspctl_design::geometry::Polytope;
 use suspctl_design::laws::empc::{self, EmpcSettings, Terminal};
-use suspctl_design::laws::empc::{EmpcOptions, OnlineSettings, ITOC_MAX_HORIZON, ITOC_N0};
-use suspctl_design::mpqp::{self, Mpqp, Progress, Solution, TreeSettings};
+use suspctl_design::laws::empc::{EmpcOptions, ItocOptions, TableOptions};
+use suspctl_design::mpqp::{self, Leaves, Mpqp, Progress, Solution};
 
 /// Calls the Python `progress(dict)` from the search (taking the GIL back).
 pub(crate) fn reporter(cb: Option<Py<PyAny>>) -> impl FnMut(&Progress) {
@@ -105,19 +106,14 @@ fn cut(s: &Solution, i: usize, fixed: Option<Vec<(usize, f64)>>) -> PyResult<Vec
 /// ``first_moves`` describe the partition; ``verify`` checks it against
 /// direct QP solutions at ``sample_feasible`` states; ``cut_vertices``
 /// gives 2-D cuts for plots; ``merge`` and ``online`` describe the merged
-/// law and search tree that ``to_bytes`` and ``export_rust`` write as a table.
+/// law and search tree that ``to_bytes`` and ``export_rust`` write as a
+/// table (the tree's knobs are theirs: ``tree_copies``, ``leaves``).
 #[pyclass(name = "EmpcController", module = "suspctl", frozen)]
 pub struct PyEmpc {
     /// The Rust design.
     pub inner: empc::Empc,
     /// The model it was designed for.
     model: ModelArc,
-    /// The merged law and the on-line form, each built on first use
-    /// (merging and the tree take a while).
-    merged: std::sync::OnceLock<(mpqp::Pwa, mpqp::MergeReport)>,
-    online: std::sync::OnceLock<empc::EmpcTables>,
-    /// How the on-line form is built (the tree's ``tree_copies``).
-    online_settings: OnlineSettings,
     /// For an ITOC design: horizons tried and why it is partial, if it is.
     itoc: Option<(Vec<(usize, usize, usize)>, Option<String>)>,
     /// The observer its tables take by default (a ride design's road and
@@ -126,23 +122,21 @@ pub struct PyEmpc {
 }
 
 impl PyEmpc {
-    fn merged(&self, py: Python<'_>) -> PyResult<&(mpqp::Pwa, mpqp::MergeReport)> {
-        if let Some(m) = self.merged.get() {
-            return Ok(m);
+    /// The on-line form with the caller's table knobs (the design keeps it).
+    fn form(
+        &self,
+        py: Python<'_>,
+        tree_copies: Option<usize>,
+        leaves: Option<&str>,
+    ) -> PyResult<Arc<empc::EmpcTables>> {
+        let leaves = leaves.map(Leaves::from_name).transpose().map_err(py_err)?;
+        let settings = TableOptions {
+            tree_copies,
+            leaves,
         }
-        let m = py.detach(|| self.inner.merged()).map_err(py_err)?;
-        Ok(self.merged.get_or_init(|| m))
-    }
-
-    fn online(&self, py: Python<'_>) -> PyResult<&empc::EmpcTables> {
-        if let Some(t) = self.online.get() {
-            return Ok(t);
-        }
-        let (law, merge) = self.merged(py)?;
-        let t = py
-            .detach(|| self.inner.online_of(law, *merge, &self.online_settings))
-            .map_err(py_err)?;
-        Ok(self.online.get_or_init(|| t))
+        .settings()
+        .map_err(py_err)?;
+        py.detach(|| self.inner.online(&settings)).map_err(py_err)
     }
 }
 
@@ -252,28 +246,34 @@ impl PyEmpc {
     /// ``regions_before``, ``regions_after`` and ``seconds``.
     #[getter]
     fn merge<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let r = self.merged(py)?.1;
+        let r = py.detach(|| self.inner.merged()).map_err(py_err)?.1;
         let d = PyDict::new(py);
         d.set_item("regions_before", r.before)?;
         d.set_item("regions_after", r.after)?;
         d.set_item("seconds", r.seconds)?;
         Ok(d)
     }
-    /// The on-line form: ``regions_before``/``regions_after`` merging,
+    /// The on-line form that ``to_bytes`` writes with the same ``tree_copies``
+    /// and ``leaves`` (see there): ``regions_before``/``regions_after`` merging,
     /// ``table_regions`` (regions the table stores: one half's for an odd
     /// law), ``mirror_axis`` (that half is ``x[j] >= 0``; None if all are
     /// stored), ``hyperplanes`` (the pool the regions and tree share),
     /// ``tree_nodes``, ``tree_leaves``, ``tree_depth``, ``max_leaf``,
     /// ``leaf_entries``, ``tree_copies`` (the bound on leaf entries per
-    /// region it was built with), ``hot_regions`` (regions 1..hot_regions,
+    /// region it was built with), ``leaves`` (``"candidates"`` or ``"law"``), ``hot_regions`` (regions 1..hot_regions,
     /// each holding a fiftieth or more of seeded feasible states, tried
     /// before the walk),
     /// ``worst_rows`` (most facet rows one lookup can evaluate: with
     /// ``tree_depth`` nodes, a bound on its work), ``merge_seconds``,
     /// ``tree_seconds``.
-    #[getter(online)]
-    fn online_report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let t = self.online(py)?;
+    #[pyo3(signature = (tree_copies=None, leaves=None))]
+    fn online<'py>(
+        &self,
+        py: Python<'py>,
+        tree_copies: Option<usize>,
+        leaves: Option<&str>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let t = self.form(py, tree_copies, leaves)?;
         let d = PyDict::new(py);
         d.set_item("regions_before", t.merge.before)?;
         d.set_item("regions_after", t.merge.after)?;
@@ -285,7 +285,8 @@ impl PyEmpc {
         d.set_item("tree_depth", t.tree.depth)?;
         d.set_item("max_leaf", t.tree.max_leaf)?;
         d.set_item("leaf_entries", t.tree.entries)?;
-        d.set_item("tree_copies", self.online_settings.tree.copies)?;
+        d.set_item("tree_copies", t.settings.tree.copies)?;
+        d.set_item("leaves", t.settings.tree.leaves.name())?;
         d.set_item("hot_regions", t.tree.hot)?;
         d.set_item("worst_rows", t.tree.worst_rows)?;
         d.set_item("merge_seconds", t.merge.seconds)?;
@@ -293,9 +294,12 @@ impl PyEmpc {
         Ok(d)
     }
     /// The controller as a table blob (kind 3: merged regions, search tree,
-    /// LQR fallback; see ``suspctl.load_table``).
-    #[pyo3(signature = (dtype="f64", mode=None, W=None, V=None))]
-    #[allow(non_snake_case)]
+    /// LQR fallback; see ``suspctl.load_table``). ``tree_copies`` bounds a
+    /// region's leaf entries (more: more flash, a shorter worst lookup);
+    /// ``leaves="law"`` makes each leaf one law, checking only the feasible
+    /// set's facets (default ``"candidates"``).
+    #[pyo3(signature = (dtype="f64", mode=None, W=None, V=None, tree_copies=None, leaves=None))]
+    #[allow(non_snake_case, clippy::too_many_arguments)]
     fn to_bytes<'py>(
         &self,
         py: Python<'py>,
@@ -303,10 +307,12 @@ impl PyEmpc {
         mode: Option<&str>,
         W: Option<&Bound<'py, PyAny>>,
         V: Option<&Bound<'py, PyAny>>,
+        tree_copies: Option<usize>,
+        leaves: Option<&str>,
     ) -> PyResult<Bound<'py, PyBytes>> {
         let blob = crate::tables::blob(
             self.model.as_ref(),
-            self.online(py)?.tables(),
+            self.form(py, tree_copies, leaves)?.tables(),
             dtype,
             mode,
             W,
@@ -315,8 +321,9 @@ impl PyEmpc {
         )?;
         Ok(PyBytes::new(py, &blob))
     }
-    /// Writes the table as Rust source for a firmware to ``include!``.
-    #[pyo3(signature = (path, name="controller", dtype="f32", mode=None, W=None, V=None))]
+    /// Writes the table as Rust source for a firmware to ``include!``
+    /// (``tree_copies`` and ``leaves`` as in ``to_bytes``).
+    #[pyo3(signature = (path, name="controller", dtype="f32", mode=None, W=None, V=None, tree_copies=None, leaves=None))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
     fn export_rust(
         &self,
@@ -327,10 +334,12 @@ impl PyEmpc {
         mode: Option<&str>,
         W: Option<&Bound<'_, PyAny>>,
         V: Option<&Bound<'_, PyAny>>,
+        tree_copies: Option<usize>,
+        leaves: Option<&str>,
     ) -> PyResult<std::path::PathBuf> {
         let blob = crate::tables::blob(
             self.model.as_ref(),
-            self.online(py)?.tables(),
+            self.form(py, tree_copies, leaves)?.tables(),
             dtype,
             mode,
             W,
@@ -350,19 +359,6 @@ impl PyEmpc {
         fixed: Option<Vec<(usize, f64)>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         Ok(rows_to_numpy(py, &cut(self.inner.solution(), i, fixed)?))
-    }
-}
-
-/// The default on-line settings with the caller's ``tree_copies`` (the
-/// Python wrapper checks it; [`OnlineSettings::check`] refuses 0 too).
-fn online_settings(copies: Option<usize>) -> OnlineSettings {
-    let d = OnlineSettings::default();
-    OnlineSettings {
-        tree: TreeSettings {
-            copies: copies.unwrap_or(d.tree.copies),
-            ..d.tree
-        },
-        ..d
     }
 }
 
@@ -396,9 +392,6 @@ pub(crate) fn ride_empc(design: suspctl_design::laws::ride::RideEmpc) -> PyEmpc 
     PyEmpc {
         inner: design.empc,
         model,
-        merged: std::sync::OnceLock::new(),
-        online: std::sync::OnceLock::new(),
-        online_settings: online_settings(None),
         itoc: None,
         ride: Some(design.observer),
     }
@@ -406,7 +399,7 @@ pub(crate) fn ride_empc(design: suspctl_design::laws::ride::RideEmpc) -> PyEmpc 
 
 /// Designs explicit MPC (see the Python wrapper ``suspctl.design_empc``).
 #[pyfunction]
-#[pyo3(signature = (model, N, Q=None, R=None, terminal="none", state_box=None, max_regions=None, max_time=None, threads=1, progress=None, tree_copies=None))]
+#[pyo3(signature = (model, N, Q=None, R=None, terminal="none", state_box=None, max_regions=None, max_time=None, threads=1, progress=None))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn design_empc(
     py: Python<'_>,
@@ -420,10 +413,8 @@ pub fn design_empc(
     max_time: Option<f64>,
     threads: usize,
     progress: Option<Py<PyAny>>,
-    tree_copies: Option<usize>,
 ) -> PyResult<PyEmpc> {
     let model = extract_model(model)?;
-    let online_settings = online_settings(tree_copies);
     let s = empc_settings(
         model.as_ref(),
         N,
@@ -440,9 +431,6 @@ pub fn design_empc(
     Ok(PyEmpc {
         inner,
         model,
-        merged: std::sync::OnceLock::new(),
-        online: std::sync::OnceLock::new(),
-        online_settings,
         itoc: None,
         ride: None,
     })
@@ -450,7 +438,7 @@ pub fn design_empc(
 
 /// Designs the infinite-horizon controller (see ``suspctl.design_itoc``).
 #[pyfunction]
-#[pyo3(signature = (model, N0=None, max_horizon=None, Q=None, R=None, state_box=None, max_time=None, threads=1, progress=None, tree_copies=None))]
+#[pyo3(signature = (model, N0=None, max_horizon=None, Q=None, R=None, state_box=None, max_time=None, threads=1, progress=None))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn design_itoc(
     py: Python<'_>,
@@ -463,13 +451,15 @@ pub fn design_itoc(
     max_time: Option<f64>,
     threads: usize,
     progress: Option<Py<PyAny>>,
-    tree_copies: Option<usize>,
 ) -> PyResult<PyEmpc> {
     let model = extract_model(model)?;
-    let online_settings = online_settings(tree_copies);
+    let itoc = ItocOptions {
+        n0: N0,
+        max_horizon,
+    };
     let s = empc_settings(
         model.as_ref(),
-        N0.unwrap_or(ITOC_N0),
+        itoc.n0(),
         Terminal::None,
         Q,
         R,
@@ -478,21 +468,11 @@ pub fn design_itoc(
     )?;
     let mut cb = reporter(progress);
     let it = py
-        .detach(|| {
-            empc::design_itoc(
-                model.as_ref(),
-                &s,
-                max_horizon.unwrap_or(ITOC_MAX_HORIZON),
-                &mut cb,
-            )
-        })
+        .detach(|| empc::design_itoc(model.as_ref(), &s, itoc.max_horizon(), &mut cb))
         .map_err(py_err)?;
     Ok(PyEmpc {
         inner: it.empc,
         model,
-        merged: std::sync::OnceLock::new(),
-        online: std::sync::OnceLock::new(),
-        online_settings,
         itoc: Some((it.tried, it.partial)),
         ride: None,
     })

@@ -89,6 +89,26 @@ pub enum Leaves {
     Law,
 }
 
+impl Leaves {
+    /// The name a caller gives: `"candidates"` or `"law"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            Leaves::Candidates => "candidates",
+            Leaves::Law => "law",
+        }
+    }
+
+    /// The leaves of that name, or an error naming `leaves` and the choices.
+    pub fn from_name(name: &str) -> crate::Result<Self> {
+        crate::check::named(
+            "leaves",
+            &[Leaves::Candidates, Leaves::Law],
+            Leaves::name,
+            name,
+        )
+    }
+}
+
 /// The set a law's regions tile, for [`Leaves::Law`]: the facets
 /// `a' x <= b` (unit `a`) of the feasible set (convex for an mpQP:
 /// [`Pwa::domain`]), and `Some(j)` when the tree covers only the half

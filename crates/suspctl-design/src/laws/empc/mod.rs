@@ -19,7 +19,7 @@ mod online;
 use crate::{check, DesignError, Model, Result};
 pub use itoc::{design_itoc, Itoc};
 use nalgebra::{DMatrix, DVector};
-pub use online::{EmpcTables, OnlineSettings};
+pub use online::{EmpcTables, OnlineSettings, TableOptions};
 use suspctl_core::{Evaluation, Status, OUTSIDE};
 
 /// The terminal constraint of the finite-horizon problem.
@@ -140,6 +140,28 @@ pub struct EmpcOptions {
 pub const ITOC_N0: usize = 10;
 /// ITOC's default largest horizon, samples.
 pub const ITOC_MAX_HORIZON: usize = 30;
+
+/// ITOC's horizons as a caller gives them; `None` takes [`ITOC_N0`] and
+/// [`ITOC_MAX_HORIZON`] ([`design_itoc`] checks them).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ItocOptions {
+    /// Starting horizon `N0`, samples.
+    pub n0: Option<usize>,
+    /// Largest horizon, samples.
+    pub max_horizon: Option<usize>,
+}
+
+impl ItocOptions {
+    /// The starting horizon, samples.
+    pub fn n0(&self) -> usize {
+        self.n0.unwrap_or(ITOC_N0)
+    }
+
+    /// The largest horizon, samples.
+    pub fn max_horizon(&self) -> usize {
+        self.max_horizon.unwrap_or(ITOC_MAX_HORIZON)
+    }
+}
 
 impl EmpcOptions {
     /// The benchmark settings with every given option applied; a state box
@@ -395,7 +417,8 @@ pub fn terminal_set(
 pub const MERGE_TOL: f64 = 1e-10;
 
 /// A designed explicit MPC controller: the exact partition of the feasible
-/// states and, per region, the affine first move `u_0 = k' x + k_0` (N).
+/// states and, per region, the affine first move `u_0 = c - k' x` (N); it
+/// keeps its merged law and the on-line forms it was asked for.
 #[derive(Debug, Clone)]
 pub struct Empc {
     solution: Solution,
@@ -405,6 +428,10 @@ pub struct Empc {
     /// LQR gain `k_f` of the fallback `u = -k_f' x` outside the feasible set.
     fallback: DVector<f64>,
     seconds: f64,
+    /// The merged first-move law, made on first use ([`Empc::merged`]).
+    merged: std::sync::OnceLock<(Pwa, MergeReport)>,
+    /// The on-line forms made so far ([`Empc::online`]).
+    forms: online::Forms,
 }
 
 /// Designs the explicit MPC of `model`: condenses and solves the mpQP;
@@ -431,6 +458,8 @@ pub fn design_empc(
         u_max: model.params().u_max,
         fallback,
         seconds: t0.elapsed().as_secs_f64(),
+        merged: std::sync::OnceLock::new(),
+        forms: online::Forms::default(),
     })
 }
 
@@ -484,6 +513,8 @@ impl Empc {
     /// Replaces the fallback gain (n entries; a ride design damps hard there).
     pub(crate) fn set_fallback(&mut self, k: DVector<f64>) {
         self.fallback = k;
+        // The on-line forms carry the fallback.
+        self.forms = online::Forms::default();
     }
 
     /// The first move as a piecewise-affine law, `u_0 = c_i - k_i' x` (N).
@@ -493,10 +524,15 @@ impl Empc {
 
     /// The first-move law with neighbouring regions of the same law merged
     /// where their union is convex: laws equal to [`MERGE_TOL`] u_max over
-    /// the state box.
-    pub fn merged(&self) -> Result<(Pwa, MergeReport)> {
-        self.law()
-            .merge(MERGE_TOL * self.u_max, &self.settings.state_box)
+    /// the state box. Made on the first call, then kept.
+    pub fn merged(&self) -> Result<&(Pwa, MergeReport)> {
+        if let Some(m) = self.merged.get() {
+            return Ok(m);
+        }
+        let m = self
+            .law()
+            .merge(MERGE_TOL * self.u_max, &self.settings.state_box)?;
+        Ok(self.merged.get_or_init(|| m))
     }
 
     /// First move `(k, c)` of region `i` (0-based): `u_0 = c - k' x`, N

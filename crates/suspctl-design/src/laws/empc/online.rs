@@ -9,6 +9,7 @@ use crate::mpqp::{self, Child, Domain, Leaves, MergeReport, Pwa, Tree, TreeRepor
 use crate::Result;
 use nalgebra::DVector;
 use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
 use suspctl_core::{Evaluation, Indices, PwaLaw, Real, Regions};
 
 /// The arrays of [`suspctl_core::PwaLaw`] and how they were made.
@@ -37,6 +38,8 @@ pub struct EmpcTables {
     pub merge: MergeReport,
     /// The search tree's size and depth.
     pub tree: TreeReport,
+    /// The settings it was built with.
+    pub settings: OnlineSettings,
 }
 
 /// A pool of hyperplanes, each stored once up to sign: rows equal to 1e-10
@@ -157,6 +160,7 @@ impl EmpcTables {
             mirror,
             merge,
             tree: report,
+            settings: OnlineSettings::default(),
         }
     }
 
@@ -280,6 +284,39 @@ impl Default for OnlineSettings {
     }
 }
 
+/// The table knobs a caller gives where a table is made (Python's
+/// `online`, `to_bytes`, `export_rust`); `None` keeps the default of
+/// [`OnlineSettings::default`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct TableOptions {
+    /// [`TreeSettings::copies`]: leaf entries per region (>= 1).
+    pub tree_copies: Option<usize>,
+    /// [`TreeSettings::leaves`]: candidate lists or one law per leaf.
+    pub leaves: Option<Leaves>,
+}
+
+impl TableOptions {
+    /// The default on-line settings with these knobs applied, or an error
+    /// naming `tree_copies` if it is 0.
+    pub fn settings(&self) -> Result<OnlineSettings> {
+        if self.tree_copies == Some(0) {
+            return Err(crate::DesignError::Invalid {
+                name: "tree_copies",
+                reason: "must be at least 1, got 0".into(),
+            });
+        }
+        let d = OnlineSettings::default();
+        Ok(OnlineSettings {
+            tree: TreeSettings {
+                copies: self.tree_copies.unwrap_or(d.tree.copies),
+                leaves: self.leaves.unwrap_or(d.tree.leaves),
+                ..d.tree
+            },
+            ..d
+        })
+    }
+}
+
 impl OnlineSettings {
     /// These settings, or an error naming the first bad field (the tree's
     /// are [`Tree::build`]'s to check).
@@ -303,12 +340,46 @@ impl OnlineSettings {
     }
 }
 
+/// The on-line forms an [`Empc`] has made, by settings: the last
+/// [`Forms::KEPT`], so a sweep over settings holds a bounded amount.
+#[derive(Debug, Default)]
+pub(super) struct Forms(Mutex<Vec<(OnlineSettings, Arc<EmpcTables>)>>);
+
+impl Clone for Forms {
+    fn clone(&self) -> Self {
+        Self(Mutex::new(self.lock().clone()))
+    }
+}
+
+impl Forms {
+    /// How many forms are kept.
+    const KEPT: usize = 4;
+
+    /// The list; a panic in another holder cannot leave it half-written (a push or a remove).
+    fn lock(&self) -> std::sync::MutexGuard<'_, Vec<(OnlineSettings, Arc<EmpcTables>)>> {
+        self.0
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+}
+
 impl Empc {
     /// The on-line form: the first-move law merged ([`Empc::merged`]), its
-    /// search tree built with `settings`, and the LQR fallback.
-    pub fn online(&self, settings: &OnlineSettings) -> Result<EmpcTables> {
+    /// search tree built with `settings`, and the LQR fallback. Made on the
+    /// first call with these settings, then kept (the last few).
+    pub fn online(&self, settings: &OnlineSettings) -> Result<Arc<EmpcTables>> {
+        // Held while building, so two callers with one setting build once.
+        let mut forms = self.forms.lock();
+        if let Some((_, t)) = forms.iter().find(|(s, _)| s == settings) {
+            return Ok(Arc::clone(t));
+        }
         let (law, merge) = self.merged()?;
-        self.online_of(&law, merge, settings)
+        let t = Arc::new(self.online_of(law, *merge, settings)?);
+        if forms.len() == Forms::KEPT {
+            forms.remove(0);
+        }
+        forms.push((*settings, Arc::clone(&t)));
+        Ok(t)
     }
 
     /// The on-line form from this controller's merged law (what
@@ -428,16 +499,19 @@ impl Empc {
             .chain(paths.into_iter().map(|p| DVector::from_vec(p.x)))
             .collect();
         let row_order = rejecting_first(&law, &tree, &ys);
-        Ok(EmpcTables::new(
-            &law,
-            &row_order,
-            &tree,
-            self.fallback.as_slice(),
-            self.u_max,
-            mirror,
-            merge,
-            report,
-        ))
+        Ok(EmpcTables {
+            settings: *settings,
+            ..EmpcTables::new(
+                &law,
+                &row_order,
+                &tree,
+                self.fallback.as_slice(),
+                self.u_max,
+                mirror,
+                merge,
+                report,
+            )
+        })
     }
 }
 
