@@ -13,9 +13,11 @@
 //!
 //! `--copies K` builds the eMPC search tree with `TreeSettings::copies`
 //! = K (default: the default settings), to measure what flash buys;
-//! `empclaw` builds the law-leaf tree (`Leaves::Law`) of the same problem.
+//! `empclaw` builds the law-leaf tree (`Leaves::Law`) of the same problem;
+//! `--hot-share S` sets `OnlineSettings::hot_share` (1 tries at most one
+//! region before the walk).
 //!
-//! Usage: `step_count <ogs|dvsc|empc|empclaw><2|4>_<f32|f64> [states] [--copies K] [--prepare]`
+//! Usage: `step_count <ogs|dvsc|empc|empclaw><2|4>_<f32|f64> [states] [--copies K] [--hot-share S] [--prepare]`
 use std::hint::black_box;
 use suspctl_core::{Command, Controller, Mode, Real, State};
 use suspctl_design::export::{observer_gain, write_table, AlignedBytes, Float};
@@ -77,17 +79,22 @@ fn main() -> Result<()> {
         })
         .collect();
     let args: Vec<String> = std::env::args().collect();
-    let copies = match args.iter().position(|a| a == "--copies") {
-        Some(k) => Some(
-            args.get(k + 1)
-                .and_then(|s| s.parse::<usize>().ok())
-                .ok_or_else(|| suspctl_design::DesignError::Invalid {
-                    name: "--copies",
-                    reason: "needs a count".into(),
-                })?,
-        ),
-        None => None,
-    };
+    // The value after flag `name`, if the flag is given.
+    fn value<V: std::str::FromStr>(args: &[String], name: &'static str) -> Result<Option<V>> {
+        args.iter()
+            .position(|a| a == name)
+            .map(|k| {
+                args.get(k + 1)
+                    .and_then(|s| s.parse::<V>().ok())
+                    .ok_or_else(|| suspctl_design::DesignError::Invalid {
+                        name,
+                        reason: "needs a number".into(),
+                    })
+            })
+            .transpose()
+    }
+    let copies: Option<usize> = value(&args, "--copies")?;
+    let hot_share: Option<f64> = value(&args, "--hot-share")?;
     // `empclaw<order>`: the law-leaf tree (`Leaves::Law`).
     let law_leaves = which.starts_with("empclaw");
     let leaves = if law_leaves {
@@ -100,7 +107,8 @@ fn main() -> Result<()> {
         leaves,
         ..TreeSettings::default()
     };
-    let tag = copies.map(|c| format!("_copies{c}")).unwrap_or_default();
+    let tag = copies.map(|c| format!("_copies{c}")).unwrap_or_default()
+        + &hot_share.map(|h| format!("_hot{h}")).unwrap_or_default();
     let cache = std::env::temp_dir().join(format!("suspctl_step_count_{which}_{count}{tag}.bin"));
     let prepare = args.iter().any(|a| a == "--prepare");
     // `--prepare` always designs anew: a cache left by another build (an
@@ -138,9 +146,11 @@ fn main() -> Result<()> {
             .iter()
             .map(|x| x.iter().copied().collect())
             .collect();
+        let d = OnlineSettings::default();
         let online = e.online(&OnlineSettings {
             tree,
-            ..OnlineSettings::default()
+            hot_share: hot_share.unwrap_or(d.hot_share),
+            ..d
         })?;
         states.extend(online.path_states()?.into_iter().map(|p| p.x));
         write_table(model, online.tables(), &l, Mode::Semiactive, float)?
