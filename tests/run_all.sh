@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every test of suspctl, from a clean checkout (the README's test command):
-#   1. the Rust formatted as rustfmt has it; Rust tests of the workspace
+#   1. the Rust formatted as rustfmt has it and clean under clippy; Rust tests of the workspace
 #      (core, design, benches compile);
 #   2. the no_std core: builds without default features, no std/alloc in its
 #      tree, and as the dependency of a user's crate the README's way;
@@ -14,8 +14,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-echo "== 1. cargo fmt --check, then cargo test (workspace default members)"
+echo "== 1. cargo fmt --check, clippy (warnings are errors), then cargo test (workspace default members)"
 cargo fmt --all --check
+cargo clippy --locked --quiet --workspace --all-targets -- -D warnings
 cargo test --locked --quiet
 cargo bench --locked --no-run --quiet -p suspctl-benches
 

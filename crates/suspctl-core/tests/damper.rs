@@ -1,5 +1,7 @@
 //! The damper rule against hand-computed values (paper parameters:
 //! lambda_s = 14345 N/m, f in [800, 3000] N s/m).
+// Test helpers unwrap as the tests do; exact float comparisons here are the point (bit identity, exact values).
+#![allow(clippy::unwrap_used, clippy::float_cmp)]
 
 use suspctl_core::{Damper, Error, Input};
 

@@ -1,4 +1,6 @@
 //! Switching-law lookup on hand-built tables with known answers.
+// Test helpers unwrap as the tests do; exact float comparisons here are the point (bit identity, exact values).
+#![allow(clippy::unwrap_used, clippy::float_cmp)]
 
 use suspctl_core::{EllipsoidLaw, Error, Input, PolytopeLaw, Status, OUTSIDE};
 
@@ -22,7 +24,7 @@ fn highest_index_region_wins() {
     assert_eq!((e.region, e.status), (2, Status::Inside));
     assert_eq!(e.u, -(100.0 * 1.5 + 10.0 * 0.5));
     let e = law.evaluate(&[-1.0, 0.5]).unwrap(); // only in region 1
-    assert_eq!((e.region, e.u), (1, -(10.0 * -1.0 + 0.5)));
+    assert_eq!((e.region, e.u), (1, -(-10.0 + 0.5)));
     // On a facet counts as inside.
     assert_eq!(law.evaluate(&[0.0, 1.0]).unwrap().region, 2);
 }

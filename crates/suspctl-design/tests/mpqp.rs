@@ -1,6 +1,8 @@
 //! The mpQP solver against closed forms, brute-force enumeration of active
 //! sets (with an independent KKT formula and Clarabel LPs), Clarabel QPs,
 //! and the explicit MPC against its own simulation and a direct QP.
+// Test helpers unwrap as the tests do; exact float comparisons here are the point (bit identity, exact values).
+#![allow(clippy::unwrap_used, clippy::float_cmp)]
 
 use nalgebra::{dmatrix, dvector, DMatrix, DVector};
 use std::collections::BTreeSet;
@@ -115,18 +117,19 @@ fn random(seed: u64, degenerate: bool) -> Mpqp {
     Mpqp::new(h, DVector::zeros(nz), f_th, a, b, b_th, boxed(n, 1.5)).unwrap()
 }
 
+/// `(H, f, F, A, b, B)` of an mpQP.
+type Parts = (
+    DMatrix<f64>,
+    DVector<f64>,
+    DMatrix<f64>,
+    DMatrix<f64>,
+    DVector<f64>,
+    DMatrix<f64>,
+);
+
 /// `(H, f, F, A, b, B)` of a 2-parameter mpQP, from three evaluations of
 /// `qp_at` (affine in th).
-fn parts(
-    p: &Mpqp,
-) -> (
-    DMatrix<f64>,
-    DVector<f64>,
-    DMatrix<f64>,
-    DMatrix<f64>,
-    DVector<f64>,
-    DMatrix<f64>,
-) {
+fn parts(p: &Mpqp) -> Parts {
     let (h, f, a, b) = p.qp_at(&[0.0, 0.0]);
     let (_, f1, _, b1) = p.qp_at(&[1.0, 0.0]);
     let (_, f2, _, b2) = p.qp_at(&[0.0, 1.0]);

@@ -1,5 +1,7 @@
 //! Piecewise-affine laws: merging against hand-built partitions whose
 //! merged form is known, and on an explicit MPC against the unmerged law.
+// Test helpers unwrap as the tests do; exact float comparisons here are the point (bit identity, exact values).
+#![allow(clippy::unwrap_used, clippy::float_cmp)]
 
 use nalgebra::{dvector, DVector};
 use suspctl_design::geometry::Polytope;

@@ -1,5 +1,7 @@
 //! The simulator on a road, and the semiactive reference laws, against
 //! closed forms and identities.
+// Test helpers unwrap as the tests do; exact float comparisons here are the point (bit identity, exact values).
+#![allow(clippy::unwrap_used, clippy::float_cmp)]
 
 use std::cell::RefCell;
 use suspctl_core::Mode;
@@ -119,10 +121,13 @@ fn road_inputs_are_checked() {
     ));
 }
 
+/// What a [`Recorder`] saw at one call: (body acceleration m/s^2, y, y of the sample before).
+type Seen = (f64, Vec<f64>, Vec<f64>);
+
 /// A passive law that records the body acceleration the simulator measures.
 struct Recorder {
     f: f64,
-    seen: RefCell<Vec<(f64, Vec<f64>, Vec<f64>)>>,
+    seen: RefCell<Vec<Seen>>,
 }
 
 impl ControlLaw for Recorder {

@@ -1,4 +1,6 @@
 //! The simulator against closed forms and its own contract (bounds, records).
+// Test helpers unwrap as the tests do; exact float comparisons here are the point (bit identity, exact values).
+#![allow(clippy::unwrap_used, clippy::float_cmp)]
 
 use nalgebra::DMatrix;
 use suspctl_core::Mode;

@@ -1,5 +1,7 @@
 //! Tables: round trip through the core's zero-copy reader, rejection of
 //! every corruption, and a property suite over arbitrary bytes and inputs.
+// Test helpers unwrap as the tests do; exact float comparisons here are the point (bit identity, exact values).
+#![allow(clippy::unwrap_used, clippy::float_cmp)]
 
 use nalgebra::DVector;
 use proptest::prelude::*;
@@ -736,7 +738,7 @@ fn a_law_leaf_table_with_a_broken_leaf_is_rejected_and_a_sound_one_read_back() {
     // A leaf with a region and a check: break each.
     let leaf = (0..leaf_starts.len() - 1)
         .find(|&j| leaf_starts[j + 1] - leaf_starts[j] >= 2)
-        .expect("a leaf that checks a facet") as usize;
+        .expect("a leaf that checks a facet");
     let at = leaf_starts[leaf] as usize;
     let no_region = {
         let mut r = leaf_regions.to_vec();

@@ -99,6 +99,9 @@ fn cut(s: &Solution, i: usize, fixed: Option<Vec<(usize, f64)>>) -> PyResult<Vec
         .collect())
 }
 
+/// ITOC's horizons tried, (N, regions, regions escaping `O_inf`), and why it is partial.
+type ItocRun = (Vec<(usize, usize, usize)>, Option<String>);
+
 /// An explicit MPC controller, made by ``suspctl.design_empc``.
 ///
 /// ``evaluate(x)`` gives ``(u, region)`` (region 0 outside the feasible
@@ -115,7 +118,7 @@ pub struct PyEmpc {
     /// The model it was designed for.
     model: ModelArc,
     /// For an ITOC design: horizons tried and why it is partial, if it is.
-    itoc: Option<(Vec<(usize, usize, usize)>, Option<String>)>,
+    itoc: Option<ItocRun>,
     /// The observer its tables take by default (a ride design's road and
     /// sensors); `None`: the documented default on the paper's two sensors.
     ride: Option<suspctl_design::laws::ride::RideObserver>,

@@ -126,6 +126,16 @@ pub struct Mpqp {
     theta: Polytope,
 }
 
+/// An mpQP's data `(H, f, F, A, b, B)`, borrowed ([`Mpqp::data`]).
+pub type MpqpData<'a> = (
+    &'a DMatrix<f64>,
+    &'a DVector<f64>,
+    &'a DMatrix<f64>,
+    &'a DMatrix<f64>,
+    &'a DVector<f64>,
+    &'a DMatrix<f64>,
+);
+
 impl Mpqp {
     /// The problem with `H` (nz x nz, symmetric positive definite), `f`
     /// (nz), `F` (nz x n), `A` (m x nz), `b` (m), `B` (m x n) and the
@@ -179,16 +189,7 @@ impl Mpqp {
     }
 
     /// The data `(H, f, F, A, b, B)` as given.
-    pub fn data(
-        &self,
-    ) -> (
-        &DMatrix<f64>,
-        &DVector<f64>,
-        &DMatrix<f64>,
-        &DMatrix<f64>,
-        &DVector<f64>,
-        &DMatrix<f64>,
-    ) {
+    pub fn data(&self) -> MpqpData<'_> {
         (&self.h, &self.f, &self.f_th, &self.a, &self.b, &self.b_th)
     }
 
