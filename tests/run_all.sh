@@ -9,7 +9,8 @@
 #      of every table (tests/firmware), the staticlib and the C example; the C
 #      example against the host staticlib; a smoke run of the
 #      instruction-count script;
-#   4. the wheel built into a fresh virtual environment, and pytest against it
+#   4. the wheel built into a fresh virtual environment, ruff (lint, format)
+#      on the Python, and pytest against the wheel
 #      (with the Cortex-M4F images run under QEMU, tests/python/test_m4.py).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -72,6 +73,9 @@ venv=$(mktemp -d)/venv
 python3 -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet --upgrade pip
 "$venv/bin/python" -m pip install --quiet ".[test]"
+# The Python lints and formats clean (pyproject.toml's [tool.ruff]).
+"$venv/bin/ruff" check python tests benches
+"$venv/bin/ruff" format --check python tests benches
 # Run from tests/ so the source tree's python/ is never imported instead of the wheel.
 (cd tests && SUSPCTL_REQUIRE_FIRMWARE=1 SUSPCTL_REQUIRE_FFI=1 "$venv/bin/python" -m pytest -q python)
 

@@ -33,16 +33,24 @@ def medians(root: Path) -> Dict[str, float]:
 def rows(m: Dict[str, float]) -> List[Dict[str, Optional[float]]]:
     """One row per problem and float type that has a tree figure."""
     out = []
-    problems = sorted({k[len("empc_tree_"):-4] for k in m if k.startswith("empc_tree_")})
+    problems = sorted({k[len("empc_tree_") : -4] for k in m if k.startswith("empc_tree_")})
     for p in problems:
         qp = m.get(f"empc_clarabel/{p}_qp")
         for t in FLOATS:
             tree = m.get(f"empc_tree_{p}_{t}")
             if tree is None:
                 continue
-            out.append({"problem": p, "float": t, "tree ns": tree, "sequential ns": m.get(f"empc_sequential_{p}_{t}"),
-                        "step ns": m.get(f"empc_step_{p}_{t}"), "clarabel us": None if qp is None else qp / 1e3,
-                        "ratio": None if qp is None else qp / tree})
+            out.append(
+                {
+                    "problem": p,
+                    "float": t,
+                    "tree ns": tree,
+                    "sequential ns": m.get(f"empc_sequential_{p}_{t}"),
+                    "step ns": m.get(f"empc_step_{p}_{t}"),
+                    "clarabel us": None if qp is None else qp / 1e3,
+                    "ratio": None if qp is None else qp / tree,
+                }
+            )
     return out
 
 
@@ -68,7 +76,9 @@ def main() -> None:
     args = ap.parse_args()
     rs = rows(medians(args.dir))
     if not rs:
-        raise SystemExit(f"no explicit-MPC estimates under {args.dir}: run `cargo bench -p suspctl-benches --bench empc` first")
+        raise SystemExit(
+            f"no explicit-MPC estimates under {args.dir}: run `cargo bench -p suspctl-benches --bench empc` first"
+        )
     print(table(rs))
 
 

@@ -79,20 +79,42 @@ def run_one(spec_path: str, name: str, samples: int, repeats: int) -> dict:
     prob = next(p for p in spec["problems"] if p["name"] == name)
     car = model_of(spec, prob["model"])
     Q = np.diag(spec["weights"][prob["model"]]["Q"])
-    seconds, e = timed(lambda: suspctl.design_empc(car, prob["N"], Q=Q, R=spec["common"]["R"], terminal=prob["terminal"],
-                                                  state_box=spec["common"]["state_box"], progress=False), repeats)
+    seconds, e = timed(
+        lambda: suspctl.design_empc(
+            car,
+            prob["N"],
+            Q=Q,
+            R=spec["common"]["R"],
+            terminal=prob["terminal"],
+            state_box=spec["common"]["state_box"],
+            progress=False,
+        ),
+        repeats,
+    )
     # The mpQP alone, on the matrices PPOPT gets: the like-for-like time.
     p = e.problem
     box = theta_box(np.asarray(p["theta_A"]), np.asarray(p["theta_b"]))
-    solve_seconds, raw = timed(lambda: suspctl.solve_mpqp(p["H"], p["f"], p["F"], p["A"], p["b"], p["B"], box, progress=False), repeats)
+    solve_seconds, raw = timed(
+        lambda: suspctl.solve_mpqp(p["H"], p["f"], p["F"], p["A"], p["b"], p["B"], box, progress=False), repeats
+    )
     if len(raw.regions) != e.report["regions"]:
         raise RuntimeError(f"{name}: solve_mpqp gave {len(raw.regions)} regions, design_empc {e.report['regions']}")
     v = e.verify(samples, seed=2026) if samples else {}
     rep = e.report
     return {
-        "name": name, "regions": rep["regions"], "offline_seconds": seconds, "solve_seconds": solve_seconds, "candidates": rep["candidates"],
-        "licq_failures": rep["licq_failures"], "lower_dimensional": rep["lower_dimensional"], "repairs": rep["repairs"],
-        "partial": rep["partial"], "neighbour_pairs": rep["neighbour_pairs"], "overlap_conflicts": rep["overlap_conflicts"], "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, **{f"verify_{k}": x for k, x in v.items()},
+        "name": name,
+        "regions": rep["regions"],
+        "offline_seconds": seconds,
+        "solve_seconds": solve_seconds,
+        "candidates": rep["candidates"],
+        "licq_failures": rep["licq_failures"],
+        "lower_dimensional": rep["lower_dimensional"],
+        "repairs": rep["repairs"],
+        "partial": rep["partial"],
+        "neighbour_pairs": rep["neighbour_pairs"],
+        "overlap_conflicts": rep["overlap_conflicts"],
+        "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        **{f"verify_{k}": x for k, x in v.items()},
     }
 
 
@@ -100,35 +122,66 @@ def ppopt_one(spec_path: str, name: str) -> dict:
     """The same condensed problem with PPOPT's graph algorithm (the child)."""
     import numpy as np
     import suspctl
-    from ppopt.mpqp_program import MPQP_Program
     from ppopt.mp_solvers.solve_mpqp import mpqp_algorithm, solve_mpqp
+    from ppopt.mpqp_program import MPQP_Program
 
     spec = json.loads(Path(spec_path).read_text())
     prob = next(p for p in spec["problems"] if p["name"] == name)
     car = model_of(spec, prob["model"])
     Q = np.diag(spec["weights"][prob["model"]]["Q"])
-    e = suspctl.design_empc(car, prob["N"], Q=Q, R=spec["common"]["R"], terminal=prob["terminal"],
-                            state_box=spec["common"]["state_box"], max_regions=1, progress=False)
+    e = suspctl.design_empc(
+        car,
+        prob["N"],
+        Q=Q,
+        R=spec["common"]["R"],
+        terminal=prob["terminal"],
+        state_box=spec["common"]["state_box"],
+        max_regions=1,
+        progress=False,
+    )
     p = e.problem
     # PPOPT: min 1/2 x'Qx + th'H'x + c'x  s.t.  A x <= b + F th,  A_t th <= b_t
     # (its H is our F, its Q our H, its F our B); its default solver, Gurobi.
     col = lambda v: np.asarray(v, dtype=float).reshape(-1, 1)  # noqa: E731
     t0 = time.perf_counter()
     # Its constructor prunes and scales the constraints (as our solve does): timed too.
-    prog = MPQP_Program(np.asarray(p["A"]), col(p["b"]), col(p["f"]), np.asarray(p["F"]), np.asarray(p["H"]),
-                        np.asarray(p["theta_A"]), col(p["theta_b"]), np.asarray(p["B"]))
+    prog = MPQP_Program(
+        np.asarray(p["A"]),
+        col(p["b"]),
+        col(p["f"]),
+        np.asarray(p["F"]),
+        np.asarray(p["H"]),
+        np.asarray(p["theta_A"]),
+        col(p["theta_b"]),
+        np.asarray(p["B"]),
+    )
     sol = solve_mpqp(prog, mpqp_algorithm.graph)
     return {"name": name, "ppopt_regions": len(sol.critical_regions), "ppopt_seconds": time.perf_counter() - t0}
 
 
 def child(kind: str, spec: str, name: str, samples: int, cap: float, repeats: int = 1):
-    cmd = [sys.executable, __file__, "--child", kind, "--spec", spec, "--samples", str(samples), "--repeats", str(repeats), name]
+    cmd = [
+        sys.executable,
+        __file__,
+        "--child",
+        kind,
+        "--spec",
+        spec,
+        "--samples",
+        str(samples),
+        "--repeats",
+        str(repeats),
+        name,
+    ]
     try:
         out = subprocess.run(cmd, capture_output=True, text=True, timeout=cap)
     except subprocess.TimeoutExpired:
         return {"name": name, f"{kind}_timeout": cap}
     if out.returncode != 0:
-        return {"name": name, f"{kind}_error": out.stderr.strip().splitlines()[-1] if out.stderr.strip() else f"exit {out.returncode}"}
+        return {
+            "name": name,
+            f"{kind}_error": out.stderr.strip().splitlines()[-1] if out.stderr.strip() else f"exit {out.returncode}",
+        }
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -143,13 +196,17 @@ def markdown(rows: list, ppopt: bool) -> str:
         if "regions" not in r:
             lines.append(f"| {r['name']} | {r.get('suspctl_error', r.get('suspctl_timeout', '?'))} |")
             continue
-        line = (f"| {r['name']} | {r['regions']}{' (partial)' if r['partial'] else ''} | {r['offline_seconds']:.3f} | {r['solve_seconds']:.3f} | {r['peak_rss_mb']:.0f} | "
-                f"{r['candidates']} | {r['licq_failures']} | {r['lower_dimensional']} | {r['repairs']} | {r['overlap_conflicts']} of {r['neighbour_pairs']} | "
-                f"{r.get('verify_max_error', float('nan')):.1e} | {r.get('verify_uncovered', '-')} | {r.get('verify_conflicts', '-')} |")
+        line = (
+            f"| {r['name']} | {r['regions']}{' (partial)' if r['partial'] else ''} | {r['offline_seconds']:.3f} | {r['solve_seconds']:.3f} | {r['peak_rss_mb']:.0f} | "
+            f"{r['candidates']} | {r['licq_failures']} | {r['lower_dimensional']} | {r['repairs']} | {r['overlap_conflicts']} of {r['neighbour_pairs']} | "
+            f"{r.get('verify_max_error', float('nan')):.1e} | {r.get('verify_uncovered', '-')} | {r.get('verify_conflicts', '-')} |"
+        )
         if ppopt:
             if "ppopt_seconds" in r:
-                line += (f" {r['ppopt_regions']} | {r['ppopt_seconds']:.1f} | {r['ppopt_seconds'] / r['solve_seconds']:.0f}x |"
-                         f" {r['ppopt_seconds'] / r['offline_seconds']:.0f}x |")
+                line += (
+                    f" {r['ppopt_regions']} | {r['ppopt_seconds']:.1f} | {r['ppopt_seconds'] / r['solve_seconds']:.0f}x |"
+                    f" {r['ppopt_seconds'] / r['offline_seconds']:.0f}x |"
+                )
             else:
                 why = f"not done in {r['ppopt_timeout']:.0f} s" if "ppopt_timeout" in r else r.get("ppopt_error", "-")
                 line += f" - | {why} | - | - |"
@@ -159,11 +216,15 @@ def markdown(rows: list, ppopt: bool) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--spec", default=str(DEFAULT_SPEC), help="benchmark definitions (default: ../shared/benchmarks/empc.json)")
+    ap.add_argument(
+        "--spec", default=str(DEFAULT_SPEC), help="benchmark definitions (default: ../shared/benchmarks/empc.json)"
+    )
     ap.add_argument("--samples", type=int, default=10000, help="verify samples per problem (0: none)")
     ap.add_argument("--ppopt", action="store_true", help="also solve with PPOPT (graph algorithm) and print the ratios")
     ap.add_argument("--cap", type=float, default=600.0, help="time cap per problem and tool, s")
-    ap.add_argument("--repeats", type=int, default=3, help="suspctl times are the median of this many runs (PPOPT runs once)")
+    ap.add_argument(
+        "--repeats", type=int, default=3, help="suspctl times are the median of this many runs (PPOPT runs once)"
+    )
     ap.add_argument("--out", default="empc_offline", help="output stem: writes STEM.json and STEM.md")
     ap.add_argument("--child", choices=["suspctl", "ppopt"], help=argparse.SUPPRESS)
     ap.add_argument("names", nargs="*", help="problems to run (default: all)")

@@ -19,7 +19,6 @@ import argparse
 import time
 
 import numpy as np
-
 import suspctl
 
 PROBLEMS = {
@@ -66,7 +65,13 @@ def run(name: str, samples: int) -> dict:
         out[f"{dtype} lookup ns"] = t.latency(xs)
         out[f"{dtype} bytes"] = len(t.to_bytes())
         if dtype == "f64":
-            out["max |u_table - u_daqp| N"] = float(np.max(np.abs(np.array([t.evaluate(x)[0] for x in xs]) - np.clip(u_qp, -e.report["u_max"], e.report["u_max"]))))
+            out["max |u_table - u_daqp| N"] = float(
+                np.max(
+                    np.abs(
+                        np.array([t.evaluate(x)[0] for x in xs]) - np.clip(u_qp, -e.report["u_max"], e.report["u_max"])
+                    )
+                )
+            )
     out["daqp / f32"] = daqp_ns / out["f32 lookup ns"]
     return out
 

@@ -10,24 +10,27 @@ force. Every ``mode=`` defaults to ``"semiactive"``.
 
 import copyreg
 
+from ._design import design_dvsc, design_ogs, design_ride, search_r1
+from ._empc import design_empc, design_itoc, progress_bar, solve_mpqp
+from ._sim import MODES, Model, Simulation, simulate
 from ._suspctl import (
     ClippedLqr,
+    DimensionError,
     DvscController,
     EmpcController,
-    MpqpSolution,
-    OgsController,
-    DimensionError,
     InvalidInputError,
+    MpqpSolution,
     NonFiniteError,
     NotStabilisableError,
     NumericalError,
+    OgsController,
     Passive,
     PoleRequestError,
     QuarterCar2,
     QuarterCar4,
     QuarterCar4Ride,
-    SemiactiveLaw,
     RideController,
+    SemiactiveLaw,
     TableController,
     c2d,
     ctrb,
@@ -42,9 +45,6 @@ from ._suspctl import (
     obsv,
     place,
 )
-from ._design import design_dvsc, design_ogs, design_ride, search_r1
-from ._empc import design_empc, design_itoc, progress_bar, solve_mpqp
-from ._sim import MODES, Model, Simulation, simulate
 from ._tables import load_table, simulate_table
 from .ride import (
     bump,

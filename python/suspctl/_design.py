@@ -272,7 +272,9 @@ def design_ride(
         raise _suspctl.InvalidInputError(f"method must be one of {list(RIDE_METHODS)}, got {method!r}")
     if method != "clipped_lqr":
         if frequency_weighting:
-            raise _suspctl.InvalidInputError(f"frequency_weighting: the ride {method} is designed without the Wk filter (pass False)")
+            raise _suspctl.InvalidInputError(
+                f"frequency_weighting: the ride {method} is designed without the Wk filter (pass False)"
+            )
         frequency_weighting = False
     check_count("horizon", horizon)
     if isinstance(sensors, str):
@@ -280,6 +282,23 @@ def design_ride(
     if m is not None:
         check_count("m", m)
         m = int(m)
-    return _suspctl.design_ride(car, method, road_holding, travel, force, road_class, speed, measurement_std, force_std,
-                                frequency_weighting, int(horizon), terminal, progress, m, rho_1, h,
-                                None if sensors is None else [str(s) for s in sensors], accelerometer_std)
+    return _suspctl.design_ride(
+        car,
+        method,
+        road_holding,
+        travel,
+        force,
+        road_class,
+        speed,
+        measurement_std,
+        force_std,
+        frequency_weighting,
+        int(horizon),
+        terminal,
+        progress,
+        m,
+        rho_1,
+        h,
+        None if sensors is None else [str(s) for s in sensors],
+        accelerometer_std,
+    )

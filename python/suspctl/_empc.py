@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sys
-import time
 from typing import Any, Callable, Dict, Optional, Tuple
 
 import numpy.typing as npt
@@ -37,7 +36,10 @@ def progress_bar(stream: Any = None, after: float = 1.0) -> Progress:
         if p["seconds"] < after:
             return
         done = p["pending"] == 0
-        out.write(f"\rmpQP: {p['regions']:>7} regions, {p['pending']:>6} pending, {p['seconds']:6.1f} s" + ("\n" if done else ""))
+        out.write(
+            f"\rmpQP: {p['regions']:>7} regions, {p['pending']:>6} pending, {p['seconds']:6.1f} s"
+            + ("\n" if done else "")
+        )
         out.flush()
         shown[0] = not done
 

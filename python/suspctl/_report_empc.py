@@ -65,7 +65,9 @@ def latency_ns(ctrl: Any, states: np.ndarray) -> Tuple[float, int]:
     return table.latency(states), len(table.to_bytes())
 
 
-def empc_report(out: Path, classical: Dict[int, Dict[str, Tuple[Any, float]]], plan: Plan, steps: int, summarize: Callable) -> str:
+def empc_report(
+    out: Path, classical: Dict[int, Dict[str, Tuple[Any, float]]], plan: Plan, steps: int, summarize: Callable
+) -> str:
     """Design, plot and compare; returns the report's Markdown section.
 
     ``classical[order]`` maps "OGS" and "dVSC" to (controller, design s).
@@ -77,63 +79,97 @@ def empc_report(out: Path, classical: Dict[int, Dict[str, Tuple[Any, float]]], p
         say(f"eMPC: order {model.order}, N = {N}, terminal {terminal} ...")
         e, s = timed(lambda: design_empc(model, N, terminal=terminal))
         m = e.merge
-        designs.append({"model": f"order {model.order}", "N": N, "terminal": terminal, "regions": e.report["regions"],
-                        "merged": m["regions_after"], "design s": s, "merge s": m["seconds"], "partial": e.report["partial"] or "-"})
+        designs.append(
+            {
+                "model": f"order {model.order}",
+                "N": N,
+                "terminal": terminal,
+                "regions": e.report["regions"],
+                "merged": m["regions_after"],
+                "design s": s,
+                "merge s": m["seconds"],
+                "partial": e.report["partial"] or "-",
+            }
+        )
         return e
 
     # 2nd order: FTOC (Fig. 4c) and ITOC.
     car2, car4 = QuarterCar2(), QuarterCar4()
     e2 = design(car2, plan.order2, "lqr_invariant")
     sim2 = simulate(car2, e2, car2.x0, steps, "active")
-    plot_regions(e2, None, f"order 2, FTOC N = {plan.order2}, lqr_invariant: {e2.report['regions']} regions",
-                 out / "empc_order2_partition.png", sim2.x)
+    plot_regions(
+        e2,
+        None,
+        f"order 2, FTOC N = {plan.order2}, lqr_invariant: {e2.report['regions']} regions",
+        out / "empc_order2_partition.png",
+        sim2.x,
+    )
     itoc = {}
     for model in (car2, car4):
         n0 = plan.itoc[model.order]
         say(f"ITOC: order {model.order} from N0 = {n0} (up to {plan.itoc_max}) ...")
-        it, s = timed(lambda: design_itoc(model, N0=n0, max_horizon=plan.itoc_max, max_time=600.0))
+        it, s = timed(lambda model=model, n0=n0: design_itoc(model, N0=n0, max_horizon=plan.itoc_max, max_time=600.0))
         itoc[model.order] = (it, s)
     # 4th order: FTOC at two horizons, both terminal options (Fig. 2), and the growth check.
     e4 = {(N, t): design(car4, N, t) for t in TERMINALS for N in plan.order4}
-    for k, ((N, t), e) in enumerate(e4.items()):
-        plot_regions(e, CUT, f"order 4, FTOC N = {N}, {t}: {e.report['regions']} regions, cut x3 = x4 = 0",
-                     out / f"empc_order4_N{N}_{t}.png")
+    for (N, t), e in e4.items():
+        plot_regions(
+            e,
+            CUT,
+            f"order 4, FTOC N = {N}, {t}: {e.report['regions']} regions, cut x3 = x4 = 0",
+            out / f"empc_order4_N{N}_{t}.png",
+        )
     # X0 of each ITOC (the lqr_invariant set at N0), outlined: the ITOC holds there.
     import matplotlib.pyplot as plt
 
     # Reuse a design the report already has.
     known = {(2, plan.order2): e2, **{(4, N): e for (N, t), e in e4.items() if t == "lqr_invariant"}}
-    x0_sets = {m.order: known.get((m.order, plan.itoc[m.order])) or design_empc(m, plan.itoc[m.order], terminal="lqr_invariant", progress=False)
-               for m in (car2, car4)}
+    x0_sets = {
+        m.order: known.get((m.order, plan.itoc[m.order]))
+        or design_empc(m, plan.itoc[m.order], terminal="lqr_invariant", progress=False)
+        for m in (car2, car4)
+    }
     for order, (it, _) in itoc.items():
         r = it.report
-        fig = plot_regions(it, CUT if order == 4 else None,
-                           f"ITOC, order {order}: N = {r['horizon']}, {r['regions']} regions; X0 outlined" + (" (PARTIAL)" if r["partial"] else ""))
+        fig = plot_regions(
+            it,
+            CUT if order == 4 else None,
+            f"ITOC, order {order}: N = {r['horizon']}, {r['regions']} regions; X0 outlined"
+            + (" (PARTIAL)" if r["partial"] else ""),
+        )
         outline(fig.axes[0], x0_sets[order], order)
         fig.savefig(out / f"itoc_order{order}.png", dpi=110)
         plt.close(fig)
 
-    lines += ["## Partitions, merging and offline time\n",
-              "Regions of the exact partition, regions after merging neighbours with the same law "
-              "(u unchanged), and the design time on this machine. Figures: `empc_order2_partition.png` "
-              "(Fig. 4c), `empc_order4_N*_*.png` (Fig. 2, cut at x3 = x4 = 0), `itoc_order*.png` (Fig. 3).\n",
-              table(designs)]
+    lines += [
+        "## Partitions, merging and offline time\n",
+        "Regions of the exact partition, regions after merging neighbours with the same law "
+        "(u unchanged), and the design time on this machine. Figures: `empc_order2_partition.png` "
+        "(Fig. 4c), `empc_order4_N*_*.png` (Fig. 2, cut at x3 = x4 = 0), `itoc_order*.png` (Fig. 3).\n",
+        table(designs),
+    ]
 
-    lines += ["## Feasible-set growth (§6.1)\n",
-              f"{plan.samples} seeded states feasible at the shorter horizon, checked at the longer one. With the "
-              "lqr_invariant terminal set the feasible set can only grow with N (none may be lost); without it, it "
-              "can only shrink towards the controllable set from the outside (the paper's Fig. 2a-b).\n",
-              "| terminal | feasible at N = %d | not feasible at N = %d |" % plan.order4, "|---|---|---|"]
+    lines += [
+        "## Feasible-set growth (§6.1)\n",
+        f"{plan.samples} seeded states feasible at the shorter horizon, checked at the longer one. With the "
+        "lqr_invariant terminal set the feasible set can only grow with N (none may be lost); without it, it "
+        "can only shrink towards the controllable set from the outside (the paper's Fig. 2a-b).\n",
+        "| terminal | feasible at N = %d | not feasible at N = %d |" % plan.order4,
+        "|---|---|---|",
+    ]
     for t in TERMINALS:
         n, k = lost(e4[(plan.order4[0], t)], e4[(plan.order4[1], t)], plan.samples)
         lines.append(f"| {t} | {n} | {k} |")
 
-    lines += ["\n## Infinite horizon (ITOC)\n",
-              "Horizons grow from N0 until on every region the optimal x_N stays in the LQR maximal "
-              "admissible set, over X0 = the lqr_invariant feasible set at N0 "
-              f"(N0 = {plan.itoc[2]} for order 2, {plan.itoc[4]} for order 4). The controller is the FTOC "
-              "without terminal set at that horizon; it is the infinite-horizon one on X0.\n",
-              "| model | horizon | regions | tried (N, regions, escaping) | design s | partial |", "|---|---|---|---|---|---|"]
+    lines += [
+        "\n## Infinite horizon (ITOC)\n",
+        "Horizons grow from N0 until on every region the optimal x_N stays in the LQR maximal "
+        "admissible set, over X0 = the lqr_invariant feasible set at N0 "
+        f"(N0 = {plan.itoc[2]} for order 2, {plan.itoc[4]} for order 4). The controller is the FTOC "
+        "without terminal set at that horizon; it is the infinite-horizon one on X0.\n",
+        "| model | horizon | regions | tried (N, regions, escaping) | design s | partial |",
+        "|---|---|---|---|---|---|",
+    ]
     for order, (it, s) in itoc.items():
         r = it.report
         tried = ", ".join(f"({a}, {b}, {c})" for a, b, c in r["itoc_tried"])
@@ -144,8 +180,10 @@ def empc_report(out: Path, classical: Dict[int, Dict[str, Tuple[Any, float]]], p
     longer = design_empc(car2, h + 5, progress=False)
     xs = x0_sets[2].sample_feasible(plan.samples, seed=7)
     gap = max(abs(it2.evaluate(x)[0] - longer.evaluate(x)[0]) for x in xs)
-    lines.append(f"\nOrder 2: at {len(xs)} seeded states of X0 the ITOC law (N = {h}) and the FTOC law at N = {h + 5} "
-                 f"differ by at most {gap:.2e} N (u_max = {it2.report['u_max']:g} N).\n")
+    lines.append(
+        f"\nOrder 2: at {len(xs)} seeded states of X0 the ITOC law (N = {h}) and the FTOC law at N = {h + 5} "
+        f"differ by at most {gap:.2e} N (u_max = {it2.report['u_max']:g} N).\n"
+    )
 
     # Trajectories (Figs. 7-9) and the comparison of the three methods.
     e4_run = e4[(plan.order4[0], "lqr_invariant")]
@@ -153,34 +191,63 @@ def empc_report(out: Path, classical: Dict[int, Dict[str, Tuple[Any, float]]], p
     runs = {}
     for order, model, e in ((2, car2, e2), (4, car4, e4_run)):
         laws = {"OGS": classical[order]["OGS"][0], "dVSC": classical[order]["dVSC"][0], "eMPC": e}
-        runs[order] = {(law, mode): simulate(model, c, model.x0, steps, mode) for law, c in laws.items() for mode in ("active", "semiactive")}
+        runs[order] = {
+            (law, mode): simulate(model, c, model.x0, steps, mode)
+            for law, c in laws.items()
+            for mode in ("active", "semiactive")
+        }
     r2, r4 = runs[2], runs[4]
-    plot_time({law: r2[(law, "active")] for law in ("OGS", "dVSC", "eMPC")}, 2,
-              f"Fig. 7: active suspension, order 2, x0 = {car2.x0}", out / "fig7_order2_active.png")
+    plot_time(
+        {law: r2[(law, "active")] for law in ("OGS", "dVSC", "eMPC")},
+        2,
+        f"Fig. 7: active suspension, order 2, x0 = {car2.x0}",
+        out / "fig7_order2_active.png",
+    )
     for fig, other in ((8, "OGS"), (9, "dVSC")):
-        plot_time({f"{law} {mode}": r4[(law, mode)] for law in (other, "eMPC") for mode in ("active", "semiactive")}, 4,
-                  f"Fig. {fig}: order 4, {other} and {name4}, x0 = {car4.x0}", out / f"fig{fig}_order4_{other.lower()}_empc.png")
+        plot_time(
+            {f"{law} {mode}": r4[(law, mode)] for law in (other, "eMPC") for mode in ("active", "semiactive")},
+            4,
+            f"Fig. {fig}: order 4, {other} and {name4}, x0 = {car4.x0}",
+            out / f"fig{fig}_order4_{other.lower()}_empc.png",
+        )
 
     rows = []
     for order, model, e in ((2, car2, e2), (4, car4, e4_run)):
         states = e.sample_feasible(plan.samples, seed=11)
-        entries = [("OGS", *classical[order]["OGS"]), ("dVSC", *classical[order]["dVSC"]),
-                   (f"eMPC N = {e.report['horizon']}", e, designs_time(designs, order, e))]
+        entries = [
+            ("OGS", *classical[order]["OGS"]),
+            ("dVSC", *classical[order]["dVSC"]),
+            (f"eMPC N = {e.report['horizon']}", e, designs_time(designs, order, e)),
+        ]
         for name, ctrl, secs in entries:
             ns, size = latency_ns(ctrl, states)
-            regions = e.merge["regions_after"] if ctrl is e else len(getattr(ctrl, "regions", getattr(ctrl, "levels", [])))
+            regions = (
+                e.merge["regions_after"] if ctrl is e else len(getattr(ctrl, "regions", getattr(ctrl, "levels", [])))
+            )
             stored = e.online()["table_regions"] if ctrl is e else regions
             s = summarize(runs[order][(name.split(" ")[0], "semiactive")], order, model.params["u_max"])
-            rows.append({"model": f"order {order}", "method": name, "regions": regions, "table regions": stored, "offline s": secs,
-                         "lookup ns (f32 table)": ns, "table bytes (f32)": size,
-                         "settle 1 mm [s]": s["settle 1 mm [s]"], "max |u| [N]": s["max |u| [N]"]})
-    lines += ["## Comparison of the three methods\n",
-              f"Semiactive runs from the paper's x0 ({steps} samples of 0.01 s); eMPC regions after merging, and those "
-              "its table stores (the ones meeting one half: the law is odd, so the table looks x up at -x there). Lookup: "
-              f"median over {plan.samples} seeded states feasible for the eMPC, timed in Rust on the f32 table "
-              "(`TableController.latency`; the criterion benches give the project's figures). Figures: "
-              "`fig7_order2_active.png`, `fig8_order4_ogs_empc.png`, `fig9_order4_dvsc_empc.png`.\n",
-              table(rows)]
+            rows.append(
+                {
+                    "model": f"order {order}",
+                    "method": name,
+                    "regions": regions,
+                    "table regions": stored,
+                    "offline s": secs,
+                    "lookup ns (f32 table)": ns,
+                    "table bytes (f32)": size,
+                    "settle 1 mm [s]": s["settle 1 mm [s]"],
+                    "max |u| [N]": s["max |u| [N]"],
+                }
+            )
+    lines += [
+        "## Comparison of the three methods\n",
+        f"Semiactive runs from the paper's x0 ({steps} samples of 0.01 s); eMPC regions after merging, and those "
+        "its table stores (the ones meeting one half: the law is odd, so the table looks x up at -x there). Lookup: "
+        f"median over {plan.samples} seeded states feasible for the eMPC, timed in Rust on the f32 table "
+        "(`TableController.latency`; the criterion benches give the project's figures). Figures: "
+        "`fig7_order2_active.png`, `fig8_order4_ogs_empc.png`, `fig9_order4_dvsc_empc.png`.\n",
+        table(rows),
+    ]
     return "\n".join(lines) + "\n"
 
 
@@ -202,7 +269,11 @@ def hull(p: np.ndarray) -> np.ndarray:
     def half(points: Any) -> List[Any]:
         out: List[Any] = []
         for q in points:
-            while len(out) >= 2 and (out[-1][0] - out[-2][0]) * (q[1] - out[-2][1]) - (out[-1][1] - out[-2][1]) * (q[0] - out[-2][0]) <= 0:
+            while (
+                len(out) >= 2
+                and (out[-1][0] - out[-2][0]) * (q[1] - out[-2][1]) - (out[-1][1] - out[-2][1]) * (q[0] - out[-2][0])
+                <= 0
+            ):
                 out.pop()
             out.append(q)
         return out
@@ -214,11 +285,21 @@ def hull(p: np.ndarray) -> np.ndarray:
 def designs_time(designs: List[Dict[str, Any]], order: int, e: Any) -> float:
     """Design time (s) recorded for ``e``."""
     r = e.report
-    return next(d["design s"] for d in designs if d["model"] == f"order {order}" and d["N"] == r["horizon"] and d["terminal"] == r["terminal"])
+    return next(
+        d["design s"]
+        for d in designs
+        if d["model"] == f"order {order}" and d["N"] == r["horizon"] and d["terminal"] == r["terminal"]
+    )
 
 
 def table(rows: List[Dict[str, Any]]) -> str:
     """Rows of equal keys as a Markdown table."""
     keys = list(rows[0])
     fmt = lambda v: f"{v:.4g}" if isinstance(v, float) else str(v)  # noqa: E731
-    return "\n".join(["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)] + ["| " + " | ".join(fmt(r[k]) for k in keys) + " |" for r in rows]) + "\n"
+    return (
+        "\n".join(
+            ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys)]
+            + ["| " + " | ".join(fmt(r[k]) for k in keys) + " |" for r in rows]
+        )
+        + "\n"
+    )

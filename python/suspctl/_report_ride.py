@@ -7,13 +7,13 @@ linear laws."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from functools import partial
+from pathlib import Path
 from typing import Any, Dict
 
 import numpy as np
 
-from . import ClippedLqr, InvalidInputError, Passive, QuarterCar4, SemiactiveLaw, design_empc, design_ride, load_table
+from . import InvalidInputError, Passive, QuarterCar4, SemiactiveLaw, design_empc, design_ride, load_table
 from ._report_empc import say, table, timed
 from .plots import plot_frequency_response, plot_fronts, plot_psd, plot_ride
 from .ride import DEFAULT_SKIP, RELATIVE, bump, compare, front, front_ratio, iso8608_road, pothole, ride_metrics, run
@@ -48,15 +48,34 @@ def families(car: Any, points: int) -> Dict[str, Any]:
     p = car.params
     return {
         "passive": ("f [N s/m]", np.linspace(p["f_min"], p["f_max"], points), Passive),
-        "skyhook": ("c_sky [N s/m]", np.geomspace(500.0, 10_000.0, points), lambda c: SemiactiveLaw(car, "skyhook", c_sky=c)),
-        "groundhook": ("c_ground [N s/m]", np.geomspace(500.0, 10_000.0, points),
-                       lambda c: SemiactiveLaw(car, "groundhook", c_ground=c)),
-        "hybrid (2500 / 2500)": ("alpha", np.linspace(0.0, 1.0, points),
-                                 lambda a: SemiactiveLaw(car, "hybrid", c_sky=2500.0, c_ground=2500.0, alpha=a)),
-        "mixed SH-ADD": ("crossover [rad/s]", np.geomspace(2 * np.pi * 0.5, 2 * np.pi * 8.0, points),
-                         lambda w: SemiactiveLaw(car, "mixed_sh_add", crossover=w)),
-        **{f"ride {label} (suspctl)": ("road_holding [1/N^2]", np.geomspace(2e-6, 4e-5, points), partial(ride_table, car, *how))
-           for label, how in RIDE_FAMILIES.items()},
+        "skyhook": (
+            "c_sky [N s/m]",
+            np.geomspace(500.0, 10_000.0, points),
+            lambda c: SemiactiveLaw(car, "skyhook", c_sky=c),
+        ),
+        "groundhook": (
+            "c_ground [N s/m]",
+            np.geomspace(500.0, 10_000.0, points),
+            lambda c: SemiactiveLaw(car, "groundhook", c_ground=c),
+        ),
+        "hybrid (2500 / 2500)": (
+            "alpha",
+            np.linspace(0.0, 1.0, points),
+            lambda a: SemiactiveLaw(car, "hybrid", c_sky=2500.0, c_ground=2500.0, alpha=a),
+        ),
+        "mixed SH-ADD": (
+            "crossover [rad/s]",
+            np.geomspace(2 * np.pi * 0.5, 2 * np.pi * 8.0, points),
+            lambda w: SemiactiveLaw(car, "mixed_sh_add", crossover=w),
+        ),
+        **{
+            f"ride {label} (suspctl)": (
+                "road_holding [1/N^2]",
+                np.geomspace(2e-6, 4e-5, points),
+                partial(ride_table, car, *how),
+            )
+            for label, how in RIDE_FAMILIES.items()
+        },
     }
 
 
@@ -65,8 +84,12 @@ PAPER_SENSORS = ("deflection", "body_velocity")
 WHEEL_SENSORS = PAPER_SENSORS + ("wheel_acceleration",)
 
 #: The ride designs on the fronts, by label: ``(method, sensors)``, each swept over ``road_holding``.
-RIDE_FAMILIES = {"LQR": ("clipped_lqr", PAPER_SENSORS), "OGS": ("ogs", PAPER_SENSORS), "dVSC": ("dvsc", PAPER_SENSORS),
-                 "LQR + wheel acc.": ("clipped_lqr", WHEEL_SENSORS)}
+RIDE_FAMILIES = {
+    "LQR": ("clipped_lqr", PAPER_SENSORS),
+    "OGS": ("ogs", PAPER_SENSORS),
+    "dVSC": ("dvsc", PAPER_SENSORS),
+    "LQR + wheel acc.": ("clipped_lqr", WHEEL_SENSORS),
+}
 
 
 def ride_table(car: Any, method: str, sensors: Any, road_holding: float) -> Any:
@@ -80,30 +103,52 @@ def fronts_report(out: Path, car: Any, road: np.ndarray, base: Dict[str, float],
     say(f"ride: fronts of {len(fams)} families, {points} points each")
     fronts = {name: front(car, make, values, road, per_period=PER_PERIOD) for name, (_, values, make) in fams.items()}
     ours = [name for name in fronts if name.endswith("(suspctl)")]
-    plot_fronts(fronts, base, "Comfort / road holding on ISO 8608 C at 20 m/s (relative to passive 1500)",
-                out / "ride_fronts.png")
-    rows = [{"family": name, "parameter": fams[name][0], "value": r["value"],
-             "comfort_rel": r["comfort"] / base["comfort"] if r["comfort"] is not None else None,
-             "road_holding_rel": r["road_holding"] / base["road_holding"] if r["road_holding"] is not None else None,
-             "rms_travel": r["rms_travel"], "error": r["error"]} for name, rs in fronts.items() for r in rs]
-    lines = ["\n### Fronts: comfort against road holding\n",
-             "Each family swept over its parameter on the class C road (`suspctl.ride.front`), relative to passive "
-             "1500 N s/m; figure `ride_fronts.png`. The ride points are `design_ride(car, method, "
-             "road_holding=..., sensors=...)` as f64 tables: `clipped_lqr`, `ogs` and `dvsc` on the paper's two sensors "
-             "(deflection, body velocity), and `clipped_lqr` with a wheel accelerometer as well (\"LQR + wheel acc.\"); "
-             "the suspctl front is the best of them at each road-holding level.\n", table(rows)]
-    grip = [r for r in rows if r["family"] in ours and r["road_holding_rel"] is not None and r["road_holding_rel"] <= 1.0]
+    plot_fronts(
+        fronts,
+        base,
+        "Comfort / road holding on ISO 8608 C at 20 m/s (relative to passive 1500)",
+        out / "ride_fronts.png",
+    )
+    rows = [
+        {
+            "family": name,
+            "parameter": fams[name][0],
+            "value": r["value"],
+            "comfort_rel": r["comfort"] / base["comfort"] if r["comfort"] is not None else None,
+            "road_holding_rel": r["road_holding"] / base["road_holding"] if r["road_holding"] is not None else None,
+            "rms_travel": r["rms_travel"],
+            "error": r["error"],
+        }
+        for name, rs in fronts.items()
+        for r in rs
+    ]
+    lines = [
+        "\n### Fronts: comfort against road holding\n",
+        "Each family swept over its parameter on the class C road (`suspctl.ride.front`), relative to passive "
+        "1500 N s/m; figure `ride_fronts.png`. The ride points are `design_ride(car, method, "
+        "road_holding=..., sensors=...)` as f64 tables: `clipped_lqr`, `ogs` and `dvsc` on the paper's two sensors "
+        '(deflection, body velocity), and `clipped_lqr` with a wheel accelerometer as well ("LQR + wheel acc."); '
+        "the suspctl front is the best of them at each road-holding level.\n",
+        table(rows),
+    ]
+    grip = [
+        r for r in rows if r["family"] in ours and r["road_holding_rel"] is not None and r["road_holding_rel"] <= 1.0
+    ]
     if grip:
         best = min(grip, key=lambda r: r["comfort_rel"])
-        lines.append(f"\nSoftest suspctl point with road holding <= 1.00: comfort {best['comfort_rel']:.3f} at road holding "
-                     f"{best['road_holding_rel']:.3f} ({best['family']}, road_holding = {best['value']:.3g}).\n")
+        lines.append(
+            f"\nSoftest suspctl point with road holding <= 1.00: comfort {best['comfort_rel']:.3f} at road holding "
+            f"{best['road_holding_rel']:.3f} ({best['family']}, road_holding = {best['value']:.3g}).\n"
+        )
     others = {k: v for k, v in fronts.items() if k not in ours}
     try:
         r = front_ratio({name: fronts[name] for name in ours}, others)
-        lines.append(f"\nWorst ratio of the suspctl front to the best other front wherever they share road holding "
-                     f"({r['range'][0] / base['road_holding']:.3f} to {r['range'][1] / base['road_holding']:.3f} here): "
-                     f"{r['worst']:.3f} at {r['at'] / base['road_holding']:.3f}, against {r['best_other']} "
-                     "(below 1 means suspctl rides softer at every road-holding level there).\n")
+        lines.append(
+            f"\nWorst ratio of the suspctl front to the best other front wherever they share road holding "
+            f"({r['range'][0] / base['road_holding']:.3f} to {r['range'][1] / base['road_holding']:.3f} here): "
+            f"{r['worst']:.3f} at {r['at'] / base['road_holding']:.3f}, against {r['best_other']} "
+            "(below 1 means suspctl rides softer at every road-holding level there).\n"
+        )
     except InvalidInputError as e:  # fronts that share no range are reported, not fatal
         lines.append(f"\nNo front ratio: {e}\n")
     return "\n".join(lines)
@@ -120,29 +165,47 @@ END_STOP_BUMP = dict(height=0.04, length=1.5, speed=10.0, at=5.0)
 def end_stop_report(dt: float) -> str:
     """The end-stop course: hits, peak end-stop force and comfort of a few laws."""
     car = QuarterCar4(travel_limit=END_STOP_TRAVEL)
-    course = pothole(duration=8.0, dt=dt / PER_PERIOD, **END_STOP_POTHOLE) + bump(duration=8.0, dt=dt / PER_PERIOD, **END_STOP_BUMP)
+    course = pothole(duration=8.0, dt=dt / PER_PERIOD, **END_STOP_POTHOLE) + bump(
+        duration=8.0, dt=dt / PER_PERIOD, **END_STOP_BUMP
+    )
     steps = (course.size - 1) // PER_PERIOD
     laws = {"passive f_min": Passive(car.params["f_min"]), BASELINE: Passive(1500.0)}
     for tr in (1e3, 1e5):
-        laws[f"ride LQR rh=1e-05 travel={tr:g} table"] = load_table(design_ride(car, "clipped_lqr", road_holding=1e-5, travel=tr).to_bytes("f64"))
+        laws[f"ride LQR rh=1e-05 travel={tr:g} table"] = load_table(
+            design_ride(car, "clipped_lqr", road_holding=1e-5, travel=tr).to_bytes("f64")
+        )
     for label, sensors in (("", PAPER_SENSORS), (" + wheel acc.", WHEEL_SENSORS)):
-        empc, secs = timed(lambda s=sensors: design_ride(car, "empc", road_holding=END_STOP_ROAD_HOLDING, horizon=3, sensors=s))
-        say(f"ride: eMPC N = 3{label} with the travel constrained, {empc.report['regions']} regions in {secs:.1f} s; building its table")
+        empc, secs = timed(
+            lambda s=sensors: design_ride(car, "empc", road_holding=END_STOP_ROAD_HOLDING, horizon=3, sensors=s)
+        )
+        say(
+            f"ride: eMPC N = 3{label} with the travel constrained, {empc.report['regions']} regions in {secs:.1f} s; building its table"
+        )
         laws[f"ride eMPC N=3{label} rh={END_STOP_ROAD_HOLDING:g} table"] = load_table(empc.to_bytes("f64"))
     rows = []
     for name, law in laws.items():
         m = ride_metrics(run(car, law, np.zeros(4), steps, course), skip=1.0)
-        rows.append({"law": name, "end_stop_hits": m["end_stop_hits"], "peak_end_stop_force": m["peak_end_stop_force"],
-                     "peak_travel": m["peak_travel"], "weighted_rms_acceleration": m["weighted_rms_acceleration"]})
-    return "\n".join([
-        "\n### End stops: a pothole and a bump\n",
-        f"QuarterCar4 with end stops at +-{END_STOP_TRAVEL * 1e3:g} mm ({car.params['end_stop_stiffness']:g} N/m beyond), "
-        "a 40 mm x 0.5 m pothole at 2 s and a 40 mm x 1.5 m bump at 5 s, at 10 m/s; metrics after 1 s. The clipped LQR "
-        "avoids the stops only by a travel weight that costs comfort. The ride eMPC constrains the travel in its "
-        "prediction and, outside its feasible set (a state near the stops), damps as hard as the damper can. On the "
-        "paper's two sensors it learns of the pothole too late; a wheel accelerometer reads the tyre's compression at "
-        "once, and the eMPC then keeps off the stops.\n",
-        table(rows)])
+        rows.append(
+            {
+                "law": name,
+                "end_stop_hits": m["end_stop_hits"],
+                "peak_end_stop_force": m["peak_end_stop_force"],
+                "peak_travel": m["peak_travel"],
+                "weighted_rms_acceleration": m["weighted_rms_acceleration"],
+            }
+        )
+    return "\n".join(
+        [
+            "\n### End stops: a pothole and a bump\n",
+            f"QuarterCar4 with end stops at +-{END_STOP_TRAVEL * 1e3:g} mm ({car.params['end_stop_stiffness']:g} N/m beyond), "
+            "a 40 mm x 0.5 m pothole at 2 s and a 40 mm x 1.5 m bump at 5 s, at 10 m/s; metrics after 1 s. The clipped LQR "
+            "avoids the stops only by a travel weight that costs comfort. The ride eMPC constrains the travel in its "
+            "prediction and, outside its feasible set (a state near the stops), damps as hard as the damper can. On the "
+            "paper's two sensors it learns of the pothole too late; a wheel accelerometer reads the tyre's compression at "
+            "once, and the eMPC then keeps off the stops.\n",
+            table(rows),
+        ]
+    )
 
 
 def ride_laws(car: Any, classical: Dict[str, Any], lqr: Any) -> Dict[str, Any]:
@@ -184,8 +247,16 @@ def ride_report(out: Path, classical: Dict[str, Any], lqr: Any, plan: RidePlan) 
     }
     say(f"ride: {len(laws)} laws on {len(roads)} roads")
     rows = compare(car, laws, roads, baseline=BASELINE, per_period=PER_PERIOD, as_frame=False)
-    shown = ("weighted_rms_acceleration", "rms_tyre_load", "tyre_load_ratio", "rms_travel", "peak_travel",
-             "mean_damper_power", "fraction_f_max", "lift_off")
+    shown = (
+        "weighted_rms_acceleration",
+        "rms_tyre_load",
+        "tyre_load_ratio",
+        "rms_travel",
+        "peak_travel",
+        "mean_damper_power",
+        "fraction_f_max",
+        "lift_off",
+    )
     lines = [
         "\n## Ride: every law on a road\n",
         f"QuarterCar4 from rest; the road {PER_PERIOD} samples per 0.01 s period, linear in between; metrics after the "
@@ -196,8 +267,15 @@ def ride_report(out: Path, classical: Dict[str, Any], lqr: Any, plan: RidePlan) 
     ]
     for name in roads:
         lines.append(f"\n### {name}\n")
-        lines.append(table([{"law": r["law"], **{k: r[k] for k in shown}, **{k + "_rel": r[k + "_rel"] for k in RELATIVE[:3:2]}}
-                            for r in rows if r["road"] == name]))
+        lines.append(
+            table(
+                [
+                    {"law": r["law"], **{k: r[k] for k in shown}, **{k + "_rel": r[k + "_rel"] for k in RELATIVE[:3:2]}}
+                    for r in rows
+                    if r["road"] == name
+                ]
+            )
+        )
     # Figures: time responses of a few laws on each road, frequency responses of the linear ones.
     pick = (BASELINE, "skyhook", "ADD", "OGS table", "eMPC N=5 table", f"ride LQR rh={RIDE_ROAD_HOLDING[0]:g} table")
     for i, (name, road) in enumerate(roads.items()):
@@ -208,11 +286,21 @@ def ride_report(out: Path, classical: Dict[str, Any], lqr: Any, plan: RidePlan) 
         plot_ride(runs, f"Ride on {name}", out / f"ride_{['road', 'bump'][i]}.png", window=window)
         if i == 0:
             plot_psd(runs, DEFAULT_SKIP, f"Body acceleration on {name}", out / "ride_psd.png")
-    plot_frequency_response(car, {"passive f_min": laws["passive f_min"], BASELINE: laws[BASELINE],
-                                  "passive f_max": laws["passive f_max"], "clipped LQR (active, unsaturated)": lqr},
-                            "QuarterCar4: responses to road displacement", out / "ride_frequency_response.png")
-    lines.append("\nFigures: `ride_road.png`, `ride_bump.png` (time responses, 3 s and 2 s windows), `ride_psd.png` "
-                 "(body acceleration PSD on the road, with |Wk|^2), `ride_frequency_response.png`.\n")
+    plot_frequency_response(
+        car,
+        {
+            "passive f_min": laws["passive f_min"],
+            BASELINE: laws[BASELINE],
+            "passive f_max": laws["passive f_max"],
+            "clipped LQR (active, unsaturated)": lqr,
+        },
+        "QuarterCar4: responses to road displacement",
+        out / "ride_frequency_response.png",
+    )
+    lines.append(
+        "\nFigures: `ride_road.png`, `ride_bump.png` (time responses, 3 s and 2 s windows), `ride_psd.png` "
+        "(body acceleration PSD on the road, with |Wk|^2), `ride_frequency_response.png`.\n"
+    )
     base_row = next(r for r in rows if r["road"] == "ISO 8608 C, 20 m/s" and r["law"] == BASELINE)
     base = {"comfort": base_row["weighted_rms_acceleration"], "road_holding": base_row["rms_tyre_load"]}
     lines.append(fronts_report(out, car, roads["ISO 8608 C, 20 m/s"], base, plan.front_points))

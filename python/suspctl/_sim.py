@@ -94,8 +94,14 @@ def road_per_period(sim: "Simulation") -> int:
     return 1 if sim.road is None else (sim.road.size - 1) // sim.u_applied.size
 
 
-def simulate(model: Model, law: Any, x0: npt.ArrayLike, steps: int, mode: Optional[str] = None,
-             road: Optional[npt.ArrayLike] = None) -> Simulation:
+def simulate(
+    model: Model,
+    law: Any,
+    x0: npt.ArrayLike,
+    steps: int,
+    mode: Optional[str] = None,
+    road: Optional[npt.ArrayLike] = None,
+) -> Simulation:
     """Simulate ``law`` on ``model`` from ``x0`` for ``steps`` samples.
 
     Parameters

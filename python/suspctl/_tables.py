@@ -45,8 +45,13 @@ def load_table(data: bytes) -> "_suspctl.TableController":
     return _suspctl.load_table(bytes(data))
 
 
-def simulate_table(model: Model, table: "_suspctl.TableController", x0: "npt.ArrayLike", steps: int,
-                   road: "Optional[npt.ArrayLike]" = None) -> Simulation:
+def simulate_table(
+    model: Model,
+    table: "_suspctl.TableController",
+    x0: "npt.ArrayLike",
+    steps: int,
+    road: "Optional[npt.ArrayLike]" = None,
+) -> Simulation:
     """Simulate a table controller in closed loop, as a firmware would run it.
 
     Each sample the plant's readings of the table's sensors

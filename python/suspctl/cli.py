@@ -34,7 +34,11 @@ def summarize(sim: Simulation, order: int, u_max: float) -> dict:
     xs = sim.x[:, body]
     acc = np.diff(sim.x[:, body + order // 2]) / np.diff(sim.t)
     outside = np.nonzero(np.abs(xs) > 1e-3)[0]
-    settle = sim.t[outside[-1] + 1] if outside.size and outside[-1] + 1 < sim.t.size else (0.0 if not outside.size else np.inf)
+    settle = (
+        sim.t[outside[-1] + 1]
+        if outside.size and outside[-1] + 1 < sim.t.size
+        else (0.0 if not outside.size else np.inf)
+    )
     return {
         "peak |x_body| [mm]": 1e3 * np.max(np.abs(xs)),
         "settle 1 mm [s]": settle,
@@ -54,11 +58,11 @@ def reproduce(out: Path, quick: bool = False) -> Path:
     rows, designs, classical = [], [], {}
     for model in (QuarterCar2(), QuarterCar4()):
         n = model.order
-        ogs, ogs_s = timed(lambda: design_ogs(model))
+        ogs, ogs_s = timed(lambda model=model: design_ogs(model))
         dvsc_s = {}
         dvsc = {}
         for t in ("continuous", "discrete"):
-            dvsc[t], dvsc_s[t] = timed(lambda: design_dvsc(model, time=t))
+            dvsc[t], dvsc_s[t] = timed(lambda model=model, t=t: design_dvsc(model, time=t))
         classical[n] = {"OGS": (ogs, ogs_s), "dVSC": (dvsc["continuous"], dvsc_s["continuous"])}
         laws = {
             "passive": Passive(PASSIVE_F),
@@ -72,10 +76,14 @@ def reproduce(out: Path, quick: bool = False) -> Path:
             slug = f"order{n}_{name.replace(' ', '_').lower()}"
             plot_time(runs, n, f"{ORDINAL[n]}-order quarter car, {name}, x0 = {model.x0}", out / f"{slug}.png")
             for mode, sim in runs.items():
-                rows.append({"model": f"order {n}", "law": name, "mode": mode, **summarize(sim, n, model.params["u_max"])})
+                rows.append(
+                    {"model": f"order {n}", "law": name, "mode": mode, **summarize(sim, n, model.params["u_max"])}
+                )
             if name in ("OGS", "dVSC", "dVSC discrete"):
                 cut = " (cut x3 = x4 = 0)" if n == 4 else ""
-                plot_partition(law, n, f"{name} regions, order {n}{cut}", out / f"{slug}_partition.png", runs["active"].x)
+                plot_partition(
+                    law, n, f"{name} regions, order {n}{cut}", out / f"{slug}_partition.png", runs["active"].x
+                )
         designs.append(design_section(n, ogs, dvsc))
     empc = empc_report(out, classical, QUICK if quick else FULL, STEPS, summarize)
     lqr4 = ClippedLqr.design(QuarterCar4(), LQR_RHO * Q_SHAPE[4], 1.0)

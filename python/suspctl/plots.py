@@ -20,7 +20,9 @@ def _finish(fig: Any, path: Optional[Union[str, PathLike]]) -> Any:
     return fig
 
 
-def plot_time(runs: Mapping[str, Simulation], order: int, title: str = "", path: Optional[Union[str, PathLike]] = None) -> Any:
+def plot_time(
+    runs: Mapping[str, Simulation], order: int, title: str = "", path: Optional[Union[str, PathLike]] = None
+) -> Any:
     """Time plots of several runs: positions, velocities, forces and f.
 
     Parameters
@@ -71,7 +73,11 @@ def plot_time(runs: Mapping[str, Simulation], order: int, title: str = "", path:
 
 
 def plot_partition(
-    controller: Any, order: int, title: str = "", path: Optional[Union[str, PathLike]] = None, trajectory: Optional[Any] = None
+    controller: Any,
+    order: int,
+    title: str = "",
+    path: Optional[Union[str, PathLike]] = None,
+    trajectory: Optional[Any] = None,
 ) -> Any:
     """Regions of an OGS or dVSC controller in the (x1, x2) plane.
 
@@ -125,7 +131,13 @@ def plot_partition(
     return _finish(fig, path)
 
 
-def plot_regions(controller: Any, fixed: Optional[Any] = None, title: str = "", path: Optional[Union[str, PathLike]] = None, trajectory: Optional[Any] = None) -> Any:
+def plot_regions(
+    controller: Any,
+    fixed: Optional[Any] = None,
+    title: str = "",
+    path: Optional[Union[str, PathLike]] = None,
+    trajectory: Optional[Any] = None,
+) -> Any:
     """Regions of an explicit MPC controller (or an mpQP solution) in a 2-D cut.
 
     Parameters
@@ -168,8 +180,12 @@ def plot_regions(controller: Any, fixed: Optional[Any] = None, title: str = "", 
     return _finish(fig, path)
 
 
-def plot_ride(runs: Mapping[str, Simulation], title: str = "", path: Optional[Union[str, PathLike]] = None,
-              window: Optional[Any] = None) -> Any:
+def plot_ride(
+    runs: Mapping[str, Simulation],
+    title: str = "",
+    path: Optional[Union[str, PathLike]] = None,
+    window: Optional[Any] = None,
+) -> Any:
     """Time plots of runs on a road: road, body acceleration, tyre load, travel and f.
 
     Parameters
@@ -223,8 +239,12 @@ def plot_ride(runs: Mapping[str, Simulation], title: str = "", path: Optional[Un
     return _finish(fig, path)
 
 
-def plot_fronts(fronts: Mapping[str, Any], baseline: Optional[Mapping[str, float]] = None, title: str = "",
-                path: Optional[Union[str, PathLike]] = None) -> Any:
+def plot_fronts(
+    fronts: Mapping[str, Any],
+    baseline: Optional[Mapping[str, float]] = None,
+    title: str = "",
+    path: Optional[Union[str, PathLike]] = None,
+) -> Any:
     """The comfort / road-holding plane with one front per law family (Savaresi et al. 2010).
 
     Parameters
@@ -263,7 +283,9 @@ def plot_fronts(fronts: Mapping[str, Any], baseline: Optional[Mapping[str, float
     return _finish(fig, path)
 
 
-def plot_psd(runs: Mapping[str, Simulation], skip: float, title: str = "", path: Optional[Union[str, PathLike]] = None) -> Any:
+def plot_psd(
+    runs: Mapping[str, Simulation], skip: float, title: str = "", path: Optional[Union[str, PathLike]] = None
+) -> Any:
     """The body acceleration's PSD of each run after ``skip`` s, with |Wk|^2 for scale.
 
     Parameters
@@ -308,7 +330,9 @@ def plot_psd(runs: Mapping[str, Simulation], skip: float, title: str = "", path:
     return _finish(fig, path)
 
 
-def plot_frequency_response(model: Any, laws: Mapping[str, Any], title: str = "", path: Optional[Union[str, PathLike]] = None) -> Any:
+def plot_frequency_response(
+    model: Any, laws: Mapping[str, Any], title: str = "", path: Optional[Union[str, PathLike]] = None
+) -> Any:
     """Magnitudes per unit road input of linear laws: body acceleration, tyre load, travel.
 
     The wheel-hop invariant frequency ``sqrt(lambda_t / M_w)`` is marked: every

@@ -50,8 +50,9 @@ def _positive(name: str, v: Any, unit: str) -> float:
     return float(v)
 
 
-def iso8608_road(road_class: str, speed: float, duration: float, dt: float, seed: int = 0,
-                 band: Optional[Tuple[float, float]] = None) -> np.ndarray:
+def iso8608_road(
+    road_class: str, speed: float, duration: float, dt: float, seed: int = 0, band: Optional[Tuple[float, float]] = None
+) -> np.ndarray:
     """A random road of ISO 8608 class ``road_class`` driven at ``speed``.
 
     The displacement PSD is ``Gd(n) = Gd(n0) (n / n0)^-2`` (one-sided, m^3)
@@ -97,7 +98,8 @@ def iso8608_road(road_class: str, speed: float, duration: float, dt: float, seed
     lo, hi = band if band is not None else (ISO8608_BAND[0], min(ISO8608_BAND[1], nyquist))
     if not (0 < lo < hi <= nyquist):
         raise _suspctl.InvalidInputError(
-            f"band must satisfy 0 < low < high <= 1 / (2 speed dt) = {nyquist:.4g} cycles/m, got ({lo}, {hi})")
+            f"band must satisfy 0 < low < high <= 1 / (2 speed dt) = {nyquist:.4g} cycles/m, got ({lo}, {hi})"
+        )
     dn = 1.0 / (n * dt * speed)
     k = np.arange(n // 2 + 1)
     ns = k * dn
@@ -222,7 +224,11 @@ def wk_weighting(f: npt.ArrayLike) -> np.ndarray:
         hh = 1.0 / (1.0 + np.sqrt(2.0) * w(0.4) / s + (w(0.4) / s) ** 2)
     hl = 1.0 / (1.0 + np.sqrt(2.0) * s / w(100.0) + (s / w(100.0)) ** 2)
     ht = (1.0 + s / w(12.5)) / (1.0 + s / (0.63 * w(12.5)) + (s / w(12.5)) ** 2)
-    hs = (1.0 + s / (0.91 * w(2.37)) + (s / w(2.37)) ** 2) / (1.0 + s / (0.91 * w(3.35)) + (s / w(3.35)) ** 2) * (2.37 / 3.35) ** 2
+    hs = (
+        (1.0 + s / (0.91 * w(2.37)) + (s / w(2.37)) ** 2)
+        / (1.0 + s / (0.91 * w(3.35)) + (s / w(3.35)) ** 2)
+        * (2.37 / 3.35) ** 2
+    )
     return np.nan_to_num(np.abs(hh * hl * ht * hs))
 
 
@@ -248,13 +254,17 @@ def psd(a: npt.ArrayLike, dt: float, segment: int = 4096) -> Tuple[np.ndarray, n
     """
     a = np.asarray(a, dtype=float)
     if a.ndim != 1 or not 2 <= segment <= a.size:
-        raise _suspctl.InvalidInputError(f"psd needs a 1-D signal of at least segment = {segment} >= 2 samples, got shape {a.shape}")
+        raise _suspctl.InvalidInputError(
+            f"psd needs a 1-D signal of at least segment = {segment} >= 2 samples, got shape {a.shape}"
+        )
     w = np.hanning(segment + 1)[:-1]  # periodic Hann
     step = segment // 2
     starts = range(0, a.size - segment + 1, step)
-    spec = np.mean([np.abs(np.fft.rfft((a[i:i + segment] - a[i:i + segment].mean()) * w)) ** 2 for i in starts], axis=0)
+    spec = np.mean(
+        [np.abs(np.fft.rfft((a[i : i + segment] - a[i : i + segment].mean()) * w)) ** 2 for i in starts], axis=0
+    )
     p = spec * dt / np.sum(w**2)
-    p[1:-1 if segment % 2 == 0 else None] *= 2.0  # one-sided: fold the negative frequencies
+    p[1 : -1 if segment % 2 == 0 else None] *= 2.0  # one-sided: fold the negative frequencies
     return np.fft.rfftfreq(segment, dt), p
 
 
@@ -312,7 +322,7 @@ def ride_metrics(result: Simulation, skip: float = DEFAULT_SKIP) -> Dict[str, An
         raise _suspctl.InvalidInputError(f"skip = {skip} s leaves fewer than 2 of the run's {steps} samples")
     per = road_per_period(result)
     dt = p["sample_time"] / per
-    sig = {k: v[period0 * per:] for k, v in signals.items()}
+    sig = {k: v[period0 * per :] for k, v in signals.items()}
     u, d, v, accel = sig["force"], sig["travel"], sig["rate"], sig["body_acceleration"]
     out: Dict[str, Any] = {
         "weighted_rms_acceleration": weighted_rms(accel, dt),
@@ -328,8 +338,12 @@ def ride_metrics(result: Simulation, skip: float = DEFAULT_SKIP) -> Dict[str, An
         tyre = sig["tyre_load"]
         static = (p["body_mass"] + p["wheel_mass"]) * GRAVITY
         rms = float(np.sqrt(np.mean(tyre**2)))
-        out.update(rms_tyre_load=rms, peak_tyre_load=float(np.max(np.abs(tyre))), tyre_load_ratio=rms / static,
-                   lift_off=bool(np.any(static + tyre < 0)))
+        out.update(
+            rms_tyre_load=rms,
+            peak_tyre_load=float(np.max(np.abs(tyre))),
+            tyre_load_ratio=rms / static,
+            lift_off=bool(np.any(static + tyre < 0)),
+        )
     else:
         out.update(rms_tyre_load=None, peak_tyre_load=None, tyre_load_ratio=None, lift_off=None)
     if result.f is None:
@@ -385,9 +399,16 @@ def ride_signals(result: Simulation) -> Dict[str, np.ndarray]:
 RELATIVE = ("weighted_rms_acceleration", "rms_acceleration", "rms_tyre_load", "rms_travel", "peak_travel")
 
 
-def compare(model: Model, laws: Mapping[str, Any], roads: Mapping[str, npt.ArrayLike], baseline: Optional[str] = None,
-            mode: Optional[str] = None, skip: float = DEFAULT_SKIP, per_period: int = 1,
-            as_frame: Optional[bool] = None) -> Any:
+def compare(
+    model: Model,
+    laws: Mapping[str, Any],
+    roads: Mapping[str, npt.ArrayLike],
+    baseline: Optional[str] = None,
+    mode: Optional[str] = None,
+    skip: float = DEFAULT_SKIP,
+    per_period: int = 1,
+    as_frame: Optional[bool] = None,
+) -> Any:
     """Run every law on every road and tabulate ``ride_metrics``.
 
     Parameters
@@ -425,7 +446,9 @@ def compare(model: Model, laws: Mapping[str, Any], roads: Mapping[str, npt.Array
         r = np.asarray(road, dtype=float)
         n, rest = divmod(r.size - 1, per_period)
         if rest or n < 1:
-            raise _suspctl.DimensionError(f"road {road_name!r} has {r.size} samples, not periods * per_period + 1 = s * {per_period} + 1")
+            raise _suspctl.DimensionError(
+                f"road {road_name!r} has {r.size} samples, not periods * per_period + 1 = s * {per_period} + 1"
+            )
         x0 = np.zeros(model.order)
         block = []
         for name, law in laws.items():
@@ -440,8 +463,14 @@ def compare(model: Model, laws: Mapping[str, Any], roads: Mapping[str, npt.Array
     return _table(rows, as_frame)
 
 
-def run(model: Model, law: Any, x0: npt.ArrayLike, steps: int, road: Optional[npt.ArrayLike] = None,
-        mode: Optional[str] = None) -> Simulation:
+def run(
+    model: Model,
+    law: Any,
+    x0: npt.ArrayLike,
+    steps: int,
+    road: Optional[npt.ArrayLike] = None,
+    mode: Optional[str] = None,
+) -> Simulation:
     """``simulate`` for a law, ``simulate_table`` for a ``TableController`` (which keeps its own mode).
 
     Parameters
@@ -470,9 +499,16 @@ def run(model: Model, law: Any, x0: npt.ArrayLike, steps: int, road: Optional[np
     return simulate(model, law, x0, steps, mode=mode, road=road)
 
 
-def front(model: Model, make_law: Callable[[Any], Any], values: Sequence[Any], road: npt.ArrayLike, *,
-          executor: Optional[concurrent.futures.Executor] = None, per_period: int = 10,
-          skip: float = DEFAULT_SKIP) -> List[Dict[str, Any]]:
+def front(
+    model: Model,
+    make_law: Callable[[Any], Any],
+    values: Sequence[Any],
+    road: npt.ArrayLike,
+    *,
+    executor: Optional[concurrent.futures.Executor] = None,
+    per_period: int = 10,
+    skip: float = DEFAULT_SKIP,
+) -> List[Dict[str, Any]]:
     """One law family's comfort / road-holding front on a road: one row per parameter value.
 
     Each value's law (``make_law(value)``: a law or an f64 ``TableController``)
@@ -512,15 +548,22 @@ def front(model: Model, make_law: Callable[[Any], Any], values: Sequence[Any], r
     return [{"value": row["value"], **(row["result"] or dict.fromkeys(keys)), "error": row["error"]} for row in rows]
 
 
-def _front_point(model: Model, make_law: Callable[[Any], Any], road: np.ndarray, per_period: int, skip: float,
-                 value: Any) -> Dict[str, float]:
+def _front_point(
+    model: Model, make_law: Callable[[Any], Any], road: np.ndarray, per_period: int, skip: float, value: Any
+) -> Dict[str, float]:
     """One point of ``front`` (module level, so executors can pickle it)."""
     steps, rest = divmod(road.size - 1, per_period)
     if rest or steps < 1:
-        raise _suspctl.DimensionError(f"road has {road.size} samples, not steps * per_period + 1 with per_period = {per_period}")
+        raise _suspctl.DimensionError(
+            f"road has {road.size} samples, not steps * per_period + 1 with per_period = {per_period}"
+        )
     m = ride_metrics(run(model, make_law(value), np.zeros(model.order), steps, road), skip)
-    return {"comfort": m["weighted_rms_acceleration"], "road_holding": m["rms_tyre_load"], "rms_travel": m["rms_travel"],
-            "peak_travel": m["peak_travel"]}
+    return {
+        "comfort": m["weighted_rms_acceleration"],
+        "road_holding": m["rms_tyre_load"],
+        "rms_travel": m["rms_travel"],
+        "peak_travel": m["peak_travel"],
+    }
 
 
 def front_ratio(ours: Any, others: Mapping[str, Sequence[Mapping[str, Any]]]) -> Dict[str, Any]:
@@ -547,6 +590,7 @@ def front_ratio(ours: Any, others: Mapping[str, Sequence[Mapping[str, Any]]]) ->
         it is compared), ``at`` (its road holding, N), ``best_other`` there
         (the family's name) and ``range`` (the road holding compared, N).
     """
+
     def envelope(rows):
         pts = sorted((r["road_holding"], r["comfort"]) for r in rows if r.get("comfort") is not None)
         if len(pts) < 2:
@@ -557,6 +601,7 @@ def front_ratio(ours: Any, others: Mapping[str, Sequence[Mapping[str, Any]]]) ->
     def best(envelopes, g):
         there = [(float(np.interp(g, x, y)), k) for k, (x, y) in envelopes.items() if x[0] <= g <= x[-1]]
         return min(there) if there else None
+
     mine = {k: envelope(v) for k, v in (ours.items() if isinstance(ours, Mapping) else [("ours", ours)])}
     theirs = {k: envelope(v) for k, v in others.items()}
     lo, hi = min(x[0] for x, _ in mine.values()), max(x[-1] for x, _ in mine.values())
@@ -572,7 +617,12 @@ def front_ratio(ours: Any, others: Mapping[str, Sequence[Mapping[str, Any]]]) ->
             worst = (ratio, float(g), other[1])
     if worst is None:
         raise _suspctl.InvalidInputError("the fronts share no road-holding range")
-    return {"worst": worst[0], "at": worst[1], "best_other": worst[2], "range": (float(min(covered)), float(max(covered)))}
+    return {
+        "worst": worst[0],
+        "at": worst[1],
+        "best_other": worst[2],
+        "range": (float(min(covered)), float(max(covered))),
+    }
 
 
 def _table(rows: List[Dict[str, Any]], as_frame: Optional[bool]) -> Any:
@@ -588,8 +638,11 @@ def _table(rows: List[Dict[str, Any]], as_frame: Optional[bool]) -> Any:
     return pd.DataFrame(rows)
 
 
-def sweep(fn: Callable[..., Any], grid: Union[Mapping[str, Sequence[Any]], Sequence[Mapping[str, Any]]],
-          executor: Optional[concurrent.futures.Executor] = None) -> List[Dict[str, Any]]:
+def sweep(
+    fn: Callable[..., Any],
+    grid: Union[Mapping[str, Sequence[Any]], Sequence[Mapping[str, Any]]],
+    executor: Optional[concurrent.futures.Executor] = None,
+) -> List[Dict[str, Any]]:
     """Evaluate ``fn(**params)`` over a parameter grid, on any executor.
 
     Parameters
@@ -730,8 +783,14 @@ def state_space(model: Model) -> Any:
     e = np.zeros_like(b) if model.E is None else np.asarray(model.E)
     n = a.shape[0]
     ride = model.road_enters == "velocity"
-    names = (["deflection", "v_body", "tyre_deflection", "v_wheel"] if ride else
-             ["x_wheel", "x_body", "v_wheel", "v_body"] if n == 4 else ["x_body", "v_body"])
+    names = (
+        ["deflection", "v_body", "tyre_deflection", "v_wheel"]
+        if ride
+        else ["x_wheel", "x_body", "v_wheel", "v_body"]
+        if n == 4
+        else ["x_body", "v_body"]
+    )
     road = "road_velocity" if ride else "road"
-    return control.ss(a, np.hstack([b, e]), np.eye(n), np.zeros((n, 2)), inputs=["force", road], outputs=names,
-                      states=names)
+    return control.ss(
+        a, np.hstack([b, e]), np.eye(n), np.zeros((n, 2)), inputs=["force", road], outputs=names, states=names
+    )

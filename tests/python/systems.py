@@ -27,7 +27,7 @@ def spectrum(rng, n, kind):
             re = rng.uniform(0.1, 5.0) if rng.random() < 0.5 or not lam else -rng.uniform(0.2, 5.0)
         if pair and n - len(lam) >= 2:
             lam += [complex(re, w), complex(re, -w)]
-        elif kind == "marginal" and any(l == 0 for l in lam):
+        elif kind == "marginal" and any(v == 0 for v in lam):
             lam.append(complex(-rng.uniform(0.5, 5.0), 0))  # one integrator only
         else:
             lam.append(complex(re, 0))
@@ -40,12 +40,12 @@ def real_block(lam):
     d = np.zeros((n, n))
     i = 0
     while i < n:
-        l = lam[i]
-        if l.imag != 0:
-            d[i : i + 2, i : i + 2] = [[l.real, l.imag], [-l.imag, l.real]]
+        z = lam[i]
+        if z.imag != 0:
+            d[i : i + 2, i : i + 2] = [[z.real, z.imag], [-z.imag, z.real]]
             i += 2
         else:
-            d[i, i] = l.real
+            d[i, i] = z.real
             i += 1
     return d
 

@@ -17,7 +17,9 @@ def load(name):
 def estimate(root: Path, bench: str, median: float, mean: float) -> None:
     d = root / bench / "new"
     d.mkdir(parents=True)
-    (d / "estimates.json").write_text(json.dumps({"median": {"point_estimate": median}, "mean": {"point_estimate": mean}}))
+    (d / "estimates.json").write_text(
+        json.dumps({"median": {"point_estimate": median}, "mean": {"point_estimate": mean}})
+    )
 
 
 def test_empc_medians_reads_medians_and_divides_clarabel_by_the_tree(tmp_path):

@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 import scipy.linalg as sla
-
 import suspctl
 
 LS = 14345.0
@@ -12,12 +11,12 @@ LS = 14345.0
 @pytest.mark.parametrize(
     "u,d,v,expected",
     [
-        (-343.45, 0.01, 0.1, 2000.0),        # 2nd order x = [0.01, 0.1]: 200 / 0.1
-        (-743.45, 0.01, 0.3, 2000.0),        # 4th order x = [0.005, 0.015, -0.2, 0.1]
-        (-1000.0, 0.01, 0.1, 3000.0),        # f* = 8565.5 -> f_max
-        (-300.0, 0.01, -0.1, 800.0),         # f* = -1565.5 -> f_min
-        (-500.0, 0.01, 0.0, 3000.0),         # zero rate -> f_max
-        (-500.0, 0.01, 1e-7, 3000.0),        # below the 1e-6 m/s tolerance -> f_max
+        (-343.45, 0.01, 0.1, 2000.0),  # 2nd order x = [0.01, 0.1]: 200 / 0.1
+        (-743.45, 0.01, 0.3, 2000.0),  # 4th order x = [0.005, 0.015, -0.2, 0.1]
+        (-1000.0, 0.01, 0.1, 3000.0),  # f* = 8565.5 -> f_max
+        (-300.0, 0.01, -0.1, 800.0),  # f* = -1565.5 -> f_min
+        (-500.0, 0.01, 0.0, 3000.0),  # zero rate -> f_max
+        (-500.0, 0.01, 1e-7, 3000.0),  # below the 1e-6 m/s tolerance -> f_max
     ],
 )
 def test_damper_hand_values(u, d, v, expected):
@@ -47,15 +46,17 @@ def test_semiactive_passive_is_the_exact_passive_plant():
     sim = suspctl.simulate(car, suspctl.Passive(f), car.x0, 50, "semiactive")
     Mw, Ms, ls, lt = 28.58, 288.90, 14345.0, 155900.0
     # Independent plant: Newton's law with spring and damper between wheel and body.
-    Ap = np.array([
-        [0, 0, 1, 0],
-        [0, 0, 0, 1],
-        [-(lt + ls) / Mw, ls / Mw, -f / Mw, f / Mw],
-        [ls / Ms, -ls / Ms, f / Ms, -f / Ms],
-    ])
+    Ap = np.array(
+        [
+            [0, 0, 1, 0],
+            [0, 0, 0, 1],
+            [-(lt + ls) / Mw, ls / Mw, -f / Mw, f / Mw],
+            [ls / Ms, -ls / Ms, f / Ms, -f / Ms],
+        ]
+    )
     Phi = sla.expm(Ap * 0.01)
     x = np.array(car.x0)
-    for k in range(50):
+    for _ in range(50):
         x = Phi @ x
     assert np.allclose(sim.x[-1], x, rtol=1e-10, atol=1e-13)
     assert np.all(sim.f == f) and sim.region.tolist() == [0] * 50  # no regions: 0

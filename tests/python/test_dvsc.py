@@ -4,7 +4,6 @@ import control
 import numpy as np
 import pytest
 import scipy.linalg as sla
-
 import suspctl
 
 PAPER = {
@@ -12,14 +11,21 @@ PAPER = {
         poles=np.array([-4.5893 + 73.7067j, -4.5893 - 73.7067j, -2.9243 + 2.2560j, -2.9243 - 2.2560j]),
         h=1.1,
         m=10,
-        R1=np.array([
-            [352.0693, -1.4, 0.0246, -1.6864],
-            [-1.4, 11.9693, -0.0216, 4.1430],
-            [0.0246, -0.0216, 0.0667, -0.0071],
-            [-1.6864, 4.1430, -0.0071, 1.8548],
-        ]),
+        R1=np.array(
+            [
+                [352.0693, -1.4, 0.0246, -1.6864],
+                [-1.4, 11.9693, -0.0216, 4.1430],
+                [0.0246, -0.0216, 0.0667, -0.0071],
+                [-1.6864, 4.1430, -0.0071, 1.8548],
+            ]
+        ),
     ),
-    2: dict(poles=np.array([-7.8224 + 7.8224j, -7.8224 - 7.8224j]), h=1.5, m=5, R1=np.array([[0.566, 0.0617], [0.0617, 0.0079]])),
+    2: dict(
+        poles=np.array([-7.8224 + 7.8224j, -7.8224 - 7.8224j]),
+        h=1.5,
+        m=5,
+        R1=np.array([[0.566, 0.0617], [0.0617, 0.0079]]),
+    ),
 }
 
 
@@ -27,7 +33,10 @@ def independent(model, time):
     """k_p, R_p, c_p computed here from the paper's data with other libraries."""
     d = PAPER[model.order]
     A, B = model.A, model.B
-    G, H = control.c2d(control.ss(A, B, np.eye(model.order), 0), 0.01).A, control.c2d(control.ss(A, B, np.eye(model.order), 0), 0.01).B
+    G, H = (
+        control.c2d(control.ss(A, B, np.eye(model.order), 0), 0.01).A,
+        control.c2d(control.ss(A, B, np.eye(model.order), 0), 0.01).B,
+    )
     A1 = A - B @ control.place(A, B, d["poles"])
     Q1 = -(A1.T @ d["R1"] + d["R1"] @ A1)
     if time == "discrete":

@@ -4,7 +4,6 @@ progress, errors, simulation and plots."""
 
 import numpy as np
 import pytest
-
 import suspctl
 
 CAR2 = suspctl.QuarterCar2()
@@ -13,7 +12,9 @@ CAR2 = suspctl.QuarterCar2()
 def test_solve_mpqp_clipped_identity_closed_form():
     # min 1/2 z'z + th'z, |z_i| <= 1: z = clip(-th), 9 regions on the box |th_i| <= 2.
     A = np.vstack([np.eye(2), -np.eye(2)])
-    s = suspctl.solve_mpqp(np.eye(2), np.zeros(2), np.eye(2), A, np.ones(4), np.zeros((4, 2)), [[-2, 2], [-2, 2]], progress=False)
+    s = suspctl.solve_mpqp(
+        np.eye(2), np.zeros(2), np.eye(2), A, np.ones(4), np.zeros((4, 2)), [[-2, 2], [-2, 2]], progress=False
+    )
     assert len(s.regions) == 9 and s.report["partial"] is None
     rng = np.random.default_rng(3)
     for th in rng.uniform(-2, 2, size=(500, 2)):
@@ -43,7 +44,9 @@ def test_smallest_benchmark_counts_each_region_once_and_verifies(empc2):
     assert len(keep) < len(joint)
     ta, tb = np.asarray(p["theta_A"]), np.asarray(p["theta_b"])
     box = [[-tb[np.argmin(ta[:, i])], tb[np.argmax(ta[:, i])]] for i in range(ta.shape[1])]
-    once = suspctl.solve_mpqp(p["H"], p["f"], p["F"], p["A"][keep], np.asarray(p["b"])[keep], p["B"][keep], box, progress=False)
+    once = suspctl.solve_mpqp(
+        p["H"], p["f"], p["F"], p["A"][keep], np.asarray(p["b"])[keep], p["B"][keep], box, progress=False
+    )
     assert len(once.regions) == rep["regions"]
     # shared/benchmarks: PPOPT's graph algorithm gives 133 regions, as did
     # this solver while it kept both copies (each such region twice).
@@ -103,10 +106,28 @@ def test_bounds_and_progress():
         (lambda: suspctl.design_empc(CAR2, 5, threads=-2), suspctl.InvalidInputError, "threads"),
         (lambda: suspctl.design_itoc(CAR2, N0=-1), suspctl.InvalidInputError, "N0"),
         (lambda: suspctl.design_itoc(CAR2, max_horizon=2.5), suspctl.InvalidInputError, "max_horizon"),
-        (lambda: suspctl.solve_mpqp([[1.0]], [0.0], [[1.0]], [[1.0]], [1.0], [[0.0]], [[-1, 1]], max_regions=-1), suspctl.InvalidInputError, "max_regions"),
-        (lambda: suspctl.solve_mpqp(np.eye(2), [0, 0], np.eye(2), np.eye(3), [1, 1, 1], np.zeros((3, 2)), [[-1, 1], [-1, 1]]), suspctl.DimensionError, "A"),
-        (lambda: suspctl.solve_mpqp(-np.eye(1), [0], [[1]], [[1]], [1], [[0]], [[-1, 1]]), suspctl.InvalidInputError, "H"),
-        (lambda: suspctl.solve_mpqp(np.eye(1), [0], [[1]], [[1]], [1], [[0]], [-1, 1]), suspctl.DimensionError, "th_box"),
+        (
+            lambda: suspctl.solve_mpqp([[1.0]], [0.0], [[1.0]], [[1.0]], [1.0], [[0.0]], [[-1, 1]], max_regions=-1),
+            suspctl.InvalidInputError,
+            "max_regions",
+        ),
+        (
+            lambda: suspctl.solve_mpqp(
+                np.eye(2), [0, 0], np.eye(2), np.eye(3), [1, 1, 1], np.zeros((3, 2)), [[-1, 1], [-1, 1]]
+            ),
+            suspctl.DimensionError,
+            "A",
+        ),
+        (
+            lambda: suspctl.solve_mpqp(-np.eye(1), [0], [[1]], [[1]], [1], [[0]], [[-1, 1]]),
+            suspctl.InvalidInputError,
+            "H",
+        ),
+        (
+            lambda: suspctl.solve_mpqp(np.eye(1), [0], [[1]], [[1]], [1], [[0]], [-1, 1]),
+            suspctl.DimensionError,
+            "th_box",
+        ),
     ],
 )
 def test_bad_input_is_a_named_error(call, exc, name):
@@ -198,7 +219,6 @@ def test_table_latency_is_measured_and_checks_its_input(empc2):
 
 def test_report_hull_matches_scipy():
     from scipy.spatial import ConvexHull
-
     from suspctl._report_empc import hull
 
     p = np.random.default_rng(4).normal(size=(300, 2))

@@ -2,7 +2,6 @@
 
 import numpy as np
 import pytest
-
 import suspctl
 
 A2 = np.array([[0.0, 1.0], [0.0, 0.0]])
@@ -10,8 +9,13 @@ B2 = np.array([[0.0], [1.0]])
 
 
 def test_exception_hierarchy():
-    for e in (suspctl.DimensionError, suspctl.NonFiniteError, suspctl.InvalidInputError,
-              suspctl.NotStabilisableError, suspctl.PoleRequestError):
+    for e in (
+        suspctl.DimensionError,
+        suspctl.NonFiniteError,
+        suspctl.InvalidInputError,
+        suspctl.NotStabilisableError,
+        suspctl.PoleRequestError,
+    ):
         assert issubclass(e, ValueError)
     assert issubclass(suspctl.NumericalError, RuntimeError)
 
@@ -31,7 +35,11 @@ def test_exception_hierarchy():
         (lambda: suspctl.dlqr(np.ones((2, 3)), B2, np.eye(2), 1.0), suspctl.DimensionError, "G"),
         (lambda: suspctl.dlqr(np.eye(2), B2, np.eye(2), -1.0), suspctl.InvalidInputError, "R"),
         (lambda: suspctl.dlqr(np.eye(2), B2, [[1.0, 2.0], [0.0, 1.0]], 1.0), suspctl.InvalidInputError, "Q"),
-        (lambda: suspctl.dlqr(np.diag([2.0, 0.5]), [[0.0], [1.0]], np.eye(2), 1.0), suspctl.NotStabilisableError, "stabilisable"),
+        (
+            lambda: suspctl.dlqr(np.diag([2.0, 0.5]), [[0.0], [1.0]], np.eye(2), 1.0),
+            suspctl.NotStabilisableError,
+            "stabilisable",
+        ),
         (lambda: suspctl.lyap(np.eye(2), np.eye(3)), suspctl.DimensionError, "Q"),
         (lambda: suspctl.lyap(A2, np.eye(2)), suspctl.NumericalError, "lyap"),
         (lambda: suspctl.dlyap(np.eye(2), np.eye(2)), suspctl.NumericalError, "dlyap"),
@@ -48,21 +56,65 @@ def test_exception_hierarchy():
         (lambda: suspctl.damper_coefficient(np.nan, 0.0, 0.1, 14345, 800, 3000), suspctl.NonFiniteError, "u"),
         (lambda: suspctl.damper_coefficient(0.0, 0.0, np.inf, 14345, 800, 3000), suspctl.NonFiniteError, "rate"),
         (lambda: suspctl.damper_coefficient(0.0, 0.0, 0.1, 14345, 3000, 800), suspctl.InvalidInputError, "f_min"),
-        (lambda: suspctl.damper_coefficient(0.0, 0.0, 0.1, -5.0, 800, 3000), suspctl.InvalidInputError, "spring_stiffness"),
-        (lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.Passive(1500.0), [0.0, 0.0, 0.0], 10), suspctl.DimensionError, "x0"),
-        (lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.Passive(1500.0), [np.nan, 0.0], 10), suspctl.NonFiniteError, "x0"),
-        (lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.Passive(1500.0), [0.0, 0.0], 0), suspctl.InvalidInputError, "steps"),
-        (lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.Passive(1500.0), [0.0, 0.0], 10, "hybrid"), suspctl.InvalidInputError, "mode"),
-        (lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.Passive(100.0), [0.0, 0.0], 10, "semiactive"), suspctl.InvalidInputError, "passive"),
-        (lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.ClippedLqr([[1.0, 2.0, 3.0]]), [0.0, 0.0], 10), suspctl.DimensionError, "x"),
+        (
+            lambda: suspctl.damper_coefficient(0.0, 0.0, 0.1, -5.0, 800, 3000),
+            suspctl.InvalidInputError,
+            "spring_stiffness",
+        ),
+        (
+            lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.Passive(1500.0), [0.0, 0.0, 0.0], 10),
+            suspctl.DimensionError,
+            "x0",
+        ),
+        (
+            lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.Passive(1500.0), [np.nan, 0.0], 10),
+            suspctl.NonFiniteError,
+            "x0",
+        ),
+        (
+            lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.Passive(1500.0), [0.0, 0.0], 0),
+            suspctl.InvalidInputError,
+            "steps",
+        ),
+        (
+            lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.Passive(1500.0), [0.0, 0.0], 10, "hybrid"),
+            suspctl.InvalidInputError,
+            "mode",
+        ),
+        (
+            lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.Passive(100.0), [0.0, 0.0], 10, "semiactive"),
+            suspctl.InvalidInputError,
+            "passive",
+        ),
+        (
+            lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.ClippedLqr([[1.0, 2.0, 3.0]]), [0.0, 0.0], 10),
+            suspctl.DimensionError,
+            "x",
+        ),
         (lambda: suspctl.ClippedLqr([[np.nan, 1.0]]), suspctl.NonFiniteError, "K"),
         (lambda: suspctl.ClippedLqr([[1.0, 2.0], [3.0, 4.0]]), suspctl.DimensionError, "K"),
         (lambda: suspctl.Passive(-5.0), suspctl.InvalidInputError, "f (passive damping"),
         (lambda: suspctl.Passive(np.nan), suspctl.NonFiniteError, "f (passive damping"),
-        (lambda: suspctl.design_dvsc(suspctl.QuarterCar2(), poles=[1.0 + 2j, 1.0 - 2j]), suspctl.PoleRequestError, "left half-plane"),
-        (lambda: suspctl.design_dvsc(suspctl.QuarterCar2(), poles=[0.0, -1.0], time="discrete"), suspctl.PoleRequestError, "Re < 0"),
-        (lambda: suspctl.design_ogs(suspctl.QuarterCar2(), rho=[1e9, 1e10], rho_range=(1e9, 1e10)), suspctl.InvalidInputError, "rho"),
-        (lambda: suspctl.design_ogs(suspctl.QuarterCar2(), rho=[1e9, 1e10], cover=[[0.01, 0.1]]), suspctl.InvalidInputError, "cover"),
+        (
+            lambda: suspctl.design_dvsc(suspctl.QuarterCar2(), poles=[1.0 + 2j, 1.0 - 2j]),
+            suspctl.PoleRequestError,
+            "left half-plane",
+        ),
+        (
+            lambda: suspctl.design_dvsc(suspctl.QuarterCar2(), poles=[0.0, -1.0], time="discrete"),
+            suspctl.PoleRequestError,
+            "Re < 0",
+        ),
+        (
+            lambda: suspctl.design_ogs(suspctl.QuarterCar2(), rho=[1e9, 1e10], rho_range=(1e9, 1e10)),
+            suspctl.InvalidInputError,
+            "rho",
+        ),
+        (
+            lambda: suspctl.design_ogs(suspctl.QuarterCar2(), rho=[1e9, 1e10], cover=[[0.01, 0.1]]),
+            suspctl.InvalidInputError,
+            "cover",
+        ),
         (lambda: suspctl.design_ogs(suspctl.QuarterCar2(), m=3, rho=[1e9, 1e10]), suspctl.InvalidInputError, "rho"),
         (lambda: suspctl.design_ogs(suspctl.QuarterCar2()).to_bytes(mode="hybrid"), suspctl.InvalidInputError, "mode"),
         (lambda: suspctl.design_ogs(suspctl.QuarterCar2()).to_bytes(dtype="f16"), suspctl.InvalidInputError, "dtype"),

@@ -14,20 +14,29 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 import suspctl
 
 EXAMPLE = os.environ.get("SUSPCTL_FFI_EXAMPLE")
-pytestmark = pytest.mark.skipif(not EXAMPLE and not os.environ.get("SUSPCTL_REQUIRE_FFI"),
-                                reason="SUSPCTL_FFI_EXAMPLE unset: tests/run_all.sh builds the C example")
+pytestmark = pytest.mark.skipif(
+    not EXAMPLE and not os.environ.get("SUSPCTL_REQUIRE_FFI"),
+    reason="SUSPCTL_FFI_EXAMPLE unset: tests/run_all.sh builds the C example",
+)
 CAR = suspctl.QuarterCar4()
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
 import m4  # noqa: E402
 
 M4_EXAMPLE = m4.ELF_DIR / "example.elf"
 M4_READY = M4_EXAMPLE.exists() and shutil.which("qemu-system-arm")
-ON = ["host", pytest.param("m4", marks=pytest.mark.skipif(not M4_READY and os.environ.get("SUSPCTL_REQUIRE_M4") != "1",
-                                                          reason=f"no Cortex-M4F example or QEMU (tests/firmware/build.sh; {m4.PACKAGES})"))]
+ON = [
+    "host",
+    pytest.param(
+        "m4",
+        marks=pytest.mark.skipif(
+            not M4_READY and os.environ.get("SUSPCTL_REQUIRE_M4") != "1",
+            reason=f"no Cortex-M4F example or QEMU (tests/firmware/build.sh; {m4.PACKAGES})",
+        ),
+    ),
+]
 
 
 def example(on, *args):
@@ -36,7 +45,9 @@ def example(on, *args):
         assert EXAMPLE, "SUSPCTL_REQUIRE_FFI is set but SUSPCTL_FFI_EXAMPLE is not"
         return subprocess.run([EXAMPLE, *args], capture_output=True, text=True, check=True).stdout
     assert M4_READY, f"SUSPCTL_REQUIRE_M4=1 but {M4_EXAMPLE} or qemu-system-arm is missing"
-    return subprocess.run(m4.qemu(M4_EXAMPLE, ("example", *args)), capture_output=True, text=True, check=True, timeout=300).stdout
+    return subprocess.run(
+        m4.qemu(M4_EXAMPLE, ("example", *args)), capture_output=True, text=True, check=True, timeout=300
+    ).stdout
 
 
 def tables():

@@ -13,7 +13,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 import suspctl
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -22,8 +21,9 @@ import m4  # noqa: E402
 
 REQUIRED = os.environ.get("SUSPCTL_REQUIRE_M4") == "1"
 READY = shutil.which("qemu-system-arm") and all(m4.elf(t).exists() for t in m4.TABLES)
-pytestmark = pytest.mark.skipif(not READY and not REQUIRED,
-                                reason=f"no Cortex-M4F images or QEMU (tests/firmware/build.sh; Debian: {m4.PACKAGES})")
+pytestmark = pytest.mark.skipif(
+    not READY and not REQUIRED, reason=f"no Cortex-M4F images or QEMU (tests/firmware/build.sh; Debian: {m4.PACKAGES})"
+)
 #: Seeded start states per table; explicit MPC adds one state per lookup path.
 SEEDED = 10_000
 STEPS = 8
@@ -68,7 +68,9 @@ def runs():
     """Every table's firmware run and its Python replay, two at a time
     (QEMU is single-threaded; TableController.run releases the GIL), on
     sequences made once per problem for its f32 and f64 tables."""
-    assert READY, f"SUSPCTL_REQUIRE_M4=1 but QEMU or the images are missing (tests/firmware/build.sh; Debian: {m4.PACKAGES})"
+    assert READY, (
+        f"SUSPCTL_REQUIRE_M4=1 but QEMU or the images are missing (tests/firmware/build.sh; Debian: {m4.PACKAGES})"
+    )
     problem = {name: name.rsplit("_", 1)[0] for name in m4.TABLES}
     problems = list(dict.fromkeys(problem.values()))
     with ThreadPoolExecutor(2) as pool:

@@ -2,9 +2,8 @@
 
 import numpy as np
 import pytest
-from scipy.optimize import linprog
-
 import suspctl
+from scipy.optimize import linprog
 
 MODELS = {"order2": suspctl.QuarterCar2(), "order4": suspctl.QuarterCar4()}
 

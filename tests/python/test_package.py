@@ -38,16 +38,35 @@ def test_every_public_name_has_a_numpydoc_docstring_that_matches_its_signature()
                 assert numpydoc_names(doc["Parameters"]) == sig, f"{name}: {numpydoc_names(doc['Parameters'])} vs {sig}"
         else:
             doc = FunctionDoc(obj)
-            assert numpydoc_names(doc["Parameters"]) == signature_names(obj), f"{name}: {numpydoc_names(doc['Parameters'])} vs {signature_names(obj)}"
+            assert numpydoc_names(doc["Parameters"]) == signature_names(obj), (
+                f"{name}: {numpydoc_names(doc['Parameters'])} vs {signature_names(obj)}"
+            )
             assert doc["Returns"], f"{name} docstring has no Returns section"
 
 
 def test_docstring_examples_run():
     import doctest
 
-    for name in ("c2d", "dlqr", "lyap", "dlyap", "place", "damper_coefficient", "simulate", "simulate_table",
-                 "load_table", "design_ogs", "design_dvsc", "design_empc", "design_itoc", "solve_mpqp",
-                 "QuarterCar4", "QuarterCar2", "Passive", "ClippedLqr"):
+    for name in (
+        "c2d",
+        "dlqr",
+        "lyap",
+        "dlyap",
+        "place",
+        "damper_coefficient",
+        "simulate",
+        "simulate_table",
+        "load_table",
+        "design_ogs",
+        "design_dvsc",
+        "design_empc",
+        "design_itoc",
+        "solve_mpqp",
+        "QuarterCar4",
+        "QuarterCar2",
+        "Passive",
+        "ClippedLqr",
+    ):
         obj = getattr(suspctl, name)
         parser = doctest.DocTestParser()
         test = parser.get_doctest(inspect.getdoc(obj), {"suspctl": suspctl}, name, None, 0)
@@ -62,7 +81,9 @@ def test_reproduce_quick_writes_plots_and_tables(tmp_path):
     # Time plots per model and law, OGS/dVSC partitions, eMPC partitions (1 + 4), ITOC (2), Figs. 7-9,
     # the ride on the road and the bump, its PSD, the fronts and the frequency responses.
     assert len(pngs) == 2 * 5 + 2 * 3 + 5 + 2 + 3 + 5, pngs
-    assert {"ride_road.png", "ride_bump.png", "ride_psd.png", "ride_fronts.png", "ride_frequency_response.png"} <= set(pngs)
+    assert {"ride_road.png", "ride_bump.png", "ride_psd.png", "ride_fronts.png", "ride_frequency_response.png"} <= set(
+        pngs
+    )
     for p in out.glob("*.png"):
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     table = (out / "summary.md").read_text()
@@ -70,20 +91,32 @@ def test_reproduce_quick_writes_plots_and_tables(tmp_path):
     assert "UNSTABLE" in table and "Order 4: designs" in table
     assert "semiactive" in table and "clipped LQR" in table
     assert "## Comparison of the three methods" in table and "| lqr_invariant |" in table
-    growth = table[table.index("## Feasible-set growth"):]
+    growth = table[table.index("## Feasible-set growth") :]
     assert "| lqr_invariant | 2000 | 0 |" in growth  # the terminal set never loses a state
     assert table.count("PARTIAL") == 0
-    ride = table[table.index("## Ride"):]
+    ride = table[table.index("## Ride") :]
     roads = ride[: ride.index("### Fronts")]
-    for law in ("passive f_min", "passive 1500", "passive f_max", "skyhook two-state", "groundhook", "hybrid 0.5",
-                "ADD", "mixed SH-ADD", "clipped LQR", "OGS table", "dVSC table", "eMPC N=5 table"):
+    for law in (
+        "passive f_min",
+        "passive 1500",
+        "passive f_max",
+        "skyhook two-state",
+        "groundhook",
+        "hybrid 0.5",
+        "ADD",
+        "mixed SH-ADD",
+        "clipped LQR",
+        "OGS table",
+        "dVSC table",
+        "eMPC N=5 table",
+    ):
         assert roads.count(f"\n| {law} |") == 2, law  # one row per road
     assert "### ISO 8608 C, 20 m/s" in ride and "### bump" in ride
     for rh in ("1e-05", "1.5e-05"):
         for label in ("LQR", "OGS", "dVSC", "LQR + wheel acc."):
             assert roads.count(f"\n| ride {label} rh={rh} table |") == 2, (label, rh)
     assert "### Fronts" in ride and "Worst ratio of the suspctl front" in ride and "Softest suspctl point" in ride
-    stops = ride[ride.index("### End stops"):]
+    stops = ride[ride.index("### End stops") :]
     assert "\n| passive f_min | 1 |" in stops or "\n| passive f_min | 2 |" in stops  # it reaches its stops
 
 
@@ -125,7 +158,9 @@ def test_stubs_match_the_native_signatures():
                 assert stub_args(stub["__init__"]) == signature_names(obj), f"{name}.__init__"
         else:
             assert name in stub_funcs, f"function {name} missing from the stub"
-            assert stub_args(stub_funcs[name]) == signature_names(obj), f"{name}: stub {stub_args(stub_funcs[name])} vs {signature_names(obj)}"
+            assert stub_args(stub_funcs[name]) == signature_names(obj), (
+                f"{name}: stub {stub_args(stub_funcs[name])} vs {signature_names(obj)}"
+            )
     assert (Path(suspctl.__file__).parent / "py.typed").exists()
 
 
@@ -159,7 +194,10 @@ def test_stubs_type_check_user_code(tmp_path):
         (tmp_path / name).write_text(code)
     run = lambda f: subprocess.run(  # noqa: E731
         [sys.executable, "-m", "mypy", "--no-incremental", "--ignore-missing-imports", str(tmp_path / f)],
-        capture_output=True, text=True, cwd=tmp_path)
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+    )
     good = run("good.py")
     assert good.returncode == 0, good.stdout + good.stderr
     bad = run("bad.py")

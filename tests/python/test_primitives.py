@@ -4,10 +4,9 @@ import control
 import numpy as np
 import pytest
 import scipy.linalg as sla
-from scipy.signal import cont2discrete
-
 import suspctl
 from reference import RTOL, agree, dare_errors, dlyap_error, lyap_error, rel, riccati_residual
+from scipy.signal import cont2discrete
 from systems import cases, system
 
 DT = 0.01

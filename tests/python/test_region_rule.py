@@ -4,7 +4,6 @@ regions). A state outside every region never looks like region 1."""
 
 import numpy as np
 import pytest
-
 import suspctl
 
 CARS = {"order2": suspctl.QuarterCar2(), "order4": suspctl.QuarterCar4()}

@@ -7,7 +7,6 @@ import concurrent.futures
 import numpy as np
 import pytest
 import scipy.signal
-
 import suspctl
 
 CAR = suspctl.QuarterCar4()
@@ -71,7 +70,14 @@ def continuous_responses(c, f):
     law here: body acceleration, tyre load and travel (x = [x_w, x_s, v_w, v_s])."""
     ms, mw, ks, kt = P["body_mass"], P["wheel_mass"], P["spring_stiffness"], P["tyre_stiffness"]
     # ms v_s' = -ks d - c d',  mw v_w' = ks d + c d' + kt (r - x_w),  d = x_s - x_w
-    a = np.array([[0, 0, 1, 0], [0, 0, 0, 1], [(ks + kt) / mw * -1, ks / mw, -c / mw, c / mw], [ks / ms, -ks / ms, c / ms, -c / ms]])
+    a = np.array(
+        [
+            [0, 0, 1, 0],
+            [0, 0, 0, 1],
+            [(ks + kt) / mw * -1, ks / mw, -c / mw, c / mw],
+            [ks / ms, -ks / ms, c / ms, -c / ms],
+        ]
+    )
     e = np.array([0, 0, kt / mw, 0])
     out = np.array([a[3], [-kt, 0, 0, 0], [-1, 1, 0, 0]])
     direct = np.array([0.0, kt, 0.0])
@@ -129,16 +135,21 @@ def every_law():
 @pytest.fixture(scope="module")
 def switching_laws():
     """The paper's three methods, as designs and as the f64 tables a firmware runs."""
-    designs = {"ogs": suspctl.design_ogs(CAR), "dvsc": suspctl.design_dvsc(CAR, time="discrete"),
-               "empc": suspctl.design_empc(CAR, 3, progress=False)}
+    designs = {
+        "ogs": suspctl.design_ogs(CAR),
+        "dvsc": suspctl.design_dvsc(CAR, time="discrete"),
+        "empc": suspctl.design_empc(CAR, 3, progress=False),
+    }
     tables = {f"{k} table": suspctl.load_table(v.to_bytes(dtype="f64")) for k, v in designs.items()}
     return {**designs, **tables}
 
 
 def test_every_law_stays_within_the_damper_on_every_road(switching_laws):
-    roads = {"iso_c": suspctl.iso8608_road("C", SPEED, 12.0, DT, seed=2),
-             "bump": suspctl.bump(0.08, 1.0, 10.0, 8.0, DT),
-             "pothole": suspctl.pothole(0.05, 0.4, 10.0, 8.0, DT)}
+    roads = {
+        "iso_c": suspctl.iso8608_road("C", SPEED, 12.0, DT, seed=2),
+        "bump": suspctl.bump(0.08, 1.0, 10.0, 8.0, DT),
+        "pothole": suspctl.pothole(0.05, 0.4, 10.0, 8.0, DT),
+    }
     cd, cv = (r.ravel() for r in CAR.deflection_rows)
     for road in roads.values():
         for name, law in {**every_law(), **switching_laws}.items():
@@ -150,7 +161,9 @@ def test_every_law_stays_within_the_damper_on_every_road(switching_laws):
             assert np.all(sim.f >= P["f_min"]) and np.all(sim.f <= P["f_max"]), name
             # The applied force is what the spring and the damper at f give: -(ks d + f d').
             x = sim.x[:-1]
-            assert np.allclose(sim.u_applied, -(P["spring_stiffness"] * (x @ cd) + sim.f * (x @ cv)), rtol=1e-12, atol=1e-9), name
+            assert np.allclose(
+                sim.u_applied, -(P["spring_stiffness"] * (x @ cd) + sim.f * (x @ cv)), rtol=1e-12, atol=1e-9
+            ), name
 
 
 def test_the_laws_rank_as_their_design_says():
@@ -168,6 +181,7 @@ def test_the_laws_rank_as_their_design_says():
 
 def test_compare_gives_a_frame_with_tables_too():
     import pandas as pd
+
     table = suspctl.load_table(suspctl.design_ogs(CAR).to_bytes(dtype="f64"))
     road = suspctl.bump(0.05, 2.0, 10.0, 8.0, DT)
     df = suspctl.compare(CAR, {"passive": suspctl.Passive(1500.0), "ogs": table}, {"bump": road}, baseline="passive")
@@ -177,7 +191,11 @@ def test_compare_gives_a_frame_with_tables_too():
 
 def test_flat_road_changes_no_bit():
     for mode in suspctl.MODES:
-        law = suspctl.SemiactiveLaw(CAR, "skyhook", c_sky=2000.0) if mode != "active" else suspctl.ClippedLqr([[1e4, -1e4, 10.0, 500.0]])
+        law = (
+            suspctl.SemiactiveLaw(CAR, "skyhook", c_sky=2000.0)
+            if mode != "active"
+            else suspctl.ClippedLqr([[1e4, -1e4, 10.0, 500.0]])
+        )
         a = suspctl.simulate(CAR, law, CAR.x0, 300, mode=mode)
         b = suspctl.simulate(CAR, law, CAR.x0, 300, mode=mode, road=np.zeros(301))
         assert np.array_equal(a.x, b.x) and np.array_equal(a.u_applied, b.u_applied), mode
@@ -246,6 +264,7 @@ def test_sweep_is_the_same_in_process_in_a_pool_and_on_dask():
     with concurrent.futures.ProcessPoolExecutor(max_workers=2) as pool:
         assert suspctl.sweep(tyre_load_at, GRID, executor=pool) == plain
     import distributed  # a test dependency: CI runs this on a dask LocalCluster
+
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         with distributed.Client(cluster) as client:
             assert suspctl.sweep(tyre_load_at, GRID, executor=client.get_executor()) == plain
@@ -253,6 +272,7 @@ def test_sweep_is_the_same_in_process_in_a_pool_and_on_dask():
 
 def test_state_space_closed_by_a_passive_damper_matches_frequency_response():
     import control
+
     sys = suspctl.state_space(CAR)
     assert sys.ninputs == 2 and sys.noutputs == 4 and np.allclose(sys.B[:, 1], np.asarray(CAR.E)[:, 0])
     c = 1500.0
@@ -277,8 +297,11 @@ def test_ride_coordinates_give_the_absolute_models_ride_signals():
     steps = (road.size - 1) // 4
     x0 = np.array([0.01, -0.02, 0.3, -0.1])
     z0 = np.array([x0[1] - x0[0], x0[3], x0[0] - road[0], x0[2]])
-    for make in (lambda m: suspctl.Passive(1500.0), lambda m: suspctl.SemiactiveLaw(m, "skyhook", c_sky=2500.0),
-                 lambda m: suspctl.SemiactiveLaw(m, "mixed_sh_add", crossover=2 * np.pi * 2.5)):
+    for make in (
+        lambda m: suspctl.Passive(1500.0),
+        lambda m: suspctl.SemiactiveLaw(m, "skyhook", c_sky=2500.0),
+        lambda m: suspctl.SemiactiveLaw(m, "mixed_sh_add", crossover=2 * np.pi * 2.5),
+    ):
         a = suspctl.ride.ride_signals(suspctl.simulate(CAR, make(CAR), x0, steps, road=road))
         z = suspctl.ride.ride_signals(suspctl.simulate(RIDE, make(RIDE), z0, steps, road=road))
         for key in ("body_acceleration", "tyre_load", "travel", "force"):
@@ -372,8 +395,10 @@ def test_end_stops_match_an_independent_integration_of_the_nonlinear_car():
     dt = DT / 20
     road = end_stop_course(dt)
     t_road = np.arange(road.size) * dt
-    ms, mw, ks, kt, dmax, kstop = (p[k] for k in ("body_mass", "wheel_mass", "spring_stiffness", "tyre_stiffness",
-                                                  "travel_limit", "end_stop_stiffness"))
+    ms, mw, ks, kt, dmax, kstop = (
+        p[k]
+        for k in ("body_mass", "wheel_mass", "spring_stiffness", "tyre_stiffness", "travel_limit", "end_stop_stiffness")
+    )
 
     def rhs(t, x):
         xw, xs, vw, vs = x

@@ -6,7 +6,6 @@ import control
 import numpy as np
 import pytest
 import scipy.linalg as sla
-
 import suspctl
 from reference import agree, dlqr_cross_errors, rel
 from systems import cases, system
@@ -61,7 +60,11 @@ def test_ride_cost_is_the_integral_of_the_absolute_cars_outputs():
         M = np.zeros((6, 6))
         M[:4, :4], M[:4, 4], M[:4, 5] = A, B, E
         xs = np.array([(sla.expm(M * ti) @ np.r_[x0, u, r0])[:4] for ti in t])
-        cost = (u / P["body_mass"]) ** 2 + rh * (P["tyre_stiffness"] * (r0 - xs[:, 0])) ** 2 + tr * (xs[:, 1] - xs[:, 0]) ** 2
+        cost = (
+            (u / P["body_mass"]) ** 2
+            + rh * (P["tyre_stiffness"] * (r0 - xs[:, 0])) ** 2
+            + tr * (xs[:, 1] - xs[:, 0]) ** 2
+        )
         integral = np.trapezoid(cost, t)
         sampled = z @ Q @ z + 2 * u * (z @ N[:, 0]) + R * u * u
         assert sampled == pytest.approx(integral, rel=1e-8)
@@ -137,9 +140,29 @@ def test_wk_design_filter_follows_iso_2631_over_its_whole_band():
     # design filter is a 4-state fit of the whole weighting, band limits included; its minimax
     # error is 5.5 % (scripts/fit_wk.py), the bound held here.
     table = {
-        0.5: 418, 0.63: 459, 0.8: 477, 1.0: 482, 1.25: 484, 1.6: 494, 2.0: 531, 2.5: 631, 3.15: 804, 4.0: 967,
-        5.0: 1039, 6.3: 1054, 8.0: 1036, 10.0: 988, 12.5: 902, 16.0: 768, 20.0: 636, 25.0: 513, 31.5: 405,
-        40.0: 314, 50.0: 246, 63.0: 186, 80.0: 132,
+        0.5: 418,
+        0.63: 459,
+        0.8: 477,
+        1.0: 482,
+        1.25: 484,
+        1.6: 494,
+        2.0: 531,
+        2.5: 631,
+        3.15: 804,
+        4.0: 967,
+        5.0: 1039,
+        6.3: 1054,
+        8.0: 1036,
+        10.0: 988,
+        12.5: 902,
+        16.0: 768,
+        20.0: 636,
+        25.0: 513,
+        31.5: 405,
+        40.0: 314,
+        50.0: 246,
+        63.0: 186,
+        80.0: 132,
     }
     A, B, C = suspctl._suspctl.wk_filter()
     gain = [abs((C @ np.linalg.solve(2j * np.pi * f * np.eye(4) - A, B))[0, 0]) * 1000 for f in table]
@@ -177,7 +200,9 @@ def test_a_front_is_the_same_serial_and_on_dask_and_beats_the_passive_front():
         with distributed.Client(cluster) as client:
             assert suspctl.ride.front(CAR, ride_table, values, road, executor=client.get_executor()) == serial
     # The same rows as ride_metrics of each run, and below the passive front where they overlap.
-    m = suspctl.ride_metrics(suspctl.simulate_table(CAR, ride_table(1e-5), np.zeros(4), (road.size - 1) // 10, road=road))
+    m = suspctl.ride_metrics(
+        suspctl.simulate_table(CAR, ride_table(1e-5), np.zeros(4), (road.size - 1) // 10, road=road)
+    )
     assert serial[1]["comfort"] == m["weighted_rms_acceleration"] and serial[1]["road_holding"] == m["rms_tyre_load"]
     passive = suspctl.ride.front(CAR, suspctl.Passive, np.linspace(1000.0, 2000.0, 6), road)
     out = suspctl.ride.front_ratio(serial, {"passive": passive})
@@ -187,6 +212,7 @@ def test_a_front_is_the_same_serial_and_on_dask_and_beats_the_passive_front():
 
 def pickle_round_trip(x):
     import pickle
+
     return pickle.loads(pickle.dumps(x))
 
 
@@ -197,7 +223,9 @@ def test_front_ratio_of_fronts_worked_by_hand():
     out = suspctl.ride.front_ratio(ours, {"theirs": theirs})
     assert out["worst"] == pytest.approx(0.9 / 0.8) and out["at"] == 2.0 and out["range"] == (1.0, 2.0)
     with pytest.raises(suspctl.InvalidInputError, match="share"):
-        suspctl.ride.front_ratio(ours, {"far": [{"road_holding": 5.0, "comfort": 1.0}, {"road_holding": 6.0, "comfort": 1.0}]})
+        suspctl.ride.front_ratio(
+            ours, {"far": [{"road_holding": 5.0, "comfort": 1.0}, {"road_holding": 6.0, "comfort": 1.0}]}
+        )
     # Two of ours count as the best of them at each level, each read along its own line: a
     # second front 0.7 at 1.5 to 0.7 at 2 beats theirs wherever it reaches (0.7 / 0.8 at 2);
     # at 1 only the first covers (0.9 / 1.0); at 1.5, 0.7 / 0.9 (theirs is 0.9 there).
@@ -247,12 +275,18 @@ def test_ride_empc_names_what_it_needs():
 
 def test_every_ride_design_keeps_the_damper_in_range_on_every_road():
     dt = P["sample_time"] / 10
-    roads = {"C": suspctl.iso8608_road("C", 20.0, 12.0, dt, seed=4), "D": suspctl.iso8608_road("D", 20.0, 12.0, dt, seed=4),
-             "bump": suspctl.bump(0.05, 2.0, 10.0, 8.0, dt), "pothole": end_stop_course_road(dt)}
-    tables = {"lqr": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "clipped_lqr").to_bytes("f64")),
-              "ogs": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "ogs").to_bytes("f64")),
-              "dvsc": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "dvsc").to_bytes("f64")),
-              "empc": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "empc", horizon=1).to_bytes("f64"))}
+    roads = {
+        "C": suspctl.iso8608_road("C", 20.0, 12.0, dt, seed=4),
+        "D": suspctl.iso8608_road("D", 20.0, 12.0, dt, seed=4),
+        "bump": suspctl.bump(0.05, 2.0, 10.0, 8.0, dt),
+        "pothole": end_stop_course_road(dt),
+    }
+    tables = {
+        "lqr": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "clipped_lqr").to_bytes("f64")),
+        "ogs": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "ogs").to_bytes("f64")),
+        "dvsc": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "dvsc").to_bytes("f64")),
+        "empc": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "empc", horizon=1).to_bytes("f64")),
+    }
     for name, table in tables.items():
         for road_name, road in roads.items():
             sim = suspctl.simulate_table(STOPS_CAR, table, np.zeros(4), (road.size - 1) // 10, road=road)

@@ -7,7 +7,6 @@ against the plant's own trajectory."""
 import control
 import numpy as np
 import pytest
-
 import suspctl
 from reference import agree, dare_errors
 
@@ -62,6 +61,7 @@ def test_an_accelerometer_table_corrects_with_the_force_in_force():
             out.append(u)
             x = G @ x + H * u
         return np.array(out)
+
     want = replica(D)
     assert np.allclose(out["u_target"], want, rtol=1e-9, atol=1e-9 * P["u_max"])
     assert np.abs(replica(0 * D) - want).max() > 1.0  # the feedthrough matters (N)
@@ -73,7 +73,9 @@ def test_simulate_table_reads_the_wheel_accelerometer_of_the_plant():
     # Replay: the readings rebuilt from the simulated absolute car by Newton's law, with the
     # force in force at each sample (the damper at the last coefficient; f_min before the
     # first), drive a fresh copy of the table to the same coefficients.
-    blob = suspctl.design_ride(CAR, "clipped_lqr", road_holding=8e-6, sensors=PAPER + ["wheel_acceleration"]).to_bytes("f64")
+    blob = suspctl.design_ride(CAR, "clipped_lqr", road_holding=8e-6, sensors=PAPER + ["wheel_acceleration"]).to_bytes(
+        "f64"
+    )
     road = suspctl.iso8608_road("C", 20.0, 3.0, P["sample_time"] / 10, seed=5)
     steps = (road.size - 1) // 10
     sim = suspctl.simulate_table(CAR, suspctl.load_table(blob), np.zeros(4), steps, road=road)
@@ -92,8 +94,12 @@ def test_a_wheel_accelerometer_closes_the_comfort_gap_on_the_road():
     road = suspctl.iso8608_road("C", 20.0, 24.0, P["sample_time"] / 10, seed=2026)
     laws = {"passive": suspctl.Passive(1500.0)}
     for name, sensors in (("paper", PAPER), ("wheel", PAPER + ["wheel_acceleration"])):
-        laws[name] = suspctl.load_table(suspctl.design_ride(CAR, "clipped_lqr", road_holding=8e-6, sensors=sensors).to_bytes("f64"))
-    rows = {r["law"]: r for r in suspctl.compare(CAR, laws, {"C": road}, baseline="passive", per_period=10, as_frame=False)}
+        laws[name] = suspctl.load_table(
+            suspctl.design_ride(CAR, "clipped_lqr", road_holding=8e-6, sensors=sensors).to_bytes("f64")
+        )
+    rows = {
+        r["law"]: r for r in suspctl.compare(CAR, laws, {"C": road}, baseline="passive", per_period=10, as_frame=False)
+    }
     paper, wheel = rows["paper"], rows["wheel"]
     assert wheel["weighted_rms_acceleration_rel"] < paper["weighted_rms_acceleration_rel"] - 0.01
     assert wheel["rms_tyre_load_rel"] <= paper["rms_tyre_load_rel"]
@@ -130,12 +136,22 @@ def test_with_a_wheel_accelerometer_the_ride_empc_keeps_off_the_end_stops():
     # The end-stop course of the report: passive f_min hits its stops; the ride eMPC (the travel
     # constrained, reading a wheel accelerometer) does not, and rides softer than passive 1500.
     from suspctl._report_ride import END_STOP_BUMP, END_STOP_POTHOLE, PER_PERIOD
+
     dt = P["sample_time"] / PER_PERIOD
-    course = suspctl.pothole(duration=8.0, dt=dt, **END_STOP_POTHOLE) + suspctl.bump(duration=8.0, dt=dt, **END_STOP_BUMP)
+    course = suspctl.pothole(duration=8.0, dt=dt, **END_STOP_POTHOLE) + suspctl.bump(
+        duration=8.0, dt=dt, **END_STOP_BUMP
+    )
     steps = (course.size - 1) // PER_PERIOD
     empc = suspctl.design_ride(STOPS_CAR, "empc", road_holding=5e-6, horizon=1, sensors=PAPER + ["wheel_acceleration"])
-    laws = {"f_min": suspctl.Passive(P["f_min"]), "1500": suspctl.Passive(1500.0), "empc": suspctl.load_table(empc.to_bytes("f64"))}
-    m = {k: suspctl.ride_metrics(suspctl.ride.run(STOPS_CAR, law, np.zeros(4), steps, course), skip=1.0) for k, law in laws.items()}
+    laws = {
+        "f_min": suspctl.Passive(P["f_min"]),
+        "1500": suspctl.Passive(1500.0),
+        "empc": suspctl.load_table(empc.to_bytes("f64")),
+    }
+    m = {
+        k: suspctl.ride_metrics(suspctl.ride.run(STOPS_CAR, law, np.zeros(4), steps, course), skip=1.0)
+        for k, law in laws.items()
+    }
     assert m["f_min"]["end_stop_hits"] >= 1
     assert m["empc"]["end_stop_hits"] == 0 and m["empc"]["peak_travel"] < 0.045
     assert m["empc"]["weighted_rms_acceleration"] < m["1500"]["weighted_rms_acceleration"]

@@ -4,7 +4,6 @@ import os
 
 import numpy as np
 import pytest
-
 import suspctl
 
 BUILT_WITH_SDP = os.environ.get("SUSPCTL_EXPECT_SDP") == "1"

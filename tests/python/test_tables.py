@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 import suspctl
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -39,7 +38,7 @@ def test_round_trip_and_header(designs):
 
 def test_step_matches_the_design_law_with_a_perfect_estimate(designs):
     rng = np.random.default_rng(3)
-    for name, (model, ctrl) in designs.items():
+    for model, ctrl in designs.values():
         t = suspctl.load_table(ctrl.to_bytes(dtype="f64"))
         for _ in range(50):
             x = np.array(model.x0) * rng.uniform(-1, 1)
@@ -100,8 +99,10 @@ def sequences(rng, model, count, length):
     return Y
 
 
-@pytest.mark.skipif(not FIRMWARE.exists() and os.environ.get("SUSPCTL_REQUIRE_FIRMWARE") != "1",
-                    reason="build tests/embedded first (tests/run_all.sh does)")
+@pytest.mark.skipif(
+    not FIRMWARE.exists() and os.environ.get("SUSPCTL_REQUIRE_FIRMWARE") != "1",
+    reason="build tests/embedded first (tests/run_all.sh does)",
+)
 def test_firmware_gives_bit_identical_commands(designs):
     assert FIRMWARE.exists(), f"{FIRMWARE} missing"
     fw = ctypes.CDLL(str(FIRMWARE))
@@ -122,8 +123,13 @@ def firmware_matches(fw, blob, seqs, name):
         py = suspctl.load_table(blob).run(seq)
         out = np.zeros((len(seq), 4))
         ys = np.ascontiguousarray(seq, dtype=np.float64)
-        rc = fw.suspctl_fw_run_f64(buf, ctypes.c_size_t(len(blob)), ys.ctypes.data_as(ctypes.c_void_p),
-                                   ctypes.c_size_t(len(seq)), out.ctypes.data_as(ctypes.c_void_p))
+        rc = fw.suspctl_fw_run_f64(
+            buf,
+            ctypes.c_size_t(len(blob)),
+            ys.ctypes.data_as(ctypes.c_void_p),
+            ctypes.c_size_t(len(seq)),
+            out.ctypes.data_as(ctypes.c_void_p),
+        )
         assert rc == 0
         got = np.column_stack([py["f"], py["u_target"], py["region"], py["status"]]).astype(np.float64)
         assert np.array_equal(got.view(np.uint64), out.view(np.uint64)), name
@@ -168,7 +174,10 @@ def test_f32_commands_match_f64_away_from_boundaries(designs):
 def empcs():
     """Explicit MPCs of B2-N5-T1 and B4-N3-T0 (shared/benchmarks)."""
     return {
-        "empc_order2": (MODELS["order2"], suspctl.design_empc(MODELS["order2"], 5, terminal="lqr_invariant", progress=False)),
+        "empc_order2": (
+            MODELS["order2"],
+            suspctl.design_empc(MODELS["order2"], 5, terminal="lqr_invariant", progress=False),
+        ),
         "empc_order4": (MODELS["order4"], suspctl.design_empc(MODELS["order4"], 3, progress=False)),
     }
 
@@ -193,7 +202,7 @@ def test_table_evaluate_is_the_design_law_for_every_kind(designs, empcs):
 
 
 def test_empc_table_reports_its_merging_and_tree(empcs):
-    for name, (model, e) in empcs.items():
+    for _model, e in empcs.values():
         on = e.online()
         assert on["regions_after"] <= on["regions_before"] == e.report["regions"]
         assert on["tree_nodes"] >= 1 and on["tree_depth"] >= 1 and on["max_leaf"] >= 1
@@ -254,8 +263,10 @@ def test_benchmark_laws_are_odd_and_their_tables_store_one_half(empcs):
                 assert t.evaluate(s)[0] == pytest.approx(e.evaluate(s)[0], abs=1e-9 * 3000.0), (name, s)
 
 
-@pytest.mark.skipif(not FIRMWARE.exists() and os.environ.get("SUSPCTL_REQUIRE_FIRMWARE") != "1",
-                    reason="build tests/embedded first (tests/run_all.sh does)")
+@pytest.mark.skipif(
+    not FIRMWARE.exists() and os.environ.get("SUSPCTL_REQUIRE_FIRMWARE") != "1",
+    reason="build tests/embedded first (tests/run_all.sh does)",
+)
 def test_firmware_gives_bit_identical_commands_for_explicit_mpc(empcs):
     fw = ctypes.CDLL(str(FIRMWARE))
     fw.suspctl_fw_run_f64.restype = ctypes.c_int
