@@ -180,7 +180,8 @@ pub struct Tree<'a> {
 /// of `y` and the first of its candidates holding `y`; `u = s (c_i - k_i'
 /// y)` with `s = -1` for a mirrored state, and the region reported is `i`
 /// (1-based) either way; with law leaves, the leaf's region when its
-/// facet rows hold at `y`. Outside: `u = c_f - k_f' x` saturated at `u_max`,
+/// facet rows hold at `y`, and `u` clamped at `u_max` (a leaf's law may be
+/// clipped: its clamp is the saturated law of the regions it covers). Outside: `u = c_f - k_f' x` saturated at `u_max`,
 /// region [`crate::OUTSIDE`], [`Status::Outside`]. The cost is at most
 /// `hot` regions, the tree's depth and one leaf's entries, fixed by the table.
 #[derive(Debug, Clone, Copy)]
@@ -351,11 +352,20 @@ impl<'a, T: Real> PwaLaw<'a, T> {
         let y = &y[..n];
         let (i, r) = (find(y), &self.regions);
         Ok(match i {
-            Some(i) => Evaluation {
-                u: (r.affine[i] - dot(row(r.gains, i, n), y)).negated_if(flip),
-                region: i + 1,
-                status: Status::Inside,
-            },
+            Some(i) => {
+                let u = r.affine[i] - dot(row(r.gains, i, n), y);
+                // A law leaf may hold a law clipped over saturated regions; elsewhere |u| <= u_max already.
+                let u = if self.tree.laws {
+                    u.clamped(-r.u_max, r.u_max)
+                } else {
+                    u
+                };
+                Evaluation {
+                    u: u.negated_if(flip),
+                    region: i + 1,
+                    status: Status::Inside,
+                }
+            }
             None => finish_outside(r.fallback[n] - dot(&r.fallback[..n], x), r.u_max),
         })
     }

@@ -468,6 +468,22 @@ mod pwa {
             assert_eq!((e.u, e.region), (u, region), "x = {x}");
             assert_eq!(e.u, l.evaluate_sequential(&[x]).unwrap().u, "x = {x}");
         }
+        // A law leaf's force is clamped at u_max (its law may be clipped
+        // over saturated regions); a candidate leaf's is the region's law.
+        let low = |t: Tree<'static>| {
+            PwaLaw::new(
+                Regions {
+                    u_max: 6.0,
+                    ..regions(Indices::U32(&ROWS), None)
+                },
+                t,
+            )
+            .unwrap()
+            .evaluate(&[-2.0])
+            .unwrap()
+        };
+        assert_eq!(low(tree(&[0, 2, 4], &[0, 5, 1, 2], true)).u, 6.0);
+        assert_eq!(low(tree(&[0, 1, 2], &[0, 1], false)).u, 7.0);
         // An empty law leaf is outside the feasible set.
         let empty = PwaLaw::new(
             regions(Indices::U32(&ROWS), None),

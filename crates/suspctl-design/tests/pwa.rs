@@ -543,7 +543,11 @@ fn a_law_leaf_tree_gives_each_state_its_law_and_checks_only_the_boundary() {
             (vec![1.0, 0.0], 3.0)
         ]
     );
-    let domain = Domain { facets, half: None };
+    let domain = Domain {
+        facets,
+        half: None,
+        clip: None,
+    };
     let (tree, rep) = Tree::build_laws(
         &law,
         0,
@@ -592,6 +596,69 @@ fn a_law_leaf_tree_gives_each_state_its_law_and_checks_only_the_boundary() {
                 .position(|(lo, hi)| (0..2).all(|k| lo[k] < x[k] && x[k] < hi[k]));
             let found = tree.locate(&law, &x);
             assert_eq!(found.map(|r| laws[r]), truth.map(|r| laws[r]), "{x:?}");
+        }
+    }
+}
+
+#[test]
+fn clipping_absorbs_saturated_regions_only_where_the_clamped_law_equals_them() {
+    use suspctl_design::mpqp::{Domain, Leaves, Tree, TreeSettings};
+    // Strips of [-1, 1] x [0, 1], u_max = 1: u = -1, then u = 2 x_1, then
+    // u = +1. With the middle strip ending at 0.5, clamp(2 x_1) is the whole
+    // law; ending at 0.4, it is not on [0.4, 0.5] (2 x_1 < 1 there).
+    for (edge, one_leaf) in [(0.5, true), (0.4, false)] {
+        let law = Pwa {
+            pieces: vec![
+                square([-1.0, 0.0], [-0.5, 1.0], dvector![0.0, 0.0], -1.0),
+                square([-0.5, 0.0], [edge, 1.0], dvector![-2.0, 0.0], 0.0),
+                square([edge, 0.0], [1.0, 1.0], dvector![0.0, 0.0], 1.0),
+            ],
+        };
+        let laws = law.laws(1e-12, &[1.0, 1.0]);
+        let build = |clip: Option<f64>| {
+            Tree::build_laws(
+                &law,
+                0,
+                &laws,
+                &Domain {
+                    facets: law.domain(),
+                    half: None,
+                    clip,
+                },
+                &TreeSettings {
+                    leaves: Leaves::Law,
+                    ..TreeSettings::default()
+                },
+            )
+            .unwrap()
+            .0
+        };
+        let (plain, clipped) = (build(None), build(Some(1.0)));
+        assert!(plain.nodes.len() >= 2, "{edge}: {}", plain.nodes.len());
+        assert_eq!(
+            clipped.nodes.is_empty(),
+            one_leaf,
+            "{edge}: {}",
+            clipped.nodes.len()
+        );
+        // Brute force off the walls: the clamped law of the region found is the strip's law.
+        for i in 0..60 {
+            for j in 0..7 {
+                let x = [
+                    -1.0 + 2.0 * (i as f64 + 0.37) / 60.0,
+                    (j as f64 + 0.5) / 7.0,
+                ];
+                let truth = if x[0] < -0.5 {
+                    -1.0
+                } else if x[0] < edge {
+                    2.0 * x[0]
+                } else {
+                    1.0
+                };
+                let r = clipped.locate(&law, &x).expect("inside");
+                let u = law.pieces[r].value(&x).clamp(-1.0, 1.0);
+                assert!((u - truth).abs() < 1e-12, "{edge} {x:?}: {u} vs {truth}");
+            }
         }
     }
 }

@@ -29,7 +29,7 @@
 //! feasible states of B4-N5-T1), checking those few first is shorter than
 //! any walk to them (a node costs about ten facet rows).
 
-use super::lp::{dot, Rows};
+use super::lp::{dot, maximize, Lp, Rows};
 use super::pwa::Pwa;
 use super::region::{bounding_box, chebyshev, facets as facets_of};
 use crate::{DesignError, Result};
@@ -78,14 +78,13 @@ pub enum Leaves {
     /// bounded by [`TreeSettings::copies`].
     Candidates,
     /// One law: the node is split until its cell meets regions of one law
-    /// only, so the lookup checks no region, only the facets of the feasible
-    /// set that cut the cell ([`Domain`]; after ParametricDAQP, Arnström &
-    /// Axehill). [`TreeSettings::copies`] does not apply. Exact, but not
-    /// the default: merged regions of one law are seldom neighbours, so a
-    /// leaf of one law is nearly a leaf of one region, and the cuts copy
-    /// regions many times over (B4-N5-T1: 504 laws in 1,475 stored regions
-    /// take 36,972 nodes, 48 deep, 802,296 B in f32, where the candidate
-    /// tree takes 209,600 B).
+    /// only (or, with [`Domain::clip`], one law and saturated regions it
+    /// clamps to), so the lookup checks no region, only the facets of the
+    /// feasible set that cut the cell ([`Domain`]; after ParametricDAQP,
+    /// Arnström & Axehill). [`TreeSettings::copies`] does not apply. Exact,
+    /// but not the default: merged regions of one law are seldom
+    /// neighbours, so a leaf of one law is nearly a leaf of one region and
+    /// the cuts copy regions many times over (the README has the figures).
     Law,
 }
 
@@ -119,6 +118,12 @@ pub struct Domain {
     pub facets: Vec<(Vec<f64>, f64)>,
     /// The half `x_j >= 0` the tree covers, if any.
     pub half: Option<usize>,
+    /// Clipping (Kvasnica & Fikar 2012) at this force bound `u_max`, units
+    /// of u: a leaf may hold the one unsaturated law of its cell when on
+    /// every saturated region there (`u = +-u_max`, no gain) that law's
+    /// clamp at `+-u_max` equals it, proved by LP; the lookup clamps.
+    /// `None`: every leaf holds regions of one law.
+    pub clip: Option<f64>,
 }
 
 /// Where a branch of a node leads.
@@ -440,6 +445,12 @@ impl Tree {
                 Some(e) => e.count(&w.set, &mut seen) > 1,
                 None => w.set.len() > 1,
             };
+            // Clipping: a cell of one unsaturated law and saturated ones it clamps to is a leaf.
+            let clip = exact
+                .filter(|_| more)
+                .and_then(|e| Some((e, e.domain.clip?)))
+                .and_then(|(e, u_max)| clipped(law, &regions, &w, e, u_max));
+            let more = more && clip.is_none();
             let split = if !full && more && w.depth < settings.max_depth {
                 best_split(&regions, &w, settings, exact)
             } else {
@@ -488,10 +499,13 @@ impl Tree {
                     full = true;
                     Made::Leaf(w.set, w.cuts)
                 }
-                // A law leaf keeps its first region (of its one law).
-                None if exact.is_some() => {
-                    Made::Leaf(w.set.iter().copied().min().into_iter().collect(), w.cuts)
-                }
+                // A law leaf keeps its first region (of its one law, or the clipped law).
+                None if exact.is_some() => Made::Leaf(
+                    clip.or_else(|| w.set.iter().copied().min())
+                        .into_iter()
+                        .collect(),
+                    w.cuts,
+                ),
                 None => Made::Leaf(w.set, w.cuts),
             });
         }
@@ -793,6 +807,46 @@ fn same_plane(c: &[f64], g: f64, a: &[f64], b: f64) -> bool {
         (g - s * b).abs() <= 1e-9 && c.iter().zip(a).all(|(p, q)| (p - s * q).abs() <= 1e-9)
     };
     near(1.0) || near(-1.0)
+}
+
+/// With clipping at `u_max`: the first region of the one unsaturated law
+/// among the node's regions, if on every saturated region (`u = +-u_max`,
+/// gain and offset within 1e-9 u_max) met in the cell that law's clamp
+/// equals it: the LP maximum of `s k' x` over region ∩ cell is at most
+/// `s c - u_max` (1e-9 u_max slack) for `u = s u_max`. Else `None`.
+fn clipped(law: &Pwa, regions: &[Region], w: &Work, e: &Exact, u_max: f64) -> Option<usize> {
+    let tol = 1e-9 * u_max;
+    let sign = |i: usize| {
+        let p = &law.pieces[i];
+        (p.gain.amax() <= tol && (p.offset.abs() - u_max).abs() <= tol).then(|| p.offset.signum())
+    };
+    let mut free = w.set.iter().copied().filter(|&i| sign(i).is_none());
+    let one = e.laws[free.next()?];
+    if free.any(|i| e.laws[i] != one) {
+        return None;
+    }
+    let first = w.set.iter().copied().filter(|&i| e.laws[i] == one).min()?;
+    let p = &law.pieces[first];
+    for i in w.set.iter().copied().filter(|&i| e.laws[i] != one) {
+        let s = sign(i)?;
+        let (mut rows, mut g) = (regions[i].rows.clone(), regions[i].rhs.clone());
+        for (a, b) in &w.cell {
+            rows.push(a);
+            g.push(*b);
+        }
+        // A region that only touches the cell adds nothing there.
+        let Some((x0, _)) =
+            chebyshev(&rows, &g, &regions[i].centre, 1.0).filter(|(_, rad)| *rad > RADIUS_TOL)
+        else {
+            continue;
+        };
+        let objective: Vec<f64> = p.gain.iter().map(|k| s * k).collect();
+        match maximize(&objective, &rows, &g, None, &x0) {
+            Lp::Optimal(_, v) if v <= s * p.offset - u_max + tol => {}
+            _ => return None,
+        }
+    }
+    Some(first)
 }
 
 /// The best hyperplane of the node and its two sides, or `None` for a leaf.

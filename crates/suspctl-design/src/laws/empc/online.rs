@@ -457,6 +457,7 @@ impl Empc {
                 &Domain {
                     facets: whole.domain(),
                     half: mirror,
+                    clip: Some(self.u_max),
                 },
                 &settings.tree,
             )?,
