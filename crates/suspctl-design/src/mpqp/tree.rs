@@ -752,6 +752,23 @@ fn region(i: usize, p: &super::pwa::Piece) -> Result<Region> {
     })
 }
 
+/// The rows of region `r` then of `cell`, with room for `more` rows.
+fn in_cell(r: &Region, cell: &[(Vec<f64>, f64)], more: usize) -> (Rows, Vec<f64>) {
+    let n = r.rows.cols;
+    let mut rows = Rows {
+        cols: n,
+        data: Vec::with_capacity(r.rows.data.len() + (cell.len() + more) * n),
+    };
+    rows.data.extend_from_slice(&r.rows.data);
+    let mut g = Vec::with_capacity(r.rhs.len() + cell.len() + more);
+    g.extend_from_slice(&r.rhs);
+    for (row, rhs) in cell {
+        rows.push(row);
+        g.push(*rhs);
+    }
+    (rows, g)
+}
+
 /// Which side(s) of `a' x <= b` region `r` meets within `cell`: (left, right).
 fn sides(r: &Region, cell: &[(Vec<f64>, f64)], a: &[f64], b: f64) -> (bool, bool) {
     let (lo, hi) = box_range(r, a);
@@ -762,17 +779,7 @@ fn sides(r: &Region, cell: &[(Vec<f64>, f64)], a: &[f64], b: f64) -> (bool, bool
         return (false, true);
     }
     // Region, cell and the plane in one set of rows; the plane's sign flips for the right side.
-    let mut rows = Rows {
-        cols: r.rows.cols,
-        data: Vec::with_capacity(r.rows.data.len() + (cell.len() + 1) * a.len()),
-    };
-    rows.data.extend_from_slice(&r.rows.data);
-    let mut g = Vec::with_capacity(r.rhs.len() + cell.len() + 1);
-    g.extend_from_slice(&r.rhs);
-    for (row, rhs) in cell {
-        rows.push(row);
-        g.push(*rhs);
-    }
+    let (mut rows, mut g) = in_cell(r, cell, 1);
     rows.push(a);
     g.push(b);
     let last = g.len() - 1;
@@ -829,11 +836,7 @@ fn clipped(law: &Pwa, regions: &[Region], w: &Work, e: &Exact, u_max: f64) -> Op
     let p = &law.pieces[first];
     for i in w.set.iter().copied().filter(|&i| e.laws[i] != one) {
         let s = sign(i)?;
-        let (mut rows, mut g) = (regions[i].rows.clone(), regions[i].rhs.clone());
-        for (a, b) in &w.cell {
-            rows.push(a);
-            g.push(*b);
-        }
+        let (rows, g) = in_cell(&regions[i], &w.cell, 0);
         // A region that only touches the cell adds nothing there.
         let Some((x0, _)) =
             chebyshev(&rows, &g, &regions[i].centre, 1.0).filter(|(_, rad)| *rad > RADIUS_TOL)
