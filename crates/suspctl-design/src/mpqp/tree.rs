@@ -11,9 +11,10 @@
 //!
 //! Building: at a node, candidate hyperplanes are the facets of up to
 //! [`TreeSettings::sampled`] regions of the node spread over it; each is
-//! scored by the regions' bounding boxes (`max(left + both, right + both)`,
-//! the size of the larger child). In that order each is split exactly until
-//! six shrink the larger side, and of those the one with the smaller larger
+//! scored by the range of `a' x` over each region's vertices (its bounding
+//! box when it has too many row subsets to enumerate): the size of the
+//! larger child, counting straddlers on both sides. In that order each is
+//! split exactly until twelve shrink the larger side, and of those the one with the smaller larger
 //! side (then fewer copies) is taken: a region goes to a side when its
 //! intersection with the cell and that half space holds a ball of radius
 //! above 1e-9 (one small LP), or without an LP when its box lies on one
@@ -51,9 +52,7 @@ pub struct TreeSettings {
     /// is listed in every leaf it meets): the leaf with the most facet rows
     /// is split first, until the next split would pass this; at least 1.
     /// Default 12. More copies buy a shorter worst-case lookup with flash
-    /// (B4-N5-T1, f32 table: 4 give 174,832 B and at most 1,323 rows a
-    /// lookup; 12 give 209,584 B and 478; 19 give 247,104 B and 321; with
-    /// no bound, 77,750 entries, 1,406,200 B and 112).
+    /// (the README's benchmark section has figures).
     pub copies: usize,
     /// What a leaf holds. Default [`Leaves::Candidates`] (see
     /// [`Leaves::Law`] for why).
@@ -204,6 +203,8 @@ struct Region {
     centre: Vec<f64>,
     lo: Vec<f64>,
     hi: Vec<f64>,
+    /// Vertices, flattened (none when there are too many row subsets).
+    vertices: Option<Vec<f64>>,
 }
 
 /// A node to build: the cell (path rows), its regions, depth and (law
@@ -743,13 +744,95 @@ fn region(i: usize, p: &super::pwa::Piece) -> Result<Region> {
             name: "law",
             reason: format!("region {i} is unbounded"),
         })?;
+    let vertices = vertices_of(&rows, &rhs);
     Ok(Region {
         rows,
         rhs,
         centre,
         lo,
         hi,
+        vertices,
     })
+}
+
+/// Row subsets tried for vertices at most (beyond: boxes score splits).
+const SUBSETS: usize = 5_000;
+
+/// The vertices of `rows x <= rhs` (bounded), flattened, by solving every
+/// subset of n rows; `None` past [`SUBSETS`] subsets.
+fn vertices_of(rows: &Rows, rhs: &[f64]) -> Option<Vec<f64>> {
+    let (n, m) = (rows.cols, rhs.len());
+    let mut subsets = 1usize;
+    for k in 0..n.min(m) {
+        subsets = subsets.saturating_mul(m - k) / (k + 1);
+    }
+    if subsets > SUBSETS || m < n {
+        return None;
+    }
+    let mut out = Vec::new();
+    let mut pick: Vec<usize> = (0..n).collect();
+    let mut a = vec![0.0; n * (n + 1)];
+    loop {
+        for (r, &i) in pick.iter().enumerate() {
+            a[r * (n + 1)..r * (n + 1) + n].copy_from_slice(rows.row(i));
+            a[r * (n + 1) + n] = rhs[i];
+        }
+        if let Some(x) = solve_square(&mut a, n) {
+            if (0..m).all(|i| dot(rows.row(i), &x) <= rhs[i] + 1e-9 * (1.0 + rhs[i].abs())) {
+                out.extend_from_slice(&x);
+            }
+        }
+        // The next subset in lexicographic order.
+        let Some(t) = (0..n).rev().find(|&t| pick[t] < m - n + t) else {
+            break;
+        };
+        pick[t] += 1;
+        for u in t + 1..n {
+            pick[u] = pick[u - 1] + 1;
+        }
+    }
+    Some(out)
+}
+
+/// Solves the n x (n + 1) augmented system `a` by partial pivoting; `None`
+/// when nearly singular.
+fn solve_square(a: &mut [f64], n: usize) -> Option<Vec<f64>> {
+    let w = n + 1;
+    for c in 0..n {
+        let p = (c..n).max_by(|&i, &j| a[i * w + c].abs().total_cmp(&a[j * w + c].abs()))?;
+        if a[p * w + c].abs() < 1e-10 {
+            return None;
+        }
+        for k in 0..w {
+            a.swap(c * w + k, p * w + k);
+        }
+        for r in c + 1..n {
+            let f = a[r * w + c] / a[c * w + c];
+            for k in c..w {
+                a[r * w + k] -= f * a[c * w + k];
+            }
+        }
+    }
+    let mut x = vec![0.0; n];
+    for c in (0..n).rev() {
+        let s: f64 = (c + 1..n).map(|k| a[c * w + k] * x[k]).sum();
+        x[c] = (a[c * w + n] - s) / a[c * w + c];
+    }
+    Some(x)
+}
+
+/// The range of `a' x` over `r`: over its vertices, else its box.
+fn span(r: &Region, a: &[f64]) -> (f64, f64) {
+    match &r.vertices {
+        Some(v) if !v.is_empty() => {
+            v.chunks_exact(a.len())
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                    let d = dot(a, x);
+                    (lo.min(d), hi.max(d))
+                })
+        }
+        _ => box_range(r, a),
+    }
 }
 
 /// The rows of region `r` then of `cell`, with room for `more` rows.
@@ -802,10 +885,16 @@ fn box_range(r: &Region, a: &[f64]) -> (f64, f64) {
     (lo, hi)
 }
 
-/// Hyperplanes, best box score first, whose exact split is compared (those
-/// leaving a side empty do not count: box scores often mislead near the
-/// feasible set's boundary).
-const EXACT: usize = 6;
+/// Hyperplanes, best vertex score first, whose exact split is compared
+/// (those leaving a side empty do not count: a score ignores the cell, so
+/// it misleads near the cell's walls). 12, not 6: with vertex scores the
+/// extra LPs cost little (B4-N5-T1 law leaves: 8,539 nodes against 9,399,
+/// 36 s against 27 s).
+const EXACT: usize = 12;
+
+/// Margin (units of x) within which a vertex counts as on a hyperplane when
+/// scoring: a facet's own region lies on its left.
+const SPAN_TOL: f64 = 1e-9;
 
 /// Whether `c' x <= g` and `a' x <= b` (unit normals) lie on one plane,
 /// either orientation.
@@ -867,7 +956,7 @@ fn best_split(
     let mut seen = Vec::new();
     // A side's size: its regions, or its distinct laws.
     let mut size = |set: &[usize]| exact.map_or(set.len(), |e| e.count(set, &mut seen));
-    // Box scores of the sampled regions' facets: the larger child, then the straddlers.
+    // Vertex scores of the sampled regions' facets: the larger child, then the straddlers.
     let mut scored: Vec<((usize, usize), usize, usize)> = Vec::new();
     let (mut left, mut right) = (Vec::new(), Vec::new());
     for t in 0..k {
@@ -883,7 +972,9 @@ fn best_split(
             left.clear();
             right.clear();
             for &i in s {
-                let (lo, hi) = box_range(&regions[i], a);
+                // Vertices touching the plane (the facet's own region) are on it, not across.
+                let (lo, hi) = span(&regions[i], a);
+                let (lo, hi) = (lo + SPAN_TOL, hi - SPAN_TOL);
                 if hi > b {
                     right.push(i);
                 }
@@ -973,4 +1064,79 @@ fn overlapping(regions: &[Region], w: &Work, exact: Option<&Exact>) -> bool {
             chebyshev(&rows, &g, &regions[i].centre, 1.0).is_some_and(|(_, r)| r > RADIUS_TOL)
         })
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Polytope;
+    use crate::solver::LpMax;
+    use crate::Rng;
+    use nalgebra::{DMatrix, DVector};
+
+    #[test]
+    fn vertex_ranges_equal_clarabel_lp_maxima_on_random_polytopes() {
+        // Random unit rows around the origin (some redundant) and a box: the
+        // range of a' x over the enumerated vertices is the LP's optimum.
+        let n = 4;
+        for seed in 1..=20 {
+            let mut r = Rng::new(seed);
+            let (mut rows, mut rhs) = (Rows::new(n), Vec::new());
+            for _ in 0..8 {
+                let a: Vec<f64> = (0..n).map(|_| r.normal()).collect();
+                let nrm = dot(&a, &a).sqrt();
+                rows.push(&a.iter().map(|v| v / nrm).collect::<Vec<_>>());
+                rhs.push(r.range(0.5, 2.0));
+            }
+            for i in 0..2 * n {
+                let mut e = vec![0.0; n];
+                e[i / 2] = if i % 2 == 0 { 1.0 } else { -1.0 };
+                rows.push(&e);
+                rhs.push(1.5);
+            }
+            let v = vertices_of(&rows, &rhs).expect("few subsets");
+            let m = rhs.len();
+            let p = Polytope::new(
+                DMatrix::from_fn(m, n, |q, c| rows.row(q)[c]),
+                DVector::from_column_slice(&rhs),
+            )
+            .unwrap();
+            for _ in 0..10 {
+                let a: Vec<f64> = (0..n).map(|_| r.normal()).collect();
+                let LpMax::Optimal(hi, _) = p.maximize(&DVector::from_column_slice(&a)).unwrap()
+                else {
+                    panic!("bounded")
+                };
+                let top = v
+                    .chunks_exact(n)
+                    .map(|x| dot(&a, x))
+                    .fold(f64::NEG_INFINITY, f64::max);
+                assert!(
+                    (top - hi).abs() <= 1e-6 * (1.0 + hi.abs()),
+                    "seed {seed}: {top} vs {hi}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_box_has_its_corners_and_too_many_rows_give_none() {
+        let n = 4;
+        let (mut rows, mut rhs) = (Rows::new(n), Vec::new());
+        for i in 0..2 * n {
+            let mut e = vec![0.0; n];
+            e[i / 2] = if i % 2 == 0 { 1.0 } else { -1.0 };
+            rows.push(&e);
+            rhs.push(1.0);
+        }
+        let v = vertices_of(&rows, &rhs).unwrap();
+        assert_eq!(v.len(), 16 * n);
+        assert!(v.iter().all(|x| (x.abs() - 1.0).abs() <= 1e-12));
+        // C(40, 4) = 91,390 subsets: past SUBSETS, the box scores.
+        for k in 0..32 {
+            rows.push(&[1.0, 0.0, 0.0, 0.0]);
+            rhs.push(2.0 + f64::from(k));
+        }
+        assert!(vertices_of(&rows, &rhs).is_none());
+    }
 }
