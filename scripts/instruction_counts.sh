@@ -20,7 +20,7 @@ echo "| controller | seeded states | min Ir | median Ir | worst Ir | path states
 echo "|---|---|---|---|---|---|---|"
 for c in ogs2_f32 ogs2_f64 dvsc2_f32 dvsc2_f64 ogs4_f32 ogs4_f64 dvsc4_f32 dvsc4_f64 empc2_f32 empc2_f64 empc4_f32 empc4_f64 empclaw2_f32 empclaw2_f64; do
     dir=$(mktemp -d)
-    "$bin" "$c" "$states" "${copies[@]}" --prepare   # design natively; the valgrind run loads the cached table
+    "$bin" "$c" "$states" "${copies[@]}" --prepare >/dev/null  # design natively; the valgrind run loads the cached table
     valgrind --tool=callgrind --callgrind-out-file="$dir/cg.out" --collect-atstart=no \
         --toggle-collect='*Controller<T>::step' --dump-after='*Controller<T>::step' "$bin" "$c" "$states" "${copies[@]}" >/dev/null 2>&1
     # Dump k (1-based) holds call k; its "totals:" line is that call's count.

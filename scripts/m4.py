@@ -208,7 +208,7 @@ def counts(states):
 def step_count_states(name, states):
     """The states (and table) benches' step_count counts on x86, from its cache."""
     exe = ROOT / "target" / "release" / "step_count"
-    subprocess.run([str(exe), name, str(states), "--prepare"], check=True)
+    subprocess.run([str(exe), name, str(states), "--prepare"], check=True, stdout=subprocess.DEVNULL)
     cache = Path(tempfile.gettempdir()) / f"suspctl_step_count_{name}_{states}.bin"
     b = cache.read_bytes()
     cache.unlink()

@@ -6,7 +6,9 @@
 //!
 //! Run: `cargo bench -p suspctl-benches --bench empc` (problems from
 //! `SUSPCTL_EMPC_BENCH`, comma-separated, default `B2-N5-T1,B4-N5-T1`;
-//! any of `suspctl_design::laws::empc::BENCHMARKS`); then
+//! any of `suspctl_design::laws::empc::BENCHMARKS`; leaf kinds from
+//! `SUSPCTL_EMPC_LEAVES`, default `candidates`, `law` for one law a leaf,
+//! whose ids end in `_law`); then
 //! `python benches/scripts/empc_medians.py` prints the run's medians and
 //! the tree's ratio to Clarabel.
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -17,7 +19,7 @@ use suspctl_core::table::MAX_STATES;
 use suspctl_core::{Controller, Mode, Real, State};
 use suspctl_design::export::{observer_gain, write_table, AlignedBytes, Float};
 use suspctl_design::laws::empc::{design_empc, EmpcSettings, OnlineSettings, BENCHMARKS};
-use suspctl_design::mpqp::sample_feasible;
+use suspctl_design::mpqp::{sample_feasible, Leaves, TreeSettings};
 use suspctl_design::solver::qp;
 use suspctl_design::{Model, QuarterCar2, QuarterCar4};
 
@@ -41,37 +43,51 @@ fn empc(c: &mut Criterion) {
             &mut |_| {},
         )
         .expect("benchmark design");
-        let online = e
-            .online(&OnlineSettings::default())
-            .expect("merge and tree");
         let xs: Vec<Vec<f64>> = sample_feasible(&e.condensed().problem, STATES, 2026)
             .expect("states")
             .iter()
             .map(|x| x.iter().copied().collect())
             .collect();
         let l = observer_gain(model.as_ref(), None, None).expect("observer");
-        let b64 = AlignedBytes::new(
-            &write_table(
-                model.as_ref(),
-                online.tables(),
-                &l,
-                Mode::Semiactive,
-                Float::F64,
-            )
-            .expect("table"),
-        );
-        let b32 = AlignedBytes::new(
-            &write_table(
-                model.as_ref(),
-                online.tables(),
-                &l,
-                Mode::Semiactive,
-                Float::F32,
-            )
-            .expect("table"),
-        );
-        println!(
-            "{name}: {} regions merged to {}, {} stored (mirror axis {:?}) on {} hyperplanes, tree {:?}; table {} bytes f32, {} bytes f64",
+        let leaves = std::env::var("SUSPCTL_EMPC_LEAVES").unwrap_or_else(|_| "candidates".into());
+        for kind in leaves.split(',').map(str::trim) {
+            let leaves = Leaves::from_name(kind).expect("SUSPCTL_EMPC_LEAVES");
+            let id = if leaves == Leaves::Law {
+                format!("{name}_law")
+            } else {
+                name.to_string()
+            };
+            let online = e
+                .online(&OnlineSettings {
+                    tree: TreeSettings {
+                        leaves,
+                        ..TreeSettings::default()
+                    },
+                    ..OnlineSettings::default()
+                })
+                .expect("merge and tree");
+            let b64 = AlignedBytes::new(
+                &write_table(
+                    model.as_ref(),
+                    online.tables(),
+                    &l,
+                    Mode::Semiactive,
+                    Float::F64,
+                )
+                .expect("table"),
+            );
+            let b32 = AlignedBytes::new(
+                &write_table(
+                    model.as_ref(),
+                    online.tables(),
+                    &l,
+                    Mode::Semiactive,
+                    Float::F32,
+                )
+                .expect("table"),
+            );
+            println!(
+            "{id}: {} regions merged to {}, {} stored (mirror axis {:?}) on {} hyperplanes, tree {:?}; table {} bytes f32, {} bytes f64",
             online.merge.before,
             online.merge.after,
             online.regions(),
@@ -81,9 +97,10 @@ fn empc(c: &mut Criterion) {
             b32.len(),
             b64.len()
         );
-        let cm = model.c();
-        lookups::<f64>(c, &format!("{name}_f64"), &b64, &xs, &cm);
-        lookups::<f32>(c, &format!("{name}_f32"), &b32, &xs, &cm);
+            let cm = model.c();
+            lookups::<f64>(c, &format!("{id}_f64"), &b64, &xs, &cm);
+            lookups::<f32>(c, &format!("{id}_f32"), &b32, &xs, &cm);
+        }
         // The same QP solved on-line with Clarabel (interior point, from cold).
         let p = &e.condensed().problem;
         let mut group = c.benchmark_group("empc_clarabel");

@@ -14,14 +14,18 @@
 //! `--copies K` builds the eMPC search tree with `TreeSettings::copies`
 //! = K (default: the default settings), to measure what flash buys;
 //! `empclaw` builds the law-leaf tree (`Leaves::Law`) of the same problem;
-//! `--hot-share S` sets `OnlineSettings::hot_share` (1 tries at most one
-//! region before the walk).
+//! `--hot-share S` sets `OnlineSettings::hot_share` (1 tries no region
+//! before the walk); `--problem NAME` designs that benchmark problem
+//! (`BENCHMARKS`, of the name's order) instead of B2-N5-T1 / B4-N5-T1.
+//! `--prepare` prints the table's figures as one line of JSON (regions
+//! stored, tree nodes, leaves, depth, f32/f64 table bytes, design and
+//! on-line seconds) for `benches/scripts/empc_structures.sh`.
 //!
-//! Usage: `step_count <ogs|dvsc|empc|empclaw><2|4>_<f32|f64> [states] [--copies K] [--hot-share S] [--prepare]`
+//! Usage: `step_count <ogs|dvsc|empc|empclaw><2|4>_<f32|f64> [states] [--copies K] [--hot-share S] [--problem NAME] [--prepare]`
 use std::hint::black_box;
 use suspctl_core::{Command, Controller, Mode, Real, State};
 use suspctl_design::export::{observer_gain, write_table, AlignedBytes, Float};
-use suspctl_design::laws::empc::{design_empc, EmpcSettings, OnlineSettings, Terminal};
+use suspctl_design::laws::empc::{design_empc, EmpcSettings, OnlineSettings, BENCHMARKS};
 use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings};
 use suspctl_design::mpqp::{sample_feasible, Leaves, TreeSettings};
 use suspctl_design::{Model, QuarterCar2, QuarterCar4, Result, Rng};
@@ -88,13 +92,32 @@ fn main() -> Result<()> {
                     .and_then(|s| s.parse::<V>().ok())
                     .ok_or_else(|| suspctl_design::DesignError::Invalid {
                         name,
-                        reason: "needs a number".into(),
+                        reason: "needs a value of its kind".into(),
                     })
             })
             .transpose()
     }
     let copies: Option<usize> = value(&args, "--copies")?;
     let hot_share: Option<f64> = value(&args, "--hot-share")?;
+    let problem: Option<String> = value(&args, "--problem")?;
+    let name = problem
+        .clone()
+        .unwrap_or_else(|| if order4 { "B4-N5-T1" } else { "B2-N5-T1" }.into());
+    let Some(&(_, order, horizon, terminal)) = BENCHMARKS.iter().find(|b| b.0 == name) else {
+        return Err(suspctl_design::DesignError::Invalid {
+            name: "--problem",
+            reason: format!("{name} is not a benchmark problem"),
+        });
+    };
+    if order != model.order() {
+        return Err(suspctl_design::DesignError::Invalid {
+            name: "--problem",
+            reason: format!(
+                "{name} is of order {order}, the controller of {}",
+                model.order()
+            ),
+        });
+    }
     // `empclaw<order>`: the law-leaf tree (`Leaves::Law`).
     let law_leaves = which.starts_with("empclaw");
     let leaves = if law_leaves {
@@ -108,7 +131,8 @@ fn main() -> Result<()> {
         ..TreeSettings::default()
     };
     let tag = copies.map(|c| format!("_copies{c}")).unwrap_or_default()
-        + &hot_share.map(|h| format!("_hot{h}")).unwrap_or_default();
+        + &hot_share.map(|h| format!("_hot{h}")).unwrap_or_default()
+        + &problem.map(|p| format!("_{p}")).unwrap_or_default();
     let cache = std::env::temp_dir().join(format!("suspctl_step_count_{which}_{count}{tag}.bin"));
     let prepare = args.iter().any(|a| a == "--prepare");
     // `--prepare` always designs anew: a cache left by another build (an
@@ -137,11 +161,13 @@ fn main() -> Result<()> {
             float,
         )?
     } else {
+        let start = std::time::Instant::now();
         let e = design_empc(
             model,
-            &EmpcSettings::benchmark(model, 5, Terminal::LqrInvariant),
+            &EmpcSettings::benchmark(model, horizon, terminal),
             &mut |_| {},
         )?;
+        let designed = start.elapsed().as_secs_f64();
         states = sample_feasible(&e.condensed().problem, count, 0x5eed)?
             .iter()
             .map(|x| x.iter().copied().collect())
@@ -152,7 +178,26 @@ fn main() -> Result<()> {
             hot_share: hot_share.unwrap_or(d.hot_share),
             ..d
         })?;
+        let built = start.elapsed().as_secs_f64() - designed;
         states.extend(online.path_states()?.into_iter().map(|p| p.x));
+        if prepare {
+            let bytes =
+                |f| write_table(model, online.tables(), &l, Mode::Semiactive, f).map(|t| t.len());
+            let t = &online.tree;
+            println!(
+                "{{\"problem\": \"{name}\", \"leaves\": \"{}\", \"regions\": {}, \"stored\": {}, \"nodes\": {}, \"leaf_count\": {}, \"depth\": {}, \"worst_rows\": {}, \"bytes_f32\": {}, \"bytes_f64\": {}, \"design_s\": {designed:.1}, \"online_s\": {built:.1}, \"tree_s\": {:.1}}}",
+                leaves.name(),
+                online.merge.before,
+                online.regions(),
+                t.nodes,
+                t.leaves,
+                t.depth,
+                t.worst_rows,
+                bytes(Float::F32)?,
+                bytes(Float::F64)?,
+                t.seconds,
+            );
+        }
         write_table(model, online.tables(), &l, Mode::Semiactive, float)?
     };
     if prepare {
