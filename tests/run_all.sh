@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every test of suspctl, from a clean checkout (the README's test command):
 #   1. the Rust formatted as rustfmt has it and clean under clippy; Rust tests of the workspace
-#      (core, design, benches compile);
+#      (core and C ABI unoptimised, the rest optimised; benches compile);
 #   2. the no_std core: builds without default features, no std/alloc in its
 #      tree, and as the dependency of a user's crate the README's way;
 #   3. the #![no_std] firmware under tests/embedded (with a generated table)
@@ -15,10 +15,15 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-echo "== 1. cargo fmt --check, clippy (warnings are errors), then cargo test (workspace default members)"
+echo "== 1. cargo fmt --check, clippy (warnings are errors), then cargo test (core and C ABI debug, the rest release)"
 cargo fmt --all --check
 cargo clippy --locked --quiet --workspace --all-targets -- -D warnings
-cargo test --locked --quiet
+# The core and the C ABI in the debug profile (overflow checks on the table
+# arithmetic); the design crate and the rest optimised: its mpQP tests take
+# about 300 s unoptimised and 15 s optimised, and share the release build of
+# steps 3 and 4's tools.
+cargo test --locked --quiet -p suspctl-core -p suspctl-ffi
+cargo test --locked --quiet --release --workspace --exclude suspctl-core --exclude suspctl-ffi --exclude suspctl-py
 cargo bench --locked --no-run --quiet -p suspctl-benches
 
 echo "== 2. no_std core"
@@ -36,7 +41,7 @@ have_sdp=0
 linkable() { [ -e "$(gcc -print-file-name="$1")" ]; }
 if linkable libopenblas.so && linkable libgfortran.so; then have_sdp=1; fi
 if [ "$have_sdp" = 1 ]; then
-    cargo test --locked --quiet -p suspctl-design --features sdp --test r1_search
+    cargo test --locked --quiet --release -p suspctl-design --features sdp --test r1_search
 elif [ "${SUSPCTL_REQUIRE_SDP:-0}" = 1 ]; then
     echo "SUSPCTL_REQUIRE_SDP=1 but OpenBLAS/libgfortran are missing (Debian: libopenblas-dev libgfortran-12-dev)"; exit 1
 else
@@ -65,8 +70,13 @@ gcc -O2 -Wall -Wextra -Werror -std=c99 -Icrates/suspctl-ffi/include tests/ffi/ex
     -lgcc_s -lutil -lrt -lpthread -lm -ldl -lc -o target/ffi/example
 export SUSPCTL_FFI_EXAMPLE=$PWD/target/ffi/example
 
-echo "== 3c. instruction-count script (smoke run over 8 states)"
-if command -v valgrind >/dev/null; then bash scripts/instruction_counts.sh 8; else echo "skipped: no valgrind"; fi
+echo "== 3c. instruction-count scripts (smoke runs over 8 states)"
+if command -v valgrind >/dev/null; then
+    bash scripts/instruction_counts.sh 8
+    bash benches/scripts/empc_structures.sh 8 300 B2-N5-T1   # both leaf kinds of one problem
+else
+    echo "skipped: no valgrind"
+fi
 
 echo "== 4. wheel into a fresh venv, then pytest"
 venv=$(mktemp -d)/venv
