@@ -177,7 +177,7 @@ impl EmpcTables {
     /// A state inside each path this form's lookup can take to a region
     /// (every hot region, and every candidate of every leaf within its
     /// leaf's cell; see [`mpqp::PathState`]): the paths that bound its work,
-    /// which a sample of states can miss (B4-N5-T1: 17,618 of them).
+    /// which a sample of states can miss.
     pub fn path_states(&self) -> Result<Vec<mpqp::PathState>> {
         Ok(mpqp::path_states(&self.law()?))
     }
