@@ -25,7 +25,8 @@ for c in ogs2_f32 ogs2_f64 dvsc2_f32 dvsc2_f64 ogs4_f32 ogs4_f64 dvsc4_f32 dvsc4
         --toggle-collect='*Controller<T>::step' --dump-after='*Controller<T>::step' "$bin" "$c" "$states" "${copies[@]}" >/dev/null 2>&1
     # Dump k (1-based) holds call k; its "totals:" line is that call's count.
     # The first `states` calls are the seeded states, the rest the paths.
-    awk '/^totals:/ { k = split(FILENAME, part, "."); print part[k], $2 }' "$dir"/cg.out.* > "$dir/counts"
+    # Through find and xargs: a large tree's dumps overflow an argument list.
+    find "$dir" -name 'cg.out.*' -print0 | xargs -0 awk '/^totals:/ { k = split(FILENAME, part, "."); print part[k], $2 }' > "$dir/counts"
     seeded=$(awk -v s="$states" '$1 <= s { print $2 }' "$dir/counts" | sort -n | awk '
         { v[NR] = $1 } END { printf "%d | %d | %d | %d", NR, v[1], v[int((NR + 1) / 2)], v[NR] }')
     paths=$(awk -v s="$states" '$1 > s { n++; if ($2 > w) w = $2 } END { if (n) printf "%d | %d", n, w; else printf "- | -" }' "$dir/counts")

@@ -37,7 +37,8 @@ for p in "${problems[@]}"; do
         valgrind --tool=callgrind --callgrind-out-file="$dir/cg.out" --collect-atstart=no \
             --toggle-collect='*Controller<T>::step' --dump-after='*Controller<T>::step' \
             "$bin" "$c" "$states" --problem "$p" >/dev/null 2>&1
-        awk '/^totals:/ { k = split(FILENAME, part, "."); print part[k], $2 }' "$dir"/cg.out.* > "$dir/counts"
+        # Through find and xargs: a large tree's dumps overflow an argument list.
+        find "$dir" -name 'cg.out.*' -print0 | xargs -0 awk '/^totals:/ { k = split(FILENAME, part, "."); print part[k], $2 }' > "$dir/counts"
         seeded=$(awk -v s="$states" '$1 <= s { print $2 }' "$dir/counts" | sort -n | awk '
             { v[NR] = $1 } END { printf "%d / %d / %d", v[1], v[int((NR + 1) / 2)], v[NR] }')
         paths=$(awk -v s="$states" '$1 > s { n++; if ($2 > w) w = $2 } END { printf "%d | %d", n, w }' "$dir/counts")
