@@ -14,8 +14,8 @@
 //! scored by the range of `a' x` over each region's vertices (its bounding
 //! box when it has too many row subsets to enumerate): the size of the
 //! larger child, counting straddlers on both sides. In that order each is
-//! split exactly until twelve shrink the larger side, and of those the one with the smaller larger
-//! side (then fewer copies) is taken: a region goes to a side when its
+//! split exactly until twelve shrink the larger side, and of those the one
+//! with the smaller larger side (then fewer copies) is taken: a region goes to a side when its
 //! intersection with the cell and that half space holds a ball of radius
 //! above 1e-9 (one small LP), or without an LP when its box lies on one
 //! side. The open node whose candidates have the most facet rows is split
@@ -887,9 +887,8 @@ fn box_range(r: &Region, a: &[f64]) -> (f64, f64) {
 
 /// Hyperplanes, best vertex score first, whose exact split is compared
 /// (those leaving a side empty do not count: a score ignores the cell, so
-/// it misleads near the cell's walls). 12, not 6: with vertex scores the
-/// extra LPs cost little (B4-N5-T1 law leaves: 8,539 nodes against 9,399,
-/// 36 s against 27 s).
+/// it misleads near the cell's walls). Vertex scores make the extra LPs
+/// pay for themselves in smaller trees.
 const EXACT: usize = 12;
 
 /// Margin (units of x) within which a vertex counts as on a hyperplane when
