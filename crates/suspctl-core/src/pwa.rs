@@ -525,9 +525,12 @@ impl<'a, T: Real> PwaLaw<'a, T> {
     #[inline(always)]
     fn walk<I: Index, const N: usize>(&self, nodes: &[I], y: &[T]) -> usize {
         let (pool, n) = (self.regions.planes, self.regions.n);
-        // A node's two children as one pair: one bounds check for both.
-        let children = self.tree.children.as_chunks::<2>().0;
         let count = nodes.len();
+        // A node's two children as one pair, as many pairs as nodes (`new`
+        // checked): an index below `count` needs no further bounds check.
+        let Some(children) = self.tree.children.as_chunks::<2>().0.get(..count) else {
+            return 0;
+        };
         if count == 0 {
             return 0;
         }
