@@ -70,7 +70,7 @@ def design_empc(
     state_box: Optional[npt.ArrayLike] = None,
     max_regions: Optional[int] = None,
     max_time: Optional[float] = None,
-    threads: int = 1,
+    threads: Optional[int] = None,
     progress: Any = True,
 ) -> "_suspctl.EmpcController":
     """Design an explicit MPC controller (paper §4): the exact mpQP partition.
@@ -98,9 +98,9 @@ def design_empc(
         Stop after this many regions; the report then says ``partial``.
     max_time : float, optional
         Stop after this many seconds, s; the report then says ``partial``.
-    threads : int
-        Threads that examine active sets (default 1). Every count gives the
-        same partition in the same order.
+    threads : int, optional
+        Threads that examine active sets, 1 to the machine's cores (default
+        1). Every count gives the same partition in the same order.
     progress : bool or callable
         True (default) draws a progress line on stderr for runs over 1 s;
         a callable receives dicts ``regions``, ``pending``, ``candidates``, ``seconds``.
@@ -135,7 +135,7 @@ def design_itoc(
     R: Optional[float] = None,
     state_box: Optional[npt.ArrayLike] = None,
     max_time: Optional[float] = None,
-    threads: int = 1,
+    threads: Optional[int] = None,
     progress: Any = True,
 ) -> "_suspctl.EmpcController":
     """Design the constrained infinite-horizon LQR (ITOC) explicitly.
@@ -191,7 +191,7 @@ def solve_mpqp(
     th_box: npt.ArrayLike,
     max_regions: Optional[int] = None,
     max_time: Optional[float] = None,
-    threads: int = 1,
+    threads: Optional[int] = None,
     progress: Any = True,
 ) -> "_suspctl.MpqpSolution":
     """Solve ``min 1/2 z'Hz + (F th + f)'z s.t. A z <= b + B th`` explicitly.
@@ -214,7 +214,7 @@ def solve_mpqp(
         Stop after this many regions (the report says ``partial``).
     max_time : float, optional
         Stop after this many seconds, s.
-    threads : int
+    threads : int, optional
         As in ``design_empc``.
     progress : bool or callable
         As in ``design_empc``.

@@ -104,6 +104,9 @@ def test_bounds_and_progress():
         # Negative counts are named too (the native side would raise an unnamed OverflowError).
         (lambda: suspctl.design_empc(CAR2, -1), suspctl.InvalidInputError, "N"),
         (lambda: suspctl.design_empc(CAR2, 5, threads=-2), suspctl.InvalidInputError, "threads"),
+        # More threads than cores would only wait on each other (100,000 once hung).
+        (lambda: suspctl.design_empc(CAR2, 5, threads=100_000), suspctl.InvalidInputError, "threads"),
+        (lambda: suspctl.design_itoc(CAR2, threads=100_000), suspctl.InvalidInputError, "threads"),
         (lambda: suspctl.design_itoc(CAR2, N0=-1), suspctl.InvalidInputError, "N0"),
         (lambda: suspctl.design_itoc(CAR2, max_horizon=2.5), suspctl.InvalidInputError, "max_horizon"),
         (

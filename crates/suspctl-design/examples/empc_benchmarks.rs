@@ -50,10 +50,10 @@ fn main() -> Result<()> {
             println!(
                 "order {}: horizon {} ({:?}) in {:.2} s; tried (N, regions, escaping) {:?}",
                 model.order(),
-                it.horizon(),
-                it.partial,
+                it.settings().horizon,
+                it.partial(),
                 t.elapsed().as_secs_f64(),
-                it.tried
+                it.itoc().map(|r| &r.tried)
             );
         }
         return Ok(());

@@ -11,12 +11,13 @@ fn the_infinite_horizon_law_does_not_change_five_steps_later() {
     let model = QuarterCar2::default();
     let start = EmpcSettings::benchmark(&model, 10, Terminal::None);
     let it = design_itoc(&model, &start, 30, &mut |_| {}).unwrap();
-    assert!(it.partial.is_none(), "{:?}", it.tried);
-    let n = it.horizon();
+    let report = it.itoc().expect("an ITOC design says how it got there");
+    assert!(it.partial().is_none(), "{:?}", report.tried);
+    let n = it.settings().horizon;
     assert!(
-        n >= 10 && it.tried.last().is_some_and(|t| t.0 == n && t.2 == 0),
+        n >= 10 && report.tried.last().is_some_and(|t| t.0 == n && t.2 == 0),
         "{:?}",
-        it.tried
+        report.tried
     );
     let longer = design_empc(
         &model,
@@ -34,11 +35,7 @@ fn the_infinite_horizon_law_does_not_change_five_steps_later() {
     for x in sample_feasible(&x0.condensed().problem, 3000, 4).unwrap() {
         // The whole optimal input sequence, not only the first move: the
         // infinite-horizon plan's first N moves.
-        let (_, a) = it
-            .empc
-            .solution()
-            .evaluate(x.as_slice())
-            .expect("X0 is covered");
+        let (_, a) = it.solution().evaluate(x.as_slice()).expect("X0 is covered");
         let (_, b) = longer
             .solution()
             .evaluate(x.as_slice())

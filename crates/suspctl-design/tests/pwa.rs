@@ -18,6 +18,7 @@ fn square(lo: [f64; 2], hi: [f64; 2], gain: DVector<f64>, offset: f64) -> Piece 
         offset,
         centre,
         radius,
+        sources: Vec::new(),
     }
 }
 
@@ -364,6 +365,68 @@ fn the_on_line_form_gives_the_design_force_inside_and_the_lqr_fallback_outside()
         (a.u, b.u),
         (lqr.clamp(-3000.0, 3000.0), lqr.clamp(-3000.0, 3000.0))
     );
+}
+
+#[test]
+fn each_table_region_names_the_design_regions_it_is_the_union_of() {
+    use suspctl_design::laws::empc::OnlineSettings;
+    use suspctl_design::mpqp::{Leaves, TreeSettings};
+    let model = QuarterCar2::default();
+    let e = design_empc(
+        &model,
+        &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant),
+        &mut |_| {},
+    )
+    .unwrap();
+    for leaves in [Leaves::Candidates, Leaves::Law] {
+        let online = e
+            .online(&OnlineSettings {
+                tree: TreeSettings {
+                    leaves,
+                    ..TreeSettings::default()
+                },
+                ..OnlineSettings::default()
+            })
+            .unwrap();
+        let j = online.mirror.expect("the benchmark is odd");
+        let mut merged = 0;
+        for x in sample_feasible(&e.condensed().problem, 2000, 12).unwrap() {
+            let x = x.as_slice();
+            let t = online.evaluate(x).unwrap().region;
+            let d = e.evaluate(x).unwrap().region;
+            // The table reports x_j < 0 by the region of -x; the design's region of x mirrors that one.
+            let y: Vec<f64> = x.iter().map(|v| if x[j] < 0.0 { -v } else { *v }).collect();
+            let dy = e.evaluate(&y).unwrap();
+            let sources = online.design_regions(t);
+            if leaves == Leaves::Candidates {
+                assert!(
+                    sources.contains(&dy.region),
+                    "{x:?}: table {t} = {sources:?}, design {}",
+                    dy.region
+                );
+            }
+            // A law leaf reports a region of the law that holds there: each source has that law.
+            for &r in &sources {
+                let (k, c) = e.first_move(r - 1);
+                let u = (c - k.dot(&nalgebra::DVector::from_column_slice(&y)))
+                    .clamp(-e.u_max(), e.u_max());
+                assert!(
+                    (u - dy.u).abs() <= 1e-9 * e.u_max(),
+                    "{leaves:?} {x:?}: region {r}"
+                );
+            }
+            let dy = dy.region;
+            if x[j] < 0.0 {
+                assert_eq!(e.mirror(dy), Some(d), "{x:?}");
+            }
+            merged += usize::from(online.design_regions(t).len() > 1);
+        }
+        assert!(merged > 0, "some state lies in a merged region");
+        assert!(online.design_regions(0).is_empty());
+        assert!(online.design_regions(online.regions() + 1).is_empty());
+    }
+    assert_eq!(e.mirror(0), None);
+    assert_eq!(e.mirror(e.solution().regions.len() + 1), None);
 }
 
 #[test]

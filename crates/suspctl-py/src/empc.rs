@@ -7,7 +7,6 @@ use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 use std::sync::Arc;
-use std::time::Duration;
 use suspctl_design::geometry::Polytope;
 use suspctl_design::laws::empc::{self, EmpcSettings, Terminal};
 use suspctl_design::laws::empc::{EmpcOptions, ItocOptions, TableOptions};
@@ -35,21 +34,9 @@ pub(crate) fn reporter(cb: Option<Py<PyAny>>) -> impl FnMut(&Progress) {
 fn settings(
     max_regions: Option<usize>,
     max_time: Option<f64>,
-    threads: usize,
+    threads: Option<usize>,
 ) -> PyResult<mpqp::Settings> {
-    if let Some(t) = max_time {
-        if !(t.is_finite() && t > 0.0) {
-            return Err(InvalidInputError::new_err(format!(
-                "max_time must be a finite number of seconds > 0, got {t}"
-            )));
-        }
-    }
-    Ok(mpqp::Settings {
-        max_regions,
-        max_time: max_time.map(Duration::from_secs_f64),
-        threads,
-        ..mpqp::Settings::default()
-    })
+    mpqp::Settings::bounded(max_regions, max_time, threads).map_err(py_err)
 }
 
 fn report<'py>(py: Python<'py>, s: &Solution) -> PyResult<Bound<'py, PyDict>> {
@@ -99,9 +86,6 @@ fn cut(s: &Solution, i: usize, fixed: Option<Vec<(usize, f64)>>) -> PyResult<Vec
         .collect())
 }
 
-/// ITOC's horizons tried, (N, regions, regions escaping `O_inf`), and why it is partial.
-type ItocRun = (Vec<(usize, usize, usize)>, Option<String>);
-
 /// An explicit MPC controller, made by ``suspctl.design_empc``.
 ///
 /// ``evaluate(x)`` gives ``(u, region)`` (region 0 outside the feasible
@@ -117,8 +101,6 @@ pub struct PyEmpc {
     pub inner: empc::Empc,
     /// The model it was designed for.
     model: ModelArc,
-    /// For an ITOC design: horizons tried and why it is partial, if it is.
-    itoc: Option<ItocRun>,
     /// The observer its tables take by default (a ride design's road and
     /// sensors); `None`: the documented default on the paper's two sensors.
     ride: Option<suspctl_design::laws::ride::RideObserver>,
@@ -180,12 +162,10 @@ impl PyEmpc {
         d.set_item("terminal_rows", self.inner.condensed().terminal_rows)?;
         d.set_item("constraints", self.inner.condensed().problem.constraints())?;
         d.set_item("u_max", self.inner.u_max())?;
-        if let Some((tried, partial)) = &self.itoc {
-            d.set_item("itoc_tried", tried.clone())?;
-            if partial.is_some() {
-                d.set_item("partial", partial.clone())?;
-            }
+        if let Some(it) = self.inner.itoc() {
+            d.set_item("itoc_tried", it.tried.clone())?;
         }
+        d.set_item("partial", self.inner.partial())?;
         Ok(d)
     }
     /// The condensed mpQP as a dict ``H, f, F, A, b, B`` (``min 1/2 z'Hz +
@@ -395,14 +375,13 @@ pub(crate) fn ride_empc(design: suspctl_design::laws::ride::RideEmpc) -> PyEmpc 
     PyEmpc {
         inner: design.empc,
         model,
-        itoc: None,
         ride: Some(design.observer),
     }
 }
 
 /// Designs explicit MPC (see the Python wrapper ``suspctl.design_empc``).
 #[pyfunction]
-#[pyo3(signature = (model, N, Q=None, R=None, terminal="none", state_box=None, max_regions=None, max_time=None, threads=1, progress=None))]
+#[pyo3(signature = (model, N, Q=None, R=None, terminal="none", state_box=None, max_regions=None, max_time=None, threads=None, progress=None))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn design_empc(
     py: Python<'_>,
@@ -414,7 +393,7 @@ pub fn design_empc(
     state_box: Option<&Bound<'_, PyAny>>,
     max_regions: Option<usize>,
     max_time: Option<f64>,
-    threads: usize,
+    threads: Option<usize>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<PyEmpc> {
     let model = extract_model(model)?;
@@ -434,14 +413,13 @@ pub fn design_empc(
     Ok(PyEmpc {
         inner,
         model,
-        itoc: None,
         ride: None,
     })
 }
 
 /// Designs the infinite-horizon controller (see ``suspctl.design_itoc``).
 #[pyfunction]
-#[pyo3(signature = (model, N0=None, max_horizon=None, Q=None, R=None, state_box=None, max_time=None, threads=1, progress=None))]
+#[pyo3(signature = (model, N0=None, max_horizon=None, Q=None, R=None, state_box=None, max_time=None, threads=None, progress=None))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn design_itoc(
     py: Python<'_>,
@@ -452,7 +430,7 @@ pub fn design_itoc(
     R: Option<f64>,
     state_box: Option<&Bound<'_, PyAny>>,
     max_time: Option<f64>,
-    threads: usize,
+    threads: Option<usize>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<PyEmpc> {
     let model = extract_model(model)?;
@@ -474,9 +452,8 @@ pub fn design_itoc(
         .detach(|| empc::design_itoc(model.as_ref(), &s, itoc.max_horizon(), &mut cb))
         .map_err(py_err)?;
     Ok(PyEmpc {
-        inner: it.empc,
+        inner: it,
         model,
-        itoc: Some((it.tried, it.partial)),
         ride: None,
     })
 }
@@ -522,7 +499,7 @@ impl PyMpqp {
 
 /// Solves an mpQP explicitly (see the Python wrapper ``suspctl.solve_mpqp``).
 #[pyfunction]
-#[pyo3(signature = (H, f, F, A, b, B, th_box, max_regions=None, max_time=None, threads=1, progress=None))]
+#[pyo3(signature = (H, f, F, A, b, B, th_box, max_regions=None, max_time=None, threads=None, progress=None))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn solve_mpqp(
     py: Python<'_>,
@@ -535,7 +512,7 @@ pub fn solve_mpqp(
     th_box: &Bound<'_, PyAny>,
     max_regions: Option<usize>,
     max_time: Option<f64>,
-    threads: usize,
+    threads: Option<usize>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<PyMpqp> {
     let bx = matrix("th_box", th_box)?;

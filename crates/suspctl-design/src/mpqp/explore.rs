@@ -48,6 +48,46 @@ impl Default for Settings {
     }
 }
 
+impl Settings {
+    /// The defaults with a caller's bounds: `max_time` in seconds (finite,
+    /// > 0) and `threads` (default 1); each checked here, with an error naming it.
+    pub fn bounded(
+        max_regions: Option<usize>,
+        max_time: Option<f64>,
+        threads: Option<usize>,
+    ) -> Result<Self> {
+        if let Some(t) = max_time {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(DesignError::Invalid {
+                    name: "max_time",
+                    reason: format!("must be a finite number of seconds > 0, got {t}"),
+                });
+            }
+        }
+        let s = Self {
+            max_regions,
+            max_time: max_time.map(Duration::from_secs_f64),
+            threads: threads.unwrap_or(1),
+            ..Self::default()
+        };
+        check_threads(s.threads)?;
+        Ok(s)
+    }
+}
+
+/// `threads` within 1 and this machine's cores: more only wait on each
+/// other (the partition is the same for every count).
+fn check_threads(threads: usize) -> Result<()> {
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    if (1..=cores).contains(&threads) {
+        return Ok(());
+    }
+    Err(DesignError::Invalid {
+        name: "threads",
+        reason: format!("must be 1 to {cores} (the cores of this machine), got {threads}"),
+    })
+}
+
 /// A progress report of a running search.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Progress {
@@ -527,12 +567,7 @@ pub(super) fn run(
             reason: format!("must be finite and > 0, got {}", settings.radius_tol),
         });
     }
-    if settings.threads == 0 {
-        return Err(DesignError::Invalid {
-            name: "threads",
-            reason: "must be at least 1".into(),
-        });
-    }
+    check_threads(settings.threads)?;
     let pool = match settings.threads {
         1 => None,
         t => Some(

@@ -38,6 +38,10 @@ pub struct Piece {
     pub centre: DVector<f64>,
     /// Radius, units of x.
     pub radius: f64,
+    /// The regions of the solution it came from ([`Pwa::from_solution`],
+    /// 0-based, increasing) whose union it is: one, more after
+    /// [`Pwa::merge`]; none for a piece made otherwise.
+    pub sources: Vec<usize>,
 }
 
 impl Piece {
@@ -81,12 +85,14 @@ impl Pwa {
         let pieces = solution
             .regions
             .iter()
-            .map(|r| Piece {
+            .enumerate()
+            .map(|(i, r)| Piece {
                 polytope: r.polytope.clone(),
                 gain: -r.k_th.row(row).transpose(),
                 offset: r.k_0[row],
                 centre: r.centre.clone(),
                 radius: r.radius,
+                sources: vec![i],
             })
             .collect();
         Ok(Self { pieces })
@@ -304,6 +310,7 @@ impl Pwa {
         }
         let same = |a: &Piece, b: &Piece| same_law(a, b, tol, bound);
         let mut cells: Vec<Cell> = self.pieces.iter().map(Cell::of).collect();
+        let mut sources: Vec<Vec<usize>> = self.pieces.iter().map(|p| p.sources.clone()).collect();
         let mut alive = vec![true; cells.len()];
         let mut nbrs = self.neighbours();
         let mut tested = 0;
@@ -326,6 +333,8 @@ impl Pwa {
                 let Some((j, env)) = joined else { break };
                 cells[i] = env;
                 alive[j] = false;
+                let joined = std::mem::take(&mut sources[j]);
+                sources[i].extend(joined);
                 let theirs = std::mem::take(&mut nbrs[j]);
                 for &k in &theirs {
                     nbrs[k].remove(&j);
@@ -340,7 +349,14 @@ impl Pwa {
         }
         let pieces: Vec<Piece> = (0..cells.len())
             .filter(|&i| alive[i])
-            .map(|i| cells[i].piece(&self.pieces[i]))
+            .map(|i| {
+                let mut sources = std::mem::take(&mut sources[i]);
+                sources.sort_unstable();
+                Piece {
+                    sources,
+                    ..cells[i].piece(&self.pieces[i])
+                }
+            })
             .collect();
         let report = MergeReport {
             before: self.pieces.len(),
@@ -398,6 +414,7 @@ impl Cell {
             offset: law.offset,
             centre: DVector::from_column_slice(&self.centre),
             radius: self.radius,
+            sources: law.sources.clone(),
         }
     }
 

@@ -26,22 +26,13 @@ use crate::mpqp::{max_each, Mpqp, Progress};
 use crate::{DesignError, Model, Result};
 use nalgebra::{DMatrix, DVector};
 
-/// The infinite-horizon controller and how it was reached.
-#[derive(Debug, Clone)]
-pub struct Itoc {
-    /// The finite-horizon controller at the horizon that sufficed (or the last tried).
-    pub empc: Empc,
+/// How an ITOC design reached its horizon ([`Empc::itoc`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ItocReport {
     /// Per horizon tried: (N, regions, regions whose `x_N` can leave `O_inf`).
     pub tried: Vec<(usize, usize, usize)>,
     /// `None` when every region passed; else why the result is partial.
     pub partial: Option<String>,
-}
-
-impl Itoc {
-    /// The horizon that sufficed (the last tried if partial).
-    pub fn horizon(&self) -> usize {
-        self.empc.settings().horizon
-    }
 }
 
 /// Regions of `e` whose optimal `x_N` can leave `o_inf` (`T x <= t`) from
@@ -114,14 +105,15 @@ fn escaping(model: &dyn Model, e: &Empc, o_inf: &Polytope, x0: &Mpqp, u_max: f64
 
 /// Grows the horizon from `settings.horizon` = `N0` (terminal constraint
 /// none) up to `max_horizon` until from every state of `X0` (module note)
-/// the optimal `x_N` stays in `O_inf`; a bound reached gives the last
-/// controller marked partial.
+/// the optimal `x_N` stays in `O_inf`: the controller at the horizon that
+/// sufficed, with how it got there ([`Empc::itoc`]); a bound reached gives
+/// the last controller tried, marked partial ([`Empc::partial`]).
 pub fn design_itoc(
     model: &dyn Model,
     settings: &EmpcSettings,
     max_horizon: usize,
     progress: &mut dyn FnMut(&Progress),
-) -> Result<Itoc> {
+) -> Result<Empc> {
     if settings.horizon == 0 || max_horizon < settings.horizon {
         return Err(DesignError::Invalid {
             name: "max_horizon",
@@ -152,11 +144,8 @@ pub fn design_itoc(
     loop {
         let e = design_empc(model, &s, progress)?;
         if let Some(why) = &e.solution().report.partial {
-            return Ok(Itoc {
-                empc: e.clone(),
-                tried,
-                partial: Some(format!("the mpQP at N = {} is partial: {why}", s.horizon)),
-            });
+            let partial = Some(format!("the mpQP at N = {} is partial: {why}", s.horizon));
+            return Ok(e.with_itoc(ItocReport { tried, partial }));
         }
         let bad = escaping(
             model,
@@ -167,20 +156,16 @@ pub fn design_itoc(
         )?;
         tried.push((s.horizon, e.solution().regions.len(), bad));
         if bad == 0 {
-            return Ok(Itoc {
-                empc: e,
+            return Ok(e.with_itoc(ItocReport {
                 tried,
                 partial: None,
-            });
+            }));
         }
         if s.horizon >= max_horizon {
-            return Ok(Itoc {
-                empc: e,
-                tried,
-                partial: Some(format!(
-                    "{bad} regions still leave O_inf at max_horizon = {max_horizon}"
-                )),
-            });
+            let partial = Some(format!(
+                "{bad} regions still leave O_inf at max_horizon = {max_horizon}"
+            ));
+            return Ok(e.with_itoc(ItocReport { tried, partial }));
         }
         s.horizon += 1;
     }

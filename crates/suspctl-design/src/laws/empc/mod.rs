@@ -17,7 +17,7 @@ use crate::mpqp::{self, MergeReport, Mpqp, Progress, Pwa, Solution};
 mod itoc;
 mod online;
 use crate::{check, DesignError, Model, Result};
-pub use itoc::{design_itoc, Itoc};
+pub use itoc::{design_itoc, ItocReport};
 use nalgebra::{DMatrix, DVector};
 pub use online::{EmpcTables, OnlineSettings, TableOptions};
 use suspctl_core::{Evaluation, Status, OUTSIDE};
@@ -432,6 +432,8 @@ pub struct Empc {
     merged: std::sync::OnceLock<(Pwa, MergeReport)>,
     /// The on-line forms made so far ([`Empc::online`]).
     forms: online::Forms,
+    /// How [`design_itoc`] reached this horizon; `None` for [`design_empc`].
+    itoc: Option<ItocReport>,
 }
 
 /// Designs the explicit MPC of `model`: condenses and solves the mpQP;
@@ -460,6 +462,7 @@ pub fn design_empc(
         seconds: t0.elapsed().as_secs_f64(),
         merged: std::sync::OnceLock::new(),
         forms: online::Forms::default(),
+        itoc: None,
     })
 }
 
@@ -491,6 +494,41 @@ impl Empc {
     /// The design settings.
     pub fn settings(&self) -> &EmpcSettings {
         &self.settings
+    }
+
+    /// The region (1-based) holding the mirror image `-c` of region
+    /// `region`'s centre `c`: for an odd problem ([`mpqp::Mpqp::is_odd`])
+    /// its mirror, where the law is `u(-x) = -u(x)`. `None` past the last
+    /// region, or when no region holds `-c` (the problem is not odd).
+    pub fn mirror(&self, region: usize) -> Option<usize> {
+        let r = self.solution.regions.get(region.checked_sub(1)?)?;
+        let c: Vec<f64> = r.centre.iter().map(|v| -v).collect();
+        self.solution
+            .regions
+            .iter()
+            .position(|q| q.contains(&c, 1e-9))
+            .map(|i| i + 1)
+    }
+
+    /// How [`design_itoc`] reached this horizon (`None` from [`design_empc`]).
+    pub fn itoc(&self) -> Option<&ItocReport> {
+        self.itoc.as_ref()
+    }
+
+    /// Why the design is partial, if it is: the ITOC search's reason when
+    /// it stopped short ([`ItocReport::partial`]), else the mpQP's
+    /// ([`mpqp::Report::partial`]).
+    pub fn partial(&self) -> Option<&str> {
+        self.itoc
+            .as_ref()
+            .and_then(|i| i.partial.as_deref())
+            .or(self.solution.report.partial.as_deref())
+    }
+
+    /// This design with how ITOC reached it.
+    fn with_itoc(mut self, report: ItocReport) -> Self {
+        self.itoc = Some(report);
+        self
     }
 
     /// Offline time, s (condensing, terminal set and mpQP).

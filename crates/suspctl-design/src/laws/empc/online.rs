@@ -28,6 +28,8 @@ pub struct EmpcTables {
     children: Vec<u32>,
     leaf_starts: Vec<u32>,
     leaf_regions: Vec<u32>,
+    /// Per stored region, the design's regions whose union it is (0-based).
+    sources: Vec<Vec<usize>>,
     /// Whether each leaf holds one law ([`mpqp::Leaves::Law`]).
     pub laws: bool,
     /// The odd law's mirror axis `j`: only regions meeting `x_j >= 0` are
@@ -156,6 +158,7 @@ impl EmpcTables {
             children,
             leaf_starts,
             leaf_regions,
+            sources: law.pieces.iter().map(|p| p.sources.clone()).collect(),
             laws,
             mirror,
             merge,
@@ -167,6 +170,19 @@ impl EmpcTables {
     /// Regions stored (those of the half when mirrored).
     pub fn regions(&self) -> usize {
         self.affine.len()
+    }
+
+    /// The design's regions (1-based, [`Empc::evaluate`]'s numbering) whose
+    /// union is table region `region` (1-based, the tables' numbering, as
+    /// [`EmpcTables::evaluate`] reports it); empty for [`super::OUTSIDE`] or
+    /// past the last. A mirrored table reports a state with `x_j < 0` by
+    /// the region of `-x`: these regions then hold `-x`, and their mirrors
+    /// ([`Empc::mirror`]) hold `x`.
+    pub fn design_regions(&self, region: usize) -> Vec<usize> {
+        region
+            .checked_sub(1)
+            .and_then(|i| self.sources.get(i))
+            .map_or_else(Vec::new, |s| s.iter().map(|r| r + 1).collect())
     }
 
     /// Hyperplanes in the pool.
@@ -617,6 +633,7 @@ mod tests {
             offset: 0.0,
             centre,
             radius: 0.5,
+            sources: Vec::new(),
         }
     }
 
