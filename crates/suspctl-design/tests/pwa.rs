@@ -664,6 +664,70 @@ fn a_law_leaf_tree_gives_each_state_its_law_and_checks_only_the_boundary() {
 }
 
 #[test]
+fn a_law_leaf_on_a_many_sided_boundary_is_cut_until_its_check_is_short() {
+    use nalgebra::DMatrix;
+    use suspctl_design::mpqp::{Domain, Leaves, Tree, TreeSettings};
+    // One law on a regular 16-gon of inradius 1: a single leaf would check
+    // all 16 sides; cut through the middle, each part checks about half.
+    let sides = 16;
+    let angle = |k: usize| 2.0 * std::f64::consts::PI * k as f64 / sides as f64;
+    let a = DMatrix::from_fn(sides, 2, |k, j| {
+        if j == 0 {
+            angle(k).cos()
+        } else {
+            angle(k).sin()
+        }
+    });
+    let polytope = Polytope::new(a.clone(), DVector::from_element(sides, 1.0)).unwrap();
+    let (centre, radius) = polytope.chebyshev(10.0).unwrap().unwrap();
+    let law = Pwa {
+        pieces: vec![Piece {
+            polytope,
+            gain: dvector![1.0, 0.0],
+            offset: 0.0,
+            centre,
+            radius,
+            sources: Vec::new(),
+        }],
+    };
+    let domain = Domain {
+        facets: law.domain(),
+        half: None,
+        clip: None,
+    };
+    assert_eq!(domain.facets.len(), sides);
+    let (tree, rep) = Tree::build_laws(
+        &law,
+        0,
+        &[0],
+        &domain,
+        &TreeSettings {
+            leaves: Leaves::Law,
+            ..TreeSettings::default()
+        },
+    )
+    .unwrap();
+    let longest = tree.checks.iter().map(Vec::len).max().unwrap();
+    assert!(rep.nodes > 0 && longest <= 8, "{rep:?}: {longest} rows");
+    // Brute force on a grid off every side: inside the 16-gon the law, outside none.
+    for i in 0..60 {
+        for j in 0..60 {
+            let x = [
+                -1.3 + 2.6 * (i as f64 + 0.37) / 60.0,
+                -1.3 + 2.6 * (j as f64 + 0.61) / 60.0,
+            ];
+            let slack = (0..sides)
+                .map(|k| a[(k, 0)] * x[0] + a[(k, 1)] * x[1] - 1.0)
+                .fold(f64::MIN, f64::max);
+            if slack.abs() < 1e-6 {
+                continue;
+            }
+            assert_eq!(tree.locate(&law, &x), (slack < 0.0).then_some(0), "{x:?}");
+        }
+    }
+}
+
+#[test]
 fn clipping_absorbs_saturated_regions_only_where_the_clamped_law_equals_them() {
     use suspctl_design::mpqp::{Domain, Leaves, Tree, TreeSettings};
     // Strips of [-1, 1] x [0, 1], u_max = 1: u = -1, then u = 2 x_1, then

@@ -44,7 +44,10 @@ const RADIUS_TOL: f64 = 1e-9;
 /// Settings of [`Tree::build`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TreeSettings {
-    /// Deepest node (a node there becomes a leaf). Default 64.
+    /// Deepest node: a candidate node there becomes a leaf, a law-leaf
+    /// build that still meets several laws there fails. Default 128: a tiny
+    /// region of another law that its neighbours straddle on every side is
+    /// cut out one facet a level (B4-N10-T1's law leaves reach depth 91).
     pub max_depth: usize,
     /// Regions whose facets are tried as hyperplanes at each node. Default 24.
     pub sampled: usize,
@@ -62,7 +65,7 @@ pub struct TreeSettings {
 impl Default for TreeSettings {
     fn default() -> Self {
         Self {
-            max_depth: 64,
+            max_depth: 128,
             sampled: 24,
             copies: 12,
             leaves: Leaves::Candidates,
@@ -457,6 +460,12 @@ impl Tree {
             } else {
                 None
             };
+            // A law leaf with a long feasible-set check is cut where that shortens it.
+            let split = split.or_else(|| {
+                exact
+                    .filter(|_| !more && w.cuts.len() > CHECKS && w.depth < settings.max_depth)
+                    .and_then(|e| check_split(&e.domain.facets, &w, n))
+            });
             // Regions no facet separates overlap: a degenerate solution's
             // duplicates, whose laws differ by rounding; the leaf takes the
             // first's, as the sequential rule does where they overlap.
@@ -753,6 +762,77 @@ fn region(i: usize, p: &super::pwa::Piece) -> Result<Region> {
         hi,
         vertices,
     })
+}
+
+/// Feasible-set facets a law leaf checks before [`check_split`] tries to
+/// cut it: a level of the walk costs about as much as two rows.
+const CHECKS: usize = 6;
+
+/// A hyperplane through a law leaf's part of the feasible set that leaves
+/// each side fewer of its facets to check, and the leaf's regions for both
+/// sides (one law: the cut is for the check alone); `None` unless it
+/// shortens the longer side's check by two rows. Tried: the two principal
+/// directions of the facets' normals (along a curved stretch of boundary
+/// they turn, so the plane parts them) and the axes, through the part's
+/// Chebyshev centre.
+#[allow(clippy::type_complexity)]
+fn check_split(
+    facets: &[(Vec<f64>, f64)],
+    w: &Work,
+    n: usize,
+) -> Option<(Vec<f64>, f64, Vec<usize>, Vec<usize>)> {
+    let (mut rows, mut g) = (Rows::new(n), Vec::new());
+    for (a, b) in w.cell.iter().chain(w.cuts.iter().map(|&f| &facets[f])) {
+        rows.push(a);
+        g.push(*b);
+    }
+    let (centre, _) = chebyshev(&rows, &g, &vec![0.0; n], 1.0).filter(|(_, r)| *r > RADIUS_TOL)?;
+    let normals = nalgebra::DMatrix::from_fn(w.cuts.len(), n, |i, j| facets[w.cuts[i]].0[j]);
+    let mean = normals.row_mean();
+    let spread = normals.map_with_location(|_, j, v| v - mean[j]);
+    let eig = (spread.transpose() * &spread).symmetric_eigen();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&p, &q| eig.eigenvalues[q].total_cmp(&eig.eigenvalues[p]));
+    let directions = order
+        .iter()
+        .take(2)
+        .map(|&k| {
+            eig.eigenvectors
+                .column(k)
+                .iter()
+                .copied()
+                .collect::<Vec<f64>>()
+        })
+        .chain((0..n).map(|j| (0..n).map(|i| f64::from(u8::from(i == j))).collect()))
+        .chain(w.cuts.iter().enumerate().flat_map(|(p, &f)| {
+            w.cuts[p + 1..].iter().filter_map(move |&h| {
+                let d: Vec<f64> = facets[f]
+                    .0
+                    .iter()
+                    .zip(&facets[h].0)
+                    .map(|(x, y)| x - y)
+                    .collect();
+                let norm = dot(&d, &d).sqrt();
+                (norm > 1e-6).then(|| d.iter().map(|v| v / norm).collect())
+            })
+        }));
+    let mut best: Option<((usize, usize), Vec<f64>, f64)> = None;
+    for a in directions {
+        let b = dot(&a, &centre);
+        let neg: Vec<f64> = a.iter().map(|v| -v).collect();
+        let side = |row: (Vec<f64>, f64)| {
+            let mut cell = w.cell.clone();
+            cell.push(row);
+            cutting(facets, &w.cuts, &cell, n).len()
+        };
+        let (l, r) = (side((a.clone(), b)), side((neg, -b)));
+        let score = (l.max(r), l + r);
+        if best.as_ref().is_none_or(|x| score < x.0) {
+            best = Some((score, a, b));
+        }
+    }
+    let ((longer, _), a, b) = best?;
+    (longer + 2 <= w.cuts.len()).then(|| (a, b, w.set.clone(), w.set.clone()))
 }
 
 /// Row subsets tried for vertices at most (beyond: boxes score splits).
