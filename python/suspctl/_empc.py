@@ -223,7 +223,8 @@ def solve_mpqp(
     -------
     MpqpSolution
         With ``regions`` (dicts: ``active``, ``A``, ``b``, ``K``, ``k``),
-        ``report`` and ``evaluate(th) -> (region, z)``.
+        ``report`` and ``evaluate(th) -> (region, z)`` (region 1-based,
+        ``(0, None)`` where no region holds ``th``).
 
     Examples
     --------

@@ -69,7 +69,7 @@ def design_empc(
     state_box: Optional[ArrayLike] = ...,
     max_regions: Optional[int] = ...,
     max_time: Optional[float] = ...,
-    threads: int = ...,
+    threads: Optional[int] = ...,
     progress: Any = ...,
 ) -> "EmpcController": ...
 def design_itoc(
@@ -80,7 +80,7 @@ def design_itoc(
     R: Optional[float] = ...,
     state_box: Optional[ArrayLike] = ...,
     max_time: Optional[float] = ...,
-    threads: int = ...,
+    threads: Optional[int] = ...,
     progress: Any = ...,
 ) -> "EmpcController": ...
 def solve_mpqp(
@@ -93,7 +93,7 @@ def solve_mpqp(
     th_box: ArrayLike,
     max_regions: Optional[int] = ...,
     max_time: Optional[float] = ...,
-    threads: int = ...,
+    threads: Optional[int] = ...,
     progress: Any = ...,
 ) -> "MpqpSolution": ...
 
@@ -294,7 +294,7 @@ class EmpcController(_Exportable):
     def merge(self) -> dict: ...
 
 class MpqpSolution:
-    def evaluate(self, th: ArrayLike) -> Tuple[Optional[int], Optional[F64]]: ...
+    def evaluate(self, th: ArrayLike) -> Tuple[int, Optional[F64]]: ...
     @property
     def regions(self) -> list: ...
     @property

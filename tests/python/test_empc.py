@@ -19,7 +19,13 @@ def test_solve_mpqp_clipped_identity_closed_form():
     rng = np.random.default_rng(3)
     for th in rng.uniform(-2, 2, size=(500, 2)):
         region, z = s.evaluate(th)
-        assert region is not None and np.allclose(z, np.clip(-th, -1, 1), atol=1e-12)
+        assert 1 <= region <= 9 and np.allclose(z, np.clip(-th, -1, 1), atol=1e-12)
+    assert s.evaluate([2.5, 0.0]) == (0, None)  # outside the box: region 0, as everywhere
+    # Bad points are named errors, not a panic (a wrong length once reached nalgebra's).
+    with pytest.raises(suspctl.DimensionError, match="th"):
+        s.evaluate([0.1, 0.2, 0.3])
+    with pytest.raises(suspctl.NonFiniteError, match="th"):
+        s.evaluate([np.nan, 0.0])
     for r in s.regions:  # each region's law is the clip of its own centre
         c = np.asarray(r["centre"])
         assert np.allclose(np.asarray(r["K"]) @ c + r["k"], np.clip(-c, -1, 1), atol=1e-12)
@@ -218,6 +224,23 @@ def test_table_latency_is_measured_and_checks_its_input(empc2):
         t.latency(np.zeros((0, 2)))
     with pytest.raises(suspctl.InvalidInputError, match="X"):
         t.latency(np.zeros((3, 3)))
+    # Counts are bounded and named (negative ones were an unnamed OverflowError, 10**9 repeats ran without end).
+    x = empc2.sample_feasible(np.int64(3), seed=1)
+    assert x.shape == (3, 2) and np.isfinite(t.latency(x, repeats=np.int32(2)))
+    for repeats in (-1, 0, 10**9, 2.5, True):
+        with pytest.raises(suspctl.InvalidInputError, match="repeats"):
+            t.latency(x, repeats=repeats)
+
+
+def test_sample_counts_are_bounded_and_named(empc2):
+    # 10**10 states once asked for 240 GB and aborted the interpreter.
+    for bad in (-5, 10**10, 1.5):
+        with pytest.raises(suspctl.InvalidInputError, match="count"):
+            empc2.sample_feasible(bad)
+    for bad in (-1, 0, 10**10):
+        with pytest.raises(suspctl.InvalidInputError, match="samples"):
+            empc2.verify(bad)
+    assert empc2.sample_feasible(0).shape[0] == 0
 
 
 def test_report_hull_matches_scipy():

@@ -1,6 +1,6 @@
 //! numpy <-> nalgebra conversion; the only place arrays change representation.
 
-use crate::errors::DimensionError;
+use crate::errors::{DimensionError, InvalidInputError};
 use nalgebra::DMatrix;
 use numpy::ndarray::{Array1, Array2};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn};
@@ -22,6 +22,26 @@ pub fn matrix(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<DMatrix<f64>> {
             "{name} must be a 2-D array (or a scalar), got shape {s:?}"
         ))),
     }
+}
+
+/// A count from an int or a numpy integer in `lo..=hi`; anything else (a
+/// bool, a float, a negative or too large number) is an error naming `name`
+/// with the range and the value given.
+pub fn count(name: &str, obj: &Bound<'_, PyAny>, lo: usize, hi: usize) -> PyResult<usize> {
+    let bad = || {
+        InvalidInputError::new_err(format!(
+            "{name} must be an integer from {lo} to {hi}, got {}",
+            obj.repr().map_or_else(|_| "?".into(), |r| r.to_string())
+        ))
+    };
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(bad());
+    }
+    let v: i128 = obj.extract().map_err(|_| bad())?;
+    usize::try_from(v)
+        .ok()
+        .filter(|v| (lo..=hi).contains(v))
+        .ok_or_else(bad)
 }
 
 /// A real vector from any 1-D array-like (or scalar), named `name` in errors.

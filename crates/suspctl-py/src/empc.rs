@@ -1,6 +1,6 @@
 //! Python classes for explicit MPC and the raw mpQP solver: conversion only.
 
-use crate::convert::{matrix, rows_to_numpy, to_numpy, vector};
+use crate::convert::{count, matrix, rows_to_numpy, to_numpy, vector};
 use crate::errors::{py_err, InvalidInputError};
 use crate::models::{extract_model, ModelArc};
 use numpy::PyArray2;
@@ -11,6 +11,7 @@ use suspctl_design::geometry::Polytope;
 use suspctl_design::laws::empc::{self, EmpcSettings, Terminal};
 use suspctl_design::laws::empc::{EmpcOptions, ItocOptions, TableOptions};
 use suspctl_design::mpqp::{self, Leaves, Mpqp, Progress, Solution};
+use suspctl_design::DesignError;
 
 /// Calls the Python `progress(dict)` from the search (taking the GIL back).
 pub(crate) fn reporter(cb: Option<Py<PyAny>>) -> impl FnMut(&Progress) {
@@ -188,13 +189,14 @@ impl PyEmpc {
     }
     /// Checks the partition at ``samples`` seeded feasible states against
     /// direct QP solutions: ``max_error`` (N), ``uncovered``, ``conflicts``.
-    #[pyo3(signature = (samples=10000, seed=1))]
+    #[pyo3(signature = (samples=None, seed=1))]
     fn verify<'py>(
         &self,
         py: Python<'py>,
-        samples: usize,
+        samples: Option<&Bound<'py, PyAny>>,
         seed: u64,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let samples = samples.map_or(Ok(10_000), |s| count("samples", s, 1, mpqp::MAX_SAMPLES))?;
         let v = py
             .detach(|| self.inner.verify(samples, seed))
             .map_err(py_err)?;
@@ -212,9 +214,10 @@ impl PyEmpc {
     fn sample_feasible<'py>(
         &self,
         py: Python<'py>,
-        count: usize,
+        count: &Bound<'py, PyAny>,
         seed: u64,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let count = crate::convert::count("count", count, 0, mpqp::MAX_SAMPLES)?;
         let xs = py
             .detach(|| mpqp::sample_feasible(&self.inner.condensed().problem, count, seed))
             .map_err(py_err)?;
@@ -462,27 +465,41 @@ pub fn design_itoc(
 #[pyclass(name = "MpqpSolution", module = "suspctl", frozen)]
 pub struct PyMpqp {
     inner: Solution,
+    /// Parameters per point (the box's rows).
+    parameters: usize,
 }
 
 #[pymethods]
 impl PyMpqp {
-    /// ``(region, z)`` at ``th``: the 0-based index of the first region
-    /// holding it and the optimiser, or ``(None, None)`` if none does.
+    /// ``(region, z)`` at ``th``: the first region holding it (1-based, as
+    /// everywhere in suspctl) and the optimiser, or ``(0, None)`` if none
+    /// does; ``th`` of another length than the box's, or not finite, is an
+    /// error naming it.
     fn evaluate<'py>(
         &self,
         py: Python<'py>,
         th: &Bound<'py, PyAny>,
-    ) -> PyResult<(Option<usize>, Option<Bound<'py, PyAny>>)> {
+    ) -> PyResult<(usize, Option<Bound<'py, PyAny>>)> {
         let th = vector("th", th)?;
+        if th.len() != self.parameters {
+            return Err(py_err(DesignError::Shape {
+                name: "th",
+                expected: format!("{} parameters", self.parameters),
+                found: (th.len(), 1),
+            }));
+        }
+        if !th.iter().all(|v| v.is_finite()) {
+            return Err(py_err(DesignError::NonFinite { name: "th" }));
+        }
         Ok(match self.inner.evaluate(&th) {
             Some((i, z)) => (
-                Some(i),
+                i + 1,
                 Some(
                     numpy::IntoPyArray::into_pyarray(z.iter().copied().collect::<Vec<_>>(), py)
                         .into_any(),
                 ),
             ),
-            None => (None, None),
+            None => (0, None),
         })
     }
     /// Regions as a list of dicts: ``active``, ``A``, ``b``, ``K``, ``k``, ``centre``, ``radius``.
@@ -540,7 +557,10 @@ pub fn solve_mpqp(
     let inner = py
         .detach(|| mpqp::solve_mpqp(&p, &s, &mut cb))
         .map_err(py_err)?;
-    Ok(PyMpqp { inner })
+    Ok(PyMpqp {
+        inner,
+        parameters: lo.len(),
+    })
 }
 
 /// Registers the eMPC classes and functions.

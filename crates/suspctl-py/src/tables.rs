@@ -241,14 +241,23 @@ impl PyTable {
     /// ns: ``repeats`` timed passes over every row in Rust (no Python in the
     /// loop), the median pass divided by the row count. Indicative; the
     /// criterion benchmarks give the project's latency figures.
-    #[pyo3(signature = (X, repeats=21))]
+    #[pyo3(signature = (X, repeats=None))]
     #[allow(non_snake_case)]
-    fn latency(&self, py: Python<'_>, X: &Bound<'_, PyAny>, repeats: usize) -> PyResult<f64> {
+    fn latency(
+        &self,
+        py: Python<'_>,
+        X: &Bound<'_, PyAny>,
+        repeats: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<f64> {
+        let repeats = repeats.map_or(Ok(21), |r| {
+            crate::convert::count("repeats", r, 1, MAX_REPEATS)
+        })?;
         let xs = matrix("X", X)?;
-        if xs.nrows() == 0 || repeats == 0 {
-            return Err(InvalidInputError::new_err(
-                "latency needs at least one state (a row of X) and repeats >= 1",
-            ));
+        if xs.nrows() == 0 || xs.nrows() > MAX_LATENCY_STATES {
+            return Err(InvalidInputError::new_err(format!(
+                "X must have 1 to {MAX_LATENCY_STATES} states (rows), got {}",
+                xs.nrows()
+            )));
         }
         let rows: Vec<Vec<f64>> = xs.row_iter().map(|r| r.iter().copied().collect()).collect();
         let narrow: Vec<Vec<f32>> = rows
@@ -383,6 +392,12 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_table, m)?)?;
     Ok(())
 }
+
+/// Most timed passes [`PyTable::latency`] makes: a median of 10,001 is as
+/// good as any (10^9 once ran without end).
+const MAX_REPEATS: usize = 10_001;
+/// Most states a latency pass takes (the passes then take at most minutes).
+const MAX_LATENCY_STATES: usize = 100_000;
 
 /// Wall time of each of `repeats` runs of `pass`, ns; the first error ends it.
 fn time_passes<E>(repeats: usize, pass: impl Fn() -> Result<usize, E>) -> Result<Vec<f64>, E> {

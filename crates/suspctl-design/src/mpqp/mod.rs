@@ -526,12 +526,22 @@ pub fn solve_mpqp(
     explore::run(problem, settings, progress)
 }
 
+/// Most states [`sample_feasible`] draws at once: 8 bytes a coordinate,
+/// 64 MB at eight states (10^10 once asked for 240 GB and aborted).
+pub const MAX_SAMPLES: usize = 1_000_000;
+
 /// Feasible parameters of `problem` drawn by hit-and-run in the joint
 /// polytope `{(th, z) : A z <= b + B th, th in theta}` from its Chebyshev
 /// centre (`thin` steps between draws), seeded: uniform in the joint
 /// polytope, so every feasible parameter can be drawn however small the
 /// feasible set is next to the parameter box.
 pub fn sample_feasible(problem: &Mpqp, count: usize, seed: u64) -> Result<Vec<DVector<f64>>> {
+    if count > MAX_SAMPLES {
+        return Err(DesignError::Invalid {
+            name: "count",
+            reason: format!("at most {MAX_SAMPLES} states at once, got {count}"),
+        });
+    }
     let s = Scaled::new(problem)?;
     Ok(explore::sample(&s, count, seed)
         .into_iter()

@@ -624,7 +624,9 @@ impl Empc {
             uncovered: 0,
             conflicts: 0,
         };
-        for x in mpqp::sample_feasible(p, samples, seed)? {
+        for x in
+            mpqp::sample_feasible(p, samples, seed).map_err(|e| e.renamed("count", "samples"))?
+        {
             out.samples += 1;
             let Some(z) = direct.solve(x.as_slice())? else {
                 continue;
