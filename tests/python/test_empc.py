@@ -232,6 +232,17 @@ def test_table_latency_is_measured_and_checks_its_input(empc2):
             t.latency(x, repeats=repeats)
 
 
+def test_max_time_ends_a_long_design_near_it():
+    # N = 100 on the 4-state car: pruning its 1,000 constraints alone once took 35 s past max_time = 3.
+    import time
+
+    t = time.perf_counter()
+    e = suspctl.design_empc(suspctl.QuarterCar4(), 100, max_time=2.0, progress=False)
+    elapsed = time.perf_counter() - t
+    assert "max_time" in e.report["partial"] and e.report["regions"] > 0
+    assert elapsed < 10.0, f"{elapsed:.1f} s for max_time = 2 s"
+
+
 def test_sample_counts_are_bounded_and_named(empc2):
     # 10**10 states once asked for 240 GB and aborted the interpreter.
     for bad in (-5, 10**10, 1.5):

@@ -2,7 +2,7 @@
 //! progress, the coverage repair, and feasible-parameter sampling.
 
 use super::lp::{dot, Rows};
-use super::region::{chebyshev, dependence, facets, factor, Candidate, Origin};
+use super::region::{chebyshev, dependence, facets, facets_by, factor, Candidate, Origin};
 use super::{qp, CriticalRegion, Mpqp, Report, Scaled, Solution, LAW_TOL};
 use crate::geometry::Polytope;
 use crate::{DesignError, Result, Rng};
@@ -453,7 +453,9 @@ fn leaving(
 /// Drops constraints implied by the others and the parameter set in the
 /// joint space `(th, y)`, and every copy but the first of a row stated
 /// more than once; returns the problem and how many were dropped.
-fn prune(s: Scaled, p: &Mpqp) -> Result<(Scaled, usize)> {
+/// Drops the rows redundant in `(z, th)` (see [`Settings::prune`]); past
+/// `deadline` it stops and keeps every row (pruning only saves work later).
+fn prune(s: Scaled, p: &Mpqp, deadline: Option<Instant>) -> Result<(Scaled, usize)> {
     let (joint, rhs) = joint_rows(&s);
     let start = vec![0.0; s.n + s.nz];
     let Some((c, r)) = chebyshev(&joint, &rhs, &start, 1.0) else {
@@ -471,11 +473,11 @@ fn prune(s: Scaled, p: &Mpqp) -> Result<(Scaled, usize)> {
     // `facets` reports a row stated twice with its twin; one copy is kept
     // (the terminal set repeats state-box rows of x_N: with both, every
     // region where that row is active is found once per copy).
+    let Some(found) = facets_by(&joint, &rhs, &c, TOL, deadline) else {
+        return Ok((s, 0));
+    };
     let mut keep: Vec<usize> = Vec::new();
-    for i in facets(&joint, &rhs, &c, TOL)
-        .into_iter()
-        .filter(|&i| i < s.m)
-    {
+    for i in found.into_iter().filter(|&i| i < s.m) {
         if !keep.iter().any(|&k| joint.same(&rhs, k, i, TOL)) {
             keep.push(i);
         }
@@ -584,7 +586,8 @@ pub(super) fn run(
     let mut s = Scaled::new(problem)?;
     let mut dropped = 0;
     if settings.prune {
-        (s, dropped) = prune(s, problem)?;
+        // Pruning gets at most half of max_time (N = 100 on the 4-state car: a minute), the search the rest.
+        (s, dropped) = prune(s, problem, settings.max_time.map(|t| start + t / 2))?;
     }
     let mut search = Search {
         p: &s,

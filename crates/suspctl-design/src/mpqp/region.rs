@@ -257,6 +257,17 @@ const CONE_TOL: f64 = 1e-12;
 /// Rows equal to a facet row (within 1e-9) are reported with it: they are
 /// the same facet.
 pub(crate) fn facets(gm: &Rows, g: &[f64], c: &[f64], tol: f64) -> Vec<usize> {
+    facets_by(gm, g, c, tol, None).unwrap_or_else(|| (0..g.len()).collect())
+}
+
+/// [`facets`], or `None` once `deadline` has passed.
+pub(crate) fn facets_by(
+    gm: &Rows,
+    g: &[f64],
+    c: &[f64],
+    tol: f64,
+    deadline: Option<std::time::Instant>,
+) -> Option<Vec<usize>> {
     let m = g.len();
     let n = gm.cols;
     let slack: Vec<f64> = (0..m).map(|i| g[i] - dot(gm.row(i), c)).collect();
@@ -276,6 +287,9 @@ pub(crate) fn facets(gm: &Rows, g: &[f64], c: &[f64], tol: f64) -> Vec<usize> {
     };
     let mut work = Vec::new();
     for &k in &order {
+        if deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            return None;
+        }
         if found.contains(&k) {
             continue;
         }
@@ -359,7 +373,7 @@ pub(crate) fn facets(gm: &Rows, g: &[f64], c: &[f64], tol: f64) -> Vec<usize> {
         }
     }
     out.sort_unstable();
-    out
+    Some(out)
 }
 
 /// The box `[lo, hi]` of `{G_S th <= g_S}` by 2n LPs from the interior

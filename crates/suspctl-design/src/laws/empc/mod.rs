@@ -447,9 +447,15 @@ pub fn design_empc(
     let condensed = condense(model, settings)?;
     let solution = mpqp::solve_mpqp(&condensed.problem, &settings.mpqp, progress)?;
     if solution.regions.is_empty() {
-        return Err(DesignError::NoConvergence(
-            "explicit MPC: no critical region found".into(),
-        ));
+        // A bound hit before the first region is named, not taken for a failed search.
+        let why = solution
+            .report
+            .partial
+            .as_deref()
+            .map_or(String::new(), |p| format!(" ({p})"));
+        return Err(DesignError::NoConvergence(format!(
+            "explicit MPC: no critical region found{why}"
+        )));
     }
     let (g, h) = model.discretize()?;
     let fallback = settings.lqr(&g, &h)?.k.row(0).transpose();
