@@ -277,6 +277,7 @@ class EmpcController(_Exportable):
         V: Optional[ArrayLike] = ...,
         tree_copies: Optional[int] = ...,
         leaves: Optional[str] = ...,
+        allow_partial: bool = ...,
     ) -> bytes: ...
     def export_rust(
         self,
@@ -288,6 +289,7 @@ class EmpcController(_Exportable):
         V: Optional[ArrayLike] = ...,
         tree_copies: Optional[int] = ...,
         leaves: Optional[str] = ...,
+        allow_partial: bool = ...,
     ) -> PathLike: ...
     def sample_feasible(self, count: int, seed: int = ...) -> F64: ...
     @property

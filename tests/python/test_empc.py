@@ -243,6 +243,18 @@ def test_max_time_ends_a_long_design_near_it():
     assert elapsed < 10.0, f"{elapsed:.1f} s for max_time = 2 s"
 
 
+def test_a_partial_design_writes_no_table_unless_allowed(tmp_path):
+    # max_regions=1 left 186 of 200 states uncovered, and its table loaded as an ordinary one.
+    e = suspctl.design_empc(CAR2, 5, terminal="lqr_invariant", max_regions=1, progress=False)
+    assert "max_regions" in e.report["partial"]
+    with pytest.raises(suspctl.InvalidInputError, match="allow_partial"):
+        e.to_bytes("f32")
+    with pytest.raises(suspctl.InvalidInputError, match="allow_partial"):
+        e.export_rust(tmp_path / "t.rs")
+    t = suspctl.load_table(e.to_bytes("f32", allow_partial=True))
+    assert t.header["regions"] >= 1
+
+
 def test_sample_counts_are_bounded_and_named(empc2):
     # 10**10 states once asked for 240 GB and aborted the interpreter.
     for bad in (-5, 10**10, 1.5):

@@ -283,8 +283,9 @@ impl PyEmpc {
     /// LQR fallback; see ``suspctl.load_table``). ``tree_copies`` bounds a
     /// region's leaf entries (more: more flash, a shorter worst lookup);
     /// ``leaves="law"`` makes each leaf one law, checking only the feasible
-    /// set's facets (default ``"candidates"``).
-    #[pyo3(signature = (dtype="f64", mode=None, W=None, V=None, tree_copies=None, leaves=None))]
+    /// set's facets (default ``"candidates"``). A partial design's table
+    /// (``report["partial"]``) is refused unless ``allow_partial=True``.
+    #[pyo3(signature = (dtype="f64", mode=None, W=None, V=None, tree_copies=None, leaves=None, allow_partial=false))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
     fn to_bytes<'py>(
         &self,
@@ -295,7 +296,9 @@ impl PyEmpc {
         V: Option<&Bound<'py, PyAny>>,
         tree_copies: Option<usize>,
         leaves: Option<&str>,
+        allow_partial: bool,
     ) -> PyResult<Bound<'py, PyBytes>> {
+        self.inner.check_complete(allow_partial).map_err(py_err)?;
         let blob = crate::tables::blob(
             self.model.as_ref(),
             self.form(py, tree_copies, leaves)?.tables(),
@@ -308,8 +311,8 @@ impl PyEmpc {
         Ok(PyBytes::new(py, &blob))
     }
     /// Writes the table as Rust source for a firmware to ``include!``
-    /// (``tree_copies`` and ``leaves`` as in ``to_bytes``).
-    #[pyo3(signature = (path, name="controller", dtype="f32", mode=None, W=None, V=None, tree_copies=None, leaves=None))]
+    /// (``tree_copies``, ``leaves`` and ``allow_partial`` as in ``to_bytes``).
+    #[pyo3(signature = (path, name="controller", dtype="f32", mode=None, W=None, V=None, tree_copies=None, leaves=None, allow_partial=false))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
     fn export_rust(
         &self,
@@ -322,7 +325,9 @@ impl PyEmpc {
         V: Option<&Bound<'_, PyAny>>,
         tree_copies: Option<usize>,
         leaves: Option<&str>,
+        allow_partial: bool,
     ) -> PyResult<std::path::PathBuf> {
+        self.inner.check_complete(allow_partial).map_err(py_err)?;
         let blob = crate::tables::blob(
             self.model.as_ref(),
             self.form(py, tree_copies, leaves)?.tables(),

@@ -531,6 +531,21 @@ impl Empc {
             .or(self.solution.report.partial.as_deref())
     }
 
+    /// Errors, naming `allow_partial`, when the design is partial
+    /// ([`Empc::partial`]) and the caller has not allowed it: a table of a
+    /// partial partition leaves feasible states to the fallback, unmarked.
+    pub fn check_complete(&self, allow_partial: bool) -> Result<()> {
+        match self.partial() {
+            Some(why) if !allow_partial => Err(DesignError::Invalid {
+                name: "allow_partial",
+                reason: format!(
+                    "the design is partial ({why}), so its table would leave feasible states uncovered; allow it to write the table anyway"
+                ),
+            }),
+            _ => Ok(()),
+        }
+    }
+
     /// This design with how ITOC reached it.
     fn with_itoc(mut self, report: ItocReport) -> Self {
         self.itoc = Some(report);
