@@ -33,11 +33,19 @@ GRAVITY = 9.81
 DEFAULT_SKIP = 4.0
 
 
+def _number(name: str, v: Any, unit: str, positive: bool = False) -> float:
+    """``v`` as a float: a finite real number (a Python or numpy int or float, not a bool), > 0 if ``positive``."""
+    real = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))
+    if not (real and math.isfinite(v) and (v > 0 or not positive)):
+        raise _suspctl.InvalidInputError(
+            f"{name} must be a finite number{' > 0' if positive else ''} ({unit}), got {v!r}"
+        )
+    return float(v)
+
+
 def _grid(duration: float, dt: float) -> int:
     """Number of samples ``N`` of a road of ``duration`` s at step ``dt`` s (N + 1 values)."""
-    for name, v in (("duration", duration), ("dt", dt)):
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-            raise _suspctl.InvalidInputError(f"{name} must be a finite number > 0 (s), got {v!r}")
+    duration, dt = _number("duration", duration, "s", True), _number("dt", dt, "s", True)
     n = int(round(duration / dt))
     if n < 2:
         raise _suspctl.InvalidInputError(f"duration must span at least 2 samples of dt = {dt} s, got {duration} s")
@@ -45,9 +53,7 @@ def _grid(duration: float, dt: float) -> int:
 
 
 def _positive(name: str, v: Any, unit: str) -> float:
-    if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-        raise _suspctl.InvalidInputError(f"{name} must be a finite number > 0 ({unit}), got {v!r}")
-    return float(v)
+    return _number(name, v, unit, positive=True)
 
 
 def iso8608_road(
@@ -119,8 +125,8 @@ def psd_iso8608(road_class: str, n: npt.ArrayLike) -> np.ndarray:
 def _event(length_s: float, at: float, duration: float, dt: float) -> Tuple[np.ndarray, np.ndarray]:
     """Sample times and the event's local time ``(t - at) / length_s`` in [0, 1] (else NaN)."""
     n = _grid(duration, dt)
-    t = np.arange(n + 1) * dt
-    if not (math.isfinite(at) and 0 <= at <= duration):
+    t = np.arange(n + 1) * float(dt)
+    if not 0 <= _number("at", at, "s") <= duration:
         raise _suspctl.InvalidInputError(f"at must be in [0, duration] (s), got {at!r}")
     s = (t - at) / length_s
     return t, np.where((s >= 0) & (s <= 1), s, np.nan)
@@ -149,7 +155,8 @@ def bump(height: float, length: float, speed: float, duration: float, dt: float,
     """
     length, speed = _positive("length", length, "m"), _positive("speed", speed, "m/s")
     _, s = _event(length / speed, at, duration, dt)
-    return np.nan_to_num(0.5 * float(height) * (1.0 - np.cos(2.0 * np.pi * s)))
+    height = _number("height", height, "m")
+    return np.nan_to_num(0.5 * height * (1.0 - np.cos(2.0 * np.pi * s)))
 
 
 def step(height: float, duration: float, dt: float, at: float = 5.0) -> np.ndarray:
@@ -170,7 +177,7 @@ def step(height: float, duration: float, dt: float, at: float = 5.0) -> np.ndarr
         Displacement, m.
     """
     t, _ = _event(dt, at, duration, dt)
-    return np.where(t >= at, float(height), 0.0)
+    return np.where(t >= at, _number("height", height, "m"), 0.0)
 
 
 def pothole(depth: float, length: float, speed: float, duration: float, dt: float, at: float = 5.0) -> np.ndarray:

@@ -47,6 +47,30 @@ def test_iso8608_is_reproducible_and_validates():
         suspctl.iso8608_road("C", -1.0, 5.0, DT)
 
 
+@pytest.mark.parametrize(
+    "call,name",
+    [
+        # Each was silently accepted: a flat road, a road of 1.8e308 m, a drive at 1 m/s.
+        (lambda: suspctl.bump(float("nan"), 1.0, 10.0, 10.0, DT), "height"),
+        (lambda: suspctl.bump(float("inf"), 1.0, 10.0, 10.0, DT), "height"),
+        (lambda: suspctl.step(float("nan"), 10.0, DT), "height"),
+        (lambda: suspctl.iso8608_road("C", True, 5.0, DT), "speed"),
+        (lambda: suspctl.bump(0.05, 1.0, 10.0, 10.0, DT, at=float("nan")), "at"),
+        (lambda: suspctl.pothole(0.05, 1.0, 10.0, False, DT), "duration"),
+    ],
+)
+def test_road_numbers_are_finite_real_numbers(call, name):
+    with pytest.raises(suspctl.InvalidInputError, match=name):
+        call()
+
+
+def test_roads_take_numpy_scalars():
+    # np.float32(20.0) and np.int64(10) were refused as a speed and a duration.
+    a = suspctl.iso8608_road("C", np.float32(20.0), np.int64(10), DT, seed=1)
+    assert np.array_equal(a, suspctl.iso8608_road("C", 20.0, 10, DT, seed=1))
+    assert np.array_equal(suspctl.bump(np.float64(0.05), 1.0, 10.0, 10.0, DT), suspctl.bump(0.05, 1.0, 10.0, 10.0, DT))
+
+
 def test_wk_weighting_matches_iso_2631_table():
     # ISO 2631-1:1997 Table 3, Wk x 1000 at one-third-octave centres.
     table = {0.5: 418, 1.0: 482, 2.0: 531, 4.0: 967, 8.0: 1036, 16.0: 768, 31.5: 405}
