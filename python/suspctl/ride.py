@@ -16,7 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _suspctl
-from ._sim import Model, Simulation, road_per_period, simulate
+from ._sim import Model, Simulation, check_count, road_per_period, simulate
 
 #: ISO 8608 class means of the displacement PSD at n0 = 0.1 cycles/m, m^3.
 ISO8608_CLASSES: Dict[str, float] = {c: _suspctl.iso8608_gd(c) for c in "ABCDEFGH"}
@@ -448,6 +448,7 @@ def compare(
     """
     if baseline is not None and baseline not in laws:
         raise _suspctl.InvalidInputError(f"baseline must be one of the laws {list(laws)}, got {baseline!r}")
+    check_count("per_period", per_period)
     rows: List[Dict[str, Any]] = []
     for road_name, road in roads.items():
         r = np.asarray(road, dtype=float)
@@ -548,6 +549,7 @@ def front(
         ``peak_travel`` (m), and ``error`` (None, or why the point failed; its
         metrics are then None).
     """
+    check_count("per_period", per_period)
     r = np.asarray(road, dtype=float)
     point = functools.partial(_front_point, model, make_law, r, per_period, skip)
     rows = sweep(point, {"value": list(values)}, executor=executor)
@@ -677,12 +679,21 @@ def sweep(
     [4, 9]
     """
     points = _points(grid)
+    _check_executor(executor)
     if executor is None:
         outcomes = [_call(fn, p) for p in points]
     else:
         futures = [executor.submit(_call, fn, p) for p in points]
         outcomes = [_outcome(f) for f in futures]
     return [{**p, "result": res, "error": err} for p, (res, err) in zip(points, outcomes)]
+
+
+def _check_executor(executor: Any) -> None:
+    """Raise ``InvalidInputError`` unless ``executor`` is None or has ``submit`` (a string once failed deep inside)."""
+    if executor is not None and not callable(getattr(executor, "submit", None)):
+        raise _suspctl.InvalidInputError(
+            f"executor must be a concurrent.futures.Executor (with submit) or None, got {executor!r}"
+        )
 
 
 def _points(grid: Union[Mapping[str, Sequence[Any]], Sequence[Mapping[str, Any]]]) -> List[Dict[str, Any]]:

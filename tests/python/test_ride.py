@@ -282,6 +282,17 @@ def check_sweep(out):
     assert all(r["result"] > 0 for r in out if not r["error"])
 
 
+def test_a_bad_executor_or_period_count_is_named():
+    # 'pool' failed with AttributeError: 'str' object has no attribute 'submit'; per_period=0 with ZeroDivisionError.
+    with pytest.raises(suspctl.InvalidInputError, match="executor"):
+        suspctl.sweep(pow, {"base": [2], "exp": [2]}, executor="pool")
+    road = np.zeros(101)
+    with pytest.raises(suspctl.InvalidInputError, match="per_period"):
+        suspctl.compare(suspctl.QuarterCar4(), {"p": suspctl.Passive(1500.0)}, {"flat": road}, per_period=0)
+    with pytest.raises(suspctl.InvalidInputError, match="per_period"):
+        suspctl.ride.front(suspctl.QuarterCar4(), suspctl.Passive, [1500.0], road, per_period=0)
+
+
 def test_sweep_is_the_same_in_process_in_a_pool_and_on_dask():
     plain = suspctl.sweep(tyre_load_at, GRID)
     check_sweep(plain)
