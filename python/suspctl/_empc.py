@@ -47,10 +47,14 @@ def progress_bar(stream: Any = None, after: float = 1.0) -> Progress:
 
 
 def _resolve(progress: Any) -> Optional[Progress]:
+    """The callback ``progress`` asks for: True the progress line, False or None none, else the callable itself."""
     if progress is True:
         return progress_bar()
     if progress is False or progress is None:
         return None
+    if not callable(progress):
+        # "yes" once printed a TypeError at every report and carried on.
+        raise _suspctl.InvalidInputError(f"progress must be True, False, None or a callable, got {progress!r}")
     return progress
 
 
@@ -71,7 +75,7 @@ def design_empc(
     max_regions: Optional[int] = None,
     max_time: Optional[float] = None,
     threads: Optional[int] = None,
-    progress: Any = True,
+    progress: Any = False,
 ) -> "_suspctl.EmpcController":
     """Design an explicit MPC controller (paper §4): the exact mpQP partition.
 
@@ -102,7 +106,8 @@ def design_empc(
         Threads that examine active sets, 1 to the machine's cores (default
         1). Every count gives the same partition in the same order.
     progress : bool or callable
-        True (default) draws a progress line on stderr for runs over 1 s;
+        True draws a progress line on stderr for runs over 1 s (default
+        False: none; ``suspctl reproduce`` draws it);
         a callable receives dicts ``regions``, ``pending``, ``candidates``, ``seconds``.
 
     Returns
@@ -136,7 +141,7 @@ def design_itoc(
     state_box: Optional[npt.ArrayLike] = None,
     max_time: Optional[float] = None,
     threads: Optional[int] = None,
-    progress: Any = True,
+    progress: Any = False,
 ) -> "_suspctl.EmpcController":
     """Design the constrained infinite-horizon LQR (ITOC) explicitly.
 
@@ -192,7 +197,7 @@ def solve_mpqp(
     max_regions: Optional[int] = None,
     max_time: Optional[float] = None,
     threads: Optional[int] = None,
-    progress: Any = True,
+    progress: Any = False,
 ) -> "_suspctl.MpqpSolution":
     """Solve ``min 1/2 z'Hz + (F th + f)'z s.t. A z <= b + B th`` explicitly.
 

@@ -77,7 +77,7 @@ def empc_report(
 
     def design(model: Any, N: int, terminal: str) -> Any:
         say(f"eMPC: order {model.order}, N = {N}, terminal {terminal} ...")
-        e, s = timed(lambda: design_empc(model, N, terminal=terminal))
+        e, s = timed(lambda: design_empc(model, N, terminal=terminal, progress=True))
         m = e.merge
         designs.append(
             {
@@ -108,7 +108,11 @@ def empc_report(
     for model in (car2, car4):
         n0 = plan.itoc[model.order]
         say(f"ITOC: order {model.order} from N0 = {n0} (up to {plan.itoc_max}) ...")
-        it, s = timed(lambda model=model, n0=n0: design_itoc(model, N0=n0, max_horizon=plan.itoc_max, max_time=600.0))
+        it, s = timed(
+            lambda model=model, n0=n0: design_itoc(
+                model, N0=n0, max_horizon=plan.itoc_max, max_time=600.0, progress=True
+            )
+        )
         itoc[model.order] = (it, s)
     # 4th order: FTOC at two horizons, both terminal options (Fig. 2), and the growth check.
     e4 = {(N, t): design(car4, N, t) for t in TERMINALS for N in plan.order4}

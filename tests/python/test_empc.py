@@ -97,6 +97,13 @@ def test_bounds_and_progress():
     assert seen and set(seen[-1]) == {"regions", "pending", "candidates", "seconds"}
 
 
+def test_library_calls_draw_no_progress_by_default():
+    import inspect
+
+    for fn in (suspctl.design_empc, suspctl.design_itoc, suspctl.solve_mpqp):
+        assert inspect.signature(fn).parameters["progress"].default is False, fn.__name__
+
+
 @pytest.mark.parametrize(
     "call,exc,name",
     [
@@ -110,6 +117,8 @@ def test_bounds_and_progress():
         # Negative counts are named too (the native side would raise an unnamed OverflowError).
         (lambda: suspctl.design_empc(CAR2, -1), suspctl.InvalidInputError, "N"),
         (lambda: suspctl.design_empc(CAR2, 5, threads=-2), suspctl.InvalidInputError, "threads"),
+        # "yes" printed a TypeError at every report and carried on.
+        (lambda: suspctl.design_empc(CAR2, 5, progress="yes"), suspctl.InvalidInputError, "progress"),
         # More threads than cores would only wait on each other (100,000 once hung).
         (lambda: suspctl.design_empc(CAR2, 5, threads=100_000), suspctl.InvalidInputError, "threads"),
         (lambda: suspctl.design_itoc(CAR2, threads=100_000), suspctl.InvalidInputError, "threads"),
