@@ -120,6 +120,7 @@ pub fn design_itoc(
             reason: format!("must be at least the starting horizon {}", settings.horizon),
         });
     }
+    super::check_state_box(&settings.state_box, model.order())?;
     let (g, h) = model.discretize()?;
     let o_inf = terminal_set(
         &g,

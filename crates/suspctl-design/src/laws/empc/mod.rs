@@ -219,6 +219,28 @@ pub struct Condensed {
     pub terminal_rows: usize,
 }
 
+/// Smallest half width of the state box, model units: below it the
+/// parameter set has no interior the mpQP's tolerances (1e-9) resolve.
+pub const MIN_HALF_WIDTH: f64 = 1e-6;
+
+/// Errors, naming `state_box`, unless it has `n` finite half widths of at
+/// least [`MIN_HALF_WIDTH`].
+fn check_state_box(state_box: &[f64], n: usize) -> Result<()> {
+    if state_box.len() == n
+        && state_box
+            .iter()
+            .all(|v| v.is_finite() && *v >= MIN_HALF_WIDTH)
+    {
+        return Ok(());
+    }
+    Err(DesignError::Invalid {
+        name: "state_box",
+        reason: format!(
+            "need {n} finite half widths of at least {MIN_HALF_WIDTH}, got {state_box:?}"
+        ),
+    })
+}
+
 /// Condenses the MPC problem of `model` into an mpQP (`x_k = G^k x_0 +
 /// sum_j G^(k-1-j) H u_j`): `H = 2 (S_u' Qbar S_u + Rbar)`, `F = 2 S_u'
 /// Qbar S_x`, `f = 0`, with the constraints stacked as `A U <= b + B x_0`.
@@ -234,12 +256,7 @@ pub fn condense(model: &dyn Model, s: &EmpcSettings) -> Result<Condensed> {
     check::shape("Q", &s.q, n, n, "like the model's state")?;
     check::definite("Q", &s.q, false)?;
     check::positive("R", s.r)?;
-    if s.state_box.len() != n || s.state_box.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-        return Err(DesignError::Invalid {
-            name: "state_box",
-            reason: format!("need {n} finite half widths > 0"),
-        });
-    }
+    check_state_box(&s.state_box, n)?;
     if let Some(c) = &s.cross {
         check::shape("N (cross weight)", c, n, 1, "n x 1, like the model's state")?;
     }
