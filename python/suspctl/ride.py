@@ -731,6 +731,11 @@ def linear_loop(model: Model, law: Any) -> np.ndarray:
     """Closed-loop state matrix of a linear law: ``Passive(c)`` (spring and damper c) or
     ``ClippedLqr`` unsaturated (active, ``A - B K``)."""
     if isinstance(law, _suspctl.Passive):
+        lo, hi = model.params["f_min"], model.params["f_max"]
+        if not lo <= law.f <= hi:  # simulate refuses it too: no damper of this car gives it
+            raise _suspctl.InvalidInputError(
+                f"law (passive): {law.f:g} N s/m is outside [f_min, f_max] = [{lo:g}, {hi:g}]"
+            )
         return np.asarray(model.passive_a(law.f))
     if isinstance(law, _suspctl.ClippedLqr):
         return np.asarray(model.A) - np.asarray(model.B) @ np.asarray(law.K)

@@ -131,13 +131,17 @@ def test_passive_on_class_c_road_matches_frequency_domain_within_2_percent():
 def test_frequency_responses_pass_the_invariant_points():
     # At the wheel-hop invariant frequency sqrt(kt / mw), |a_body / r| = kt / ms for every damping.
     f1 = np.sqrt(P["tyre_stiffness"] / P["wheel_mass"]) / (2 * np.pi)
+    wide = suspctl.QuarterCar4(f_min=0.0, f_max=10_000.0)  # a damper that spans them all
     for c in (0.0, P["f_min"], 1500.0, P["f_max"], 10_000.0):
-        h = suspctl.frequency_response(CAR, suspctl.Passive(c), [f1, 0.01])
+        h = suspctl.frequency_response(wide, suspctl.Passive(c), [f1, 0.01])
         assert abs(h["body_acceleration"][0]) == pytest.approx(P["tyre_stiffness"] / P["body_mass"], rel=1e-9)
         # Static limits: the car follows the road, the tyre and the suspension carry nothing.
         assert abs(h["travel"][1]) < 1e-3 and abs(h["tyre_load"][1]) / P["tyre_stiffness"] < 1e-2
     with pytest.raises(suspctl.InvalidInputError, match="road"):
         suspctl.frequency_response(suspctl.QuarterCar2(), suspctl.Passive(1500.0), [1.0])
+    # As simulate does, a damping this car's damper cannot give is refused (1e6 was accepted).
+    with pytest.raises(suspctl.InvalidInputError, match="f_min, f_max"):
+        suspctl.frequency_response(CAR, suspctl.Passive(1e6), [1.0])
 
 
 def every_law():
@@ -229,6 +233,16 @@ def test_a_raised_road_moves_the_rest_position():
     # Closed form: on a road held at r0 the passive car comes to rest at x_w = x_s = r0.
     sim = suspctl.simulate(CAR, suspctl.Passive(1500.0), np.zeros(4), 1000, road=np.full(1001, 0.03))
     assert sim.x[-1] == pytest.approx([0.03, 0.03, 0.0, 0.0], abs=1e-6)
+
+
+def test_a_semiactive_law_runs_only_on_a_car_it_fits():
+    # Both ran: groundhook damped a wheel the 2nd-order model lacks; a law made for it ran on QuarterCar4.
+    for kind in ("groundhook", "hybrid"):
+        with pytest.raises(suspctl.InvalidInputError, match="kind"):
+            suspctl.SemiactiveLaw(suspctl.QuarterCar2(), kind)
+    law = suspctl.SemiactiveLaw(suspctl.QuarterCar2(), "skyhook", c_sky=2500.0)
+    with pytest.raises(suspctl.DimensionError, match="model"):
+        suspctl.simulate(CAR, law, CAR.x0, 10)
 
 
 def test_road_input_errors_name_the_road():

@@ -110,6 +110,19 @@ impl Semiactive {
                 reason: "its first output y[0] must read the deflection (+ or -)".into(),
             });
         }
+        // The wheel velocity is v_s - v: zero on a model whose deflection rate is the body velocity.
+        let wheel = (&cv - c.row(1)).amax() > 1e-12;
+        if !wheel
+            && matches!(
+                kind,
+                SemiactiveKind::Groundhook { .. } | SemiactiveKind::Hybrid { .. }
+            )
+        {
+            return Err(DesignError::Invalid {
+                name: "kind",
+                reason: "groundhook and hybrid damp the wheel, and this model has none (the 2nd-order model): use QuarterCar4".into(),
+            });
+        }
         let p = model.params();
         Ok(Self {
             kind,
@@ -194,7 +207,15 @@ impl ControlLaw for Semiactive {
     }
 
     /// The law on a car's sensors (see the module note).
-    fn demand_sensed(&self, _x: &[f64], s: &Sensors) -> Result<Demand> {
+    fn demand_sensed(&self, x: &[f64], s: &Sensors) -> Result<Demand> {
+        // Made for another model, it would read that model's outputs: refused, not run.
+        if x.len() != self.c_v.len() {
+            return Err(DesignError::Shape {
+                name: "model",
+                expected: format!("the {}-state model the law was made for", self.c_v.len()),
+                found: (x.len(), 1),
+            });
+        }
         if s.y.len() < 2 || s.y_before.len() < 2 {
             return Err(DesignError::Shape {
                 name: "y",
