@@ -84,9 +84,18 @@ class Simulation:
     road: Optional[np.ndarray] = None
 
 
+def real_array(name: str, v: "npt.ArrayLike") -> np.ndarray:
+    """``v`` as a float array; complex values are an error naming ``name`` (numpy would drop
+    their imaginary part with only a warning)."""
+    a = np.asarray(v)
+    if np.iscomplexobj(a):
+        raise _suspctl.InvalidInputError(f"{name} must be real, got complex values")
+    return np.ascontiguousarray(a, dtype=float)
+
+
 def road_array(road: Optional["npt.ArrayLike"]) -> Optional[np.ndarray]:
     """``road`` as a float array (or None), kept on the Simulation; the native side checks it."""
-    return None if road is None else np.ascontiguousarray(road, dtype=float)
+    return None if road is None else real_array("road", road)
 
 
 def road_per_period(sim: "Simulation") -> int:

@@ -16,7 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _suspctl
-from ._sim import Model, Simulation, check_count, road_per_period, simulate
+from ._sim import Model, Simulation, check_count, real_array, road_per_period, simulate
 
 #: ISO 8608 class means of the displacement PSD at n0 = 0.1 cycles/m, m^3.
 ISO8608_CLASSES: Dict[str, float] = {c: _suspctl.iso8608_gd(c) for c in "ABCDEFGH"}
@@ -259,7 +259,7 @@ def psd(a: npt.ArrayLike, dt: float, segment: int = 4096) -> Tuple[np.ndarray, n
         PSD, units of ``a`` squared per Hz (its integral over ``f`` is the
         signal's variance).
     """
-    a = np.asarray(a, dtype=float)
+    a = real_array("a", a)
     if a.ndim != 1 or not 2 <= segment <= a.size:
         raise _suspctl.InvalidInputError(
             f"psd needs a 1-D signal of at least segment = {segment} >= 2 samples, got shape {a.shape}"
@@ -282,7 +282,7 @@ def weighted_rms(a: npt.ArrayLike, dt: float) -> float:
     phase), so for a record that is a whole number of periods this is the
     RMS of the ISO filter's steady output exactly.
     """
-    a = np.asarray(a, dtype=float)
+    a = real_array("a", a)
     spec = np.fft.rfft(a)
     spec *= wk_weighting(np.fft.rfftfreq(a.size, dt))
     return float(np.sqrt(np.mean(np.fft.irfft(spec, n=a.size) ** 2)))
@@ -451,7 +451,7 @@ def compare(
     check_count("per_period", per_period)
     rows: List[Dict[str, Any]] = []
     for road_name, road in roads.items():
-        r = np.asarray(road, dtype=float)
+        r = real_array(f"road {road_name!r}", road)
         n, rest = divmod(r.size - 1, per_period)
         if rest or n < 1:
             raise _suspctl.DimensionError(
@@ -550,7 +550,7 @@ def front(
         metrics are then None).
     """
     check_count("per_period", per_period)
-    r = np.asarray(road, dtype=float)
+    r = real_array("road", road)
     point = functools.partial(_front_point, model, make_law, r, per_period, skip)
     rows = sweep(point, {"value": list(values)}, executor=executor)
     keys = ("comfort", "road_holding", "rms_travel", "peak_travel")

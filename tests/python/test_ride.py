@@ -64,6 +64,17 @@ def test_road_numbers_are_finite_real_numbers(call, name):
         call()
 
 
+def test_complex_inputs_are_refused_not_cut_to_their_real_part():
+    # numpy's cast dropped the imaginary part with only a ComplexWarning.
+    road = np.zeros(301, dtype=complex)
+    with pytest.raises(suspctl.InvalidInputError, match="road"):
+        suspctl.simulate(CAR, suspctl.Passive(1500.0), np.zeros(4), 300, road=road)
+    with pytest.raises(suspctl.InvalidInputError, match="a must be real"):
+        suspctl.ride.weighted_rms(np.ones(64, dtype=complex), DT)
+    with pytest.raises(suspctl.InvalidInputError, match="Q"):
+        suspctl.design_empc(suspctl.QuarterCar2(), 5, Q=np.eye(2) * (1 + 1j))
+
+
 def test_roads_take_numpy_scalars():
     # np.float32(20.0) and np.int64(10) were refused as a speed and a duration.
     a = suspctl.iso8608_road("C", np.float32(20.0), np.int64(10), DT, seed=1)

@@ -11,6 +11,7 @@ use suspctl_design::control::C64;
 /// A real matrix from any array-like: 0-d gives 1x1, 2-d as is; others are a
 /// `DimensionError` naming `name`.
 pub fn matrix(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<DMatrix<f64>> {
+    real(name, obj)?;
     let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|_| {
         PyTypeError::new_err(format!("{name} must be a real array-like of numbers"))
     })?;
@@ -22,6 +23,22 @@ pub fn matrix(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<DMatrix<f64>> {
             "{name} must be a 2-D array (or a scalar), got shape {s:?}"
         ))),
     }
+}
+
+/// Errors, naming `name`, when `obj` holds complex numbers: numpy's cast to
+/// a real array would drop their imaginary parts with only a warning.
+fn real(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<()> {
+    let complex = obj
+        .py()
+        .import("numpy")?
+        .call_method1("iscomplexobj", (obj,))?
+        .is_truthy()?;
+    if complex {
+        return Err(InvalidInputError::new_err(format!(
+            "{name} must be real, got complex values"
+        )));
+    }
+    Ok(())
 }
 
 /// A count from an int or a numpy integer in `lo..=hi`; anything else (a
@@ -46,6 +63,7 @@ pub fn count(name: &str, obj: &Bound<'_, PyAny>, lo: usize, hi: usize) -> PyResu
 
 /// A real vector from any 1-D array-like (or scalar), named `name` in errors.
 pub fn vector(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    real(name, obj)?;
     let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|_| {
         PyTypeError::new_err(format!("{name} must be a real array-like of numbers"))
     })?;
