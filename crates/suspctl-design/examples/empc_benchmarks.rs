@@ -102,7 +102,7 @@ fn main() -> Result<()> {
         let secs = t.elapsed().as_secs_f64();
         let r = &e.solution().report;
         let v = if verify > 0 {
-            Some(e.verify(verify, 7)?)
+            Some(e.verify(Some(verify), 7)?)
         } else {
             None
         };

@@ -593,7 +593,7 @@ fn explicit_mpc_equals_the_direct_qp_at_feasible_states() {
             &mut |_| {},
         )
         .unwrap();
-        let v = e.verify(10_000, 11).unwrap();
+        let v = e.verify(None, 11).unwrap();
         assert_eq!(
             (v.samples, v.uncovered, v.conflicts),
             (10_000, 0, 0),

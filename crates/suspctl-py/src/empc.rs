@@ -187,8 +187,9 @@ impl PyEmpc {
         d.set_item("theta_b", p.theta().b().iter().copied().collect::<Vec<_>>())?;
         Ok(d)
     }
-    /// Checks the partition at ``samples`` seeded feasible states against
-    /// direct QP solutions: ``max_error`` (N), ``uncovered``, ``conflicts``.
+    /// Checks the partition at ``samples`` seeded feasible states (default
+    /// 10,000) against direct QP solutions: ``max_error`` (N), ``uncovered``,
+    /// ``conflicts``.
     #[pyo3(signature = (samples=None, seed=1))]
     fn verify<'py>(
         &self,
@@ -196,7 +197,9 @@ impl PyEmpc {
         samples: Option<&Bound<'py, PyAny>>,
         seed: u64,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let samples = samples.map_or(Ok(10_000), |s| count("samples", s, 1, mpqp::MAX_SAMPLES))?;
+        let samples = samples
+            .map(|s| count("samples", s, 1, mpqp::MAX_SAMPLES))
+            .transpose()?;
         let v = py
             .detach(|| self.inner.verify(samples, seed))
             .map_err(py_err)?;

@@ -489,6 +489,9 @@ pub fn design_empc(
     })
 }
 
+/// States [`Empc::verify`] draws by default.
+pub const VERIFY_SAMPLES: usize = 10_000;
+
 /// What [`Empc::verify`] found.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Verification {
@@ -652,8 +655,9 @@ impl Empc {
     /// Checks the partition at `samples` seeded states drawn uniformly in the
     /// feasible set (hit-and-run in the joint state-input polytope): each is
     /// solved directly as a QP (dense active set, independent of the
-    /// regions) and compared with the explicit law.
-    pub fn verify(&self, samples: usize, seed: u64) -> Result<Verification> {
+    /// regions) and compared with the explicit law. `None`: [`VERIFY_SAMPLES`].
+    pub fn verify(&self, samples: Option<usize>, seed: u64) -> Result<Verification> {
+        let samples = samples.unwrap_or(VERIFY_SAMPLES);
         let p = &self.condensed.problem;
         let direct = p.direct()?;
         let mut out = Verification {
