@@ -32,7 +32,6 @@ from ._suspctl import (
     RideController,
     SemiactiveLaw,
     TableController,
-    c2d,
     ctrb,
     damper_coefficient,
     damper_force,
@@ -44,6 +43,7 @@ from ._suspctl import (
     lyap,
     obsv,
     place,
+    zoh,
 )
 from ._tables import load_table, simulate_table
 from .ride import (
@@ -54,7 +54,7 @@ from .ride import (
     pothole,
     ride_metrics,
     state_space,
-    step,
+    step_road,
     sweep,
     wk_weighting,
 )
@@ -81,7 +81,7 @@ __all__ = [
     "RideController",
     "TableController",
     "bump",
-    "c2d",
+    "zoh",
     "compare",
     "ctrb",
     "damper_coefficient",
@@ -110,7 +110,7 @@ __all__ = [
     "simulate_table",
     "solve_mpqp",
     "state_space",
-    "step",
+    "step_road",
     "sweep",
     "wk_weighting",
 ]

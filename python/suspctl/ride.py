@@ -29,7 +29,7 @@ GRAVITY = 9.81
 #: Start-up transient excluded by default from ``ride_metrics``, s: five time
 #: constants of the body mode at f_min = 800 N s/m (zeta 0.2 at 1.1 Hz: 0.72 s),
 #: leaving e^-5.5 < 0.5 % of the start-up response. Deterministic roads
-#: (``bump``, ``step``, ``pothole``) start their event after it by default.
+#: (``bump``, ``step_road``, ``pothole``) start their event after it by default.
 DEFAULT_SKIP = 4.0
 
 
@@ -159,7 +159,7 @@ def bump(height: float, length: float, speed: float, duration: float, dt: float,
     return np.nan_to_num(0.5 * height * (1.0 - np.cos(2.0 * np.pi * s)))
 
 
-def step(height: float, duration: float, dt: float, at: float = 5.0) -> np.ndarray:
+def step_road(height: float, duration: float, dt: float, at: float = 5.0) -> np.ndarray:
     """A step in the road: 0 before ``at``, ``height`` from then on.
 
     Parameters

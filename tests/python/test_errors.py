@@ -23,12 +23,12 @@ def test_exception_hierarchy():
 @pytest.mark.parametrize(
     "call,exc,name",
     [
-        (lambda: suspctl.c2d(np.ones((2, 3)), B2, 0.01), suspctl.DimensionError, "A"),
-        (lambda: suspctl.c2d(A2, np.ones((3, 1)), 0.01), suspctl.DimensionError, "B"),
-        (lambda: suspctl.c2d(A2, B2, 0.0), suspctl.InvalidInputError, "dt"),
-        (lambda: suspctl.c2d(A2, B2, float("nan")), suspctl.NonFiniteError, "dt"),
-        (lambda: suspctl.c2d([[np.nan, 0], [0, 0]], B2, 0.01), suspctl.NonFiniteError, "A"),
-        (lambda: suspctl.c2d(np.ones((2, 2, 2)), B2, 0.01), suspctl.DimensionError, "A"),
+        (lambda: suspctl.zoh(np.ones((2, 3)), B2, 0.01), suspctl.DimensionError, "A"),
+        (lambda: suspctl.zoh(A2, np.ones((3, 1)), 0.01), suspctl.DimensionError, "B"),
+        (lambda: suspctl.zoh(A2, B2, 0.0), suspctl.InvalidInputError, "dt"),
+        (lambda: suspctl.zoh(A2, B2, float("nan")), suspctl.NonFiniteError, "dt"),
+        (lambda: suspctl.zoh([[np.nan, 0], [0, 0]], B2, 0.01), suspctl.NonFiniteError, "A"),
+        (lambda: suspctl.zoh(np.ones((2, 2, 2)), B2, 0.01), suspctl.DimensionError, "A"),
         (lambda: suspctl.dlqr(np.eye(2), B2, np.eye(3), 1.0), suspctl.DimensionError, "Q"),
         (lambda: suspctl.dlqr(np.eye(2), B2, np.eye(2), np.eye(2)), suspctl.DimensionError, "R"),
         (lambda: suspctl.dlqr(np.eye(2), [[0.0], [np.inf]], np.eye(2), 1.0), suspctl.NonFiniteError, "H"),
@@ -132,7 +132,7 @@ def test_wrong_types_are_type_errors():
     with pytest.raises(TypeError, match="law"):
         suspctl.simulate(suspctl.QuarterCar2(), 3.0, [0.0, 0.0], 10)
     with pytest.raises(TypeError, match="A"):
-        suspctl.c2d("abc", B2, 0.1)
+        suspctl.zoh("abc", B2, 0.1)
 
 
 def test_diverging_simulation_is_a_numerical_error():

@@ -48,7 +48,7 @@ def test_docstring_examples_run():
     import doctest
 
     for name in (
-        "c2d",
+        "zoh",
         "dlqr",
         "lyap",
         "dlyap",
@@ -169,7 +169,7 @@ import numpy as np
 import suspctl
 
 car = suspctl.QuarterCar4(body_mass=300.0)
-G, H = suspctl.c2d(car.A, car.B, 0.01)
+G, H = suspctl.zoh(car.A, car.B, 0.01)
 K, S, E = suspctl.dlqr(G, H, np.eye(4), 1.0)
 ogs = suspctl.design_ogs(car, rho_range=(1e9, 1e11))
 u, region = ogs.evaluate(car.x0)
@@ -183,7 +183,7 @@ BAD_EXAMPLE = """
 import suspctl
 
 car = suspctl.QuarterCar2()
-suspctl.c2d(car.A, car.B, "0.01")
+suspctl.zoh(car.A, car.B, "0.01")
 sim = suspctl.simulate(car, suspctl.Passive(1500.0), car.x0, steps="100")
 """
 
@@ -202,5 +202,5 @@ def test_stubs_type_check_user_code(tmp_path):
     assert good.returncode == 0, good.stdout + good.stderr
     bad = run("bad.py")
     assert bad.returncode == 1, bad.stdout + bad.stderr
-    assert 'Argument 3 to "c2d" has incompatible type "str"' in bad.stdout, bad.stdout
+    assert 'Argument 3 to "zoh" has incompatible type "str"' in bad.stdout, bad.stdout
     assert '"steps"' in bad.stdout and "incompatible type" in bad.stdout, bad.stdout

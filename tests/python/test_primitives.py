@@ -22,7 +22,7 @@ CASES = cases(60)
 @pytest.mark.parametrize("seed,n,kind", CASES)
 def test_c2d_matches_scipy(seed, n, kind):
     A, B, _ = system(seed, n, kind)
-    G, H = suspctl.c2d(A, B, DT)
+    G, H = suspctl.zoh(A, B, DT)
     Gs, Hs, *_ = cont2discrete((A, B, np.eye(n), np.zeros((n, 1))), DT, method="zoh")
     assert rel(G, Gs) < RTOL and rel(H, Hs) < RTOL
     # Identity: G = expm(A dt) independently of the augmented form.
@@ -31,7 +31,7 @@ def test_c2d_matches_scipy(seed, n, kind):
 
 @pytest.mark.parametrize("model", paper_models(), ids=["order4", "order2"])
 def test_c2d_paper_models(model):
-    G, H = suspctl.c2d(model.A, model.B, 0.01)
+    G, H = suspctl.zoh(model.A, model.B, 0.01)
     Gc = control.c2d(control.ss(model.A, model.B, np.eye(model.order), 0), 0.01, method="zoh")
     assert rel(G, Gc.A) < RTOL and rel(H, Gc.B) < RTOL
 
@@ -50,7 +50,7 @@ def dlqr_agrees(G, H, Q, R, K, S, Kc, Sc):
 
 def seeded_dlqr(seed, n, kind):
     A, B, _ = system(seed, n, kind)
-    G, H = suspctl.c2d(A, B, 0.05)
+    G, H = suspctl.zoh(A, B, 0.05)
     Q, R = lqr_weights(n, seed)
     return G, H, Q, R
 
@@ -145,7 +145,7 @@ def test_lyap_matches_scipy(seed, n, kind):
 @pytest.mark.parametrize("seed,n,kind", CASES)
 def test_dlyap_matches_scipy(seed, n, kind):
     A, B, lam = system(seed, n, kind)
-    G, _ = suspctl.c2d(A, B, 0.05)
+    G, _ = suspctl.zoh(A, B, 0.05)
     Q, _ = lqr_weights(n, seed)
     if not lyap_solvable(np.exp(np.asarray(lam) * 0.05), True):
         with pytest.raises(suspctl.NumericalError, match="dlyap"):

@@ -53,7 +53,7 @@ def test_iso8608_is_reproducible_and_validates():
         # Each was silently accepted: a flat road, a road of 1.8e308 m, a drive at 1 m/s.
         (lambda: suspctl.bump(float("nan"), 1.0, 10.0, 10.0, DT), "height"),
         (lambda: suspctl.bump(float("inf"), 1.0, 10.0, 10.0, DT), "height"),
-        (lambda: suspctl.step(float("nan"), 10.0, DT), "height"),
+        (lambda: suspctl.step_road(float("nan"), 10.0, DT), "height"),
         (lambda: suspctl.iso8608_road("C", True, 5.0, DT), "speed"),
         (lambda: suspctl.bump(0.05, 1.0, 10.0, 10.0, DT, at=float("nan")), "at"),
         (lambda: suspctl.pothole(0.05, 1.0, 10.0, False, DT), "duration"),
@@ -94,7 +94,7 @@ def test_events_have_their_shape():
     t = np.arange(b.size) * DT
     assert b.max() == pytest.approx(0.05, rel=1e-3) and t[np.argmax(b)] == pytest.approx(5.1, abs=DT)
     assert np.all(b[t < 5.0] == 0) and np.all(b[t > 5.2 + 1e-9] == 0)
-    s = suspctl.step(0.02, 8.0, DT, at=1.0)
+    s = suspctl.step_road(0.02, 8.0, DT, at=1.0)
     assert np.all(s[t >= 1.0] == 0.02) and np.all(s[t < 1.0] == 0)
     h = suspctl.pothole(0.03, 0.5, 10.0, 8.0, DT, at=2.0)
     assert h.min() == -0.03 and np.count_nonzero(h) == pytest.approx(0.5 / 10.0 / DT, abs=1)

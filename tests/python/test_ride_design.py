@@ -26,7 +26,7 @@ def cross_weights(n, seed):
 @pytest.mark.parametrize("seed,n,kind", cases(24))
 def test_dlqr_with_a_cross_weight_matches_python_control(seed, n, kind):
     A, B, _ = system(seed, n, kind)
-    G, H = suspctl.c2d(A, B, 0.05)
+    G, H = suspctl.zoh(A, B, 0.05)
     Q, N, R = cross_weights(n, seed)
     K, S, E = suspctl.dlqr(G, H, Q, R, N=N)
     Kc, Sc, _ = control.dlqr(G, H, Q, R, N)

@@ -40,13 +40,13 @@ type Mat<'py> = Bound<'py, PyArray2<f64>>;
 ///
 /// Examples
 /// --------
-/// >>> G, H = suspctl.c2d([[0, 1], [0, 0]], [[0], [1]], 0.1)
+/// >>> G, H = suspctl.zoh([[0, 1], [0, 0]], [[0], [1]], 0.1)
 /// >>> round(float(H[0, 0]), 12)  # dt^2 / 2
 /// 0.005
 #[pyfunction]
 #[allow(non_snake_case)]
-#[pyo3(name = "c2d")]
-fn c2d_py<'py>(
+#[pyo3(name = "zoh")]
+fn zoh_py<'py>(
     py: Python<'py>,
     A: &Bound<'py, PyAny>,
     B: &Bound<'py, PyAny>,
@@ -473,7 +473,7 @@ pub(crate) fn trajectory_dict(
 #[pymodule]
 fn _suspctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
-    m.add_function(wrap_pyfunction!(c2d_py, m)?)?;
+    m.add_function(wrap_pyfunction!(zoh_py, m)?)?;
     m.add_function(wrap_pyfunction!(dlqr_py, m)?)?;
     m.add_function(wrap_pyfunction!(lyap_py, m)?)?;
     m.add_function(wrap_pyfunction!(dlyap_py, m)?)?;
