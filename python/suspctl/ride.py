@@ -414,7 +414,7 @@ def compare(
     mode: Optional[str] = None,
     skip: float = DEFAULT_SKIP,
     per_period: int = 1,
-    as_frame: Optional[bool] = None,
+    as_frame: bool = True,
 ) -> Any:
     """Run every law on every road and tabulate ``ride_metrics``.
 
@@ -438,8 +438,8 @@ def compare(
     per_period : int
         Road samples per controller period ``k`` (roads made at ``dt =
         sample_time / k``); a road of ``s * k + 1`` samples is a run of ``s`` periods.
-    as_frame : bool, optional
-        A pandas DataFrame (default when pandas is installed) or a list of dicts.
+    as_frame : bool
+        A pandas DataFrame (default) or, with False, a list of dicts.
 
     Returns
     -------
@@ -634,16 +634,12 @@ def front_ratio(ours: Any, others: Mapping[str, Sequence[Mapping[str, Any]]]) ->
     }
 
 
-def _table(rows: List[Dict[str, Any]], as_frame: Optional[bool]) -> Any:
-    """``rows`` as a DataFrame when pandas is there (or asked for), else as they are."""
-    if as_frame is False:
+def _table(rows: List[Dict[str, Any]], as_frame: bool) -> Any:
+    """``rows`` as a DataFrame (pandas is a dependency), or as they are with ``as_frame=False``."""
+    if not as_frame:
         return rows
-    try:
-        import pandas as pd
-    except ImportError:
-        if as_frame:
-            raise
-        return rows
+    import pandas as pd
+
     return pd.DataFrame(rows)
 
 
@@ -799,7 +795,10 @@ def state_space(model: Model) -> Any:
         Inputs ``force`` (N) and ``road`` (m) or ``road_velocity`` (m/s);
         outputs the states (m, m/s).
     """
-    import control
+    try:
+        import control
+    except ImportError as e:
+        raise ImportError("state_space needs python-control: pip install control") from e
 
     a = np.asarray(model.A)
     b = np.asarray(model.B)

@@ -228,6 +228,14 @@ def test_compare_gives_a_frame_with_tables_too():
     assert df.loc[1, "rms_travel_rel"] == pytest.approx(df.loc[1, "rms_travel"] / df.loc[0, "rms_travel"])
 
 
+def test_state_space_names_python_control_when_missing(monkeypatch):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "control", None)  # as if not installed
+    with pytest.raises(ImportError, match="python-control"):
+        suspctl.state_space(CAR)
+
+
 def test_flat_road_changes_no_bit():
     for mode in suspctl.MODES:
         law = (
