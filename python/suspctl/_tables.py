@@ -66,7 +66,8 @@ def simulate_table(
     model : QuarterCar4 or QuarterCar2
         The plant (must match the table's order).
     table : TableController
-        From ``load_table`` (f64 tables).
+        From ``load_table``, f32 or f64: it runs in its own arithmetic, as
+        its firmware does.
     x0 : (n,) array_like
         Initial plant state (m, m/s).
     steps : int

@@ -50,3 +50,19 @@ def test_one_mode_default_everywhere():
     assert suspctl.MODES == ("active", "semiactive", "semiactive_force_held")
     for mode in suspctl.MODES:
         assert suspctl.load_table(ogs.to_bytes(mode=mode)).header["mode"] == mode
+
+
+def test_an_f32_table_simulates_in_its_own_arithmetic():
+    # simulate_table refused f32 tables, so the table a firmware runs could not be simulated.
+    car = suspctl.QuarterCar4()
+    ogs = suspctl.design_ogs(car)
+    wide = suspctl.simulate_table(car, suspctl.load_table(ogs.to_bytes("f64")), car.x0, 200)
+    narrow = suspctl.simulate_table(car, suspctl.load_table(ogs.to_bytes("f32")), car.x0, 200)
+    scale = np.abs(wide.x).max()
+    assert 0 < np.abs(narrow.x - wide.x).max() <= 1e-4 * scale  # f32 rounding, not another law
+    # Step by step through the same f32 table, as the firmware would: the same commands.
+    t = suspctl.load_table(ogs.to_bytes("f32"))
+    C = np.asarray(car.C)
+    for k in range(50):
+        f, _, region, _ = t.step(C @ narrow.x[k])
+        assert f == narrow.f[k] and region == narrow.region[k], k

@@ -4,7 +4,7 @@
 use crate::laws::{Action, ControlLaw, Sensors};
 use crate::{check, DesignError, Model, Result, RoadInput, Sensor};
 use nalgebra::{DMatrix, DVector};
-use suspctl_core::{Damper, Mode};
+use suspctl_core::{Damper, Mode, Real};
 
 /// A simulated trajectory over `steps` samples.
 #[derive(Debug, Clone, PartialEq)]
@@ -367,13 +367,15 @@ fn force_in_force(
 /// plant must agree to 1e-9 of the largest (the ride designs' tables carry
 /// filter states `y` does not see and run on [`crate::QuarterCar4`]; a
 /// 2nd-order table on the 4th-order car is refused).
-fn same_measurements(
+fn same_measurements<T: Real>(
     model: &dyn Model,
-    ctl: &suspctl_core::Controller<'_, f64>,
+    ctl: &suspctl_core::Controller<'_, T>,
     sensors: &[Sensor],
 ) -> Result<()> {
     let (nt, np) = (ctl.header().n, sensors.len());
     let (g, h, c, d) = ctl.observer_model();
+    let (g, h, c, d) = (wide(g), wide(h), wide(c), wide(d));
+    let (g, h, c, d) = (&g[..], &h[..], &c[..], &d[..]);
     let (gt, ht, ct) = (
         DMatrix::from_row_slice(nt, nt, g),
         DMatrix::from_column_slice(nt, 1, h),
@@ -396,7 +398,9 @@ fn same_measurements(
         .map(|(a, b)| a.amax().max(b.amax()))
         .fold(0.0, f64::max)
         .max(f64::MIN_POSITIVE);
-    if pairs.iter().any(|(a, b)| (a - b).amax() > 1e-9 * scale) {
+    // An f32 table's observer is the model rounded to f32: its own precision, not 1e-9.
+    let tol = (100.0 * wide(&[T::epsilon()])[0]).max(1e-9);
+    if pairs.iter().any(|(a, b)| (a - b).amax() > tol * scale) {
         return Err(DesignError::Invalid {
             name: "table",
             reason: format!("its observer's model ({nt} states) does not respond to the force as this {}-state model's sensors do: made for another car", model.order()),
@@ -412,9 +416,9 @@ fn same_measurements(
 /// from a zero estimate, and applies its command. The table's mode decides
 /// both what it commands and how the plant realises it. `road` as in
 /// [`simulate`]: the table does not see it.
-pub fn simulate_table(
+pub fn simulate_table<T: Real>(
     model: &dyn Model,
-    ctl: &suspctl_core::Controller<'_, f64>,
+    ctl: &suspctl_core::Controller<'_, T>,
     x0: &[f64],
     steps: usize,
     road: Option<&[f64]>,
@@ -431,7 +435,7 @@ pub fn simulate_table(
     let mut tr = Trajectory::begin(model, x0, steps, mode)?;
     let plant = Plant::new(model, road, steps)?;
     let mut x = DVector::from_column_slice(x0);
-    let mut st = suspctl_core::State::<f64>::default();
+    let mut st = suspctl_core::State::<T>::default();
     let (damper, accelerometer) = (model.params().damper()?, rows.iter().any(|(_, der)| *der));
     let mut last = None;
     for k in 0..steps {
@@ -441,7 +445,7 @@ pub fn simulate_table(
         } else {
             0.0
         };
-        let y: Vec<f64> = rows
+        let y: Vec<T> = rows
             .iter()
             .map(|(row, der)| {
                 if *der {
@@ -450,8 +454,15 @@ pub fn simulate_table(
                     (row * &x)[0]
                 }
             })
+            .map(T::of)
             .collect();
-        let cmd = ctl.step(&mut st, &y);
+        let c = ctl.step(&mut st, &y);
+        let cmd = suspctl_core::Command {
+            f: wide(&[c.f])[0],
+            u_target: wide(&[c.u_target])[0],
+            region: c.region,
+            status: c.status,
+        };
         if let Some(fs) = tr.f.as_mut() {
             fs.push(cmd.f);
         }
@@ -468,6 +479,11 @@ pub fn simulate_table(
         tr.record_fine(fine);
     }
     Ok(tr)
+}
+
+/// `v` in f64 (exact: every f32 is an f64).
+fn wide<T: Real>(v: &[T]) -> Vec<f64> {
+    v.iter().map(|x| x.to_f64().unwrap_or(f64::NAN)).collect()
 }
 
 /// Simulates `law` on `model` from `x0` for `steps` samples of the model's

@@ -371,18 +371,22 @@ pub fn simulate_table<'py>(
     let model = extract_model(model)?;
     let x0 = vector("x0", x0)?;
     let road = road.map(|r| vector("road", r)).transpose()?;
-    if table.f32 {
-        return Err(InvalidInputError::new_err(
-            "simulate_table runs f64 tables; export with dtype='f64'",
-        ));
-    }
-    let ctl = Controller::<f64>::from_bytes(table.bytes()).map_err(table_err)?;
-    let tr = py
-        .detach(|| {
-            suspctl_design::sim::simulate_table(model.as_ref(), &ctl, &x0, steps, road.as_deref())
-        })
-        .map_err(py_err)?;
-    crate::trajectory_dict(py, tr, ctl.header().mode)
+    // f32 or f64, the table's own arithmetic: what its firmware computes.
+    let (tr, mode) = table.with(
+        |c| {
+            let run = || {
+                suspctl_design::sim::simulate_table(model.as_ref(), c, &x0, steps, road.as_deref())
+            };
+            (py.detach(run), c.header().mode)
+        },
+        |c| {
+            let run = || {
+                suspctl_design::sim::simulate_table(model.as_ref(), c, &x0, steps, road.as_deref())
+            };
+            (py.detach(run), c.header().mode)
+        },
+    )?;
+    crate::trajectory_dict(py, tr.map_err(py_err)?, mode)
 }
 
 /// Registers the table functions and class.
