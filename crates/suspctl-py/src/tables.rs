@@ -398,7 +398,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 /// Most timed passes [`PyTable::latency`] makes: a median of 10,001 is as
-/// good as any (10^9 once ran without end).
+/// good as any more.
 const MAX_REPEATS: usize = 10_001;
 /// Most states a latency pass takes (the passes then take at most minutes).
 const MAX_LATENCY_STATES: usize = 100_000;

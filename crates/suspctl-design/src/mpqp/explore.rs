@@ -586,7 +586,7 @@ pub(super) fn run(
     let mut s = Scaled::new(problem)?;
     let mut dropped = 0;
     if settings.prune {
-        // Pruning gets at most half of max_time (N = 100 on the 4-state car: a minute), the search the rest.
+        // Pruning (one LP a constraint: long for long horizons) gets at most half of max_time, the search the rest.
         (s, dropped) = prune(s, problem, settings.max_time.map(|t| start + t / 2))?;
     }
     let mut search = Search {

@@ -527,7 +527,7 @@ pub fn solve_mpqp(
 }
 
 /// Most states [`sample_feasible`] draws at once: 8 bytes a coordinate,
-/// 64 MB at eight states (10^10 once asked for 240 GB and aborted).
+/// 64 MB at eight states.
 pub const MAX_SAMPLES: usize = 1_000_000;
 
 /// Feasible parameters of `problem` drawn by hit-and-run in the joint

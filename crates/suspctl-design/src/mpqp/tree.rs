@@ -47,7 +47,7 @@ pub struct TreeSettings {
     /// Deepest node: a candidate node there becomes a leaf, a law-leaf
     /// build that still meets several laws there fails. Default 128: a tiny
     /// region of another law that its neighbours straddle on every side is
-    /// cut out one facet a level (B4-N10-T1's law leaves reach depth 91).
+    /// cut out one facet a level, which takes law leaves deep.
     pub max_depth: usize,
     /// Regions whose facets are tried as hyperplanes at each node. Default 24.
     pub sampled: usize,
