@@ -374,6 +374,7 @@ fn same_measurements<T: Real>(
 ) -> Result<()> {
     let (nt, np) = (ctl.header().n, sensors.len());
     let (g, h, c, d) = ctl.observer_model();
+    let wide = |v: &[T]| v.iter().map(|&x| to_f64(x)).collect::<Vec<f64>>();
     let (g, h, c, d) = (wide(g), wide(h), wide(c), wide(d));
     let (g, h, c, d) = (&g[..], &h[..], &c[..], &d[..]);
     let (gt, ht, ct) = (
@@ -399,7 +400,7 @@ fn same_measurements<T: Real>(
         .fold(0.0, f64::max)
         .max(f64::MIN_POSITIVE);
     // An f32 table's observer is the model rounded to f32: its own precision, not 1e-9.
-    let tol = (100.0 * wide(&[T::epsilon()])[0]).max(1e-9);
+    let tol = (100.0 * to_f64(T::epsilon())).max(1e-9);
     if pairs.iter().any(|(a, b)| (a - b).amax() > tol * scale) {
         return Err(DesignError::Invalid {
             name: "table",
@@ -458,8 +459,8 @@ pub fn simulate_table<T: Real>(
             .collect();
         let c = ctl.step(&mut st, &y);
         let cmd = suspctl_core::Command {
-            f: wide(&[c.f])[0],
-            u_target: wide(&[c.u_target])[0],
+            f: to_f64(c.f),
+            u_target: to_f64(c.u_target),
             region: c.region,
             status: c.status,
         };
@@ -481,9 +482,9 @@ pub fn simulate_table<T: Real>(
     Ok(tr)
 }
 
-/// `v` in f64 (exact: every f32 is an f64).
-fn wide<T: Real>(v: &[T]) -> Vec<f64> {
-    v.iter().map(|x| x.to_f64().unwrap_or(f64::NAN)).collect()
+/// `x` in f64 (exact: every f32 is an f64).
+fn to_f64<T: Real>(x: T) -> f64 {
+    x.to_f64().unwrap_or(f64::NAN)
 }
 
 /// Simulates `law` on `model` from `x0` for `steps` samples of the model's

@@ -9,6 +9,17 @@ use suspctl_design::laws::empc::{design_empc, EmpcSettings, Terminal};
 use suspctl_design::mpqp::{sample_feasible, Piece, Pwa};
 use suspctl_design::{QuarterCar2, Rng};
 
+/// The smallest benchmark, B2-N5-T1.
+fn b2_n5_t1() -> suspctl_design::laws::empc::Empc {
+    let model = QuarterCar2::default();
+    design_empc(
+        &model,
+        &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant),
+        &mut |_| {},
+    )
+    .unwrap()
+}
+
 fn square(lo: [f64; 2], hi: [f64; 2], gain: DVector<f64>, offset: f64) -> Piece {
     let polytope = Polytope::from_box(&lo, &hi).unwrap();
     let (centre, radius) = polytope.chebyshev(10.0).unwrap().unwrap();
@@ -72,13 +83,7 @@ fn an_l_shape_is_not_convex_so_three_squares_become_two_regions() {
 
 #[test]
 fn merging_an_explicit_mpc_keeps_its_law_and_its_domain() {
-    let model = QuarterCar2::default();
-    let e = design_empc(
-        &model,
-        &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant),
-        &mut |_| {},
-    )
-    .unwrap();
+    let e = b2_n5_t1();
     let (law, (merged, rep)) = (e.law(), e.merged().unwrap());
     assert!(
         rep.after < rep.before && rep.before == law.pieces.len(),
@@ -315,13 +320,7 @@ fn the_search_tree_finds_the_sequential_region_at_100_000_states() {
 #[test]
 fn the_on_line_form_gives_the_design_force_inside_and_the_lqr_fallback_outside() {
     use suspctl_core::Status;
-    let model = QuarterCar2::default();
-    let e = design_empc(
-        &model,
-        &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant),
-        &mut |_| {},
-    )
-    .unwrap();
+    let e = b2_n5_t1();
     let online = e
         .online(&suspctl_design::laws::empc::OnlineSettings::default())
         .unwrap();
@@ -371,13 +370,7 @@ fn the_on_line_form_gives_the_design_force_inside_and_the_lqr_fallback_outside()
 fn each_table_region_names_the_design_regions_it_is_the_union_of() {
     use suspctl_design::laws::empc::OnlineSettings;
     use suspctl_design::mpqp::{Leaves, TreeSettings};
-    let model = QuarterCar2::default();
-    let e = design_empc(
-        &model,
-        &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant),
-        &mut |_| {},
-    )
-    .unwrap();
+    let e = b2_n5_t1();
     for leaves in [Leaves::Candidates, Leaves::Law] {
         let online = e
             .online(&OnlineSettings {
@@ -454,13 +447,7 @@ fn the_half_with_fewest_rows_is_kept() {
 fn bad_online_settings_are_named_and_a_higher_hot_share_tries_fewer_regions_first() {
     use suspctl_design::laws::empc::OnlineSettings;
     use suspctl_design::DesignError;
-    let model = QuarterCar2::default();
-    let e = design_empc(
-        &model,
-        &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant),
-        &mut |_| {},
-    )
-    .unwrap();
+    let e = b2_n5_t1();
     let d = OnlineSettings::default();
     for (bad, name) in [
         (
@@ -515,13 +502,7 @@ fn the_design_keeps_its_on_line_forms_by_settings_and_table_knobs_are_named() {
     use suspctl_design::laws::empc::{OnlineSettings, TableOptions};
     use suspctl_design::mpqp::Leaves;
     use suspctl_design::DesignError;
-    let model = QuarterCar2::default();
-    let e = design_empc(
-        &model,
-        &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant),
-        &mut |_| {},
-    )
-    .unwrap();
+    let e = b2_n5_t1();
     assert_eq!(
         TableOptions::default().settings().unwrap(),
         OnlineSettings::default()
@@ -797,12 +778,7 @@ fn the_law_leaf_table_gives_the_merged_law_and_agrees_with_the_sequential_search
     use suspctl_design::laws::empc::OnlineSettings;
     use suspctl_design::mpqp::{Leaves, TreeSettings};
     let model = QuarterCar2::default();
-    let e = design_empc(
-        &model,
-        &EmpcSettings::benchmark(&model, 5, Terminal::LqrInvariant),
-        &mut |_| {},
-    )
-    .unwrap();
+    let e = b2_n5_t1();
     let (merged, merge) = e.merged().unwrap();
     let settings = OnlineSettings {
         tree: TreeSettings {

@@ -28,6 +28,12 @@ pub fn matrix(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<DMatrix<f64>> {
 /// Errors, naming `name`, when `obj` holds complex numbers: numpy's cast to
 /// a real array would drop their imaginary parts with only a warning.
 fn real(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<()> {
+    // The common inputs, a float array or a float, need no look at numpy.
+    if obj.is_instance_of::<numpy::PyArrayDyn<f64>>()
+        || obj.is_instance_of::<pyo3::types::PyFloat>()
+    {
+        return Ok(());
+    }
     let complex = obj
         .py()
         .import("numpy")?

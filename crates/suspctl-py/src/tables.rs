@@ -372,19 +372,24 @@ pub fn simulate_table<'py>(
     let x0 = vector("x0", x0)?;
     let road = road.map(|r| vector("road", r)).transpose()?;
     // f32 or f64, the table's own arithmetic: what its firmware computes.
+    fn run<T: suspctl_core::Real>(
+        py: Python<'_>,
+        c: &Controller<'_, T>,
+        model: &(dyn suspctl_design::Model + Send + Sync),
+        x0: &[f64],
+        steps: usize,
+        road: Option<&[f64]>,
+    ) -> (
+        suspctl_design::Result<suspctl_design::sim::Trajectory>,
+        suspctl_core::Mode,
+    ) {
+        let tr = py.detach(|| suspctl_design::sim::simulate_table(model, c, x0, steps, road));
+        (tr, c.header().mode)
+    }
+    let (m, r) = (model.as_ref(), road.as_deref());
     let (tr, mode) = table.with(
-        |c| {
-            let run = || {
-                suspctl_design::sim::simulate_table(model.as_ref(), c, &x0, steps, road.as_deref())
-            };
-            (py.detach(run), c.header().mode)
-        },
-        |c| {
-            let run = || {
-                suspctl_design::sim::simulate_table(model.as_ref(), c, &x0, steps, road.as_deref())
-            };
-            (py.detach(run), c.header().mode)
-        },
+        |c| run(py, c, m, &x0, steps, r),
+        |c| run(py, c, m, &x0, steps, r),
     )?;
     crate::trajectory_dict(py, tr.map_err(py_err)?, mode)
 }
