@@ -1,6 +1,8 @@
 """Package-level contract: docstrings, the CLI's report."""
 
 import inspect
+import pathlib
+import re
 import subprocess
 import sys
 
@@ -204,3 +206,19 @@ def test_stubs_type_check_user_code(tmp_path):
     assert bad.returncode == 1, bad.stdout + bad.stderr
     assert 'Argument 3 to "zoh" has incompatible type "str"' in bad.stdout, bad.stdout
     assert '"steps"' in bad.stdout and "incompatible type" in bad.stdout, bad.stdout
+
+
+def test_the_native_modules_use_each_other_without_a_circle():
+    # Each `crate::m` a binding module names is an edge; a topological order must exist.
+    src = pathlib.Path(__file__).resolve().parents[2] / "crates" / "suspctl-py" / "src"
+    uses = {
+        f.stem: set(re.findall(r"crate::([a-z_]+)", f.read_text())) - {f.stem}
+        for f in src.glob("*.rs")
+    }
+    assert {"errors", "models", "tables", "sim"} <= set(uses)
+    assert all(u <= set(uses) for u in uses.values()), uses
+    done: set = set()
+    while len(done) < len(uses):
+        ready = {m for m, u in uses.items() if m not in done and u <= done}
+        assert ready, f"import circle among {sorted(set(uses) - done)}"
+        done |= ready

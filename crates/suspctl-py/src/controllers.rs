@@ -319,3 +319,13 @@ pub fn search_r1<'py>(
         ))
     }
 }
+
+/// Registers the OGS and dVSC classes and designs.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyOgs>()?;
+    m.add_class::<PyDvsc>()?;
+    m.add_function(wrap_pyfunction!(design_ogs, m)?)?;
+    m.add_function(wrap_pyfunction!(design_dvsc, m)?)?;
+    m.add_function(wrap_pyfunction!(search_r1, m)?)?;
+    Ok(())
+}

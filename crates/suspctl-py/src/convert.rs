@@ -6,6 +6,7 @@ use numpy::ndarray::{Array1, Array2};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
+use suspctl_core::Mode;
 use suspctl_design::control::C64;
 
 /// A real matrix from any array-like: 0-d gives 1x1, 2-d as is; others are a
@@ -111,4 +112,15 @@ pub fn rows_to_numpy<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> Bound<'py, PyAr
 /// Complex values as a new 1-D complex numpy array.
 pub fn complex_to_numpy<'py>(py: Python<'py>, v: &[C64]) -> Bound<'py, PyArray1<C64>> {
     Array1::from(v.to_vec()).into_pyarray(py)
+}
+
+/// The one mode parser: a name of `suspctl_core::Mode`, or its default for `None`.
+pub fn mode(name: Option<&str>) -> PyResult<Mode> {
+    let Some(name) = name else {
+        return Ok(Mode::default());
+    };
+    Mode::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = Mode::ALL.iter().map(|m| m.name()).collect();
+        InvalidInputError::new_err(format!("mode must be one of {names:?}, got {name:?}"))
+    })
 }

@@ -1,14 +1,13 @@
 //! Python classes for the quarter-car models and the control laws.
 
-use crate::convert::{matrix, to_numpy};
-use crate::errors::{py_err, InvalidInputError};
+use crate::convert::to_numpy;
+use crate::errors::py_err;
 use numpy::PyArray2;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Arc;
 use suspctl_design as design;
-use suspctl_design::laws::ControlLaw;
 use suspctl_design::{Model, Params};
 
 /// Parameters from keyword overrides; `None` keeps the paper's default.
@@ -253,198 +252,8 @@ Examples
     {}
 );
 
-/// A passive damper of constant coefficient ``f``.
-///
-/// Parameters
-/// ----------
-/// f : float
-///     Damping coefficient, N s/m (finite, >= 0; ``simulate`` also checks
-///     it against the model's ``[f_min, f_max]``).
-///
-/// Examples
-/// --------
-/// >>> suspctl.Passive(1500.0).f
-/// 1500.0
-#[pyclass(name = "Passive", module = "suspctl", frozen)]
-#[derive(Clone)]
-pub struct PyPassive {
-    inner: design::laws::Passive,
-}
-
-#[pymethods]
-impl PyPassive {
-    #[new]
-    fn new(f: f64) -> PyResult<Self> {
-        Ok(Self {
-            inner: design::laws::Passive::new(f).map_err(py_err)?,
-        })
-    }
-    #[getter]
-    fn f(&self) -> f64 {
-        self.inner.f()
-    }
-    fn __repr__(&self) -> String {
-        format!("Passive(f={})", self.inner.f())
-    }
-}
-
-/// A semiactive law used in cars today, on ``model`` (its rows and damper range).
-///
-/// Each reads only what a car measures (deflection rate, body velocity and,
-/// for ``add`` and ``mixed_sh_add``, body acceleration) and commands a
-/// coefficient in ``[f_min, f_max]``.
-///
-/// Parameters
-/// ----------
-/// model : QuarterCar4 or QuarterCar2
-///     The car.
-/// kind : str
-///     ``"skyhook_two_state"`` (Karnopp et al. 1974), ``"skyhook"``
-///     (continuous; needs ``c_sky``), ``"groundhook"`` (needs ``c_ground``),
-///     ``"hybrid"`` (needs ``c_sky``, ``c_ground``, ``alpha``), ``"add"``
-///     (Savaresi et al. 2005), ``"mixed_sh_add"`` (Savaresi & Spelta 2007;
-///     needs ``crossover``).
-/// c_sky, c_ground : float, optional
-///     Sky and ground dampers, N s/m (>= 0).
-/// alpha : float, optional
-///     Skyhook weight of ``hybrid``, in [0, 1].
-/// crossover : float, optional
-///     Crossover frequency of ``mixed_sh_add``, rad/s (> 0).
-///
-/// Examples
-/// --------
-/// >>> suspctl.SemiactiveLaw(suspctl.QuarterCar4(), "skyhook", c_sky=2500.0)
-/// SemiactiveLaw(kind='skyhook', c_sky=2500.0)
-#[pyclass(name = "SemiactiveLaw", module = "suspctl", frozen)]
-#[derive(Clone)]
-pub struct PySemiactive {
-    inner: design::laws::Semiactive,
-    name: String,
-}
-
-#[pymethods]
-impl PySemiactive {
-    #[new]
-    #[pyo3(signature = (model, kind, c_sky=None, c_ground=None, alpha=None, crossover=None))]
-    fn new(
-        model: &Bound<'_, PyAny>,
-        kind: &str,
-        c_sky: Option<f64>,
-        c_ground: Option<f64>,
-        alpha: Option<f64>,
-        crossover: Option<f64>,
-    ) -> PyResult<Self> {
-        use design::laws::SemiactiveKind as K;
-        let model = extract_model(model)?;
-        let need = |name: &str, v: Option<f64>| {
-            v.ok_or_else(|| InvalidInputError::new_err(format!("kind {kind:?} needs {name}")))
-        };
-        let k = match kind {
-            "skyhook_two_state" => K::SkyhookTwoState,
-            "skyhook" => K::Skyhook { c_sky: need("c_sky", c_sky)? },
-            "groundhook" => K::Groundhook { c_ground: need("c_ground", c_ground)? },
-            "hybrid" => K::Hybrid { c_sky: need("c_sky", c_sky)?, c_ground: need("c_ground", c_ground)?, alpha: need("alpha", alpha)? },
-            "add" => K::Add,
-            "mixed_sh_add" => K::MixedShAdd { crossover: need("crossover", crossover)? },
-            _ => {
-                return Err(InvalidInputError::new_err(format!(
-                    "kind must be one of ['skyhook_two_state', 'skyhook', 'groundhook', 'hybrid', 'add', 'mixed_sh_add'], got {kind:?}"
-                )))
-            }
-        };
-        let used = [
-            ("c_sky", c_sky),
-            ("c_ground", c_ground),
-            ("alpha", alpha),
-            ("crossover", crossover),
-        ];
-        let wanted: &[&str] = match k {
-            K::Skyhook { .. } => &["c_sky"],
-            K::Groundhook { .. } => &["c_ground"],
-            K::Hybrid { .. } => &["c_sky", "c_ground", "alpha"],
-            K::MixedShAdd { .. } => &["crossover"],
-            K::SkyhookTwoState | K::Add => &[],
-        };
-        if let Some((name, _)) = used
-            .iter()
-            .find(|(name, v)| v.is_some() && !wanted.contains(name))
-        {
-            return Err(InvalidInputError::new_err(format!(
-                "kind {kind:?} takes no {name}"
-            )));
-        }
-        let args: Vec<String> = used
-            .iter()
-            .filter_map(|(n, v)| v.map(|v| format!("{n}={v:?}")))
-            .collect();
-        let name = [format!("kind={kind:?}").replace('"', "'")]
-            .into_iter()
-            .chain(args)
-            .collect::<Vec<_>>()
-            .join(", ");
-        Ok(Self {
-            inner: design::laws::Semiactive::new(model.as_ref(), k).map_err(py_err)?,
-            name,
-        })
-    }
-    fn __repr__(&self) -> String {
-        format!("SemiactiveLaw({})", self.name)
-    }
-}
-
-/// Linear state feedback ``u = -K x`` (N), clipped at ``u_max`` by the simulator.
-///
-/// Parameters
-/// ----------
-/// K : (1, n) array_like
-///     Gain row, N per state unit (finite).
-///
-/// Examples
-/// --------
-/// >>> suspctl.ClippedLqr([[2.0, 3.0]]).K.tolist()
-/// [[2.0, 3.0]]
-#[pyclass(name = "ClippedLqr", module = "suspctl", frozen)]
-#[derive(Clone)]
-pub struct PyClippedLqr {
-    pub inner: design::laws::ClippedLqr,
-}
-
-#[pymethods]
-impl PyClippedLqr {
-    #[new]
-    #[allow(non_snake_case)]
-    fn new(K: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Ok(Self {
-            inner: design::laws::ClippedLqr::new(matrix("K", K)?).map_err(py_err)?,
-        })
-    }
-    /// Discrete LQR on the model's discretisation.
-    #[staticmethod]
-    #[pyo3(name = "design", signature = (model, Q, R))]
-    #[allow(non_snake_case)]
-    fn design_py(
-        py: Python<'_>,
-        model: &Bound<'_, PyAny>,
-        Q: &Bound<'_, PyAny>,
-        R: &Bound<'_, PyAny>,
-    ) -> PyResult<Self> {
-        let model = extract_model(model)?;
-        let (q, r) = (matrix("Q", Q)?, matrix("R", R)?);
-        let inner = py
-            .detach(|| design::laws::ClippedLqr::design(model.as_ref(), &q, &r))
-            .map_err(py_err)?;
-        Ok(Self { inner })
-    }
-    #[getter(K)]
-    fn k<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        to_numpy(py, self.inner.k())
-    }
-}
-
 /// A model argument: the typed model, shared (designed controllers keep it).
 pub type ModelArc = Arc<dyn Model + Send + Sync>;
-/// A law argument as a Rust trait object.
-pub type LawBox = Box<dyn ControlLaw + Send + Sync>;
 
 /// Extracts `model` (QuarterCar4, QuarterCar4Ride or QuarterCar2).
 pub fn extract_model(obj: &Bound<'_, PyAny>) -> PyResult<ModelArc> {
@@ -462,38 +271,10 @@ pub fn extract_model(obj: &Bound<'_, PyAny>) -> PyResult<ModelArc> {
     ))
 }
 
-/// Extracts `law` (any of the law classes).
-pub fn extract_law(obj: &Bound<'_, PyAny>) -> PyResult<LawBox> {
-    if let Ok(l) = obj.cast::<PyPassive>() {
-        return Ok(Box::new(l.get().inner));
-    }
-    if let Ok(l) = obj.cast::<PyClippedLqr>() {
-        return Ok(Box::new(l.get().inner.clone()));
-    }
-    if let Ok(l) = obj.cast::<PySemiactive>() {
-        return Ok(Box::new(l.get().inner.clone()));
-    }
-    if let Ok(l) = obj.cast::<crate::controllers::PyOgs>() {
-        return Ok(Box::new(l.get().inner.clone()));
-    }
-    if let Ok(l) = obj.cast::<crate::controllers::PyDvsc>() {
-        return Ok(Box::new(l.get().inner.clone()));
-    }
-    if let Ok(l) = obj.cast::<crate::empc::PyEmpc>() {
-        return Ok(Box::new(l.get().inner.clone()));
-    }
-    Err(PyTypeError::new_err("law must be a suspctl control law (Passive, ClippedLqr, SemiactiveLaw, OgsController, DvscController, EmpcController)"))
-}
-
-/// Registers the classes on the module.
+/// Registers the model classes.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyQuarterCar4>()?;
     m.add_class::<PyQuarterCar4Ride>()?;
     m.add_class::<PyQuarterCar2>()?;
-    m.add_class::<PyPassive>()?;
-    m.add_class::<PyClippedLqr>()?;
-    m.add_class::<PySemiactive>()?;
-    m.add_class::<crate::controllers::PyOgs>()?;
-    m.add_class::<crate::controllers::PyDvsc>()?;
     Ok(())
 }

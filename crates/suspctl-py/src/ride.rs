@@ -3,7 +3,7 @@
 use crate::controllers::{PyDvsc, PyOgs};
 use crate::convert::{to_numpy, vector};
 use crate::errors::py_err;
-use crate::models::PyClippedLqr;
+use crate::laws::PyClippedLqr;
 use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
@@ -81,7 +81,10 @@ impl PyRide {
     ) -> PyResult<Bound<'py, PyBytes>> {
         let blob = self
             .inner
-            .table(crate::mode(mode)?, Float::from_name(dtype).map_err(py_err)?)
+            .table(
+                crate::convert::mode(mode)?,
+                Float::from_name(dtype).map_err(py_err)?,
+            )
             .map_err(py_err)?;
         Ok(PyBytes::new(py, &blob))
     }
@@ -96,7 +99,10 @@ impl PyRide {
     ) -> PyResult<std::path::PathBuf> {
         let blob = self
             .inner
-            .table(crate::mode(mode)?, Float::from_name(dtype).map_err(py_err)?)
+            .table(
+                crate::convert::mode(mode)?,
+                Float::from_name(dtype).map_err(py_err)?,
+            )
             .map_err(py_err)?;
         crate::tables::write_source(&path, &blob, name, dtype)?;
         Ok(path)

@@ -2,7 +2,6 @@
 
 use crate::convert::{matrix, vector};
 use crate::errors::{py_err, InvalidInputError};
-use crate::models::extract_model;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -28,7 +27,7 @@ pub fn blob(
     V: Option<&Bound<'_, PyAny>>,
     ride: Option<&RideObserver>,
 ) -> PyResult<Vec<u8>> {
-    let mode = crate::mode(mode)?;
+    let mode = crate::convert::mode(mode)?;
     let w = W
         .map(|w| matrix("W", w))
         .transpose()?
@@ -61,6 +60,31 @@ fn table_err(e: TableError) -> PyErr {
     InvalidInputError::new_err(format!("table rejected: {e}"))
 }
 
+// A table's bytes and the controller read in place from them, validated
+// once when the table is loaded (re-parsing cost about 1,000x a lookup).
+self_cell::self_cell!(
+    struct Parsed32 {
+        owner: AlignedBytes,
+        #[covariant]
+        dependent: Controller32,
+    }
+);
+self_cell::self_cell!(
+    struct Parsed64 {
+        owner: AlignedBytes,
+        #[covariant]
+        dependent: Controller64,
+    }
+);
+type Controller32<'a> = Controller<'a, f32>;
+type Controller64<'a> = Controller<'a, f64>;
+
+/// The parsed table, in its own float.
+enum Parsed {
+    F32(Parsed32),
+    F64(Parsed64),
+}
+
 /// A controller over a validated table, made by ``suspctl.load_table``.
 ///
 /// ``step(y)`` runs one sample of the exact on-line code a firmware runs
@@ -68,9 +92,7 @@ fn table_err(e: TableError) -> PyErr {
 /// ``reset``, ``x_hat``, ``header`` and ``to_bytes`` inspect it.
 #[pyclass(name = "TableController", module = "suspctl")]
 pub struct PyTable {
-    /// The blob, 8-byte aligned.
-    bytes: AlignedBytes,
-    f32: bool,
+    parsed: Parsed,
     order: usize,
     /// Measurements per sample p.
     measurements: usize,
@@ -80,23 +102,21 @@ pub struct PyTable {
 
 impl PyTable {
     fn bytes(&self) -> &[u8] {
-        &self.bytes
+        match &self.parsed {
+            Parsed::F32(c) => c.borrow_owner(),
+            Parsed::F64(c) => c.borrow_owner(),
+        }
     }
 
-    /// Runs `f` with the parsed controller (validated again: cheap next to Python).
-    fn with<R>(
+    /// Runs `f32_run` or `f64_run` with the controller parsed at load.
+    pub fn with<R>(
         &self,
         f32_run: impl FnOnce(&Controller<'_, f32>) -> R,
         f64_run: impl FnOnce(&Controller<'_, f64>) -> R,
-    ) -> PyResult<R> {
-        if self.f32 {
-            Ok(f32_run(
-                &Controller::<f32>::from_bytes(self.bytes()).map_err(table_err)?,
-            ))
-        } else {
-            Ok(f64_run(
-                &Controller::<f64>::from_bytes(self.bytes()).map_err(table_err)?,
-            ))
+    ) -> R {
+        match &self.parsed {
+            Parsed::F32(c) => f32_run(c.borrow_dependent()),
+            Parsed::F64(c) => f64_run(c.borrow_dependent()),
         }
     }
 
@@ -143,7 +163,7 @@ impl PyTable {
                     .collect::<Vec<_>>();
                 (rows, st)
             },
-        )?;
+        );
         self.state = st;
         Ok(rows)
     }
@@ -234,7 +254,7 @@ impl PyTable {
                     .map(|e| (f64::from(e.u), e.region))
             },
             |c| c.law().evaluate(&x).map(|e| (e.u, e.region)),
-        )?;
+        );
         e.map_err(|e| InvalidInputError::new_err(format!("x: {e}")))
     }
     /// Median time of one law lookup (``evaluate``) over the rows of ``X``,
@@ -282,7 +302,7 @@ impl PyTable {
                     })
                 })
             },
-        )?;
+        );
         let mut ns = passes.map_err(|e| InvalidInputError::new_err(format!("X: {e}")))?;
         ns.sort_by(f64::total_cmp);
         Ok(ns[ns.len() / 2] / rows.len() as f64)
@@ -296,7 +316,7 @@ impl PyTable {
     /// law and checks only feasible-set facets); then bytes.
     #[getter]
     fn header<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let h = header(self.bytes()).map_err(table_err)?;
+        let h = self.with(|c| *c.header(), |c| *c.header());
         let d = PyDict::new(py);
         d.set_item("dtype", if h.float_bytes == 4 { "f32" } else { "f64" })?;
         d.set_item("law", h.kind.name())?;
@@ -315,7 +335,7 @@ impl PyTable {
                     .map(|s| s.name())
                     .collect()
             },
-        )?;
+        );
         d.set_item("sensors", sensors)?;
         d.set_item("regions", h.regions)?;
         d.set_item("rows", h.rows)?;
@@ -328,7 +348,7 @@ impl PyTable {
         d.set_item("index_bytes", h.tree.index_bytes())?;
         d.set_item("mirror_axis", h.tree.mirror)?;
         d.set_item("law_leaves", h.tree.laws)?;
-        d.set_item("bytes", self.bytes.len())?;
+        d.set_item("bytes", self.bytes().len())?;
         Ok(d)
     }
     /// The table bytes.
@@ -342,63 +362,23 @@ impl PyTable {
 pub fn load_table(data: &[u8]) -> PyResult<PyTable> {
     let bytes = AlignedBytes::new(data);
     let h = header(&bytes).map_err(table_err)?;
-    let f32 = h.float_bytes == 4;
-    if f32 {
-        Controller::<f32>::from_bytes(&bytes).map_err(table_err)?;
+    let parsed = if h.float_bytes == 4 {
+        Parsed::F32(Parsed32::try_new(bytes, |b| Controller::from_bytes(b)).map_err(table_err)?)
     } else {
-        Controller::<f64>::from_bytes(&bytes).map_err(table_err)?;
-    }
+        Parsed::F64(Parsed64::try_new(bytes, |b| Controller::from_bytes(b)).map_err(table_err)?)
+    };
     Ok(PyTable {
-        bytes,
-        f32,
+        parsed,
         order: h.n,
         measurements: h.measurements,
         state: State::default(),
     })
 }
 
-/// Simulates a table controller in closed loop (see the Python wrapper).
-#[pyfunction]
-#[pyo3(signature = (model, table, x0, steps, road=None))]
-pub fn simulate_table<'py>(
-    py: Python<'py>,
-    model: &Bound<'py, PyAny>,
-    table: PyRef<'py, PyTable>,
-    x0: &Bound<'py, PyAny>,
-    steps: usize,
-    road: Option<&Bound<'py, PyAny>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let model = extract_model(model)?;
-    let x0 = vector("x0", x0)?;
-    let road = road.map(|r| vector("road", r)).transpose()?;
-    // f32 or f64, the table's own arithmetic: what its firmware computes.
-    fn run<T: suspctl_core::Real>(
-        py: Python<'_>,
-        c: &Controller<'_, T>,
-        model: &(dyn suspctl_design::Model + Send + Sync),
-        x0: &[f64],
-        steps: usize,
-        road: Option<&[f64]>,
-    ) -> (
-        suspctl_design::Result<suspctl_design::sim::Trajectory>,
-        suspctl_core::Mode,
-    ) {
-        let tr = py.detach(|| suspctl_design::sim::simulate_table(model, c, x0, steps, road));
-        (tr, c.header().mode)
-    }
-    let (m, r) = (model.as_ref(), road.as_deref());
-    let (tr, mode) = table.with(
-        |c| run(py, c, m, &x0, steps, r),
-        |c| run(py, c, m, &x0, steps, r),
-    )?;
-    crate::trajectory_dict(py, tr.map_err(py_err)?, mode)
-}
-
 /// Registers the table functions and class.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTable>()?;
     m.add_function(wrap_pyfunction!(load_table, m)?)?;
-    m.add_function(wrap_pyfunction!(simulate_table, m)?)?;
     Ok(())
 }
 

@@ -1,0 +1,410 @@
+//! The control primitives: discretisation, LQR, Lyapunov equations, pole
+//! placement, controllability tests, and the damper's force relation.
+
+use crate::convert::{complex_to_numpy, matrix, to_numpy};
+use crate::errors::{core_err, py_err};
+use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLikeDyn};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use suspctl_core::Damper;
+use suspctl_design::control::{self as control, C64};
+
+type Mat<'py> = Bound<'py, PyArray2<f64>>;
+
+/// Exact zero-order-hold discretisation (paper eq. 27).
+///
+/// Parameters
+/// ----------
+/// A : (n, n) array_like
+///     Continuous state matrix.
+/// B : (n, m) array_like
+///     Continuous input matrix.
+/// dt : float
+///     Sample period, s (> 0).
+///
+/// Returns
+/// -------
+/// G, H : ndarray
+///     ``G = expm(A dt)``, ``H = int_0^dt expm(A s) ds B`` (Van Loan's
+///     augmented exponential).
+///
+/// Examples
+/// --------
+/// >>> G, H = suspctl.zoh([[0, 1], [0, 0]], [[0], [1]], 0.1)
+/// >>> round(float(H[0, 0]), 12)  # dt^2 / 2
+/// 0.005
+#[pyfunction]
+#[allow(non_snake_case)]
+#[pyo3(name = "zoh")]
+fn zoh_py<'py>(
+    py: Python<'py>,
+    A: &Bound<'py, PyAny>,
+    B: &Bound<'py, PyAny>,
+    dt: f64,
+) -> PyResult<(Mat<'py>, Mat<'py>)> {
+    let (a, b) = (matrix("A", A)?, matrix("B", B)?);
+    let (g, h) = py.detach(|| control::c2d(&a, &b, dt)).map_err(py_err)?;
+    Ok((to_numpy(py, &g), to_numpy(py, &h)))
+}
+
+/// Discrete-time LQR for ``x+ = G x + H u``, ``u = -K x``.
+///
+/// Minimises ``sum x' Q x + u' R u``. The Riccati equation is solved by the
+/// structure-preserving doubling algorithm and checked by its residual.
+///
+/// Parameters
+/// ----------
+/// G : (n, n) array_like
+///     Discrete state matrix.
+/// H : (n, m) array_like
+///     Discrete input matrix.
+/// Q : (n, n) array_like
+///     State weight, symmetric positive semidefinite.
+/// R : (m, m) array_like or float
+///     Input weight, symmetric positive definite.
+/// N : (n, m) array_like, optional
+///     State-input cross weight: cost ``sum x' Q x + 2 x' N u + u' R u``
+///     with ``[Q N; N' R]`` positive semidefinite (python-control's ``N``).
+///
+/// Returns
+/// -------
+/// K : (m, n) ndarray
+///     Optimal gain.
+/// S : (n, n) ndarray
+///     Stabilising solution of the discrete algebraic Riccati equation.
+/// E : (n,) complex ndarray
+///     Closed-loop eigenvalues of ``G - H K``.
+///
+/// Raises
+/// ------
+/// NotStabilisableError
+///     If (G, H) is not stabilisable or (Q, G) not detectable.
+///
+/// Examples
+/// --------
+/// >>> K, S, E = suspctl.dlqr([[1.0]], [[1.0]], [[2.0]], 3.0)
+/// >>> round(float(S[0, 0]), 6)  # (q + sqrt(q^2 + 4 q r)) / 2
+/// 3.645751
+#[pyfunction]
+#[allow(non_snake_case)]
+#[pyo3(name = "dlqr", signature = (G, H, Q, R, N=None))]
+fn dlqr_py<'py>(
+    py: Python<'py>,
+    G: &Bound<'py, PyAny>,
+    H: &Bound<'py, PyAny>,
+    Q: &Bound<'py, PyAny>,
+    R: &Bound<'py, PyAny>,
+    N: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(Mat<'py>, Mat<'py>, Bound<'py, PyArray1<C64>>)> {
+    let (g, h, q, r) = (
+        matrix("G", G)?,
+        matrix("H", H)?,
+        matrix("Q", Q)?,
+        matrix("R", R)?,
+    );
+    let n = N.map(|n| matrix("N", n)).transpose()?;
+    let lqr = py
+        .detach(|| match &n {
+            Some(n) => control::dlqr_cross(&g, &h, &q, &r, n),
+            None => control::dlqr(&g, &h, &q, &r),
+        })
+        .map_err(py_err)?;
+    Ok((
+        to_numpy(py, &lqr.k),
+        to_numpy(py, &lqr.s),
+        complex_to_numpy(py, &lqr.e),
+    ))
+}
+
+/// Solve the continuous Lyapunov equation ``A X + X A' + Q = 0``.
+///
+/// Parameters
+/// ----------
+/// A : (n, n) array_like
+///     No two eigenvalues may sum to zero.
+/// Q : (n, n) array_like
+///
+/// Returns
+/// -------
+/// X : (n, n) ndarray
+///
+/// Examples
+/// --------
+/// >>> float(suspctl.lyap([[-2.0]], [[4.0]])[0, 0])
+/// 1.0
+#[pyfunction]
+#[allow(non_snake_case)]
+#[pyo3(name = "lyap")]
+fn lyap_py<'py>(
+    py: Python<'py>,
+    A: &Bound<'py, PyAny>,
+    Q: &Bound<'py, PyAny>,
+) -> PyResult<Mat<'py>> {
+    let (a, q) = (matrix("A", A)?, matrix("Q", Q)?);
+    let x = py.detach(|| control::lyap(&a, &q)).map_err(py_err)?;
+    Ok(to_numpy(py, &x))
+}
+
+/// Solve the discrete Lyapunov equation ``A X A' - X + Q = 0``.
+///
+/// Parameters
+/// ----------
+/// A : (n, n) array_like
+///     No two eigenvalues may have product one.
+/// Q : (n, n) array_like
+///
+/// Returns
+/// -------
+/// X : (n, n) ndarray
+///
+/// Examples
+/// --------
+/// >>> float(suspctl.dlyap([[0.5]], [[3.0]])[0, 0])
+/// 4.0
+#[pyfunction]
+#[allow(non_snake_case)]
+#[pyo3(name = "dlyap")]
+fn dlyap_py<'py>(
+    py: Python<'py>,
+    A: &Bound<'py, PyAny>,
+    Q: &Bound<'py, PyAny>,
+) -> PyResult<Mat<'py>> {
+    let (a, q) = (matrix("A", A)?, matrix("Q", Q)?);
+    let x = py.detach(|| control::dlyap(&a, &q)).map_err(py_err)?;
+    Ok(to_numpy(py, &x))
+}
+
+/// Single-input pole placement: ``eig(A - B K) = poles``.
+///
+/// Parameters
+/// ----------
+/// A : (n, n) array_like
+/// B : (n, 1) array_like
+/// poles : (n,) array_like of complex
+///     Distinct; complex poles in conjugate pairs.
+///
+/// Returns
+/// -------
+/// K : (1, n) ndarray
+///
+/// Raises
+/// ------
+/// PoleRequestError
+///     For repeated or unpaired poles, a wrong count, or an uncontrollable (A, B).
+///
+/// Examples
+/// --------
+/// >>> K = suspctl.place([[0, 1], [0, 0]], [[0], [1]], [-1, -2])
+/// >>> K.round(12).tolist()
+/// [[2.0, 3.0]]
+#[pyfunction]
+#[allow(non_snake_case)]
+#[pyo3(name = "place")]
+fn place_py<'py>(
+    py: Python<'py>,
+    A: &Bound<'py, PyAny>,
+    B: &Bound<'py, PyAny>,
+    poles: &Bound<'py, PyAny>,
+) -> PyResult<Mat<'py>> {
+    let (a, b) = (matrix("A", A)?, matrix("B", B)?);
+    let p: PyArrayLikeDyn<'_, C64, AllowTypeChange> = poles
+        .extract()
+        .map_err(|_| PyTypeError::new_err("poles must be an array-like of (complex) numbers"))?;
+    let p: Vec<C64> = p.as_array().iter().copied().collect();
+    let k = py.detach(|| control::place(&a, &b, &p)).map_err(py_err)?;
+    Ok(to_numpy(py, &k))
+}
+
+/// Controllability matrix ``[B, A B, ..., A^(n-1) B]``.
+///
+/// Parameters
+/// ----------
+/// A : (n, n) array_like
+/// B : (n, m) array_like
+///
+/// Returns
+/// -------
+/// (n, n m) ndarray
+#[pyfunction]
+#[allow(non_snake_case)]
+#[pyo3(name = "ctrb")]
+fn ctrb_py<'py>(
+    py: Python<'py>,
+    A: &Bound<'py, PyAny>,
+    B: &Bound<'py, PyAny>,
+) -> PyResult<Mat<'py>> {
+    Ok(to_numpy(
+        py,
+        &control::ctrb(&matrix("A", A)?, &matrix("B", B)?).map_err(py_err)?,
+    ))
+}
+
+/// Observability matrix ``[C; C A; ...; C A^(n-1)]``.
+///
+/// Parameters
+/// ----------
+/// A : (n, n) array_like
+/// C : (p, n) array_like
+///
+/// Returns
+/// -------
+/// (n p, n) ndarray
+#[pyfunction]
+#[allow(non_snake_case)]
+#[pyo3(name = "obsv")]
+fn obsv_py<'py>(
+    py: Python<'py>,
+    A: &Bound<'py, PyAny>,
+    C: &Bound<'py, PyAny>,
+) -> PyResult<Mat<'py>> {
+    Ok(to_numpy(
+        py,
+        &control::obsv(&matrix("A", A)?, &matrix("C", C)?).map_err(py_err)?,
+    ))
+}
+
+/// Whether (A, B) is controllable (PBH rank test via SVD).
+///
+/// Parameters
+/// ----------
+/// A : (n, n) array_like
+/// B : (n, m) array_like
+///
+/// Returns
+/// -------
+/// bool
+#[pyfunction]
+#[allow(non_snake_case)]
+#[pyo3(name = "is_controllable")]
+fn is_controllable_py(A: &Bound<'_, PyAny>, B: &Bound<'_, PyAny>) -> PyResult<bool> {
+    control::is_controllable(&matrix("A", A)?, &matrix("B", B)?).map_err(py_err)
+}
+
+/// Whether (A, C) is observable (PBH rank test on the dual pair).
+///
+/// Parameters
+/// ----------
+/// A : (n, n) array_like
+/// C : (p, n) array_like
+///
+/// Returns
+/// -------
+/// bool
+#[pyfunction]
+#[allow(non_snake_case)]
+#[pyo3(name = "is_observable")]
+fn is_observable_py(A: &Bound<'_, PyAny>, C: &Bound<'_, PyAny>) -> PyResult<bool> {
+    control::is_observable(&matrix("A", A)?, &matrix("C", C)?).map_err(py_err)
+}
+
+/// Whether every unstable mode of (A, B) is controllable (PBH test).
+///
+/// Parameters
+/// ----------
+/// A : (n, n) array_like
+/// B : (n, m) array_like
+/// discrete : bool
+///     Unstable means ``|lambda| >= 1`` if True, ``Re lambda >= 0`` if False.
+///
+/// Returns
+/// -------
+/// bool
+#[pyfunction]
+#[allow(non_snake_case)]
+#[pyo3(name = "is_stabilisable", signature = (A, B, discrete))]
+fn is_stabilisable_py(
+    A: &Bound<'_, PyAny>,
+    B: &Bound<'_, PyAny>,
+    discrete: bool,
+) -> PyResult<bool> {
+    let domain = if discrete {
+        control::Domain::Discrete
+    } else {
+        control::Domain::Continuous
+    };
+    control::is_stabilisable(&matrix("A", A)?, &matrix("B", B)?, domain).map_err(py_err)
+}
+
+/// Semiactive damper rule (paper eq. 28-29).
+///
+/// ``f* = -(u + spring_stiffness * deflection) / rate`` clipped to
+/// ``[f_min, f_max]``; ``f_max`` when ``|rate| <= 1e-6`` m/s.
+///
+/// Parameters
+/// ----------
+/// u : float
+///     Target (active) force, N.
+/// deflection : float
+///     Suspension deflection, m (4th order: x2 - x1; 2nd order: x1).
+/// rate : float
+///     Deflection rate, m/s (4th order: x4 - x3; 2nd order: x2).
+/// spring_stiffness : float
+///     lambda_s, N/m.
+/// f_min, f_max : float
+///     Damping coefficient range, N s/m.
+///
+/// Returns
+/// -------
+/// float
+///     Damping coefficient, N s/m.
+///
+/// Examples
+/// --------
+/// >>> round(suspctl.damper_coefficient(-343.45, 0.01, 0.1, 14345, 800, 3000), 9)
+/// 2000.0
+#[pyfunction]
+#[allow(non_snake_case)]
+#[pyo3(signature = (u, deflection, rate, spring_stiffness, f_min, f_max))]
+fn damper_coefficient(
+    u: f64,
+    deflection: f64,
+    rate: f64,
+    spring_stiffness: f64,
+    f_min: f64,
+    f_max: f64,
+) -> PyResult<f64> {
+    let d = Damper::new(spring_stiffness, f_min, f_max).map_err(core_err)?;
+    d.coefficient(u, deflection, rate).map_err(core_err)
+}
+
+/// Force of the spring and a damper set to ``f``: ``-(k d + f v)``.
+///
+/// Parameters
+/// ----------
+/// f : float
+///     Damping coefficient, N s/m.
+/// deflection : float
+///     Suspension deflection, m.
+/// rate : float
+///     Deflection rate, m/s.
+/// spring_stiffness : float
+///     lambda_s, N/m.
+///
+/// Returns
+/// -------
+/// float
+///     Force on the body, N.
+#[pyfunction]
+#[allow(non_snake_case)]
+#[pyo3(signature = (f, deflection, rate, spring_stiffness))]
+fn damper_force(f: f64, deflection: f64, rate: f64, spring_stiffness: f64) -> PyResult<f64> {
+    let d = Damper::new(spring_stiffness, 0.0, f64::MAX).map_err(core_err)?;
+    d.force(f, deflection, rate).map_err(core_err)
+}
+
+/// Registers the primitives.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(zoh_py, m)?)?;
+    m.add_function(wrap_pyfunction!(dlqr_py, m)?)?;
+    m.add_function(wrap_pyfunction!(lyap_py, m)?)?;
+    m.add_function(wrap_pyfunction!(dlyap_py, m)?)?;
+    m.add_function(wrap_pyfunction!(place_py, m)?)?;
+    m.add_function(wrap_pyfunction!(ctrb_py, m)?)?;
+    m.add_function(wrap_pyfunction!(obsv_py, m)?)?;
+    m.add_function(wrap_pyfunction!(is_controllable_py, m)?)?;
+    m.add_function(wrap_pyfunction!(is_observable_py, m)?)?;
+    m.add_function(wrap_pyfunction!(is_stabilisable_py, m)?)?;
+    m.add_function(wrap_pyfunction!(damper_coefficient, m)?)?;
+    m.add_function(wrap_pyfunction!(damper_force, m)?)?;
+    Ok(())
+}
