@@ -211,10 +211,7 @@ def test_stubs_type_check_user_code(tmp_path):
 def test_the_native_modules_use_each_other_without_a_circle():
     # Each `crate::m` a binding module names is an edge; a topological order must exist.
     src = pathlib.Path(__file__).resolve().parents[2] / "crates" / "suspctl-py" / "src"
-    uses = {
-        f.stem: set(re.findall(r"crate::([a-z_]+)", f.read_text())) - {f.stem}
-        for f in src.glob("*.rs")
-    }
+    uses = {f.stem: set(re.findall(r"crate::([a-z_]+)", f.read_text())) - {f.stem} for f in src.glob("*.rs")}
     assert {"errors", "models", "tables", "sim"} <= set(uses)
     assert all(u <= set(uses) for u in uses.values()), uses
     done: set = set()

@@ -1,11 +1,13 @@
 """c2d, dlqr, lyap, dlyap and place against python-control and scipy, plus residuals."""
 
 import control
+import mpmath
 import numpy as np
 import pytest
 import scipy.linalg as sla
 import suspctl
 from reference import RTOL, agree, dare_errors, dlyap_error, lyap_error, rel, riccati_residual
+from scipy.optimize import linear_sum_assignment
 from scipy.signal import cont2discrete
 from systems import cases, system
 
@@ -204,6 +206,45 @@ def test_place_at_least_as_accurate_as_python_control(seed, n, kind):
     ours, theirs = pole_error(A, B, K, poles), pole_error(A, B, Kc, poles)
     # At least as accurate, or below what a backward-stable eigensolver can resolve.
     assert ours <= max(theirs, measurement_floor(A - B @ Kc, poles)), (ours, theirs)
+
+
+def true_pole_error(A, B, K, poles):
+    """Largest distance of the exact eigenvalues of A - B K (K as stored, 40 digits) from the poles, relative."""
+    mp = mpmath.mp.clone()
+    mp.dps = 40
+    e = mp.eig(
+        mp.matrix(A.tolist()) - mp.matrix(B.tolist()) * mp.matrix(np.asarray(K).tolist()), left=False, right=False
+    )
+    got = np.array([complex(z) for z in e])
+    cost = np.abs(got[:, None] - poles[None, :])
+    r, c = linear_sum_assignment(cost)
+    return cost[r, c].max() / max(1.0, np.abs(poles).max())
+
+
+def test_place_as_accurate_as_python_control_on_random_systems_up_to_8_states():
+    # Errors of the gain itself: the closed loop's exact eigenvalues (mpmath), so
+    # the double eigensolver's own rounding does not decide; below 1e-13 both are exact.
+    rng = np.random.default_rng(29)
+    ratios = []
+    for n in range(2, 9):
+        for _ in range(6):
+            A, B = rng.standard_normal((n, n)), rng.standard_normal((n, 1))
+            for unstable in (False, True):
+                poles = []
+                while len(poles) < n:
+                    re = rng.uniform(-3, 3) if unstable else rng.uniform(-3, -0.1)
+                    if n - len(poles) >= 2 and rng.random() < 0.5:
+                        im = rng.uniform(0.1, 3)
+                        poles += [complex(re, im), complex(re, -im)]
+                    else:
+                        poles.append(complex(re, 0))
+                poles = np.array(poles)
+                ours = true_pole_error(A, B, suspctl.place(A, B, poles), poles)
+                theirs = true_pole_error(A, B, control.place(A, B, poles), poles)
+                ratios.append(max(ours, 1e-13) / max(theirs, 1e-13))
+    ratios = np.array(ratios)
+    assert np.exp(np.mean(np.log(ratios))) <= 1.0, np.sort(ratios)[-5:]
+    assert ratios.max() <= 5.0, np.sort(ratios)[-5:]
 
 
 @pytest.mark.parametrize("model", paper_models(), ids=["order4", "order2"])
