@@ -269,6 +269,104 @@ pub struct Header {
     pub payload: usize,
 }
 
+/// Byte offsets of the header's fields: the one layout, read by [`header`]
+/// and written by [`Header::encode`] (see the module's table).
+pub mod at {
+    /// Format version, u16.
+    pub const VERSION: usize = 8;
+    /// Float size in bytes, u8.
+    pub const FLOAT: usize = 10;
+    /// Law kind, u8.
+    pub const KIND: usize = 11;
+    /// Reserved, zero.
+    pub const RESERVED: usize = 12;
+    /// State dimension n, u8.
+    pub const N: usize = 13;
+    /// Measurement count p, u8.
+    pub const MEASUREMENTS: usize = 14;
+    /// Mode code, u8.
+    pub const MODE: usize = 15;
+    /// Regions m, u32.
+    pub const REGIONS: usize = 16;
+    /// Facet rows (kind 3: row references), u32.
+    pub const ROWS: usize = 20;
+    /// Search-tree nodes, u32.
+    pub const NODES: usize = 24;
+    /// Flags, u32.
+    pub const FLAGS: usize = 28;
+    /// Payload length in bytes, u32.
+    pub const PAYLOAD: usize = 32;
+    /// CRC-32, u32.
+    pub const CRC: usize = 36;
+    /// Search-tree leaves, u32.
+    pub const LEAVES: usize = 40;
+    /// Entries in all leaves, u32.
+    pub const ENTRIES: usize = 44;
+    /// Regions tried before the walk, u32.
+    pub const HOT: usize = 48;
+    /// Hyperplanes in the pool, u32.
+    pub const HYPERPLANES: usize = 52;
+    /// Mirror axis, u32.
+    pub const AXIS: usize = 56;
+    /// Hot rows, u32.
+    pub const HOT_ROWS: usize = 60;
+}
+
+/// Flag bits of the header (byte [`at::FLAGS`]).
+mod flag {
+    pub const NESTED: u32 = 1;
+    pub const SYMMETRIC: u32 = 2;
+    pub const NARROW: u32 = 4;
+    pub const MIRROR: u32 = 8;
+    pub const LAWS: u32 = 16;
+}
+
+impl Header {
+    /// The flags word.
+    const fn flags(&self) -> u32 {
+        (self.nested as u32 * flag::NESTED)
+            | (self.symmetric as u32 * flag::SYMMETRIC)
+            | (self.tree.narrow as u32 * flag::NARROW)
+            | (self.tree.mirror.is_some() as u32 * flag::MIRROR)
+            | (self.tree.laws as u32 * flag::LAWS)
+    }
+
+    /// The header's 64 bytes, the checksum left zero for [`seal`] (the writer's half of the layout).
+    pub fn encode(&self) -> [u8; HEADER] {
+        let mut b = [0u8; HEADER];
+        b[..8].copy_from_slice(&MAGIC);
+        b[at::VERSION..at::VERSION + 2].copy_from_slice(&VERSION.to_le_bytes());
+        b[at::FLOAT] = self.float_bytes;
+        b[at::KIND] = self.kind as u8;
+        b[at::N] = self.n as u8;
+        b[at::MEASUREMENTS] = self.measurements as u8;
+        b[at::MODE] = self.mode as u8;
+        let t = &self.tree;
+        for (offset, v) in [
+            (at::REGIONS, self.regions),
+            (at::ROWS, self.rows),
+            (at::NODES, t.nodes),
+            (at::FLAGS, self.flags() as usize),
+            (at::PAYLOAD, self.payload),
+            (at::LEAVES, t.leaves),
+            (at::ENTRIES, t.entries),
+            (at::HOT, t.hot),
+            (at::HYPERPLANES, t.hyperplanes),
+            (at::AXIS, t.mirror.unwrap_or(0)),
+            (at::HOT_ROWS, t.hot_rows),
+        ] {
+            b[offset..offset + 4].copy_from_slice(&(v as u32).to_le_bytes());
+        }
+        b
+    }
+}
+
+/// Stores the checksum of a complete table (header and payload) in its header.
+pub fn seal(table: &mut [u8]) {
+    let crc = checksum(table);
+    table[at::CRC..at::CRC + 4].copy_from_slice(&crc.to_le_bytes());
+}
+
 /// CRC-32 lookup table (IEEE 802.3, reflected, polynomial 0xEDB88320), built at compile time.
 const CRC_TABLE: [u32; 256] = {
     let mut t = [0u32; 256];
@@ -304,7 +402,11 @@ pub fn crc32(parts: &[&[u8]]) -> u32 {
 /// The CRC-32 a table stores at bytes 36..40: every header byte but those
 /// four, then the payload (the writer and the reader share it).
 pub fn checksum(table: &[u8]) -> u32 {
-    crc32(&[&table[0..36], &table[40..HEADER], &table[HEADER..]])
+    crc32(&[
+        &table[..at::CRC],
+        &table[at::CRC + 4..HEADER],
+        &table[HEADER..],
+    ])
 }
 
 fn u32_at(b: &[u8], at: usize) -> u32 {
@@ -364,45 +466,52 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
     if bytes[0..8] != MAGIC {
         return Err(TableError::BadMagic);
     }
-    let version = u16::from_le_bytes([bytes[8], bytes[9]]);
+    let version = u16::from_le_bytes([bytes[at::VERSION], bytes[at::VERSION + 1]]);
     if version != VERSION {
         return Err(TableError::UnsupportedVersion(version));
     }
-    let float_bytes = bytes[10];
+    let float_bytes = bytes[at::FLOAT];
     if float_bytes != 4 && float_bytes != 8 {
         return Err(TableError::BadDimensions);
     }
-    let kind = match bytes[11] {
+    let kind = match bytes[at::KIND] {
         1 => LawKind::Polytopes,
         2 => LawKind::Ellipsoids,
         3 => LawKind::PiecewiseAffine,
         k => return Err(TableError::UnsupportedKind(k)),
     };
-    let (n, measurements) = (usize::from(bytes[13]), usize::from(bytes[14]));
+    let (n, measurements) = (
+        usize::from(bytes[at::N]),
+        usize::from(bytes[at::MEASUREMENTS]),
+    );
     if n == 0 || n > MAX_STATES || measurements == 0 || measurements > MAX_MEASUREMENTS {
         return Err(TableError::BadDimensions);
     }
-    let mode = Mode::from_code(bytes[15]).ok_or(TableError::BadDimensions)?;
-    let regions = u32_at(bytes, 16) as usize;
-    let rows = u32_at(bytes, 20) as usize;
-    let flags = u32_at(bytes, 28);
+    let mode = Mode::from_code(bytes[at::MODE]).ok_or(TableError::BadDimensions)?;
+    let regions = u32_at(bytes, at::REGIONS) as usize;
+    let rows = u32_at(bytes, at::ROWS) as usize;
+    let flags = u32_at(bytes, at::FLAGS);
     let has_tree = kind == LawKind::PiecewiseAffine;
-    let axis = u32_at(bytes, 56) as usize;
+    let axis = u32_at(bytes, at::AXIS) as usize;
     let tree = TreeSize {
-        nodes: u32_at(bytes, 24) as usize,
-        leaves: u32_at(bytes, 40) as usize,
-        entries: u32_at(bytes, 44) as usize,
-        hot: u32_at(bytes, 48) as usize,
-        hot_rows: u32_at(bytes, 60) as usize,
-        hyperplanes: u32_at(bytes, 52) as usize,
-        narrow: flags & 4 == 4,
-        mirror: (flags & 8 == 8).then_some(axis),
-        laws: flags & 16 == 16,
+        nodes: u32_at(bytes, at::NODES) as usize,
+        leaves: u32_at(bytes, at::LEAVES) as usize,
+        entries: u32_at(bytes, at::ENTRIES) as usize,
+        hot: u32_at(bytes, at::HOT) as usize,
+        hot_rows: u32_at(bytes, at::HOT_ROWS) as usize,
+        hyperplanes: u32_at(bytes, at::HYPERPLANES) as usize,
+        narrow: flags & flag::NARROW != 0,
+        mirror: (flags & flag::MIRROR != 0).then_some(axis),
+        laws: flags & flag::LAWS != 0,
     };
     // Bits 0-1 belong to kinds 1-2, bits 2-4 to kind 3; the axis is zero unless mirrored.
-    let kind_flags = if has_tree { 4 | 8 | 16 } else { 1 | 2 };
+    let kind_flags = if has_tree {
+        flag::NARROW | flag::MIRROR | flag::LAWS
+    } else {
+        flag::NESTED | flag::SYMMETRIC
+    };
     let stray_axis = tree.mirror.is_none() && axis != 0;
-    if bytes[12] != 0
+    if bytes[at::RESERVED] != 0
         || flags & !kind_flags != 0
         || stray_axis
         || (!has_tree && tree != TreeSize::default())
@@ -434,7 +543,7 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
     {
         return Err(TableError::BadDimensions);
     }
-    let payload = u32_at(bytes, 32) as usize;
+    let payload = u32_at(bytes, at::PAYLOAD) as usize;
     if payload
         != payload_len(
             usize::from(float_bytes),
@@ -453,7 +562,7 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
         core::cmp::Ordering::Greater => return Err(TableError::TrailingBytes),
         core::cmp::Ordering::Equal => {}
     }
-    let stored = u32_at(bytes, 36);
+    let stored = u32_at(bytes, at::CRC);
     let computed = checksum(bytes);
     if stored != computed {
         return Err(TableError::Checksum { stored, computed });
@@ -466,8 +575,8 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
         mode,
         regions,
         rows,
-        nested: flags & 1 == 1,
-        symmetric: flags & 2 == 2,
+        nested: flags & flag::NESTED != 0,
+        symmetric: flags & flag::SYMMETRIC != 0,
         tree,
         payload,
     })

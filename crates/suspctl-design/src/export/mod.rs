@@ -6,8 +6,8 @@ use crate::control::kalman_gain;
 use crate::{check, DesignError, Model, Result};
 use nalgebra::{DMatrix, DVector};
 use suspctl_core::table::{
-    checksum, padded, payload_len, LawKind, Sensor, TreeSize, HEADER, MAGIC, MAX_MEASUREMENTS,
-    MAX_STATES, VERSION,
+    padded, payload_len, seal, Header, LawKind, Sensor, TreeSize, HEADER, MAX_MEASUREMENTS,
+    MAX_STATES,
 };
 use suspctl_core::{Damper, Mode};
 
@@ -278,7 +278,7 @@ pub fn write_sensed_table(
     let (c, d) = crate::sensor_rows(model, sensors)?;
     let (cd, cv) = model.deflection_rows();
     let mut tree = TreeSize::default();
-    let (kind, m, rows, flags) = match law {
+    let (kind, m, rows, nested, symmetric) = match law {
         LawTables::Polytopes {
             starts,
             nested,
@@ -288,10 +288,11 @@ pub fn write_sensed_table(
             LawKind::Polytopes,
             starts.len() - 1,
             *starts.last().unwrap_or(&0) as usize,
-            u32::from(nested) | u32::from(symmetric) << 1,
+            nested,
+            symmetric,
         ),
         LawTables::Ellipsoids { levels, nested, .. } => {
-            (LawKind::Ellipsoids, levels.len(), 0, u32::from(nested))
+            (LawKind::Ellipsoids, levels.len(), 0, nested, false)
         }
         LawTables::PiecewiseAffine {
             starts,
@@ -338,34 +339,28 @@ pub fn write_sensed_table(
                 LawKind::PiecewiseAffine,
                 starts.len() - 1,
                 rows.len(),
-                u32::from(narrow) << 2 | u32::from(mirror.is_some()) << 3 | u32::from(laws) << 4,
+                false,
+                false,
             )
         }
     };
     let fb = float.bytes();
     let payload = payload_len(fb, kind, n, np, m, rows, tree);
+    let header = Header {
+        float_bytes: fb as u8,
+        kind,
+        n,
+        measurements: np,
+        mode,
+        regions: m,
+        rows,
+        nested,
+        symmetric,
+        tree,
+        payload,
+    };
     let mut out = Vec::with_capacity(HEADER + payload);
-    out.extend_from_slice(&MAGIC);
-    out.extend_from_slice(&VERSION.to_le_bytes());
-    out.extend_from_slice(&[fb as u8, kind as u8, 0, n as u8, np as u8, mode as u8]);
-    let axis = tree.mirror.unwrap_or(0);
-    for v in [
-        m as u32,
-        rows as u32,
-        tree.nodes as u32,
-        flags,
-        payload as u32,
-        0,
-        tree.leaves as u32,
-        tree.entries as u32,
-        tree.hot as u32,
-        tree.hyperplanes as u32,
-        axis as u32,
-        tree.hot_rows as u32,
-    ] {
-        out.extend_from_slice(&v.to_le_bytes());
-    }
-    out.resize(HEADER, 0);
+    out.extend_from_slice(&header.encode());
     let tol = Damper::<f64>::DEFAULT_RATE_TOLERANCE;
     put(
         &mut out,
@@ -433,8 +428,7 @@ pub fn write_sensed_table(
         }
     }
     debug_assert_eq!(out.len(), HEADER + payload);
-    let crc = checksum(&out);
-    out[36..40].copy_from_slice(&crc.to_le_bytes());
+    seal(&mut out);
     Ok(out)
 }
 
