@@ -10,6 +10,7 @@ force. Every ``mode=`` defaults to ``"semiactive"``.
 
 import copyreg
 
+from ._control import dlqr
 from ._design import design_dvsc, design_ogs, design_ride, search_r1
 from ._empc import design_empc, design_itoc, progress_bar, solve_mpqp
 from ._sim import MODES, Model, Simulation, simulate
@@ -35,7 +36,6 @@ from ._suspctl import (
     ctrb,
     damper_coefficient,
     damper_force,
-    dlqr,
     dlyap,
     is_controllable,
     is_observable,

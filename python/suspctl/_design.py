@@ -12,6 +12,7 @@ from ._sim import Model, check_count
 
 def design_ogs(
     model: Model,
+    *,
     Q: Optional[npt.ArrayLike] = None,
     R: Optional[float] = None,
     m: Optional[int] = None,
@@ -76,6 +77,7 @@ def design_ogs(
 
 def design_dvsc(
     model: Model,
+    *,
     poles: Optional[npt.ArrayLike] = None,
     h: Optional[float] = None,
     m: Optional[int] = None,
@@ -124,7 +126,7 @@ def design_dvsc(
     return _suspctl.design_dvsc(model, poles, h, m, R1, time)
 
 
-def search_r1(model: Model, cover: npt.ArrayLike, time: str = "continuous", max_rounds: int = 30) -> Dict[str, Any]:
+def search_r1(model: Model, cover: npt.ArrayLike, *, time: str = "continuous", max_rounds: int = 30) -> Dict[str, Any]:
     """Search a dVSC ``R_1`` automatically (the paper's hardest step).
 
     Rounds of semidefinite programs (Clarabel's PSD cone) look for an ``R_1``

@@ -14,14 +14,14 @@ Progress = Callable[[Dict[str, Any]], None]
 
 
 def progress_bar(stream: Any = None, after: float = 1.0) -> Progress:
-    """A progress callback that redraws one line on ``stream`` (default stderr).
+    """A progress callback: a ``tqdm`` bar where tqdm is installed, else one redrawn line.
 
     Parameters
     ----------
     stream : file-like, optional
         Where to write (default ``sys.stderr``).
     after : float
-        Seconds of search before the first line is drawn, s.
+        Seconds of search before anything is drawn, s.
 
     Returns
     -------
@@ -30,18 +30,30 @@ def progress_bar(stream: Any = None, after: float = 1.0) -> Progress:
         the regions found, the active sets pending and the time elapsed.
     """
     out = stream if stream is not None else sys.stderr
-    shown = [False]
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        tqdm = None
+    bar: list = []
 
     def draw(p: Dict[str, Any]) -> None:
         if p["seconds"] < after:
             return
         done = p["pending"] == 0
+        if tqdm is not None:
+            # The total is unknown until the search ends: a counter of regions.
+            if not bar:
+                bar.append(tqdm(desc="mpQP", unit=" regions", file=out, leave=True))
+            bar[0].update(p["regions"] - bar[0].n)
+            bar[0].set_postfix(pending=p["pending"], refresh=False)
+            if done:
+                bar.pop().close()
+            return
         out.write(
             f"\rmpQP: {p['regions']:>7} regions, {p['pending']:>6} pending, {p['seconds']:6.1f} s"
             + ("\n" if done else "")
         )
         out.flush()
-        shown[0] = not done
 
     return draw
 
@@ -68,6 +80,7 @@ def _counts(**values: Any) -> None:
 def design_empc(
     model: Model,
     N: int,
+    *,
     Q: Optional[npt.ArrayLike] = None,
     R: Optional[float] = None,
     terminal: str = "none",
@@ -134,6 +147,7 @@ def design_empc(
 
 def design_itoc(
     model: Model,
+    *,
     N0: Optional[int] = None,
     max_horizon: Optional[int] = None,
     Q: Optional[npt.ArrayLike] = None,
@@ -194,6 +208,7 @@ def solve_mpqp(
     b: npt.ArrayLike,
     B: npt.ArrayLike,
     th_box: npt.ArrayLike,
+    *,
     max_regions: Optional[int] = None,
     max_time: Optional[float] = None,
     threads: Optional[int] = None,

@@ -96,7 +96,7 @@ def empc_report(
     # 2nd order: FTOC (Fig. 4c) and ITOC.
     car2, car4 = QuarterCar2(), QuarterCar4()
     e2 = design(car2, plan.order2, "lqr_invariant")
-    sim2 = simulate(car2, e2, car2.x0, steps, "active")
+    sim2 = simulate(car2, e2, car2.x0, steps, mode="active")
     plot_regions(
         e2,
         None,
@@ -196,7 +196,7 @@ def empc_report(
     for order, model, e in ((2, car2, e2), (4, car4, e4_run)):
         laws = {"OGS": classical[order]["OGS"][0], "dVSC": classical[order]["dVSC"][0], "eMPC": e}
         runs[order] = {
-            (law, mode): simulate(model, c, model.x0, steps, mode)
+            (law, mode): simulate(model, c, model.x0, steps, mode=mode)
             for law, c in laws.items()
             for mode in ("active", "semiactive")
         }

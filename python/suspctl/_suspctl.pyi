@@ -18,7 +18,7 @@ class NumericalError(RuntimeError): ...
 
 def zoh(A: ArrayLike, B: ArrayLike, dt: float) -> Tuple[F64, F64]: ...
 def dlqr(
-    G: ArrayLike, H: ArrayLike, Q: ArrayLike, R: ArrayLike, N: Optional[ArrayLike] = None
+    G: ArrayLike, H: ArrayLike, Q: ArrayLike, R: ArrayLike, N: Optional[ArrayLike]
 ) -> Tuple[F64, F64, npt.NDArray[np.complex128]]: ...
 def lyap(A: ArrayLike, Q: ArrayLike) -> F64: ...
 def dlyap(A: ArrayLike, Q: ArrayLike) -> F64: ...
@@ -33,55 +33,55 @@ def damper_coefficient(
 ) -> float: ...
 def damper_force(f: float, deflection: float, rate: float, spring_stiffness: float) -> float: ...
 def simulate(
-    model: "Model", law: Any, x0: ArrayLike, steps: int, mode: Optional[str] = ..., road: Optional[ArrayLike] = ...
+    model: "Model", law: Any, x0: ArrayLike, steps: int, mode: Optional[str], road: Optional[ArrayLike]
 ) -> dict: ...
 def simulate_table(
-    model: "Model", table: "TableController", x0: ArrayLike, steps: int, road: Optional[ArrayLike] = ...
+    model: "Model", table: "TableController", x0: ArrayLike, steps: int, road: Optional[ArrayLike]
 ) -> dict: ...
 def design_ogs(
     model: "Model",
-    Q: Optional[ArrayLike] = ...,
-    R: Optional[float] = ...,
-    m: Optional[int] = ...,
-    rho: Optional[ArrayLike] = ...,
-    rho_range: Optional[Tuple[float, float]] = ...,
-    cover: Optional[ArrayLike] = ...,
-    last_cover: Optional[ArrayLike] = ...,
-    margin: Optional[float] = ...,
-    state_constraints: Optional[Tuple[ArrayLike, ArrayLike]] = ...,
+    Q: Optional[ArrayLike],
+    R: Optional[float],
+    m: Optional[int],
+    rho: Optional[ArrayLike],
+    rho_range: Optional[Tuple[float, float]],
+    cover: Optional[ArrayLike],
+    last_cover: Optional[ArrayLike],
+    margin: Optional[float],
+    state_constraints: Optional[Tuple[ArrayLike, ArrayLike]],
 ) -> "OgsController": ...
 def design_dvsc(
     model: "Model",
-    poles: Optional[ArrayLike] = ...,
-    h: Optional[float] = ...,
-    m: Optional[int] = ...,
-    R1: Optional[ArrayLike] = ...,
-    time: str = ...,
+    poles: Optional[ArrayLike],
+    h: Optional[float],
+    m: Optional[int],
+    R1: Optional[ArrayLike],
+    time: str,
 ) -> "DvscController": ...
-def search_r1(model: "Model", cover: ArrayLike, time: str = ..., max_rounds: int = ...) -> dict: ...
+def search_r1(model: "Model", cover: ArrayLike, time: str, max_rounds: int) -> dict: ...
 def load_table(data: bytes) -> "TableController": ...
 def design_empc(
     model: "Model",
     N: int,
-    Q: Optional[ArrayLike] = ...,
-    R: Optional[float] = ...,
-    terminal: str = ...,
-    state_box: Optional[ArrayLike] = ...,
-    max_regions: Optional[int] = ...,
-    max_time: Optional[float] = ...,
-    threads: Optional[int] = ...,
-    progress: Any = ...,
+    Q: Optional[ArrayLike],
+    R: Optional[float],
+    terminal: str,
+    state_box: Optional[ArrayLike],
+    max_regions: Optional[int],
+    max_time: Optional[float],
+    threads: Optional[int],
+    progress: Any,
 ) -> "EmpcController": ...
 def design_itoc(
     model: "Model",
-    N0: Optional[int] = ...,
-    max_horizon: Optional[int] = ...,
-    Q: Optional[ArrayLike] = ...,
-    R: Optional[float] = ...,
-    state_box: Optional[ArrayLike] = ...,
-    max_time: Optional[float] = ...,
-    threads: Optional[int] = ...,
-    progress: Any = ...,
+    N0: Optional[int],
+    max_horizon: Optional[int],
+    Q: Optional[ArrayLike],
+    R: Optional[float],
+    state_box: Optional[ArrayLike],
+    max_time: Optional[float],
+    threads: Optional[int],
+    progress: Any,
 ) -> "EmpcController": ...
 def solve_mpqp(
     H: ArrayLike,
@@ -91,10 +91,10 @@ def solve_mpqp(
     b: ArrayLike,
     B: ArrayLike,
     th_box: ArrayLike,
-    max_regions: Optional[int] = ...,
-    max_time: Optional[float] = ...,
-    threads: Optional[int] = ...,
-    progress: Any = ...,
+    max_regions: Optional[int],
+    max_time: Optional[float],
+    threads: Optional[int],
+    progress: Any,
 ) -> "MpqpSolution": ...
 
 class _ModelBase:

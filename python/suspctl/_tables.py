@@ -50,6 +50,7 @@ def simulate_table(
     table: "_suspctl.TableController",
     x0: "npt.ArrayLike",
     steps: int,
+    *,
     road: "Optional[npt.ArrayLike]" = None,
 ) -> Simulation:
     """Simulate a table controller in closed loop, as a firmware would run it.

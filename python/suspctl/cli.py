@@ -72,7 +72,7 @@ def reproduce(out: Path, quick: bool = False) -> Path:
             "dVSC discrete": dvsc["discrete"],
         }
         for name, law in laws.items():
-            runs = {mode: simulate(model, law, model.x0, STEPS, mode) for mode in ("active", "semiactive")}
+            runs = {mode: simulate(model, law, model.x0, STEPS, mode=mode) for mode in ("active", "semiactive")}
             slug = f"order{n}_{name.replace(' ', '_').lower()}"
             plot_time(runs, n, f"{ORDINAL[n]}-order quarter car, {name}, x0 = {model.x0}", out / f"{slug}.png")
             for mode, sim in runs.items():

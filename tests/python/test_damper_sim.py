@@ -43,7 +43,7 @@ def test_semiactive_passive_is_the_exact_passive_plant():
     # Constant f: the exact semiactive step is expm((A - B k_sem) T).
     car = suspctl.QuarterCar4()
     f = 1500.0
-    sim = suspctl.simulate(car, suspctl.Passive(f), car.x0, 50, "semiactive")
+    sim = suspctl.simulate(car, suspctl.Passive(f), car.x0, 50, mode="semiactive")
     Mw, Ms, ls, lt = 28.58, 288.90, 14345.0, 155900.0
     # Independent plant: Newton's law with spring and damper between wheel and body.
     Ap = np.array(
@@ -78,7 +78,7 @@ def test_clipped_lqr_trajectory_matches_an_independent_simulation(model, mode):
     # written out here (eq. 28-29): a wrong plant, rule or mode fails.
     shape = np.diag([1, 0.01]) if model.order == 2 else np.diag([1, 1, 0.01, 0.01])
     K, _, _ = suspctl.dlqr(*model.discretize(), 1e11 * shape, 1.0)
-    sim = suspctl.simulate(model, suspctl.ClippedLqr(K), model.x0, 300, mode)
+    sim = suspctl.simulate(model, suspctl.ClippedLqr(K), model.x0, 300, mode=mode)
     A, B, cd, cv = independent_plant(model.order)
     n, T = model.order, 0.01
     M = sla.expm(np.block([[A, B], [np.zeros((1, n + 1))]]) * T)

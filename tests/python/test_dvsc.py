@@ -91,22 +91,22 @@ def test_discrete_design_settles_within_bounds(order):
     model = suspctl.QuarterCar4() if order == 4 else suspctl.QuarterCar2()
     d = suspctl.design_dvsc(model, time="discrete")
     assert all(d.report["sampled_ok"])
-    sim = suspctl.simulate(model, d, model.x0, 600, "active")
+    sim = suspctl.simulate(model, d, model.x0, 600, mode="active")
     assert np.all(np.abs(sim.u_target) <= 3000.0)
     assert np.abs(sim.x[-1]).max() < 1e-3 * np.abs(sim.x[0]).max()
     assert np.all(sim.region >= 1) and sim.region[-1] == len(d.levels)
-    semi = suspctl.simulate(model, d, model.x0, 600, "semiactive")
+    semi = suspctl.simulate(model, d, model.x0, 600, mode="semiactive")
     assert np.all((semi.f >= 800) & (semi.f <= 3000))
 
 
 def test_continuous_4th_order_design_ends_in_oscillation():
     model = suspctl.QuarterCar4()
     d = suspctl.design_dvsc(model)
-    sim = suspctl.simulate(model, d, model.x0, 600, "active")
+    sim = suspctl.simulate(model, d, model.x0, 600, mode="active")
     # Wheel hop: after 5 s the wheel still swings by more than 1 cm (x0 has 1.5 cm),
     # while the discrete-time design from the same poles has settled.
     assert np.ptp(sim.x[-100:, 0]) > 0.01
-    settled = suspctl.simulate(model, suspctl.design_dvsc(model, time="discrete"), model.x0, 600, "active")
+    settled = suspctl.simulate(model, suspctl.design_dvsc(model, time="discrete"), model.x0, 600, mode="active")
     assert np.ptp(settled.x[-100:, 0]) < 1e-5
 
 

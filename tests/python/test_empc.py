@@ -2,6 +2,8 @@
 verification, the published region count of the smallest benchmark, bounds,
 progress, errors, simulation and plots."""
 
+import sys
+
 import numpy as np
 import pytest
 import suspctl
@@ -79,7 +81,7 @@ def test_evaluate_follows_the_region_rule(empc2):
 
 
 def test_closed_loop_from_the_paper_state_settles(empc2):
-    sim = suspctl.simulate(CAR2, empc2, CAR2.x0, 300, "active")
+    sim = suspctl.simulate(CAR2, empc2, CAR2.x0, 300, mode="active")
     assert sim.region[0] >= 1 and np.all(np.abs(sim.u_applied) <= 3000.0)
     assert np.abs(sim.x[-1]).max() < 1e-3 * np.abs(sim.x[0]).max()
 
@@ -291,3 +293,40 @@ def test_report_hull_matches_scipy():
     assert sorted(map(tuple, h)) == sorted(map(tuple, p[ref.vertices]))
     area = 0.5 * np.sum(h[:, 0] * np.roll(h[:, 1], -1) - np.roll(h[:, 0], -1) * h[:, 1])
     assert np.isclose(area, ref.volume)  # counter-clockwise
+
+
+def test_progress_bar_is_a_tqdm_counter_where_tqdm_is_installed_else_one_line(monkeypatch):
+    import io
+    import types
+
+    reports = [{"regions": r, "pending": p, "seconds": s} for r, p, s in [(3, 9, 0.5), (10, 4, 2.0), (25, 0, 3.0)]]
+    bars = []
+
+    class Bar:
+        def __init__(self, **kw):
+            self.n, self.closed, self.postfix = 0, False, None
+            bars.append(self)
+
+        def update(self, k):
+            self.n += k
+
+        def set_postfix(self, refresh=True, **kw):
+            self.postfix = kw
+
+        def close(self):
+            self.closed = True
+
+    monkeypatch.setitem(sys.modules, "tqdm", types.SimpleNamespace(tqdm=Bar))
+    draw = suspctl.progress_bar(after=1.0)
+    for r in reports:
+        draw(r)
+    # The report before `after` draws nothing; the bar counts regions and closes when none are pending.
+    assert len(bars) == 1 and bars[0].n == 25 and bars[0].closed and bars[0].postfix == {"pending": 0}
+
+    monkeypatch.setitem(sys.modules, "tqdm", None)  # import fails
+    out = io.StringIO()
+    draw = suspctl.progress_bar(out, after=1.0)
+    for r in reports:
+        draw(r)
+    lines = out.getvalue().split("\r")[1:]
+    assert len(lines) == 2 and "10 regions" in lines[0] and lines[1].endswith("0 pending,    3.0 s\n")

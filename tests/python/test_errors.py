@@ -77,12 +77,12 @@ def test_exception_hierarchy():
             "steps",
         ),
         (
-            lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.Passive(1500.0), [0.0, 0.0], 10, "hybrid"),
+            lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.Passive(1500.0), [0.0, 0.0], 10, mode="hybrid"),
             suspctl.InvalidInputError,
             "mode",
         ),
         (
-            lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.Passive(100.0), [0.0, 0.0], 10, "semiactive"),
+            lambda: suspctl.simulate(suspctl.QuarterCar2(), suspctl.Passive(100.0), [0.0, 0.0], 10, mode="semiactive"),
             suspctl.InvalidInputError,
             "passive",
         ),
@@ -140,7 +140,7 @@ def test_diverging_simulation_is_a_numerical_error():
     law = suspctl.ClippedLqr([[-1e12, -1e12]])
     car = suspctl.QuarterCar2(u_max=1e300)
     with pytest.raises(suspctl.NumericalError, match="diverged"):
-        suspctl.simulate(car, law, [0.01, 0.1], 100000, "active")
+        suspctl.simulate(car, law, [0.01, 0.1], 100000, mode="active")
 
 
 def test_huge_cover_is_refused_quickly_with_the_reason():

@@ -97,7 +97,7 @@ def test_paper_runs_start_in_region_1_and_switch(case):
     model, ogs = case
     assert ogs.evaluate(model.x0)[1] == 1
     for mode in ("active", "semiactive"):
-        sim = suspctl.simulate(model, ogs, model.x0, 400, mode)
+        sim = suspctl.simulate(model, ogs, model.x0, 400, mode=mode)
         assert sim.region[0] == 1 and sim.region.max() > 1, sim.region
         if mode == "active":
             # Invariant regions: the active loop never leaves them nor saturates.

@@ -23,7 +23,7 @@ def test_outside_every_region_is_zero_in_design_simulation_and_table(name, kind)
         assert far @ ctrl.shapes[0] @ far > ctrl.levels[0]
     u, region = ctrl.evaluate(far)
     assert region == 0 and abs(u) <= car.params["u_max"]
-    assert suspctl.simulate(car, ctrl, far, 1, "active").region[0] == 0
+    assert suspctl.simulate(car, ctrl, far, 1, mode="active").region[0] == 0
     table = suspctl.load_table(ctrl.to_bytes(dtype="f64", mode="active"))
     table.reset(far)
     f, u_target, region, status = table.step(car.C @ far)  # no innovation: the law sees far

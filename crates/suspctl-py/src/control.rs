@@ -47,47 +47,10 @@ fn zoh_py<'py>(
     Ok((to_numpy(py, &g), to_numpy(py, &h)))
 }
 
-/// Discrete-time LQR for ``x+ = G x + H u``, ``u = -K x``.
-///
-/// Minimises ``sum x' Q x + u' R u``. The Riccati equation is solved by the
-/// structure-preserving doubling algorithm and checked by its residual.
-///
-/// Parameters
-/// ----------
-/// G : (n, n) array_like
-///     Discrete state matrix.
-/// H : (n, m) array_like
-///     Discrete input matrix.
-/// Q : (n, n) array_like
-///     State weight, symmetric positive semidefinite.
-/// R : (m, m) array_like or float
-///     Input weight, symmetric positive definite.
-/// N : (n, m) array_like, optional
-///     State-input cross weight: cost ``sum x' Q x + 2 x' N u + u' R u``
-///     with ``[Q N; N' R]`` positive semidefinite (python-control's ``N``).
-///
-/// Returns
-/// -------
-/// K : (m, n) ndarray
-///     Optimal gain.
-/// S : (n, n) ndarray
-///     Stabilising solution of the discrete algebraic Riccati equation.
-/// E : (n,) complex ndarray
-///     Closed-loop eigenvalues of ``G - H K``.
-///
-/// Raises
-/// ------
-/// NotStabilisableError
-///     If (G, H) is not stabilisable or (Q, G) not detectable.
-///
-/// Examples
-/// --------
-/// >>> K, S, E = suspctl.dlqr([[1.0]], [[1.0]], [[2.0]], 3.0)
-/// >>> round(float(S[0, 0]), 6)  # (q + sqrt(q^2 + 4 q r)) / 2
-/// 3.645751
+/// Discrete-time LQR (the public `suspctl.dlqr` documents it); `N` is `None` without a cross weight.
 #[pyfunction]
 #[allow(non_snake_case)]
-#[pyo3(name = "dlqr", signature = (G, H, Q, R, N=None))]
+#[pyo3(name = "dlqr", signature = (G, H, Q, R, N))]
 fn dlqr_py<'py>(
     py: Python<'py>,
     G: &Bound<'py, PyAny>,

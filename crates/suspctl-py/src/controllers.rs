@@ -197,7 +197,7 @@ controller_methods!(PyDvsc, {
 
 /// Designs OGS (see the Python wrapper ``suspctl.design_ogs`` for the docs).
 #[pyfunction]
-#[pyo3(signature = (model, Q=None, R=None, m=None, rho=None, rho_range=None, cover=None, last_cover=None, margin=None, state_constraints=None))]
+#[pyo3(signature = (model, Q, R, m, rho, rho_range, cover, last_cover, margin, state_constraints))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn design_ogs(
     py: Python<'_>,
@@ -245,7 +245,7 @@ pub fn design_ogs(
 
 /// Designs dVSC (see the Python wrapper ``suspctl.design_dvsc`` for the docs).
 #[pyfunction]
-#[pyo3(signature = (model, poles=None, h=None, m=None, R1=None, time="continuous"))]
+#[pyo3(signature = (model, poles, h, m, R1, time))]
 #[allow(non_snake_case)]
 pub fn design_dvsc(
     py: Python<'_>,
@@ -277,7 +277,7 @@ pub fn design_dvsc(
 
 /// Searches a dVSC ``R_1`` (see the Python wrapper ``suspctl.search_r1``).
 #[pyfunction]
-#[pyo3(signature = (model, cover, time="continuous", max_rounds=30))]
+#[pyo3(signature = (model, cover, time, max_rounds))]
 pub fn search_r1<'py>(
     py: Python<'py>,
     model: &Bound<'py, PyAny>,

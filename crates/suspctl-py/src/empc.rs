@@ -392,7 +392,7 @@ pub(crate) fn ride_empc(design: suspctl_design::laws::ride::RideEmpc) -> PyEmpc 
 
 /// Designs explicit MPC (see the Python wrapper ``suspctl.design_empc``).
 #[pyfunction]
-#[pyo3(signature = (model, N, Q=None, R=None, terminal="none", state_box=None, max_regions=None, max_time=None, threads=None, progress=None))]
+#[pyo3(signature = (model, N, Q, R, terminal, state_box, max_regions, max_time, threads, progress))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn design_empc(
     py: Python<'_>,
@@ -430,7 +430,7 @@ pub fn design_empc(
 
 /// Designs the infinite-horizon controller (see ``suspctl.design_itoc``).
 #[pyfunction]
-#[pyo3(signature = (model, N0=None, max_horizon=None, Q=None, R=None, state_box=None, max_time=None, threads=None, progress=None))]
+#[pyo3(signature = (model, N0, max_horizon, Q, R, state_box, max_time, threads, progress))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn design_itoc(
     py: Python<'_>,
@@ -524,7 +524,7 @@ impl PyMpqp {
 
 /// Solves an mpQP explicitly (see the Python wrapper ``suspctl.solve_mpqp``).
 #[pyfunction]
-#[pyo3(signature = (H, f, F, A, b, B, th_box, max_regions=None, max_time=None, threads=None, progress=None))]
+#[pyo3(signature = (H, f, F, A, b, B, th_box, max_regions, max_time, threads, progress))]
 #[allow(non_snake_case, clippy::too_many_arguments)]
 pub fn solve_mpqp(
     py: Python<'_>,

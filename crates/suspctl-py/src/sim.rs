@@ -44,7 +44,7 @@ fn law_ref<'a>(obj: &'a Bound<'_, PyAny>) -> PyResult<LawRef<'a>> {
 /// Closed-loop simulation; returns a dict of arrays (see ``suspctl.simulate``).
 #[pyfunction]
 #[allow(non_snake_case)]
-#[pyo3(name = "simulate", signature = (model, law, x0, steps, mode=None, road=None))]
+#[pyo3(name = "simulate", signature = (model, law, x0, steps, mode, road))]
 fn simulate_py<'py>(
     py: Python<'py>,
     model: &Bound<'py, PyAny>,
@@ -92,7 +92,7 @@ pub(crate) fn trajectory_dict(
 
 /// Simulates a table controller in closed loop (see the Python wrapper).
 #[pyfunction]
-#[pyo3(signature = (model, table, x0, steps, road=None))]
+#[pyo3(signature = (model, table, x0, steps, road))]
 pub fn simulate_table<'py>(
     py: Python<'py>,
     model: &Bound<'py, PyAny>,
