@@ -93,6 +93,22 @@ def real_array(name: str, v: "npt.ArrayLike") -> np.ndarray:
     return np.ascontiguousarray(a, dtype=float)
 
 
+def finite_array(name: str, v: "npt.ArrayLike") -> np.ndarray:
+    """``v`` as a real float array whose every entry is finite, else an error naming ``name``."""
+    a = real_array(name, v)
+    if not np.isfinite(a).all():
+        raise _suspctl.NonFiniteError(f"{name} must hold finite values only")
+    return a
+
+
+def check_model(model: Any, name: str = "model") -> None:
+    """A TypeError naming ``name`` unless ``model`` is one of the model classes."""
+    if not isinstance(model, (_suspctl.QuarterCar4, _suspctl.QuarterCar4Ride, _suspctl.QuarterCar2)):
+        raise TypeError(
+            f"{name} must be a suspctl.QuarterCar4, QuarterCar4Ride or QuarterCar2, got {type(model).__name__}"
+        )
+
+
 def road_array(road: Optional["npt.ArrayLike"]) -> Optional[np.ndarray]:
     """``road`` as a float array (or None), kept on the Simulation; the native side checks it."""
     return None if road is None else real_array("road", road)
@@ -108,6 +124,7 @@ def simulate(
     law: Any,
     x0: npt.ArrayLike,
     steps: int,
+    *,
     mode: Optional[str] = None,
     road: Optional[npt.ArrayLike] = None,
 ) -> Simulation:

@@ -16,7 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _suspctl
-from ._sim import Model, Simulation, check_count, real_array, road_per_period, simulate
+from ._sim import Model, Simulation, check_count, check_model, finite_array, real_array, road_per_period, simulate
 
 #: ISO 8608 class means of the displacement PSD at n0 = 0.1 cycles/m, m^3.
 ISO8608_CLASSES: Dict[str, float] = {c: _suspctl.iso8608_gd(c) for c in "ABCDEFGH"}
@@ -96,7 +96,7 @@ def iso8608_road(
     >>> r.shape
     (1001,)
     """
-    if road_class not in ISO8608_CLASSES:
+    if not isinstance(road_class, str) or road_class not in ISO8608_CLASSES:
         raise _suspctl.InvalidInputError(f"road_class must be one of {list(ISO8608_CLASSES)}, got {road_class!r}")
     speed = _positive("speed", speed, "m/s")
     n = _grid(duration, dt)
@@ -225,7 +225,7 @@ def wk_weighting(f: npt.ArrayLike) -> np.ndarray:
     ndarray
         The weighting's gain at ``f`` (1 at about 6 Hz).
     """
-    s = 2j * np.pi * np.asarray(f, dtype=float)
+    s = 2j * np.pi * finite_array("f", f)
     w = lambda hz: 2.0 * np.pi * hz  # noqa: E731
     with np.errstate(divide="ignore", invalid="ignore"):
         hh = 1.0 / (1.0 + np.sqrt(2.0) * w(0.4) / s + (w(0.4) / s) ** 2)
@@ -384,6 +384,10 @@ def ride_signals(result: Simulation) -> Dict[str, np.ndarray]:
         tyre ``road`` (m) and ``tyre_load`` (dynamic, ``lambda_t (r - x_w)``, N,
         from the model's ``tyre_load`` rows).
     """
+    if not isinstance(result, Simulation):
+        raise TypeError(
+            f"result must be a suspctl.Simulation (from simulate or simulate_table), got {type(result).__name__}"
+        )
     if result.model is None:
         raise _suspctl.InvalidInputError("result carries no model: use suspctl.simulate or suspctl.simulate_table")
     p = result.model.params
@@ -756,13 +760,14 @@ def frequency_response(model: Model, law: Any, f: npt.ArrayLike) -> Dict[str, np
         ``body_acceleration`` (m/s^2 per m), ``tyre_load`` (N per m) and
         ``travel`` (m per m) at ``f``.
     """
+    check_model(model)
+    f = np.atleast_1d(finite_array("f", f))
     if model.E is None:
         raise _suspctl.InvalidInputError("model takes no road input (the 2nd-order model): use QuarterCar4")
     a_cl, e = linear_loop(model, law), np.asarray(model.E)[:, 0]
     cd, _ = (r.ravel() for r in model.deflection_rows)
     body = np.asarray(model.C)[1]  # body velocity row
     tyre, tyre_road = model.tyre_load
-    f = np.atleast_1d(np.asarray(f, dtype=float))
     resp = {k: np.empty(f.shape, dtype=complex) for k in ("body_acceleration", "tyre_load", "travel")}
     n = a_cl.shape[0]
     for i, fi in enumerate(f):

@@ -1,10 +1,14 @@
-"""Every public call that takes an array, given arrays of the wrong length or shape.
+"""Every public call given arrays of the wrong shape, and values of the wrong kind.
 
 Each case is a valid call; the walk replaces one array argument at a time by
 wrong shapes (empty, one entry short, one long, a dimension more, a scalar,
 ragged) and requires a named ``Exception`` or a result, never a pyo3
 ``PanicException`` (a ``BaseException``, which ``except Exception`` misses)
-nor an abort.
+nor an abort. The second walk replaces one named argument at a time by a
+NaN, an infinity, a negative number, zero, a string, None, a bool or a
+list, and requires that an error name the argument (in its message or, for
+pyo3's type errors, its note) or that the call succeed; a NaN or an
+infinity must always be refused.
 """
 
 import numpy as np
@@ -99,3 +103,69 @@ def test_a_wrong_shape_is_a_named_error_never_a_panic(fn, args):
     except BaseException as e:  # noqa: BLE001 - a PanicException is what this looks for
         assert isinstance(e, Exception), f"{type(e).__name__}: {e}"
         assert str(e), f"{type(e).__name__} without a message"
+
+
+OGS2 = suspctl.design_ogs(CAR2, m=3)
+ROAD = suspctl.simulate(CAR, suspctl.Passive(1500.0), X4, 6000, road=np.zeros(6001))
+# (name, function, keyword arguments): each a valid call; every argument is mutated.
+NAMED = [
+    ("zoh", suspctl.zoh, dict(A=A, B=B, dt=0.01)),
+    ("dlqr", suspctl.dlqr, dict(G=G, H=H, Q=Q4, R=R1)),
+    ("place", suspctl.place, dict(A=CAR2.A, B=CAR2.B, poles=np.array([-2.0, -3.0]))),
+    ("lyap", suspctl.lyap, dict(A=-np.eye(4), Q=np.eye(4))),
+    ("simulate", suspctl.simulate, dict(model=CAR, law=suspctl.Passive(1500.0), x0=X4, steps=20)),
+    ("design_ogs", suspctl.design_ogs, dict(model=CAR2, m=3)),
+    ("design_dvsc", suspctl.design_dvsc, dict(model=CAR, h=1.1, m=5)),
+    (
+        "design_empc",
+        suspctl.design_empc,
+        dict(model=CAR2, N=2, R=1e-10, state_box=np.array([0.1, 1.0]), max_regions=100, max_time=10.0, threads=1),
+    ),
+    ("bump", suspctl.bump, dict(height=0.05, length=0.5, speed=10.0, duration=10.0, dt=0.001, at=1.0)),
+    ("step_road", suspctl.step_road, dict(height=0.05, duration=10.0, dt=0.001, at=1.0)),
+    ("iso8608_road", suspctl.iso8608_road, dict(road_class="C", speed=20.0, duration=2.0, dt=0.001)),
+    ("Passive", suspctl.Passive, dict(f=1500.0)),
+    ("damper_force", suspctl.damper_force, dict(f=1000.0, deflection=0.01, rate=0.1, spring_stiffness=1e4)),
+    ("SemiactiveLaw", suspctl.SemiactiveLaw, dict(model=CAR, kind="skyhook", c_sky=2500.0)),
+    ("QuarterCar4", suspctl.QuarterCar4, dict(body_mass=300.0)),
+    ("sample_feasible", EMPC.sample_feasible, dict(count=10, seed=1)),
+    ("verify", EMPC.verify, dict(samples=10, seed=1)),
+    ("to_bytes", OGS.to_bytes, dict(dtype="f32", mode="active")),
+    ("latency", TABLE.latency, dict(X=np.zeros((3, 4)), repeats=3)),
+    ("cut_vertices", OGS2.cut_vertices, dict(i=1)),
+    ("ride_metrics", suspctl.ride_metrics, dict(result=ROAD)),
+    ("wk_weighting", suspctl.wk_weighting, dict(f=np.array([1.0]))),
+    ("frequency_response", suspctl.frequency_response, dict(model=CAR, law=suspctl.Passive(1500.0), f=np.array([1.0]))),
+]
+BAD = [float("nan"), float("inf"), -1.0, 0, "x", None, True, [1.0, 2.0]]
+
+
+def bad_values():
+    for name, fn, kw in NAMED:
+        for k, v in kw.items():
+            for j, b in enumerate(BAD):
+                # An array argument gets the bad number in every entry, so its shape stays right.
+                bad = np.full_like(v, b) if isinstance(v, np.ndarray) and isinstance(b, float) else b
+                yield pytest.param(fn, {**kw, k: bad}, k, b, id=f"{name}-{k}-{j}")
+
+
+@pytest.mark.parametrize("name,fn,kw", NAMED, ids=[c[0] for c in NAMED])
+def test_the_valid_named_call_works(name, fn, kw):
+    fn(**kw)
+
+
+@pytest.mark.parametrize("fn,kw,arg,value", list(bad_values()))
+def test_a_bad_value_is_an_error_that_names_its_argument(fn, kw, arg, value):
+    try:
+        fn(**kw)
+    except suspctl.NumericalError:
+        return  # a legal input the method fails on (a DARE with H of -1s), not bad input
+    except BaseException as e:  # noqa: BLE001 - a PanicException is what this looks for
+        assert isinstance(e, Exception), f"{type(e).__name__}: {e}"
+        text = " ".join([str(e), *getattr(e, "__notes__", [])])
+        # A shape clash between two arguments may be told by the other one.
+        named = [arg] if not isinstance(e, suspctl.DimensionError) else list(kw)
+        assert any(n in text for n in named), f"{type(e).__name__}: {text}"
+        return
+    # No public call takes a NaN or an infinity in silence (wk_weighting once returned NaN).
+    assert not (isinstance(value, float) and not np.isfinite(value)), f"{arg}={value} accepted"

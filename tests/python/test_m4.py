@@ -114,3 +114,16 @@ def test_a_table_of_another_size_is_refused_by_name():
     Y = np.zeros((1, 1, 2))
     with pytest.raises(RuntimeError, match="n = 2, p = 2, but table ogs4_f32 has n = 4, p = 2"):
         m4.run("ogs4_f32", X0, Y)
+
+
+@pytest.mark.parametrize("name", ["ogs4_f32", "dvsc2_f32", "empc4_f32"])
+def test_simulate_table_commands_what_the_cortex_m4_does_bit_for_bit(name):
+    # The closed loop in Python, its noise-free measurements C x replayed on the firmware from a zero estimate.
+    assert READY, f"QEMU or the images are missing (tests/firmware/build.sh; Debian: {m4.PACKAGES})"
+    car, steps = m4.model(name), 400
+    sim = suspctl.simulate_table(car, suspctl.load_table(m4.table_bytes(name)), car.x0, steps)
+    Y = (sim.x[:steps] @ np.asarray(car.C).T)[None]
+    fw = m4.run(name, np.zeros((1, car.order)), Y)
+    assert np.array_equal(fw["f"], np.asarray(sim.f, dtype="<f4").view("<u4"))
+    assert np.array_equal(fw["u_target"], np.asarray(sim.u_target, dtype="<f4").view("<u4"))
+    assert np.array_equal(fw["region"], sim.region) and len(np.unique(sim.region)) > 1
