@@ -11,8 +11,8 @@ use crate::{Damper, Error, Input, Real, OUTSIDE};
 /// `a . b` for the step's own products (observer rows, deflection and
 /// rate), summed in pairs at n = 4, `(a0 b0 + a1 b1) + (a2 b2 + a3 b3)`:
 /// the compiler then computes the four rows of `G x` together in vector
-/// lanes. With [`dot`]'s grouping, which suits one row test at a time, the
-/// f32 step of B4-N5-T1 took 72 ns, with this 54 ns (same run).
+/// lanes, which [`dot`]'s grouping (suited to one row test at a time) does
+/// not allow (`benches/RESULTS.md`).
 #[inline(always)]
 fn paired_dot<T: Real>(a: &[T], b: &[T]) -> T {
     match (a, b) {

@@ -7,12 +7,12 @@
 //!
 //! | wing | what is in it |
 //! |---|---|
-//! | root | [`Model`] and the paper's [`QuarterCar4`], [`QuarterCar2`] with their [`Params`]; [`DesignError`]; the seeded [`Rng`] |
+//! | root | [`Model`] and the paper's [`QuarterCar4`], [`QuarterCar2`], the ride model [`QuarterCar4Ride`], with their [`Params`]; [`DesignError`]; the seeded [`Rng`] |
 //! | [`control`] | `c2d`, `dare`/`dlqr`, `lyap`/`dlyap`, `place`, PBH tests, `kalman_gain` |
 //! | [`geometry`] | [`geometry::Polytope`] and the maximal output admissible set |
 //! | [`solver`] | the one door to Clarabel: LP, QP, SDP, one status map |
-//! | [`laws`] | the [`laws::ControlLaw`] trait, passive, clipped LQR, OGS, dVSC (and its `R_1` search with the `sdp` feature), explicit MPC (to come) |
-//! | [`mpqp`] | multi-parametric QP, free of suspension types (to come) |
+//! | [`laws`] | the [`laws::ControlLaw`] trait, passive, clipped LQR, the semiactive laws in cars today, OGS, dVSC (and its `R_1` search with the `sdp` feature), explicit MPC and ITOC, and the ride designs |
+//! | [`mpqp`] | exact multi-parametric QP, piecewise-affine laws and their search trees, free of suspension types |
 //! | [`export`] | tables for `suspctl_core` (bytes, Rust source), the observer gain |
 //! | [`sim`] | closed-loop simulation of a law or of a table |
 //!

@@ -21,9 +21,9 @@
 //! small factorisation and a few small dense LPs (module `lp`): the
 //! Chebyshev ball decides full dimension, Clarkson's method (with a
 //! bounding-box prefilter, and the vertices of earlier LPs answering the
-//! rows in their normal cones) finds the facets. Profiled on B4-N5-T1, the
-//! search spends about half its time in these LPs; an interior-point LP
-//! (Clarabel, ~0.5 ms a call) would cost minutes for the 2.4e5 LPs there.
+//! rows in their normal cones) finds the facets. These LPs are about half of
+//! the search's time, and there are many of them: an interior-point LP a
+//! call (Clarabel) would cost minutes (`benches/RESULTS.md`).
 //!
 //! With [`Settings::threads`] above 1, batches of queued candidates are
 //! assessed in parallel (rayon) and their results applied in queue order,
@@ -55,8 +55,8 @@
 //!   the region of `A`, so only `alpha_j > 0` crosses the facet (a dual
 //!   ratio test; the others lie on this side, and with all `alpha <= 0`
 //!   the facet bounds the feasible set), and a row whose multiplier
-//!   vanishes on the whole facet. On B4-N5-T1 this dropped the candidates
-//!   examined from 9,143 to 5,159 (4,705 since repeated rows are dropped).
+//!   vanishes on the whole facet, which examines far fewer candidates
+//!   (`benches/RESULTS.md`).
 //! - *Slivers*: a region thinner than [`Settings::radius_tol`] is not
 //!   stored, but its facets are expanded like a region's, so the search
 //!   passes through it to what lies beyond (on B4-N15-T1, two regions of

@@ -253,7 +253,7 @@ const CONE_TOL: f64 = 1e-12;
 /// facets found so far; a row that is not implied sends a ray from `c`
 /// that exits through a facet, which is added. A row whose direction lies
 /// in the normal cone of a vertex that an earlier LP ended at is tested at
-/// that vertex instead (`empc_phases`, B4-N5-T1: 5.43e9 -> 4.36e9 instructions).
+/// that vertex instead, which saves LPs (`benches/RESULTS.md`).
 /// Rows equal to a facet row (within 1e-9) are reported with it: they are
 /// the same facet.
 pub(crate) fn facets(gm: &Rows, g: &[f64], c: &[f64], tol: f64) -> Vec<usize> {

@@ -275,11 +275,9 @@ pub struct OnlineSettings {
     pub hot_seed: u64,
     /// Share of those states a region must hold to be tried before the
     /// tree walk, in (0, 1]. Default a fiftieth, so at most fifty regions
-    /// are. On SIMD targets their rows are checked in lanes (about half a
-    /// nanosecond a row in f32), so a region this likely saves more walks
-    /// (a few hundred nanoseconds on B4-N15-T1) than its rows cost the
-    /// states that miss it (measured on B4-N5-T1: a tenth 55 ns, a
-    /// fiftieth 51 ns, a hundredth 51 ns, f32).
+    /// are. On SIMD targets their rows are checked in lanes, so a region
+    /// this likely saves more walks than its rows cost the states that miss
+    /// it (the measurement is in `benches/RESULTS.md`).
     pub hot_share: f64,
     /// Seeded feasible states that order each leaf's candidates and each region's rows. Default 100,000.
     pub order_samples: usize,
@@ -413,14 +411,10 @@ impl Empc {
     /// ([`EmpcTables::path_states`]) order each region's rows so that a state
     /// the region is tried for in vain fails at an early row (greedily:
     /// each next row rejects most of the states no earlier row rejects).
-    /// On B4-N5-T1 this took the worst step over the paths from 6,586 to
-    /// 4,077 instructions, and over 16,384 other seeded states from 3,627
-    /// to 2,964 (f32, `instruction_counts.sh`). With the terminal set one
-    /// region holds most feasible
-    /// states (B2-N5-T1 64 %, B4-N5-T1 73 %), and checking it first is
-    /// shorter than any walk to it; without it the shares are flatter, and
-    /// the mirror adds a region's share to its mirror's (B4-N3-T0: four
-    /// stored regions of 12-22 %; B4-N5-T0: four of 10-15 %).
+    /// This shortens the worst step. With the terminal set one region holds
+    /// most feasible states, and checking it first is shorter than any walk
+    /// to it; without it the shares are flatter, and the mirror adds a
+    /// region's share to its mirror's (figures in `benches/RESULTS.md`).
     pub fn online_of(
         &self,
         law: &Pwa,
