@@ -42,6 +42,8 @@ def load_table(data: bytes) -> "_suspctl.TableController":
     >>> ctl.header["dtype"], ctl.header["law"]
     ('f32', 'polytopes')
     """
+    if not isinstance(data, (bytes, bytearray, memoryview)):
+        raise TypeError(f"data must be the table's bytes (bytes, bytearray or memoryview), got {type(data).__name__}")
     return _suspctl.load_table(bytes(data))
 
 

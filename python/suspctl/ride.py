@@ -450,6 +450,10 @@ def compare(
     pandas.DataFrame or list of dict
         One row per (road, law) in the given orders: ``road``, ``law``, the metrics.
     """
+    check_model(model)
+    for name, m in (("laws", laws), ("roads", roads)):
+        if not isinstance(m, Mapping):
+            raise TypeError(f"{name} must be a mapping of names to {name}, got {type(m).__name__}")
     if baseline is not None and baseline not in laws:
         raise _suspctl.InvalidInputError(f"baseline must be one of the laws {list(laws)}, got {baseline!r}")
     check_count("per_period", per_period)
@@ -678,6 +682,8 @@ def sweep(
     >>> [r["result"] for r in suspctl.sweep(pow, {"base": [2, 3], "exp": [2]})]
     [4, 9]
     """
+    if not callable(fn):
+        raise TypeError(f"fn must be a callable taking the grid's names as keywords, got {fn!r}")
     points = _points(grid)
     _check_executor(executor)
     if executor is None:
@@ -704,6 +710,8 @@ def _points(grid: Union[Mapping[str, Sequence[Any]], Sequence[Mapping[str, Any]]
             if isinstance(grid[name], (str, bytes)) or not hasattr(grid[name], "__iter__"):
                 raise _suspctl.InvalidInputError(f"grid[{name!r}] must be a sequence of values, got {grid[name]!r}")
         return [dict(zip(names, vals)) for vals in itertools.product(*(list(grid[n]) for n in names))]
+    if isinstance(grid, (str, bytes)) or not hasattr(grid, "__iter__") or not all(isinstance(p, Mapping) for p in grid):
+        raise TypeError(f"grid must be a mapping of names to value sequences, or a sequence of mappings, got {grid!r}")
     return [dict(p) for p in grid]
 
 
@@ -804,7 +812,7 @@ def state_space(model: Model) -> Any:
         import control
     except ImportError as e:
         raise ImportError("state_space needs python-control: pip install control") from e
-
+    check_model(model)
     a = np.asarray(model.A)
     b = np.asarray(model.B)
     e = np.zeros_like(b) if model.E is None else np.asarray(model.E)

@@ -136,7 +136,20 @@ NAMED = [
     ("ride_metrics", suspctl.ride_metrics, dict(result=ROAD)),
     ("wk_weighting", suspctl.wk_weighting, dict(f=np.array([1.0]))),
     ("frequency_response", suspctl.frequency_response, dict(model=CAR, law=suspctl.Passive(1500.0), f=np.array([1.0]))),
+    ("state_space", suspctl.state_space, dict(model=CAR)),
+    ("compare", suspctl.compare, dict(model=CAR, laws={"p": suspctl.Passive(1500.0)}, roads={"r": np.zeros(6001)})),
+    ("sweep", suspctl.sweep, dict(fn=lambda x: x, grid={"x": [1, 2]})),
+    ("load_table", suspctl.load_table, dict(data=OGS.to_bytes())),
+    ("design_ride", suspctl.design_ride, dict(car=CAR, method="clipped_lqr", road_class="C", speed=20.0)),
+    ("design_itoc", suspctl.design_itoc, dict(model=CAR2, N0=2, max_horizon=4, max_time=10.0)),
+    ("online", EMPC.online, dict(tree_copies=3, leaves="law")),
+    ("EmpcController.to_bytes", EMPC.to_bytes, dict(dtype="f32", tree_copies=3, leaves="candidates")),
+    ("TableController.reset", TABLE.reset, dict(x_hat=X4)),
+    ("TableController.step", TABLE.step, dict(y=Y2)),
+    ("TableController.run", TABLE.run, dict(Y=np.zeros((3, 2)))),
 ]
+# A NaN measurement is a sensor fault, which a table answers with its fail-safe (status 2), not an error.
+FAULTS = {(TABLE.step, "y"), (TABLE.run, "Y")}
 BAD = [float("nan"), float("inf"), -1.0, 0, "x", None, True, [1.0, 2.0]]
 
 
@@ -168,4 +181,5 @@ def test_a_bad_value_is_an_error_that_names_its_argument(fn, kw, arg, value):
         assert any(n in text for n in named), f"{type(e).__name__}: {text}"
         return
     # No public call takes a NaN or an infinity in silence (wk_weighting once returned NaN).
-    assert not (isinstance(value, float) and not np.isfinite(value)), f"{arg}={value} accepted"
+    if (fn, arg) not in FAULTS:
+        assert not (isinstance(value, float) and not np.isfinite(value)), f"{arg}={value} accepted"

@@ -212,7 +212,7 @@ pub fn design_ogs(
     margin: Option<f64>,
     state_constraints: Option<(Bound<'_, PyAny>, Bound<'_, PyAny>)>,
 ) -> PyResult<PyOgs> {
-    let model = extract_model(model)?;
+    let model = extract_model("model", model)?;
     let state_constraints = match state_constraints {
         Some((a, b)) => {
             let a = matrix("state_constraints[0]", &a)?;
@@ -256,7 +256,7 @@ pub fn design_dvsc(
     R1: Option<&Bound<'_, PyAny>>,
     time: &str,
 ) -> PyResult<PyDvsc> {
-    let model = extract_model(model)?;
+    let model = extract_model("model", model)?;
     let options = DvscOptions {
         poles: poles.map(crate::convert::complex_vector).transpose()?,
         h,
@@ -285,7 +285,7 @@ pub fn search_r1<'py>(
     time: &str,
     max_rounds: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let model = extract_model(model)?;
+    let model = extract_model("model", model)?;
     let cover = points("cover", cover)?;
     let time = DvscTime::from_name(time).map_err(py_err)?;
     #[cfg(feature = "sdp")]

@@ -407,7 +407,7 @@ pub fn design_empc(
     threads: Option<usize>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<PyEmpc> {
-    let model = extract_model(model)?;
+    let model = extract_model("model", model)?;
     let s = empc_settings(
         model.as_ref(),
         N,
@@ -444,7 +444,7 @@ pub fn design_itoc(
     threads: Option<usize>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<PyEmpc> {
-    let model = extract_model(model)?;
+    let model = extract_model("model", model)?;
     let itoc = ItocOptions {
         n0: N0,
         max_horizon,

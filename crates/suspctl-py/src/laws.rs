@@ -90,7 +90,7 @@ impl PySemiactive {
         crossover: Option<f64>,
     ) -> PyResult<Self> {
         use design::laws::SemiactiveKind as K;
-        let model = extract_model(model)?;
+        let model = extract_model("model", model)?;
         let need = |name: &str, v: Option<f64>| {
             v.ok_or_else(|| InvalidInputError::new_err(format!("kind {kind:?} needs {name}")))
         };
@@ -183,7 +183,7 @@ impl PyClippedLqr {
         Q: &Bound<'_, PyAny>,
         R: &Bound<'_, PyAny>,
     ) -> PyResult<Self> {
-        let model = extract_model(model)?;
+        let model = extract_model("model", model)?;
         let (q, r) = (matrix("Q", Q)?, matrix("R", R)?);
         let inner = py
             .detach(|| design::laws::ClippedLqr::design(model.as_ref(), &q, &r))

@@ -255,8 +255,8 @@ Examples
 /// A model argument: the typed model, shared (designed controllers keep it).
 pub type ModelArc = Arc<dyn Model + Send + Sync>;
 
-/// Extracts `model` (QuarterCar4, QuarterCar4Ride or QuarterCar2).
-pub fn extract_model(obj: &Bound<'_, PyAny>) -> PyResult<ModelArc> {
+/// Extracts the model argument `name` (QuarterCar4, QuarterCar4Ride or QuarterCar2).
+pub fn extract_model(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<ModelArc> {
     if let Ok(m) = obj.cast::<PyQuarterCar4>() {
         return Ok(Arc::new(m.get().inner));
     }
@@ -266,9 +266,9 @@ pub fn extract_model(obj: &Bound<'_, PyAny>) -> PyResult<ModelArc> {
     if let Ok(m) = obj.cast::<PyQuarterCar2>() {
         return Ok(Arc::new(m.get().inner));
     }
-    Err(PyTypeError::new_err(
-        "model must be a suspctl.QuarterCar4, QuarterCar4Ride or QuarterCar2",
-    ))
+    Err(PyTypeError::new_err(format!(
+        "{name} must be a suspctl.QuarterCar4, QuarterCar4Ride or QuarterCar2"
+    )))
 }
 
 /// Registers the model classes.

@@ -351,7 +351,7 @@ fn options(
 
 /// The params of any model class.
 fn extract_params(model: &Bound<'_, PyAny>) -> PyResult<Params> {
-    Ok(*crate::models::extract_model(model)?.params())
+    Ok(*crate::models::extract_model("car", model)?.params())
 }
 
 /// The largest relative error of the design's Wk filter against ISO 2631-1's table

@@ -54,7 +54,7 @@ fn simulate_py<'py>(
     mode: Option<&str>,
     road: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let model = extract_model(model)?;
+    let model = extract_model("model", model)?;
     let law = law_ref(law)?;
     let x0 = vector("x0", x0)?;
     let mode = crate::convert::mode(mode)?;
@@ -101,7 +101,7 @@ pub fn simulate_table<'py>(
     steps: usize,
     road: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let model = extract_model(model)?;
+    let model = extract_model("model", model)?;
     let x0 = vector("x0", x0)?;
     let road = road.map(|r| vector("road", r)).transpose()?;
     // f32 or f64, the table's own arithmetic: what its firmware computes.

@@ -117,7 +117,10 @@ pub fn design_itoc(
     if settings.horizon == 0 || max_horizon < settings.horizon {
         return Err(DesignError::Invalid {
             name: "max_horizon",
-            reason: format!("must be at least the starting horizon {}", settings.horizon),
+            reason: format!(
+                "must be at least the starting horizon N0 = {}",
+                settings.horizon
+            ),
         });
     }
     super::check_state_box(&settings.state_box, model.order())?;
