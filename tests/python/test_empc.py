@@ -330,3 +330,28 @@ def test_progress_bar_is_a_tqdm_counter_where_tqdm_is_installed_else_one_line(mo
         draw(r)
     lines = out.getvalue().split("\r")[1:]
     assert len(lines) == 2 and "10 regions" in lines[0] and lines[1].endswith("0 pending,    3.0 s\n")
+
+
+def test_a_run_capped_below_its_row_count_finds_regions_of_the_full_partition_once():
+    # Such a run drops only repeated rows (no LPs); its regions must still be the
+    # full design's, each once: at every sampled state it covers, the same first
+    # move and the same active set as the full partition, and one region at a time.
+    full = suspctl.design_empc(CAR2, 5, terminal="lqr_invariant")
+    capped = suspctl.design_empc(CAR2, 5, terminal="lqr_invariant", max_regions=30)
+    rows = len(capped.problem["b"])
+    assert capped.report["regions"] == 30 < rows and "max_regions" in capped.report["partial"]
+    full_sets = {tuple(r["active"]) for r in full.regions}
+    assert all(tuple(r["active"]) in full_sets for r in capped.regions)
+    covered = 0
+    for x in full.sample_feasible(500, seed=3):
+        regions = capped.regions
+        inside = [r for r in regions if np.all(np.asarray(r["A"]) @ x <= np.asarray(r["b"]) + 1e-9)]
+        # Two regions may meet at a boundary, where their laws agree; a copy would hold states inside.
+        moves = [(np.asarray(r["K"]) @ x + np.asarray(r["k"]))[0] for r in inside]
+        assert len(inside) <= 1 or np.ptp(moves) <= 1e-9 * CAR2.params["u_max"]
+        assert len(inside) <= 2
+        u, region = capped.evaluate(x)
+        if region:
+            covered += 1
+            assert abs(u - full.evaluate(x)[0]) <= 1e-9 * CAR2.params["u_max"]
+    assert covered > 0

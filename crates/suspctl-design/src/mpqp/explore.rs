@@ -27,7 +27,9 @@ pub struct Settings {
     /// Seed of that sampling. Default 1.
     pub seed: u64,
     /// Drop constraints redundant in `(z, th)` (a repeated row's copies
-    /// included) before the search. Default true.
+    /// included) before the search; with `max_regions` below the number of
+    /// constraints, only the copies (the LPs, one a constraint, would cost
+    /// more than such a short search). Default true.
     pub prune: bool,
     /// Threads that examine candidates and check neighbours (1: serial).
     /// Every count gives the same partition in the same order. Default 1.
@@ -453,9 +455,10 @@ fn leaving(
 /// Drops constraints implied by the others and the parameter set in the
 /// joint space `(th, y)`, and every copy but the first of a row stated
 /// more than once; returns the problem and how many were dropped.
-/// Drops the rows redundant in `(z, th)` (see [`Settings::prune`]); past
-/// `deadline` it stops and keeps every row (pruning only saves work later).
-fn prune(s: Scaled, p: &Mpqp, deadline: Option<Instant>) -> Result<(Scaled, usize)> {
+/// Drops the rows redundant in `(z, th)` (see [`Settings::prune`]), or with
+/// `facets` false only the repeated copies (no LP); past `deadline` it stops
+/// and keeps every row (pruning only saves work later).
+fn prune(s: Scaled, p: &Mpqp, deadline: Option<Instant>, facets: bool) -> Result<(Scaled, usize)> {
     let (joint, rhs) = joint_rows(&s);
     let start = vec![0.0; s.n + s.nz];
     let Some((c, r)) = chebyshev(&joint, &rhs, &start, 1.0) else {
@@ -473,8 +476,13 @@ fn prune(s: Scaled, p: &Mpqp, deadline: Option<Instant>) -> Result<(Scaled, usiz
     // `facets` reports a row stated twice with its twin; one copy is kept
     // (the terminal set repeats state-box rows of x_N: with both, every
     // region where that row is active is found once per copy).
-    let Some(found) = facets_by(&joint, &rhs, &c, TOL, deadline) else {
-        return Ok((s, 0));
+    let found = if facets {
+        let Some(found) = facets_by(&joint, &rhs, &c, TOL, deadline) else {
+            return Ok((s, 0));
+        };
+        found
+    } else {
+        (0..s.m).collect()
     };
     let mut keep: Vec<usize> = Vec::new();
     for i in found.into_iter().filter(|&i| i < s.m) {
@@ -587,7 +595,9 @@ pub(super) fn run(
     let mut dropped = 0;
     if settings.prune {
         // Pruning (one LP a constraint: long for long horizons) gets at most half of max_time, the search the rest.
-        (s, dropped) = prune(s, problem, settings.max_time.map(|t| start + t / 2))?;
+        // A run capped below as many regions as rows does not pay for those LPs: it drops only the copies.
+        let facets = settings.max_regions.is_none_or(|r| r >= s.m);
+        (s, dropped) = prune(s, problem, settings.max_time.map(|t| start + t / 2), facets)?;
     }
     let mut search = Search {
         p: &s,
