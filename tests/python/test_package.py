@@ -135,7 +135,21 @@ def test_stubs_match_the_native_signatures():
     stub_classes = {c.name: c for c in tree.body if isinstance(c, ast.ClassDef)}
 
     def stub_args(f):
-        return [a.arg for a in f.args.posonlyargs + f.args.args + f.args.kwonlyargs if a.arg != "self"]
+        # Each parameter with whether it is keyword-only and has a default.
+        a = f.args
+        positional = a.posonlyargs + a.args
+        defaults = [False] * (len(positional) - len(a.defaults)) + [True] * len(a.defaults)
+        out = [(p.arg, False, d) for p, d in zip(positional, defaults)]
+        out += [(p.arg, True, d is not None) for p, d in zip(a.kwonlyargs, a.kw_defaults)]
+        return [o for o in out if o[0] != "self"]
+
+    def native_args(obj):
+        params = inspect.signature(obj).parameters.values()
+        return [
+            (p.name, p.kind == p.KEYWORD_ONLY, p.default is not p.empty)
+            for p in params
+            if p.name != "self" and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)
+        ]
 
     def methods(cls):
         out = {}
@@ -155,13 +169,13 @@ def test_stubs_match_the_native_signatures():
                 if attr.startswith("_") or not callable(member):
                     continue
                 assert attr in stub, f"{name}.{attr} missing from the stub"
-                assert stub_args(stub[attr]) == signature_names(getattr(obj, attr)), f"{name}.{attr}"
+                assert stub_args(stub[attr]) == native_args(getattr(obj, attr)), f"{name}.{attr}"
             if "__init__" in stub:
-                assert stub_args(stub["__init__"]) == signature_names(obj), f"{name}.__init__"
+                assert stub_args(stub["__init__"]) == native_args(obj), f"{name}.__init__"
         else:
             assert name in stub_funcs, f"function {name} missing from the stub"
-            assert stub_args(stub_funcs[name]) == signature_names(obj), (
-                f"{name}: stub {stub_args(stub_funcs[name])} vs {signature_names(obj)}"
+            assert stub_args(stub_funcs[name]) == native_args(obj), (
+                f"{name}: stub {stub_args(stub_funcs[name])} vs {native_args(obj)}"
             )
     assert (Path(suspctl.__file__).parent / "py.typed").exists()
 

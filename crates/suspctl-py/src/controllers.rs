@@ -30,14 +30,14 @@ macro_rules! controller_methods {
                 rows_to_numpy(py, &vec_rows(self.inner.gains()))
             }
             /// The controller as a table blob (see ``suspctl.load_table``).
-            #[pyo3(signature = (dtype="f64", mode=None, W=None, V=None))]
+            #[pyo3(signature = (dtype="f64", *, mode=None, W=None, V=None))]
             #[allow(non_snake_case)]
             fn to_bytes<'py>(&self, py: Python<'py>, dtype: &str, mode: Option<&str>, W: Option<&Bound<'py, PyAny>>, V: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyBytes>> {
                 let blob = crate::tables::blob(self.model.as_ref(), self.inner.tables(), dtype, mode, W, V, self.ride.as_ref())?;
                 Ok(PyBytes::new(py, &blob))
             }
             /// Writes the table as Rust source for a firmware to ``include!``.
-            #[pyo3(signature = (path, name="controller", dtype="f32", mode=None, W=None, V=None))]
+            #[pyo3(signature = (path, *, name="controller", dtype="f32", mode=None, W=None, V=None))]
             #[allow(non_snake_case, clippy::too_many_arguments)]
             fn export_rust(&self, path: std::path::PathBuf, name: &str, dtype: &str, mode: Option<&str>, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<std::path::PathBuf> {
                 let blob = crate::tables::blob(self.model.as_ref(), self.inner.tables(), dtype, mode, W, V, self.ride.as_ref())?;

@@ -190,7 +190,7 @@ impl PyEmpc {
     /// Checks the partition at ``samples`` seeded feasible states (default
     /// 10,000) against direct QP solutions: ``max_error`` (N), ``uncovered``,
     /// ``conflicts``.
-    #[pyo3(signature = (samples=None, seed=1))]
+    #[pyo3(signature = (samples=None, *, seed=1))]
     fn verify<'py>(
         &self,
         py: Python<'py>,
@@ -213,7 +213,7 @@ impl PyEmpc {
     /// ``count`` seeded states inside the feasible set as a (count, n) array
     /// (m, m/s): hit-and-run in the joint polytope of states and input
     /// sequences, so uniform there however small the set is in the box.
-    #[pyo3(signature = (count, seed=1))]
+    #[pyo3(signature = (count, *, seed=1))]
     fn sample_feasible<'py>(
         &self,
         py: Python<'py>,
@@ -255,7 +255,7 @@ impl PyEmpc {
     /// ``worst_rows`` (most facet rows one lookup can evaluate: with
     /// ``tree_depth`` nodes, a bound on its work), ``merge_seconds``,
     /// ``tree_seconds``.
-    #[pyo3(signature = (tree_copies=None, leaves=None))]
+    #[pyo3(signature = (*, tree_copies=None, leaves=None))]
     fn online<'py>(
         &self,
         py: Python<'py>,
@@ -288,7 +288,7 @@ impl PyEmpc {
     /// ``leaves="law"`` makes each leaf one law, checking only the feasible
     /// set's facets (default ``"candidates"``). A partial design's table
     /// (``report["partial"]``) is refused unless ``allow_partial=True``.
-    #[pyo3(signature = (dtype="f64", mode=None, W=None, V=None, tree_copies=None, leaves=None, allow_partial=false))]
+    #[pyo3(signature = (dtype="f64", *, mode=None, W=None, V=None, tree_copies=None, leaves=None, allow_partial=false))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
     fn to_bytes<'py>(
         &self,
@@ -315,7 +315,7 @@ impl PyEmpc {
     }
     /// Writes the table as Rust source for a firmware to ``include!``
     /// (``tree_copies``, ``leaves`` and ``allow_partial`` as in ``to_bytes``).
-    #[pyo3(signature = (path, name="controller", dtype="f32", mode=None, W=None, V=None, tree_copies=None, leaves=None, allow_partial=false))]
+    #[pyo3(signature = (path, *, name="controller", dtype="f32", mode=None, W=None, V=None, tree_copies=None, leaves=None, allow_partial=false))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
     fn export_rust(
         &self,

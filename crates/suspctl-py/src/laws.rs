@@ -80,7 +80,7 @@ pub struct PySemiactive {
 #[pymethods]
 impl PySemiactive {
     #[new]
-    #[pyo3(signature = (model, kind, c_sky=None, c_ground=None, alpha=None, crossover=None))]
+    #[pyo3(signature = (model, kind, *, c_sky=None, c_ground=None, alpha=None, crossover=None))]
     fn new(
         model: &Bound<'_, PyAny>,
         kind: &str,

@@ -72,7 +72,7 @@ impl PyRide {
         Ok((u, d.region))
     }
     /// The table blob (one region holding ``K``, and ``L``).
-    #[pyo3(signature = (dtype="f64", mode=None))]
+    #[pyo3(signature = (dtype="f64", *, mode=None))]
     fn to_bytes<'py>(
         &self,
         py: Python<'py>,
@@ -89,7 +89,7 @@ impl PyRide {
         Ok(PyBytes::new(py, &blob))
     }
     /// Writes the table as Rust source for a firmware to ``include!``.
-    #[pyo3(signature = (path, name="controller", dtype="f32", mode=None))]
+    #[pyo3(signature = (path, *, name="controller", dtype="f32", mode=None))]
     fn export_rust(
         &self,
         path: std::path::PathBuf,

@@ -261,7 +261,7 @@ impl PyTable {
     /// ns: ``repeats`` timed passes over every row in Rust (no Python in the
     /// loop), the median pass divided by the row count. Indicative; the
     /// criterion benchmarks give the project's latency figures.
-    #[pyo3(signature = (X, repeats=None))]
+    #[pyo3(signature = (X, *, repeats=None))]
     #[allow(non_snake_case)]
     fn latency(
         &self,
