@@ -7,6 +7,7 @@ over seeded states) on an OGS table, a dVSC table and explicit-MPC tables
 of growing size, and gives each against the OGS table's.
 
 Run: python benches/scripts/table_calls.py [--samples 2000] [names ...]
+(default every problem below; B4-N10-T0 designs in about a minute)
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ PROBLEMS = {
     "B4-N3-T0": (4, 3, "none"),
     "B4-N3-T1": (4, 3, "lqr_invariant"),
     "B4-N5-T1": (4, 5, "lqr_invariant"),
+    "B4-N10-T0": (4, 10, "none"),
 }
 
 
