@@ -13,6 +13,20 @@ import copyreg
 from ._control import dlqr
 from ._design import design_dvsc, design_ogs, design_ride, search_r1
 from ._empc import design_empc, design_itoc, progress_bar, solve_mpqp
+from ._records import (
+    DvscReport,
+    EmpcReport,
+    ItocReport,
+    MergeReport,
+    MpqpReport,
+    OgsReport,
+    OnlineReport,
+    Record,
+    RideMetrics,
+    RideReport,
+    TableHeader,
+    Verification,
+)
 from ._sim import MODES, Model, Simulation, simulate
 from ._suspctl import (
     ClippedLqr,
@@ -78,6 +92,18 @@ __all__ = [
     "QuarterCar4Ride",
     "SemiactiveLaw",
     "Simulation",
+    "Record",
+    "OgsReport",
+    "DvscReport",
+    "MpqpReport",
+    "EmpcReport",
+    "ItocReport",
+    "Verification",
+    "MergeReport",
+    "OnlineReport",
+    "TableHeader",
+    "RideReport",
+    "RideMetrics",
     "RideController",
     "TableController",
     "bump",

@@ -16,6 +16,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _suspctl
+from ._records import RideMetrics
 from ._sim import Model, Simulation, check_count, check_model, finite_array, real_array, road_per_period, simulate
 
 #: ISO 8608 class means of the displacement PSD at n0 = 0.1 cycles/m, m^3.
@@ -288,7 +289,7 @@ def weighted_rms(a: npt.ArrayLike, dt: float) -> float:
     return float(np.sqrt(np.mean(np.fft.irfft(spec, n=a.size) ** 2)))
 
 
-def ride_metrics(result: Simulation, skip: float = DEFAULT_SKIP) -> Dict[str, Any]:
+def ride_metrics(result: Simulation, skip: float = DEFAULT_SKIP) -> RideMetrics:
     """Comfort and road-holding metrics of a simulation, after the first ``skip`` s.
 
     Every signal is read at every road sample (``ride_signals``: ``k`` per
@@ -305,19 +306,11 @@ def ride_metrics(result: Simulation, skip: float = DEFAULT_SKIP) -> Dict[str, An
 
     Returns
     -------
-    dict
-        ``weighted_rms_acceleration`` (ISO 2631-1 Wk, m/s^2),
-        ``rms_acceleration`` (unweighted body acceleration, m/s^2),
-        ``rms_tyre_load`` and ``peak_tyre_load`` (dynamic tyre force, N),
-        ``tyre_load_ratio`` (RMS dynamic over static load),
-        ``rms_travel`` and ``peak_travel`` (suspension deflection, m),
-        ``mean_damper_power`` (power the damper absorbs, ``f v^2``, W; in active mode the
-        actuator's, negative when it feeds energy in),
-        ``fraction_f_min`` and ``fraction_f_max`` (samples at the damper
-        limits; None in active mode), ``lift_off`` (the tyre force would be
-        tensile at some sample), ``samples``, and the whole run's
-        ``end_stop_hits`` and ``peak_end_stop_force`` (N). Tyre entries are None for
-        the 2nd-order model (no tyre).
+    RideMetrics
+        ``weighted_rms_acceleration`` (ISO 2631-1 Wk, m/s^2), the
+        unweighted acceleration, tyre load, travel, damper power and end-stop
+        fields, each with its unit in :class:`RideMetrics`; tyre entries are
+        None for the 2nd-order model (no tyre).
     """
     signals = ride_signals(result)
     p = result.model.params
@@ -359,7 +352,7 @@ def ride_metrics(result: Simulation, skip: float = DEFAULT_SKIP) -> Dict[str, An
         f = result.f[period0:]
         at = lambda lim: float(np.mean(np.abs(f - lim) <= 1e-9 * lim))  # noqa: E731
         out.update(fraction_f_min=at(p["f_min"]), fraction_f_max=at(p["f_max"]))
-    return out
+    return RideMetrics(**out)
 
 
 def ride_signals(result: Simulation) -> Dict[str, np.ndarray]:

@@ -1,11 +1,13 @@
 """Package-level contract: docstrings, the CLI's report."""
 
+import dataclasses
 import inspect
 import pathlib
 import re
 import subprocess
 import sys
 
+import pytest
 import suspctl
 
 
@@ -29,9 +31,14 @@ def test_every_public_name_has_a_numpydoc_docstring_that_matches_its_signature()
             continue
         assert len(inspect.getdoc(obj) or "") > 20, f"{name} has no docstring"
         if isinstance(obj, type):
-            if issubclass(obj, Exception) or name in ("Simulation",):
+            if issubclass(obj, Exception) or name in ("Simulation", "Record"):
                 continue
             doc = ClassDoc(obj)
+            if issubclass(obj, suspctl.Record):
+                # A result record documents each field, with its unit, as an attribute.
+                fields = [f.name for f in dataclasses.fields(obj)]
+                assert numpydoc_names(doc["Attributes"]) == fields, f"{name}: {numpydoc_names(doc['Attributes'])}"
+                continue
             try:
                 sig = signature_names(obj)
             except (TypeError, ValueError):
@@ -182,6 +189,7 @@ def test_stubs_match_the_native_signatures():
 
 GOOD_EXAMPLE = """
 import numpy as np
+import pytest
 import suspctl
 
 car = suspctl.QuarterCar4(body_mass=300.0)
@@ -196,6 +204,7 @@ f, u_target, reg, status = table.step([0.0, 0.0])
 """
 
 BAD_EXAMPLE = """
+import pytest
 import suspctl
 
 car = suspctl.QuarterCar2()
@@ -264,3 +273,22 @@ def test_no_doc_comment_carries_a_measurement():
         if figure.search(line)
     ]
     assert not found, found
+
+
+def test_results_are_typed_records_that_still_read_as_mappings():
+    import pickle
+
+    ogs = suspctl.design_ogs(suspctl.QuarterCar2(), m=3)
+    r = ogs.report
+    assert isinstance(r, suspctl.OgsReport) and isinstance(r, suspctl.Record)
+    # The same fields as attributes and as keys; equal to the dict they were.
+    assert r.regions == r["regions"] == 3 and list(r) == [f.name for f in dataclasses.fields(r)]
+    assert r == dict(r) and {**r}["u_max"] == suspctl.QuarterCar2().params["u_max"]
+    assert repr(r).startswith("OgsReport(regions=3, ")
+    assert pickle.loads(pickle.dumps(r)) == r
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        r.regions = 4
+    with pytest.raises(KeyError):
+        r["nope"]
+    header = suspctl.load_table(ogs.to_bytes()).header
+    assert isinstance(header, suspctl.TableHeader) and header.law == "polytopes" and header["bytes"] > 64

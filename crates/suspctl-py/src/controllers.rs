@@ -84,7 +84,7 @@ controller_methods!(PyOgs, {
     }
     /// Design report: rows per region, MOAS horizons, consecutive nesting.
     #[getter]
-    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let d = PyDict::new(py);
         d.set_item("regions", self.inner.regions().len())?;
         d.set_item(
@@ -98,7 +98,7 @@ controller_methods!(PyOgs, {
         d.set_item("horizons", self.inner.horizons().to_vec())?;
         d.set_item("nested", self.inner.nested().to_vec())?;
         d.set_item("u_max", self.inner.u_max())?;
-        Ok(d)
+        crate::records::record("OgsReport", d)
     }
     /// Vertices (k, 2) of region ``i`` (1-based) cut with the coordinates
     /// ``fixed`` (dict index -> value) held; 2 free coordinates must remain.
@@ -166,7 +166,7 @@ controller_methods!(PyDvsc, {
     }
     /// Design report: time domain, nesting eigenvalues (22), sampled-loop checks.
     #[getter]
-    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let d = PyDict::new(py);
         let sampled = self.inner.sampled();
         d.set_item("time", self.inner.time().name())?;
@@ -191,7 +191,7 @@ controller_methods!(PyDvsc, {
             sampled.iter().map(|s| s.ok()).collect::<Vec<_>>(),
         )?;
         d.set_item("u_max", self.inner.u_max())?;
-        Ok(d)
+        crate::records::record("DvscReport", d)
     }
 });
 

@@ -155,7 +155,7 @@ impl PyEmpc {
     /// Design report: region count, offline time, candidates explored,
     /// degenerate cases met, and ``partial`` (None, or why the search stopped).
     #[getter]
-    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let d = report(py, self.inner.solution())?;
         d.set_item("offline_seconds", self.inner.seconds())?;
         d.set_item("horizon", self.inner.settings().horizon)?;
@@ -167,7 +167,14 @@ impl PyEmpc {
             d.set_item("itoc_tried", it.tried.clone())?;
         }
         d.set_item("partial", self.inner.partial())?;
-        Ok(d)
+        crate::records::record(
+            if self.inner.itoc().is_some() {
+                "ItocReport"
+            } else {
+                "EmpcReport"
+            },
+            d,
+        )
     }
     /// The condensed mpQP as a dict ``H, f, F, A, b, B`` (``min 1/2 z'Hz +
     /// (F x + f)'z s.t. A z <= b + B x``, z the inputs in N) and the state box
@@ -196,7 +203,7 @@ impl PyEmpc {
         py: Python<'py>,
         samples: Option<&Bound<'py, PyAny>>,
         seed: u64,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<Bound<'py, PyAny>> {
         let samples = samples
             .map(|s| count("samples", s, 1, mpqp::MAX_SAMPLES))
             .transpose()?;
@@ -208,7 +215,7 @@ impl PyEmpc {
         d.set_item("max_error", v.max_error)?;
         d.set_item("uncovered", v.uncovered)?;
         d.set_item("conflicts", v.conflicts)?;
-        Ok(d)
+        crate::records::record("Verification", d)
     }
     /// ``count`` seeded states inside the feasible set as a (count, n) array
     /// (m, m/s): hit-and-run in the joint polytope of states and input
@@ -234,13 +241,13 @@ impl PyEmpc {
     /// Merging alone (no search tree, so fast on the largest partitions):
     /// ``regions_before``, ``regions_after`` and ``seconds``.
     #[getter]
-    fn merge<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn merge<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let r = py.detach(|| self.inner.merged()).map_err(py_err)?.1;
         let d = PyDict::new(py);
         d.set_item("regions_before", r.before)?;
         d.set_item("regions_after", r.after)?;
         d.set_item("seconds", r.seconds)?;
-        Ok(d)
+        crate::records::record("MergeReport", d)
     }
     /// The on-line form that ``to_bytes`` writes with the same ``tree_copies``
     /// and ``leaves`` (see there): ``regions_before``/``regions_after`` merging,
@@ -261,7 +268,7 @@ impl PyEmpc {
         py: Python<'py>,
         tree_copies: Option<usize>,
         leaves: Option<&str>,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<Bound<'py, PyAny>> {
         let t = self.form(py, tree_copies, leaves)?;
         let d = PyDict::new(py);
         d.set_item("regions_before", t.merge.before)?;
@@ -280,7 +287,7 @@ impl PyEmpc {
         d.set_item("worst_rows", t.tree.worst_rows)?;
         d.set_item("merge_seconds", t.merge.seconds)?;
         d.set_item("tree_seconds", t.tree.seconds)?;
-        Ok(d)
+        crate::records::record("OnlineReport", d)
     }
     /// The controller as a table blob (kind 3: merged regions, search tree,
     /// LQR fallback; see ``suspctl.load_table``). ``tree_copies`` bounds a
@@ -517,8 +524,8 @@ impl PyMpqp {
     }
     /// The search report (see ``EmpcController.report``).
     #[getter]
-    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        report(py, &self.inner)
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::records::record("MpqpReport", report(py, &self.inner)?)
     }
 }
 

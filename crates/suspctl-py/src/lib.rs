@@ -2,7 +2,7 @@
 //! All logic lives in `suspctl-design` and `suspctl-core`; the public
 //! Python layer (`python/suspctl`) holds the docs, defaults and checks.
 //!
-//! Modules, each using only those above it: `errors`, `convert`,
+//! Modules, each using only those above it: `errors`, `records`, `convert`,
 //! `control`, `models`, `laws`, `tables`, `controllers`, `empc`, `ride`,
 //! `sim`; this file registers them.
 
@@ -13,6 +13,7 @@ mod empc;
 mod errors;
 mod laws;
 mod models;
+mod records;
 mod ride;
 mod sim;
 mod tables;

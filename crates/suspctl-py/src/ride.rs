@@ -112,7 +112,7 @@ impl PyRide {
     /// ``order``, ``G``, ``H``, the sensors' ``C`` (p x n) and ``D`` (p, per N of force), the sampled cost ``Q``, ``N``, ``R``,
     /// the observer's noise ``W`` (n x n) and ``V`` (p x p), and the closed-loop eigenvalue moduli.
     #[getter]
-    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let d = PyDict::new(py);
         let o = self.inner.options();
         d.set_item("method", "clipped_lqr")?;
@@ -161,7 +161,7 @@ impl PyRide {
                 .map(|e| e.norm())
                 .collect::<Vec<_>>(),
         )?;
-        Ok(d)
+        crate::records::record("RideReport", d)
     }
     fn __repr__(&self) -> String {
         let w = self.inner.options().weights;

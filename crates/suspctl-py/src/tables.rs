@@ -315,7 +315,7 @@ impl PyTable {
     /// None if every region is stored), law_leaves (each leaf holds one
     /// law and checks only feasible-set facets); then bytes.
     #[getter]
-    fn header<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn header<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let h = self.with(|c| *c.header(), |c| *c.header());
         let d = PyDict::new(py);
         d.set_item("dtype", if h.float_bytes == 4 { "f32" } else { "f64" })?;
@@ -349,7 +349,7 @@ impl PyTable {
         d.set_item("mirror_axis", h.tree.mirror)?;
         d.set_item("law_leaves", h.tree.laws)?;
         d.set_item("bytes", self.bytes().len())?;
-        Ok(d)
+        crate::records::record("TableHeader", d)
     }
     /// The table bytes.
     fn to_bytes<'py>(&self, py: Python<'py>) -> Bound<'py, pyo3::types::PyBytes> {
