@@ -27,7 +27,7 @@ from ._records import (
     TableHeader,
     Verification,
 )
-from ._sim import MODES, Model, Simulation, simulate
+from ._sim import MODES, Model, Road, Simulation, simulate
 from ._suspctl import (
     ClippedLqr,
     DimensionError,
@@ -92,6 +92,7 @@ __all__ = [
     "QuarterCar4Ride",
     "SemiactiveLaw",
     "Simulation",
+    "Road",
     "Record",
     "OgsReport",
     "DvscReport",

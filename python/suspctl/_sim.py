@@ -109,6 +109,48 @@ def check_model(model: Any, name: str = "model") -> None:
         )
 
 
+class Road(np.ndarray):
+    """A road profile, m, that knows its sample step ``dt`` (s), as the road makers return it.
+
+    ``simulate`` checks ``dt`` against the run's road samples per period, so a
+    road made at another step is an error, not a slower or faster drive. A
+    view at another stride (``road[::10]``) forgets ``dt``.
+
+    Parameters
+    ----------
+    values : array_like
+        Road displacement under the tyre, m.
+    dt : float
+        Sample step, s.
+    """
+
+    dt: Optional[float]
+
+    def __new__(cls, values: "npt.ArrayLike", dt: float) -> "Road":
+        obj = np.asarray(values, dtype=float).view(cls)
+        obj.dt = float(dt)
+        return obj
+
+    def __array_finalize__(self, obj: Any) -> None:
+        same_grid = isinstance(obj, Road) and obj.strides == self.strides
+        self.dt = obj.dt if same_grid else None
+
+
+def check_road_step(model: Model, road: Any, steps: int) -> None:
+    """An error naming ``road`` when it knows its step and that step is not the run's."""
+    dt = getattr(road, "dt", None)
+    if dt is None or steps < 1:
+        return
+    k = (len(road) - 1) / steps  # road samples per controller period
+    period = model.params["sample_time"]
+    if k >= 1 and k == int(k) and abs(dt * k - period) > 1e-9 * period:
+        raise _suspctl.InvalidInputError(
+            f"road was made at dt = {dt:g} s, but {len(road)} samples over {steps} steps of {period:g} s are "
+            f"{int(k)} a period, a step of {period / k:g} s: make it at dt = {period / k:g} s, or run "
+            f"{(len(road) - 1) * dt / period:g} steps"
+        )
+
+
 def road_array(road: Optional["npt.ArrayLike"]) -> Optional[np.ndarray]:
     """``road`` as a float array (or None), kept on the Simulation; the native side checks it."""
     return None if road is None else real_array("road", road)
@@ -166,5 +208,6 @@ def simulate(
     ((101, 2), (100,), 'semiactive')
     """
     check_steps(steps)
+    check_road_step(model, road, int(steps))
     r = road_array(road)
     return Simulation(**_suspctl.simulate(model, law, x0, int(steps), mode, r), model=model, road=r)

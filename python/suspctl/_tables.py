@@ -7,7 +7,7 @@ from typing import Optional
 import numpy.typing as npt
 
 from . import _suspctl
-from ._sim import Model, Simulation, check_steps, road_array
+from ._sim import Model, Simulation, check_road_step, check_steps, road_array
 
 
 def load_table(data: bytes) -> "_suspctl.TableController":
@@ -92,5 +92,6 @@ def simulate_table(
     'semiactive'
     """
     check_steps(steps)
+    check_road_step(model, road, int(steps))
     r = road_array(road)
     return Simulation(**_suspctl.simulate_table(model, table, x0, int(steps), r), model=model, road=r)

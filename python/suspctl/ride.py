@@ -17,7 +17,18 @@ import numpy.typing as npt
 
 from . import _suspctl
 from ._records import RideMetrics
-from ._sim import Model, Simulation, check_count, check_model, finite_array, real_array, road_per_period, simulate
+from ._sim import (
+    Model,
+    Road,
+    Simulation,
+    check_count,
+    check_model,
+    check_road_step,
+    finite_array,
+    real_array,
+    road_per_period,
+    simulate,
+)
 
 #: ISO 8608 class means of the displacement PSD at n0 = 0.1 cycles/m, m^3.
 ISO8608_CLASSES: Dict[str, float] = {c: _suspctl.iso8608_gd(c) for c in "ABCDEFGH"}
@@ -115,7 +126,7 @@ def iso8608_road(
     amp[keep] = np.sqrt(2.0 * psd_iso8608(road_class, ns[keep]) * dn)
     phase = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, k.shape)
     r = np.fft.irfft(0.5 * n * amp * np.exp(1j * phase), n=n)
-    return np.append(r, r[0])
+    return Road(np.append(r, r[0]), dt)
 
 
 def psd_iso8608(road_class: str, n: npt.ArrayLike) -> np.ndarray:
@@ -157,7 +168,7 @@ def bump(height: float, length: float, speed: float, duration: float, dt: float,
     length, speed = _positive("length", length, "m"), _positive("speed", speed, "m/s")
     _, s = _event(length / speed, at, duration, dt)
     height = _number("height", height, "m")
-    return np.nan_to_num(0.5 * height * (1.0 - np.cos(2.0 * np.pi * s)))
+    return Road(np.nan_to_num(0.5 * height * (1.0 - np.cos(2.0 * np.pi * s))), dt)
 
 
 def step_road(height: float, duration: float, dt: float, at: float = 5.0) -> np.ndarray:
@@ -178,7 +189,7 @@ def step_road(height: float, duration: float, dt: float, at: float = 5.0) -> np.
         Displacement, m.
     """
     t, _ = _event(dt, at, duration, dt)
-    return np.where(t >= at, _number("height", height, "m"), 0.0)
+    return Road(np.where(t >= at, _number("height", height, "m"), 0.0), dt)
 
 
 def pothole(depth: float, length: float, speed: float, duration: float, dt: float, at: float = 5.0) -> np.ndarray:
@@ -205,7 +216,7 @@ def pothole(depth: float, length: float, speed: float, duration: float, dt: floa
     depth = _positive("depth", depth, "m")
     length, speed = _positive("length", length, "m"), _positive("speed", speed, "m/s")
     _, s = _event(length / speed, at, duration, dt)
-    return np.where(np.isnan(s), 0.0, -depth)
+    return Road(np.where(np.isnan(s), 0.0, -depth), dt)
 
 
 def wk_weighting(f: npt.ArrayLike) -> np.ndarray:
@@ -458,6 +469,7 @@ def compare(
             raise _suspctl.DimensionError(
                 f"road {road_name!r} has {r.size} samples, not periods * per_period + 1 = s * {per_period} + 1"
             )
+        check_road_step(model, road, n)
         x0 = np.zeros(model.order)
         block = []
         for name, law in laws.items():

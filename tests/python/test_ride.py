@@ -495,3 +495,20 @@ def test_travel_limit_is_checked_by_name():
             suspctl.QuarterCar4(travel_limit=bad)
     with pytest.raises(suspctl.InvalidInputError, match="end_stop_stiffness"):
         suspctl.QuarterCar4(end_stop_stiffness=-1.0)
+
+
+def test_a_road_made_at_another_step_is_refused_by_name():
+    # Issue 29: a road made at dt/10 passed with one sample a period ran as a drive ten times slower.
+    car = suspctl.QuarterCar4()
+    period = car.params["sample_time"]
+    road = suspctl.bump(0.05, 0.5, 10.0, 2.0, period / 10, at=0.5)
+    assert isinstance(road, suspctl.Road) and road.dt == period / 10
+    steps = 200  # 2 s at the controller period: k = 10 road samples a period
+    assert suspctl.simulate(car, suspctl.Passive(1500.0), np.zeros(4), steps, road=road).u_applied.size == steps
+    with pytest.raises(suspctl.InvalidInputError, match=r"road was made at dt = 0.001 s.*run 200 steps"):
+        suspctl.simulate(car, suspctl.Passive(1500.0), np.zeros(4), len(road) - 1, road=road)
+    with pytest.raises(suspctl.InvalidInputError, match="road was made"):
+        suspctl.compare(car, {"p": suspctl.Passive(1500.0)}, {"bump": road}, per_period=1)
+    # A view at another stride is another grid: it forgets its step; an offset view keeps it.
+    assert road[::10].dt is None and road[10:].dt == road.dt
+    assert suspctl.compare(car, {"p": suspctl.Passive(1500.0)}, {"bump": road}, per_period=10, skip=0.0).shape[0] == 1
