@@ -25,8 +25,10 @@ PROBLEMS = {
     "B2-N5-T1": (2, 5, "lqr_invariant"),
     "B2-N10-T1": (2, 10, "lqr_invariant"),
     "B4-N3-T0": (4, 3, "none"),
+    "B4-N3-T1": (4, 3, "lqr_invariant"),
     "B4-N5-T0": (4, 5, "none"),
     "B4-N5-T1": (4, 5, "lqr_invariant"),
+    "B4-N10-T0": (4, 10, "none"),
 }
 
 

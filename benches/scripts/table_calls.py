@@ -7,36 +7,25 @@ over seeded states) on an OGS table, a dVSC table and explicit-MPC tables
 of growing size, and gives each against the OGS table's.
 
 Run: python benches/scripts/table_calls.py [--samples 2000] [names ...]
-(default every problem below; B4-N10-T0 designs in about a minute)
+(default B2-N5-T1 B4-N3-T0 B4-N3-T1 B4-N5-T1 B4-N10-T0; B4-N10-T0 designs in about a minute)
 """
 
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 import suspctl
 
-# name: (order, horizon, terminal); the benchmark problems of ../shared/benchmarks.
-PROBLEMS = {
-    "B2-N5-T1": (2, 5, "lqr_invariant"),
-    "B4-N3-T0": (4, 3, "none"),
-    "B4-N3-T1": (4, 3, "lqr_invariant"),
-    "B4-N5-T1": (4, 5, "lqr_invariant"),
-    "B4-N10-T0": (4, 10, "none"),
-}
+# The benchmark problems (name: order, horizon, terminal) and the timing, shared with empc_online.py.
+from empc_online import PROBLEMS, per_call_ns
+
+DEFAULT = ["B2-N5-T1", "B4-N3-T0", "B4-N3-T1", "B4-N5-T1", "B4-N10-T0"]
 
 
-def per_call_us(fn, args, repeats: int = 7) -> float:
-    """Median over ``repeats`` passes of the time per call, us."""
-    passes = []
-    for _ in range(repeats):
-        t = time.perf_counter_ns()
-        for a in args:
-            fn(a)
-        passes.append((time.perf_counter_ns() - t) / len(args) / 1e3)
-    return float(np.median(passes))
+def per_call_us(fn, args) -> float:
+    """Median over 7 passes of the time of ``fn(a)`` per ``a`` in ``args``, us."""
+    return per_call_ns(fn, [(a,) for a in args], repeats=7) / 1e3
 
 
 def row(name: str, table, xs: np.ndarray, ys: np.ndarray) -> dict:
@@ -53,7 +42,7 @@ def row(name: str, table, xs: np.ndarray, ys: np.ndarray) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--samples", type=int, default=2000)
-    ap.add_argument("names", nargs="*", default=list(PROBLEMS))
+    ap.add_argument("names", nargs="*", default=DEFAULT)
     args = ap.parse_args()
     rng = np.random.default_rng(2026)
     car = suspctl.QuarterCar4()

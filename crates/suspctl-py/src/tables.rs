@@ -5,7 +5,7 @@ use crate::errors::{py_err, InvalidInputError};
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use suspctl_core::table::{header, TableError};
+use suspctl_core::table::{self, Header, TableError};
 use suspctl_core::{Controller, State};
 use suspctl_design::export::{
     rust_source, sensed_observer_gain, write_sensed_table, AlignedBytes, Float, LawTables,
@@ -61,7 +61,7 @@ fn table_err(e: TableError) -> PyErr {
 }
 
 // A table's bytes and the controller read in place from them, validated
-// once when the table is loaded (re-parsing cost about 1,000x a lookup).
+// once when the table is loaded (a re-parse, CRC included, costs far more than a lookup).
 self_cell::self_cell!(
     struct Parsed32 {
         owner: AlignedBytes,
@@ -93,9 +93,6 @@ enum Parsed {
 #[pyclass(name = "TableController", module = "suspctl")]
 pub struct PyTable {
     parsed: Parsed,
-    order: usize,
-    /// Measurements per sample p.
-    measurements: usize,
     /// The controller state between calls (an f32 table's, widened).
     state: State<f64>,
 }
@@ -106,6 +103,11 @@ impl PyTable {
             Parsed::F32(c) => c.borrow_owner(),
             Parsed::F64(c) => c.borrow_owner(),
         }
+    }
+
+    /// The header validated at load.
+    fn head(&self) -> Header {
+        self.with(|c| *c.header(), |c| *c.header())
     }
 
     /// Runs `f32_run` or `f64_run` with the controller parsed at load.
@@ -123,7 +125,7 @@ impl PyTable {
     /// Steps through `ys` (p values per sample, row after row) from the
     /// current state; rows of (f, u_target, region, status).
     fn run_rows(&mut self, ys: &[f64]) -> PyResult<Vec<[f64; 4]>> {
-        let (st0, p) = (self.state, self.measurements);
+        let (st0, p) = (self.state, self.head().measurements);
         let (rows, st) = self.with(
             |c| {
                 let mut st = State {
@@ -177,10 +179,11 @@ impl PyTable {
     /// 0 ok, 1 outside every region, 2 measurement fault, 3 estimator reset.
     fn step(&mut self, y: &Bound<'_, PyAny>) -> PyResult<(f64, f64, usize, u8)> {
         let y = vector("y", y)?;
-        if y.len() != self.measurements {
+        let p = self.head().measurements;
+        if y.len() != p {
             return Err(crate::errors::DimensionError::new_err(format!(
                 "y must have {} entries (the table's sensors), got {}",
-                self.measurements,
+                p,
                 y.len()
             )));
         }
@@ -192,10 +195,11 @@ impl PyTable {
     #[allow(non_snake_case)]
     fn run<'py>(&mut self, py: Python<'py>, Y: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
         let y = matrix("Y", Y)?;
-        if y.ncols() != self.measurements {
+        let p = self.head().measurements;
+        if y.ncols() != p {
             return Err(crate::errors::DimensionError::new_err(format!(
                 "Y must have shape (N, {}) (the table's sensors), got {:?}",
-                self.measurements,
+                p,
                 y.shape()
             )));
         }
@@ -221,7 +225,7 @@ impl PyTable {
     /// Sets the estimate (default zero) and forgets the command in force.
     #[pyo3(signature = (x_hat=None))]
     fn reset(&mut self, x_hat: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        let n = self.order;
+        let n = self.head().n;
         self.state = State::default();
         if let Some(x) = x_hat {
             let x = vector("x_hat", x)?;
@@ -237,7 +241,7 @@ impl PyTable {
     /// The current estimate.
     #[getter]
     fn x_hat<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        self.state.x_hat[..self.order].to_vec().into_pyarray(py)
+        self.state.x_hat[..self.head().n].to_vec().into_pyarray(py)
     }
     /// ``(u, region)`` of the table's law at state ``x`` (no observer): the
     /// force in N before the damper rule and the 1-based region (0 outside
@@ -316,7 +320,7 @@ impl PyTable {
     /// law and checks only feasible-set facets); then bytes.
     #[getter]
     fn header<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let h = self.with(|c| *c.header(), |c| *c.header());
+        let h = self.head();
         let d = PyDict::new(py);
         d.set_item("dtype", if h.float_bytes == 4 { "f32" } else { "f64" })?;
         d.set_item("law", h.kind.name())?;
@@ -361,16 +365,14 @@ impl PyTable {
 #[pyfunction]
 pub fn load_table(data: &[u8]) -> PyResult<PyTable> {
     let bytes = AlignedBytes::new(data);
-    let h = header(&bytes).map_err(table_err)?;
-    let parsed = if h.float_bytes == 4 {
+    // The float byte picks the reader; from_bytes validates everything, that byte included.
+    let parsed = if bytes.get(table::at::FLOAT) == Some(&4) {
         Parsed::F32(Parsed32::try_new(bytes, |b| Controller::from_bytes(b)).map_err(table_err)?)
     } else {
         Parsed::F64(Parsed64::try_new(bytes, |b| Controller::from_bytes(b)).map_err(table_err)?)
     };
     Ok(PyTable {
         parsed,
-        order: h.n,
-        measurements: h.measurements,
         state: State::default(),
     })
 }

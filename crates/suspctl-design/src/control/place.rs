@@ -57,8 +57,7 @@ pub fn place(a: &DMatrix<f64>, b: &DMatrix<f64>, poles: &[C64]) -> Result<DMatri
     let mut h = b.column(0) / bnorm;
     h[0] += if h[0] >= 0.0 { 1.0 } else { -1.0 };
     let reflector = DMatrix::<f64>::identity(n, n) - &h * h.transpose() * (2.0 / h.norm_squared());
-    let (u0, u1) = (reflector.column(0), reflector.columns(1, n - 1));
-    // Closed-loop eigenvectors: the rows the input cannot touch, u1' (A - bK - lambda I) v = 0.
+    let (u0, u1t) = (reflector.column(0), reflector.columns(1, n - 1).transpose());
     let mut x = DMatrix::<f64>::zeros(n, n);
     let mut lam = DMatrix::<f64>::zeros(n, n);
     let mut col = 0;
@@ -66,9 +65,9 @@ pub fn place(a: &DMatrix<f64>, b: &DMatrix<f64>, poles: &[C64]) -> Result<DMatri
         if p.im < 0.0 {
             continue; // its partner with positive imaginary part fills both columns
         }
-        let v = closed_loop_eigenvector(a, b, u1.transpose(), *p)?;
+        let v = closed_loop_eigenvector(a, b, &u1t, *p)?;
         if p.im == 0.0 {
-            // A real pole's eigenvector is real up to a phase; take it off.
+            // A real pole's eigenvector is real up to a phase (the null-vector path's); take it off.
             let big = v
                 .iter()
                 .copied()
@@ -107,7 +106,7 @@ pub fn place(a: &DMatrix<f64>, b: &DMatrix<f64>, poles: &[C64]) -> Result<DMatri
 fn closed_loop_eigenvector(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
-    u1t: DMatrix<f64>,
+    u1t: &DMatrix<f64>,
     p: C64,
 ) -> Result<DVector<C64>> {
     let n = a.nrows();
@@ -119,7 +118,7 @@ fn closed_loop_eigenvector(
             // (n-1) x n with a zero last row, so the SVD's V holds the null vector.
             let mut m = DMatrix::<C64>::zeros(n, n);
             m.rows_mut(0, n - 1)
-                .copy_from(&(complex(&u1t) * shifted(a, p)));
+                .copy_from(&(complex(u1t) * shifted(a, p)));
             null_vector(m)?
         }
     };
