@@ -221,9 +221,20 @@ def true_pole_error(A, B, K, poles):
     return cost[r, c].max() / max(1.0, np.abs(poles).max())
 
 
+def gain_rounding_error(A, B, K, poles):
+    """First-order pole error of the exact gain rounded to doubles:
+    eps * ||B|| * ||K|| * max eigenvalue condition number of A - B K, in the units of true_pole_error."""
+    w, vl, vr = sla.eig(A - B @ K, left=True, right=True)
+    kappa = max(1 / abs(vl[:, i].conj() @ vr[:, i]) for i in range(len(w)))
+    return np.finfo(float).eps * np.linalg.norm(B) * np.linalg.norm(K) * kappa / max(1.0, np.abs(poles).max())
+
+
 def test_place_as_accurate_as_python_control_on_random_systems_up_to_8_states():
     # Errors of the gain itself: the closed loop's exact eigenvalues (mpmath), so
     # the double eigensolver's own rounding does not decide; below 1e-13 both are exact.
+    # The reference is python-control's error, but never below a hundredth of what
+    # rounding the exact gain costs on this problem: a later python-control closer
+    # than that to exact would be luck, not a better method to match.
     rng = np.random.default_rng(29)
     ratios = []
     for n in range(2, 9):
@@ -239,9 +250,11 @@ def test_place_as_accurate_as_python_control_on_random_systems_up_to_8_states():
                     else:
                         poles.append(complex(re, 0))
                 poles = np.array(poles)
-                ours = true_pole_error(A, B, suspctl.place(A, B, poles), poles)
+                K = suspctl.place(A, B, poles)
+                ours = true_pole_error(A, B, K, poles)
                 theirs = true_pole_error(A, B, control.place(A, B, poles), poles)
-                ratios.append(max(ours, 1e-13) / max(theirs, 1e-13))
+                reference = max(theirs, 0.01 * gain_rounding_error(A, B, K, poles), 1e-13)
+                ratios.append(max(ours, 1e-13) / reference)
     ratios = np.array(ratios)
     assert np.exp(np.mean(np.log(ratios))) <= 1.0, np.sort(ratios)[-5:]
     assert ratios.max() <= 5.0, np.sort(ratios)[-5:]
