@@ -8,11 +8,31 @@ N s/m, s. Regions are numbered from 1; region 0 means no region chose the
 force. Every ``mode=`` defaults to ``"semiactive"``.
 """
 
-import copyreg
-
-from ._control import dlqr
+from ._control import (
+    ctrb,
+    damper_coefficient,
+    damper_force,
+    dlqr,
+    dlyap,
+    is_controllable,
+    is_observable,
+    is_stabilisable,
+    lyap,
+    obsv,
+    place,
+    zoh,
+)
+from ._controllers import (
+    DvscController,
+    EmpcController,
+    MpqpSolution,
+    OgsController,
+    RideController,
+    TableController,
+)
 from ._design import design_dvsc, design_ogs, design_ride, search_r1
 from ._empc import design_empc, design_itoc, progress_bar, solve_mpqp
+from ._models import ClippedLqr, Passive, QuarterCar2, QuarterCar4, QuarterCar4Ride, SemiactiveLaw
 from ._records import (
     DvscReport,
     EmpcReport,
@@ -27,37 +47,14 @@ from ._records import (
     TableHeader,
     Verification,
 )
-from ._sim import MODES, Model, Road, Simulation, simulate
+from ._sim import MODES, Road, Simulation, simulate
 from ._suspctl import (
-    ClippedLqr,
     DimensionError,
-    DvscController,
-    EmpcController,
     InvalidInputError,
-    MpqpSolution,
     NonFiniteError,
     NotStabilisableError,
     NumericalError,
-    OgsController,
-    Passive,
     PoleRequestError,
-    QuarterCar2,
-    QuarterCar4,
-    QuarterCar4Ride,
-    RideController,
-    SemiactiveLaw,
-    TableController,
-    ctrb,
-    damper_coefficient,
-    damper_force,
-    dlyap,
-    is_controllable,
-    is_observable,
-    is_stabilisable,
-    lyap,
-    obsv,
-    place,
-    zoh,
 )
 from ._tables import load_table, simulate_table
 from .ride import (
@@ -142,12 +139,3 @@ __all__ = [
     "wk_weighting",
 ]
 __version__ = "0.1.0"
-
-
-def _model(name: str, params: dict) -> Model:
-    """A model class by name with its parameters (how models are pickled, for executors)."""
-    return {"QuarterCar4": QuarterCar4, "QuarterCar4Ride": QuarterCar4Ride, "QuarterCar2": QuarterCar2}[name](**params)
-
-
-for _cls in (QuarterCar4, QuarterCar4Ride, QuarterCar2):
-    copyreg.pickle(_cls, lambda car: (_model, (type(car).__name__, car.params)))

@@ -1,4 +1,4 @@
-"""Control primitives with optional arguments: the native functions take every argument, so their defaults live here."""
+"""Control primitives and the damper rule: the public functions over the native ones, with their docs and defaults."""
 
 from __future__ import annotations
 
@@ -8,6 +8,8 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _suspctl
+
+F64 = npt.NDArray[np.float64]
 
 
 def dlqr(
@@ -53,3 +55,233 @@ def dlqr(
     3.645751
     """
     return _suspctl.dlqr(G, H, Q, R, N)
+
+
+def zoh(A: npt.ArrayLike, B: npt.ArrayLike, dt: float) -> Tuple[F64, F64]:
+    """Exact zero-order-hold discretisation (paper eq. 27).
+
+    Parameters
+    ----------
+    A : (n, n) array_like
+        Continuous state matrix.
+    B : (n, m) array_like
+        Continuous input matrix.
+    dt : float
+        Sample period, s (> 0).
+
+    Returns
+    -------
+    G, H : ndarray
+        ``G = expm(A dt)``, ``H = int_0^dt expm(A s) ds B`` (Van Loan's
+        augmented exponential).
+
+    Examples
+    --------
+    >>> G, H = suspctl.zoh([[0, 1], [0, 0]], [[0], [1]], 0.1)
+    >>> round(float(H[0, 0]), 12)  # dt^2 / 2
+    0.005
+    """
+    return _suspctl.zoh(A, B, dt)
+
+
+def lyap(A: npt.ArrayLike, Q: npt.ArrayLike) -> F64:
+    """Solve the continuous Lyapunov equation ``A X + X A' + Q = 0``.
+
+    Parameters
+    ----------
+    A : (n, n) array_like
+        No two eigenvalues may sum to zero.
+    Q : (n, n) array_like
+
+    Returns
+    -------
+    X : (n, n) ndarray
+
+    Examples
+    --------
+    >>> float(suspctl.lyap([[-2.0]], [[4.0]])[0, 0])
+    1.0
+    """
+    return _suspctl.lyap(A, Q)
+
+
+def dlyap(A: npt.ArrayLike, Q: npt.ArrayLike) -> F64:
+    """Solve the discrete Lyapunov equation ``A X A' - X + Q = 0``.
+
+    Parameters
+    ----------
+    A : (n, n) array_like
+        No two eigenvalues may have product one.
+    Q : (n, n) array_like
+
+    Returns
+    -------
+    X : (n, n) ndarray
+
+    Examples
+    --------
+    >>> float(suspctl.dlyap([[0.5]], [[3.0]])[0, 0])
+    4.0
+    """
+    return _suspctl.dlyap(A, Q)
+
+
+def place(A: npt.ArrayLike, B: npt.ArrayLike, poles: npt.ArrayLike) -> F64:
+    """Single-input pole placement: ``eig(A - B K) = poles``.
+
+    Parameters
+    ----------
+    A : (n, n) array_like
+    B : (n, 1) array_like
+    poles : (n,) array_like of complex
+        Distinct; complex poles in conjugate pairs.
+
+    Returns
+    -------
+    K : (1, n) ndarray
+
+    Raises
+    ------
+    PoleRequestError
+        For repeated or unpaired poles, a wrong count, or an uncontrollable (A, B).
+
+    Examples
+    --------
+    >>> K = suspctl.place([[0, 1], [0, 0]], [[0], [1]], [-1, -2])
+    >>> K.round(12).tolist()
+    [[2.0, 3.0]]
+    """
+    return _suspctl.place(A, B, poles)
+
+
+def ctrb(A: npt.ArrayLike, B: npt.ArrayLike) -> F64:
+    """Controllability matrix ``[B, A B, ..., A^(n-1) B]``.
+
+    Parameters
+    ----------
+    A : (n, n) array_like
+    B : (n, m) array_like
+
+    Returns
+    -------
+    (n, n m) ndarray
+    """
+    return _suspctl.ctrb(A, B)
+
+
+def obsv(A: npt.ArrayLike, C: npt.ArrayLike) -> F64:
+    """Observability matrix ``[C; C A; ...; C A^(n-1)]``.
+
+    Parameters
+    ----------
+    A : (n, n) array_like
+    C : (p, n) array_like
+
+    Returns
+    -------
+    (n p, n) ndarray
+    """
+    return _suspctl.obsv(A, C)
+
+
+def is_controllable(A: npt.ArrayLike, B: npt.ArrayLike) -> bool:
+    """Whether (A, B) is controllable (PBH rank test via SVD).
+
+    Parameters
+    ----------
+    A : (n, n) array_like
+    B : (n, m) array_like
+
+    Returns
+    -------
+    bool
+    """
+    return _suspctl.is_controllable(A, B)
+
+
+def is_observable(A: npt.ArrayLike, C: npt.ArrayLike) -> bool:
+    """Whether (A, C) is observable (PBH rank test on the dual pair).
+
+    Parameters
+    ----------
+    A : (n, n) array_like
+    C : (p, n) array_like
+
+    Returns
+    -------
+    bool
+    """
+    return _suspctl.is_observable(A, C)
+
+
+def is_stabilisable(A: npt.ArrayLike, B: npt.ArrayLike, discrete: bool) -> bool:
+    """Whether every unstable mode of (A, B) is controllable (PBH test).
+
+    Parameters
+    ----------
+    A : (n, n) array_like
+    B : (n, m) array_like
+    discrete : bool
+        Unstable means ``|lambda| >= 1`` if True, ``Re lambda >= 0`` if False.
+
+    Returns
+    -------
+    bool
+    """
+    return _suspctl.is_stabilisable(A, B, discrete)
+
+
+def damper_coefficient(
+    u: float, deflection: float, rate: float, spring_stiffness: float, f_min: float, f_max: float
+) -> float:
+    """Semiactive damper rule (paper eq. 28-29).
+
+    ``f* = -(u + spring_stiffness * deflection) / rate`` clipped to
+    ``[f_min, f_max]``; ``f_max`` when ``|rate| <= 1e-6`` m/s.
+
+    Parameters
+    ----------
+    u : float
+        Target (active) force, N.
+    deflection : float
+        Suspension deflection, m (4th order: x2 - x1; 2nd order: x1).
+    rate : float
+        Deflection rate, m/s (4th order: x4 - x3; 2nd order: x2).
+    spring_stiffness : float
+        lambda_s, N/m.
+    f_min, f_max : float
+        Damping coefficient range, N s/m.
+
+    Returns
+    -------
+    float
+        Damping coefficient, N s/m.
+
+    Examples
+    --------
+    >>> round(suspctl.damper_coefficient(-343.45, 0.01, 0.1, 14345, 800, 3000), 9)
+    2000.0
+    """
+    return _suspctl.damper_coefficient(u, deflection, rate, spring_stiffness, f_min, f_max)
+
+
+def damper_force(f: float, deflection: float, rate: float, spring_stiffness: float) -> float:
+    """Force of the spring and a damper set to ``f``: ``-(k d + f v)``.
+
+    Parameters
+    ----------
+    f : float
+        Damping coefficient, N s/m.
+    deflection : float
+        Suspension deflection, m.
+    rate : float
+        Deflection rate, m/s.
+    spring_stiffness : float
+        lambda_s, N/m.
+
+    Returns
+    -------
+    float
+        Force on the body, N.
+    """
+    return _suspctl.damper_force(f, deflection, rate, spring_stiffness)

@@ -7,6 +7,8 @@ from typing import Any, Dict, Optional, Sequence, Tuple
 import numpy.typing as npt
 
 from . import _suspctl
+from ._controllers import DvscController, OgsController
+from ._native import adopt, native
 from ._sim import Model, check_count
 
 
@@ -22,7 +24,7 @@ def design_ogs(
     last_cover: Optional[npt.ArrayLike] = None,
     margin: Optional[float] = None,
     state_constraints: Optional[Tuple[npt.ArrayLike, npt.ArrayLike]] = None,
-) -> "_suspctl.OgsController":
+) -> OgsController:
     """Design an optimal gain switching (OGS) controller (paper §2).
 
     A family of discrete LQR gains for weights ``rho_i Q`` and ``R`` whose
@@ -72,7 +74,9 @@ def design_ogs(
     >>> region
     1
     """
-    return _suspctl.design_ogs(model, Q, R, m, rho, rho_range, cover, last_cover, margin, state_constraints)
+    return adopt(
+        _suspctl.design_ogs(native(model), Q, R, m, rho, rho_range, cover, last_cover, margin, state_constraints)
+    )
 
 
 def design_dvsc(
@@ -83,7 +87,7 @@ def design_dvsc(
     m: Optional[int] = None,
     R1: Optional[npt.ArrayLike] = None,
     time: str = "continuous",
-) -> "_suspctl.DvscController":
+) -> DvscController:
     """Design a discrete variable structure controller (dVSC, paper §3).
 
     Subcontroller p places the poles ``h^(p-1) * poles``; its ellipsoid is
@@ -123,7 +127,7 @@ def design_dvsc(
     >>> all(d.report["sampled_ok"])
     True
     """
-    return _suspctl.design_dvsc(model, poles, h, m, R1, time)
+    return adopt(_suspctl.design_dvsc(native(model), poles, h, m, R1, time))
 
 
 def search_r1(model: Model, cover: npt.ArrayLike, *, time: str = "continuous", max_rounds: int = 30) -> Dict[str, Any]:
@@ -152,7 +156,7 @@ def search_r1(model: Model, cover: npt.ArrayLike, *, time: str = "continuous", m
         ``R1`` (ndarray, or None if not found), ``rounds``, and ``reason``
         (None when found, else why not). Pass ``R1`` to ``design_dvsc``.
     """
-    return _suspctl.search_r1(model, cover, time, max_rounds)
+    return _suspctl.search_r1(native(model), cover, time, max_rounds)
 
 
 #: The ride designs ``design_ride`` makes today.
@@ -284,23 +288,25 @@ def design_ride(
     if m is not None:
         check_count("m", m)
         m = int(m)
-    return _suspctl.design_ride(
-        car,
-        method,
-        road_holding,
-        travel,
-        force,
-        road_class,
-        speed,
-        measurement_std,
-        force_std,
-        frequency_weighting,
-        int(horizon),
-        terminal,
-        progress,
-        m,
-        rho_1,
-        h,
-        None if sensors is None else [str(s) for s in sensors],
-        accelerometer_std,
+    return adopt(
+        _suspctl.design_ride(
+            native(car),
+            method,
+            road_holding,
+            travel,
+            force,
+            road_class,
+            speed,
+            measurement_std,
+            force_std,
+            frequency_weighting,
+            int(horizon),
+            terminal,
+            progress,
+            m,
+            rho_1,
+            h,
+            None if sensors is None else [str(s) for s in sensors],
+            accelerometer_std,
+        )
     )

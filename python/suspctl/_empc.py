@@ -8,6 +8,8 @@ from typing import Any, Callable, Dict, Optional, Tuple
 import numpy.typing as npt
 
 from . import _suspctl
+from ._controllers import EmpcController, MpqpSolution
+from ._native import adopt, native
 from ._sim import Model, check_count
 
 Progress = Callable[[Dict[str, Any]], None]
@@ -89,7 +91,7 @@ def design_empc(
     max_time: Optional[float] = None,
     threads: Optional[int] = None,
     progress: Any = False,
-) -> "_suspctl.EmpcController":
+) -> EmpcController:
     """Design an explicit MPC controller (paper §4): the exact mpQP partition.
 
     The finite-horizon problem ``min sum_{k<N} x_k' Q x_k + R u_k^2 + x_N' P x_N``
@@ -142,7 +144,11 @@ def design_empc(
     (109, None)
     """
     _counts(N=N, threads=threads, max_regions=max_regions)
-    return _suspctl.design_empc(model, N, Q, R, terminal, state_box, max_regions, max_time, threads, _resolve(progress))
+    return adopt(
+        _suspctl.design_empc(
+            native(model), N, Q, R, terminal, state_box, max_regions, max_time, threads, _resolve(progress)
+        )
+    )
 
 
 def design_itoc(
@@ -156,7 +162,7 @@ def design_itoc(
     max_time: Optional[float] = None,
     threads: Optional[int] = None,
     progress: Any = False,
-) -> "_suspctl.EmpcController":
+) -> EmpcController:
     """Design the constrained infinite-horizon LQR (ITOC) explicitly.
 
     Over ``X0``, the states of the state box that reach the LQR maximal
@@ -197,7 +203,9 @@ def design_itoc(
     (12, None)
     """
     _counts(N0=N0, max_horizon=max_horizon, threads=threads)
-    return _suspctl.design_itoc(model, N0, max_horizon, Q, R, state_box, max_time, threads, _resolve(progress))
+    return adopt(
+        _suspctl.design_itoc(native(model), N0, max_horizon, Q, R, state_box, max_time, threads, _resolve(progress))
+    )
 
 
 def solve_mpqp(
@@ -213,7 +221,7 @@ def solve_mpqp(
     max_time: Optional[float] = None,
     threads: Optional[int] = None,
     progress: Any = False,
-) -> "_suspctl.MpqpSolution":
+) -> MpqpSolution:
     """Solve ``min 1/2 z'Hz + (F th + f)'z s.t. A z <= b + B th`` explicitly.
 
     Every full-dimensional critical region over the parameter box, each with
@@ -253,7 +261,7 @@ def solve_mpqp(
     (3, -0.5)
     """
     _counts(threads=threads, max_regions=max_regions)
-    return _suspctl.solve_mpqp(H, f, F, A, b, B, th_box, max_regions, max_time, threads, _resolve(progress))
+    return adopt(_suspctl.solve_mpqp(H, f, F, A, b, B, th_box, max_regions, max_time, threads, _resolve(progress)))
 
 
 __all__: Tuple[str, ...] = ("design_empc", "design_itoc", "solve_mpqp", "progress_bar")

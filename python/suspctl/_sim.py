@@ -9,11 +9,13 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _suspctl
+from ._models import MODEL_CLASSES, QuarterCar2, QuarterCar4, QuarterCar4Ride
+from ._native import native
 
 #: The modes, as named in ``mode=`` arguments; the default is ``"semiactive"``.
 MODES = ("active", "semiactive", "semiactive_force_held")
 
-Model = Union["_suspctl.QuarterCar4", "_suspctl.QuarterCar4Ride", "_suspctl.QuarterCar2"]
+Model = Union[QuarterCar4, QuarterCar4Ride, QuarterCar2]
 
 
 def check_count(name: str, value: Any, minimum: int = 1) -> None:
@@ -103,7 +105,7 @@ def finite_array(name: str, v: "npt.ArrayLike") -> np.ndarray:
 
 def check_model(model: Any, name: str = "model") -> None:
     """A TypeError naming ``name`` unless ``model`` is one of the model classes."""
-    if not isinstance(model, (_suspctl.QuarterCar4, _suspctl.QuarterCar4Ride, _suspctl.QuarterCar2)):
+    if not isinstance(model, MODEL_CLASSES):
         raise TypeError(
             f"{name} must be a suspctl.QuarterCar4, QuarterCar4Ride or QuarterCar2, got {type(model).__name__}"
         )
@@ -210,4 +212,4 @@ def simulate(
     check_steps(steps)
     check_road_step(model, road, int(steps))
     r = road_array(road)
-    return Simulation(**_suspctl.simulate(model, law, x0, int(steps), mode, r), model=model, road=r)
+    return Simulation(**_suspctl.simulate(native(model), native(law), x0, int(steps), mode, r), model=model, road=r)

@@ -1,4 +1,4 @@
-"""Type stubs of the native module ``suspctl._suspctl`` (hand-kept)."""
+"""Type stubs of the native module ``suspctl._suspctl`` (hand-kept): no defaults, no docs (the public classes hold them)."""
 
 from os import PathLike
 from typing import Any, Optional, Sequence, Tuple, Union
@@ -112,17 +112,16 @@ def solve_mpqp(
 class _ModelBase:
     def __init__(
         self,
-        *,
-        wheel_mass: Optional[float] = ...,
-        body_mass: Optional[float] = ...,
-        tyre_stiffness: Optional[float] = ...,
-        spring_stiffness: Optional[float] = ...,
-        sample_time: Optional[float] = ...,
-        u_max: Optional[float] = ...,
-        f_min: Optional[float] = ...,
-        f_max: Optional[float] = ...,
-        travel_limit: Optional[float] = ...,
-        end_stop_stiffness: Optional[float] = ...,
+        wheel_mass: Optional[float],
+        body_mass: Optional[float],
+        tyre_stiffness: Optional[float],
+        spring_stiffness: Optional[float],
+        sample_time: Optional[float],
+        u_max: Optional[float],
+        f_min: Optional[float],
+        f_max: Optional[float],
+        travel_limit: Optional[float],
+        end_stop_stiffness: Optional[float],
     ) -> None: ...
     @property
     def A(self) -> F64: ...
@@ -163,8 +162,8 @@ class RideController:
     @property
     def report(self) -> RideReport: ...
     def evaluate(self, x: ArrayLike) -> Tuple[float, int]: ...
-    def to_bytes(self, dtype: str = ..., *, mode: Optional[str] = ...) -> bytes: ...
-    def export_rust(self, path: Any, *, name: str = ..., dtype: str = ..., mode: Optional[str] = ...) -> Any: ...
+    def to_bytes(self, dtype: str, mode: Optional[str]) -> bytes: ...
+    def export_rust(self, path: Any, name: str, dtype: str, mode: Optional[str]) -> Any: ...
 
 def design_ride(
     car: Any,
@@ -202,11 +201,10 @@ class SemiactiveLaw:
         self,
         model: Model,
         kind: str,
-        *,
-        c_sky: Optional[float] = ...,
-        c_ground: Optional[float] = ...,
-        alpha: Optional[float] = ...,
-        crossover: Optional[float] = ...,
+        c_sky: Optional[float],
+        c_ground: Optional[float],
+        alpha: Optional[float],
+        crossover: Optional[float],
     ) -> None: ...
 
 class ClippedLqr:
@@ -217,18 +215,15 @@ class ClippedLqr:
     def K(self) -> F64: ...
 
 class _Exportable:
-    def to_bytes(
-        self, dtype: str = ..., *, mode: Optional[str] = ..., W: Optional[ArrayLike] = ..., V: Optional[ArrayLike] = ...
-    ) -> bytes: ...
+    def to_bytes(self, dtype: str, mode: Optional[str], W: Optional[ArrayLike], V: Optional[ArrayLike]) -> bytes: ...
     def export_rust(
         self,
         path: Union[str, PathLike],
-        *,
-        name: str = ...,
-        dtype: str = ...,
-        mode: Optional[str] = ...,
-        W: Optional[ArrayLike] = ...,
-        V: Optional[ArrayLike] = ...,
+        name: str,
+        dtype: str,
+        mode: Optional[str],
+        W: Optional[ArrayLike],
+        V: Optional[ArrayLike],
     ) -> PathLike: ...
 
 class OgsController(_Exportable):
@@ -241,7 +236,7 @@ class OgsController(_Exportable):
     def regions(self) -> list: ...
     @property
     def report(self) -> OgsReport: ...
-    def cut_vertices(self, i: int, fixed: Optional[Sequence[Tuple[int, float]]] = ...) -> F64: ...
+    def cut_vertices(self, i: int, fixed: Optional[Sequence[Tuple[int, float]]]) -> F64: ...
 
 class DvscController(_Exportable):
     def evaluate(self, x: ArrayLike) -> Tuple[float, int]: ...
@@ -261,14 +256,14 @@ class DvscController(_Exportable):
 class TableController:
     def step(self, y: ArrayLike) -> Tuple[float, float, int, int]: ...
     def run(self, Y: ArrayLike) -> dict: ...
-    def reset(self, x_hat: Optional[ArrayLike] = ...) -> None: ...
+    def reset(self, x_hat: Optional[ArrayLike]) -> None: ...
     @property
     def x_hat(self) -> F64: ...
     @property
     def header(self) -> TableHeader: ...
     def to_bytes(self) -> bytes: ...
     def evaluate(self, x: ArrayLike) -> Tuple[float, int]: ...
-    def latency(self, X: ArrayLike, *, repeats: int = ...) -> float: ...
+    def latency(self, X: ArrayLike, repeats: int) -> float: ...
 
 class EmpcController(_Exportable):
     def evaluate(self, x: ArrayLike) -> Tuple[float, int]: ...
@@ -280,34 +275,32 @@ class EmpcController(_Exportable):
     def problem(self) -> dict: ...
     @property
     def report(self) -> EmpcReport: ...
-    def verify(self, samples: Optional[int] = ..., *, seed: int = ...) -> Verification: ...
-    def cut_vertices(self, i: int, fixed: Optional[Sequence[Tuple[int, float]]] = ...) -> F64: ...
-    def online(self, *, tree_copies: Optional[int] = ..., leaves: Optional[str] = ...) -> OnlineReport: ...
+    def verify(self, samples: Optional[int], seed: int) -> Verification: ...
+    def cut_vertices(self, i: int, fixed: Optional[Sequence[Tuple[int, float]]]) -> F64: ...
+    def online(self, tree_copies: Optional[int], leaves: Optional[str]) -> OnlineReport: ...
     def to_bytes(
         self,
-        dtype: str = ...,
-        *,
-        mode: Optional[str] = ...,
-        W: Optional[ArrayLike] = ...,
-        V: Optional[ArrayLike] = ...,
-        tree_copies: Optional[int] = ...,
-        leaves: Optional[str] = ...,
-        allow_partial: bool = ...,
+        dtype: str,
+        mode: Optional[str],
+        W: Optional[ArrayLike],
+        V: Optional[ArrayLike],
+        tree_copies: Optional[int],
+        leaves: Optional[str],
+        allow_partial: bool,
     ) -> bytes: ...
     def export_rust(
         self,
         path: Union[str, PathLike],
-        *,
-        name: str = ...,
-        dtype: str = ...,
-        mode: Optional[str] = ...,
-        W: Optional[ArrayLike] = ...,
-        V: Optional[ArrayLike] = ...,
-        tree_copies: Optional[int] = ...,
-        leaves: Optional[str] = ...,
-        allow_partial: bool = ...,
+        name: str,
+        dtype: str,
+        mode: Optional[str],
+        W: Optional[ArrayLike],
+        V: Optional[ArrayLike],
+        tree_copies: Optional[int],
+        leaves: Optional[str],
+        allow_partial: bool,
     ) -> PathLike: ...
-    def sample_feasible(self, count: int, *, seed: int = ...) -> F64: ...
+    def sample_feasible(self, count: int, seed: int) -> F64: ...
     @property
     def merge(self) -> MergeReport: ...
 

@@ -7,10 +7,12 @@ from typing import Optional
 import numpy.typing as npt
 
 from . import _suspctl
+from ._controllers import TableController
+from ._native import adopt, native
 from ._sim import Model, Simulation, check_road_step, check_steps, road_array
 
 
-def load_table(data: bytes) -> "_suspctl.TableController":
+def load_table(data: bytes) -> TableController:
     """Validate a controller table and return a controller that steps it.
 
     The table format (magic, version, float type, dimensions, counts,
@@ -44,12 +46,12 @@ def load_table(data: bytes) -> "_suspctl.TableController":
     """
     if not isinstance(data, (bytes, bytearray, memoryview)):
         raise TypeError(f"data must be the table's bytes (bytes, bytearray or memoryview), got {type(data).__name__}")
-    return _suspctl.load_table(bytes(data))
+    return adopt(_suspctl.load_table(bytes(data)))
 
 
 def simulate_table(
     model: Model,
-    table: "_suspctl.TableController",
+    table: TableController,
     x0: "npt.ArrayLike",
     steps: int,
     *,
@@ -94,4 +96,4 @@ def simulate_table(
     check_steps(steps)
     check_road_step(model, road, int(steps))
     r = road_array(road)
-    return Simulation(**_suspctl.simulate_table(model, table, x0, int(steps), r), model=model, road=r)
+    return Simulation(**_suspctl.simulate_table(native(model), native(table), x0, int(steps), r), model=model, road=r)

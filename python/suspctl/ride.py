@@ -16,6 +16,8 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _suspctl
+from ._controllers import TableController
+from ._models import ClippedLqr, Passive
 from ._records import RideMetrics
 from ._sim import (
     Model,
@@ -515,7 +517,7 @@ def run(
     """
     from ._tables import simulate_table
 
-    if isinstance(law, _suspctl.TableController):
+    if isinstance(law, TableController):
         return simulate_table(model, law, x0, steps, road=road)
     return simulate(model, law, x0, steps, mode=mode, road=road)
 
@@ -743,14 +745,14 @@ RESPONSES = ("body_acceleration", "tyre_load", "travel")
 def linear_loop(model: Model, law: Any) -> np.ndarray:
     """Closed-loop state matrix of a linear law: ``Passive(c)`` (spring and damper c) or
     ``ClippedLqr`` unsaturated (active, ``A - B K``)."""
-    if isinstance(law, _suspctl.Passive):
+    if isinstance(law, Passive):
         lo, hi = model.params["f_min"], model.params["f_max"]
         if not lo <= law.f <= hi:  # simulate refuses it too: no damper of this car gives it
             raise _suspctl.InvalidInputError(
                 f"law (passive): {law.f:g} N s/m is outside [f_min, f_max] = [{lo:g}, {hi:g}]"
             )
         return np.asarray(model.passive_a(law.f))
-    if isinstance(law, _suspctl.ClippedLqr):
+    if isinstance(law, ClippedLqr):
         return np.asarray(model.A) - np.asarray(model.B) @ np.asarray(law.K)
     raise _suspctl.InvalidInputError(f"law must be a linear law (Passive or ClippedLqr), got {type(law).__name__}")
 

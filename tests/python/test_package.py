@@ -187,6 +187,40 @@ def test_stubs_match_the_native_signatures():
     assert (Path(suspctl.__file__).parent / "py.typed").exists()
 
 
+def test_the_native_module_holds_no_defaults_and_the_public_classes_hold_it():
+    # Issue 29: every default lives in the public layer. A native function,
+    # method or constructor with a default would be a second place for it.
+    from suspctl import _suspctl
+
+    def callables():
+        for name in (n for n in dir(_suspctl) if not n.startswith("_")):
+            obj = getattr(_suspctl, name)
+            if isinstance(obj, type) and issubclass(obj, Exception):
+                continue
+            yield name, obj
+            if isinstance(obj, type):
+                for attr, member in vars(obj).items():
+                    if not attr.startswith("_") and callable(member):
+                        yield f"{name}.{attr}", getattr(obj, attr)
+
+    checked = 0
+    for name, obj in callables():
+        try:
+            params = inspect.signature(obj).parameters.values()
+        except ValueError:
+            continue  # a class without a constructor
+        defaults = [p.name for p in params if p.default is not p.empty]
+        assert not defaults, f"{name} has defaults {defaults}"
+        checked += 1
+    assert checked > 60, checked
+    # Every public function and class is the Python layer's (which holds the docs and
+    # defaults), never a native one re-exported; only the error classes are native.
+    for name in suspctl.__all__:
+        obj = getattr(suspctl, name)
+        if not (isinstance(obj, type) and issubclass(obj, Exception)):
+            assert getattr(obj, "__module__", "suspctl") != "suspctl._suspctl", name
+
+
 GOOD_EXAMPLE = """
 import numpy as np
 import pytest

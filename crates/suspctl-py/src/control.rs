@@ -11,28 +11,7 @@ use suspctl_design::control::{self as control, C64};
 
 type Mat<'py> = Bound<'py, PyArray2<f64>>;
 
-/// Exact zero-order-hold discretisation (paper eq. 27).
-///
-/// Parameters
-/// ----------
-/// A : (n, n) array_like
-///     Continuous state matrix.
-/// B : (n, m) array_like
-///     Continuous input matrix.
-/// dt : float
-///     Sample period, s (> 0).
-///
-/// Returns
-/// -------
-/// G, H : ndarray
-///     ``G = expm(A dt)``, ``H = int_0^dt expm(A s) ds B`` (Van Loan's
-///     augmented exponential).
-///
-/// Examples
-/// --------
-/// >>> G, H = suspctl.zoh([[0, 1], [0, 0]], [[0], [1]], 0.1)
-/// >>> round(float(H[0, 0]), 12)  # dt^2 / 2
-/// 0.005
+/// Exact zero-order-hold discretisation (paper eq. 27); ``suspctl.zoh`` documents it.
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(name = "zoh")]
@@ -79,22 +58,7 @@ fn dlqr_py<'py>(
     ))
 }
 
-/// Solve the continuous Lyapunov equation ``A X + X A' + Q = 0``.
-///
-/// Parameters
-/// ----------
-/// A : (n, n) array_like
-///     No two eigenvalues may sum to zero.
-/// Q : (n, n) array_like
-///
-/// Returns
-/// -------
-/// X : (n, n) ndarray
-///
-/// Examples
-/// --------
-/// >>> float(suspctl.lyap([[-2.0]], [[4.0]])[0, 0])
-/// 1.0
+/// Solve the continuous Lyapunov equation ``A X + X A' + Q = 0``; ``suspctl.lyap`` documents it.
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(name = "lyap")]
@@ -108,22 +72,7 @@ fn lyap_py<'py>(
     Ok(to_numpy(py, &x))
 }
 
-/// Solve the discrete Lyapunov equation ``A X A' - X + Q = 0``.
-///
-/// Parameters
-/// ----------
-/// A : (n, n) array_like
-///     No two eigenvalues may have product one.
-/// Q : (n, n) array_like
-///
-/// Returns
-/// -------
-/// X : (n, n) ndarray
-///
-/// Examples
-/// --------
-/// >>> float(suspctl.dlyap([[0.5]], [[3.0]])[0, 0])
-/// 4.0
+/// Solve the discrete Lyapunov equation ``A X A' - X + Q = 0``; ``suspctl.dlyap`` documents it.
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(name = "dlyap")]
@@ -137,29 +86,7 @@ fn dlyap_py<'py>(
     Ok(to_numpy(py, &x))
 }
 
-/// Single-input pole placement: ``eig(A - B K) = poles``.
-///
-/// Parameters
-/// ----------
-/// A : (n, n) array_like
-/// B : (n, 1) array_like
-/// poles : (n,) array_like of complex
-///     Distinct; complex poles in conjugate pairs.
-///
-/// Returns
-/// -------
-/// K : (1, n) ndarray
-///
-/// Raises
-/// ------
-/// PoleRequestError
-///     For repeated or unpaired poles, a wrong count, or an uncontrollable (A, B).
-///
-/// Examples
-/// --------
-/// >>> K = suspctl.place([[0, 1], [0, 0]], [[0], [1]], [-1, -2])
-/// >>> K.round(12).tolist()
-/// [[2.0, 3.0]]
+/// Single-input pole placement: ``eig(A - B K) = poles``; ``suspctl.place`` documents it.
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(name = "place")]
@@ -178,16 +105,7 @@ fn place_py<'py>(
     Ok(to_numpy(py, &k))
 }
 
-/// Controllability matrix ``[B, A B, ..., A^(n-1) B]``.
-///
-/// Parameters
-/// ----------
-/// A : (n, n) array_like
-/// B : (n, m) array_like
-///
-/// Returns
-/// -------
-/// (n, n m) ndarray
+/// Controllability matrix ``[B, A B, ..., A^(n-1) B]``; ``suspctl.ctrb`` documents it.
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(name = "ctrb")]
@@ -202,16 +120,7 @@ fn ctrb_py<'py>(
     ))
 }
 
-/// Observability matrix ``[C; C A; ...; C A^(n-1)]``.
-///
-/// Parameters
-/// ----------
-/// A : (n, n) array_like
-/// C : (p, n) array_like
-///
-/// Returns
-/// -------
-/// (n p, n) ndarray
+/// Observability matrix ``[C; C A; ...; C A^(n-1)]``; ``suspctl.obsv`` documents it.
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(name = "obsv")]
@@ -226,16 +135,7 @@ fn obsv_py<'py>(
     ))
 }
 
-/// Whether (A, B) is controllable (PBH rank test via SVD).
-///
-/// Parameters
-/// ----------
-/// A : (n, n) array_like
-/// B : (n, m) array_like
-///
-/// Returns
-/// -------
-/// bool
+/// Whether (A, B) is controllable (PBH rank test via SVD); ``suspctl.is_controllable`` documents it.
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(name = "is_controllable")]
@@ -243,16 +143,7 @@ fn is_controllable_py(A: &Bound<'_, PyAny>, B: &Bound<'_, PyAny>) -> PyResult<bo
     control::is_controllable(&matrix("A", A)?, &matrix("B", B)?).map_err(py_err)
 }
 
-/// Whether (A, C) is observable (PBH rank test on the dual pair).
-///
-/// Parameters
-/// ----------
-/// A : (n, n) array_like
-/// C : (p, n) array_like
-///
-/// Returns
-/// -------
-/// bool
+/// Whether (A, C) is observable (PBH rank test on the dual pair); ``suspctl.is_observable`` documents it.
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(name = "is_observable")]
@@ -260,18 +151,7 @@ fn is_observable_py(A: &Bound<'_, PyAny>, C: &Bound<'_, PyAny>) -> PyResult<bool
     control::is_observable(&matrix("A", A)?, &matrix("C", C)?).map_err(py_err)
 }
 
-/// Whether every unstable mode of (A, B) is controllable (PBH test).
-///
-/// Parameters
-/// ----------
-/// A : (n, n) array_like
-/// B : (n, m) array_like
-/// discrete : bool
-///     Unstable means ``|lambda| >= 1`` if True, ``Re lambda >= 0`` if False.
-///
-/// Returns
-/// -------
-/// bool
+/// Whether every unstable mode of (A, B) is controllable (PBH test); ``suspctl.is_stabilisable`` documents it.
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(name = "is_stabilisable", signature = (A, B, discrete))]
@@ -288,33 +168,7 @@ fn is_stabilisable_py(
     control::is_stabilisable(&matrix("A", A)?, &matrix("B", B)?, domain).map_err(py_err)
 }
 
-/// Semiactive damper rule (paper eq. 28-29).
-///
-/// ``f* = -(u + spring_stiffness * deflection) / rate`` clipped to
-/// ``[f_min, f_max]``; ``f_max`` when ``|rate| <= 1e-6`` m/s.
-///
-/// Parameters
-/// ----------
-/// u : float
-///     Target (active) force, N.
-/// deflection : float
-///     Suspension deflection, m (4th order: x2 - x1; 2nd order: x1).
-/// rate : float
-///     Deflection rate, m/s (4th order: x4 - x3; 2nd order: x2).
-/// spring_stiffness : float
-///     lambda_s, N/m.
-/// f_min, f_max : float
-///     Damping coefficient range, N s/m.
-///
-/// Returns
-/// -------
-/// float
-///     Damping coefficient, N s/m.
-///
-/// Examples
-/// --------
-/// >>> round(suspctl.damper_coefficient(-343.45, 0.01, 0.1, 14345, 800, 3000), 9)
-/// 2000.0
+/// Semiactive damper rule (paper eq. 28-29); ``suspctl.damper_coefficient`` documents it.
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(signature = (u, deflection, rate, spring_stiffness, f_min, f_max))]
@@ -330,23 +184,7 @@ fn damper_coefficient(
     d.coefficient(u, deflection, rate).map_err(core_err)
 }
 
-/// Force of the spring and a damper set to ``f``: ``-(k d + f v)``.
-///
-/// Parameters
-/// ----------
-/// f : float
-///     Damping coefficient, N s/m.
-/// deflection : float
-///     Suspension deflection, m.
-/// rate : float
-///     Deflection rate, m/s.
-/// spring_stiffness : float
-///     lambda_s, N/m.
-///
-/// Returns
-/// -------
-/// float
-///     Force on the body, N.
+/// Force of the spring and a damper set to ``f``: ``-(k d + f v)``; ``suspctl.damper_force`` documents it.
 #[pyfunction]
 #[allow(non_snake_case)]
 #[pyo3(signature = (f, deflection, rate, spring_stiffness))]

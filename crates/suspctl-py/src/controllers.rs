@@ -30,14 +30,14 @@ macro_rules! controller_methods {
                 rows_to_numpy(py, &vec_rows(self.inner.gains()))
             }
             /// The controller as a table blob (see ``suspctl.load_table``).
-            #[pyo3(signature = (dtype="f64", *, mode=None, W=None, V=None))]
+            #[pyo3(signature = (dtype, mode, W, V))]
             #[allow(non_snake_case)]
             fn to_bytes<'py>(&self, py: Python<'py>, dtype: &str, mode: Option<&str>, W: Option<&Bound<'py, PyAny>>, V: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyBytes>> {
                 let blob = crate::tables::blob(self.model.as_ref(), self.inner.tables(), dtype, mode, W, V, self.ride.as_ref())?;
                 Ok(PyBytes::new(py, &blob))
             }
             /// Writes the table as Rust source for a firmware to ``include!``.
-            #[pyo3(signature = (path, *, name="controller", dtype="f32", mode=None, W=None, V=None))]
+            #[pyo3(signature = (path, name, dtype, mode, W, V))]
             #[allow(non_snake_case, clippy::too_many_arguments)]
             fn export_rust(&self, path: std::path::PathBuf, name: &str, dtype: &str, mode: Option<&str>, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<std::path::PathBuf> {
                 let blob = crate::tables::blob(self.model.as_ref(), self.inner.tables(), dtype, mode, W, V, self.ride.as_ref())?;
@@ -49,12 +49,8 @@ macro_rules! controller_methods {
     };
 }
 
-/// An optimal gain switching controller, made by ``suspctl.design_ogs``.
-///
-/// ``evaluate(x)`` gives ``(u, region)`` as the on-line core computes them;
-/// ``gains``, ``rhos``, ``regions`` and ``report`` describe the design;
-/// ``to_bytes`` and ``export_rust`` give its table for a firmware.
-#[pyclass(name = "OgsController", module = "suspctl", frozen)]
+/// An OGS design (public class: ``suspctl.OgsController``).
+#[pyclass(name = "OgsController", module = "suspctl._suspctl", frozen)]
 pub struct PyOgs {
     /// The Rust design.
     pub inner: laws::Ogs,
@@ -102,7 +98,7 @@ controller_methods!(PyOgs, {
     }
     /// Vertices (k, 2) of region ``i`` (1-based) cut with the coordinates
     /// ``fixed`` (dict index -> value) held; 2 free coordinates must remain.
-    #[pyo3(signature = (i, fixed=None))]
+    #[pyo3(signature = (i, fixed))]
     fn cut_vertices<'py>(
         &self,
         py: Python<'py>,
@@ -125,12 +121,8 @@ controller_methods!(PyOgs, {
     }
 });
 
-/// A discrete variable structure controller, made by ``suspctl.design_dvsc``.
-///
-/// ``evaluate(x)`` gives ``(u, region)`` as the on-line core computes them;
-/// ``gains``, ``shapes``, ``levels``, ``q1``, ``poles`` and ``report``
-/// describe the design; ``to_bytes`` and ``export_rust`` give its table.
-#[pyclass(name = "DvscController", module = "suspctl", frozen)]
+/// A dVSC design (public class: ``suspctl.DvscController``).
+#[pyclass(name = "DvscController", module = "suspctl._suspctl", frozen)]
 pub struct PyDvsc {
     /// The Rust design.
     pub inner: laws::Dvsc,

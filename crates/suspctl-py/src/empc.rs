@@ -87,16 +87,8 @@ fn cut(s: &Solution, i: usize, fixed: Option<Vec<(usize, f64)>>) -> PyResult<Vec
         .collect())
 }
 
-/// An explicit MPC controller, made by ``suspctl.design_empc``.
-///
-/// ``evaluate(x)`` gives ``(u, region)`` (region 0 outside the feasible
-/// set: the LQR law, saturated); ``regions``, ``report`` and
-/// ``first_moves`` describe the partition; ``verify`` checks it against
-/// direct QP solutions at ``sample_feasible`` states; ``cut_vertices``
-/// gives 2-D cuts for plots; ``merge`` and ``online`` describe the merged
-/// law and search tree that ``to_bytes`` and ``export_rust`` write as a
-/// table (the tree's knobs are theirs: ``tree_copies``, ``leaves``).
-#[pyclass(name = "EmpcController", module = "suspctl", frozen)]
+/// An explicit MPC design (public class: ``suspctl.EmpcController``).
+#[pyclass(name = "EmpcController", module = "suspctl._suspctl", frozen)]
 pub struct PyEmpc {
     /// The Rust design.
     pub inner: empc::Empc,
@@ -197,7 +189,7 @@ impl PyEmpc {
     /// Checks the partition at ``samples`` seeded feasible states (default
     /// 10,000) against direct QP solutions: ``max_error`` (N), ``uncovered``,
     /// ``conflicts``.
-    #[pyo3(signature = (samples=None, *, seed=1))]
+    #[pyo3(signature = (samples, seed))]
     fn verify<'py>(
         &self,
         py: Python<'py>,
@@ -220,7 +212,7 @@ impl PyEmpc {
     /// ``count`` seeded states inside the feasible set as a (count, n) array
     /// (m, m/s): hit-and-run in the joint polytope of states and input
     /// sequences, so uniform there however small the set is in the box.
-    #[pyo3(signature = (count, *, seed=1))]
+    #[pyo3(signature = (count, seed))]
     fn sample_feasible<'py>(
         &self,
         py: Python<'py>,
@@ -262,7 +254,7 @@ impl PyEmpc {
     /// ``worst_rows`` (most facet rows one lookup can evaluate: with
     /// ``tree_depth`` nodes, a bound on its work), ``merge_seconds``,
     /// ``tree_seconds``.
-    #[pyo3(signature = (*, tree_copies=None, leaves=None))]
+    #[pyo3(signature = (tree_copies, leaves))]
     fn online<'py>(
         &self,
         py: Python<'py>,
@@ -295,7 +287,7 @@ impl PyEmpc {
     /// ``leaves="law"`` makes each leaf one law, checking only the feasible
     /// set's facets (default ``"candidates"``). A partial design's table
     /// (``report["partial"]``) is refused unless ``allow_partial=True``.
-    #[pyo3(signature = (dtype="f64", *, mode=None, W=None, V=None, tree_copies=None, leaves=None, allow_partial=false))]
+    #[pyo3(signature = (dtype, mode, W, V, tree_copies, leaves, allow_partial))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
     fn to_bytes<'py>(
         &self,
@@ -322,7 +314,7 @@ impl PyEmpc {
     }
     /// Writes the table as Rust source for a firmware to ``include!``
     /// (``tree_copies``, ``leaves`` and ``allow_partial`` as in ``to_bytes``).
-    #[pyo3(signature = (path, *, name="controller", dtype="f32", mode=None, W=None, V=None, tree_copies=None, leaves=None, allow_partial=false))]
+    #[pyo3(signature = (path, name, dtype, mode, W, V, tree_copies, leaves, allow_partial))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
     fn export_rust(
         &self,
@@ -352,7 +344,7 @@ impl PyEmpc {
     }
     /// Vertices (k, 2) of region ``i`` (1-based) cut with the coordinates
     /// ``fixed`` (index, value) held; 2 free coordinates must remain.
-    #[pyo3(signature = (i, fixed=None))]
+    #[pyo3(signature = (i, fixed))]
     fn cut_vertices<'py>(
         &self,
         py: Python<'py>,
@@ -476,8 +468,8 @@ pub fn design_itoc(
     })
 }
 
-/// The explicit solution of an mpQP (see ``suspctl.solve_mpqp``).
-#[pyclass(name = "MpqpSolution", module = "suspctl", frozen)]
+/// An mpQP's explicit solution (public class: ``suspctl.MpqpSolution``).
+#[pyclass(name = "MpqpSolution", module = "suspctl._suspctl", frozen)]
 pub struct PyMpqp {
     inner: Solution,
     /// Parameters per point (the box's rows).

@@ -8,19 +8,8 @@ use numpy::PyArray2;
 use pyo3::prelude::*;
 use suspctl_design as design;
 
-/// A passive damper of constant coefficient ``f``.
-///
-/// Parameters
-/// ----------
-/// f : float
-///     Damping coefficient, N s/m (finite, >= 0; ``simulate`` also checks
-///     it against the model's ``[f_min, f_max]``).
-///
-/// Examples
-/// --------
-/// >>> suspctl.Passive(1500.0).f
-/// 1500.0
-#[pyclass(name = "Passive", module = "suspctl", frozen)]
+/// A passive damper (public class: ``suspctl.Passive``).
+#[pyclass(name = "Passive", module = "suspctl._suspctl", frozen)]
 #[derive(Clone)]
 pub struct PyPassive {
     pub inner: design::laws::Passive,
@@ -43,34 +32,8 @@ impl PyPassive {
     }
 }
 
-/// A semiactive law used in cars today, on ``model`` (its rows and damper range).
-///
-/// Each reads only what a car measures (deflection rate, body velocity and,
-/// for ``add`` and ``mixed_sh_add``, body acceleration) and commands a
-/// coefficient in ``[f_min, f_max]``.
-///
-/// Parameters
-/// ----------
-/// model : QuarterCar4 or QuarterCar2
-///     The car.
-/// kind : str
-///     ``"skyhook_two_state"`` (Karnopp et al. 1974), ``"skyhook"``
-///     (continuous; needs ``c_sky``), ``"groundhook"`` (needs ``c_ground``),
-///     ``"hybrid"`` (needs ``c_sky``, ``c_ground``, ``alpha``), ``"add"``
-///     (Savaresi et al. 2005), ``"mixed_sh_add"`` (Savaresi & Spelta 2007;
-///     needs ``crossover``).
-/// c_sky, c_ground : float, optional
-///     Sky and ground dampers, N s/m (>= 0).
-/// alpha : float, optional
-///     Skyhook weight of ``hybrid``, in [0, 1].
-/// crossover : float, optional
-///     Crossover frequency of ``mixed_sh_add``, rad/s (> 0).
-///
-/// Examples
-/// --------
-/// >>> suspctl.SemiactiveLaw(suspctl.QuarterCar4(), "skyhook", c_sky=2500.0)
-/// SemiactiveLaw(kind='skyhook', c_sky=2500.0)
-#[pyclass(name = "SemiactiveLaw", module = "suspctl", frozen)]
+/// A semiactive law used in cars today (public class: ``suspctl.SemiactiveLaw``).
+#[pyclass(name = "SemiactiveLaw", module = "suspctl._suspctl", frozen)]
 #[derive(Clone)]
 pub struct PySemiactive {
     pub inner: design::laws::Semiactive,
@@ -80,7 +43,7 @@ pub struct PySemiactive {
 #[pymethods]
 impl PySemiactive {
     #[new]
-    #[pyo3(signature = (model, kind, *, c_sky=None, c_ground=None, alpha=None, crossover=None))]
+    #[pyo3(signature = (model, kind, c_sky, c_ground, alpha, crossover))]
     fn new(
         model: &Bound<'_, PyAny>,
         kind: &str,
@@ -147,18 +110,8 @@ impl PySemiactive {
     }
 }
 
-/// Linear state feedback ``u = -K x`` (N), clipped at ``u_max`` by the simulator.
-///
-/// Parameters
-/// ----------
-/// K : (1, n) array_like
-///     Gain row, N per state unit (finite).
-///
-/// Examples
-/// --------
-/// >>> suspctl.ClippedLqr([[2.0, 3.0]]).K.tolist()
-/// [[2.0, 3.0]]
-#[pyclass(name = "ClippedLqr", module = "suspctl", frozen)]
+/// Clipped linear state feedback (public class: ``suspctl.ClippedLqr``).
+#[pyclass(name = "ClippedLqr", module = "suspctl._suspctl", frozen)]
 #[derive(Clone)]
 pub struct PyClippedLqr {
     pub inner: design::laws::ClippedLqr,

@@ -60,7 +60,7 @@ fn params_dict<'py>(py: Python<'py>, p: &Params) -> PyResult<Bound<'py, PyDict>>
 macro_rules! model_class {
     ($py:ident, $rust:ty, $name:literal, $doc:expr, { $($extra:tt)* }) => {
         #[doc = $doc]
-        #[pyclass(name = $name, module = "suspctl", frozen)]
+        #[pyclass(name = $name, module = "suspctl._suspctl", frozen)]
         #[derive(Clone)]
         pub struct $py {
             /// The Rust model.
@@ -70,8 +70,8 @@ macro_rules! model_class {
         #[pymethods]
         impl $py {
             #[new]
-            #[pyo3(signature = (*, wheel_mass=None, body_mass=None, tyre_stiffness=None, spring_stiffness=None,
-                                sample_time=None, u_max=None, f_min=None, f_max=None, travel_limit=None, end_stop_stiffness=None))]
+            #[pyo3(signature = (wheel_mass, body_mass, tyre_stiffness, spring_stiffness,
+                                sample_time, u_max, f_min, f_max, travel_limit, end_stop_stiffness))]
             #[allow(clippy::too_many_arguments)]
             fn new(
                 wheel_mass: Option<f64>,
@@ -157,98 +157,25 @@ macro_rules! model_class {
     };
 }
 
-/// The numpydoc Parameters section both model classes share.
-macro_rules! model_parameters_doc {
-    () => {
-        r#"
-Parameters
-----------
-wheel_mass : float, optional
-    Unsprung mass M_w, kg (default 28.58).
-body_mass : float, optional
-    Sprung mass M_s, kg (default 288.90).
-tyre_stiffness : float, optional
-    lambda_t, N/m (default 155900).
-spring_stiffness : float, optional
-    Suspension spring lambda_s, N/m (default 14345).
-sample_time : float, optional
-    Controller period T, s (default 0.01).
-u_max : float, optional
-    Actuator force bound, N (default 3000).
-f_min, f_max : float, optional
-    Damping coefficient range, N s/m (default 800 and 3000).
-travel_limit : float, optional
-    Suspension travel either way before the end stops, m (default inf: none).
-end_stop_stiffness : float, optional
-    End-stop stiffness beyond ``+-travel_limit``, N/m (default 150000).
-"#
-    };
-}
-
 model_class!(
     PyQuarterCar4,
     design::QuarterCar4,
     "QuarterCar4",
-    concat!(
-        r#"4th-order quarter car (paper §5.1), state ``[x_w, x_s, v_w, v_s]`` (m, m, m/s, m/s).
-
-The active model ``x' = A x + B u``: the actuator force ``u`` (N) stands
-in for spring and damper. Measurements ``y = C x`` are (minus the)
-deflection ``x_w - x_s`` and the body velocity; the deflection is
-``x_s - x_w``, its rate ``v_s - v_w``.
-"#,
-        model_parameters_doc!(),
-        r#"
-Examples
---------
->>> suspctl.QuarterCar4().x0
-[0.015, 0.1, 0.0, 0.0]
-"#
-    ),
+    "The 4th-order quarter car (public class: ``suspctl.QuarterCar4``).",
     {}
 );
 model_class!(
     PyQuarterCar4Ride,
     design::QuarterCar4Ride,
     "QuarterCar4Ride",
-    concat!(
-        r#"The 4th-order quarter car in ride coordinates, state ``[x_s - x_w, v_s, x_w - r, v_w]`` (m, m/s, m, m/s).
-
-Suspension deflection, body velocity, tyre deflection and wheel velocity,
-driven by the road velocity (``road_enters == "velocity"``): the same physics
-and measurements ``y`` as ``QuarterCar4`` with the same parameters, so a
-law designed on it rides on the road's low frequencies instead of fighting
-them. ``simulate`` takes the road as displacement samples, as for
-``QuarterCar4``.
-"#,
-        model_parameters_doc!(),
-        r#"
-Examples
---------
->>> [round(v, 3) for v in suspctl.QuarterCar4Ride().x0]
-[0.085, 0.0, 0.015, 0.0]
-"#
-    ),
+    "The 4th-order quarter car in ride coordinates (public class: ``suspctl.QuarterCar4Ride``).",
     {}
 );
 model_class!(
     PyQuarterCar2,
     design::QuarterCar2,
     "QuarterCar2",
-    concat!(
-        r#"2nd-order model (paper §5.2): the body on a rigid wheel, state ``[x_s, v_s]`` (m, m/s).
-
-The active model ``x' = A x + B u``; ``C`` is the identity; the deflection
-is ``x_s``, its rate ``v_s``. Wheel mass and tyre stiffness are unused.
-"#,
-        model_parameters_doc!(),
-        r#"
-Examples
---------
->>> float(suspctl.QuarterCar2(body_mass=300.0).B[1, 0]) * 300.0
-1.0
-"#
-    ),
+    "The 2nd-order model (public class: ``suspctl.QuarterCar2``).",
     {}
 );
 

@@ -18,12 +18,8 @@ use suspctl_design::{Params, QuarterCar4Ride};
 /// A numpy matrix handed to Python.
 type Mat<'py> = Bound<'py, PyArray2<f64>>;
 
-/// A clipped LQR designed for the road, made by ``suspctl.design_ride``.
-///
-/// ``K`` acts on the ride state ``[x_s - x_w, v_s, x_w - r, v_w]``
-/// (``QuarterCar4Ride``); ``L`` is the road's Kalman observer; the table
-/// (``to_bytes``) reads only ``y`` and runs on ``QuarterCar4``.
-#[pyclass(name = "RideController", module = "suspctl", frozen)]
+/// A clipped LQR for the road (public class: ``suspctl.RideController``).
+#[pyclass(name = "RideController", module = "suspctl._suspctl", frozen)]
 pub struct PyRide {
     inner: RideLqr,
 }
@@ -72,7 +68,7 @@ impl PyRide {
         Ok((u, d.region))
     }
     /// The table blob (one region holding ``K``, and ``L``).
-    #[pyo3(signature = (dtype="f64", *, mode=None))]
+    #[pyo3(signature = (dtype, mode))]
     fn to_bytes<'py>(
         &self,
         py: Python<'py>,
@@ -89,7 +85,7 @@ impl PyRide {
         Ok(PyBytes::new(py, &blob))
     }
     /// Writes the table as Rust source for a firmware to ``include!``.
-    #[pyo3(signature = (path, *, name="controller", dtype="f32", mode=None))]
+    #[pyo3(signature = (path, name, dtype, mode))]
     fn export_rust(
         &self,
         path: std::path::PathBuf,

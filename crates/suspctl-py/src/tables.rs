@@ -85,12 +85,8 @@ enum Parsed {
     F64(Parsed64),
 }
 
-/// A controller over a validated table, made by ``suspctl.load_table``.
-///
-/// ``step(y)`` runs one sample of the exact on-line code a firmware runs
-/// (observer, lookup, saturation, damper rule); ``run(Y)`` many;
-/// ``reset``, ``x_hat``, ``header`` and ``to_bytes`` inspect it.
-#[pyclass(name = "TableController", module = "suspctl")]
+/// A controller over a table validated once, at load (public class: ``suspctl.TableController``).
+#[pyclass(name = "TableController", module = "suspctl._suspctl")]
 pub struct PyTable {
     parsed: Parsed,
     /// The controller state between calls (an f32 table's, widened).
@@ -223,7 +219,7 @@ impl PyTable {
         Ok(d)
     }
     /// Sets the estimate (default zero) and forgets the command in force.
-    #[pyo3(signature = (x_hat=None))]
+    #[pyo3(signature = (x_hat))]
     fn reset(&mut self, x_hat: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         let n = self.head().n;
         self.state = State::default();
@@ -265,17 +261,15 @@ impl PyTable {
     /// ns: ``repeats`` timed passes over every row in Rust (no Python in the
     /// loop), the median pass divided by the row count. Indicative; the
     /// criterion benchmarks give the project's latency figures.
-    #[pyo3(signature = (X, *, repeats=None))]
+    #[pyo3(signature = (X, repeats))]
     #[allow(non_snake_case)]
     fn latency(
         &self,
         py: Python<'_>,
         X: &Bound<'_, PyAny>,
-        repeats: Option<&Bound<'_, PyAny>>,
+        repeats: &Bound<'_, PyAny>,
     ) -> PyResult<f64> {
-        let repeats = repeats.map_or(Ok(21), |r| {
-            crate::convert::count("repeats", r, 1, MAX_REPEATS)
-        })?;
+        let repeats = crate::convert::count("repeats", repeats, 1, MAX_REPEATS)?;
         let xs = matrix("X", X)?;
         if xs.nrows() == 0 || xs.nrows() > MAX_LATENCY_STATES {
             return Err(InvalidInputError::new_err(format!(
