@@ -241,19 +241,7 @@ impl PyEmpc {
         d.set_item("seconds", r.seconds)?;
         crate::records::record("MergeReport", d)
     }
-    /// The on-line form that ``to_bytes`` writes with the same ``tree_copies``
-    /// and ``leaves`` (see there): ``regions_before``/``regions_after`` merging,
-    /// ``table_regions`` (regions the table stores: one half's for an odd
-    /// law), ``mirror_axis`` (that half is ``x[j] >= 0``; None if all are
-    /// stored), ``hyperplanes`` (the pool the regions and tree share),
-    /// ``tree_nodes``, ``tree_leaves``, ``tree_depth``, ``max_leaf``,
-    /// ``leaf_entries``, ``tree_copies`` (the bound on leaf entries per
-    /// region it was built with), ``leaves`` (``"candidates"`` or ``"law"``), ``hot_regions`` (regions 1..hot_regions,
-    /// each holding a fiftieth or more of seeded feasible states, tried
-    /// before the walk),
-    /// ``worst_rows`` (most facet rows one lookup can evaluate: with
-    /// ``tree_depth`` nodes, a bound on its work), ``merge_seconds``,
-    /// ``tree_seconds``.
+    /// The on-line form ``to_bytes`` writes with these knobs, as an ``OnlineReport``.
     #[pyo3(signature = (tree_copies, leaves))]
     fn online<'py>(
         &self,
@@ -281,12 +269,7 @@ impl PyEmpc {
         d.set_item("tree_seconds", t.tree.seconds)?;
         crate::records::record("OnlineReport", d)
     }
-    /// The controller as a table blob (kind 3: merged regions, search tree,
-    /// LQR fallback; see ``suspctl.load_table``). ``tree_copies`` bounds a
-    /// region's leaf entries (more: more flash, a shorter worst lookup);
-    /// ``leaves="law"`` makes each leaf one law, checking only the feasible
-    /// set's facets (default ``"candidates"``). A partial design's table
-    /// (``report["partial"]``) is refused unless ``allow_partial=True``.
+    /// The table blob (kind 3); a partial design's is refused unless `allow_partial`.
     #[pyo3(signature = (dtype, mode, W, V, tree_copies, leaves, allow_partial))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
     fn to_bytes<'py>(
@@ -478,10 +461,7 @@ pub struct PyMpqp {
 
 #[pymethods]
 impl PyMpqp {
-    /// ``(region, z)`` at ``th``: the first region holding it (1-based, as
-    /// everywhere in suspctl) and the optimiser, or ``(0, None)`` if none
-    /// does; ``th`` of another length than the box's, or not finite, is an
-    /// error naming it.
+    /// ``(region, z)`` at ``th`` (region from 1, ``(0, None)`` outside); a wrong-length or non-finite ``th`` is refused.
     fn evaluate<'py>(
         &self,
         py: Python<'py>,

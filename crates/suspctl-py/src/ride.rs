@@ -103,10 +103,7 @@ impl PyRide {
         crate::tables::write_source(&path, &blob, name, dtype)?;
         Ok(path)
     }
-    /// The design: method, weights, road (and ``road_velocity_intensity``, the two-sided
-    /// PSD of its velocity, m^2/s), sensors, ``frequency_weighting``, the design model's
-    /// ``order``, ``G``, ``H``, the sensors' ``C`` (p x n) and ``D`` (p, per N of force), the sampled cost ``Q``, ``N``, ``R``,
-    /// the observer's noise ``W`` (n x n) and ``V`` (p x p), and the closed-loop eigenvalue moduli.
+    /// The design, as a ``RideReport``.
     #[getter]
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let d = PyDict::new(py);
@@ -168,13 +165,7 @@ impl PyRide {
     }
 }
 
-/// Native design for the road on the parameters of `car`: `method`
-/// `"clipped_lqr"` gives a `RideController`, `"ogs"` an `OgsController` (`m`
-/// gains, the softest at `rho_1`), `"dvsc"` a `DvscController` (`m`
-/// subcontrollers at pole ratio `h`), `"empc"` an `EmpcController` (its
-/// `travel_limit` the travel constraint; `horizon`, `terminal` and
-/// `progress` are its own). `None` takes `RideOptions::default()`'s value
-/// (the design crate holds the defaults).
+/// Native design for the road on `car`'s parameters; `None` takes `RideOptions::default()`'s value.
 #[pyfunction]
 #[pyo3(signature = (car, method, road_holding, travel, force, road_class, speed, measurement_std, force_std, frequency_weighting, horizon, terminal, progress, m, rho_1, h, sensors, accelerometer_std))]
 #[allow(clippy::too_many_arguments)]

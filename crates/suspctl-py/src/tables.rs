@@ -169,10 +169,7 @@ impl PyTable {
 
 #[pymethods]
 impl PyTable {
-    /// One sample: ``y`` = the table's ``p`` measurements (``header["sensors"]``;
-    /// the paper's (deflection measurement, body velocity) as the model's ``C x``).
-    /// Returns ``(f, u_target, region, status)`` with status
-    /// 0 ok, 1 outside every region, 2 measurement fault, 3 estimator reset.
+    /// One sample of the on-line code: ``(f, u_target, region, status)``.
     fn step(&mut self, y: &Bound<'_, PyAny>) -> PyResult<(f64, f64, usize, u8)> {
         let y = vector("y", y)?;
         let p = self.head().measurements;
@@ -239,12 +236,7 @@ impl PyTable {
     fn x_hat<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         self.state.x_hat[..self.head().n].to_vec().into_pyarray(py)
     }
-    /// ``(u, region)`` of the table's law at state ``x`` (no observer): the
-    /// force in N before the damper rule and the 1-based region (0 outside
-    /// every region, the fallback), computed by the exact on-line code. An
-    /// explicit-MPC table that stores one half of an odd law
-    /// (``header["mirror_axis"]`` = j) reports, for ``x[j] < 0``, the
-    /// stored region of ``-x``.
+    /// ``(u, region)`` of the table's law at ``x`` by the on-line code (no observer).
     fn evaluate(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, usize)> {
         let x = vector("x", x)?;
         let e = self.with(
@@ -257,10 +249,7 @@ impl PyTable {
         );
         e.map_err(|e| InvalidInputError::new_err(format!("x: {e}")))
     }
-    /// Median time of one law lookup (``evaluate``) over the rows of ``X``,
-    /// ns: ``repeats`` timed passes over every row in Rust (no Python in the
-    /// loop), the median pass divided by the row count. Indicative; the
-    /// criterion benchmarks give the project's latency figures.
+    /// Median ns of one lookup over the rows of ``X``, in ``repeats`` timed passes in Rust.
     #[pyo3(signature = (X, repeats))]
     #[allow(non_snake_case)]
     fn latency(
@@ -305,13 +294,7 @@ impl PyTable {
         ns.sort_by(f64::total_cmp);
         Ok(ns[ns.len() / 2] / rows.len() as f64)
     }
-    /// Header fields: dtype, law, order, mode, sensors (what each entry of ``y`` is), regions, rows, nested,
-    /// and for kind 3 tree_nodes, tree_leaves, hot_regions (regions tried
-    /// before the tree walk), hot_rows (their rows, also written out for a
-    /// SIMD check), hyperplanes (the shared pool), index_bytes
-    /// (2 or 4), mirror_axis (the odd law's stored half is x[j] >= 0;
-    /// None if every region is stored), law_leaves (each leaf holds one
-    /// law and checks only feasible-set facets); then bytes.
+    /// The header's fields, as a ``TableHeader``.
     #[getter]
     fn header<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let h = self.head();
