@@ -361,3 +361,57 @@ fn ride_coordinates_are_the_same_physics_on_any_road() {
         }
     }
 }
+
+#[test]
+fn a_semiactive_law_by_name_needs_its_gains_and_no_others() {
+    use suspctl_design::laws::{SemiactiveGains, SemiactiveKind};
+    let all = SemiactiveGains {
+        c_sky: Some(2500.0),
+        c_ground: Some(1000.0),
+        alpha: Some(0.5),
+        crossover: Some(8.0),
+    };
+    // Each kind's own gains, written out from the enum's definition.
+    let own = |name: &str| match name {
+        "skyhook" => vec!["c_sky"],
+        "groundhook" => vec!["c_ground"],
+        "hybrid" => vec!["c_sky", "c_ground", "alpha"],
+        "mixed_sh_add" => vec!["crossover"],
+        _ => vec![],
+    };
+    let only = |names: &[&str]| SemiactiveGains {
+        c_sky: all.c_sky.filter(|_| names.contains(&"c_sky")),
+        c_ground: all.c_ground.filter(|_| names.contains(&"c_ground")),
+        alpha: all.alpha.filter(|_| names.contains(&"alpha")),
+        crossover: all.crossover.filter(|_| names.contains(&"crossover")),
+    };
+    let named = |r: Result<SemiactiveKind>| match r {
+        Err(DesignError::Invalid { name, .. }) => name,
+        other => panic!("expected an Invalid error, got {other:?}"),
+    };
+    for name in SemiactiveKind::NAMES {
+        let needs = own(name);
+        let k = SemiactiveKind::from_name(name, only(&needs)).unwrap();
+        assert_eq!(k.name(), name);
+        assert_eq!(k.gains(), only(&needs));
+        for (i, missing) in needs.iter().enumerate() {
+            let fewer: Vec<&str> = needs.iter().copied().filter(|n| n != missing).collect();
+            assert_eq!(
+                named(SemiactiveKind::from_name(name, only(&fewer))),
+                *missing,
+                "{name} {i}"
+            );
+        }
+        for extra in ["c_sky", "c_ground", "alpha", "crossover"] {
+            if !needs.contains(&extra) {
+                let more: Vec<&str> = needs.iter().copied().chain([extra]).collect();
+                assert_eq!(
+                    named(SemiactiveKind::from_name(name, only(&more))),
+                    extra,
+                    "{name}"
+                );
+            }
+        }
+    }
+    assert_eq!(named(SemiactiveKind::from_name("skyhok", all)), "kind");
+}

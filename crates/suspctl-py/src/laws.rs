@@ -2,7 +2,7 @@
 //! cars today, and clipped linear state feedback.
 
 use crate::convert::{matrix, to_numpy};
-use crate::errors::{py_err, InvalidInputError};
+use crate::errors::py_err;
 use crate::models::extract_model;
 use numpy::PyArray2;
 use pyo3::prelude::*;
@@ -37,7 +37,6 @@ impl PyPassive {
 #[derive(Clone)]
 pub struct PySemiactive {
     pub inner: design::laws::Semiactive,
-    name: String,
 }
 
 #[pymethods]
@@ -52,61 +51,32 @@ impl PySemiactive {
         alpha: Option<f64>,
         crossover: Option<f64>,
     ) -> PyResult<Self> {
-        use design::laws::SemiactiveKind as K;
         let model = extract_model("model", model)?;
-        let need = |name: &str, v: Option<f64>| {
-            v.ok_or_else(|| InvalidInputError::new_err(format!("kind {kind:?} needs {name}")))
+        let gains = design::laws::SemiactiveGains {
+            c_sky,
+            c_ground,
+            alpha,
+            crossover,
         };
-        let k = match kind {
-            "skyhook_two_state" => K::SkyhookTwoState,
-            "skyhook" => K::Skyhook { c_sky: need("c_sky", c_sky)? },
-            "groundhook" => K::Groundhook { c_ground: need("c_ground", c_ground)? },
-            "hybrid" => K::Hybrid { c_sky: need("c_sky", c_sky)?, c_ground: need("c_ground", c_ground)?, alpha: need("alpha", alpha)? },
-            "add" => K::Add,
-            "mixed_sh_add" => K::MixedShAdd { crossover: need("crossover", crossover)? },
-            _ => {
-                return Err(InvalidInputError::new_err(format!(
-                    "kind must be one of ['skyhook_two_state', 'skyhook', 'groundhook', 'hybrid', 'add', 'mixed_sh_add'], got {kind:?}"
-                )))
-            }
-        };
-        let used = [
-            ("c_sky", c_sky),
-            ("c_ground", c_ground),
-            ("alpha", alpha),
-            ("crossover", crossover),
-        ];
-        let wanted: &[&str] = match k {
-            K::Skyhook { .. } => &["c_sky"],
-            K::Groundhook { .. } => &["c_ground"],
-            K::Hybrid { .. } => &["c_sky", "c_ground", "alpha"],
-            K::MixedShAdd { .. } => &["crossover"],
-            K::SkyhookTwoState | K::Add => &[],
-        };
-        if let Some((name, _)) = used
-            .iter()
-            .find(|(name, v)| v.is_some() && !wanted.contains(name))
-        {
-            return Err(InvalidInputError::new_err(format!(
-                "kind {kind:?} takes no {name}"
-            )));
-        }
-        let args: Vec<String> = used
-            .iter()
-            .filter_map(|(n, v)| v.map(|v| format!("{n}={v:?}")))
-            .collect();
-        let name = [format!("kind={kind:?}").replace('"', "'")]
-            .into_iter()
-            .chain(args)
-            .collect::<Vec<_>>()
-            .join(", ");
+        let kind = design::laws::SemiactiveKind::from_name(kind, gains).map_err(py_err)?;
         Ok(Self {
-            inner: design::laws::Semiactive::new(model.as_ref(), k).map_err(py_err)?,
-            name,
+            inner: design::laws::Semiactive::new(model.as_ref(), kind).map_err(py_err)?,
         })
     }
     fn __repr__(&self) -> String {
-        format!("SemiactiveLaw({})", self.name)
+        let kind = self.inner.kind();
+        let g = kind.gains();
+        let gains = [
+            ("c_sky", g.c_sky),
+            ("c_ground", g.c_ground),
+            ("alpha", g.alpha),
+            ("crossover", g.crossover),
+        ];
+        let args: String = gains
+            .iter()
+            .filter_map(|(n, v)| v.map(|v| format!(", {n}={v:?}")))
+            .collect();
+        format!("SemiactiveLaw(kind='{}'{args})", kind.name())
     }
 }
 

@@ -21,7 +21,7 @@ pub use dvsc::{design_dvsc, Dvsc, DvscOptions, DvscSettings, DvscTime, SampledCh
 #[cfg(feature = "sdp")]
 pub use dvsc::{search_r1, R1Outcome, R1Search};
 pub use ogs::{box_vertices, design_ogs, Ogs, OgsOptions, OgsSettings, RhoSpec};
-pub use semiactive::{Semiactive, SemiactiveKind};
+pub use semiactive::{Semiactive, SemiactiveGains, SemiactiveKind};
 pub use suspctl_core::OUTSIDE;
 
 use crate::Result;

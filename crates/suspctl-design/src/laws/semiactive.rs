@@ -55,6 +55,127 @@ pub enum SemiactiveKind {
     },
 }
 
+/// The gains and weights a law may be given by name ([`SemiactiveKind::from_name`]); `None`: not given.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SemiactiveGains {
+    /// Sky damper, N s/m.
+    pub c_sky: Option<f64>,
+    /// Ground damper, N s/m.
+    pub c_ground: Option<f64>,
+    /// Skyhook weight of the hybrid law, in [0, 1].
+    pub alpha: Option<f64>,
+    /// Crossover frequency of mixed skyhook-ADD, rad/s.
+    pub crossover: Option<f64>,
+}
+
+impl SemiactiveKind {
+    /// Every law's name, as [`SemiactiveKind::name`] gives it.
+    pub const NAMES: [&'static str; 6] = [
+        "skyhook_two_state",
+        "skyhook",
+        "groundhook",
+        "hybrid",
+        "add",
+        "mixed_sh_add",
+    ];
+
+    /// The name in Python: one of [`SemiactiveKind::NAMES`].
+    pub const fn name(self) -> &'static str {
+        match self {
+            SemiactiveKind::SkyhookTwoState => "skyhook_two_state",
+            SemiactiveKind::Skyhook { .. } => "skyhook",
+            SemiactiveKind::Groundhook { .. } => "groundhook",
+            SemiactiveKind::Hybrid { .. } => "hybrid",
+            SemiactiveKind::Add => "add",
+            SemiactiveKind::MixedShAdd { .. } => "mixed_sh_add",
+        }
+    }
+
+    /// The gains this law holds, the others `None`.
+    pub fn gains(self) -> SemiactiveGains {
+        let none = SemiactiveGains::default();
+        match self {
+            SemiactiveKind::SkyhookTwoState | SemiactiveKind::Add => none,
+            SemiactiveKind::Skyhook { c_sky } => SemiactiveGains {
+                c_sky: Some(c_sky),
+                ..none
+            },
+            SemiactiveKind::Groundhook { c_ground } => SemiactiveGains {
+                c_ground: Some(c_ground),
+                ..none
+            },
+            SemiactiveKind::Hybrid {
+                c_sky,
+                c_ground,
+                alpha,
+            } => SemiactiveGains {
+                c_sky: Some(c_sky),
+                c_ground: Some(c_ground),
+                alpha: Some(alpha),
+                ..none
+            },
+            SemiactiveKind::MixedShAdd { crossover } => SemiactiveGains {
+                crossover: Some(crossover),
+                ..none
+            },
+        }
+    }
+
+    /// The law named `kind` with `gains`: each gain it needs must be given, and no other.
+    pub fn from_name(kind: &str, gains: SemiactiveGains) -> Result<Self> {
+        let given = [
+            ("c_sky", gains.c_sky),
+            ("c_ground", gains.c_ground),
+            ("alpha", gains.alpha),
+            ("crossover", gains.crossover),
+        ];
+        let need = |name: &'static str| {
+            let v = given.iter().find(|(n, _)| *n == name).and_then(|(_, v)| *v);
+            v.ok_or_else(|| DesignError::Invalid {
+                name,
+                reason: format!("kind {kind:?} needs it"),
+            })
+        };
+        let k = match kind {
+            "skyhook_two_state" => SemiactiveKind::SkyhookTwoState,
+            "skyhook" => SemiactiveKind::Skyhook {
+                c_sky: need("c_sky")?,
+            },
+            "groundhook" => SemiactiveKind::Groundhook {
+                c_ground: need("c_ground")?,
+            },
+            "hybrid" => SemiactiveKind::Hybrid {
+                c_sky: need("c_sky")?,
+                c_ground: need("c_ground")?,
+                alpha: need("alpha")?,
+            },
+            "add" => SemiactiveKind::Add,
+            "mixed_sh_add" => SemiactiveKind::MixedShAdd {
+                crossover: need("crossover")?,
+            },
+            _ => {
+                return Err(DesignError::Invalid {
+                    name: "kind",
+                    reason: format!("must be one of {:?}, got {kind:?}", Self::NAMES),
+                })
+            }
+        };
+        let held = k.gains();
+        let held = [held.c_sky, held.c_ground, held.alpha, held.crossover];
+        if let Some(((name, _), _)) = given
+            .iter()
+            .zip(held)
+            .find(|((_, v), h)| v.is_some() && h.is_none())
+        {
+            return Err(DesignError::Invalid {
+                name,
+                reason: format!("kind {kind:?} takes no {name}"),
+            });
+        }
+        Ok(k)
+    }
+}
+
 /// A semiactive reference law on a model (its rows and damper range).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Semiactive {
