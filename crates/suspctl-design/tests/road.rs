@@ -415,3 +415,38 @@ fn a_semiactive_law_by_name_needs_its_gains_and_no_others() {
     }
     assert_eq!(named(SemiactiveKind::from_name("skyhok", all)), "kind");
 }
+
+#[test]
+fn accelerometers_by_name_follow_the_paper_sensors_each_once() {
+    use suspctl_design::laws::ride::Accelerometers;
+    use suspctl_design::Sensor;
+    let paper: Vec<&'static str> = Sensor::PAPER.iter().map(|s| s.name()).collect();
+    let with = |extra: &[&'static str]| -> Vec<&'static str> {
+        paper.iter().copied().chain(extra.iter().copied()).collect()
+    };
+    let a = |body, wheel| Accelerometers { body, wheel };
+    assert_eq!(
+        Accelerometers::from_names(&with(&[])).unwrap(),
+        a(false, false)
+    );
+    assert_eq!(
+        Accelerometers::from_names(&with(&["body_acceleration"])).unwrap(),
+        a(true, false)
+    );
+    assert_eq!(
+        Accelerometers::from_names(&with(&["wheel_acceleration", "body_acceleration"])).unwrap(),
+        a(true, true)
+    );
+    let bad: [Vec<&'static str>; 4] = [
+        with(&["body_acceleration", "body_acceleration"]),
+        with(&["tyre_load"]),
+        paper[..1].to_vec(),
+        paper.iter().rev().copied().collect(),
+    ];
+    for names in bad {
+        match Accelerometers::from_names(&names) {
+            Err(DesignError::Invalid { name, .. }) => assert_eq!(name, "sensors"),
+            other => panic!("{names:?}: {other:?}"),
+        }
+    }
+}

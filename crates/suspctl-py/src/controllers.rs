@@ -106,18 +106,8 @@ controller_methods!(PyOgs, {
         fixed: Option<Vec<(usize, f64)>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let regions = self.inner.regions();
-        let r = regions.get(i.wrapping_sub(1)).ok_or_else(|| {
-            crate::errors::InvalidInputError::new_err(format!(
-                "i must be in 1..={}, got {i}",
-                regions.len()
-            ))
-        })?;
-        let cut = r.cut(&fixed.unwrap_or_default()).map_err(py_err)?;
-        let v = cut.vertices_2d().map_err(py_err)?;
-        Ok(rows_to_numpy(
-            py,
-            &v.iter().map(|p| p.to_vec()).collect::<Vec<_>>(),
-        ))
+        let r = &regions[crate::convert::region_index(i, regions.len())?];
+        Ok(rows_to_numpy(py, &crate::convert::cut_vertices(r, fixed)?))
     }
 });
 

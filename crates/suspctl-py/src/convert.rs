@@ -1,6 +1,6 @@
 //! numpy <-> nalgebra conversion; the only place arrays change representation.
 
-use crate::errors::{DimensionError, InvalidInputError};
+use crate::errors::{py_err, DimensionError, InvalidInputError};
 use nalgebra::DMatrix;
 use numpy::ndarray::{Array1, Array2};
 use numpy::{AllowTypeChange, IntoPyArray, PyArray1, PyArray2, PyArrayLikeDyn};
@@ -123,4 +123,40 @@ pub fn mode(name: Option<&str>) -> PyResult<Mode> {
         let names: Vec<&str> = Mode::ALL.iter().map(|m| m.name()).collect();
         InvalidInputError::new_err(format!("mode must be one of {names:?}, got {name:?}"))
     })
+}
+
+/// A road class given as a string: one character (the design crate checks it is A to H, ISO 8608).
+pub fn road_class(s: &str) -> PyResult<char> {
+    let mut chars = s.chars();
+    match (chars.next(), chars.next()) {
+        (Some(c), None) => Ok(c),
+        _ => Err(InvalidInputError::new_err(format!(
+            "road_class must be one letter A to H (ISO 8608), got {s:?}"
+        ))),
+    }
+}
+
+/// The 0-based index of region `i` (1-based, as Python numbers them) among `count`.
+pub fn region_index(i: usize, count: usize) -> PyResult<usize> {
+    if (1..=count).contains(&i) {
+        Ok(i - 1)
+    } else {
+        Err(InvalidInputError::new_err(format!(
+            "i must be in 1..={count}, got {i}"
+        )))
+    }
+}
+
+/// Vertices, as rows, of polytope `p` cut with the coordinates `fixed` (index, value) held.
+pub fn cut_vertices(
+    p: &suspctl_design::geometry::Polytope,
+    fixed: Option<Vec<(usize, f64)>>,
+) -> PyResult<Vec<Vec<f64>>> {
+    let cut = p.cut(&fixed.unwrap_or_default()).map_err(py_err)?;
+    Ok(cut
+        .vertices_2d()
+        .map_err(py_err)?
+        .iter()
+        .map(|v| v.to_vec())
+        .collect())
 }

@@ -1,7 +1,7 @@
 //! Python classes for explicit MPC and the raw mpQP solver: conversion only.
 
 use crate::convert::{count, matrix, rows_to_numpy, to_numpy, vector};
-use crate::errors::{py_err, InvalidInputError};
+use crate::errors::py_err;
 use crate::models::{extract_model, ModelArc};
 use numpy::PyArray2;
 use pyo3::prelude::*;
@@ -76,15 +76,8 @@ fn regions<'py>(py: Python<'py>, s: &Solution) -> PyResult<Bound<'py, PyList>> {
 }
 
 fn cut(s: &Solution, i: usize, fixed: Option<Vec<(usize, f64)>>) -> PyResult<Vec<Vec<f64>>> {
-    let r = s.regions.get(i.wrapping_sub(1)).ok_or_else(|| {
-        InvalidInputError::new_err(format!("i must be in 1..={}, got {i}", s.regions.len()))
-    })?;
-    let c = r.polytope.cut(&fixed.unwrap_or_default()).map_err(py_err)?;
-    Ok(c.vertices_2d()
-        .map_err(py_err)?
-        .iter()
-        .map(|p| p.to_vec())
-        .collect())
+    let r = &s.regions[crate::convert::region_index(i, s.regions.len())?];
+    crate::convert::cut_vertices(&r.polytope, fixed)
 }
 
 /// An explicit MPC design (public class: ``suspctl.EmpcController``).

@@ -12,7 +12,6 @@ use suspctl_design::laws::ride::{
     Accelerometers, RideDvsc, RideEmpc, RideLqr, RideOgs, RideOptions, RideWeights,
 };
 use suspctl_design::laws::ControlLaw;
-use suspctl_design::Sensor;
 use suspctl_design::{Params, QuarterCar4Ride};
 
 /// A numpy matrix handed to Python.
@@ -201,7 +200,9 @@ fn design_ride(
         force_std,
         frequency_weighting,
     )?;
-    options.accelerometers = accelerometers(sensors.as_deref())?;
+    if let Some(names) = sensors {
+        options.accelerometers = Accelerometers::from_names(&names).map_err(py_err)?;
+    }
     if let Some(s) = accelerometer_std {
         options.accelerometer_std = s;
     }
@@ -269,35 +270,6 @@ fn design_ride(
     }
 }
 
-/// The accelerometers among `sensors` (names), which must begin with the paper's two; `None`: none.
-fn accelerometers(sensors: Option<&[String]>) -> PyResult<Accelerometers> {
-    let Some(names) = sensors else {
-        return Ok(Accelerometers::default());
-    };
-    let paper: Vec<&str> = Sensor::PAPER.iter().map(|s| s.name()).collect();
-    let bad = || {
-        crate::errors::InvalidInputError::new_err(format!(
-        "sensors must be {paper:?} followed by any of 'body_acceleration', 'wheel_acceleration' (each once), got {names:?}"
-    ))
-    };
-    if names.len() < 2 || names[..2] != paper[..] {
-        return Err(bad());
-    }
-    let mut a = Accelerometers::default();
-    for name in &names[2..] {
-        let slot = match name.as_str() {
-            "body_acceleration" => &mut a.body,
-            "wheel_acceleration" => &mut a.wheel,
-            _ => return Err(bad()),
-        };
-        if *slot {
-            return Err(bad());
-        }
-        *slot = true;
-    }
-    Ok(a)
-}
-
 /// The design options from the Python arguments; `None` takes `RideOptions::default()`'s value.
 #[allow(clippy::too_many_arguments)]
 fn options(
@@ -311,15 +283,10 @@ fn options(
     frequency_weighting: Option<bool>,
 ) -> PyResult<RideOptions> {
     let d = RideOptions::default();
-    let class = match road_class {
-        None => d.road_class,
-        Some(s) if s.chars().count() == 1 => s.chars().next().unwrap_or(d.road_class),
-        Some(s) => {
-            return Err(crate::errors::InvalidInputError::new_err(format!(
-                "road_class must be one letter A to H (ISO 8608), got {s:?}"
-            )))
-        }
-    };
+    let class = road_class
+        .map(crate::convert::road_class)
+        .transpose()?
+        .unwrap_or(d.road_class);
     let weights = RideWeights {
         road_holding: road_holding.unwrap_or(d.weights.road_holding),
         travel: travel.unwrap_or(d.weights.travel),

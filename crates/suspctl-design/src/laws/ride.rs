@@ -410,6 +410,39 @@ pub struct Accelerometers {
     pub wheel: bool,
 }
 
+impl Accelerometers {
+    /// The accelerometers in a table's sensor names: [`Sensor::PAPER`]'s two,
+    /// then `body_acceleration` and `wheel_acceleration`, each at most once.
+    pub fn from_names<S: AsRef<str>>(names: &[S]) -> Result<Self> {
+        let names: Vec<&str> = names.iter().map(AsRef::as_ref).collect();
+        let paper: Vec<&str> = Sensor::PAPER.iter().map(|s| s.name()).collect();
+        let bad = || {
+            DesignError::Invalid {
+            name: "sensors",
+            reason: format!(
+                "must be {paper:?} followed by any of 'body_acceleration', 'wheel_acceleration' (each once), got {names:?}"
+            ),
+        }
+        };
+        if names.len() < 2 || names[..2] != paper[..] {
+            return Err(bad());
+        }
+        let mut a = Accelerometers::default();
+        for name in &names[2..] {
+            let slot = match *name {
+                "body_acceleration" => &mut a.body,
+                "wheel_acceleration" => &mut a.wheel,
+                _ => return Err(bad()),
+            };
+            if *slot {
+                return Err(bad());
+            }
+            *slot = true;
+        }
+        Ok(a)
+    }
+}
+
 impl RideOptions {
     /// The sensors of the design's table: [`Sensor::PAPER`], then the accelerometers.
     pub fn sensors(&self) -> Vec<Sensor> {
