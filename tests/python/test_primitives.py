@@ -111,6 +111,33 @@ def test_dlqr_paper_models(model):
     assert np.linalg.norm(riccati_residual(G, H, Q, np.eye(1), S)) < 1e-10 * np.linalg.norm(S)
 
 
+@pytest.mark.parametrize("model", paper_models(), ids=["order4", "order2"])
+@pytest.mark.parametrize("ratio", [1e12, 1e17, 1e20, 1e23])
+def test_dlqr_when_q_dwarfs_r_is_as_accurate_as_scipy(model, ratio):
+    # The doubling alone lost digits here (relative residual 1.6e-6 at Q / R = 1e23 on
+    # the 2nd-order car, where scipy's Schur method keeps 1e-15); Newton steps restore them.
+    G, H = model.discretize()
+    Q = ratio * 1e-8 * np.diag([1, 1, 0.01, 0.01][: model.order] if model.order == 4 else [1, 0.01])
+    R = np.array([[1e-8]])
+    K, S, _ = suspctl.dlqr(G, H, Q, R)
+    Ss = sla.solve_discrete_are(G, H, Q, R)
+    terms = np.linalg.norm(G) ** 2 * np.linalg.norm(S) + np.linalg.norm(S) + np.linalg.norm(Q)
+    res = np.linalg.norm(riccati_residual(G, H, Q, R, S))
+    res_scipy = np.linalg.norm(riccati_residual(G, H, Q, R, Ss))
+    assert res <= 10 * res_scipy + 1e-14 * terms, (res / terms, res_scipy / terms)
+    assert agree(S, Ss, dare_errors(G, H, Q, R, Ss)[0])
+
+
+def test_ogs_at_a_tiny_force_weight_designs_each_gain_as_python_control_does():
+    # Its rho_1 search reaches Q / R = 1e23, where the DARE check used to refuse the design.
+    car = suspctl.QuarterCar2()
+    ogs = suspctl.design_ogs(car, m=3, R=1e-8)
+    G, H = car.discretize()
+    for rho, k in zip(ogs.rhos, ogs.gains):
+        Kc, _, _ = control.dlqr(G, H, rho * np.diag([1, 0.01]), 1e-8)
+        assert rel(k[None, :], Kc) < 1e-8, rho
+
+
 def scalar_dlqr_closed_form():
     # a = b = 1: S = (q + sqrt(q^2 + 4 q r)) / 2.
     q, r = 2.0, 3.0

@@ -69,7 +69,8 @@ pub fn dare(
             "DARE doubling did not converge in {MAX_ITER} iterations"
         )));
     }
-    let s = hk;
+    let terms = |s: &DMatrix<f64>| a.norm().powi(2) * s.norm() + s.norm() + q.norm();
+    let s = refine(a, b, q, r, hk, terms);
     let k = lqr_gain(a, b, r, &s)?;
     let rho = spectral_radius(&(a - b * &k))?;
     if rho >= 1.0 {
@@ -79,13 +80,47 @@ pub fn dare(
     }
     // Relative to the size of the equation's terms, which is what rounding scales with.
     let res = riccati_residual(a, b, q, r, &s);
-    let terms = a.norm().powi(2) * s.norm() + s.norm() + q.norm();
+    let terms = terms(&s);
     if res > 1e-10 * terms.max(1e-300) {
         return Err(DesignError::NoConvergence(format!(
             "DARE residual {res:.3e} too large relative to its terms ({terms:.3e})"
         )));
     }
     Ok(s)
+}
+
+/// Newton steps on the DARE from the doubling's `s` (Hewer 1971), while its
+/// residual is above a few roundings of `terms(s)`: doubling loses digits when
+/// `Q` dwarfs `R` (an OGS search at `R = 1e-8`), Newton restores them.
+/// Each step solves `Ac' X Ac - X + Res(S) = 0`, `Ac = A - B K(S)`, and is kept
+/// only if it lowers the residual.
+fn refine(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    mut s: DMatrix<f64>,
+    terms: impl Fn(&DMatrix<f64>) -> f64,
+) -> DMatrix<f64> {
+    const STEPS: usize = 4;
+    let mut res = residual_matrix(a, b, q, r, &s);
+    for _ in 0..STEPS {
+        let norm = res.norm();
+        if norm.is_nan() || norm <= 1e-14 * terms(&s) {
+            break;
+        }
+        let Ok(k) = lqr_gain(a, b, r, &s) else { break };
+        let Ok(x) = super::lyapunov::dlyap(&(a - b * k).transpose(), &res) else {
+            break;
+        };
+        let next = symmetrise(&(&s + x));
+        let next_res = residual_matrix(a, b, q, r, &next);
+        if next_res.norm().is_nan() || next_res.norm() >= norm {
+            break;
+        }
+        (s, res) = (next, next_res);
+    }
+    s
 }
 
 /// `K = (R + B' S B)^-1 B' S A`.
@@ -112,12 +147,23 @@ pub fn riccati_residual(
     r: &DMatrix<f64>,
     s: &DMatrix<f64>,
 ) -> f64 {
+    residual_matrix(a, b, q, r, s).norm()
+}
+
+/// `A' S A - S - A' S B (R + B' S B)^-1 B' S A + Q` (NaN if `R + B' S B` is singular).
+fn residual_matrix(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    s: &DMatrix<f64>,
+) -> DMatrix<f64> {
     let bts_a = b.transpose() * s * a;
     let mid = (r + b.transpose() * s * b)
         .lu()
         .solve(&bts_a)
         .unwrap_or_else(|| DMatrix::from_element(b.ncols(), a.ncols(), f64::NAN));
-    (a.transpose() * s * a - s - bts_a.transpose() * mid + q).norm()
+    a.transpose() * s * a - s - bts_a.transpose() * mid + q
 }
 
 /// Discrete LQR result for `u = -K x`.
