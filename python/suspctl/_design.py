@@ -8,6 +8,7 @@ import numpy.typing as npt
 
 from . import _suspctl
 from ._controllers import DvscController, OgsController
+from ._empc import resolve_progress
 from ._native import adopt, native
 from ._sim import Model, check_count
 
@@ -177,7 +178,7 @@ def design_ride(
     frequency_weighting: Optional[bool] = None,
     horizon: int = 3,
     terminal: str = "lqr_invariant",
-    progress: Any = None,
+    progress: Any = False,
     m: Optional[int] = None,
     rho_1: Optional[float] = None,
     h: Optional[float] = None,
@@ -240,8 +241,9 @@ def design_ride(
         ``"empc"``: the horizon N (default 3).
     terminal : {"lqr_invariant", "none"}
         ``"empc"``: the terminal constraint (default ``"lqr_invariant"``).
-    progress : callable, optional
-        ``"empc"``: called with the search's progress, as in ``design_empc``.
+    progress : bool or callable, optional
+        ``"empc"``: the search's progress, as in ``design_empc`` (True: a
+        progress bar; default none).
     m : int, optional
         ``"ogs"``: the number of gains; ``"dvsc"``: of subcontrollers (default 5).
     rho_1 : float, optional
@@ -302,7 +304,7 @@ def design_ride(
             frequency_weighting,
             int(horizon),
             terminal,
-            progress,
+            resolve_progress(progress),
             m,
             rho_1,
             h,

@@ -60,7 +60,7 @@ def progress_bar(stream: Any = None, after: float = 1.0) -> Progress:
     return draw
 
 
-def _resolve(progress: Any) -> Optional[Progress]:
+def resolve_progress(progress: Any) -> Optional[Progress]:
     """The callback ``progress`` asks for: True the progress line, False or None none, else the callable itself."""
     if progress is True:
         return progress_bar()
@@ -146,7 +146,7 @@ def design_empc(
     _counts(N=N, threads=threads, max_regions=max_regions)
     return adopt(
         _suspctl.design_empc(
-            native(model), N, Q, R, terminal, state_box, max_regions, max_time, threads, _resolve(progress)
+            native(model), N, Q, R, terminal, state_box, max_regions, max_time, threads, resolve_progress(progress)
         )
     )
 
@@ -204,7 +204,9 @@ def design_itoc(
     """
     _counts(N0=N0, max_horizon=max_horizon, threads=threads)
     return adopt(
-        _suspctl.design_itoc(native(model), N0, max_horizon, Q, R, state_box, max_time, threads, _resolve(progress))
+        _suspctl.design_itoc(
+            native(model), N0, max_horizon, Q, R, state_box, max_time, threads, resolve_progress(progress)
+        )
     )
 
 
@@ -261,7 +263,9 @@ def solve_mpqp(
     (3, -0.5)
     """
     _counts(threads=threads, max_regions=max_regions)
-    return adopt(_suspctl.solve_mpqp(H, f, F, A, b, B, th_box, max_regions, max_time, threads, _resolve(progress)))
+    return adopt(
+        _suspctl.solve_mpqp(H, f, F, A, b, B, th_box, max_regions, max_time, threads, resolve_progress(progress))
+    )
 
 
 __all__: Tuple[str, ...] = ("design_empc", "design_itoc", "solve_mpqp", "progress_bar")

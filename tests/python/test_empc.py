@@ -102,7 +102,7 @@ def test_bounds_and_progress():
 def test_library_calls_draw_no_progress_by_default():
     import inspect
 
-    for fn in (suspctl.design_empc, suspctl.design_itoc, suspctl.solve_mpqp):
+    for fn in (suspctl.design_empc, suspctl.design_itoc, suspctl.solve_mpqp, suspctl.design_ride):
         assert inspect.signature(fn).parameters["progress"].default is False, fn.__name__
 
 

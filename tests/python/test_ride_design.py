@@ -273,6 +273,16 @@ def test_ride_empc_names_what_it_needs():
         suspctl.design_ride(STOPS_CAR, "empc", horizon=0)
 
 
+def test_ride_empc_takes_progress_as_design_empc_does():
+    # progress=True once called True(...) at every report and "yes" printed a TypeError each time.
+    with pytest.raises(suspctl.InvalidInputError, match="progress"):
+        suspctl.design_ride(STOPS_CAR, "empc", horizon=1, progress="yes")
+    seen = []
+    suspctl.design_ride(STOPS_CAR, "empc", horizon=1, progress=seen.append)
+    assert seen and set(seen[-1]) == {"regions", "pending", "candidates", "seconds"}
+    assert suspctl.design_ride(STOPS_CAR, "empc", horizon=1, progress=True).report.regions >= 1
+
+
 def test_every_ride_design_keeps_the_damper_in_range_on_every_road():
     dt = P["sample_time"] / 10
     roads = {
