@@ -135,6 +135,9 @@ class OgsController(_Designed, _Cuts, native=_suspctl.OgsController):
     regions = forward("regions", "Regions as a list of ``(A, b)`` with ``Gamma_i = {x : A x <= b}`` (unit-norm rows).")
     report = forward("report", "The design report (``suspctl.OgsReport``).")
 
+    def _summary(self) -> str:
+        return f"regions={self.report.regions}, u_max={self.report.u_max:g}"
+
 
 class DvscController(_Designed, native=_suspctl.DvscController):
     """A discrete variable structure controller, made by ``suspctl.design_dvsc``.
@@ -152,6 +155,9 @@ class DvscController(_Designed, native=_suspctl.DvscController):
     q1 = forward("q1", "``Q_1`` of the Lyapunov equations (n x n).")
     poles = forward("poles", "Poles of each subcontroller (continuous: s-plane, 1/s; discrete: z-plane).")
     report = forward("report", "The design report (``suspctl.DvscReport``).")
+
+    def _summary(self) -> str:
+        return f"subcontrollers={len(self.levels)}, time={self.report.time!r}"
 
 
 class EmpcController(_Designed, _Cuts, native=_suspctl.EmpcController):
@@ -189,6 +195,11 @@ class EmpcController(_Designed, _Cuts, native=_suspctl.EmpcController):
         "A z <= b + B x``, z the inputs in N) and the state box ``theta_A, theta_b``: to hand the\n"
         "same problem to another solver.",
     )
+
+    def _summary(self) -> str:
+        r = self.report
+        return f"horizon={r.horizon}, terminal={r.terminal!r}, regions={r.regions}, partial={r.partial!r}"
+
     merge = forward(
         "merge",
         "Merging alone, without the search tree (``suspctl.MergeReport``): fast on the largest partitions.",
@@ -340,6 +351,9 @@ class MpqpSolution(Native, native=_suspctl.MpqpSolution):
     )
     report = forward("report", "The search report (``suspctl.MpqpReport``).")
 
+    def _summary(self) -> str:
+        return f"regions={self.report.regions}, partial={self.report.partial!r}"
+
 
 class TableController(Native, native=_suspctl.TableController):
     """A controller over a validated table, made by ``suspctl.load_table``.
@@ -399,6 +413,10 @@ class TableController(Native, native=_suspctl.TableController):
             The estimate (finite, state units; default zero).
         """
         self._native.reset(x_hat)
+
+    def _summary(self) -> str:
+        h = self.header
+        return f"law={h.law!r}, dtype={h.dtype!r}, order={h.order}, regions={h.regions}, bytes={h.bytes}"
 
     x_hat = forward("x_hat", "The current state estimate (n,), state units.")
     header = forward("header", "The header's fields (``suspctl.TableHeader``).")

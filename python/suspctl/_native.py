@@ -27,7 +27,13 @@ class Native:
         raise AttributeError(f"{type(self).__name__} objects are read-only")
 
     def __repr__(self) -> str:
-        return repr(self._native)
+        if type(self._native).__repr__ is not object.__repr__:
+            return repr(self._native)
+        return f"{type(self).__name__}({self._summary()})"
+
+    def _summary(self) -> str:
+        """What ``repr`` shows of an object whose native class has no repr."""
+        return ""
 
     def _hold(self, obj: Any) -> None:
         """Holds the native object ``obj`` (for constructors)."""

@@ -326,3 +326,25 @@ def test_results_are_typed_records_that_still_read_as_mappings():
         r["nope"]
     header = suspctl.load_table(ogs.to_bytes()).header
     assert isinstance(header, suspctl.TableHeader) and header.law == "polytopes" and header["bytes"] > 64
+
+
+def test_every_public_object_prints_as_its_public_class():
+    car = suspctl.QuarterCar2()
+    empc = suspctl.design_empc(car, 3)
+    p = empc.problem
+    objects = [
+        car,
+        suspctl.Passive(900.0),
+        suspctl.SemiactiveLaw(car, "skyhook_two_state"),
+        suspctl.ClippedLqr([[1.0, 2.0]]),
+        suspctl.design_ogs(car, m=3),
+        suspctl.design_dvsc(car),
+        empc,
+        suspctl.load_table(empc.to_bytes()),
+        suspctl.solve_mpqp(p["H"], p["f"], p["F"], p["A"], p["b"], p["B"], [[-0.1, 0.1], [-0.5, 0.5]]),
+        suspctl.design_ride(suspctl.QuarterCar4(), "clipped_lqr", frequency_weighting=False),
+    ]
+    for obj in objects:
+        text = repr(obj)
+        assert text.startswith(type(obj).__name__ + "(") and "_suspctl" not in text, text
+        assert type(obj) is getattr(suspctl, type(obj).__name__)
