@@ -1,7 +1,7 @@
 """The designed controllers, the mpQP solution and the table controller (the public classes)."""
 
 import os
-from typing import Any, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -365,6 +365,12 @@ class TableController(Native, native=_suspctl.TableController):
     """
 
     __slots__ = ()
+
+    def __copy__(self) -> "TableController":
+        raise TypeError("a TableController holds a running state: suspctl.load_table(t.to_bytes()) gives a fresh one")
+
+    def __deepcopy__(self, memo: Dict[int, Any]) -> "TableController":
+        return self.__copy__()
 
     def step(self, y: npt.ArrayLike) -> Tuple[float, float, int, int]:
         """One sample of the on-line code.

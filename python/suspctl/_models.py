@@ -208,6 +208,9 @@ class Passive(Native, native=_suspctl.Passive):
 
     f = forward("f", "Damping coefficient, N s/m.")
 
+    def __reduce__(self) -> Tuple[Any, ...]:
+        return (Passive, (self.f,))
+
 
 class SemiactiveLaw(Native, native=_suspctl.SemiactiveLaw):
     """A semiactive law used in cars today, on ``model`` (its rows and damper range).
@@ -294,3 +297,6 @@ class ClippedLqr(Native, native=_suspctl.ClippedLqr):
         return adopt(_suspctl.ClippedLqr.design(native(model), Q, R))
 
     K = forward("K", "Gain row ``K`` (1 x n), N per state unit.")
+
+    def __reduce__(self) -> Tuple[Any, ...]:
+        return (ClippedLqr, (self.K,))

@@ -31,6 +31,19 @@ class Native:
             return repr(self._native)
         return f"{type(self).__name__}({self._summary()})"
 
+    # Immutable (every native class but the table controller's is frozen): a copy is itself.
+    def __copy__(self) -> "Native":
+        return self
+
+    def __deepcopy__(self, memo: Dict[int, Any]) -> "Native":
+        return self
+
+    def __reduce__(self) -> Any:
+        raise TypeError(
+            f"{type(self).__name__} cannot be pickled: pass its table (to_bytes) and suspctl.load_table it "
+            "in the other process, or design it there"
+        )
+
     def _summary(self) -> str:
         """What ``repr`` shows of an object whose native class has no repr."""
         return ""

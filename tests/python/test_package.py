@@ -348,3 +348,25 @@ def test_every_public_object_prints_as_its_public_class():
         text = repr(obj)
         assert text.startswith(type(obj).__name__ + "(") and "_suspctl" not in text, text
         assert type(obj) is getattr(suspctl, type(obj).__name__)
+
+
+def test_copies_and_pickles_of_public_objects_are_what_they_say():
+    import copy
+    import pickle
+
+    car = suspctl.QuarterCar2(body_mass=300.0)
+    ogs = suspctl.design_ogs(car, m=3)
+    # Immutable objects are their own copies.
+    for obj in (car, ogs, suspctl.Passive(900.0)):
+        assert copy.copy(obj) is obj and copy.deepcopy(obj) is obj
+    # Models and linear laws pickle by their parameters.
+    assert pickle.loads(pickle.dumps(car)).params == car.params
+    assert pickle.loads(pickle.dumps(suspctl.Passive(900.0))).f == 900.0
+    assert pickle.loads(pickle.dumps(suspctl.ClippedLqr([[1.0, 2.0]]))).K.tolist() == [[1.0, 2.0]]
+    # A design cannot be, and says what to do instead; a table controller's running state cannot be copied.
+    with pytest.raises(TypeError, match="to_bytes"):
+        pickle.dumps(ogs)
+    table = suspctl.load_table(ogs.to_bytes())
+    for f in (copy.copy, copy.deepcopy):
+        with pytest.raises(TypeError, match="load_table"):
+            f(table)
