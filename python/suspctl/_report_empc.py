@@ -5,6 +5,7 @@ the three methods."""
 
 from __future__ import annotations
 
+import functools
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -109,9 +110,7 @@ def empc_report(
         n0 = plan.itoc[model.order]
         say(f"ITOC: order {model.order} from N0 = {n0} (up to {plan.itoc_max}) ...")
         it, s = timed(
-            lambda model=model, n0=n0: design_itoc(
-                model, N0=n0, max_horizon=plan.itoc_max, max_time=600.0, progress=True
-            )
+            functools.partial(design_itoc, model, N0=n0, max_horizon=plan.itoc_max, max_time=600.0, progress=True)
         )
         itoc[model.order] = (it, s)
     # 4th order: FTOC at two horizons, both terminal options (Fig. 2), and the growth check.

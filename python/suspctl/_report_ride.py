@@ -6,6 +6,7 @@ linear laws."""
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -169,14 +170,14 @@ def end_stop_report(dt: float) -> str:
         duration=8.0, dt=dt / PER_PERIOD, **END_STOP_BUMP
     )
     steps = (course.size - 1) // PER_PERIOD
-    laws = {"passive f_min": Passive(car.params["f_min"]), BASELINE: Passive(1500.0)}
+    laws: Dict[str, Any] = {"passive f_min": Passive(car.params["f_min"]), BASELINE: Passive(1500.0)}
     for tr in (1e3, 1e5):
         laws[f"ride LQR rh=1e-05 travel={tr:g} table"] = load_table(
             design_ride(car, "clipped_lqr", road_holding=1e-5, travel=tr).to_bytes("f64")
         )
     for label, sensors in (("", PAPER_SENSORS), (" + wheel acc.", WHEEL_SENSORS)):
         empc, secs = timed(
-            lambda s=sensors: design_ride(car, "empc", road_holding=END_STOP_ROAD_HOLDING, horizon=3, sensors=s)
+            functools.partial(design_ride, car, "empc", road_holding=END_STOP_ROAD_HOLDING, horizon=3, sensors=sensors)
         )
         say(
             f"ride: eMPC N = 3{label} with the travel constrained, {empc.report['regions']} regions in {secs:.1f} s; building its table"

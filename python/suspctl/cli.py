@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
 from pathlib import Path
 from typing import Any, Optional, Sequence
@@ -58,11 +59,11 @@ def reproduce(out: Path, quick: bool = False) -> Path:
     rows, designs, classical = [], [], {}
     for model in (QuarterCar2(), QuarterCar4()):
         n = model.order
-        ogs, ogs_s = timed(lambda model=model: design_ogs(model))
+        ogs, ogs_s = timed(functools.partial(design_ogs, model))
         dvsc_s = {}
         dvsc = {}
         for t in ("continuous", "discrete"):
-            dvsc[t], dvsc_s[t] = timed(lambda model=model, t=t: design_dvsc(model, time=t))
+            dvsc[t], dvsc_s[t] = timed(functools.partial(design_dvsc, model, time=t))
         classical[n] = {"OGS": (ogs, ogs_s), "dVSC": (dvsc["continuous"], dvsc_s["continuous"])}
         laws = {
             "passive": Passive(PASSIVE_F),

@@ -326,6 +326,7 @@ def ride_metrics(result: Simulation, skip: float = DEFAULT_SKIP) -> RideMetrics:
         None for the 2nd-order model (no tyre).
     """
     signals = ride_signals(result)
+    assert result.model is not None  # ride_signals refuses a result without one
     p = result.model.params
     if not (math.isfinite(skip) and 0 <= skip):
         raise _suspctl.InvalidInputError(f"skip must be a finite number >= 0 (s), got {skip!r}")
@@ -457,9 +458,9 @@ def compare(
         One row per (road, law) in the given orders: ``road``, ``law``, the metrics.
     """
     check_model(model)
-    for name, m in (("laws", laws), ("roads", roads)):
-        if not isinstance(m, Mapping):
-            raise TypeError(f"{name} must be a mapping of names to {name}, got {type(m).__name__}")
+    for name, given in (("laws", laws), ("roads", roads)):
+        if not isinstance(given, Mapping):
+            raise TypeError(f"{name} must be a mapping of names to {name}, got {type(given).__name__}")
     if baseline is not None and baseline not in laws:
         raise _suspctl.InvalidInputError(f"baseline must be one of the laws {list(laws)}, got {baseline!r}")
     check_count("per_period", per_period)
@@ -822,7 +823,7 @@ def state_space(model: Model) -> Any:
     check_model(model)
     a = np.asarray(model.A)
     b = np.asarray(model.B)
-    e = np.zeros_like(b) if model.E is None else np.asarray(model.E)
+    road_in = np.zeros_like(b) if model.E is None else np.asarray(model.E)
     n = a.shape[0]
     ride = model.road_enters == "velocity"
     names = (
@@ -834,5 +835,5 @@ def state_space(model: Model) -> Any:
     )
     road = "road_velocity" if ride else "road"
     return control.ss(
-        a, np.hstack([b, e]), np.eye(n), np.zeros((n, 2)), inputs=["force", road], outputs=names, states=names
+        a, np.hstack([b, road_in]), np.eye(n), np.zeros((n, 2)), inputs=["force", road], outputs=names, states=names
     )

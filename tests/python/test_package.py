@@ -265,6 +265,17 @@ def test_stubs_type_check_user_code(tmp_path):
     assert '"steps"' in bad.stdout and "incompatible type" in bad.stdout, bad.stdout
 
 
+def test_the_package_itself_type_checks():
+    # py.typed promises types; the package (its stub included) must pass mypy as users run it.
+    # By name (-p): a path inside a venv's site-packages would make mypy check the venv too.
+    run = subprocess.run(
+        [sys.executable, "-m", "mypy", "--no-incremental", "--ignore-missing-imports", "-p", "suspctl"],
+        capture_output=True,
+        text=True,
+    )
+    assert run.returncode == 0, run.stdout + run.stderr
+
+
 def test_the_native_modules_use_each_other_without_a_circle():
     # Each `crate::m` a binding module names is an edge; a topological order must exist.
     src = pathlib.Path(__file__).resolve().parents[2] / "crates" / "suspctl-py" / "src"
