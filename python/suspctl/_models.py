@@ -242,7 +242,8 @@ class SemiactiveLaw(Native, native=_suspctl.SemiactiveLaw):
     SemiactiveLaw(kind='skyhook', c_sky=2500.0)
     """
 
-    __slots__ = ()
+    __slots__ = ("_args",)
+    _args: Tuple[Any, ...]
 
     def __init__(
         self,
@@ -255,6 +256,17 @@ class SemiactiveLaw(Native, native=_suspctl.SemiactiveLaw):
         crossover: Optional[float] = None,
     ) -> None:
         self._hold(_suspctl.SemiactiveLaw(native(model), kind, c_sky, c_ground, alpha, crossover))
+        # What it was built from, so that it pickles (the native law keeps only the model's rows).
+        object.__setattr__(self, "_args", (model, kind, c_sky, c_ground, alpha, crossover))
+
+    def __reduce__(self) -> Tuple[Any, ...]:
+        return (_semiactive, self._args)
+
+
+def _semiactive(*args: Any) -> SemiactiveLaw:
+    """A SemiactiveLaw from its constructor's arguments in order (how it is pickled)."""
+    model, kind, c_sky, c_ground, alpha, crossover = args
+    return SemiactiveLaw(model, kind, c_sky=c_sky, c_ground=c_ground, alpha=alpha, crossover=crossover)
 
 
 class ClippedLqr(Native, native=_suspctl.ClippedLqr):

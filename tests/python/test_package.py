@@ -7,6 +7,7 @@ import re
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 import suspctl
 
@@ -370,10 +371,15 @@ def test_copies_and_pickles_of_public_objects_are_what_they_say():
     # Immutable objects are their own copies.
     for obj in (car, ogs, suspctl.Passive(900.0)):
         assert copy.copy(obj) is obj and copy.deepcopy(obj) is obj
-    # Models and linear laws pickle by their parameters.
+    # Models and the laws that are not designs pickle by their parameters.
     assert pickle.loads(pickle.dumps(car)).params == car.params
     assert pickle.loads(pickle.dumps(suspctl.Passive(900.0))).f == 900.0
     assert pickle.loads(pickle.dumps(suspctl.ClippedLqr([[1.0, 2.0]]))).K.tolist() == [[1.0, 2.0]]
+    law = pickle.loads(pickle.dumps(suspctl.SemiactiveLaw(car, "skyhook", c_sky=2500.0)))
+    assert repr(law) == "SemiactiveLaw(kind='skyhook', c_sky=2500.0)"
+    a = suspctl.simulate(car, law, car.x0, 50)
+    b = suspctl.simulate(car, suspctl.SemiactiveLaw(car, "skyhook", c_sky=2500.0), car.x0, 50)
+    assert np.array_equal(a.f, b.f)
     # A design cannot be, and says what to do instead; a table controller's running state cannot be copied.
     with pytest.raises(TypeError, match="to_bytes"):
         pickle.dumps(ogs)
