@@ -513,7 +513,7 @@ class RideController(Native, native=_suspctl.RideController):
         u : float
             ``-K x``, N (unsaturated).
         region : int
-            Always 0: the law has one region.
+            Always 0: a clipped LQR has no regions.
         """
         return self._native.evaluate(x)
 
