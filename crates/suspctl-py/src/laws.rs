@@ -65,14 +65,9 @@ impl PySemiactive {
     }
     fn __repr__(&self) -> String {
         let kind = self.inner.kind();
-        let g = kind.gains();
-        let gains = [
-            ("c_sky", g.c_sky),
-            ("c_ground", g.c_ground),
-            ("alpha", g.alpha),
-            ("crossover", g.crossover),
-        ];
-        let args: String = gains
+        let args: String = kind
+            .gains()
+            .named()
             .iter()
             .filter_map(|(n, v)| v.map(|v| format!(", {n}={v:?}")))
             .collect();

@@ -70,7 +70,7 @@ pub fn dare(
         )));
     }
     let terms = |s: &DMatrix<f64>| a.norm().powi(2) * s.norm() + s.norm() + q.norm();
-    let s = refine(a, b, q, r, hk, terms);
+    let (s, res) = refine(a, b, q, r, hk, terms);
     let k = lqr_gain(a, b, r, &s)?;
     let rho = spectral_radius(&(a - b * &k))?;
     if rho >= 1.0 {
@@ -79,7 +79,6 @@ pub fn dare(
         )));
     }
     // Relative to the size of the equation's terms, which is what rounding scales with.
-    let res = riccati_residual(a, b, q, r, &s);
     let terms = terms(&s);
     if res > 1e-10 * terms.max(1e-300) {
         return Err(DesignError::NoConvergence(format!(
@@ -93,7 +92,7 @@ pub fn dare(
 /// residual is above a few roundings of `terms(s)`: doubling loses digits when
 /// `Q` dwarfs `R` (an OGS search at `R = 1e-8`), Newton restores them.
 /// Each step solves `Ac' X Ac - X + Res(S) = 0`, `Ac = A - B K(S)`, and is kept
-/// only if it lowers the residual.
+/// only if it lowers the residual. Returns `S` and its residual's norm.
 fn refine(
     a: &DMatrix<f64>,
     b: &DMatrix<f64>,
@@ -101,7 +100,7 @@ fn refine(
     r: &DMatrix<f64>,
     mut s: DMatrix<f64>,
     terms: impl Fn(&DMatrix<f64>) -> f64,
-) -> DMatrix<f64> {
+) -> (DMatrix<f64>, f64) {
     const STEPS: usize = 4;
     let mut res = residual_matrix(a, b, q, r, &s);
     for _ in 0..STEPS {
@@ -120,7 +119,8 @@ fn refine(
         }
         (s, res) = (next, next_res);
     }
-    s
+    let norm = res.norm();
+    (s, norm)
 }
 
 /// `K = (R + B' S B)^-1 B' S A`.

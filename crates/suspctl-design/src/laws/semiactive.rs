@@ -68,6 +68,18 @@ pub struct SemiactiveGains {
     pub crossover: Option<f64>,
 }
 
+impl SemiactiveGains {
+    /// Each gain with its name, in the order of the fields.
+    pub fn named(self) -> [(&'static str, Option<f64>); 4] {
+        [
+            ("c_sky", self.c_sky),
+            ("c_ground", self.c_ground),
+            ("alpha", self.alpha),
+            ("crossover", self.crossover),
+        ]
+    }
+}
+
 impl SemiactiveKind {
     /// Every law's name, as [`SemiactiveKind::name`] gives it.
     pub const NAMES: [&'static str; 6] = [
@@ -123,12 +135,7 @@ impl SemiactiveKind {
 
     /// The law named `kind` with `gains`: each gain it needs must be given, and no other.
     pub fn from_name(kind: &str, gains: SemiactiveGains) -> Result<Self> {
-        let given = [
-            ("c_sky", gains.c_sky),
-            ("c_ground", gains.c_ground),
-            ("alpha", gains.alpha),
-            ("crossover", gains.crossover),
-        ];
+        let given = gains.named();
         let need = |name: &'static str| {
             let v = given.iter().find(|(n, _)| *n == name).and_then(|(_, v)| *v);
             v.ok_or_else(|| DesignError::Invalid {
@@ -160,12 +167,10 @@ impl SemiactiveKind {
                 })
             }
         };
-        let held = k.gains();
-        let held = [held.c_sky, held.c_ground, held.alpha, held.crossover];
         if let Some(((name, _), _)) = given
             .iter()
-            .zip(held)
-            .find(|((_, v), h)| v.is_some() && h.is_none())
+            .zip(k.gains().named())
+            .find(|((_, v), (_, h))| v.is_some() && h.is_none())
         {
             return Err(DesignError::Invalid {
                 name,
