@@ -99,7 +99,7 @@ def run_one(spec_path: str, name: str, samples: int, repeats: int) -> dict:
     )
     if len(raw.regions) != e.report["regions"]:
         raise RuntimeError(f"{name}: solve_mpqp gave {len(raw.regions)} regions, design_empc {e.report['regions']}")
-    v = e.verify(samples, seed=2026) if samples else {}
+    v = e.verify(samples=samples, seed=2026) if samples else {}
     rep = e.report
     return {
         "name": name,

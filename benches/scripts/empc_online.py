@@ -63,7 +63,7 @@ def run(name: str, samples: int) -> dict:
     daqp_ns = per_call_ns(daqp.solve, args) - per_call_ns(empty, args)
     out = {"problem": name, "regions": e.report["regions"], "merged": e.merge["regions_after"], "daqp ns": daqp_ns}
     for dtype in ("f32", "f64"):
-        t = suspctl.load_table(e.to_bytes(dtype))
+        t = suspctl.load_table(e.to_bytes(dtype=dtype))
         out[f"{dtype} lookup ns"] = t.latency(xs)
         out[f"{dtype} bytes"] = len(t.to_bytes())
         if dtype == "f64":

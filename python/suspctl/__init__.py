@@ -30,23 +30,28 @@ from ._controllers import (
     RideController,
     TableController,
 )
-from ._design import design_dvsc, design_ogs, design_ride, search_r1
+from ._design import design_dvsc, design_ogs, search_r1
 from ._empc import design_empc, design_itoc, progress_bar, solve_mpqp
 from ._models import ClippedLqr, Passive, QuarterCar2, QuarterCar4, QuarterCar4Ride, SemiactiveLaw
 from ._records import (
+    CriticalRegion,
     DvscReport,
     EmpcReport,
     ItocReport,
     MergeReport,
+    MpqpProblem,
     MpqpReport,
     OgsReport,
     OnlineReport,
+    R1Search,
     Record,
     RideMetrics,
     RideReport,
     TableHeader,
+    TableRun,
     Verification,
 )
+from ._ride_design import RideDvsc, RideEmpc, RideLqr, RideObserver, RideOgs, RideWeights, design_ride
 from ._sim import MODES, Road, Simulation, simulate
 from ._suspctl import (
     DimensionError,
@@ -103,6 +108,16 @@ __all__ = [
     "RideReport",
     "RideMetrics",
     "RideController",
+    "RideWeights",
+    "RideObserver",
+    "RideLqr",
+    "RideOgs",
+    "RideDvsc",
+    "RideEmpc",
+    "CriticalRegion",
+    "MpqpProblem",
+    "R1Search",
+    "TableRun",
     "TableController",
     "bump",
     "zoh",

@@ -54,7 +54,7 @@ def dlqr(
     >>> round(float(S[0, 0]), 6)  # (q + sqrt(q^2 + 4 q r)) / 2
     3.645751
     """
-    return _suspctl.dlqr(G, H, Q, R, N)
+    return _suspctl.dlqr(G=G, H=H, Q=Q, R=R, N=N)
 
 
 def zoh(A: npt.ArrayLike, B: npt.ArrayLike, dt: float) -> Tuple[F64, F64]:
@@ -81,7 +81,7 @@ def zoh(A: npt.ArrayLike, B: npt.ArrayLike, dt: float) -> Tuple[F64, F64]:
     >>> round(float(H[0, 0]), 12)  # dt^2 / 2
     0.005
     """
-    return _suspctl.zoh(A, B, dt)
+    return _suspctl.zoh(A=A, B=B, dt=dt)
 
 
 def lyap(A: npt.ArrayLike, Q: npt.ArrayLike) -> F64:
@@ -102,7 +102,7 @@ def lyap(A: npt.ArrayLike, Q: npt.ArrayLike) -> F64:
     >>> float(suspctl.lyap([[-2.0]], [[4.0]])[0, 0])
     1.0
     """
-    return _suspctl.lyap(A, Q)
+    return _suspctl.lyap(A=A, Q=Q)
 
 
 def dlyap(A: npt.ArrayLike, Q: npt.ArrayLike) -> F64:
@@ -123,7 +123,7 @@ def dlyap(A: npt.ArrayLike, Q: npt.ArrayLike) -> F64:
     >>> float(suspctl.dlyap([[0.5]], [[3.0]])[0, 0])
     4.0
     """
-    return _suspctl.dlyap(A, Q)
+    return _suspctl.dlyap(A=A, Q=Q)
 
 
 def place(A: npt.ArrayLike, B: npt.ArrayLike, poles: npt.ArrayLike) -> F64:
@@ -151,7 +151,7 @@ def place(A: npt.ArrayLike, B: npt.ArrayLike, poles: npt.ArrayLike) -> F64:
     >>> K.round(12).tolist()
     [[2.0, 3.0]]
     """
-    return _suspctl.place(A, B, poles)
+    return _suspctl.place(A=A, B=B, poles=poles)
 
 
 def ctrb(A: npt.ArrayLike, B: npt.ArrayLike) -> F64:
@@ -166,7 +166,7 @@ def ctrb(A: npt.ArrayLike, B: npt.ArrayLike) -> F64:
     -------
     (n, n m) ndarray
     """
-    return _suspctl.ctrb(A, B)
+    return _suspctl.ctrb(A=A, B=B)
 
 
 def obsv(A: npt.ArrayLike, C: npt.ArrayLike) -> F64:
@@ -181,7 +181,7 @@ def obsv(A: npt.ArrayLike, C: npt.ArrayLike) -> F64:
     -------
     (n p, n) ndarray
     """
-    return _suspctl.obsv(A, C)
+    return _suspctl.obsv(A=A, C=C)
 
 
 def is_controllable(A: npt.ArrayLike, B: npt.ArrayLike) -> bool:
@@ -196,7 +196,7 @@ def is_controllable(A: npt.ArrayLike, B: npt.ArrayLike) -> bool:
     -------
     bool
     """
-    return _suspctl.is_controllable(A, B)
+    return _suspctl.is_controllable(A=A, B=B)
 
 
 def is_observable(A: npt.ArrayLike, C: npt.ArrayLike) -> bool:
@@ -211,7 +211,7 @@ def is_observable(A: npt.ArrayLike, C: npt.ArrayLike) -> bool:
     -------
     bool
     """
-    return _suspctl.is_observable(A, C)
+    return _suspctl.is_observable(A=A, C=C)
 
 
 def is_stabilisable(A: npt.ArrayLike, B: npt.ArrayLike, discrete: bool) -> bool:
@@ -228,7 +228,7 @@ def is_stabilisable(A: npt.ArrayLike, B: npt.ArrayLike, discrete: bool) -> bool:
     -------
     bool
     """
-    return _suspctl.is_stabilisable(A, B, discrete)
+    return _suspctl.is_stabilisable(A=A, B=B, discrete=discrete)
 
 
 def damper_coefficient(
@@ -262,7 +262,9 @@ def damper_coefficient(
     >>> round(suspctl.damper_coefficient(-343.45, 0.01, 0.1, 14345, 800, 3000), 9)
     2000.0
     """
-    return _suspctl.damper_coefficient(u, deflection, rate, spring_stiffness, f_min, f_max)
+    return _suspctl.damper_coefficient(
+        u=u, deflection=deflection, rate=rate, spring_stiffness=spring_stiffness, f_min=f_min, f_max=f_max
+    )
 
 
 def damper_force(f: float, deflection: float, rate: float, spring_stiffness: float) -> float:
@@ -284,4 +286,4 @@ def damper_force(f: float, deflection: float, rate: float, spring_stiffness: flo
     float
         Force on the body, N.
     """
-    return _suspctl.damper_force(f, deflection, rate, spring_stiffness)
+    return _suspctl.damper_force(f=f, deflection=deflection, rate=rate, spring_stiffness=spring_stiffness)

@@ -8,6 +8,7 @@ import numpy.typing as npt
 
 from . import _suspctl
 from ._native import Native, forward
+from ._records import TableRun
 
 F64 = npt.NDArray[np.float64]
 PathLike = Union[str, "os.PathLike[str]"]
@@ -34,7 +35,15 @@ class _Cuts(Native):
         (k, 2) ndarray
             The cut's vertices in the free coordinates, in order around it.
         """
-        return self._native.cut_vertices(i, fixed)
+        return self._native.cut_vertices(i=i, fixed=fixed)
+
+
+def _write_rust(path: PathLike, blob: bytes, name: str) -> PathLike:
+    """Writes ``blob`` to ``path`` as Rust source naming the table ``name``; returns ``path``."""
+    source = _suspctl.load_table(data=blob).rust_source(name=name)
+    with open(path, "w", encoding="utf-8") as out:
+        out.write(source)
+    return path
 
 
 class _Designed(Native):
@@ -56,14 +65,14 @@ class _Designed(Native):
             Force, N.
         region : int
             The 1-based region; 0 if ``x`` is outside every region (the
-            fallback gain, saturated).
+            design's fallback, saturated).
         """
-        return self._native.evaluate(x)
+        return self._native.evaluate(x=x)
 
     def to_bytes(
         self,
-        dtype: str = "f64",
         *,
+        dtype: str = "f64",
         mode: Optional[str] = None,
         W: Optional[npt.ArrayLike] = None,
         V: Optional[npt.ArrayLike] = None,
@@ -73,27 +82,28 @@ class _Designed(Native):
         Parameters
         ----------
         dtype : {"f64", "f32"}
-            The table's float.
+            The table's float (``"f32"`` for an FPU of single precision, as a
+            Cortex-M4F's). Default ``"f64"``.
         mode : str, optional
-            Damper mode (one of ``suspctl.MODES``; default ``"semiactive"``).
+            Damper mode (one of ``suspctl.MODES``). Default ``"semiactive"``.
         W, V : array_like, optional
             Process (n x n) and measurement (p x p) noise of the table's
-            Kalman observer; either left out takes the design's own (a ride
-            design's road and sensors) or the paper's default.
+            Kalman observer. Default: the design's own (a ride design's road
+            and sensors) or the paper's.
 
         Returns
         -------
         bytes
             The table.
         """
-        return self._native.to_bytes(dtype, mode, W, V)
+        return self._native.to_bytes(dtype=dtype, mode=mode, W=W, V=V)
 
     def export_rust(
         self,
         path: PathLike,
         *,
         name: str = "controller",
-        dtype: str = "f32",
+        dtype: str = "f64",
         mode: Optional[str] = None,
         W: Optional[npt.ArrayLike] = None,
         V: Optional[npt.ArrayLike] = None,
@@ -105,16 +115,16 @@ class _Designed(Native):
         path : str or os.PathLike
             The file to write.
         name : str
-            The Rust constant's name.
+            The Rust constant's name. Default ``"controller"``.
         dtype, mode, W, V
-            As in ``to_bytes`` (here ``dtype`` defaults to ``"f32"``).
+            As in ``to_bytes``.
 
         Returns
         -------
         path
             The file written.
         """
-        return self._native.export_rust(path, name, dtype, mode, W, V)
+        return _write_rust(path, self.to_bytes(dtype=dtype, mode=mode, W=W, V=V), name)
 
 
 _GAINS = forward("gains", "Gains as an (m, n) array (``u = -k x``, N per state unit).")
@@ -205,24 +215,24 @@ class EmpcController(_Designed, _Cuts, native=_suspctl.EmpcController):
         "Merging alone, without the search tree (``suspctl.MergeReport``): fast on the largest partitions.",
     )
 
-    def verify(self, samples: Optional[int] = None, *, seed: int = 1) -> Any:
+    def verify(self, *, samples: Optional[int] = None, seed: int = 0) -> Any:
         """Checks the partition against direct QP solutions at seeded feasible states.
 
         Parameters
         ----------
         samples : int, optional
-            States to check (default 10,000).
+            States to check. Default ``10000``.
         seed : int
-            Seed of the states (``sample_feasible``'s).
+            Seed of the states (``sample_feasible``'s). Default ``0``.
 
         Returns
         -------
         Verification
             ``max_error`` (N), ``uncovered`` and ``conflicts``.
         """
-        return self._native.verify(samples, seed)
+        return self._native.verify(samples=samples, seed=seed)
 
-    def sample_feasible(self, count: int, *, seed: int = 1) -> F64:
+    def sample_feasible(self, count: int, *, seed: int = 0) -> F64:
         """Seeded states inside the feasible set.
 
         Hit-and-run in the joint polytope of states and input sequences, so
@@ -233,36 +243,34 @@ class EmpcController(_Designed, _Cuts, native=_suspctl.EmpcController):
         count : int
             How many states.
         seed : int
-            The seed.
+            The seed. Default ``0``.
 
         Returns
         -------
         (count, n) ndarray
             The states (m, m/s).
         """
-        return self._native.sample_feasible(count, seed)
+        return self._native.sample_feasible(count=count, seed=seed)
 
     def online(self, *, tree_copies: Optional[int] = None, leaves: Optional[str] = None) -> Any:
         """The on-line form that ``to_bytes`` writes with the same ``tree_copies`` and ``leaves``.
 
         Parameters
         ----------
-        tree_copies : int, optional
-            Bound on a region's leaf entries (see ``to_bytes``).
-        leaves : {"candidates", "law"}, optional
-            What a leaf holds (see ``to_bytes``).
+        tree_copies, leaves : optional
+            As in ``to_bytes``.
 
         Returns
         -------
         OnlineReport
             Merging, the search tree and its worst lookup (``worst_rows``).
         """
-        return self._native.online(tree_copies, leaves)
+        return self._native.online(tree_copies=tree_copies, leaves=leaves)
 
     def to_bytes(
         self,
-        dtype: str = "f64",
         *,
+        dtype: str = "f64",
         mode: Optional[str] = None,
         W: Optional[npt.ArrayLike] = None,
         V: Optional[npt.ArrayLike] = None,
@@ -270,34 +278,37 @@ class EmpcController(_Designed, _Cuts, native=_suspctl.EmpcController):
         leaves: Optional[str] = None,
         allow_partial: bool = False,
     ) -> bytes:
-        """The controller as a table blob (kind 3: merged regions, search tree, LQR fallback).
+        """The controller as a table blob (kind 3: merged regions, search tree, fallback).
 
         Parameters
         ----------
         dtype, mode, W, V
             As in ``OgsController.to_bytes``.
         tree_copies : int, optional
-            Bound on a region's leaf entries: more takes more flash and
-            gives a shorter worst lookup.
+            Bound on a region's leaf entries (at least 1): more take more
+            flash and give a shorter worst lookup. Default ``12``.
         leaves : {"candidates", "law"}, optional
             ``"law"`` makes each leaf one law, checking only the feasible
-            set's facets (default ``"candidates"``).
+            set's facets. Default ``"candidates"``.
         allow_partial : bool
-            A partial design's table (``report.partial``) is refused unless this is True.
+            Write a partial design's table (``report.partial``), which leaves
+            feasible states to the fallback, unmarked. Default ``False``: refused.
 
         Returns
         -------
         bytes
             The table (see ``suspctl.load_table``).
         """
-        return self._native.to_bytes(dtype, mode, W, V, tree_copies, leaves, allow_partial)
+        return self._native.to_bytes(
+            dtype=dtype, mode=mode, W=W, V=V, tree_copies=tree_copies, leaves=leaves, allow_partial=allow_partial
+        )
 
     def export_rust(
         self,
         path: PathLike,
         *,
         name: str = "controller",
-        dtype: str = "f32",
+        dtype: str = "f64",
         mode: Optional[str] = None,
         W: Optional[npt.ArrayLike] = None,
         V: Optional[npt.ArrayLike] = None,
@@ -312,16 +323,19 @@ class EmpcController(_Designed, _Cuts, native=_suspctl.EmpcController):
         path : str or os.PathLike
             The file to write.
         name : str
-            The Rust constant's name.
+            The Rust constant's name. Default ``"controller"``.
         dtype, mode, W, V, tree_copies, leaves, allow_partial
-            As in ``to_bytes`` (here ``dtype`` defaults to ``"f32"``).
+            As in ``to_bytes``.
 
         Returns
         -------
         path
             The file written.
         """
-        return self._native.export_rust(path, name, dtype, mode, W, V, tree_copies, leaves, allow_partial)
+        blob = self.to_bytes(
+            dtype=dtype, mode=mode, W=W, V=V, tree_copies=tree_copies, leaves=leaves, allow_partial=allow_partial
+        )
+        return _write_rust(path, blob, name)
 
 
 class MpqpSolution(Native, native=_suspctl.MpqpSolution):
@@ -344,7 +358,7 @@ class MpqpSolution(Native, native=_suspctl.MpqpSolution):
         z : ndarray or None
             The optimiser there, None outside.
         """
-        return self._native.evaluate(th)
+        return self._native.evaluate(th=th)
 
     regions = forward(
         "regions", "Regions as a list of dicts: ``active``, ``A``, ``b``, ``K``, ``k``, ``centre``, ``radius``."
@@ -393,9 +407,9 @@ class TableController(Native, native=_suspctl.TableController):
             0 ok, 1 outside every region, 2 measurement fault (a non-finite
             ``y``: the fail-safe), 3 estimator reset.
         """
-        return self._native.step(y)
+        return self._native.step(y=y)
 
-    def run(self, Y: npt.ArrayLike) -> dict:
+    def run(self, Y: npt.ArrayLike) -> TableRun:
         """Steps through the rows of ``Y`` from the current state.
 
         Parameters
@@ -405,20 +419,20 @@ class TableController(Native, native=_suspctl.TableController):
 
         Returns
         -------
-        dict
+        TableRun
             Arrays ``f``, ``u_target``, ``region``, ``status``, as in ``step``.
         """
-        return self._native.run(Y)
+        return self._native.run(Y=Y)
 
-    def reset(self, x_hat: Optional[npt.ArrayLike] = None) -> None:
+    def reset(self, *, x_hat: Optional[npt.ArrayLike] = None) -> None:
         """Sets the estimate and forgets the command in force.
 
         Parameters
         ----------
         x_hat : (n,) array_like, optional
-            The estimate (finite, state units; default zero).
+            The estimate (finite, state units). Default: zero.
         """
-        self._native.reset(x_hat)
+        self._native.reset(x_hat=x_hat)
 
     def _summary(self) -> str:
         h = self.header
@@ -456,7 +470,7 @@ class TableController(Native, native=_suspctl.TableController):
         region : int
             1-based; 0 outside every region (the fallback).
         """
-        return self._native.evaluate(x)
+        return self._native.evaluate(x=x)
 
     def latency(self, X: npt.ArrayLike, *, repeats: int = 21) -> float:
         """Median time of one law lookup (``evaluate``) over the rows of ``X``.
@@ -470,14 +484,14 @@ class TableController(Native, native=_suspctl.TableController):
         X : (k, n) array_like
             States, 1 to 100,000 rows.
         repeats : int
-            Timed passes, 1 to 10,001.
+            Timed passes, 1 to 10,001. Default ``21``.
 
         Returns
         -------
         float
             ns per lookup.
         """
-        return self._native.latency(X, repeats)
+        return self._native.latency(X=X, repeats=repeats)
 
 
 class RideController(Native, native=_suspctl.RideController):
@@ -515,42 +529,7 @@ class RideController(Native, native=_suspctl.RideController):
         region : int
             Always 0: a clipped LQR has no regions.
         """
-        return self._native.evaluate(x)
+        return self._native.evaluate(x=x)
 
-    def to_bytes(self, dtype: str = "f64", *, mode: Optional[str] = None) -> bytes:
-        """The table blob (one region holding ``K``, and ``L``).
-
-        Parameters
-        ----------
-        dtype : {"f64", "f32"}
-            The table's float.
-        mode : str, optional
-            Damper mode (one of ``suspctl.MODES``; default ``"semiactive"``).
-
-        Returns
-        -------
-        bytes
-            The table (see ``suspctl.load_table``).
-        """
-        return self._native.to_bytes(dtype, mode)
-
-    def export_rust(
-        self, path: PathLike, *, name: str = "controller", dtype: str = "f32", mode: Optional[str] = None
-    ) -> PathLike:
-        """Writes the table as Rust source for a firmware to ``include!``.
-
-        Parameters
-        ----------
-        path : str or os.PathLike
-            The file to write.
-        name : str
-            The Rust constant's name.
-        dtype, mode
-            As in ``to_bytes`` (here ``dtype`` defaults to ``"f32"``).
-
-        Returns
-        -------
-        path
-            The file written.
-        """
-        return self._native.export_rust(path, name, dtype, mode)
+    to_bytes = _Designed.to_bytes
+    export_rust = _Designed.export_rust

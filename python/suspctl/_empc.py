@@ -10,20 +10,20 @@ import numpy.typing as npt
 from . import _suspctl
 from ._controllers import EmpcController, MpqpSolution
 from ._native import adopt, native
-from ._sim import Model, check_count
+from ._sim import Model
 
 Progress = Callable[[Dict[str, Any]], None]
 
 
-def progress_bar(stream: Any = None, after: float = 1.0) -> Progress:
+def progress_bar(*, stream: Any = None, after: float = 1.0) -> Progress:
     """A progress callback: a ``tqdm`` bar where tqdm is installed, else one redrawn line.
 
     Parameters
     ----------
     stream : file-like, optional
-        Where to write (default ``sys.stderr``).
+        Where to write. Default ``sys.stderr``.
     after : float
-        Seconds of search before anything is drawn, s.
+        Seconds of search before anything is drawn, s. Default ``1.0``.
 
     Returns
     -------
@@ -72,20 +72,13 @@ def resolve_progress(progress: Any) -> Optional[Progress]:
     return progress
 
 
-def _counts(**values: Any) -> None:
-    """Named errors for counts (None means unbounded)."""
-    for name, v in values.items():
-        if v is not None:
-            check_count(name, v)
-
-
 def design_empc(
     model: Model,
-    N: int,
+    horizon: int,
     *,
+    terminal: Optional[str] = None,
     Q: Optional[npt.ArrayLike] = None,
     R: Optional[float] = None,
-    terminal: str = "none",
     state_box: Optional[npt.ArrayLike] = None,
     max_regions: Optional[int] = None,
     max_time: Optional[float] = None,
@@ -94,7 +87,7 @@ def design_empc(
 ) -> EmpcController:
     """Design an explicit MPC controller (paper §4): the exact mpQP partition.
 
-    The finite-horizon problem ``min sum_{k<N} x_k' Q x_k + R u_k^2 + x_N' P x_N``
+    The problem over the horizon N, ``min sum_{k<N} x_k' Q x_k + R u_k^2 + x_N' P x_N``
     (``P`` from the DARE), ``|u_k| <= u_max``, the state box on ``x_1..x_N``
     and, with ``terminal="lqr_invariant"``, ``x_N`` in the maximal admissible
     set of the LQR loop, is condensed into a multi-parametric QP in
@@ -103,50 +96,56 @@ def design_empc(
     Parameters
     ----------
     model : QuarterCar4 or QuarterCar2
-    N : int
-        Horizon, samples (1 to 100).
+    horizon : int
+        The horizon N, samples (1 to 100).
+    terminal : {"lqr_invariant", "none"}, optional
+        ``"lqr_invariant"``: ``x_N`` in the maximal admissible set of the
+        LQR loop, so the loop stays feasible (MPT's Tconstraint=1);
+        ``"none"``: no terminal constraint (Tconstraint=0). Default ``"lqr_invariant"``.
     Q : (n, n) array_like, optional
-        State weight. Default the OGS shape, ``diag(1, 0.01)`` or ``diag(1, 1, 0.01, 0.01)``.
+        State weight. Default ``diag(1, 0.01)`` (2nd order) or ``diag(1, 1, 0.01, 0.01)`` (4th order): the OGS shape.
     R : float, optional
-        Input weight, 1/N^2. Default 1e-10 (the paper's R / rho_max).
-    terminal : {"none", "lqr_invariant"}
-        MPT's Tconstraint=0 or Tconstraint=1.
+        Input weight, 1/N^2. Default ``1e-10`` (the paper's R / rho_max).
     state_box : float or (n,) array_like, optional
-        Half widths of the state box ``|x_i| <= box_i`` (m, m/s). Default 1.
+        Half widths of the state box ``|x_i| <= box_i`` (m, m/s). Default ``1.0``.
     max_regions : int, optional
-        Stop after this many regions; the report then says ``partial``.
+        Stop after this many regions; the report then says ``partial``. Default none.
     max_time : float, optional
-        Stop after this many seconds, s; the report then says ``partial``.
+        Stop after this many seconds, s; the report then says ``partial``. Default none.
     threads : int, optional
-        Threads that examine active sets, 1 to the machine's cores (default
-        1). Every count gives the same partition in the same order.
+        Threads that examine active sets, 1 to the machine's cores. Every
+        count gives the same partition in the same order. Default ``1``.
     progress : bool or callable
-        True draws a progress line on stderr for runs over 1 s (default
-        False: none; ``suspctl reproduce`` draws it);
-        a callable receives dicts ``regions``, ``pending``, ``candidates``, ``seconds``.
+        True draws a progress line on stderr for runs over 1 s (``suspctl
+        reproduce`` draws it); a callable receives dicts ``regions``,
+        ``pending``, ``candidates``, ``seconds``. Default ``False``: none.
 
     Returns
     -------
     EmpcController
         With ``evaluate(x) -> (u, region)``, ``regions``, ``first_moves``,
-        ``report``, ``verify(samples, seed)`` and ``cut_vertices``; its
-        table is made by ``to_bytes`` or ``export_rust``, whose
-        ``tree_copies`` (leaf entries per region, at least 1; default 12:
-        more give a shorter worst-case lookup and a larger table) and
-        ``leaves`` (``"candidates"``, the default, or ``"law"``: one law
-        per leaf) shape its search tree, and ``online(tree_copies, leaves)``
-        reports what they give.
+        ``report``, ``verify`` and ``cut_vertices``; its table is made by
+        ``to_bytes`` or ``export_rust``, whose ``tree_copies`` and
+        ``leaves`` shape its search tree, and ``online`` reports what they give.
 
     Examples
     --------
-    >>> e = suspctl.design_empc(suspctl.QuarterCar2(), 5, terminal="lqr_invariant")
+    >>> e = suspctl.design_empc(suspctl.QuarterCar2(), 5)
     >>> e.report["regions"], e.report["partial"]
     (109, None)
     """
-    _counts(N=N, threads=threads, max_regions=max_regions)
     return adopt(
         _suspctl.design_empc(
-            native(model), N, Q, R, terminal, state_box, max_regions, max_time, threads, resolve_progress(progress)
+            model=native(model),
+            horizon=horizon,
+            terminal=terminal,
+            Q=Q,
+            R=R,
+            state_box=state_box,
+            max_regions=max_regions,
+            max_time=max_time,
+            threads=threads,
+            progress=resolve_progress(progress),
         )
     )
 
@@ -159,6 +158,7 @@ def design_itoc(
     Q: Optional[npt.ArrayLike] = None,
     R: Optional[float] = None,
     state_box: Optional[npt.ArrayLike] = None,
+    max_regions: Optional[int] = None,
     max_time: Optional[float] = None,
     threads: Optional[int] = None,
     progress: Any = False,
@@ -176,14 +176,16 @@ def design_itoc(
     ----------
     model : QuarterCar4 or QuarterCar2
     N0 : int, optional
-        Starting horizon, samples; also defines ``X0``. Default 10.
+        Starting horizon, samples; also defines ``X0``. Default ``10``.
     max_horizon : int, optional
         Largest horizon tried, samples; reaching it marks the result partial.
-        Default 30.
+        Default ``30``.
     Q, R, state_box
         As in ``design_empc``.
+    max_regions : int, optional
+        Bound on each mpQP's regions; an mpQP that hits it makes the result partial. Default none.
     max_time : float, optional
-        Bound on each mpQP, s; an mpQP that hits it makes the result partial.
+        Bound on each mpQP, s; an mpQP that hits it makes the result partial. Default none.
     threads, progress
         As in ``design_empc``.
 
@@ -202,10 +204,18 @@ def design_itoc(
     >>> it.report["horizon"], it.report["partial"]
     (12, None)
     """
-    _counts(N0=N0, max_horizon=max_horizon, threads=threads)
     return adopt(
         _suspctl.design_itoc(
-            native(model), N0, max_horizon, Q, R, state_box, max_time, threads, resolve_progress(progress)
+            model=native(model),
+            N0=N0,
+            max_horizon=max_horizon,
+            Q=Q,
+            R=R,
+            state_box=state_box,
+            max_regions=max_regions,
+            max_time=max_time,
+            threads=threads,
+            progress=resolve_progress(progress),
         )
     )
 
@@ -239,20 +249,14 @@ def solve_mpqp(
     b : (m,) array_like
     B : (m, n) array_like
     th_box : (n, 2) array_like
-        Lower and upper bound of each parameter.
-    max_regions : int, optional
-        Stop after this many regions (the report says ``partial``).
-    max_time : float, optional
-        Stop after this many seconds, s.
-    threads : int, optional
-        As in ``design_empc``.
-    progress : bool or callable
+        Lower and upper bound of each parameter (finite, lower < upper).
+    max_regions, max_time, threads, progress
         As in ``design_empc``.
 
     Returns
     -------
     MpqpSolution
-        With ``regions`` (dicts: ``active``, ``A``, ``b``, ``K``, ``k``),
+        With ``regions`` (``CriticalRegion`` records: ``active``, ``A``, ``b``, ``K``, ``k``),
         ``report`` and ``evaluate(th) -> (region, z)`` (region 1-based,
         ``(0, None)`` where no region holds ``th``).
 
@@ -262,9 +266,20 @@ def solve_mpqp(
     >>> len(s.regions), float(s.evaluate([0.5])[1][0])
     (3, -0.5)
     """
-    _counts(threads=threads, max_regions=max_regions)
     return adopt(
-        _suspctl.solve_mpqp(H, f, F, A, b, B, th_box, max_regions, max_time, threads, resolve_progress(progress))
+        _suspctl.solve_mpqp(
+            H=H,
+            f=f,
+            F=F,
+            A=A,
+            b=b,
+            B=B,
+            th_box=th_box,
+            max_regions=max_regions,
+            max_time=max_time,
+            threads=threads,
+            progress=resolve_progress(progress),
+        )
     )
 
 

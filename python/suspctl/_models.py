@@ -12,23 +12,25 @@ _MODEL_PARAMETERS = """
     Parameters
     ----------
     wheel_mass : float, optional
-        Unsprung mass M_w, kg (default 28.58).
+        Unsprung mass M_w, kg. Default ``28.58``.
     body_mass : float, optional
-        Sprung mass M_s, kg (default 288.90).
+        Sprung mass M_s, kg. Default ``288.9``.
     tyre_stiffness : float, optional
-        lambda_t, N/m (default 155900).
+        lambda_t, N/m. Default ``155900.0``.
     spring_stiffness : float, optional
-        Suspension spring lambda_s, N/m (default 14345).
+        Suspension spring lambda_s, N/m. Default ``14345.0``.
     sample_time : float, optional
-        Controller period T, s (default 0.01).
+        Controller period T, s. Default ``0.01``.
     u_max : float, optional
-        Actuator force bound, N (default 3000).
-    f_min, f_max : float, optional
-        Damping coefficient range, N s/m (default 800 and 3000).
+        Actuator force bound, N. Default ``3000.0``.
+    f_min : float, optional
+        Smallest damping coefficient, N s/m. Default ``800.0``.
+    f_max : float, optional
+        Largest damping coefficient, N s/m. Default ``3000.0``.
     travel_limit : float, optional
-        Suspension travel either way before the end stops, m (default inf: none).
+        Suspension travel either way before the end stops, m. Default ``inf``: none.
     end_stop_stiffness : float, optional
-        End-stop stiffness beyond ``+-travel_limit``, N/m (default 150000).
+        End-stop stiffness beyond ``+-travel_limit``, N/m. Default ``150000.0``.
 """
 
 
@@ -58,16 +60,16 @@ class _Model(Native):
     ) -> None:
         self._hold(
             self._native_type(
-                wheel_mass,
-                body_mass,
-                tyre_stiffness,
-                spring_stiffness,
-                sample_time,
-                u_max,
-                f_min,
-                f_max,
-                travel_limit,
-                end_stop_stiffness,
+                wheel_mass=wheel_mass,
+                body_mass=body_mass,
+                tyre_stiffness=tyre_stiffness,
+                spring_stiffness=spring_stiffness,
+                sample_time=sample_time,
+                u_max=u_max,
+                f_min=f_min,
+                f_max=f_max,
+                travel_limit=travel_limit,
+                end_stop_stiffness=end_stop_stiffness,
             )
         )
 
@@ -120,7 +122,7 @@ class _Model(Native):
         ndarray
             ``A`` (n x n) of ``x' = A x`` with the damper force ``-f`` times the deflection rate.
         """
-        return self._native.passive_a(f)
+        return self._native.passive_a(f=f)
 
 
 class QuarterCar4(_Model, native=_suspctl.QuarterCar4):
@@ -204,7 +206,7 @@ class Passive(Native, native=_suspctl.Passive):
     __slots__ = ()
 
     def __init__(self, f: float) -> None:
-        self._hold(_suspctl.Passive(f))
+        self._hold(_suspctl.Passive(f=f))
 
     f = forward("f", "Damping coefficient, N s/m.")
 
@@ -255,7 +257,11 @@ class SemiactiveLaw(Native, native=_suspctl.SemiactiveLaw):
         alpha: Optional[float] = None,
         crossover: Optional[float] = None,
     ) -> None:
-        self._hold(_suspctl.SemiactiveLaw(native(model), kind, c_sky, c_ground, alpha, crossover))
+        self._hold(
+            _suspctl.SemiactiveLaw(
+                model=native(model), kind=kind, c_sky=c_sky, c_ground=c_ground, alpha=alpha, crossover=crossover
+            )
+        )
         # What it was built from, so that it pickles (the native law keeps only the model's rows).
         object.__setattr__(self, "_args", (model, kind, c_sky, c_ground, alpha, crossover))
 
@@ -286,7 +292,7 @@ class ClippedLqr(Native, native=_suspctl.ClippedLqr):
     __slots__ = ()
 
     def __init__(self, K: npt.ArrayLike) -> None:
-        self._hold(_suspctl.ClippedLqr(K))
+        self._hold(_suspctl.ClippedLqr(K=K))
 
     @staticmethod
     def design(model: Any, Q: npt.ArrayLike, R: npt.ArrayLike) -> "ClippedLqr":
@@ -306,7 +312,7 @@ class ClippedLqr(Native, native=_suspctl.ClippedLqr):
         ClippedLqr
             The law ``u = -K x`` with ``K`` the discrete LQR gain.
         """
-        return adopt(_suspctl.ClippedLqr.design(native(model), Q, R))
+        return adopt(_suspctl.ClippedLqr.design(model=native(model), Q=Q, R=R))
 
     K = forward("K", "Gain row ``K`` (1 x n), N per state unit.")
 

@@ -456,3 +456,106 @@ class RideMetrics(Record):
     lift_off: Optional[bool]
     fraction_f_min: Optional[float]
     fraction_f_max: Optional[float]
+
+
+@record
+class TableRun(Record):
+    """A table stepped through measurements (``TableController.run``).
+
+    Attributes
+    ----------
+    f : (N,) ndarray
+        Damping coefficient commanded per sample, N s/m.
+    u_target : (N,) ndarray
+        The law's force before the damper rule, N.
+    region : (N,) int ndarray
+        Region per sample, 1-based; 0 outside every region.
+    status : (N,) int ndarray
+        0 ok, 1 outside every region, 2 measurement fault, 3 estimator reset.
+    """
+
+    f: np.ndarray
+    u_target: np.ndarray
+    region: np.ndarray
+    status: np.ndarray
+
+
+@record
+class R1Search(Record):
+    """The outcome of ``search_r1``.
+
+    Attributes
+    ----------
+    R1 : (n, n) ndarray or None
+        The shape of ``G_1`` found (pass it to ``design_dvsc``), or None.
+    rounds : int
+        SDP rounds taken.
+    reason : str or None
+        None when found, else why not.
+    """
+
+    R1: Optional[np.ndarray]
+    rounds: int
+    reason: Optional[str]
+
+
+@record
+class MpqpProblem(Record):
+    """An explicit MPC's condensed mpQP, to hand the same problem to another solver.
+
+    ``min 1/2 z'Hz + (F x + f)'z s.t. A z <= b + B x`` (z the inputs, N),
+    over the state box ``theta_A x <= theta_b``.
+
+    Attributes
+    ----------
+    H : (nz, nz) ndarray
+    f : list of float
+    F : (nz, n) ndarray
+    A : (m, nz) ndarray
+    b : list of float
+    B : (m, n) ndarray
+    theta_A : (2n, n) ndarray
+        The state box's rows (unit norm).
+    theta_b : list of float
+        Its offsets (m, m/s).
+    """
+
+    H: np.ndarray
+    f: List[float]
+    F: np.ndarray
+    A: np.ndarray
+    b: List[float]
+    B: np.ndarray
+    theta_A: np.ndarray
+    theta_b: List[float]
+
+
+@record
+class CriticalRegion(Record):
+    """A critical region of an mpQP (``EmpcController.regions``, ``MpqpSolution.regions``).
+
+    Attributes
+    ----------
+    active : list of int
+        The active constraints (0-based rows of ``A z <= b + B th``).
+    A : (k, n) ndarray
+        Facet rows of the region ``A th <= b`` (unit norm).
+    b : list of float
+        Facet offsets.
+    K : (nz, n) ndarray
+        Optimiser gain: ``z = K th + k`` (for explicit MPC the whole input sequence, N).
+    k : list of float
+        Optimiser offset.
+    centre : list of float
+        Centre of the largest ball inside the region.
+    radius : float
+        That ball's radius (units of ``th``).
+    """
+
+    active: List[int]
+    A: np.ndarray
+    b: List[float]
+    K: np.ndarray
+    k: List[float]
+    centre: List[float]
+    radius: float

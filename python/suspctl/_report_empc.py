@@ -62,7 +62,7 @@ def lost(short: Any, long: Any, samples: int) -> Tuple[int, int]:
 
 def latency_ns(ctrl: Any, states: np.ndarray) -> Tuple[float, int]:
     """Median lookup time of the f32 table over ``states`` (ns) and the table's bytes."""
-    table = load_table(ctrl.to_bytes("f32"))
+    table = load_table(ctrl.to_bytes(dtype="f32"))
     return table.latency(states), len(table.to_bytes())
 
 
@@ -180,7 +180,7 @@ def empc_report(
     # The ITOC law is the infinite-horizon one on X0: 5 more steps change no move.
     it2 = itoc[2][0]
     h = it2.report["horizon"]
-    longer = design_empc(car2, h + 5, progress=False)
+    longer = design_empc(car2, h + 5, terminal="none", progress=False)
     xs = x0_sets[2].sample_feasible(plan.samples, seed=7)
     gap = max(abs(it2.evaluate(x)[0] - longer.evaluate(x)[0]) for x in xs)
     lines.append(

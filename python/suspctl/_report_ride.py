@@ -14,8 +14,23 @@ from typing import Any, Dict
 
 import numpy as np
 
-from . import InvalidInputError, Passive, QuarterCar4, SemiactiveLaw, design_empc, design_ride, load_table
+from . import (
+    InvalidInputError,
+    Passive,
+    QuarterCar4,
+    RideDvsc,
+    RideEmpc,
+    RideLqr,
+    RideObserver,
+    RideOgs,
+    RideWeights,
+    SemiactiveLaw,
+    design_empc,
+    design_ride,
+    load_table,
+)
 from ._report_empc import say, table, timed
+from ._sim import Road, road_steps
 from .plots import plot_frequency_response, plot_fronts, plot_psd, plot_ride
 from .ride import DEFAULT_SKIP, RELATIVE, bump, compare, front, front_ratio, iso8608_road, pothole, ride_metrics, run
 
@@ -86,23 +101,26 @@ WHEEL_SENSORS = PAPER_SENSORS + ("wheel_acceleration",)
 
 #: The ride designs on the fronts, by label: ``(method, sensors)``, each swept over ``road_holding``.
 RIDE_FAMILIES = {
-    "LQR": ("clipped_lqr", PAPER_SENSORS),
-    "OGS": ("ogs", PAPER_SENSORS),
-    "dVSC": ("dvsc", PAPER_SENSORS),
-    "LQR + wheel acc.": ("clipped_lqr", WHEEL_SENSORS),
+    "LQR": (RideLqr(), PAPER_SENSORS),
+    "OGS": (RideOgs(), PAPER_SENSORS),
+    "dVSC": (RideDvsc(), PAPER_SENSORS),
+    "LQR + wheel acc.": (RideLqr(), WHEEL_SENSORS),
 }
 
 
-def ride_table(car: Any, method: str, sensors: Any, road_holding: float) -> Any:
-    """The f64 table of ``design_ride(car, method, road_holding=..., sensors=...)``."""
-    return load_table(design_ride(car, method, road_holding=road_holding, sensors=sensors).to_bytes("f64"))
+def ride_table(car: Any, method: Any, sensors: Any, road_holding: float) -> Any:
+    """The f64 table of ``method`` designed for the road at ``road_holding`` on ``sensors``."""
+    design = design_ride(
+        car, method, weights=RideWeights(road_holding=road_holding), observer=RideObserver(sensors=sensors)
+    )
+    return load_table(design.to_bytes(dtype="f64"))
 
 
-def fronts_report(out: Path, car: Any, road: np.ndarray, base: Dict[str, float], points: int) -> str:
+def fronts_report(out: Path, car: Any, road: Road, base: Dict[str, float], points: int) -> str:
     """The comfort / road-holding fronts of every family on ``road``: figure, table and the worst ratio."""
     fams = families(car, points)
     say(f"ride: fronts of {len(fams)} families, {points} points each")
-    fronts = {name: front(car, make, values, road, per_period=PER_PERIOD) for name, (_, values, make) in fams.items()}
+    fronts = {name: front(car, make, values, road) for name, (_, values, make) in fams.items()}
     ours = [name for name in fronts if name.endswith("(suspctl)")]
     plot_fronts(
         fronts,
@@ -169,23 +187,29 @@ def end_stop_report(dt: float) -> str:
     course = pothole(duration=8.0, dt=dt / PER_PERIOD, **END_STOP_POTHOLE) + bump(
         duration=8.0, dt=dt / PER_PERIOD, **END_STOP_BUMP
     )
-    steps = (course.size - 1) // PER_PERIOD
+    steps = road_steps(car, course)
     laws: Dict[str, Any] = {"passive f_min": Passive(car.params["f_min"]), BASELINE: Passive(1500.0)}
     for tr in (1e3, 1e5):
         laws[f"ride LQR rh=1e-05 travel={tr:g} table"] = load_table(
-            design_ride(car, "clipped_lqr", road_holding=1e-5, travel=tr).to_bytes("f64")
+            design_ride(car, RideLqr(), weights=RideWeights(road_holding=1e-5, travel=tr)).to_bytes(dtype="f64")
         )
     for label, sensors in (("", PAPER_SENSORS), (" + wheel acc.", WHEEL_SENSORS)):
         empc, secs = timed(
-            functools.partial(design_ride, car, "empc", road_holding=END_STOP_ROAD_HOLDING, horizon=3, sensors=sensors)
+            functools.partial(
+                design_ride,
+                car,
+                RideEmpc(3),
+                weights=RideWeights(road_holding=END_STOP_ROAD_HOLDING),
+                observer=RideObserver(sensors=sensors),
+            )
         )
         say(
             f"ride: eMPC N = 3{label} with the travel constrained, {empc.report['regions']} regions in {secs:.1f} s; building its table"
         )
-        laws[f"ride eMPC N=3{label} rh={END_STOP_ROAD_HOLDING:g} table"] = load_table(empc.to_bytes("f64"))
+        laws[f"ride eMPC N=3{label} rh={END_STOP_ROAD_HOLDING:g} table"] = load_table(empc.to_bytes(dtype="f64"))
     rows = []
     for name, law in laws.items():
-        m = ride_metrics(run(car, law, np.zeros(4), steps, course), skip=1.0)
+        m = ride_metrics(run(car, law, np.zeros(4), steps, road=course), skip=1.0)
         rows.append(
             {
                 "law": name,
@@ -247,7 +271,7 @@ def ride_report(out: Path, classical: Dict[str, Any], lqr: Any, plan: RidePlan) 
         "bump 50 mm x 2 m, 10 m/s": bump(duration=plan.bump_seconds, dt=dt / PER_PERIOD, **BUMP),
     }
     say(f"ride: {len(laws)} laws on {len(roads)} roads")
-    rows = compare(car, laws, roads, baseline=BASELINE, per_period=PER_PERIOD, as_frame=False)
+    rows = compare(car, laws, roads, baseline=BASELINE, as_frame=False)
     shown = (
         "weighted_rms_acceleration",
         "rms_tyre_load",
@@ -264,7 +288,7 @@ def ride_report(out: Path, classical: Dict[str, Any], lqr: Any, plan: RidePlan) 
         f"first {DEFAULT_SKIP:g} s. The reference laws read y = [x1 - x2, x4] (the deflection differentiated over one "
         "sample) and a body accelerometer; clipped LQR reads the state; OGS, dVSC and eMPC are their f64 tables "
         "(observer on y, which does not see the road); the ride LQR, OGS and dVSC rows are `design_ride(car, method, "
-        "road_holding=rh)` as f64 tables on the paper's two sensors, \"LQR + wheel acc.\" with a wheel accelerometer too (ride coordinates, the road's Kalman observer on y). `_rel` is relative to the passive damper at 1500 N s/m on the same road.\n",
+        "weights=RideWeights(road_holding=rh))` as f64 tables on the paper's two sensors, \"LQR + wheel acc.\" with a wheel accelerometer too (ride coordinates, the road's Kalman observer on y). `_rel` is relative to the passive damper at 1500 N s/m on the same road.\n",
     ]
     for name in roads:
         lines.append(f"\n### {name}\n")
@@ -280,8 +304,8 @@ def ride_report(out: Path, classical: Dict[str, Any], lqr: Any, plan: RidePlan) 
     # Figures: time responses of a few laws on each road, frequency responses of the linear ones.
     pick = (BASELINE, "skyhook", "ADD", "OGS table", "eMPC N=5 table", f"ride LQR rh={RIDE_ROAD_HOLDING[0]:g} table")
     for i, (name, road) in enumerate(roads.items()):
-        steps = (road.size - 1) // PER_PERIOD
-        runs = {label: run(car, laws[label], np.zeros(4), steps, road) for label in pick}
+        steps = road_steps(car, road)
+        runs = {label: run(car, laws[label], np.zeros(4), steps, road=road) for label in pick}
         # The road: 3 s after the start-up; the bump: the second around it.
         window = (DEFAULT_SKIP, DEFAULT_SKIP + 3.0) if i == 0 else (4.5, 6.5)
         plot_ride(runs, f"Ride on {name}", out / f"ride_{['road', 'bump'][i]}.png", window=window)

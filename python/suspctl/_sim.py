@@ -12,24 +12,10 @@ from . import _suspctl
 from ._models import MODEL_CLASSES, QuarterCar2, QuarterCar4, QuarterCar4Ride
 from ._native import native
 
-#: The modes, as named in ``mode=`` arguments; the default is ``"semiactive"``.
-MODES = ("active", "semiactive", "semiactive_force_held")
+#: The damper modes, as named in ``mode=`` arguments (``suspctl_core::Mode``); the default is ``"semiactive"``.
+MODES = _suspctl.MODES
 
 Model = Union[QuarterCar4, QuarterCar4Ride, QuarterCar2]
-
-
-def check_count(name: str, value: Any, minimum: int = 1) -> None:
-    """Raise ``InvalidInputError`` naming ``name`` unless ``value`` is an integer >= ``minimum``
-    (the native side would raise an unnamed OverflowError for a negative one)."""
-    if not isinstance(value, (int, np.integer)) or isinstance(value, bool):
-        raise _suspctl.InvalidInputError(f"{name} must be an integer, got {value!r}")
-    if value < minimum:
-        raise _suspctl.InvalidInputError(f"{name} must be an integer >= {minimum}, got {value}")
-
-
-def check_steps(steps: Any) -> None:
-    """Raise ``InvalidInputError`` unless ``steps`` is an integer >= 1."""
-    check_count("steps", steps)
 
 
 @dataclass(frozen=True)
@@ -87,12 +73,9 @@ class Simulation:
 
 
 def real_array(name: str, v: "npt.ArrayLike") -> np.ndarray:
-    """``v`` as a float array; complex values are an error naming ``name`` (numpy would drop
-    their imaginary part with only a warning)."""
-    a = np.asarray(v)
-    if np.iscomplexobj(a):
-        raise _suspctl.InvalidInputError(f"{name} must be real, got complex values")
-    return np.ascontiguousarray(a, dtype=float)
+    """``v`` as a float array, by the native conversion every argument takes (complex values
+    are an error naming ``name``: numpy would drop their imaginary part with only a warning)."""
+    return _suspctl.real_array(name=name, value=v)
 
 
 def finite_array(name: str, v: "npt.ArrayLike") -> np.ndarray:
@@ -138,10 +121,11 @@ class Road(np.ndarray):
         self.dt = obj.dt if same_grid else None
 
 
-def check_road_step(model: Model, road: Any, steps: int) -> None:
+def check_road_step(model: Model, road: Any, steps: Any) -> None:
     """An error naming ``road`` when it knows its step and that step is not the run's."""
     dt = getattr(road, "dt", None)
-    if dt is None or steps < 1:
+    steps = _suspctl.count(name="steps", value=steps, low=0, high=None)
+    if dt is None or steps == 0:  # the simulator names a zero count
         return
     k = (len(road) - 1) / steps  # road samples per controller period
     period = model.params["sample_time"]
@@ -151,6 +135,28 @@ def check_road_step(model: Model, road: Any, steps: int) -> None:
             f"{int(k)} a period, a step of {period / k:g} s: make it at dt = {period / k:g} s, or run "
             f"{(len(road) - 1) * dt / period:g} steps"
         )
+
+
+def road_steps(model: Model, road: Any, name: str = "road") -> int:
+    """The controller periods a ``Road`` spans on ``model``: its step ``dt`` gives the road samples a period."""
+    dt = getattr(road, "dt", None)
+    if dt is None:
+        raise _suspctl.InvalidInputError(
+            f"{name} must be a suspctl.Road (from iso8608_road, bump, ..., or suspctl.Road(values, dt)): "
+            "its step dt says how many of its samples make a controller period"
+        )
+    period = model.params["sample_time"]
+    k = round(period / dt)
+    if k < 1 or abs(k * dt - period) > 1e-9 * period:
+        raise _suspctl.InvalidInputError(
+            f"{name} was made at dt = {dt:g} s, which does not divide the car's period of {period:g} s"
+        )
+    steps, rest = divmod(len(road) - 1, k)
+    if rest or steps < 1:
+        raise _suspctl.DimensionError(
+            f"{name} has {len(road)} samples, not steps * {k} + 1 ({k} samples a period of {period:g} s)"
+        )
+    return steps
 
 
 def road_array(road: Optional["npt.ArrayLike"]) -> Optional[np.ndarray]:
@@ -209,7 +215,7 @@ def simulate(
     >>> sim.x.shape, sim.f.shape, sim.mode
     ((101, 2), (100,), 'semiactive')
     """
-    check_steps(steps)
-    check_road_step(model, road, int(steps))
+    check_road_step(model, road, steps)
     r = road_array(road)
-    return Simulation(**_suspctl.simulate(native(model), native(law), x0, int(steps), mode, r), model=model, road=r)
+    run = _suspctl.simulate(model=native(model), law=native(law), x0=x0, steps=steps, mode=mode, road=r)
+    return Simulation(**run, model=model, road=r)

@@ -1,20 +1,23 @@
 """Type stubs of the native module ``suspctl._suspctl`` (hand-kept): no defaults, no docs (the public classes hold them)."""
 
-from os import PathLike
-from typing import Any, Optional, Sequence, Tuple, Union
+from typing import Any, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
 
 from ._records import (
+    CriticalRegion,
     DvscReport,
     EmpcReport,
     MergeReport,
+    MpqpProblem,
     MpqpReport,
     OgsReport,
     OnlineReport,
+    R1Search,
     RideReport,
     TableHeader,
+    TableRun,
     Verification,
 )
 
@@ -44,6 +47,11 @@ def damper_coefficient(
     u: float, deflection: float, rate: float, spring_stiffness: float, f_min: float, f_max: float
 ) -> float: ...
 def damper_force(f: float, deflection: float, rate: float, spring_stiffness: float) -> float: ...
+MODES: Tuple[str, ...]
+ISO8608_N0: float
+
+def real_array(name: str, value: ArrayLike) -> np.ndarray: ...
+def count(name: str, value: int, low: int, high: Optional[int]) -> int: ...
 def simulate(
     model: "Model", law: Any, x0: ArrayLike, steps: int, mode: Optional[str], road: Optional[ArrayLike]
 ) -> dict: ...
@@ -68,16 +76,16 @@ def design_dvsc(
     h: Optional[float],
     m: Optional[int],
     R1: Optional[ArrayLike],
-    time: str,
+    time: Optional[str],
 ) -> "DvscController": ...
-def search_r1(model: "Model", cover: ArrayLike, time: str, max_rounds: int) -> dict: ...
+def search_r1(model: "Model", cover: ArrayLike, time: Optional[str], max_rounds: Optional[int]) -> R1Search: ...
 def load_table(data: bytes) -> "TableController": ...
 def design_empc(
     model: "Model",
-    N: int,
+    horizon: int,
+    terminal: Optional[str],
     Q: Optional[ArrayLike],
     R: Optional[float],
-    terminal: str,
     state_box: Optional[ArrayLike],
     max_regions: Optional[int],
     max_time: Optional[float],
@@ -91,6 +99,7 @@ def design_itoc(
     Q: Optional[ArrayLike],
     R: Optional[float],
     state_box: Optional[ArrayLike],
+    max_regions: Optional[int],
     max_time: Optional[float],
     threads: Optional[int],
     progress: Any,
@@ -150,6 +159,79 @@ class QuarterCar4(_ModelBase): ...
 class QuarterCar4Ride(_ModelBase): ...
 class QuarterCar2(_ModelBase): ...
 
+class RideWeights:
+    def __init__(self, road_holding: Optional[float], travel: Optional[float], force: Optional[float]) -> None: ...
+    @property
+    def road_holding(self) -> float: ...
+    @property
+    def travel(self) -> float: ...
+    @property
+    def force(self) -> float: ...
+
+class RideObserver:
+    def __init__(
+        self,
+        road_class: Optional[str],
+        speed: Optional[float],
+        measurement_std: Optional[Tuple[float, float]],
+        force_std: Optional[float],
+        sensors: Optional[Sequence[str]],
+        accelerometer_std: Optional[float],
+    ) -> None: ...
+    @property
+    def road_class(self) -> str: ...
+    @property
+    def speed(self) -> float: ...
+    @property
+    def measurement_std(self) -> Tuple[float, float]: ...
+    @property
+    def force_std(self) -> float: ...
+    @property
+    def sensors(self) -> list: ...
+    @property
+    def accelerometer_std(self) -> float: ...
+    @property
+    def road_velocity_intensity(self) -> float: ...
+
+class RideLqr:
+    def __init__(self, frequency_weighting: Optional[bool]) -> None: ...
+    @property
+    def frequency_weighting(self) -> bool: ...
+
+class RideOgs:
+    def __init__(self, m: Optional[int], rho_1: Optional[float]) -> None: ...
+    @property
+    def m(self) -> int: ...
+    @property
+    def rho_1(self) -> float: ...
+
+class RideDvsc:
+    def __init__(self, m: Optional[int], h: Optional[float]) -> None: ...
+    @property
+    def m(self) -> int: ...
+    @property
+    def h(self) -> float: ...
+
+class RideEmpc:
+    def __init__(
+        self,
+        horizon: int,
+        terminal: Optional[str],
+        max_regions: Optional[int],
+        max_time: Optional[float],
+        threads: Optional[int],
+    ) -> None: ...
+    @property
+    def horizon(self) -> int: ...
+    @property
+    def terminal(self) -> str: ...
+    @property
+    def max_regions(self) -> Optional[int]: ...
+    @property
+    def max_time(self) -> Optional[float]: ...
+    @property
+    def threads(self) -> int: ...
+
 class RideController:
     @property
     def K(self) -> F64: ...
@@ -162,28 +244,14 @@ class RideController:
     @property
     def report(self) -> RideReport: ...
     def evaluate(self, x: ArrayLike) -> Tuple[float, int]: ...
-    def to_bytes(self, dtype: str, mode: Optional[str]) -> bytes: ...
-    def export_rust(self, path: Any, name: str, dtype: str, mode: Optional[str]) -> Any: ...
+    def to_bytes(self, dtype: str, mode: Optional[str], W: Optional[ArrayLike], V: Optional[ArrayLike]) -> bytes: ...
 
 def design_ride(
-    car: Any,
-    method: str,
-    road_holding: Optional[float],
-    travel: Optional[float],
-    force: Optional[float],
-    road_class: Optional[str],
-    speed: Optional[float],
-    measurement_std: Optional[Tuple[float, float]],
-    force_std: Optional[float],
-    frequency_weighting: Optional[bool],
-    horizon: int,
-    terminal: str,
+    model: Any,
+    method: Any,
+    weights: Optional[RideWeights],
+    observer: Optional[RideObserver],
     progress: Any,
-    m: Optional[int],
-    rho_1: Optional[float],
-    h: Optional[float],
-    sensors: Optional[Sequence[str]],
-    accelerometer_std: Optional[float],
 ) -> Any: ...
 def wk_filter_error(lo: float, hi: float) -> Tuple[float, float]: ...
 def wk_filter() -> Tuple[F64, F64, F64]: ...
@@ -216,15 +284,6 @@ class ClippedLqr:
 
 class _Exportable:
     def to_bytes(self, dtype: str, mode: Optional[str], W: Optional[ArrayLike], V: Optional[ArrayLike]) -> bytes: ...
-    def export_rust(
-        self,
-        path: Union[str, PathLike],
-        name: str,
-        dtype: str,
-        mode: Optional[str],
-        W: Optional[ArrayLike],
-        V: Optional[ArrayLike],
-    ) -> PathLike: ...
 
 class OgsController(_Exportable):
     def evaluate(self, x: ArrayLike) -> Tuple[float, int]: ...
@@ -255,7 +314,7 @@ class DvscController(_Exportable):
 
 class TableController:
     def step(self, y: ArrayLike) -> Tuple[float, float, int, int]: ...
-    def run(self, Y: ArrayLike) -> dict: ...
+    def run(self, Y: ArrayLike) -> TableRun: ...
     def reset(self, x_hat: Optional[ArrayLike]) -> None: ...
     @property
     def x_hat(self) -> F64: ...
@@ -264,15 +323,16 @@ class TableController:
     def to_bytes(self) -> bytes: ...
     def evaluate(self, x: ArrayLike) -> Tuple[float, int]: ...
     def latency(self, X: ArrayLike, repeats: int) -> float: ...
+    def rust_source(self, name: str) -> str: ...
 
 class EmpcController:
     def evaluate(self, x: ArrayLike) -> Tuple[float, int]: ...
     @property
-    def regions(self) -> list: ...
+    def regions(self) -> List[CriticalRegion]: ...
     @property
     def first_moves(self) -> F64: ...
     @property
-    def problem(self) -> dict: ...
+    def problem(self) -> MpqpProblem: ...
     @property
     def report(self) -> EmpcReport: ...
     def verify(self, samples: Optional[int], seed: int) -> Verification: ...
@@ -288,18 +348,6 @@ class EmpcController:
         leaves: Optional[str],
         allow_partial: bool,
     ) -> bytes: ...
-    def export_rust(
-        self,
-        path: Union[str, PathLike],
-        name: str,
-        dtype: str,
-        mode: Optional[str],
-        W: Optional[ArrayLike],
-        V: Optional[ArrayLike],
-        tree_copies: Optional[int],
-        leaves: Optional[str],
-        allow_partial: bool,
-    ) -> PathLike: ...
     def sample_feasible(self, count: int, seed: int) -> F64: ...
     @property
     def merge(self) -> MergeReport: ...
@@ -307,6 +355,6 @@ class EmpcController:
 class MpqpSolution:
     def evaluate(self, th: ArrayLike) -> Tuple[int, Optional[F64]]: ...
     @property
-    def regions(self) -> list: ...
+    def regions(self) -> List[CriticalRegion]: ...
     @property
     def report(self) -> MpqpReport: ...

@@ -9,7 +9,7 @@ import numpy.typing as npt
 from . import _suspctl
 from ._controllers import TableController
 from ._native import adopt, native
-from ._sim import Model, Simulation, check_road_step, check_steps, road_array
+from ._sim import Model, Simulation, check_road_step, road_array
 
 
 def load_table(data: bytes) -> TableController:
@@ -46,7 +46,7 @@ def load_table(data: bytes) -> TableController:
     """
     if not isinstance(data, (bytes, bytearray, memoryview)):
         raise TypeError(f"data must be the table's bytes (bytes, bytearray or memoryview), got {type(data).__name__}")
-    return adopt(_suspctl.load_table(bytes(data)))
+    return adopt(_suspctl.load_table(data=bytes(data)))
 
 
 def simulate_table(
@@ -93,7 +93,7 @@ def simulate_table(
     >>> suspctl.simulate_table(car, table, car.x0, 50).mode
     'semiactive'
     """
-    check_steps(steps)
-    check_road_step(model, road, int(steps))
+    check_road_step(model, road, steps)
     r = road_array(road)
-    return Simulation(**_suspctl.simulate_table(native(model), native(table), x0, int(steps), r), model=model, road=r)
+    run = _suspctl.simulate_table(model=native(model), table=native(table), x0=x0, steps=steps, road=r)
+    return Simulation(**run, model=model, road=r)

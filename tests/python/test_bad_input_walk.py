@@ -22,7 +22,7 @@ G, H = suspctl.zoh(A, B, 0.001)
 Q4, R1 = np.diag([1.0, 1.0, 0.01, 0.01]), np.array([[1e-6]])
 OGS = suspctl.design_ogs(CAR)
 DVSC = suspctl.design_dvsc(CAR)
-EMPC = suspctl.design_empc(CAR2, 2)
+EMPC = suspctl.design_empc(CAR2, 2, terminal="none")
 TABLE = suspctl.load_table(OGS.to_bytes())
 X4, Y2 = np.array([0.01, 0.1, 0.001, 0.1]), np.array([0.01, 0.1])
 # min u^2/2 + th'F'u, |u| <= 1, over the box |th_i| <= 1.
@@ -64,8 +64,12 @@ CASES = [
     ("simulate_table", lambda x0: suspctl.simulate_table(CAR, TABLE, x0, 20), (X4,)),
     ("design_ogs Q", lambda q: suspctl.design_ogs(CAR, Q=q), (Q4,)),
     ("design_dvsc poles", lambda p: suspctl.design_dvsc(CAR, poles=p), (np.array(DVSC.poles[0]),)),
-    ("design_empc Q", lambda q: suspctl.design_empc(CAR2, 2, Q=q), (np.diag([1.0, 0.01]),)),
-    ("design_empc state_box", lambda s: suspctl.design_empc(CAR2, 2, state_box=s), (np.array([0.1, 1.0]),)),
+    ("design_empc Q", lambda q: suspctl.design_empc(CAR2, 2, terminal="none", Q=q), (np.diag([1.0, 0.01]),)),
+    (
+        "design_empc state_box",
+        lambda s: suspctl.design_empc(CAR2, 2, terminal="none", state_box=s),
+        (np.array([0.1, 1.0]),),
+    ),
     ("solve_mpqp", suspctl.solve_mpqp, QP),
     ("MpqpSolution.evaluate", MPQP.evaluate, (np.zeros(2),)),
     ("OgsController.evaluate", OGS.evaluate, (X4,)),
@@ -76,7 +80,7 @@ CASES = [
     ("TableController.step", TABLE.step, (Y2,)),
     ("TableController.run", TABLE.run, (np.zeros((5, 2)),)),
     ("TableController.evaluate", TABLE.evaluate, (X4,)),
-    ("TableController.reset", TABLE.reset, (X4,)),
+    ("TableController.reset", lambda x: TABLE.reset(x_hat=x), (X4,)),
     ("TableController.latency", lambda x: TABLE.latency(x, repeats=1), (np.zeros((3, 4)),)),
     ("wk_weighting", suspctl.wk_weighting, (np.array([1.0, 5.0]),)),
     ("frequency_response", lambda f: suspctl.frequency_response(CAR, suspctl.Passive(1500.0), f), (np.array([1.0]),)),
@@ -119,7 +123,16 @@ NAMED = [
     (
         "design_empc",
         suspctl.design_empc,
-        dict(model=CAR2, N=2, R=1e-10, state_box=np.array([0.1, 1.0]), max_regions=100, max_time=10.0, threads=1),
+        dict(
+            model=CAR2,
+            horizon=2,
+            terminal="none",
+            R=1e-10,
+            state_box=np.array([0.1, 1.0]),
+            max_regions=100,
+            max_time=10.0,
+            threads=1,
+        ),
     ),
     ("bump", suspctl.bump, dict(height=0.05, length=0.5, speed=10.0, duration=10.0, dt=0.001, at=1.0)),
     ("step_road", suspctl.step_road, dict(height=0.05, duration=10.0, dt=0.001, at=1.0)),
@@ -137,10 +150,19 @@ NAMED = [
     ("wk_weighting", suspctl.wk_weighting, dict(f=np.array([1.0]))),
     ("frequency_response", suspctl.frequency_response, dict(model=CAR, law=suspctl.Passive(1500.0), f=np.array([1.0]))),
     ("state_space", suspctl.state_space, dict(model=CAR)),
-    ("compare", suspctl.compare, dict(model=CAR, laws={"p": suspctl.Passive(1500.0)}, roads={"r": np.zeros(6001)})),
+    (
+        "compare",
+        suspctl.compare,
+        dict(model=CAR, laws={"p": suspctl.Passive(1500.0)}, roads={"r": suspctl.Road(np.zeros(6001), 0.001)}),
+    ),
     ("sweep", suspctl.sweep, dict(fn=lambda x: x, grid={"x": [1, 2]})),
     ("load_table", suspctl.load_table, dict(data=OGS.to_bytes())),
-    ("design_ride", suspctl.design_ride, dict(car=CAR, method="clipped_lqr", road_class="C", speed=20.0)),
+    ("design_ride", suspctl.design_ride, dict(model=CAR, method=suspctl.RideLqr(), weights=suspctl.RideWeights())),
+    ("RideWeights", suspctl.RideWeights, dict(road_holding=1e-5, travel=1e3, force=0.0)),
+    ("RideObserver", suspctl.RideObserver, dict(road_class="C", speed=20.0, force_std=100.0, accelerometer_std=0.1)),
+    ("RideOgs", suspctl.RideOgs, dict(m=3, rho_1=0.1)),
+    ("RideDvsc", suspctl.RideDvsc, dict(m=3, h=1.2)),
+    ("RideEmpc", suspctl.RideEmpc, dict(horizon=2, terminal="none", max_regions=10, max_time=5.0, threads=1)),
     ("design_itoc", suspctl.design_itoc, dict(model=CAR2, N0=2, max_horizon=4, max_time=10.0)),
     ("online", EMPC.online, dict(tree_copies=3, leaves="law")),
     ("EmpcController.to_bytes", EMPC.to_bytes, dict(dtype="f32", tree_copies=3, leaves="candidates")),

@@ -59,7 +59,7 @@ def test_smallest_benchmark_counts_each_region_once_and_verifies(empc2):
     # shared/benchmarks: PPOPT's graph algorithm gives 133 regions, as did
     # this solver while it kept both copies (each such region twice).
     assert rep["regions"] < 133
-    v = empc2.verify(2000, seed=4)
+    v = empc2.verify(samples=2000, seed=4)
     assert v["samples"] == 2000 and v["uncovered"] == 0 and v["conflicts"] == 0
     assert v["max_error"] <= 1e-6 * 3000.0, v
     assert rep["neighbour_pairs"] > 100 and rep["overlap_conflicts"] == 0
@@ -110,7 +110,7 @@ def test_library_calls_draw_no_progress_by_default():
     "call,exc,name",
     [
         (lambda: suspctl.design_empc(CAR2, 5, terminal="tight"), suspctl.InvalidInputError, "terminal"),
-        (lambda: suspctl.design_empc(CAR2, 0), suspctl.InvalidInputError, "N"),
+        (lambda: suspctl.design_empc(CAR2, 0), suspctl.InvalidInputError, "horizon"),
         (lambda: suspctl.design_empc(CAR2, 5, R=-1.0), suspctl.InvalidInputError, "R"),
         (lambda: suspctl.design_empc(CAR2, 5, state_box=[1.0, 0.0]), suspctl.InvalidInputError, "state_box"),
         (lambda: suspctl.design_empc(CAR2, 5, state_box=[1.0, 1.0, 1.0]), suspctl.DimensionError, "state_box"),
@@ -120,7 +120,7 @@ def test_library_calls_draw_no_progress_by_default():
         (lambda: suspctl.design_itoc(CAR2, state_box=-1.0), suspctl.InvalidInputError, "state_box"),
         (lambda: suspctl.design_empc(CAR2, 5, threads=0), suspctl.InvalidInputError, "threads"),
         # Negative counts are named too (the native side would raise an unnamed OverflowError).
-        (lambda: suspctl.design_empc(CAR2, -1), suspctl.InvalidInputError, "N"),
+        (lambda: suspctl.design_empc(CAR2, -1), suspctl.InvalidInputError, "horizon"),
         (lambda: suspctl.design_empc(CAR2, 5, threads=-2), suspctl.InvalidInputError, "threads"),
         # "yes" printed a TypeError at every report and carried on.
         (lambda: suspctl.design_empc(CAR2, 5, progress="yes"), suspctl.InvalidInputError, "progress"),
@@ -164,7 +164,7 @@ def test_partition_plot_of_the_4th_order_cut(tmp_path):
     matplotlib.use("Agg")
     from suspctl.plots import plot_regions
 
-    e = suspctl.design_empc(suspctl.QuarterCar4(), 3, progress=False)
+    e = suspctl.design_empc(suspctl.QuarterCar4(), 3, terminal="none", progress=False)
     path = tmp_path / "cut.png"
     plot_regions(e, fixed=[(2, 0.0), (3, 0.0)], path=path)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -207,10 +207,10 @@ def test_feasible_samples_admit_an_input_sequence_by_lp():
 
 
 def test_merging_keeps_the_law_and_reports_counts():
-    e = suspctl.design_empc(suspctl.QuarterCar4(), 5, progress=False)
+    e = suspctl.design_empc(suspctl.QuarterCar4(), 5, terminal="none", progress=False)
     m = e.merge
     assert m["regions_before"] == e.report["regions"] >= m["regions_after"] > 0
-    t = suspctl.load_table(e.to_bytes("f64"))
+    t = suspctl.load_table(e.to_bytes(dtype="f64"))
     on = e.online()
     assert m["regions_after"] == on["regions_after"] >= on["table_regions"] == t.header["regions"]
     u_max = e.report["u_max"]
@@ -231,7 +231,7 @@ def test_itoc_reports_its_horizon_and_a_partial_result():
 
 
 def test_table_latency_is_measured_and_checks_its_input(empc2):
-    t = suspctl.load_table(empc2.to_bytes("f32"))
+    t = suspctl.load_table(empc2.to_bytes(dtype="f32"))
     ns = t.latency(empc2.sample_feasible(100, seed=1), repeats=3)
     assert np.isfinite(ns) and ns > 0
     with pytest.raises(suspctl.InvalidInputError, match="X"):
@@ -252,7 +252,9 @@ def test_max_time_ends_a_long_design_near_it():
 
     t = time.perf_counter()
     try:  # a partial partition, or on a loaded machine none yet: either says the bound was hit
-        why = suspctl.design_empc(suspctl.QuarterCar4(), 100, max_time=2.0, progress=False).report["partial"]
+        why = suspctl.design_empc(suspctl.QuarterCar4(), 100, terminal="none", max_time=2.0, progress=False).report[
+            "partial"
+        ]
     except suspctl.NumericalError as e:
         why = str(e)
     elapsed = time.perf_counter() - t
@@ -265,10 +267,10 @@ def test_a_partial_design_writes_no_table_unless_allowed(tmp_path):
     e = suspctl.design_empc(CAR2, 5, terminal="lqr_invariant", max_regions=1, progress=False)
     assert "max_regions" in e.report["partial"]
     with pytest.raises(suspctl.InvalidInputError, match="allow_partial"):
-        e.to_bytes("f32")
+        e.to_bytes(dtype="f32")
     with pytest.raises(suspctl.InvalidInputError, match="allow_partial"):
         e.export_rust(tmp_path / "t.rs")
-    t = suspctl.load_table(e.to_bytes("f32", allow_partial=True))
+    t = suspctl.load_table(e.to_bytes(dtype="f32", allow_partial=True))
     assert t.header["regions"] >= 1
 
 
@@ -279,7 +281,7 @@ def test_sample_counts_are_bounded_and_named(empc2):
             empc2.sample_feasible(bad)
     for bad in (-1, 0, 10**10):
         with pytest.raises(suspctl.InvalidInputError, match="samples"):
-            empc2.verify(bad)
+            empc2.verify(samples=bad)
     assert empc2.sample_feasible(0).shape[0] == 0
 
 
@@ -325,7 +327,7 @@ def test_progress_bar_is_a_tqdm_counter_where_tqdm_is_installed_else_one_line(mo
 
     monkeypatch.setitem(sys.modules, "tqdm", None)  # import fails
     out = io.StringIO()
-    draw = suspctl.progress_bar(out, after=1.0)
+    draw = suspctl.progress_bar(stream=out, after=1.0)
     for r in reports:
         draw(r)
     lines = out.getvalue().split("\r")[1:]

@@ -53,10 +53,14 @@ def example(on, *args):
 def tables():
     ogs = suspctl.design_ogs(CAR)
     dvsc = suspctl.design_dvsc(CAR, time="discrete")
-    ride = suspctl.design_ride(CAR, "clipped_lqr", sensors=["deflection", "body_velocity", "wheel_acceleration"])
+    ride = suspctl.design_ride(
+        CAR,
+        suspctl.RideLqr(),
+        observer=suspctl.RideObserver(sensors=["deflection", "body_velocity", "wheel_acceleration"]),
+    )
     for name, d in (("ogs4", ogs), ("dvsc4", dvsc), ("ride_wheel", ride)):
         for dtype in ("f32", "f64"):
-            yield f"{name}_{dtype}", dtype, d.to_bytes(dtype)
+            yield f"{name}_{dtype}", dtype, d.to_bytes(dtype=dtype)
 
 
 @pytest.mark.parametrize("on", ON)
@@ -84,7 +88,7 @@ def test_the_c_example_commands_what_rust_does_bit_for_bit(tmp_path, name, dtype
 
 @pytest.mark.parametrize("on", ON)
 def test_the_c_abi_names_every_error_path(tmp_path, on):
-    (tmp_path / "t.bin").write_bytes(suspctl.design_ogs(CAR).to_bytes("f64"))
+    (tmp_path / "t.bin").write_bytes(suspctl.design_ogs(CAR).to_bytes(dtype="f64"))
     lines = example(on, "errors", str(tmp_path / "t.bin"))
     got = {line.split(" ", 1)[0]: line.split(" ", 2)[1:] for line in lines.splitlines()}
     assert got["null_table"] == ["-1", "a pointer argument is null"]

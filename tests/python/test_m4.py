@@ -51,7 +51,7 @@ def python_commands(name, X0, Y):
     ftype, utype = ("<f4", "<u4") if name.endswith("f32") else ("<f8", "<u8")
     cols = {k: [] for k in ("f", "u_target", "region", "status")}
     for x0, y in zip(X0, Y):
-        table.reset(x0)
+        table.reset(x_hat=x0)
         for k, v in table.run(y).items():
             cols[k].append(v)
     out = {k: np.concatenate(v) for k, v in cols.items()}

@@ -141,6 +141,7 @@ def test_stubs_match_the_native_signatures():
     tree = ast.parse((Path(suspctl.__file__).parent / "_suspctl.pyi").read_text())
     stub_funcs = {f.name: f for f in tree.body if isinstance(f, ast.FunctionDef)}
     stub_classes = {c.name: c for c in tree.body if isinstance(c, ast.ClassDef)}
+    stub_constants = {a.target.id for a in tree.body if isinstance(a, ast.AnnAssign)}
 
     def stub_args(f):
         # Each parameter with whether it is keyword-only and has a default.
@@ -180,6 +181,8 @@ def test_stubs_match_the_native_signatures():
                 assert stub_args(stub[attr]) == native_args(getattr(obj, attr)), f"{name}.{attr}"
             if "__init__" in stub:
                 assert stub_args(stub["__init__"]) == native_args(obj), f"{name}.__init__"
+        elif not callable(obj):
+            assert name in stub_constants, f"constant {name} missing from the stub"
         else:
             assert name in stub_funcs, f"function {name} missing from the stub"
             assert stub_args(stub_funcs[name]) == native_args(obj), (
@@ -196,8 +199,8 @@ def test_the_native_module_holds_no_defaults_and_the_public_classes_hold_it():
     def callables():
         for name in (n for n in dir(_suspctl) if not n.startswith("_")):
             obj = getattr(_suspctl, name)
-            if isinstance(obj, type) and issubclass(obj, Exception):
-                continue
+            if (isinstance(obj, type) and issubclass(obj, Exception)) or not callable(obj):
+                continue  # the error classes and the constants (MODES, ISO8608_N0)
             yield name, obj
             if isinstance(obj, type):
                 for attr, member in vars(obj).items():
@@ -342,7 +345,7 @@ def test_results_are_typed_records_that_still_read_as_mappings():
 
 def test_every_public_object_prints_as_its_public_class():
     car = suspctl.QuarterCar2()
-    empc = suspctl.design_empc(car, 3)
+    empc = suspctl.design_empc(car, 3, terminal="none")
     p = empc.problem
     objects = [
         car,
@@ -354,7 +357,7 @@ def test_every_public_object_prints_as_its_public_class():
         empc,
         suspctl.load_table(empc.to_bytes()),
         suspctl.solve_mpqp(p["H"], p["f"], p["F"], p["A"], p["b"], p["B"], [[-0.1, 0.1], [-0.5, 0.5]]),
-        suspctl.design_ride(suspctl.QuarterCar4(), "clipped_lqr", frequency_weighting=False),
+        suspctl.design_ride(suspctl.QuarterCar4(), suspctl.RideLqr(frequency_weighting=False)),
     ]
     for obj in objects:
         text = repr(obj)

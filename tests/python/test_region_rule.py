@@ -25,7 +25,7 @@ def test_outside_every_region_is_zero_in_design_simulation_and_table(name, kind)
     assert region == 0 and abs(u) <= car.params["u_max"]
     assert suspctl.simulate(car, ctrl, far, 1, mode="active").region[0] == 0
     table = suspctl.load_table(ctrl.to_bytes(dtype="f64", mode="active"))
-    table.reset(far)
+    table.reset(x_hat=far)
     f, u_target, region, status = table.step(car.C @ far)  # no innovation: the law sees far
     assert (region, status) == (0, 1)
     assert suspctl.simulate_table(car, table, far, 1).region[0] == 0
@@ -56,12 +56,12 @@ def test_an_f32_table_simulates_in_its_own_arithmetic():
     # simulate_table refused f32 tables, so the table a firmware runs could not be simulated.
     car = suspctl.QuarterCar4()
     ogs = suspctl.design_ogs(car)
-    wide = suspctl.simulate_table(car, suspctl.load_table(ogs.to_bytes("f64")), car.x0, 200)
-    narrow = suspctl.simulate_table(car, suspctl.load_table(ogs.to_bytes("f32")), car.x0, 200)
+    wide = suspctl.simulate_table(car, suspctl.load_table(ogs.to_bytes(dtype="f64")), car.x0, 200)
+    narrow = suspctl.simulate_table(car, suspctl.load_table(ogs.to_bytes(dtype="f32")), car.x0, 200)
     scale = np.abs(wide.x).max()
     assert 0 < np.abs(narrow.x - wide.x).max() <= 1e-4 * scale  # f32 rounding, not another law
     # Step by step through the same f32 table, as the firmware would: the same commands.
-    t = suspctl.load_table(ogs.to_bytes("f32"))
+    t = suspctl.load_table(ogs.to_bytes(dtype="f32"))
     C = np.asarray(car.C)
     for k in range(50):
         f, _, region, _ = t.step(C @ narrow.x[k])

@@ -177,7 +177,7 @@ def switching_laws():
     designs = {
         "ogs": suspctl.design_ogs(CAR),
         "dvsc": suspctl.design_dvsc(CAR, time="discrete"),
-        "empc": suspctl.design_empc(CAR, 3, progress=False),
+        "empc": suspctl.design_empc(CAR, 3, terminal="none", progress=False),
     }
     tables = {f"{k} table": suspctl.load_table(v.to_bytes(dtype="f64")) for k, v in designs.items()}
     return {**designs, **tables}
@@ -315,15 +315,20 @@ def check_sweep(out):
     assert all(r["result"] > 0 for r in out if not r["error"])
 
 
-def test_a_bad_executor_or_period_count_is_named():
-    # 'pool' failed with AttributeError: 'str' object has no attribute 'submit'; per_period=0 with ZeroDivisionError.
+def test_a_bad_executor_or_a_road_without_its_step_is_named():
+    # 'pool' once failed with AttributeError: 'str' object has no attribute 'submit'.
     with pytest.raises(suspctl.InvalidInputError, match="executor"):
         suspctl.sweep(pow, {"base": [2], "exp": [2]}, executor="pool")
+    # compare and front read the samples a period from a Road's step; a plain array has none.
     road = np.zeros(101)
-    with pytest.raises(suspctl.InvalidInputError, match="per_period"):
-        suspctl.compare(suspctl.QuarterCar4(), {"p": suspctl.Passive(1500.0)}, {"flat": road}, per_period=0)
-    with pytest.raises(suspctl.InvalidInputError, match="per_period"):
-        suspctl.ride.front(suspctl.QuarterCar4(), suspctl.Passive, [1500.0], road, per_period=0)
+    with pytest.raises(suspctl.InvalidInputError, match="road 'flat' must be a suspctl.Road"):
+        suspctl.compare(suspctl.QuarterCar4(), {"p": suspctl.Passive(1500.0)}, {"flat": road})
+    with pytest.raises(suspctl.InvalidInputError, match="road must be a suspctl.Road"):
+        suspctl.ride.front(suspctl.QuarterCar4(), suspctl.Passive, [1500.0], road)
+    with pytest.raises(suspctl.InvalidInputError, match="does not divide"):
+        suspctl.compare(suspctl.QuarterCar4(), {"p": suspctl.Passive(1500.0)}, {"flat": suspctl.Road(road, 0.003)})
+    with pytest.raises(suspctl.DimensionError, match="not steps"):
+        suspctl.compare(suspctl.QuarterCar4(), {"p": suspctl.Passive(1500.0)}, {"flat": suspctl.Road(road[:-5], 0.001)})
 
 
 def test_sweep_is_the_same_in_process_in_a_pool_and_on_dask():
@@ -507,8 +512,6 @@ def test_a_road_made_at_another_step_is_refused_by_name():
     assert suspctl.simulate(car, suspctl.Passive(1500.0), np.zeros(4), steps, road=road).u_applied.size == steps
     with pytest.raises(suspctl.InvalidInputError, match=r"road was made at dt = 0.001 s.*run 200 steps"):
         suspctl.simulate(car, suspctl.Passive(1500.0), np.zeros(4), len(road) - 1, road=road)
-    with pytest.raises(suspctl.InvalidInputError, match="road was made"):
-        suspctl.compare(car, {"p": suspctl.Passive(1500.0)}, {"bump": road}, per_period=1)
     # A view at another stride is another grid: it forgets its step; an offset view keeps it.
     assert road[::10].dt is None and road[10:].dt == road.dt
-    assert suspctl.compare(car, {"p": suspctl.Passive(1500.0)}, {"bump": road}, per_period=10, skip=0.0).shape[0] == 1
+    assert suspctl.compare(car, {"p": suspctl.Passive(1500.0)}, {"bump": road}, skip=0.0).shape[0] == 1

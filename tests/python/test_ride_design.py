@@ -47,7 +47,9 @@ def test_ride_cost_is_the_integral_of_the_absolute_cars_outputs():
     # z' Q z + 2 z' N u + R u^2 must be the integral of a_s^2 + rh F_t^2 + tr d^2,
     # here integrated on a fine grid from the absolute model (its own coordinates).
     rh, tr = 2e-5, 300.0
-    d = suspctl.design_ride(CAR, "clipped_lqr", road_holding=rh, travel=tr, frequency_weighting=False)
+    d = suspctl.design_ride(
+        CAR, suspctl.RideLqr(frequency_weighting=False), weights=suspctl.RideWeights(road_holding=rh, travel=tr)
+    )
     Q, N, R = d.report["Q"], d.report["N"], d.report["R"]
     rng = np.random.default_rng(4)
     A, B = np.asarray(CAR.A), np.asarray(CAR.B)[:, 0]
@@ -72,7 +74,7 @@ def test_ride_cost_is_the_integral_of_the_absolute_cars_outputs():
 
 @pytest.mark.parametrize("weighted", [False, True])
 def test_ride_observer_is_python_controls_kalman_filter(weighted):
-    d = suspctl.design_ride(CAR, "clipped_lqr", frequency_weighting=weighted)
+    d = suspctl.design_ride(CAR, suspctl.RideLqr(frequency_weighting=weighted))
     G, C, W, V = (d.report[k] for k in ("G", "C", "W", "V"))
     assert G.shape == ((8, 8) if weighted else (4, 4))
     Lc, _, _ = control.dlqe(G, np.eye(G.shape[0]), C, W, V)  # predictor form: A P C' (C P C' + V)^-1
@@ -95,14 +97,14 @@ def test_the_observers_road_intensity_is_the_iso_roads_velocity():
     # one-sided PSD 2 q (q the intensity the observer takes) times the band in Hz.
     v, dt = 20.0, 1e-3
     r = suspctl.iso8608_road("C", v, 200.0, dt, seed=5)
-    q = suspctl.design_ride(CAR, "clipped_lqr").report["road_velocity_intensity"]
+    q = suspctl.design_ride(CAR, suspctl.RideLqr()).report["road_velocity_intensity"]
     band = v * (suspctl.ride.ISO8608_BAND[1] - suspctl.ride.ISO8608_BAND[0])
     assert np.var(np.diff(r) / dt) == pytest.approx(2 * q * band, rel=0.05)
 
 
 def passive_front(road, cs):
     laws = {f"{c:g}": suspctl.Passive(c) for c in cs}
-    rows = suspctl.compare(CAR, laws, {"r": road}, per_period=10, as_frame=False)
+    rows = suspctl.compare(CAR, laws, {"r": road}, as_frame=False)
     return np.array([[r["rms_tyre_load"], r["weighted_rms_acceleration"]] for r in rows])
 
 
@@ -111,8 +113,8 @@ def test_ride_lqr_rides_below_the_passive_front_within_the_damper():
     front = passive_front(road, np.linspace(P["f_min"], P["f_max"], 12))
     order = np.argsort(front[:, 0])
     for rh in (5e-6, 1e-5):
-        d = suspctl.design_ride(CAR, "clipped_lqr", road_holding=rh)
-        table = suspctl.load_table(d.to_bytes("f64"))
+        d = suspctl.design_ride(CAR, suspctl.RideLqr(), weights=suspctl.RideWeights(road_holding=rh))
+        table = suspctl.load_table(d.to_bytes(dtype="f64"))
         sim = suspctl.simulate_table(CAR, table, np.zeros(4), (road.size - 1) // 10, road=road)
         assert np.all((sim.f >= P["f_min"]) & (sim.f <= P["f_max"]))
         m = suspctl.ride_metrics(sim)
@@ -123,16 +125,16 @@ def test_ride_lqr_rides_below_the_passive_front_within_the_damper():
 
 
 def test_design_ride_names_bad_input():
-    with pytest.raises(suspctl.InvalidInputError, match="method"):
-        suspctl.design_ride(CAR, "lqg")
+    with pytest.raises(TypeError, match="method"):
+        suspctl.design_ride(CAR, "clipped_lqr")
     with pytest.raises(suspctl.InvalidInputError, match="travel"):
-        suspctl.design_ride(CAR, "clipped_lqr", travel=0.0)
+        suspctl.design_ride(CAR, suspctl.RideLqr(), weights=suspctl.RideWeights(travel=0.0))
     with pytest.raises(suspctl.InvalidInputError, match="road_holding"):
-        suspctl.design_ride(CAR, "clipped_lqr", road_holding=-1.0)
+        suspctl.design_ride(CAR, suspctl.RideLqr(), weights=suspctl.RideWeights(road_holding=-1.0))
     with pytest.raises(suspctl.InvalidInputError, match="road_class"):
-        suspctl.design_ride(CAR, "clipped_lqr", road_class="Z")
+        suspctl.design_ride(CAR, suspctl.RideLqr(), observer=suspctl.RideObserver(road_class="Z"))
     with pytest.raises(suspctl.InvalidInputError, match="speed"):
-        suspctl.design_ride(CAR, "clipped_lqr", speed=0.0)
+        suspctl.design_ride(CAR, suspctl.RideLqr(), observer=suspctl.RideObserver(speed=0.0))
 
 
 def test_wk_design_filter_follows_iso_2631_over_its_whole_band():
@@ -176,7 +178,7 @@ def test_wk_design_filter_follows_iso_2631_over_its_whole_band():
 def test_a_table_runs_only_on_a_car_with_its_measurements():
     # The Wk-weighted table has 8 states and runs on QuarterCar4 (same force-to-y response);
     # on a car with another body mass, or the 2nd-order model, it is refused by name.
-    blob = suspctl.design_ride(CAR, "clipped_lqr").to_bytes("f64")
+    blob = suspctl.design_ride(CAR, suspctl.RideLqr()).to_bytes(dtype="f64")
     table = suspctl.load_table(blob)
     suspctl.simulate_table(CAR, table, np.zeros(4), 10)
     for other in (suspctl.QuarterCar4(body_mass=300.0), suspctl.QuarterCar2()):
@@ -186,7 +188,9 @@ def test_a_table_runs_only_on_a_car_with_its_measurements():
 
 def ride_table(rh):
     """A front's law (module level, so executors can pickle it): the ride LQR table at road_holding rh."""
-    return suspctl.load_table(suspctl.design_ride(CAR, "clipped_lqr", road_holding=rh).to_bytes("f64"))
+    return suspctl.load_table(
+        suspctl.design_ride(CAR, suspctl.RideLqr(), weights=suspctl.RideWeights(road_holding=rh)).to_bytes(dtype="f64")
+    )
 
 
 def test_a_front_is_the_same_serial_and_on_dask_and_beats_the_passive_front():
@@ -241,8 +245,8 @@ def test_ride_empc_is_the_cross_weighted_lqr_where_no_constraint_binds():
     # With the DARE terminal cost, the unconstrained finite-horizon problem is the
     # infinite-horizon LQR: near rest the eMPC's first move is -K x with K from
     # python-control's dlqr with the cross weight N (so the condensing of N is right).
-    e = suspctl.design_ride(STOPS_CAR, "empc", horizon=3)
-    lqr = suspctl.design_ride(STOPS_CAR, "clipped_lqr", frequency_weighting=False)
+    e = suspctl.design_ride(STOPS_CAR, suspctl.RideEmpc(3))
+    lqr = suspctl.design_ride(STOPS_CAR, suspctl.RideLqr(frequency_weighting=False))
     Q, N, R = (lqr.report[k] for k in ("Q", "N", "R"))
     Kc, _, _ = control.dlqr(lqr.report["G"], lqr.report["H"], Q, R, N)
     rng = np.random.default_rng(3)
@@ -255,32 +259,30 @@ def test_ride_empc_is_the_cross_weighted_lqr_where_no_constraint_binds():
 def test_ride_empc_table_takes_the_roads_observer():
     # Horizon 1 (a small table): near rest, stepping the same measurements, its table
     # commands what the unweighted clipped LQR's table does (same gain, same observer).
-    e = suspctl.design_ride(STOPS_CAR, "empc", horizon=1)
-    lqr = suspctl.design_ride(STOPS_CAR, "clipped_lqr", frequency_weighting=False)
+    e = suspctl.design_ride(STOPS_CAR, suspctl.RideEmpc(1))
+    lqr = suspctl.design_ride(STOPS_CAR, suspctl.RideLqr(frequency_weighting=False))
     rng = np.random.default_rng(5)
     Y = np.cumsum(rng.normal(size=(200, 2)) * [2e-6, 2e-5], axis=0)
-    a = suspctl.load_table(e.to_bytes("f64")).run(Y)
-    b = suspctl.load_table(lqr.to_bytes("f64")).run(Y)
+    a = suspctl.load_table(e.to_bytes(dtype="f64")).run(Y)
+    b = suspctl.load_table(lqr.to_bytes(dtype="f64")).run(Y)
     assert np.all(a["region"] >= 1) and np.allclose(a["u_target"], b["u_target"], rtol=1e-7, atol=1e-6)
 
 
 def test_ride_empc_names_what_it_needs():
     with pytest.raises(suspctl.InvalidInputError, match="travel_limit"):
-        suspctl.design_ride(CAR, "empc")
-    with pytest.raises(suspctl.InvalidInputError, match="frequency_weighting"):
-        suspctl.design_ride(STOPS_CAR, "empc", frequency_weighting=True)
+        suspctl.design_ride(CAR, suspctl.RideEmpc(3))
     with pytest.raises(suspctl.InvalidInputError, match="horizon"):
-        suspctl.design_ride(STOPS_CAR, "empc", horizon=0)
+        suspctl.design_ride(STOPS_CAR, suspctl.RideEmpc(0))
 
 
 def test_ride_empc_takes_progress_as_design_empc_does():
     # progress=True once called True(...) at every report and "yes" printed a TypeError each time.
     with pytest.raises(suspctl.InvalidInputError, match="progress"):
-        suspctl.design_ride(STOPS_CAR, "empc", horizon=1, progress="yes")
+        suspctl.design_ride(STOPS_CAR, suspctl.RideEmpc(1), progress="yes")
     seen = []
-    suspctl.design_ride(STOPS_CAR, "empc", horizon=1, progress=seen.append)
+    suspctl.design_ride(STOPS_CAR, suspctl.RideEmpc(1), progress=seen.append)
     assert seen and set(seen[-1]) == {"regions", "pending", "candidates", "seconds"}
-    assert suspctl.design_ride(STOPS_CAR, "empc", horizon=1, progress=True).report.regions >= 1
+    assert suspctl.design_ride(STOPS_CAR, suspctl.RideEmpc(1), progress=True).report.regions >= 1
 
 
 def test_every_ride_design_keeps_the_damper_in_range_on_every_road():
@@ -292,10 +294,10 @@ def test_every_ride_design_keeps_the_damper_in_range_on_every_road():
         "pothole": end_stop_course_road(dt),
     }
     tables = {
-        "lqr": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "clipped_lqr").to_bytes("f64")),
-        "ogs": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "ogs").to_bytes("f64")),
-        "dvsc": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "dvsc").to_bytes("f64")),
-        "empc": suspctl.load_table(suspctl.design_ride(STOPS_CAR, "empc", horizon=1).to_bytes("f64")),
+        "lqr": suspctl.load_table(suspctl.design_ride(STOPS_CAR, suspctl.RideLqr()).to_bytes(dtype="f64")),
+        "ogs": suspctl.load_table(suspctl.design_ride(STOPS_CAR, suspctl.RideOgs()).to_bytes(dtype="f64")),
+        "dvsc": suspctl.load_table(suspctl.design_ride(STOPS_CAR, suspctl.RideDvsc()).to_bytes(dtype="f64")),
+        "empc": suspctl.load_table(suspctl.design_ride(STOPS_CAR, suspctl.RideEmpc(1)).to_bytes(dtype="f64")),
     }
     for name, table in tables.items():
         for road_name, road in roads.items():
@@ -311,7 +313,7 @@ def end_stop_course_road(dt):
 def ride_lqr_gain(car, rho=1.0, **weights):
     """python-control's dlqr of the family rho J + (1 - rho) R u^2 of the unweighted ride cost J,
     with its gain's estimated forward error (reference.dlqr_cross_errors)."""
-    lqr = suspctl.design_ride(car, "clipped_lqr", frequency_weighting=False, **weights)
+    lqr = suspctl.design_ride(car, suspctl.RideLqr(frequency_weighting=False), weights=suspctl.RideWeights(**weights))
     Q, N, R = (lqr.report[k] for k in ("Q", "N", "R"))
     G, H = lqr.report["G"], lqr.report["H"]
     K, S, E = control.dlqr(G, H, rho * Q, R, rho * N)
@@ -322,7 +324,7 @@ def ride_lqr_gain(car, rho=1.0, **weights):
 @pytest.mark.parametrize("car", [CAR, STOPS_CAR], ids=["free", "travel_limit"])
 def test_ride_ogs_gains_are_the_family_of_the_ride_cost(car):
     # Innermost: the ride LQR; outermost: rho_1 J + (1 - rho_1) R u^2; both by python-control.
-    ogs = suspctl.design_ride(car, "ogs", road_holding=2e-5, m=4, rho_1=0.05)
+    ogs = suspctl.design_ride(car, suspctl.RideOgs(m=4, rho_1=0.05), weights=suspctl.RideWeights(road_holding=2e-5))
     assert len(ogs.rhos) == 4 and ogs.rhos[0] == pytest.approx(0.05) and ogs.rhos[-1] == pytest.approx(1.0)
     for i in (0, -1):
         K, err, _, _, _ = ride_lqr_gain(car, ogs.rhos[i], road_holding=2e-5)
@@ -345,7 +347,7 @@ def test_ride_dvsc_innermost_subcontroller_is_the_ride_lqr():
     # Its poles are the ride LQR's (python-control), so pole placement gives the LQR gain back;
     # subcontroller p's continuous poles are h^(m - p) times slower than the innermost's.
     m, h = 4, 1.3
-    d = suspctl.design_ride(CAR, "dvsc", road_holding=2e-5, m=m, h=h)
+    d = suspctl.design_ride(CAR, suspctl.RideDvsc(m=m, h=h), weights=suspctl.RideWeights(road_holding=2e-5))
     K, err, E, G, H = ride_lqr_gain(CAR, road_holding=2e-5)
     assert rel(d.gains[-1], K) <= 1e-6 + 10 * err / np.linalg.norm(K)  # pole placement: its own error floor
     for p, k in enumerate(d.gains):
@@ -357,25 +359,22 @@ def test_ride_dvsc_innermost_subcontroller_is_the_ride_lqr():
 
 def test_ride_ogs_and_dvsc_name_bad_input():
     with pytest.raises(suspctl.InvalidInputError, match="rho_1"):
-        suspctl.design_ride(CAR, "ogs", rho_1=1.0)
+        suspctl.design_ride(CAR, suspctl.RideOgs(rho_1=1.0))
     with pytest.raises(suspctl.InvalidInputError, match="h"):
-        suspctl.design_ride(CAR, "dvsc", h=1.0)
+        suspctl.design_ride(CAR, suspctl.RideDvsc(h=1.0))
     with pytest.raises(suspctl.InvalidInputError, match="m"):
-        suspctl.design_ride(CAR, "dvsc", m=0)
-    for method in ("ogs", "dvsc"):
-        with pytest.raises(suspctl.InvalidInputError, match="frequency_weighting"):
-            suspctl.design_ride(CAR, method, frequency_weighting=True)
+        suspctl.design_ride(CAR, suspctl.RideDvsc(m=0))
 
 
 def test_ride_ogs_and_dvsc_tables_take_the_roads_observer():
     # Near rest both sit in their innermost region, whose gain is the ride LQR's, so stepping
     # the same measurements their tables command what the unweighted clipped LQR's table does.
-    lqr = suspctl.load_table(suspctl.design_ride(CAR, "clipped_lqr", frequency_weighting=False).to_bytes("f64"))
+    lqr = suspctl.load_table(suspctl.design_ride(CAR, suspctl.RideLqr(frequency_weighting=False)).to_bytes(dtype="f64"))
     rng = np.random.default_rng(6)
     Y = np.cumsum(rng.normal(size=(200, 2)) * [2e-6, 2e-5], axis=0)
     b = lqr.run(Y)
-    for method in ("ogs", "dvsc"):
-        table = suspctl.load_table(suspctl.design_ride(CAR, method).to_bytes("f64"))
+    for method in (suspctl.RideOgs(), suspctl.RideDvsc()):
+        table = suspctl.load_table(suspctl.design_ride(CAR, method).to_bytes(dtype="f64"))
         a = table.run(Y)
         assert np.all(a["region"] == table.header["regions"]), method
         assert np.allclose(a["u_target"], b["u_target"], rtol=1e-6, atol=1e-6), method

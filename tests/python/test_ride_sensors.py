@@ -28,7 +28,9 @@ def newton_rows(n):
 
 @pytest.mark.parametrize("weighted", [False, True])
 def test_accelerometer_rows_and_observer_follow_newton_and_python_control(weighted):
-    d = suspctl.design_ride(CAR, "clipped_lqr", frequency_weighting=weighted, sensors=ALL)
+    d = suspctl.design_ride(
+        CAR, suspctl.RideLqr(frequency_weighting=weighted), observer=suspctl.RideObserver(sensors=ALL)
+    )
     r = d.report
     assert r["sensors"] == ALL
     C, D = newton_rows(r["G"].shape[0])
@@ -43,8 +45,12 @@ def test_accelerometer_rows_and_observer_follow_newton_and_python_control(weight
 def test_an_accelerometer_table_corrects_with_the_force_in_force():
     # Active mode: the force in force at a reading is the last saturated command. A numpy
     # replica of the observer and the clipped gain gives the table's commands.
-    d = suspctl.design_ride(CAR, "clipped_lqr", sensors=PAPER + ["wheel_acceleration"], accelerometer_std=0.02)
-    table = suspctl.load_table(d.to_bytes("f64", mode="active"))
+    d = suspctl.design_ride(
+        CAR,
+        suspctl.RideLqr(),
+        observer=suspctl.RideObserver(sensors=PAPER + ["wheel_acceleration"], accelerometer_std=0.02),
+    )
+    table = suspctl.load_table(d.to_bytes(dtype="f64", mode="active"))
     assert table.header["sensors"] == PAPER + ["wheel_acceleration"]
     G, H, K, L = d.report["G"], d.report["H"][:, 0], d.K[0], d.L
     C, D = newton_rows(G.shape[0])
@@ -73,9 +79,12 @@ def test_simulate_table_reads_the_wheel_accelerometer_of_the_plant():
     # Replay: the readings rebuilt from the simulated absolute car by Newton's law, with the
     # force in force at each sample (the damper at the last coefficient; f_min before the
     # first), drive a fresh copy of the table to the same coefficients.
-    blob = suspctl.design_ride(CAR, "clipped_lqr", road_holding=8e-6, sensors=PAPER + ["wheel_acceleration"]).to_bytes(
-        "f64"
-    )
+    blob = suspctl.design_ride(
+        CAR,
+        suspctl.RideLqr(),
+        weights=suspctl.RideWeights(road_holding=8e-6),
+        observer=suspctl.RideObserver(sensors=PAPER + ["wheel_acceleration"]),
+    ).to_bytes(dtype="f64")
     road = suspctl.iso8608_road("C", 20.0, 3.0, P["sample_time"] / 10, seed=5)
     steps = (road.size - 1) // 10
     sim = suspctl.simulate_table(CAR, suspctl.load_table(blob), np.zeros(4), steps, road=road)
@@ -95,11 +104,14 @@ def test_a_wheel_accelerometer_closes_the_comfort_gap_on_the_road():
     laws = {"passive": suspctl.Passive(1500.0)}
     for name, sensors in (("paper", PAPER), ("wheel", PAPER + ["wheel_acceleration"])):
         laws[name] = suspctl.load_table(
-            suspctl.design_ride(CAR, "clipped_lqr", road_holding=8e-6, sensors=sensors).to_bytes("f64")
+            suspctl.design_ride(
+                CAR,
+                suspctl.RideLqr(),
+                weights=suspctl.RideWeights(road_holding=8e-6),
+                observer=suspctl.RideObserver(sensors=sensors),
+            ).to_bytes(dtype="f64")
         )
-    rows = {
-        r["law"]: r for r in suspctl.compare(CAR, laws, {"C": road}, baseline="passive", per_period=10, as_frame=False)
-    }
+    rows = {r["law"]: r for r in suspctl.compare(CAR, laws, {"C": road}, baseline="passive", as_frame=False)}
     paper, wheel = rows["paper"], rows["wheel"]
     assert wheel["weighted_rms_acceleration_rel"] < paper["weighted_rms_acceleration_rel"] - 0.01
     assert wheel["rms_tyre_load_rel"] <= paper["rms_tyre_load_rel"]
@@ -108,14 +120,15 @@ def test_a_wheel_accelerometer_closes_the_comfort_gap_on_the_road():
 def test_sensors_are_named_and_checked():
     for bad in (["body_velocity", "deflection"], ["deflection"], PAPER + ["wheel_acceleration"] * 2, PAPER + ["lidar"]):
         with pytest.raises(suspctl.InvalidInputError, match="sensors"):
-            suspctl.design_ride(CAR, "clipped_lqr", sensors=bad)
-    with pytest.raises(suspctl.InvalidInputError, match="sensors"):
-        suspctl.design_ride(CAR, "clipped_lqr", sensors="deflection")
+            suspctl.design_ride(CAR, suspctl.RideLqr(), observer=suspctl.RideObserver(sensors=bad))
+    with pytest.raises(TypeError, match="sensors"):
+        suspctl.RideObserver(sensors="deflection")
     with pytest.raises(suspctl.InvalidInputError, match="accelerometer_std"):
-        suspctl.design_ride(CAR, "clipped_lqr", sensors=ALL, accelerometer_std=0.0)
+        suspctl.design_ride(CAR, suspctl.RideLqr(), observer=suspctl.RideObserver(sensors=ALL, accelerometer_std=0.0))
     # Every ride method takes them; its table reads them.
-    for method in ("ogs", "dvsc"):
-        table = suspctl.load_table(suspctl.design_ride(CAR, method, sensors=ALL).to_bytes("f64"))
+    for method in (suspctl.RideOgs(), suspctl.RideDvsc()):
+        observer = suspctl.RideObserver(sensors=ALL)
+        table = suspctl.load_table(suspctl.design_ride(CAR, method, observer=observer).to_bytes(dtype="f64"))
         assert table.header["sensors"] == ALL
 
 
@@ -125,7 +138,7 @@ STOPS_CAR = suspctl.QuarterCar4(travel_limit=0.045)
 def test_ride_empc_damps_hard_outside_its_feasible_set():
     # Outside its parameter box (body velocity beyond 1.5 m/s) the ride eMPC asks for the damper's
     # hardest law, u = -(k_s d + f_max v) in ride coordinates, so the damper rule gives f_max.
-    e = suspctl.design_ride(STOPS_CAR, "empc", horizon=1)
+    e = suspctl.design_ride(STOPS_CAR, suspctl.RideEmpc(1))
     for x in ([0.0, 1.6, 0.0, 1.55], [0.01, 1.7, 0.001, 1.72]):
         u, region = e.evaluate(x)
         d, v = x[0], x[1] - x[3]
@@ -142,14 +155,19 @@ def test_with_a_wheel_accelerometer_the_ride_empc_keeps_off_the_end_stops():
         duration=8.0, dt=dt, **END_STOP_BUMP
     )
     steps = (course.size - 1) // PER_PERIOD
-    empc = suspctl.design_ride(STOPS_CAR, "empc", road_holding=5e-6, horizon=1, sensors=PAPER + ["wheel_acceleration"])
+    empc = suspctl.design_ride(
+        STOPS_CAR,
+        suspctl.RideEmpc(1),
+        weights=suspctl.RideWeights(road_holding=5e-6),
+        observer=suspctl.RideObserver(sensors=PAPER + ["wheel_acceleration"]),
+    )
     laws = {
         "f_min": suspctl.Passive(P["f_min"]),
         "1500": suspctl.Passive(1500.0),
-        "empc": suspctl.load_table(empc.to_bytes("f64")),
+        "empc": suspctl.load_table(empc.to_bytes(dtype="f64")),
     }
     m = {
-        k: suspctl.ride_metrics(suspctl.ride.run(STOPS_CAR, law, np.zeros(4), steps, course), skip=1.0)
+        k: suspctl.ride_metrics(suspctl.ride.run(STOPS_CAR, law, np.zeros(4), steps, road=course), skip=1.0)
         for k, law in laws.items()
     }
     assert m["f_min"]["end_stop_hits"] >= 1

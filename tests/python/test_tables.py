@@ -42,7 +42,7 @@ def test_step_matches_the_design_law_with_a_perfect_estimate(designs):
         t = suspctl.load_table(ctrl.to_bytes(dtype="f64"))
         for _ in range(50):
             x = np.array(model.x0) * rng.uniform(-1, 1)
-            t.reset(x)
+            t.reset(x_hat=x)
             f, u, region, status = t.step(C(model) @ x)
             u_design, region_design = ctrl.evaluate(x)
             assert u == pytest.approx(np.clip(u_design, -3000, 3000), abs=1e-9)
@@ -158,7 +158,7 @@ def test_f32_commands_match_f64_away_from_boundaries(designs):
             x = np.array(model.x0) * rng.uniform(-1, 1) + rng.normal(0, 0.002, model.order)
             y = C(model) @ x
             for t in (t32, t64):
-                t.reset(x)
+                t.reset(x_hat=x)
             f32_, u32, r32, _ = t32.step(y)
             f64_, u64, r64, _ = t64.step(y)
             if boundary_distance(ctrl, x) < F32_BOUNDARY:
@@ -178,7 +178,7 @@ def empcs():
             MODELS["order2"],
             suspctl.design_empc(MODELS["order2"], 5, terminal="lqr_invariant", progress=False),
         ),
-        "empc_order4": (MODELS["order4"], suspctl.design_empc(MODELS["order4"], 3, progress=False)),
+        "empc_order4": (MODELS["order4"], suspctl.design_empc(MODELS["order4"], 3, terminal="none", progress=False)),
     }
 
 
@@ -218,7 +218,7 @@ def test_empc_table_reports_its_merging_and_tree(empcs):
 
 def test_tree_copies_and_leaves_shape_the_table_and_keep_the_law():
     model = MODELS["order4"]
-    e = suspctl.design_empc(model, 3, progress=False)
+    e = suspctl.design_empc(model, 3, terminal="none", progress=False)
     a, b = e.online(tree_copies=1), e.online(tree_copies=1000)
     law = e.online(leaves="law")
     assert (a["tree_copies"], b["tree_copies"], law["leaves"], a["leaves"]) == (1, 1000, "law", "candidates")
@@ -245,7 +245,7 @@ def test_tree_copies_and_leaves_shape_the_table_and_keep_the_law():
         e.online(leaves="one")
     # The tree's knobs belong to the table, not to the design.
     with pytest.raises(TypeError, match="tree_copies"):
-        suspctl.design_empc(model, 3, progress=False, tree_copies=4)
+        suspctl.design_empc(model, 3, terminal="none", progress=False, tree_copies=4)
 
 
 def test_benchmark_laws_are_odd_and_their_tables_store_one_half(empcs):

@@ -55,6 +55,13 @@ pub enum DesignError {
     /// An error from the on-line core (damper rule).
     #[error(transparent)]
     Core(#[from] suspctl_core::Error),
+    /// A table's bytes were rejected (truncated, corrupt or inconsistent).
+    #[error("table rejected: {0}")]
+    Table(#[from] suspctl_core::table::TableError),
+    /// The caller's interrupt check asked the work to stop (Python: the
+    /// exception its signal handler raised, `KeyboardInterrupt` for Ctrl-C).
+    #[error("interrupted")]
+    Interrupted,
 }
 
 impl DesignError {

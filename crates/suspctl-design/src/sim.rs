@@ -410,6 +410,20 @@ fn same_measurements<T: Real>(
     Ok(())
 }
 
+/// [`simulate_table`] of a loaded table, in the table's own float (what its firmware computes).
+pub fn simulate_loaded(
+    model: &dyn Model,
+    table: &crate::export::LoadedTable,
+    x0: &[f64],
+    steps: usize,
+    road: Option<&[f64]>,
+) -> Result<Trajectory> {
+    table.with(
+        |c| simulate_table(model, c, x0, steps, road),
+        |c| simulate_table(model, c, x0, steps, road),
+    )
+}
+
 /// Simulates the on-line controller of a table (the exact bytes a firmware
 /// runs) on `model`: each sample it reads the table's sensors on the plant
 /// (noise-free: `y = C x`, an accelerometer with the force still applied

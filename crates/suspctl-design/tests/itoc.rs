@@ -56,7 +56,7 @@ fn empc_options_apply_to_the_benchmark_conventions_and_name_a_bad_box() {
     let model = QuarterCar2::default();
     let base = EmpcOptions {
         horizon: 4,
-        terminal: Terminal::LqrInvariant,
+        terminal: None,
         q: None,
         r: None,
         state_box: None,

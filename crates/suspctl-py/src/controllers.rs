@@ -1,11 +1,14 @@
 //! Python classes for designed controllers (OGS, dVSC): conversion only.
 
-use crate::convert::{complex_to_numpy, matrix, points, rows_to_numpy, to_numpy, vector};
+use crate::convert::{
+    complex_to_numpy, matrix, maybe_count, points, rows_to_numpy, to_numpy, vector,
+};
 use crate::errors::py_err;
-use crate::models::{extract_model, ModelArc};
+use crate::models::extract_model;
 use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
+use suspctl_design::export::Design;
 use suspctl_design::geometry::Polytope;
 use suspctl_design::laws::{self, DvscOptions, DvscTime, OgsOptions};
 
@@ -13,7 +16,7 @@ fn vec_rows(v: &[nalgebra::DVector<f64>]) -> Vec<Vec<f64>> {
     v.iter().map(|k| k.iter().copied().collect()).collect()
 }
 
-/// The methods every designed controller class shares, plus its own.
+/// The methods every designed OGS and dVSC class shares, plus its own.
 macro_rules! controller_methods {
     ($ty:ident, { $($extra:tt)* }) => {
         #[pymethods]
@@ -21,28 +24,20 @@ macro_rules! controller_methods {
             /// ``(u, region)`` at state ``x``: force in N and the 1-based region
             /// (0 if ``x`` is outside every region: outermost gain, saturated).
             fn evaluate(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, usize)> {
-                let e = self.inner.evaluate(&vector("x", x)?).map_err(py_err)?;
+                let e = self.inner.law.evaluate(&vector("x", x)?).map_err(py_err)?;
                 Ok((e.u, e.region))
             }
             /// Gains as an (m, n) array (``u = -k x``, N per state unit).
             #[getter]
             fn gains<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-                rows_to_numpy(py, &vec_rows(self.inner.gains()))
+                rows_to_numpy(py, &vec_rows(self.inner.law.gains()))
             }
             /// The controller as a table blob (see ``suspctl.load_table``).
             #[pyo3(signature = (dtype, mode, W, V))]
             #[allow(non_snake_case)]
             fn to_bytes<'py>(&self, py: Python<'py>, dtype: &str, mode: Option<&str>, W: Option<&Bound<'py, PyAny>>, V: Option<&Bound<'py, PyAny>>) -> PyResult<Bound<'py, PyBytes>> {
-                let blob = crate::tables::blob(self.model.as_ref(), self.inner.tables(), dtype, mode, W, V, self.ride.as_ref())?;
-                Ok(PyBytes::new(py, &blob))
-            }
-            /// Writes the table as Rust source for a firmware to ``include!``.
-            #[pyo3(signature = (path, name, dtype, mode, W, V))]
-            #[allow(non_snake_case, clippy::too_many_arguments)]
-            fn export_rust(&self, path: std::path::PathBuf, name: &str, dtype: &str, mode: Option<&str>, W: Option<&Bound<'_, PyAny>>, V: Option<&Bound<'_, PyAny>>) -> PyResult<std::path::PathBuf> {
-                let blob = crate::tables::blob(self.model.as_ref(), self.inner.tables(), dtype, mode, W, V, self.ride.as_ref())?;
-                crate::tables::write_source(&path, &blob, name, dtype)?;
-                Ok(path)
+                let request = crate::tables::request(dtype, mode, W, V, None, None, false)?;
+                crate::tables::to_bytes(py, || self.inner.table(&request))
             }
             $($extra)*
         }
@@ -52,25 +47,21 @@ macro_rules! controller_methods {
 /// An OGS design (public class: ``suspctl.OgsController``).
 #[pyclass(name = "OgsController", module = "suspctl._suspctl", frozen)]
 pub struct PyOgs {
-    /// The Rust design.
-    pub inner: laws::Ogs,
-    /// The model it was designed for.
-    pub model: ModelArc,
-    /// The observer its tables take by default (a ride design's road and sensors), else the paper's.
-    pub ride: Option<suspctl_design::laws::ride::RideObserver>,
+    /// The design, with its model and observer.
+    pub inner: Design<laws::Ogs>,
 }
 
 controller_methods!(PyOgs, {
     /// Weights ``rho_i``.
     #[getter]
     fn rhos(&self) -> Vec<f64> {
-        self.inner.rhos().to_vec()
+        self.inner.law.rhos().to_vec()
     }
     /// Regions as a list of ``(A, b)`` with ``Gamma_i = {x : A x <= b}`` (unit-norm rows).
     #[getter]
     fn regions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let out = PyList::empty(py);
-        for r in self.inner.regions() {
+        for r in self.inner.law.regions() {
             out.append((
                 to_numpy(py, r.a()),
                 r.b().iter().copied().collect::<Vec<_>>(),
@@ -81,79 +72,79 @@ controller_methods!(PyOgs, {
     /// Design report: rows per region, MOAS horizons, consecutive nesting.
     #[getter]
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let law = &self.inner.law;
         let d = PyDict::new(py);
-        d.set_item("regions", self.inner.regions().len())?;
+        d.set_item("regions", law.regions().len())?;
         d.set_item(
             "rows",
-            self.inner
-                .regions()
-                .iter()
-                .map(Polytope::rows)
-                .collect::<Vec<_>>(),
+            law.regions().iter().map(Polytope::rows).collect::<Vec<_>>(),
         )?;
-        d.set_item("horizons", self.inner.horizons().to_vec())?;
-        d.set_item("nested", self.inner.nested().to_vec())?;
-        d.set_item("u_max", self.inner.u_max())?;
+        d.set_item("horizons", law.horizons().to_vec())?;
+        d.set_item("nested", law.nested().to_vec())?;
+        d.set_item("u_max", law.u_max())?;
         crate::records::record("OgsReport", d)
     }
     /// Vertices (k, 2) of region ``i`` (1-based) cut with the coordinates
-    /// ``fixed`` (dict index -> value) held; 2 free coordinates must remain.
+    /// ``fixed`` ``(index, value)`` held; 2 free coordinates must remain.
     #[pyo3(signature = (i, fixed))]
     fn cut_vertices<'py>(
         &self,
         py: Python<'py>,
-        i: usize,
+        i: &Bound<'py, PyAny>,
         fixed: Option<Vec<(usize, f64)>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let regions = self.inner.regions();
-        let r = &regions[crate::convert::region_index(i, regions.len())?];
-        Ok(rows_to_numpy(py, &crate::convert::cut_vertices(r, fixed)?))
+        let regions: Vec<&Polytope> = self.inner.law.regions().iter().collect();
+        Ok(rows_to_numpy(
+            py,
+            &crate::convert::cut_vertices(&regions, i, fixed)?,
+        ))
     }
 });
 
 /// A dVSC design (public class: ``suspctl.DvscController``).
 #[pyclass(name = "DvscController", module = "suspctl._suspctl", frozen)]
 pub struct PyDvsc {
-    /// The Rust design.
-    pub inner: laws::Dvsc,
-    /// The model it was designed for.
-    pub model: ModelArc,
-    /// The observer its tables take by default (a ride design's road and sensors), else the paper's.
-    pub ride: Option<suspctl_design::laws::ride::RideObserver>,
+    /// The design, with its model and observer.
+    pub inner: Design<laws::Dvsc>,
 }
 
 controller_methods!(PyDvsc, {
     /// Ellipsoid shapes ``R_p`` as a list of (n, n) arrays.
     #[getter]
     fn shapes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        PyList::new(py, self.inner.shapes().iter().map(|r| to_numpy(py, r)))
+        PyList::new(py, self.inner.law.shapes().iter().map(|r| to_numpy(py, r)))
     }
     /// Levels ``c_p`` (eq. 20).
     #[getter]
     fn levels(&self) -> Vec<f64> {
-        self.inner.levels().to_vec()
+        self.inner.law.levels().to_vec()
     }
     /// ``Q_1`` of the Lyapunov equations.
     #[getter]
     fn q1<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        to_numpy(py, self.inner.q1())
+        to_numpy(py, self.inner.law.q1())
     }
     /// Poles of each subcontroller (continuous: s-plane; discrete: z-plane).
     #[getter]
     fn poles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         PyList::new(
             py,
-            self.inner.poles().iter().map(|p| complex_to_numpy(py, p)),
+            self.inner
+                .law
+                .poles()
+                .iter()
+                .map(|p| complex_to_numpy(py, p)),
         )
     }
     /// Design report: time domain, nesting eigenvalues (22), sampled-loop checks.
     #[getter]
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let law = &self.inner.law;
         let d = PyDict::new(py);
-        let sampled = self.inner.sampled();
-        d.set_item("time", self.inner.time().name())?;
-        d.set_item("nesting_min_eig", self.inner.nesting().to_vec())?;
-        d.set_item("nested", self.inner.nested())?;
+        let sampled = law.sampled();
+        d.set_item("time", law.time().name())?;
+        d.set_item("nesting_min_eig", law.nesting().to_vec())?;
+        d.set_item("nested", law.nested())?;
         d.set_item(
             "sampled_spectral_radius",
             sampled
@@ -172,7 +163,7 @@ controller_methods!(PyDvsc, {
             "sampled_ok",
             sampled.iter().map(|s| s.ok()).collect::<Vec<_>>(),
         )?;
-        d.set_item("u_max", self.inner.u_max())?;
+        d.set_item("u_max", law.u_max())?;
         crate::records::record("DvscReport", d)
     }
 });
@@ -186,7 +177,7 @@ pub fn design_ogs(
     model: &Bound<'_, PyAny>,
     Q: Option<&Bound<'_, PyAny>>,
     R: Option<f64>,
-    m: Option<usize>,
+    m: Option<&Bound<'_, PyAny>>,
     rho: Option<&Bound<'_, PyAny>>,
     rho_range: Option<(f64, f64)>,
     cover: Option<&Bound<'_, PyAny>>,
@@ -206,7 +197,7 @@ pub fn design_ogs(
     let options = OgsOptions {
         q: Q.map(|q| matrix("Q", q)).transpose()?,
         r: R,
-        m,
+        m: maybe_count("m", m, 0, usize::MAX)?,
         rho: rho.map(|r| vector("rho", r)).transpose()?,
         rho_range,
         cover: cover.map(|c| points("cover", c)).transpose()?,
@@ -215,13 +206,11 @@ pub fn design_ogs(
         state_constraints,
     };
     let settings = options.settings(model.as_ref()).map_err(py_err)?;
-    let inner = py
+    let law = py
         .detach(|| laws::design_ogs(model.as_ref(), &settings))
         .map_err(py_err)?;
     Ok(PyOgs {
-        inner,
-        model,
-        ride: None,
+        inner: Design::paper(law, model),
     })
 }
 
@@ -234,46 +223,50 @@ pub fn design_dvsc(
     model: &Bound<'_, PyAny>,
     poles: Option<&Bound<'_, PyAny>>,
     h: Option<f64>,
-    m: Option<usize>,
+    m: Option<&Bound<'_, PyAny>>,
     R1: Option<&Bound<'_, PyAny>>,
-    time: &str,
+    time: Option<&str>,
 ) -> PyResult<PyDvsc> {
     let model = extract_model("model", model)?;
     let options = DvscOptions {
         poles: poles.map(crate::convert::complex_vector).transpose()?,
         h,
-        m,
+        m: maybe_count("m", m, 0, usize::MAX)?,
         r1: R1.map(|r| matrix("R1", r)).transpose()?,
-        time: Some(DvscTime::from_name(time).map_err(py_err)?),
+        time: time.map(DvscTime::from_name).transpose().map_err(py_err)?,
     };
     let settings = options.settings(model.as_ref()).map_err(py_err)?;
-    let inner = py
+    let law = py
         .detach(|| laws::design_dvsc(model.as_ref(), &settings))
         .map_err(py_err)?;
     Ok(PyDvsc {
-        inner,
-        model,
-        ride: None,
+        inner: Design::paper(law, model),
     })
 }
 
-/// Searches a dVSC ``R_1`` (see the Python wrapper ``suspctl.search_r1``).
+/// Searches a dVSC ``R_1`` (see the Python wrapper ``suspctl.search_r1``), as an ``R1Search``.
 #[pyfunction]
 #[pyo3(signature = (model, cover, time, max_rounds))]
 pub fn search_r1<'py>(
     py: Python<'py>,
     model: &Bound<'py, PyAny>,
     cover: &Bound<'py, PyAny>,
-    time: &str,
-    max_rounds: usize,
-) -> PyResult<Bound<'py, PyDict>> {
+    time: Option<&str>,
+    max_rounds: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
     let model = extract_model("model", model)?;
     let cover = points("cover", cover)?;
-    let time = DvscTime::from_name(time).map_err(py_err)?;
+    let time = time
+        .map(DvscTime::from_name)
+        .transpose()
+        .map_err(py_err)?
+        .unwrap_or_default();
+    let max_rounds = maybe_count("max_rounds", max_rounds, 0, usize::MAX)?;
     #[cfg(feature = "sdp")]
     {
         let s = laws::DvscSettings::paper(model.as_ref(), time).map_err(py_err)?;
-        let search = laws::R1Search { cover, max_rounds };
+        let search = laws::R1Search::new(cover, max_rounds);
+        let rounds = search.max_rounds;
         let out = py
             .detach(|| laws::search_r1(model.as_ref(), &s, &search))
             .map_err(py_err)?;
@@ -286,11 +279,11 @@ pub fn search_r1<'py>(
             }
             laws::R1Outcome::NotFound(why) => {
                 d.set_item("R1", py.None())?;
-                d.set_item("rounds", max_rounds)?;
+                d.set_item("rounds", rounds)?;
                 d.set_item("reason", why)?;
             }
         }
-        Ok(d)
+        crate::records::record("R1Search", d)
     }
     #[cfg(not(feature = "sdp"))]
     {

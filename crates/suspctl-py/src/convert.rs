@@ -48,13 +48,18 @@ fn real(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<()> {
     Ok(())
 }
 
-/// A count from an int or a numpy integer in `lo..=hi`; anything else (a
-/// bool, a float, a negative or too large number) is an error naming `name`
-/// with the range and the value given.
+/// A count from an int or a numpy integer in `lo..=hi` (`hi` may be
+/// `usize::MAX`: no upper bound); anything else (a bool, a float, a number
+/// out of range) is an error naming `name` with the range and the value given.
 pub fn count(name: &str, obj: &Bound<'_, PyAny>, lo: usize, hi: usize) -> PyResult<usize> {
+    let range = if hi == usize::MAX {
+        format!(">= {lo}")
+    } else {
+        format!("from {lo} to {hi}")
+    };
     let bad = || {
         InvalidInputError::new_err(format!(
-            "{name} must be an integer from {lo} to {hi}, got {}",
+            "{name} must be an integer {range}, got {}",
             obj.repr().map_or_else(|_| "?".into(), |r| r.to_string())
         ))
     };
@@ -66,6 +71,16 @@ pub fn count(name: &str, obj: &Bound<'_, PyAny>, lo: usize, hi: usize) -> PyResu
         .ok()
         .filter(|v| (lo..=hi).contains(v))
         .ok_or_else(bad)
+}
+
+/// An optional count ([`count`]).
+pub fn maybe_count(
+    name: &str,
+    obj: Option<&Bound<'_, PyAny>>,
+    lo: usize,
+    hi: usize,
+) -> PyResult<Option<usize>> {
+    obj.map(|o| count(name, o, lo, hi)).transpose()
 }
 
 /// A real vector from any 1-D array-like (or scalar), named `name` in errors.
@@ -136,22 +151,18 @@ pub fn road_class(s: &str) -> PyResult<char> {
     }
 }
 
-/// The 0-based index of region `i` (1-based, as Python numbers them) among `count`.
-pub fn region_index(i: usize, count: usize) -> PyResult<usize> {
-    if (1..=count).contains(&i) {
-        Ok(i - 1)
-    } else {
-        Err(InvalidInputError::new_err(format!(
-            "i must be in 1..={count}, got {i}"
-        )))
-    }
+/// The 0-based index of region `i` (a 1-based count, as Python numbers regions) among `count`.
+pub fn region_index(i: &Bound<'_, PyAny>, count: usize) -> PyResult<usize> {
+    Ok(self::count("i", i, 1, count)? - 1)
 }
 
-/// Vertices, as rows, of polytope `p` cut with the coordinates `fixed` (index, value) held.
+/// Vertices, as rows, of region `i` (1-based) of `regions` cut with the coordinates `fixed` (index, value) held.
 pub fn cut_vertices(
-    p: &suspctl_design::geometry::Polytope,
+    regions: &[&suspctl_design::geometry::Polytope],
+    i: &Bound<'_, PyAny>,
     fixed: Option<Vec<(usize, f64)>>,
 ) -> PyResult<Vec<Vec<f64>>> {
+    let p = regions[region_index(i, regions.len())?];
     let cut = p.cut(&fixed.unwrap_or_default()).map_err(py_err)?;
     Ok(cut
         .vertices_2d()
@@ -159,4 +170,40 @@ pub fn cut_vertices(
         .iter()
         .map(|v| v.to_vec())
         .collect())
+}
+
+/// ``value`` as a float64 array of any shape, for the Python layer's own
+/// numerics: complex values are an error naming ``name``, as for every native argument.
+#[pyfunction]
+#[pyo3(name = "real_array", signature = (name, value))]
+fn real_array_py<'py>(
+    name: &str,
+    value: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, numpy::PyArrayDyn<f64>>> {
+    real(name, value)?;
+    let arr: PyArrayLikeDyn<'_, f64, AllowTypeChange> = value.extract().map_err(|_| {
+        PyTypeError::new_err(format!("{name} must be a real array-like of numbers"))
+    })?;
+    Ok(arr.as_array().to_owned().into_pyarray(value.py()))
+}
+
+/// ``value`` as an int in ``low..=high`` (``high`` None: unbounded), else an error naming ``name``.
+#[pyfunction]
+#[pyo3(name = "count", signature = (name, value, low, high))]
+fn count_py(
+    name: &str,
+    value: &Bound<'_, PyAny>,
+    low: usize,
+    high: Option<usize>,
+) -> PyResult<usize> {
+    count(name, value, low, high.unwrap_or(usize::MAX))
+}
+
+/// Registers the conversions the Python layer shares, and the damper modes' names.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(real_array_py, m)?)?;
+    m.add_function(wrap_pyfunction!(count_py, m)?)?;
+    let modes: Vec<&str> = Mode::ALL.iter().map(|m| m.name()).collect();
+    m.add("MODES", pyo3::types::PyTuple::new(m.py(), modes)?)?;
+    Ok(())
 }

@@ -3,7 +3,7 @@
 //! Bad input subclasses `ValueError`; numerical failure subclasses `RuntimeError`.
 
 use pyo3::create_exception;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use suspctl_design::DesignError;
 
@@ -57,6 +57,8 @@ pub fn py_err(e: DesignError) -> PyErr {
             NumericalError::new_err(msg)
         }
         DesignError::Core(c) => core_err(c),
+        DesignError::Table(_) => InvalidInputError::new_err(msg),
+        DesignError::Interrupted => PyKeyboardInterrupt::new_err(msg),
     }
 }
 

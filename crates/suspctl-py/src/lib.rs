@@ -24,6 +24,7 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _suspctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
+    convert::register(m)?;
     control::register(m)?;
     models::register(m)?;
     laws::register(m)?;

@@ -179,8 +179,7 @@ model_class!(
     {}
 );
 
-/// A model argument: the typed model, shared (designed controllers keep it).
-pub type ModelArc = Arc<dyn Model + Send + Sync>;
+pub use suspctl_design::export::ModelArc;
 
 /// Extracts the model argument `name` (QuarterCar4, QuarterCar4Ride or QuarterCar2).
 pub fn extract_model(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<ModelArc> {

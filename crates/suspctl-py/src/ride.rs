@@ -1,21 +1,268 @@
-//! Python class for designs for the road (`suspctl_design::laws::ride`): conversion only.
+//! Designs for the road (`suspctl_design::laws::ride`): the option groups
+//! (cost weights, observer, each method's own), the clipped LQR's class and
+//! `design_ride`; conversion only.
 
 use crate::controllers::{PyDvsc, PyOgs};
-use crate::convert::{to_numpy, vector};
+use crate::convert::{maybe_count, to_numpy, vector};
+use crate::empc::PyEmpc;
 use crate::errors::py_err;
 use crate::laws::PyClippedLqr;
 use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
-use suspctl_design::export::Float;
 use suspctl_design::laws::ride::{
-    Accelerometers, RideDvsc, RideEmpc, RideLqr, RideOgs, RideOptions, RideWeights,
+    self, Accelerometers, RideDesign, RideDvscOptions, RideEmpcOptions, RideLqr, RideLqrOptions,
+    RideMethod, RideObserver, RideOgsOptions, RideWeights,
 };
-use suspctl_design::laws::ControlLaw;
-use suspctl_design::{Params, QuarterCar4Ride};
+use suspctl_design::QuarterCar4Ride;
 
 /// A numpy matrix handed to Python.
 type Mat<'py> = Bound<'py, PyArray2<f64>>;
+
+/// The ride cost's weights (public class: ``suspctl.RideWeights``).
+#[pyclass(name = "RideWeights", module = "suspctl._suspctl", frozen)]
+#[derive(Clone)]
+pub struct PyRideWeights {
+    inner: RideWeights,
+}
+
+#[pymethods]
+impl PyRideWeights {
+    #[new]
+    #[pyo3(signature = (road_holding, travel, force))]
+    fn new(road_holding: Option<f64>, travel: Option<f64>, force: Option<f64>) -> PyResult<Self> {
+        let inner = RideWeights::new(road_holding, travel, force);
+        inner.validate().map_err(py_err)?;
+        Ok(Self { inner })
+    }
+    #[getter]
+    fn road_holding(&self) -> f64 {
+        self.inner.road_holding
+    }
+    #[getter]
+    fn travel(&self) -> f64 {
+        self.inner.travel
+    }
+    #[getter]
+    fn force(&self) -> f64 {
+        self.inner.force
+    }
+}
+
+/// The road and sensors a ride design's observer expects (public class: ``suspctl.RideObserver``).
+#[pyclass(name = "RideObserver", module = "suspctl._suspctl", frozen)]
+#[derive(Clone)]
+pub struct PyRideObserver {
+    inner: RideObserver,
+}
+
+#[pymethods]
+impl PyRideObserver {
+    #[new]
+    #[pyo3(signature = (road_class, speed, measurement_std, force_std, sensors, accelerometer_std))]
+    fn new(
+        road_class: Option<&str>,
+        speed: Option<f64>,
+        measurement_std: Option<[f64; 2]>,
+        force_std: Option<f64>,
+        sensors: Option<Vec<String>>,
+        accelerometer_std: Option<f64>,
+    ) -> PyResult<Self> {
+        let accelerometers = sensors
+            .map(|names| Accelerometers::from_names(&names))
+            .transpose()
+            .map_err(py_err)?
+            .unwrap_or_default();
+        let inner = RideObserver {
+            road_class: road_class.map(crate::convert::road_class).transpose()?,
+            speed,
+            measurement_std,
+            force_std,
+            accelerometers,
+            accelerometer_std,
+        };
+        inner.validate().map_err(py_err)?;
+        Ok(Self { inner })
+    }
+    #[getter]
+    fn road_class(&self) -> String {
+        self.inner.road_class().to_string()
+    }
+    #[getter]
+    fn speed(&self) -> f64 {
+        self.inner.speed()
+    }
+    #[getter]
+    fn measurement_std(&self) -> (f64, f64) {
+        let [d, v] = self.inner.measurement_std();
+        (d, v)
+    }
+    #[getter]
+    fn force_std(&self) -> f64 {
+        self.inner.force_std()
+    }
+    #[getter]
+    fn accelerometer_std(&self) -> f64 {
+        self.inner.accelerometer_std()
+    }
+    #[getter]
+    fn sensors(&self) -> Vec<&'static str> {
+        self.inner.sensors().iter().map(|s| s.name()).collect()
+    }
+    #[getter]
+    fn road_velocity_intensity(&self) -> PyResult<f64> {
+        self.inner.road_velocity_intensity().map_err(py_err)
+    }
+}
+
+/// The clipped LQR method (public class: ``suspctl.RideLqr``).
+#[pyclass(name = "RideLqr", module = "suspctl._suspctl", frozen)]
+#[derive(Clone)]
+pub struct PyRideLqrMethod {
+    inner: RideLqrOptions,
+}
+
+#[pymethods]
+impl PyRideLqrMethod {
+    #[new]
+    #[pyo3(signature = (frequency_weighting))]
+    fn new(frequency_weighting: Option<bool>) -> Self {
+        Self {
+            inner: RideLqrOptions {
+                frequency_weighting,
+            },
+        }
+    }
+    #[getter]
+    fn frequency_weighting(&self) -> bool {
+        self.inner.frequency_weighting()
+    }
+}
+
+/// The ride OGS method (public class: ``suspctl.RideOgs``).
+#[pyclass(name = "RideOgs", module = "suspctl._suspctl", frozen)]
+#[derive(Clone)]
+pub struct PyRideOgsMethod {
+    inner: RideOgsOptions,
+}
+
+#[pymethods]
+impl PyRideOgsMethod {
+    #[new]
+    #[pyo3(signature = (m, rho_1))]
+    fn new(m: Option<&Bound<'_, PyAny>>, rho_1: Option<f64>) -> PyResult<Self> {
+        let inner = RideOgsOptions {
+            m: maybe_count("m", m, 0, usize::MAX)?,
+            rho_1,
+        };
+        inner.validate().map_err(py_err)?;
+        Ok(Self { inner })
+    }
+    #[getter]
+    fn m(&self) -> usize {
+        self.inner.m()
+    }
+    #[getter]
+    fn rho_1(&self) -> f64 {
+        self.inner.rho_1()
+    }
+}
+
+/// The ride dVSC method (public class: ``suspctl.RideDvsc``).
+#[pyclass(name = "RideDvsc", module = "suspctl._suspctl", frozen)]
+#[derive(Clone)]
+pub struct PyRideDvscMethod {
+    inner: RideDvscOptions,
+}
+
+#[pymethods]
+impl PyRideDvscMethod {
+    #[new]
+    #[pyo3(signature = (m, h))]
+    fn new(m: Option<&Bound<'_, PyAny>>, h: Option<f64>) -> PyResult<Self> {
+        let inner = RideDvscOptions {
+            m: maybe_count("m", m, 0, usize::MAX)?,
+            h,
+        };
+        inner.validate().map_err(py_err)?;
+        Ok(Self { inner })
+    }
+    #[getter]
+    fn m(&self) -> usize {
+        self.inner.m()
+    }
+    #[getter]
+    fn h(&self) -> f64 {
+        self.inner.h()
+    }
+}
+
+/// The ride explicit-MPC method (public class: ``suspctl.RideEmpc``).
+#[pyclass(name = "RideEmpc", module = "suspctl._suspctl", frozen)]
+#[derive(Clone)]
+pub struct PyRideEmpcMethod {
+    inner: RideEmpcOptions,
+}
+
+#[pymethods]
+impl PyRideEmpcMethod {
+    #[new]
+    #[pyo3(signature = (horizon, terminal, max_regions, max_time, threads))]
+    fn new(
+        horizon: &Bound<'_, PyAny>,
+        terminal: Option<&str>,
+        max_regions: Option<&Bound<'_, PyAny>>,
+        max_time: Option<f64>,
+        threads: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        Ok(Self {
+            inner: RideEmpcOptions {
+                horizon: crate::convert::count("horizon", horizon, 0, usize::MAX)?,
+                terminal: crate::empc::terminal(terminal)?,
+                mpqp: crate::empc::bounds(max_regions, max_time, threads)?,
+            },
+        })
+    }
+    #[getter]
+    fn horizon(&self) -> usize {
+        self.inner.horizon
+    }
+    #[getter]
+    fn terminal(&self) -> &'static str {
+        self.inner.terminal.unwrap_or_default().name()
+    }
+    #[getter]
+    fn max_regions(&self) -> Option<usize> {
+        self.inner.mpqp.max_regions
+    }
+    #[getter]
+    fn max_time(&self) -> Option<f64> {
+        self.inner.mpqp.max_time.map(|t| t.as_secs_f64())
+    }
+    #[getter]
+    fn threads(&self) -> usize {
+        self.inner.mpqp.threads
+    }
+}
+
+/// The method argument as the design crate's [`RideMethod`].
+fn method(obj: &Bound<'_, PyAny>) -> PyResult<RideMethod> {
+    if let Ok(m) = obj.cast::<PyRideLqrMethod>() {
+        return Ok(RideMethod::ClippedLqr(m.get().inner));
+    }
+    if let Ok(m) = obj.cast::<PyRideOgsMethod>() {
+        return Ok(RideMethod::Ogs(m.get().inner));
+    }
+    if let Ok(m) = obj.cast::<PyRideDvscMethod>() {
+        return Ok(RideMethod::Dvsc(m.get().inner));
+    }
+    if let Ok(m) = obj.cast::<PyRideEmpcMethod>() {
+        return Ok(RideMethod::Empc(m.get().inner.clone()));
+    }
+    Err(pyo3::exceptions::PyTypeError::new_err(
+        "method must be a suspctl.RideLqr, RideOgs, RideDvsc or RideEmpc",
+    ))
+}
 
 /// A clipped LQR for the road (public class: ``suspctl.RideController``).
 #[pyclass(name = "RideController", module = "suspctl._suspctl", frozen)]
@@ -25,315 +272,142 @@ pub struct PyRide {
 
 #[pymethods]
 impl PyRide {
-    /// Gain row ``K`` (1 x 4), ``u = -K x`` in ride coordinates, N per state unit.
+    /// Gain row ``K`` (1 x n), ``u = -K x`` in ride coordinates, N per state unit.
     #[getter(K)]
-    fn k<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn k<'py>(&self, py: Python<'py>) -> Mat<'py> {
         to_numpy(py, self.inner.k())
     }
     /// Observer gain ``L`` (n x p, a column per sensor), filter form.
     #[getter(L)]
-    fn l<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+    fn l<'py>(&self, py: Python<'py>) -> Mat<'py> {
         to_numpy(py, self.inner.gain())
     }
     /// The car (ride coordinates) it was designed on.
     #[getter]
     fn model(&self) -> crate::models::PyQuarterCar4Ride {
         crate::models::PyQuarterCar4Ride {
-            inner: self.inner.model().car,
+            inner: self.inner.plant().car,
         }
     }
-    /// The state-feedback law on the ride state (for ``simulate`` on ``QuarterCar4Ride``);
-    /// an error for a Wk-weighted design, which runs as its table.
+    /// The state-feedback law on the ride state; an error for a Wk-weighted design.
     #[getter]
     fn law(&self) -> PyResult<PyClippedLqr> {
         Ok(PyClippedLqr {
             inner: self.inner.law().map_err(py_err)?,
         })
     }
-    /// ``(u, region)`` at ride state ``x`` (unweighted designs): ``-K x`` in N (unsaturated) and region 0.
+    /// ``(u, region)`` at ride state ``x`` (unweighted designs): ``-K x`` in N and region 0.
     fn evaluate(&self, x: &Bound<'_, PyAny>) -> PyResult<(f64, usize)> {
-        let d = self
-            .inner
-            .law()
-            .map_err(py_err)?
-            .demand(&vector("x", x)?)
-            .map_err(py_err)?;
-        // A clipped LQR always asks for a force; say so rather than panic if that changes.
-        let suspctl_design::laws::Action::Force(u) = d.action else {
-            return Err(pyo3::exceptions::PyRuntimeError::new_err(
-                "the ride law asked for a coefficient, not a force",
-            ));
-        };
-        Ok((u, d.region))
+        let law = self.inner.law().map_err(py_err)?;
+        let u = law.force(&vector("x", x)?).map_err(py_err)?;
+        Ok((u, suspctl_design::laws::OUTSIDE))
     }
-    /// The table blob (one region holding ``K``, and ``L``).
-    #[pyo3(signature = (dtype, mode))]
+    /// The table blob (one region holding ``K``, and the observer).
+    #[pyo3(signature = (dtype, mode, W, V))]
+    #[allow(non_snake_case)]
     fn to_bytes<'py>(
         &self,
         py: Python<'py>,
         dtype: &str,
         mode: Option<&str>,
+        W: Option<&Bound<'py, PyAny>>,
+        V: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyBytes>> {
-        let blob = self
-            .inner
-            .table(
-                crate::convert::mode(mode)?,
-                Float::from_name(dtype).map_err(py_err)?,
-            )
-            .map_err(py_err)?;
-        Ok(PyBytes::new(py, &blob))
-    }
-    /// Writes the table as Rust source for a firmware to ``include!``.
-    #[pyo3(signature = (path, name, dtype, mode))]
-    fn export_rust(
-        &self,
-        path: std::path::PathBuf,
-        name: &str,
-        dtype: &str,
-        mode: Option<&str>,
-    ) -> PyResult<std::path::PathBuf> {
-        let blob = self
-            .inner
-            .table(
-                crate::convert::mode(mode)?,
-                Float::from_name(dtype).map_err(py_err)?,
-            )
-            .map_err(py_err)?;
-        crate::tables::write_source(&path, &blob, name, dtype)?;
-        Ok(path)
+        let request = crate::tables::request(dtype, mode, W, V, None, None, false)?;
+        crate::tables::to_bytes(py, || self.inner.table(&request))
     }
     /// The design, as a ``RideReport``.
     #[getter]
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let r = self.inner.report().map_err(py_err)?;
         let d = PyDict::new(py);
-        let o = self.inner.options();
         d.set_item("method", "clipped_lqr")?;
-        d.set_item("road_holding", o.weights.road_holding)?;
-        d.set_item("travel", o.weights.travel)?;
-        d.set_item("force", o.weights.force)?;
-        d.set_item("road_class", o.road_class.to_string())?;
-        d.set_item("speed", o.speed)?;
-        let gd = suspctl_design::laws::ride::iso8608_gd(o.road_class).map_err(py_err)?;
-        d.set_item(
-            "road_velocity_intensity",
-            suspctl_design::laws::ride::road_velocity_intensity(gd, o.speed).map_err(py_err)?,
-        )?;
-        d.set_item(
-            "sensors",
-            self.inner
-                .observer()
-                .sensors
-                .iter()
-                .map(|s| s.name())
-                .collect::<Vec<_>>(),
-        )?;
-        d.set_item("frequency_weighting", o.frequency_weighting)?;
-        let plant = self.inner.model();
-        d.set_item("order", suspctl_design::Model::order(plant))?;
-        let (g, h) = suspctl_design::Model::discretize(plant).map_err(py_err)?;
-        d.set_item("G", to_numpy(py, &g))?;
-        d.set_item("H", to_numpy(py, &h))?;
-        let (c, dd) =
-            suspctl_design::sensor_rows(plant, &self.inner.observer().sensors).map_err(py_err)?;
-        d.set_item("C", to_numpy(py, &c))?;
-        d.set_item("D", dd.iter().copied().collect::<Vec<_>>())?;
-        let (q, n, r) = self.inner.cost();
-        d.set_item("Q", to_numpy(py, q))?;
-        d.set_item("N", to_numpy(py, n))?;
-        d.set_item("R", r[(0, 0)])?;
-        let (w, v) = &self.inner.observer().noise;
-        d.set_item("W", to_numpy(py, w))?;
-        d.set_item("V", to_numpy(py, v))?;
-        d.set_item(
-            "closed_loop_moduli",
-            self.inner
-                .lqr()
-                .e
-                .iter()
-                .map(|e| e.norm())
-                .collect::<Vec<_>>(),
-        )?;
+        d.set_item("road_holding", r.weights.road_holding)?;
+        d.set_item("travel", r.weights.travel)?;
+        d.set_item("force", r.weights.force)?;
+        d.set_item("road_class", r.road_class.to_string())?;
+        d.set_item("speed", r.speed)?;
+        d.set_item("road_velocity_intensity", r.road_velocity_intensity)?;
+        d.set_item("sensors", r.sensors)?;
+        d.set_item("frequency_weighting", r.frequency_weighting)?;
+        d.set_item("order", r.order)?;
+        d.set_item("G", to_numpy(py, &r.g))?;
+        d.set_item("H", to_numpy(py, &r.h))?;
+        d.set_item("C", to_numpy(py, &r.c))?;
+        d.set_item("D", r.d)?;
+        d.set_item("Q", to_numpy(py, &r.cost.0))?;
+        d.set_item("N", to_numpy(py, &r.cost.1))?;
+        d.set_item("R", r.cost.2[(0, 0)])?;
+        d.set_item("W", to_numpy(py, &r.noise.0))?;
+        d.set_item("V", to_numpy(py, &r.noise.1))?;
+        d.set_item("closed_loop_moduli", r.closed_loop_moduli)?;
         crate::records::record("RideReport", d)
     }
-    fn __repr__(&self) -> String {
-        let w = self.inner.options().weights;
-        format!(
-            "RideController(clipped_lqr, road_holding={}, travel={})",
-            w.road_holding, w.travel
-        )
-    }
 }
 
-/// Native design for the road on `car`'s parameters; `None` takes `RideOptions::default()`'s value.
+/// Designs `method` for the road on `model`'s parameters (see ``suspctl.design_ride``).
 #[pyfunction]
-#[pyo3(signature = (car, method, road_holding, travel, force, road_class, speed, measurement_std, force_std, frequency_weighting, horizon, terminal, progress, m, rho_1, h, sensors, accelerometer_std))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (model, method, weights, observer, progress))]
 fn design_ride(
     py: Python<'_>,
-    car: &Bound<'_, PyAny>,
-    method: &str,
-    road_holding: Option<f64>,
-    travel: Option<f64>,
-    force: Option<f64>,
-    road_class: Option<&str>,
-    speed: Option<f64>,
-    measurement_std: Option<[f64; 2]>,
-    force_std: Option<f64>,
-    frequency_weighting: Option<bool>,
-    horizon: usize,
-    terminal: &str,
+    model: &Bound<'_, PyAny>,
+    method: &Bound<'_, PyAny>,
+    weights: Option<PyRef<'_, PyRideWeights>>,
+    observer: Option<PyRef<'_, PyRideObserver>>,
     progress: Option<Py<PyAny>>,
-    m: Option<usize>,
-    rho_1: Option<f64>,
-    h: Option<f64>,
-    sensors: Option<Vec<String>>,
-    accelerometer_std: Option<f64>,
 ) -> PyResult<Py<PyAny>> {
-    let model = QuarterCar4Ride::new(extract_params(car)?).map_err(py_err)?;
-    let mut options = options(
-        road_holding,
-        travel,
-        force,
-        road_class,
-        speed,
-        measurement_std,
-        force_std,
-        frequency_weighting,
-    )?;
-    if let Some(names) = sensors {
-        options.accelerometers = Accelerometers::from_names(&names).map_err(py_err)?;
-    }
-    if let Some(s) = accelerometer_std {
-        options.accelerometer_std = s;
-    }
-    match method {
-        "clipped_lqr" => {
-            let inner = py
-                .detach(|| RideLqr::design(&model, &options))
-                .map_err(py_err)?;
-            Ok(Py::new(py, PyRide { inner })?.into_any())
-        }
-        "empc" => {
-            let terminal =
-                suspctl_design::laws::empc::Terminal::from_name(terminal).map_err(py_err)?;
-            let mut cb = crate::empc::reporter(progress);
-            let design = py
-                .detach(|| RideEmpc::design(&model, &options, horizon, terminal, &mut cb))
-                .map_err(py_err)?;
-            Ok(Py::new(py, crate::empc::ride_empc(design))?.into_any())
-        }
-        "ogs" => {
-            let design = py
-                .detach(|| {
-                    RideOgs::design(
-                        &model,
-                        &options,
-                        m.unwrap_or(RideOgs::DEFAULT_M),
-                        rho_1.unwrap_or(RideOgs::DEFAULT_RHO_1),
-                    )
-                })
-                .map_err(py_err)?;
-            Ok(Py::new(
-                py,
-                PyOgs {
-                    inner: design.ogs,
-                    model: std::sync::Arc::new(design.plant),
-                    ride: Some(design.observer),
-                },
-            )?
-            .into_any())
-        }
-        "dvsc" => {
-            let design = py
-                .detach(|| {
-                    RideDvsc::design(
-                        &model,
-                        &options,
-                        m.unwrap_or(RideDvsc::DEFAULT_M),
-                        h.unwrap_or(RideDvsc::DEFAULT_H),
-                    )
-                })
-                .map_err(py_err)?;
-            Ok(Py::new(
-                py,
-                PyDvsc {
-                    inner: design.dvsc,
-                    model: std::sync::Arc::new(design.plant),
-                    ride: Some(design.observer),
-                },
-            )?
-            .into_any())
-        }
-        _ => Err(crate::errors::InvalidInputError::new_err(format!(
-            "method must be 'clipped_lqr', 'ogs', 'dvsc' or 'empc', got {method:?}"
-        ))),
-    }
-}
-
-/// The design options from the Python arguments; `None` takes `RideOptions::default()`'s value.
-#[allow(clippy::too_many_arguments)]
-fn options(
-    road_holding: Option<f64>,
-    travel: Option<f64>,
-    force: Option<f64>,
-    road_class: Option<&str>,
-    speed: Option<f64>,
-    measurement_std: Option<[f64; 2]>,
-    force_std: Option<f64>,
-    frequency_weighting: Option<bool>,
-) -> PyResult<RideOptions> {
-    let d = RideOptions::default();
-    let class = road_class
-        .map(crate::convert::road_class)
-        .transpose()?
-        .unwrap_or(d.road_class);
-    let weights = RideWeights {
-        road_holding: road_holding.unwrap_or(d.weights.road_holding),
-        travel: travel.unwrap_or(d.weights.travel),
-        force: force.unwrap_or(d.weights.force),
-    };
-    Ok(RideOptions {
-        weights,
-        road_class: class,
-        speed: speed.unwrap_or(d.speed),
-        measurement_std: measurement_std.unwrap_or(d.measurement_std),
-        force_std: force_std.unwrap_or(d.force_std),
-        frequency_weighting: frequency_weighting.unwrap_or(d.frequency_weighting),
-        ..d
+    let params = *crate::models::extract_model("model", model)?.params();
+    let car = QuarterCar4Ride::new(params).map_err(py_err)?;
+    let method = self::method(method)?;
+    let mut cb = crate::empc::reporter(progress);
+    let weights = weights.map_or_else(RideWeights::default, |w| w.inner);
+    let road = observer.map_or_else(RideObserver::default, |o| o.inner);
+    let design = py
+        .detach(|| ride::design_ride(&car, &weights, &road, &method, &mut cb))
+        .map_err(py_err)?;
+    Ok(match design {
+        RideDesign::ClippedLqr(inner) => Py::new(py, PyRide { inner })?.into_any(),
+        RideDesign::Ogs(inner) => Py::new(py, PyOgs { inner })?.into_any(),
+        RideDesign::Dvsc(inner) => Py::new(py, PyDvsc { inner })?.into_any(),
+        RideDesign::Empc(inner) => Py::new(py, PyEmpc { inner })?.into_any(),
     })
-}
-
-/// The params of any model class.
-fn extract_params(model: &Bound<'_, PyAny>) -> PyResult<Params> {
-    Ok(*crate::models::extract_model("car", model)?.params())
 }
 
 /// The largest relative error of the design's Wk filter against ISO 2631-1's table
 /// over ``[lo, hi]`` Hz, and the frequency where it is (Hz).
 #[pyfunction]
+#[pyo3(signature = (lo, hi))]
 fn wk_filter_error(lo: f64, hi: f64) -> (f64, f64) {
-    suspctl_design::laws::ride::wk_filter_error(lo, hi)
+    ride::wk_filter_error(lo, hi)
 }
 
 /// The design's ISO 2631-1 Wk filter ``(A, B, C)`` (4 states, no feedthrough).
 #[pyfunction]
 fn wk_filter<'py>(py: Python<'py>) -> (Mat<'py>, Mat<'py>, Mat<'py>) {
-    let (a, b, c) = suspctl_design::laws::ride::wk_filter();
+    let (a, b, c) = ride::wk_filter();
     (to_numpy(py, &a), to_numpy(py, &b), to_numpy(py, &c))
 }
 
 /// `G_d(n_0)` (m^3) of an ISO 8608 class.
 #[pyfunction]
-fn iso8608_gd(road_class: char) -> PyResult<f64> {
-    suspctl_design::laws::ride::iso8608_gd(road_class).map_err(py_err)
+#[pyo3(signature = (road_class))]
+fn iso8608_gd(road_class: &str) -> PyResult<f64> {
+    ride::iso8608_gd(crate::convert::road_class(road_class)?).map_err(py_err)
 }
 
-/// Registers the class and functions.
+/// Registers the classes and functions, and ISO 8608's reference spatial frequency.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRide>()?;
+    m.add_class::<PyRideWeights>()?;
+    m.add_class::<PyRideObserver>()?;
+    m.add_class::<PyRideLqrMethod>()?;
+    m.add_class::<PyRideOgsMethod>()?;
+    m.add_class::<PyRideDvscMethod>()?;
+    m.add_class::<PyRideEmpcMethod>()?;
     m.add_function(wrap_pyfunction!(design_ride, m)?)?;
     m.add_function(wrap_pyfunction!(iso8608_gd, m)?)?;
     m.add_function(wrap_pyfunction!(wk_filter_error, m)?)?;
     m.add_function(wrap_pyfunction!(wk_filter, m)?)?;
+    m.add("ISO8608_N0", ride::ISO8608_N0)?;
     Ok(())
 }

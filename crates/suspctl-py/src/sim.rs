@@ -1,7 +1,7 @@
 //! Closed-loop simulation of a law or a table on a model.
 
 use crate::controllers::{PyDvsc, PyOgs};
-use crate::convert::{rows_to_numpy, vector};
+use crate::convert::{count, rows_to_numpy, vector};
 use crate::empc::PyEmpc;
 use crate::errors::py_err;
 use crate::laws::{PyClippedLqr, PyPassive, PySemiactive};
@@ -12,7 +12,7 @@ use numpy::IntoPyArray;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use suspctl_core::{Controller, Mode};
+use suspctl_core::Mode;
 use suspctl_design::laws::ControlLaw;
 
 /// A law argument, borrowed from its Python object (no copy per call).
@@ -30,13 +30,13 @@ fn law_ref<'a>(obj: &'a Bound<'_, PyAny>) -> PyResult<LawRef<'a>> {
         return Ok(&l.get().inner);
     }
     if let Ok(l) = obj.cast::<PyOgs>() {
-        return Ok(&l.get().inner);
+        return Ok(&l.get().inner.law);
     }
     if let Ok(l) = obj.cast::<PyDvsc>() {
-        return Ok(&l.get().inner);
+        return Ok(&l.get().inner.law);
     }
     if let Ok(l) = obj.cast::<PyEmpc>() {
-        return Ok(&l.get().inner);
+        return Ok(&l.get().inner.law);
     }
     Err(PyTypeError::new_err("law must be a suspctl control law (Passive, ClippedLqr, SemiactiveLaw, OgsController, DvscController, EmpcController)"))
 }
@@ -50,13 +50,14 @@ fn simulate_py<'py>(
     model: &Bound<'py, PyAny>,
     law: &Bound<'py, PyAny>,
     x0: &Bound<'py, PyAny>,
-    steps: usize,
+    steps: &Bound<'py, PyAny>,
     mode: Option<&str>,
     road: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let model = extract_model("model", model)?;
     let law = law_ref(law)?;
     let x0 = vector("x0", x0)?;
+    let steps = count("steps", steps, 0, usize::MAX)?;
     let mode = crate::convert::mode(mode)?;
     let road = road.map(|r| vector("road", r)).transpose()?;
     let tr = py
@@ -98,33 +99,18 @@ pub fn simulate_table<'py>(
     model: &Bound<'py, PyAny>,
     table: PyRef<'py, PyTable>,
     x0: &Bound<'py, PyAny>,
-    steps: usize,
+    steps: &Bound<'py, PyAny>,
     road: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let model = extract_model("model", model)?;
     let x0 = vector("x0", x0)?;
+    let steps = count("steps", steps, 0, usize::MAX)?;
     let road = road.map(|r| vector("road", r)).transpose()?;
-    // f32 or f64, the table's own arithmetic: what its firmware computes.
-    fn run<T: suspctl_core::Real>(
-        py: Python<'_>,
-        c: &Controller<'_, T>,
-        model: &(dyn suspctl_design::Model + Send + Sync),
-        x0: &[f64],
-        steps: usize,
-        road: Option<&[f64]>,
-    ) -> (
-        suspctl_design::Result<suspctl_design::sim::Trajectory>,
-        suspctl_core::Mode,
-    ) {
-        let tr = py.detach(|| suspctl_design::sim::simulate_table(model, c, x0, steps, road));
-        (tr, c.header().mode)
-    }
-    let (m, r) = (model.as_ref(), road.as_deref());
-    let (tr, mode) = table.with(
-        |c| run(py, c, m, &x0, steps, r),
-        |c| run(py, c, m, &x0, steps, r),
-    );
-    trajectory_dict(py, tr.map_err(py_err)?, mode)
+    let (m, t, r) = (model.as_ref(), &table.inner, road.as_deref());
+    let tr = py
+        .detach(|| suspctl_design::sim::simulate_loaded(m, t, &x0, steps, r))
+        .map_err(py_err)?;
+    trajectory_dict(py, tr, table.inner.header().mode)
 }
 
 /// Registers the simulations.

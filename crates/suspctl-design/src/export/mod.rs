@@ -11,6 +11,11 @@ use suspctl_core::table::{
 };
 use suspctl_core::{Damper, Mode};
 
+mod design;
+mod loaded;
+pub use design::{Design, ModelArc, Noise, Observer, TableLaw, TableRequest};
+pub use loaded::LoadedTable;
+
 /// Float type of an exported table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Float {

@@ -74,10 +74,9 @@ impl ClippedLqr {
     pub fn k(&self) -> &DMatrix<f64> {
         &self.k
     }
-}
 
-impl ControlLaw for ClippedLqr {
-    fn demand(&self, x: &[f64]) -> Result<Demand> {
+    /// The unsaturated force `-K x` (N) at state `x` (n entries).
+    pub fn force(&self, x: &[f64]) -> Result<f64> {
         if x.len() != self.k.ncols() {
             return Err(DesignError::Shape {
                 name: "x",
@@ -85,9 +84,14 @@ impl ControlLaw for ClippedLqr {
                 found: (x.len(), 1),
             });
         }
-        let u = -self.k.row(0).iter().zip(x).map(|(k, x)| k * x).sum::<f64>();
+        Ok(-self.k.row(0).iter().zip(x).map(|(k, x)| k * x).sum::<f64>())
+    }
+}
+
+impl ControlLaw for ClippedLqr {
+    fn demand(&self, x: &[f64]) -> Result<Demand> {
         Ok(Demand {
-            action: Action::Force(u),
+            action: Action::Force(self.force(x)?),
             region: OUTSIDE,
         })
     }

@@ -193,6 +193,19 @@ impl Mpqp {
         (&self.h, &self.f, &self.f_th, &self.a, &self.b, &self.b_th)
     }
 
+    /// Errors, naming `th`, unless `th` is a finite parameter of this problem's length.
+    pub fn check_parameter(&self, th: &[f64]) -> Result<()> {
+        let n = self.parameters();
+        if th.len() != n {
+            return Err(DesignError::Shape {
+                name: "th",
+                expected: format!("{n} parameters"),
+                found: (th.len(), 1),
+            });
+        }
+        check::finite("th", &DMatrix::from_column_slice(n, 1, th))
+    }
+
     /// Parameter dimension n.
     pub fn parameters(&self) -> usize {
         self.theta.dim()
@@ -473,6 +486,33 @@ impl Solution {
             .position(|r| r.contains(th, 1e-9))
             .map(|i| (i, self.regions[i].optimiser(th)))
     }
+}
+
+/// The parameter box `low <= th <= high` of `bounds` (n x 2, a row
+/// `(low, high)` a parameter), errors naming `th_box` unless it is finite
+/// with `low < high` in every row.
+pub fn parameter_box(bounds: &DMatrix<f64>) -> Result<Polytope> {
+    if bounds.ncols() != 2 || bounds.nrows() == 0 {
+        return Err(DesignError::Shape {
+            name: "th_box",
+            expected: "(n, 2): a row (low, high) a parameter".into(),
+            found: bounds.shape(),
+        });
+    }
+    check::finite("th_box", bounds)?;
+    if let Some(i) = (0..bounds.nrows()).find(|&i| bounds[(i, 0)] >= bounds[(i, 1)]) {
+        return Err(DesignError::Invalid {
+            name: "th_box",
+            reason: format!(
+                "row {i} has low {} >= high {}: each parameter needs low < high",
+                bounds[(i, 0)],
+                bounds[(i, 1)]
+            ),
+        });
+    }
+    let lo: Vec<f64> = bounds.column(0).iter().copied().collect();
+    let hi: Vec<f64> = bounds.column(1).iter().copied().collect();
+    Polytope::from_box(&lo, &hi)
 }
 
 /// Whether every row `[a, b]` (the last entry kept, the others negated) has

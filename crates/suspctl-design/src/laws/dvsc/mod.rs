@@ -17,9 +17,10 @@ use nalgebra::{DMatrix, DVector};
 use suspctl_core::{EllipsoidLaw, Evaluation};
 
 /// Which time domain the subcontrollers are designed in.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum DvscTime {
-    /// The paper's design: continuous poles, `A_p' R_p + R_p A_p + Q_1 = 0`.
+    /// The paper's design (the default): continuous poles, `A_p' R_p + R_p A_p + Q_1 = 0`.
+    #[default]
     Continuous,
     /// Poles mapped by `z = exp(lambda T)` and placed on the ZOH model;
     /// `Phi_p' R_p Phi_p - R_p + Q_1 = 0`, with `Q_1 = T Q_1^c` taken from
@@ -135,7 +136,7 @@ impl DvscOptions {
     /// The settings: the paper's data for the model with every given option
     /// applied; for models without paper data every option must be given.
     pub fn settings(&self, model: &dyn Model) -> Result<DvscSettings> {
-        let time = self.time.unwrap_or(DvscTime::Continuous);
+        let time = self.time.unwrap_or_default();
         let mut s = match (&self.poles, self.h, self.m, &self.r1) {
             (Some(poles), Some(h), Some(m), Some(r1)) => {
                 return Ok(DvscSettings {

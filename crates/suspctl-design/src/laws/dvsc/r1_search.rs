@@ -29,8 +29,21 @@ use nalgebra::{DMatrix, DVector};
 pub struct R1Search {
     /// States that `G_1` must contain (m, m/s).
     pub cover: Vec<Vec<f64>>,
-    /// Largest number of SDP rounds. Default 30.
+    /// Largest number of SDP rounds. Default [`R1Search::DEFAULT_MAX_ROUNDS`].
     pub max_rounds: usize,
+}
+
+impl R1Search {
+    /// Default [`R1Search::max_rounds`].
+    pub const DEFAULT_MAX_ROUNDS: usize = 30;
+
+    /// A search for `cover` in `max_rounds` rounds (`None`: the default).
+    pub fn new(cover: Vec<Vec<f64>>, max_rounds: Option<usize>) -> Self {
+        Self {
+            cover,
+            max_rounds: max_rounds.unwrap_or(Self::DEFAULT_MAX_ROUNDS),
+        }
+    }
 }
 
 /// The outcome of [`search_r1`].

@@ -23,11 +23,13 @@ pub use online::{EmpcTables, OnlineSettings, TableOptions};
 use suspctl_core::{Evaluation, Status, OUTSIDE};
 
 /// The terminal constraint of the finite-horizon problem.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Terminal {
     /// No terminal constraint (MPT's `Tconstraint=0`).
     None,
-    /// `x_N` in the maximal admissible set of the LQR loop (`Tconstraint=1`).
+    /// `x_N` in the maximal admissible set of the LQR loop (`Tconstraint=1`),
+    /// the default: the loop then stays feasible.
+    #[default]
     LqrInvariant,
 }
 
@@ -124,8 +126,8 @@ impl EmpcSettings {
 pub struct EmpcOptions {
     /// Horizon N (>= 1); for ITOC the starting horizon `N0`, default [`ITOC_N0`].
     pub horizon: usize,
-    /// Terminal constraint.
-    pub terminal: Terminal,
+    /// Terminal constraint (default [`Terminal::default`]).
+    pub terminal: Option<Terminal>,
     /// State weight `Q` (n x n).
     pub q: Option<DMatrix<f64>>,
     /// Input weight `R`, 1/N^2.
@@ -169,7 +171,7 @@ impl EmpcOptions {
     /// is an error naming `state_box`.
     pub fn settings(&self, model: &dyn Model) -> Result<EmpcSettings> {
         let n = model.order();
-        let mut s = EmpcSettings::benchmark(model, self.horizon, self.terminal);
+        let mut s = EmpcSettings::benchmark(model, self.horizon, self.terminal.unwrap_or_default());
         if let Some(q) = &self.q {
             s.q = q.clone();
         }
@@ -249,8 +251,8 @@ pub fn condense(model: &dyn Model, s: &EmpcSettings) -> Result<Condensed> {
     let nn = s.horizon;
     if nn == 0 || nn > 100 {
         return Err(DesignError::Invalid {
-            name: "N",
-            reason: format!("horizon must be in 1..=100, got {nn}"),
+            name: "horizon",
+            reason: format!("must be in 1..=100 samples, got {nn}"),
         });
     }
     check::shape("Q", &s.q, n, n, "like the model's state")?;

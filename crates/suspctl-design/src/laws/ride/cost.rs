@@ -1,0 +1,221 @@
+//! The ride design model (the ride car, optionally with the Wk filter) and
+//! its exact sampled cost.
+
+use super::standards::wk_filter;
+use crate::control::sampled_cost;
+use crate::{DesignError, Model, QuarterCar4Ride, Result, RoadInput};
+use nalgebra::DMatrix;
+
+/// The model a ride law is designed on: the ride car, with [`wk_filter`]
+/// of its body acceleration appended (4 more states, driven by the force
+/// alone) when `shaped`, so the cost weighs the acceleration as ISO 2631-1
+/// does. The filter states are the controller's own: a table holds them in
+/// its observer, and `y` does not see them.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RidePlant {
+    /// The car in ride coordinates.
+    pub car: QuarterCar4Ride,
+    /// Whether the Wk filter is appended.
+    pub shaped: bool,
+}
+
+impl RidePlant {
+    /// The comfort output as `(row, feedthrough)`: the Wk-filtered body
+    /// acceleration (m/s^2) `= row x + feedthrough u` if shaped, else the
+    /// body acceleration `c_1 (A x + B u)`.
+    pub fn comfort(&self) -> (DMatrix<f64>, f64) {
+        let (a, b) = (self.car.a(), self.car.b());
+        let c1 = self.car.c().rows(1, 1).into_owned();
+        let (ax, au) = (&c1 * &a, (&c1 * &b)[0]);
+        if !self.shaped {
+            return (ax, au);
+        }
+        let (_, _, cw) = wk_filter();
+        let mut row = DMatrix::zeros(1, 8);
+        row.view_mut((0, 4), (1, 4)).copy_from(&cw);
+        (row, 0.0)
+    }
+
+    fn widen(&self, m: DMatrix<f64>) -> DMatrix<f64> {
+        let n = self.order();
+        let mut out = DMatrix::zeros(m.nrows(), n);
+        out.view_mut((0, 0), (m.nrows(), 4)).copy_from(&m);
+        out
+    }
+}
+
+impl Model for RidePlant {
+    fn params(&self) -> &crate::Params {
+        &self.car.params
+    }
+    fn order(&self) -> usize {
+        if self.shaped {
+            8
+        } else {
+            4
+        }
+    }
+    fn a(&self) -> DMatrix<f64> {
+        let a4 = self.car.a();
+        if !self.shaped {
+            return a4;
+        }
+        let (aw, bw, _) = wk_filter();
+        let c1 = self.car.c().rows(1, 1).into_owned();
+        let mut a = DMatrix::zeros(8, 8);
+        a.view_mut((0, 0), (4, 4)).copy_from(&a4);
+        a.view_mut((4, 4), (4, 4)).copy_from(&aw);
+        a.view_mut((4, 0), (4, 4)).copy_from(&(&bw * (&c1 * &a4)));
+        a
+    }
+    fn b(&self) -> DMatrix<f64> {
+        let b4 = self.car.b();
+        if !self.shaped {
+            return b4;
+        }
+        let (_, bw, _) = wk_filter();
+        let c1 = self.car.c().rows(1, 1).into_owned();
+        let mut b = DMatrix::zeros(8, 1);
+        b.view_mut((0, 0), (4, 1)).copy_from(&b4);
+        b.view_mut((4, 0), (4, 1))
+            .copy_from(&(&bw * (&c1 * &b4)[0]));
+        b
+    }
+    fn c(&self) -> DMatrix<f64> {
+        self.widen(self.car.c())
+    }
+    fn deflection_rows(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        let (cd, cv) = self.car.deflection_rows();
+        (self.widen(cd), self.widen(cv))
+    }
+    fn x0(&self) -> Vec<f64> {
+        let mut x = self.car.x0();
+        x.resize(self.order(), 0.0);
+        x
+    }
+    fn road_input(&self) -> Option<RoadInput> {
+        let e = self.car.road_input()?;
+        Some(RoadInput::Velocity(
+            self.widen(e.e().transpose()).transpose(),
+        ))
+    }
+    fn tyre_load(&self) -> Option<(DMatrix<f64>, f64)> {
+        self.car.tyre_load().map(|(l, g)| (self.widen(l), g))
+    }
+    fn wheel_velocity_row(&self) -> Option<DMatrix<f64>> {
+        self.car.wheel_velocity_row().map(|r| self.widen(r))
+    }
+}
+
+/// Weights of the ride cost against the body acceleration's (1 per (m/s^2)^2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RideWeights {
+    /// Dynamic tyre load, per N^2.
+    pub road_holding: f64,
+    /// Suspension travel, per m^2.
+    pub travel: f64,
+    /// Suspension force, per N^2.
+    pub force: f64,
+}
+
+impl RideWeights {
+    /// Default [`RideWeights::road_holding`]: `1e-5` per N^2, a tyre load
+    /// of 316 N weighs as much as 1 m/s^2.
+    pub const DEFAULT_ROAD_HOLDING: f64 = 1e-5;
+    /// Default [`RideWeights::travel`]: `1e3` per m^2, a travel of 32 mm
+    /// weighs as much as 1 m/s^2 (on a class C road it rides as softly as
+    /// `1e2` with less travel).
+    pub const DEFAULT_TRAVEL: f64 = 1e3;
+
+    /// The weights given, each `None` at its default.
+    pub fn new(road_holding: Option<f64>, travel: Option<f64>, force: Option<f64>) -> Self {
+        let d = Self::default();
+        Self {
+            road_holding: road_holding.unwrap_or(d.road_holding),
+            travel: travel.unwrap_or(d.travel),
+            force: force.unwrap_or(d.force),
+        }
+    }
+
+    /// Errors naming a weight that is not finite and >= 0, or a `travel`
+    /// of 0 (nothing else sees the deflection's drift: the body
+    /// acceleration is the force's alone, so the car would sink to its stops).
+    pub fn validate(&self) -> Result<()> {
+        for (name, v) in [
+            ("road_holding", self.road_holding),
+            ("travel", self.travel),
+            ("force", self.force),
+        ] {
+            if !v.is_finite() || v < 0.0 {
+                return Err(DesignError::Invalid {
+                    name,
+                    reason: format!("must be finite and >= 0, got {v}"),
+                });
+            }
+        }
+        if self.travel == 0.0 {
+            return Err(DesignError::Invalid {
+                name: "travel",
+                reason: "must be > 0: the deflection's drift is weighted by nothing else".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Default for RideWeights {
+    fn default() -> Self {
+        Self {
+            road_holding: Self::DEFAULT_ROAD_HOLDING,
+            travel: Self::DEFAULT_TRAVEL,
+            force: 0.0,
+        }
+    }
+}
+
+/// The exact sampled ride cost `(Q, N, R)` of `weights` on `plant` at its
+/// sample time: `sum x' Q x + 2 x' N u + u' R u` equals the integral of the
+/// continuous cost over each period with the force held (the comfort term
+/// Wk-filtered if the plant is shaped).
+pub fn ride_cost(
+    plant: &RidePlant,
+    weights: &RideWeights,
+) -> Result<(DMatrix<f64>, DMatrix<f64>, DMatrix<f64>)> {
+    weights.validate()?;
+    let (a, b) = (plant.a(), plant.b());
+    let n = a.nrows();
+    let (tyre, _) = plant.tyre_load().ok_or(DesignError::Invalid {
+        name: "model",
+        reason: "the ride cost needs a tyre".into(),
+    })?;
+    let (cd, _) = plant.deflection_rows();
+    let (comfort, feed) = plant.comfort();
+    // Outputs z = Cz [x; u]: comfort, tyre load, travel, force.
+    let mut cz = DMatrix::zeros(4, n + 1);
+    cz.view_mut((0, 0), (1, n)).copy_from(&comfort);
+    cz[(0, n)] = feed;
+    cz.view_mut((1, 0), (1, n)).copy_from(&tyre);
+    cz.view_mut((2, 0), (1, n)).copy_from(&cd);
+    cz[(3, n)] = 1.0;
+    let w = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![
+        1.0,
+        weights.road_holding,
+        weights.travel,
+        weights.force,
+    ]));
+    let m_c = cz.transpose() * w * &cz;
+    let m_d = sampled_cost(
+        &a,
+        &b,
+        &((&m_c + m_c.transpose()) * 0.5),
+        plant.params().sample_time,
+    )?;
+    Ok((
+        m_d.view((0, 0), (n, n)).into_owned(),
+        m_d.view((0, n), (n, 1)).into_owned(),
+        m_d.view((n, n), (1, 1)).into_owned(),
+    ))
+}
+
+/// A sampled ride cost `(Q, N, R)` ([`ride_cost`]).
+pub type Cost = (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>);
