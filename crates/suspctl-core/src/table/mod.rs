@@ -47,6 +47,10 @@
 //! planes by the shared pool; version 5 added the hot rows; version 6 the
 //! measurement count, `D` and the sensors; version 7 the law leaves (bit 4).
 
+mod read;
+
+pub use read::header;
+
 use crate::{Mode, Real};
 use core::fmt;
 
@@ -409,10 +413,6 @@ pub fn checksum(table: &[u8]) -> u32 {
     ])
 }
 
-fn u32_at(b: &[u8], at: usize) -> u32 {
-    u32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]])
-}
-
 /// Bytes a section of `count` items of `size` bytes takes, padded to 8.
 pub const fn padded(count: usize, size: usize) -> usize {
     (count * size).div_ceil(8) * 8
@@ -456,130 +456,6 @@ pub fn payload_len(
         }
     };
     params + observer + law
-}
-
-/// Reads and validates the header of `bytes`, and checks length and checksum.
-pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
-    if bytes.len() < HEADER {
-        return Err(TableError::Truncated);
-    }
-    if bytes[0..8] != MAGIC {
-        return Err(TableError::BadMagic);
-    }
-    let version = u16::from_le_bytes([bytes[at::VERSION], bytes[at::VERSION + 1]]);
-    if version != VERSION {
-        return Err(TableError::UnsupportedVersion(version));
-    }
-    let float_bytes = bytes[at::FLOAT];
-    if float_bytes != 4 && float_bytes != 8 {
-        return Err(TableError::BadDimensions);
-    }
-    let kind = match bytes[at::KIND] {
-        1 => LawKind::Polytopes,
-        2 => LawKind::Ellipsoids,
-        3 => LawKind::PiecewiseAffine,
-        k => return Err(TableError::UnsupportedKind(k)),
-    };
-    let (n, measurements) = (
-        usize::from(bytes[at::N]),
-        usize::from(bytes[at::MEASUREMENTS]),
-    );
-    if n == 0 || n > MAX_STATES || measurements == 0 || measurements > MAX_MEASUREMENTS {
-        return Err(TableError::BadDimensions);
-    }
-    let mode = Mode::from_code(bytes[at::MODE]).ok_or(TableError::BadDimensions)?;
-    let regions = u32_at(bytes, at::REGIONS) as usize;
-    let rows = u32_at(bytes, at::ROWS) as usize;
-    let flags = u32_at(bytes, at::FLAGS);
-    let has_tree = kind == LawKind::PiecewiseAffine;
-    let axis = u32_at(bytes, at::AXIS) as usize;
-    let tree = TreeSize {
-        nodes: u32_at(bytes, at::NODES) as usize,
-        leaves: u32_at(bytes, at::LEAVES) as usize,
-        entries: u32_at(bytes, at::ENTRIES) as usize,
-        hot: u32_at(bytes, at::HOT) as usize,
-        hot_rows: u32_at(bytes, at::HOT_ROWS) as usize,
-        hyperplanes: u32_at(bytes, at::HYPERPLANES) as usize,
-        narrow: flags & flag::NARROW != 0,
-        mirror: (flags & flag::MIRROR != 0).then_some(axis),
-        laws: flags & flag::LAWS != 0,
-    };
-    // Bits 0-1 belong to kinds 1-2, bits 2-4 to kind 3; the axis is zero unless mirrored.
-    let kind_flags = if has_tree {
-        flag::NARROW | flag::MIRROR | flag::LAWS
-    } else {
-        flag::NESTED | flag::SYMMETRIC
-    };
-    let stray_axis = tree.mirror.is_none() && axis != 0;
-    if bytes[at::RESERVED] != 0
-        || flags & !kind_flags != 0
-        || stray_axis
-        || (!has_tree && tree != TreeSize::default())
-    {
-        return Err(TableError::Reserved);
-    }
-    // Bounds keep every size computation far from overflow on 32-bit targets.
-    if regions == 0
-        || regions > 1 << 20
-        || rows > 1 << 22
-        || (kind == LawKind::Ellipsoids && rows != 0)
-    {
-        return Err(TableError::BadDimensions);
-    }
-    if has_tree
-        && (tree.leaves == 0
-            || tree.nodes > 1 << 22
-            || tree.leaves > 1 << 22
-            || tree.entries > 1 << 24
-            || tree.hot > regions
-            || tree.hot_rows > rows)
-    {
-        return Err(TableError::BadDimensions);
-    }
-    if has_tree
-        && (tree.hyperplanes == 0
-            || tree.hyperplanes > 1 << 22
-            || tree.mirror.is_some_and(|j| j >= n))
-    {
-        return Err(TableError::BadDimensions);
-    }
-    let payload = u32_at(bytes, at::PAYLOAD) as usize;
-    if payload
-        != payload_len(
-            usize::from(float_bytes),
-            kind,
-            n,
-            measurements,
-            regions,
-            rows,
-            tree,
-        )
-    {
-        return Err(TableError::BadDimensions);
-    }
-    match bytes.len().cmp(&(HEADER + payload)) {
-        core::cmp::Ordering::Less => return Err(TableError::Truncated),
-        core::cmp::Ordering::Greater => return Err(TableError::TrailingBytes),
-        core::cmp::Ordering::Equal => {}
-    }
-    let stored = u32_at(bytes, at::CRC);
-    let computed = checksum(bytes);
-    if stored != computed {
-        return Err(TableError::Checksum { stored, computed });
-    }
-    Ok(Header {
-        float_bytes,
-        kind,
-        n,
-        measurements,
-        mode,
-        regions,
-        rows,
-        nested: flags & flag::NESTED != 0,
-        symmetric: flags & flag::SYMMETRIC != 0,
-        tree,
-        payload,
-    })
 }
 
 /// Walks the payload section by section.
