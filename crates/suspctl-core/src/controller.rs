@@ -126,6 +126,93 @@ pub struct Controller<'a, T> {
     feedthrough: bool,
 }
 
+/// A kind-1 law's polytopes, read from `s` (the sections after the observer).
+fn read_polytopes<'a, T: Real>(
+    s: &mut Sections<'a>,
+    hd: &Header,
+    u_max: T,
+) -> Result<PolytopeLaw<'a, T>, TableError> {
+    let (n, m, rows) = (hd.n, hd.regions, hd.rows);
+    let starts: &[u32] = s.take(m + 1)?;
+    if starts.last().map(|&r| r as usize) != Some(rows) {
+        return Err(TableError::BadDimensions);
+    }
+    let facets = s.floats(rows * n, "facets")?;
+    let offsets = s.floats(rows, "offsets")?;
+    let gains = s.floats(m * n, "gains")?;
+    Ok(PolytopeLaw::new(n, u_max, facets, offsets, starts, gains)
+        .map_err(|_| TableError::BadDimensions)?
+        .symmetric(hd.symmetric))
+}
+
+/// A kind-3 law's regions and search tree, read from `s` (the sections
+/// after the observer) and validated by [`PwaLaw::new`].
+fn read_piecewise_affine<'a, T: Real>(
+    s: &mut Sections<'a>,
+    hd: &Header,
+    u_max: T,
+) -> Result<PwaLaw<'a, T>, TableError> {
+    let (n, m, rows) = (hd.n, hd.regions, hd.rows);
+    let t = hd.tree;
+    let indices = |s: &mut Sections<'a>, count: usize| -> Result<Indices<'a>, TableError> {
+        Ok(if t.narrow {
+            Indices::U16(s.take(count)?)
+        } else {
+            Indices::U32(s.take(count)?)
+        })
+    };
+    let starts = s.take(m + 1)?;
+    let planes = s.floats(t.hyperplanes * (n + 1), "hyperplanes")?;
+    let rows_refs = indices(s, rows)?;
+    let hot_rows = s.floats((n + 1) * t.hot_rows, "hot rows")?;
+    let (gains, affine, fallback) = (
+        s.floats(m * n, "gains")?,
+        s.floats(m, "affine offsets")?,
+        s.floats(n + 1, "fallback law")?,
+    );
+    let regions = Regions {
+        n,
+        u_max,
+        planes,
+        starts,
+        rows: rows_refs,
+        hot_rows,
+        gains,
+        affine,
+        fallback,
+        mirror: t.mirror,
+    };
+    let nodes = indices(s, t.nodes)?;
+    let tree = Tree {
+        nodes,
+        children: s.take(2 * t.nodes)?,
+        starts: s.take(t.leaves + 1)?,
+        regions: indices(s, t.entries)?,
+        laws: t.laws,
+        hot: t.hot,
+    };
+    PwaLaw::new(regions, tree).map_err(|e| match e {
+        Error::Inconsistent(Input::RegionStarts | Input::Rows) => TableError::BadValue("regions: a row names no hyperplane, or the region starts are out of order"),
+        Error::Inconsistent(Input::HotRows) => TableError::BadValue("hot rows: not the hot regions' rows of the pool"),
+        _ => TableError::BadValue("search tree: an index is out of range, a child precedes its parent, or leaves are out of order"),
+    })
+}
+
+/// A kind-2 law's ellipsoids, read from `s` (the sections after the observer).
+fn read_ellipsoids<'a, T: Real>(
+    s: &mut Sections<'a>,
+    hd: &Header,
+    u_max: T,
+) -> Result<EllipsoidLaw<'a, T>, TableError> {
+    let (n, m) = (hd.n, hd.regions);
+    let shapes = s.floats(m * n * n, "shapes")?;
+    let levels = s.floats(m, "levels")?;
+    let gains = s.floats(m * n, "gains")?;
+    let law = EllipsoidLaw::new(n, u_max, shapes, levels, gains)
+        .map_err(|_| TableError::BadDimensions)?;
+    Ok(law.assume_nested(hd.nested))
+}
+
 impl<'a, T: Real> Controller<'a, T> {
     /// Validates `bytes` completely (header, length, checksum, alignment,
     /// every value finite, bounds) and borrows its arrays; nothing is copied.
@@ -146,7 +233,6 @@ impl<'a, T: Real> Controller<'a, T> {
             return Err(TableError::Misaligned);
         }
         let n = hd.n;
-        let (m, rows) = (hd.regions, hd.rows);
         let mut s = Sections::new(&bytes[HEADER..]);
         let params = s.floats::<T>(5, "params")?;
         let (u_max, f_min, f_max, k_s, tol) =
@@ -171,74 +257,12 @@ impl<'a, T: Real> Controller<'a, T> {
             return Err(TableError::BadValue("sensors: an unknown sensor code"));
         }
         let feedthrough = d.iter().any(|v| *v != T::zero());
-        let polytopes = |s: &mut Sections<'a>| -> Result<PolytopeLaw<'a, T>, TableError> {
-            let starts: &[u32] = s.take(m + 1)?;
-            if starts.last().map(|&r| r as usize) != Some(rows) {
-                return Err(TableError::BadDimensions);
-            }
-            let facets = s.floats(rows * n, "facets")?;
-            let offsets = s.floats(rows, "offsets")?;
-            let gains = s.floats(m * n, "gains")?;
-            Ok(PolytopeLaw::new(n, u_max, facets, offsets, starts, gains)
-                .map_err(|_| TableError::BadDimensions)?
-                .symmetric(hd.symmetric))
-        };
         let law = match hd.kind {
-            LawKind::Polytopes => Law::Polytopes(polytopes(&mut s)?),
+            LawKind::Polytopes => Law::Polytopes(read_polytopes(&mut s, &hd, u_max)?),
             LawKind::PiecewiseAffine => {
-                let t = hd.tree;
-                let indices =
-                    |s: &mut Sections<'a>, count: usize| -> Result<Indices<'a>, TableError> {
-                        Ok(if t.narrow {
-                            Indices::U16(s.take(count)?)
-                        } else {
-                            Indices::U32(s.take(count)?)
-                        })
-                    };
-                let starts = s.take(m + 1)?;
-                let planes = s.floats(t.hyperplanes * (n + 1), "hyperplanes")?;
-                let rows_refs = indices(&mut s, rows)?;
-                let hot_rows = s.floats((n + 1) * t.hot_rows, "hot rows")?;
-                let (gains, affine, fallback) = (
-                    s.floats(m * n, "gains")?,
-                    s.floats(m, "affine offsets")?,
-                    s.floats(n + 1, "fallback law")?,
-                );
-                let regions = Regions {
-                    n,
-                    u_max,
-                    planes,
-                    starts,
-                    rows: rows_refs,
-                    hot_rows,
-                    gains,
-                    affine,
-                    fallback,
-                    mirror: t.mirror,
-                };
-                let nodes = indices(&mut s, t.nodes)?;
-                let tree = Tree {
-                    nodes,
-                    children: s.take(2 * t.nodes)?,
-                    starts: s.take(t.leaves + 1)?,
-                    regions: indices(&mut s, t.entries)?,
-                    laws: t.laws,
-                    hot: t.hot,
-                };
-                Law::PiecewiseAffine(PwaLaw::new(regions, tree).map_err(|e| match e {
-                    Error::Inconsistent(Input::RegionStarts | Input::Rows) => TableError::BadValue("regions: a row names no hyperplane, or the region starts are out of order"),
-                    Error::Inconsistent(Input::HotRows) => TableError::BadValue("hot rows: not the hot regions' rows of the pool"),
-                    _ => TableError::BadValue("search tree: an index is out of range, a child precedes its parent, or leaves are out of order"),
-                })?)
+                Law::PiecewiseAffine(read_piecewise_affine(&mut s, &hd, u_max)?)
             }
-            LawKind::Ellipsoids => {
-                let shapes = s.floats(m * n * n, "shapes")?;
-                let levels = s.floats(m, "levels")?;
-                let gains = s.floats(m * n, "gains")?;
-                let law = EllipsoidLaw::new(n, u_max, shapes, levels, gains)
-                    .map_err(|_| TableError::BadDimensions)?;
-                Law::Ellipsoids(law.assume_nested(hd.nested))
-            }
+            LawKind::Ellipsoids => Law::Ellipsoids(read_ellipsoids(&mut s, &hd, u_max)?),
         };
         Ok(Self {
             header: hd,
