@@ -249,6 +249,27 @@ pub fn write_sensed_table(
     mode: Mode,
     float: Float,
 ) -> Result<Vec<u8>> {
+    let (n, np) = check_table_inputs(model, sensors, l)?;
+    // The model's sections come first after the header, and are made first:
+    // a model that does not discretise fails before the law is looked at.
+    let model_sections = model_sections(model, sensors, l, float)?;
+    let header = law_header(&law, n, np, mode, float)?;
+    let mut out = Vec::with_capacity(HEADER + header.payload);
+    out.extend_from_slice(&header.encode());
+    out.extend_from_slice(&model_sections);
+    put_law(&mut out, law, header.tree.index_bytes(), float);
+    debug_assert_eq!(out.len(), HEADER + header.payload);
+    seal(&mut out);
+    Ok(out)
+}
+
+/// The state and measurement counts of a table of `model` reading
+/// `sensors` with observer gain `l`, or an error naming the bad argument.
+fn check_table_inputs(
+    model: &dyn Model,
+    sensors: &[Sensor],
+    l: &DMatrix<f64>,
+) -> Result<(usize, usize)> {
     let n = model.order();
     if n == 0 || n > MAX_STATES {
         return Err(DesignError::Invalid {
@@ -273,12 +294,53 @@ pub fn write_sensed_table(
         np,
         "observer gain, n x p (a column per measurement)",
     )?;
+    Ok((n, np))
+}
+
+/// The payload's sections that describe the model, in order: the damper
+/// parameters, the deflection and rate rows, the observer (`G`, `H`, `C`,
+/// `D`, `L`) and the sensor codes.
+fn model_sections(
+    model: &dyn Model,
+    sensors: &[Sensor],
+    l: &DMatrix<f64>,
+    float: Float,
+) -> Result<Vec<u8>> {
     let p = model.params();
     let (g, h) = model.discretize()?;
     let (c, d) = crate::sensor_rows(model, sensors)?;
     let (cd, cv) = model.deflection_rows();
+    let np = sensors.len();
+    let mut out = Vec::new();
+    let tol = Damper::<f64>::DEFAULT_RATE_TOLERANCE;
+    put(
+        &mut out,
+        &[p.u_max, p.f_min, p.f_max, p.spring_stiffness, tol],
+        float,
+    );
+    put(&mut out, &[cd.as_slice(), cv.as_slice()].concat(), float);
+    put(&mut out, &row_major(&g), float);
+    put(&mut out, h.as_slice(), float);
+    put(&mut out, &row_major(&c), float);
+    put(&mut out, d.as_slice(), float);
+    put(&mut out, &row_major(l), float);
+    let codes: Vec<u8> = sensors.iter().map(|s| *s as u8).collect();
+    out.extend_from_slice(&codes);
+    out.resize(out.len() + padded(np, 1) - np, 0);
+    Ok(out)
+}
+
+/// The header of a table of `law` on `n` states and `np` measurements:
+/// the law's kind and sizes, and the payload length they give.
+fn law_header(
+    law: &LawTables<'_>,
+    n: usize,
+    np: usize,
+    mode: Mode,
+    float: Float,
+) -> Result<Header> {
     let mut tree = TreeSize::default();
-    let (kind, m, rows, nested, symmetric) = match law {
+    let (kind, m, rows, nested, symmetric) = match *law {
         LawTables::Polytopes {
             starts,
             nested,
@@ -346,7 +408,7 @@ pub fn write_sensed_table(
     };
     let fb = float.bytes();
     let payload = payload_len(fb, kind, n, np, m, rows, tree);
-    let header = Header {
+    Ok(Header {
         float_bytes: fb as u8,
         kind,
         n,
@@ -358,24 +420,12 @@ pub fn write_sensed_table(
         symmetric,
         tree,
         payload,
-    };
-    let mut out = Vec::with_capacity(HEADER + payload);
-    out.extend_from_slice(&header.encode());
-    let tol = Damper::<f64>::DEFAULT_RATE_TOLERANCE;
-    put(
-        &mut out,
-        &[p.u_max, p.f_min, p.f_max, p.spring_stiffness, tol],
-        float,
-    );
-    put(&mut out, &[cd.as_slice(), cv.as_slice()].concat(), float);
-    put(&mut out, &row_major(&g), float);
-    put(&mut out, h.as_slice(), float);
-    put(&mut out, &row_major(&c), float);
-    put(&mut out, d.as_slice(), float);
-    put(&mut out, &row_major(l), float);
-    let codes: Vec<u8> = sensors.iter().map(|s| *s as u8).collect();
-    out.extend_from_slice(&codes);
-    out.resize(out.len() + padded(np, 1) - np, 0);
+    })
+}
+
+/// The law's sections of the payload, in the order of its kind's layout;
+/// indices of `index_bytes` bytes each (2 or 4).
+fn put_law(out: &mut Vec<u8>, law: LawTables<'_>, index_bytes: usize, float: Float) {
     match law {
         LawTables::Polytopes {
             starts,
@@ -384,10 +434,10 @@ pub fn write_sensed_table(
             gains,
             ..
         } => {
-            put_u32(&mut out, starts);
-            put(&mut out, facets, float);
-            put(&mut out, offsets, float);
-            put(&mut out, gains, float);
+            put_u32(out, starts);
+            put(out, facets, float);
+            put(out, offsets, float);
+            put(out, gains, float);
         }
         LawTables::PiecewiseAffine {
             starts,
@@ -403,18 +453,18 @@ pub fn write_sensed_table(
             leaf_regions,
             ..
         } => {
-            let indices = |out: &mut Vec<u8>, v: &[u32]| put_ints(out, v, tree.index_bytes());
-            put_u32(&mut out, starts);
-            put(&mut out, planes, float);
-            indices(&mut out, rows);
-            put(&mut out, hot_rows, float);
+            let indices = |out: &mut Vec<u8>, v: &[u32]| put_ints(out, v, index_bytes);
+            put_u32(out, starts);
+            put(out, planes, float);
+            indices(out, rows);
+            put(out, hot_rows, float);
             for v in [gains, affine, fallback] {
-                put(&mut out, v, float);
+                put(out, v, float);
             }
-            indices(&mut out, nodes);
-            put_u32(&mut out, children);
-            put_u32(&mut out, leaf_starts);
-            indices(&mut out, leaf_regions);
+            indices(out, nodes);
+            put_u32(out, children);
+            put_u32(out, leaf_starts);
+            indices(out, leaf_regions);
         }
         LawTables::Ellipsoids {
             shapes,
@@ -422,14 +472,11 @@ pub fn write_sensed_table(
             gains,
             ..
         } => {
-            put(&mut out, shapes, float);
-            put(&mut out, levels, float);
-            put(&mut out, gains, float);
+            put(out, shapes, float);
+            put(out, levels, float);
+            put(out, gains, float);
         }
     }
-    debug_assert_eq!(out.len(), HEADER + payload);
-    seal(&mut out);
-    Ok(out)
 }
 
 /// Rust source a firmware `include!`s: the table as an 8-byte aligned
