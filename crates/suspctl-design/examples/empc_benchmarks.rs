@@ -2,7 +2,7 @@
 //! (`laws::empc::BENCHMARKS`: model, N, terminal) and prints region
 //! counts, offline times and the search report; `verify` with `--verify K`,
 //! the search on K threads with `--threads K`, the search tree of the
-//! merged law with `--tree` (slow and large past ~10,000 regions).
+//! merged law with `--tree` (slow and large on the largest problems).
 //! With `--monotonic`, checks that every state feasible at N = 10 is covered
 //! at N = 15 with the terminal set, for both models (10,000 seeded states).
 //! With `--itoc N0`, the infinite-horizon controller of both models
