@@ -12,7 +12,7 @@ use std::time::Instant;
 /// Drops constraints implied by the others and the parameter set in the
 /// joint space `(th, y)`, and every copy but the first of a row stated
 /// more than once; returns the problem and how many were dropped.
-/// Drops the rows redundant in `(z, th)` (see [`Settings::prune`]), or with
+/// Drops the rows redundant in `(z, th)` (see [`Settings::prune`](super::Settings::prune)), or with
 /// `facets` false only the repeated copies (no LP); past `deadline` it stops
 /// and keeps every row (pruning only saves work later).
 pub(super) fn prune(
