@@ -26,6 +26,7 @@ pub mod control;
 mod error;
 pub mod export;
 pub mod geometry;
+mod interrupt;
 pub mod laws;
 mod model;
 pub mod mpqp;
@@ -34,6 +35,7 @@ pub mod sim;
 pub mod solver;
 
 pub use error::{DesignError, Result};
+pub use interrupt::Interrupt;
 pub use model::{
     sensor_row, sensor_rows, Model, Params, QuarterCar2, QuarterCar4, QuarterCar4Ride, RoadInput,
 };

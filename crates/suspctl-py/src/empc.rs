@@ -168,7 +168,7 @@ impl PyEmpc {
     ) -> PyResult<Bound<'py, PyAny>> {
         let samples = maybe_count("samples", samples, 1, mpqp::MAX_SAMPLES)?;
         let law = &self.inner.law;
-        let v = py.detach(|| law.verify(samples, seed)).map_err(py_err)?;
+        let v = crate::errors::interruptible(py, || law.verify(samples, seed))?;
         let d = PyDict::new(py);
         d.set_item("samples", v.samples)?;
         d.set_item("max_error", v.max_error)?;
@@ -196,7 +196,7 @@ impl PyEmpc {
     #[getter]
     fn merge<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let law = &self.inner.law;
-        let r = py.detach(|| law.merged()).map_err(py_err)?.1;
+        let r = crate::errors::interruptible(py, || law.merged().map(|m| m.1))?;
         let d = PyDict::new(py);
         d.set_item("regions_before", r.before)?;
         d.set_item("regions_after", r.after)?;
@@ -218,7 +218,7 @@ impl PyEmpc {
         .settings()
         .map_err(py_err)?;
         let law = &self.inner.law;
-        let t = py.detach(|| law.online(&settings)).map_err(py_err)?;
+        let t = crate::errors::interruptible(py, || law.online(&settings))?;
         let d = PyDict::new(py);
         d.set_item("regions_before", t.merge.before)?;
         d.set_item("regions_after", t.merge.after)?;
@@ -328,9 +328,7 @@ pub fn design_empc(
         bounds(max_regions, max_time, threads)?,
     )?;
     let mut cb = reporter(progress);
-    let law = py
-        .detach(|| empc::design_empc(model.as_ref(), &s, &mut cb))
-        .map_err(py_err)?;
+    let law = crate::errors::interruptible(py, || empc::design_empc(model.as_ref(), &s, &mut cb))?;
     Ok(PyEmpc {
         inner: Design::paper(law, model),
     })
@@ -368,9 +366,9 @@ pub fn design_itoc(
         bounds(max_regions, max_time, threads)?,
     )?;
     let mut cb = reporter(progress);
-    let law = py
-        .detach(|| empc::design_itoc(model.as_ref(), &s, itoc.max_horizon(), &mut cb))
-        .map_err(py_err)?;
+    let law = crate::errors::interruptible(py, || {
+        empc::design_itoc(model.as_ref(), &s, itoc.max_horizon(), &mut cb)
+    })?;
     Ok(PyEmpc {
         inner: Design::paper(law, model),
     })
@@ -448,9 +446,7 @@ pub fn solve_mpqp(
     .map_err(py_err)?;
     let s = bounds(max_regions, max_time, threads)?;
     let mut cb = reporter(progress);
-    let inner = py
-        .detach(|| mpqp::solve_mpqp(&problem, &s, &mut cb))
-        .map_err(py_err)?;
+    let inner = crate::errors::interruptible(py, || mpqp::solve_mpqp(&problem, &s, &mut cb))?;
     Ok(PyMpqp { inner, problem })
 }
 

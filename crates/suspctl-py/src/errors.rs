@@ -5,6 +5,7 @@
 use pyo3::create_exception;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+use std::sync::{Arc, Mutex};
 use suspctl_design::DesignError;
 
 create_exception!(
@@ -59,6 +60,48 @@ pub fn py_err(e: DesignError) -> PyErr {
         DesignError::Core(c) => core_err(c),
         DesignError::Table(_) => InvalidInputError::new_err(msg),
         DesignError::Interrupted => PyKeyboardInterrupt::new_err(msg),
+    }
+}
+
+/// How often a long call looks for Python's signals: within about a second of Ctrl-C.
+const SIGNAL_CHECK: std::time::Duration = std::time::Duration::from_millis(50);
+
+/// Runs `work` with the GIL released and Python's signals checked about
+/// every [`SIGNAL_CHECK`] at its checkpoints (`suspctl_design::Interrupt`);
+/// a signal handler's exception (``KeyboardInterrupt`` for Ctrl-C) is what
+/// the call raises, any other error is mapped by [`py_err`].
+pub fn interruptible<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce() -> suspctl_design::Result<T> + Send,
+) -> PyResult<T> {
+    let raised: Arc<Mutex<Option<PyErr>>> = Arc::default();
+    let seen = Arc::clone(&raised);
+    let last = Mutex::new(std::time::Instant::now());
+    let interrupt = suspctl_design::Interrupt::new(move || {
+        let Ok(mut last) = last.lock() else {
+            return false;
+        };
+        if last.elapsed() < SIGNAL_CHECK {
+            return false;
+        }
+        *last = std::time::Instant::now();
+        Python::attach(|py| match py.check_signals() {
+            Ok(()) => false,
+            Err(e) => {
+                if let Ok(mut slot) = seen.lock() {
+                    *slot = Some(e);
+                }
+                true
+            }
+        })
+    });
+    match py.detach(|| interrupt.during(work)) {
+        Err(DesignError::Interrupted) => Err(raised
+            .lock()
+            .ok()
+            .and_then(|mut e| e.take())
+            .unwrap_or_else(|| PyKeyboardInterrupt::new_err("interrupted"))),
+        out => out.map_err(py_err),
     }
 }
 

@@ -362,9 +362,9 @@ fn design_ride(
     let mut cb = crate::empc::reporter(progress);
     let weights = weights.map_or_else(RideWeights::default, |w| w.inner);
     let road = observer.map_or_else(RideObserver::default, |o| o.inner);
-    let design = py
-        .detach(|| ride::design_ride(&car, &weights, &road, &method, &mut cb))
-        .map_err(py_err)?;
+    let design = crate::errors::interruptible(py, || {
+        ride::design_ride(&car, &weights, &road, &method, &mut cb)
+    })?;
     Ok(match design {
         RideDesign::ClippedLqr(inner) => Py::new(py, PyRide { inner })?.into_any(),
         RideDesign::Ogs(inner) => Py::new(py, PyOgs { inner })?.into_any(),

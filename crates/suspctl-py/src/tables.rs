@@ -38,12 +38,12 @@ pub fn request(
     })
 }
 
-/// The table bytes `make` writes, with the GIL released.
+/// The table bytes `make` writes, with the GIL released and Ctrl-C heard.
 pub fn to_bytes<'py>(
     py: Python<'py>,
     make: impl FnOnce() -> suspctl_design::Result<Vec<u8>> + Send,
 ) -> PyResult<Bound<'py, PyBytes>> {
-    let blob = py.detach(make).map_err(py_err)?;
+    let blob = crate::errors::interruptible(py, make)?;
     Ok(PyBytes::new(py, &blob))
 }
 

@@ -315,6 +315,7 @@ impl Pwa {
         let mut nbrs = self.neighbours();
         let mut tested = 0;
         for i in 0..cells.len() {
+            crate::interrupt::checkpoint()?;
             while alive[i] {
                 let mut joined = None;
                 for &j in &nbrs[i] {

@@ -287,7 +287,10 @@ pub(crate) fn facets_by(
     };
     let mut work = Vec::new();
     for &k in &order {
-        if deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+        // Past the deadline or interrupted (the search's next checkpoint then stops).
+        if deadline.is_some_and(|d| std::time::Instant::now() >= d)
+            || crate::interrupt::checkpoint().is_err()
+        {
             return None;
         }
         if found.contains(&k) {

@@ -671,6 +671,7 @@ impl Empc {
         for x in
             mpqp::sample_feasible(p, samples, seed).map_err(|e| e.renamed("count", "samples"))?
         {
+            crate::interrupt::checkpoint()?;
             out.samples += 1;
             let Some(z) = direct.solve(x.as_slice())? else {
                 continue;

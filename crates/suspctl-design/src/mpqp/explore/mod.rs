@@ -185,7 +185,7 @@ pub(super) fn run(
         seeds.first().map_or(&[][..], |v| v.as_slice()),
         &[],
     );
-    search.run_queue(progress);
+    search.run_queue(progress)?;
     // Coverage check: locate sampled feasible parameters; solve the holes directly.
     if settings.repair_samples > 0 && search.report.partial.is_none() {
         for round in 0..8 {
@@ -195,6 +195,7 @@ pub(super) fn run(
                 settings.repair_samples,
                 settings.seed.wrapping_add(round + 1),
             ) {
+                crate::interrupt::checkpoint()?;
                 if search.regions.iter().any(|r| r.contains(&th, TOL)) {
                     continue;
                 }
@@ -209,14 +210,14 @@ pub(super) fn run(
             if holes == 0 {
                 break;
             }
-            search.run_queue(progress);
+            search.run_queue(progress)?;
         }
     }
     (
         search.report.neighbour_pairs,
         search.report.overlaps,
         search.report.overlap_conflicts,
-    ) = search.overlaps();
+    ) = search.overlaps()?;
     let Search {
         regions,
         mut report,

@@ -3,9 +3,11 @@
 
 use super::assess::{assess, Assessed, Kind};
 use super::{Progress, Settings, TOL};
+use crate::interrupt::checkpoint;
 use crate::mpqp::lp::{dot, Rows};
 use crate::mpqp::region::{chebyshev, factor};
 use crate::mpqp::{CriticalRegion, Report, Scaled, LAW_TOL};
+use crate::Result;
 use rayon::prelude::*;
 use std::collections::{HashSet, VecDeque};
 use std::time::{Duration, Instant};
@@ -71,8 +73,8 @@ impl Search<'_> {
 
     /// Examines the queue in batches (in parallel with `threads > 1`) and
     /// applies the results in queue order, so every thread count gives the
-    /// same partition.
-    pub(super) fn run_queue(&mut self, progress: &mut dyn FnMut(&Progress)) {
+    /// same partition; the caller's interrupt is asked at every candidate.
+    pub(super) fn run_queue(&mut self, progress: &mut dyn FnMut(&Progress)) -> Result<()> {
         while !self.queue.is_empty() {
             let batch: Vec<(Vec<usize>, Vec<f64>)> =
                 self.queue.drain(..self.queue.len().min(BATCH)).collect();
@@ -91,10 +93,11 @@ impl Search<'_> {
                     .collect(),
             };
             for ((set, _), f) in batch.into_iter().zip(found) {
+                checkpoint()?;
                 if let Some(why) = self.bound_hit() {
                     self.report.partial = Some(why);
                     self.queue.clear();
-                    return;
+                    return Ok(());
                 }
                 self.apply(set, f);
             }
@@ -103,6 +106,7 @@ impl Search<'_> {
                 progress(&self.progress());
             }
         }
+        Ok(())
     }
 
     fn progress(&self) -> Progress {
@@ -144,7 +148,7 @@ impl Search<'_> {
     /// (Chebyshev radius above the tolerance) is an overlap, a conflict if
     /// the optimisers differ there by more than [`LAW_TOL`]. Returns
     /// (pairs, overlaps, conflicts).
-    pub(super) fn overlaps(&self) -> (usize, usize, usize) {
+    pub(super) fn overlaps(&self) -> Result<(usize, usize, usize)> {
         let index: std::collections::HashMap<&Vec<usize>, usize> =
             self.sets.iter().enumerate().map(|(i, s)| (s, i)).collect();
         // Each unordered pair of neighbours once, in a deterministic order.
@@ -189,11 +193,18 @@ impl Search<'_> {
             (true, (&zi - &zj).amax() > LAW_TOL * (1.0 + zi.amax()))
         };
         let pairs: Vec<(usize, usize)> = neighbour_pairs.into_iter().collect();
-        let found: Vec<(bool, bool)> = match &self.pool {
-            Some(pool) => pool.install(|| pairs.par_iter().map(check).collect()),
-            None => pairs.iter().map(check).collect(),
-        };
+        let mut found: Vec<(bool, bool)> = Vec::with_capacity(pairs.len());
+        // In chunks, so the caller's interrupt is asked between them.
+        for chunk in pairs.chunks(BATCH) {
+            checkpoint()?;
+            match &self.pool {
+                Some(pool) => {
+                    found.extend(pool.install(|| chunk.par_iter().map(check).collect::<Vec<_>>()))
+                }
+                None => found.extend(chunk.iter().map(check)),
+            }
+        }
         let count = |k: fn(&(bool, bool)) -> bool| found.iter().filter(|f| k(f)).count();
-        (pairs.len(), count(|f| f.0), count(|f| f.1))
+        Ok((pairs.len(), count(|f| f.0), count(|f| f.1)))
     }
 }

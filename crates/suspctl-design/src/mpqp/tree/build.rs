@@ -42,6 +42,7 @@ impl Tree {
         let mut full = false;
         let (mut seen, mut overlaps) = (Vec::new(), 0);
         while let Some((k, w)) = queue.next() {
+            crate::interrupt::checkpoint()?;
             let (more, clip, split) = next_cut(law, &regions, &w, settings, exact, full, &mut seen);
             // Regions no facet separates overlap: a degenerate solution's
             // duplicates, whose laws differ by rounding; the leaf takes the

@@ -118,6 +118,7 @@ impl Empc {
             }
         })
         .collect();
+        crate::interrupt::checkpoint()?;
         let tree = likeliest_first(&law, tree, &ys);
         // One state per lookup path joins them, so the rows of a rare
         // leaf's candidates are ordered too (the paths do not depend on the order).
@@ -141,6 +142,7 @@ impl Empc {
             .into_iter()
             .chain(paths.into_iter().map(|p| DVector::from_vec(p.x)))
             .collect();
+        crate::interrupt::checkpoint()?;
         let row_order = rejecting_first(&law, &tree, &ys);
         Ok(EmpcTables {
             settings: *settings,
