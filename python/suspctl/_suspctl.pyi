@@ -47,6 +47,7 @@ def damper_coefficient(
     u: float, deflection: float, rate: float, spring_stiffness: float, f_min: float, f_max: float
 ) -> float: ...
 def damper_force(f: float, deflection: float, rate: float, spring_stiffness: float) -> float: ...
+
 MODES: Tuple[str, ...]
 ISO8608_N0: float
 
