@@ -171,10 +171,11 @@ class DvscController(_Designed, native=_suspctl.DvscController):
 
 
 class EmpcController(_Designed, _Cuts, native=_suspctl.EmpcController):
-    """An explicit MPC controller, made by ``suspctl.design_empc`` or ``suspctl.design_itoc``.
+    """An explicit MPC controller, made by ``suspctl.design_empc``, ``suspctl.design_itoc`` or ``suspctl.design_ride``.
 
     ``evaluate(x)`` gives ``(u, region)`` (region 0 outside the feasible
-    set: the LQR law, saturated); ``regions``, ``report`` and
+    set: the fallback, saturated; the LQR law of the same cost, or for a
+    ride design the hardest damper law); ``regions``, ``report`` and
     ``first_moves`` describe the partition; ``verify`` checks it against
     direct QP solutions at ``sample_feasible`` states; ``cut_vertices``
     gives 2-D cuts for plots; ``merge`` and ``online`` describe the merged
@@ -504,7 +505,13 @@ class RideController(Native, native=_suspctl.RideController):
 
     __slots__ = ()
 
-    K = forward("K", "Gain row ``K`` (1 x 4), ``u = -K x`` in ride coordinates, N per state unit.")
+    def _summary(self) -> str:
+        r = self.report
+        return f"frequency_weighting={r.frequency_weighting}, road_holding={r.road_holding:g}, sensors={r.sensors}"
+
+    K = forward(
+        "K", "Gain row ``K`` (1 x n: 4, or 8 with the Wk filter), ``u = -K x`` in ride coordinates, N per state unit."
+    )
     L = forward("L", "Observer gain ``L`` (n x p, a column per sensor), filter form.")
     model = forward("model", "The car (``QuarterCar4Ride``) it was designed on.")
     law = forward(

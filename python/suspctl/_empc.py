@@ -67,7 +67,7 @@ def resolve_progress(progress: Any) -> Optional[Progress]:
     if progress is False or progress is None:
         return None
     if not callable(progress):
-        # "yes" once printed a TypeError at every report and carried on.
+        # A string or number would fail at every report, deep in the search.
         raise _suspctl.InvalidInputError(f"progress must be True, False, None or a callable, got {progress!r}")
     return progress
 

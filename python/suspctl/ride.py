@@ -336,7 +336,7 @@ def sweep(
 
 
 def _check_executor(executor: Any) -> None:
-    """Raise ``InvalidInputError`` unless ``executor`` is None or has ``submit`` (a string once failed deep inside)."""
+    """Raise ``InvalidInputError`` unless ``executor`` is None or has ``submit`` (else a wrong one fails deep inside)."""
     if executor is not None and not callable(getattr(executor, "submit", None)):
         raise _suspctl.InvalidInputError(
             f"executor must be a concurrent.futures.Executor (with submit) or None, got {executor!r}"

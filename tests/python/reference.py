@@ -1,7 +1,7 @@
 """Comparisons with an independent reference that allow for the problem's conditioning.
 
 Two correct solvers of an ill-conditioned equation differ by up to their own
-forward errors, which can exceed a fixed tolerance (issue 25: a DARE with
+forward errors, which can exceed a fixed tolerance (a DARE with
 cond(S) = 1.9e6 where python-control's S is off by 4e-9 relative). Each
 solution's forward error is estimated from its residual through the
 equation's linearisation (one Newton step); a comparison then allows
@@ -61,3 +61,40 @@ def lyap_error(A, Q, X):
 def dlyap_error(G, Q, X):
     """Forward error of X in G X G' - X + Q = 0: the correction d with G d G' - d + residual = 0."""
     return np.linalg.norm(sla.solve_discrete_lyapunov(G, G @ X @ G.T - X + Q))
+
+
+#: Slack within which a state counts as on a region's boundary, where two rules may pick either side.
+BOUNDARY = 1e-9
+
+
+def switching_law(ctrl, x, u_max):
+    """The paper's on-line rule of an OGS or dVSC design from its own regions and gains, in numpy:
+    the highest-index region holding ``x``, its gain ``u = -k x`` saturated; outside every region
+    region 1's (the outermost) gain, region 0. Returns ``(u, region, near)``, ``near`` when ``x``
+    lies within ``BOUNDARY`` of a region's boundary (either answer is right there)."""
+    x = np.asarray(x, dtype=float)
+    if hasattr(ctrl, "regions"):  # OGS: polytopes A x <= b
+        slack = [b - A @ x for A, b in ctrl.regions]
+        inside = [i for i, s in enumerate(slack) if np.all(s >= 0)]
+        near = any(np.min(np.abs(s)) <= BOUNDARY * (1 + np.abs(x).max()) for s in slack)
+    else:  # dVSC: ellipsoids x' R x <= c
+        level = [(x @ R @ x, c) for R, c in zip(ctrl.shapes, ctrl.levels)]
+        inside = [p for p, (v, c) in enumerate(level) if v <= c]
+        near = any(abs(v - c) <= BOUNDARY * c for v, c in level)
+    i = max(inside) if inside else None
+    k = np.asarray(ctrl.gains)[0 if i is None else i]
+    return float(np.clip(-k @ x, -u_max, u_max)), 0 if i is None else i + 1, near
+
+
+def empc_law(ctrl, x, u_max):
+    """An explicit MPC's first move at ``x`` from its own partition, in numpy: the first region
+    ``A x <= b`` holding ``x``, ``u = c - k x`` of its first move, saturated. Returns ``(u, inside,
+    near)``: ``u`` None outside the feasible set, ``near`` within ``BOUNDARY`` of a facet."""
+    x = np.asarray(x, dtype=float)
+    near, found = False, None
+    for r, move in zip(ctrl.regions, ctrl.first_moves):
+        s = np.asarray(r.b) - r.A @ x
+        near |= bool(np.min(np.abs(s)) <= BOUNDARY * (1 + np.abs(x).max()))
+        if found is None and np.all(s >= 0):
+            found = float(np.clip(move[-1] - move[:-1] @ x, -u_max, u_max))
+    return found, found is not None, near

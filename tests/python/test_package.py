@@ -192,7 +192,7 @@ def test_stubs_match_the_native_signatures():
 
 
 def test_the_native_module_holds_no_defaults_and_the_public_classes_hold_it():
-    # Issue 29: every default lives in the public layer. A native function,
+    # The native module has no defaults (the public layer shows them). A native function,
     # method or constructor with a default would be a second place for it.
     from suspctl import _suspctl
 

@@ -129,7 +129,7 @@ def test_dlqr_when_q_dwarfs_r_is_as_accurate_as_scipy(model, ratio):
 
 
 def test_ogs_at_a_tiny_force_weight_designs_each_gain_as_python_control_does():
-    # Its rho_1 search reaches Q / R = 1e23, where the DARE check used to refuse the design.
+    # Its rho_1 search reaches Q / R = 1e23, where the DARE needs its Newton refinement.
     car = suspctl.QuarterCar2()
     ogs = suspctl.design_ogs(car, m=3, R=1e-8)
     G, H = car.discretize()

@@ -2,6 +2,8 @@
 chose the force (outside every region, a table fail-safe, a law without
 regions). A state outside every region never looks like region 1."""
 
+import re
+
 import numpy as np
 import pytest
 import suspctl
@@ -47,9 +49,20 @@ def test_one_mode_default_everywhere():
     table = suspctl.load_table(ogs.to_bytes())
     assert table.header["mode"] == "semiactive"
     assert suspctl.simulate_table(car, table, car.x0, 5).mode == "semiactive"
-    assert suspctl.MODES == ("active", "semiactive", "semiactive_force_held")
+    # The modes are the ones simulate documents, each taken by name everywhere.
+    documented = re.search(r"mode : \{([^}]*)\}", suspctl.simulate.__doc__).group(1)
+    assert sorted(suspctl.MODES) == sorted(m.strip(' "') for m in documented.split(","))
+    p = car.params
     for mode in suspctl.MODES:
         assert suspctl.load_table(ogs.to_bytes(mode=mode)).header["mode"] == mode
+        sim = suspctl.simulate(car, ogs, car.x0, 50, mode=mode)
+        # Active: the saturated force itself, no damper; the others command a coefficient in range.
+        if mode == "active":
+            assert sim.f is None and np.allclose(sim.u_applied, np.clip(sim.u_target, -p["u_max"], p["u_max"]))
+        else:
+            assert np.all((p["f_min"] <= sim.f) & (sim.f <= p["f_max"]))
+    with pytest.raises(suspctl.InvalidInputError, match="mode must be one of"):
+        suspctl.simulate(car, ogs, car.x0, 5, mode="passive")
 
 
 def test_an_f32_table_simulates_in_its_own_arithmetic():

@@ -316,7 +316,7 @@ def check_sweep(out):
 
 
 def test_a_bad_executor_or_a_road_without_its_step_is_named():
-    # 'pool' once failed with AttributeError: 'str' object has no attribute 'submit'.
+    # A string executor would fail with numpy's AttributeError deep inside.
     with pytest.raises(suspctl.InvalidInputError, match="executor"):
         suspctl.sweep(pow, {"base": [2], "exp": [2]}, executor="pool")
     # compare and front read the samples a period from a Road's step; a plain array has none.
@@ -503,7 +503,7 @@ def test_travel_limit_is_checked_by_name():
 
 
 def test_a_road_made_at_another_step_is_refused_by_name():
-    # Issue 29: a road made at dt/10 passed with one sample a period ran as a drive ten times slower.
+    # A road made at dt/10 run at one sample a period would be a drive ten times slower.
     car = suspctl.QuarterCar4()
     period = car.params["sample_time"]
     road = suspctl.bump(0.05, 0.5, 10.0, 2.0, period / 10, at=0.5)

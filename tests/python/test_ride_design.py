@@ -276,7 +276,7 @@ def test_ride_empc_names_what_it_needs():
 
 
 def test_ride_empc_takes_progress_as_design_empc_does():
-    # progress=True once called True(...) at every report and "yes" printed a TypeError each time.
+    # progress=True is a progress bar; a value that is not a callable is refused by name.
     with pytest.raises(suspctl.InvalidInputError, match="progress"):
         suspctl.design_ride(STOPS_CAR, suspctl.RideEmpc(1), progress="yes")
     seen = []

@@ -98,7 +98,7 @@ def test_simulate_table_reads_the_wheel_accelerometer_of_the_plant():
 
 
 def test_a_wheel_accelerometer_closes_the_comfort_gap_on_the_road():
-    # The done-when point of issue 26 on a shorter road: at the same weights the table with a
+    # On a shorter road than the README's: at the same weights the table with a
     # wheel accelerometer rides softer than the paper's two sensors allow, at no cost in grip.
     road = suspctl.iso8608_road("C", 20.0, 24.0, P["sample_time"] / 10, seed=2026)
     laws = {"passive": suspctl.Passive(1500.0)}

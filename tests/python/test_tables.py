@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import suspctl
+from reference import empc_law, switching_law
 
 ROOT = Path(__file__).resolve().parents[2]
 FIRMWARE = ROOT / "tests" / "embedded" / "target" / "release" / "libsuspctl_embedded_check.so"
@@ -36,17 +37,23 @@ def test_round_trip_and_header(designs):
             assert h["regions"] == (len(ctrl.regions) if name.startswith("ogs") else len(ctrl.levels))
 
 
-def test_step_matches_the_design_law_with_a_perfect_estimate(designs):
+def test_step_is_the_papers_rule_on_the_designs_regions_with_a_perfect_estimate(designs):
+    # The reference is the rule applied in numpy to the design's own regions and gains, not the core's code.
     rng = np.random.default_rng(3)
+    checked = 0
     for model, ctrl in designs.values():
         t = suspctl.load_table(ctrl.to_bytes(dtype="f64"))
         for _ in range(50):
             x = np.array(model.x0) * rng.uniform(-1, 1)
+            u_rule, region_rule, near = switching_law(ctrl, x, model.params["u_max"])
+            if near:
+                continue
             t.reset(x_hat=x)
             f, u, region, status = t.step(C(model) @ x)
-            u_design, region_design = ctrl.evaluate(x)
-            assert u == pytest.approx(np.clip(u_design, -3000, 3000), abs=1e-9)
-            assert region == region_design and 800 <= f <= 3000
+            assert u == pytest.approx(u_rule, abs=1e-9 * model.params["u_max"])
+            assert region == region_rule and 800 <= f <= 3000
+            checked += 1
+    assert checked > 150
 
 
 def test_corrupt_tables_are_rejected_with_a_reason(designs):
@@ -189,16 +196,20 @@ def test_table_evaluate_is_the_design_law_for_every_kind(designs, empcs):
         kind = {"ogs": "polytopes", "dvs": "ellipsoids", "emp": "piecewise_affine"}[name[:3]]
         assert t.header["law"] == kind
         scale = np.abs(np.array(model.x0)) + (0.05 if model.order == 4 else 0.3)
+        u_max = model.params["u_max"]
         for _ in range(300):
             x = rng.uniform(-1, 1, model.order) * scale
             u, region = t.evaluate(x)
-            u_design, region_design = ctrl.evaluate(x)
-            assert (region == 0) == (region_design == 0), (name, x)
             if name.startswith("empc"):
                 # The table holds the merged partition (other region numbers), the same law.
-                assert u == pytest.approx(u_design, abs=1e-9 * 3000.0), (name, x)
+                u_rule, inside, near = empc_law(ctrl, x, u_max)
+                if not near:
+                    assert (region != 0) == inside, (name, x)
+                    assert not inside or u == pytest.approx(u_rule, abs=1e-9 * u_max), (name, x)
             else:
-                assert (u, region) == (u_design, region_design), (name, x)
+                u_rule, region_rule, near = switching_law(ctrl, x, u_max)
+                if not near:
+                    assert region == region_rule and u == pytest.approx(u_rule, abs=1e-12 * u_max), (name, x)
 
 
 def test_empc_table_reports_its_merging_and_tree(empcs):

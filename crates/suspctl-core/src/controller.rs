@@ -379,7 +379,7 @@ impl<'a, T: Real> Controller<'a, T> {
         }
         let mut xc = [T::zero(); N];
         for i in 0..n {
-            // Added one measurement at a time, as the two-measurement step always did (same bits).
+            // Summed one measurement at a time, in y's order: every table's bits depend on it.
             xc[i] = l[i * p..(i + 1) * p]
                 .iter()
                 .zip(&innov[..p])

@@ -121,10 +121,7 @@ impl<T: Real> Damper<T> {
     /// body at deflection `d` (m) and rate `v` (m/s): `-(lambda_s d + f v)`.
     #[inline]
     pub fn force(&self, f: T, d: T, v: T) -> Result<T, Error> {
-        finite(f, Input::Coefficient)?;
-        finite(d, Input::Deflection)?;
-        finite(v, Input::DeflectionRate)?;
-        Ok(self.force_of_finite(f, d, v))
+        spring_damper_force(self.spring_stiffness, f, d, v)
     }
 
     /// [`Damper::force`] for finite `f`, `d`, `v`.
@@ -132,6 +129,22 @@ impl<T: Real> Damper<T> {
     pub(crate) fn force_of_finite(&self, f: T, d: T, v: T) -> T {
         -(self.spring_stiffness * d + f * v)
     }
+}
+
+/// The force (N) a spring of stiffness `spring_stiffness` (N/m) and a damper
+/// set to `f` (N s/m) apply on the body at deflection `d` (m) and rate `v`
+/// (m/s): `u_sem = -(lambda_s d + f v)`, for any coefficient (no range);
+/// the stiffness must be finite and >= 0.
+#[inline]
+pub fn spring_damper_force<T: Real>(spring_stiffness: T, f: T, d: T, v: T) -> Result<T, Error> {
+    finite(spring_stiffness, Input::SpringStiffness)?;
+    if spring_stiffness < T::zero() {
+        return Err(Error::Negative(Input::SpringStiffness));
+    }
+    finite(f, Input::Coefficient)?;
+    finite(d, Input::Deflection)?;
+    finite(v, Input::DeflectionRate)?;
+    Ok(-(spring_stiffness * d + f * v))
 }
 
 #[inline]

@@ -27,7 +27,7 @@ mod real;
 pub mod table;
 
 pub use controller::{Command, Controller, Law, State, StepStatus};
-pub use damper::Damper;
+pub use damper::{spring_damper_force, Damper};
 pub use error::{Error, Input};
 pub use law::{EllipsoidLaw, Evaluation, PolytopeLaw, Status, OUTSIDE};
 pub use mode::Mode;

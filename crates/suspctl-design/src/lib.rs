@@ -37,7 +37,8 @@ pub mod solver;
 pub use error::{DesignError, Result};
 pub use interrupt::Interrupt;
 pub use model::{
-    sensor_row, sensor_rows, Model, Params, QuarterCar2, QuarterCar4, QuarterCar4Ride, RoadInput,
+    sensor_row, sensor_rows, Model, ParamOverrides, Params, QuarterCar2, QuarterCar4,
+    QuarterCar4Ride, RoadInput,
 };
 pub use rng::Rng;
 pub use suspctl_core::table::Sensor;

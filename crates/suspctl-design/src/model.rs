@@ -35,6 +35,52 @@ pub struct Params {
     pub end_stop_stiffness: f64,
 }
 
+/// [`Params`] as a caller gives them: each `None` keeps the paper's value ([`Params::default`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ParamOverrides {
+    /// [`Params::wheel_mass`], kg.
+    pub wheel_mass: Option<f64>,
+    /// [`Params::body_mass`], kg.
+    pub body_mass: Option<f64>,
+    /// [`Params::tyre_stiffness`], N/m.
+    pub tyre_stiffness: Option<f64>,
+    /// [`Params::spring_stiffness`], N/m.
+    pub spring_stiffness: Option<f64>,
+    /// [`Params::sample_time`], s.
+    pub sample_time: Option<f64>,
+    /// [`Params::u_max`], N.
+    pub u_max: Option<f64>,
+    /// [`Params::f_min`], N s/m.
+    pub f_min: Option<f64>,
+    /// [`Params::f_max`], N s/m.
+    pub f_max: Option<f64>,
+    /// [`Params::travel_limit`], m.
+    pub travel_limit: Option<f64>,
+    /// [`Params::end_stop_stiffness`], N/m.
+    pub end_stop_stiffness: Option<f64>,
+}
+
+impl ParamOverrides {
+    /// The paper's parameters with these overrides, validated ([`Params::validate`]).
+    pub fn params(&self) -> Result<Params> {
+        let d = Params::default();
+        let p = Params {
+            wheel_mass: self.wheel_mass.unwrap_or(d.wheel_mass),
+            body_mass: self.body_mass.unwrap_or(d.body_mass),
+            tyre_stiffness: self.tyre_stiffness.unwrap_or(d.tyre_stiffness),
+            spring_stiffness: self.spring_stiffness.unwrap_or(d.spring_stiffness),
+            sample_time: self.sample_time.unwrap_or(d.sample_time),
+            u_max: self.u_max.unwrap_or(d.u_max),
+            f_min: self.f_min.unwrap_or(d.f_min),
+            f_max: self.f_max.unwrap_or(d.f_max),
+            travel_limit: self.travel_limit.unwrap_or(d.travel_limit),
+            end_stop_stiffness: self.end_stop_stiffness.unwrap_or(d.end_stop_stiffness),
+        };
+        p.validate()?;
+        Ok(p)
+    }
+}
+
 impl Default for Params {
     fn default() -> Self {
         Self {

@@ -3,8 +3,7 @@
 
 use crate::convert::{complex_to_numpy, matrix, to_numpy};
 use crate::errors::{core_err, py_err};
-use numpy::{AllowTypeChange, PyArray1, PyArray2, PyArrayLikeDyn};
-use pyo3::exceptions::PyTypeError;
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use suspctl_core::Damper;
 use suspctl_design::control::{self as control, C64};
@@ -97,10 +96,7 @@ fn place_py<'py>(
     poles: &Bound<'py, PyAny>,
 ) -> PyResult<Mat<'py>> {
     let (a, b) = (matrix("A", A)?, matrix("B", B)?);
-    let p: PyArrayLikeDyn<'_, C64, AllowTypeChange> = poles
-        .extract()
-        .map_err(|_| PyTypeError::new_err("poles must be an array-like of (complex) numbers"))?;
-    let p: Vec<C64> = p.as_array().iter().copied().collect();
+    let p = crate::convert::complex_vector(poles)?;
     let k = py.detach(|| control::place(&a, &b, &p)).map_err(py_err)?;
     Ok(to_numpy(py, &k))
 }
@@ -189,8 +185,7 @@ fn damper_coefficient(
 #[allow(non_snake_case)]
 #[pyo3(signature = (f, deflection, rate, spring_stiffness))]
 fn damper_force(f: f64, deflection: f64, rate: f64, spring_stiffness: f64) -> PyResult<f64> {
-    let d = Damper::new(spring_stiffness, 0.0, f64::MAX).map_err(core_err)?;
-    d.force(f, deflection, rate).map_err(core_err)
+    suspctl_core::spring_damper_force(spring_stiffness, f, deflection, rate).map_err(core_err)
 }
 
 /// Registers the primitives.

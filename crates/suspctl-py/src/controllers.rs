@@ -288,10 +288,7 @@ pub fn search_r1<'py>(
     #[cfg(not(feature = "sdp"))]
     {
         let _ = (py, model, cover, time, max_rounds);
-        Err(pyo3::exceptions::PyNotImplementedError::new_err(
-            "search_r1 needs suspctl built with the 'sdp' feature (system OpenBLAS): \
-             MATURIN_PEP517_ARGS='--features sdp' pip install .",
-        ))
+        Err(crate::errors::needs_sdp("search_r1"))
     }
 }
 

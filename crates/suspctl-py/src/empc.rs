@@ -44,7 +44,12 @@ pub(crate) fn bounds(
     .map_err(py_err)
 }
 
-fn report<'py>(py: Python<'py>, s: &Solution) -> PyResult<Bound<'py, PyDict>> {
+/// The search report's fields; `partial` says why the whole design stopped short, if it did.
+fn report<'py>(
+    py: Python<'py>,
+    s: &Solution,
+    partial: Option<&str>,
+) -> PyResult<Bound<'py, PyDict>> {
     let r = &s.report;
     let d = PyDict::new(py);
     d.set_item("regions", r.regions)?;
@@ -59,7 +64,7 @@ fn report<'py>(py: Python<'py>, s: &Solution) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("overlaps", r.overlaps)?;
     d.set_item("overlap_conflicts", r.overlap_conflicts)?;
     d.set_item("seconds", r.seconds)?;
-    d.set_item("partial", r.partial.clone())?;
+    d.set_item("partial", partial)?;
     Ok(d)
 }
 
@@ -124,7 +129,7 @@ impl PyEmpc {
     #[getter]
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let law = &self.inner.law;
-        let d = report(py, law.solution())?;
+        let d = report(py, law.solution(), law.partial())?;
         d.set_item("offline_seconds", law.seconds())?;
         d.set_item("horizon", law.settings().horizon)?;
         d.set_item("terminal", law.settings().terminal.name())?;
@@ -134,7 +139,6 @@ impl PyEmpc {
         if let Some(it) = law.itoc() {
             d.set_item("itoc_tried", it.tried.clone())?;
         }
-        d.set_item("partial", law.partial())?;
         let class = if law.itoc().is_some() {
             "ItocReport"
         } else {
@@ -411,7 +415,8 @@ impl PyMpqp {
     /// The search report, as an ``MpqpReport``.
     #[getter]
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        crate::records::record("MpqpReport", report(py, &self.inner)?)
+        let partial = self.inner.report.partial.as_deref();
+        crate::records::record("MpqpReport", report(py, &self.inner, partial)?)
     }
 }
 

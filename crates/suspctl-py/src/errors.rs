@@ -105,6 +105,19 @@ pub fn interruptible<T: Send>(
     }
 }
 
+/// A `TypeError` naming the argument `name` and what it must be.
+pub fn wrong_type(name: &str, must_be: &str) -> PyErr {
+    pyo3::exceptions::PyTypeError::new_err(format!("{name} must be {must_be}"))
+}
+
+/// The error of a call that needs the optional `sdp` feature.
+pub fn needs_sdp(call: &str) -> PyErr {
+    pyo3::exceptions::PyNotImplementedError::new_err(format!(
+        "{call} needs suspctl built with the 'sdp' feature (system OpenBLAS): \
+         MATURIN_PEP517_ARGS='--features sdp' pip install ."
+    ))
+}
+
 /// Converts an on-line core error to the matching Python exception.
 pub fn core_err(e: suspctl_core::Error) -> PyErr {
     match e {

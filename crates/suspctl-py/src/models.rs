@@ -3,43 +3,11 @@
 use crate::convert::to_numpy;
 use crate::errors::py_err;
 use numpy::PyArray2;
-use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::Arc;
 use suspctl_design as design;
 use suspctl_design::{Model, Params};
-
-/// Parameters from keyword overrides; `None` keeps the paper's default.
-#[allow(clippy::too_many_arguments)]
-fn params(
-    wheel_mass: Option<f64>,
-    body_mass: Option<f64>,
-    tyre_stiffness: Option<f64>,
-    spring_stiffness: Option<f64>,
-    sample_time: Option<f64>,
-    u_max: Option<f64>,
-    f_min: Option<f64>,
-    f_max: Option<f64>,
-    travel_limit: Option<f64>,
-    end_stop_stiffness: Option<f64>,
-) -> PyResult<Params> {
-    let d = Params::default();
-    let p = Params {
-        wheel_mass: wheel_mass.unwrap_or(d.wheel_mass),
-        body_mass: body_mass.unwrap_or(d.body_mass),
-        tyre_stiffness: tyre_stiffness.unwrap_or(d.tyre_stiffness),
-        spring_stiffness: spring_stiffness.unwrap_or(d.spring_stiffness),
-        sample_time: sample_time.unwrap_or(d.sample_time),
-        u_max: u_max.unwrap_or(d.u_max),
-        f_min: f_min.unwrap_or(d.f_min),
-        f_max: f_max.unwrap_or(d.f_max),
-        travel_limit: travel_limit.unwrap_or(d.travel_limit),
-        end_stop_stiffness: end_stop_stiffness.unwrap_or(d.end_stop_stiffness),
-    };
-    p.validate().map_err(py_err)?;
-    Ok(p)
-}
 
 fn params_dict<'py>(py: Python<'py>, p: &Params) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -85,7 +53,7 @@ macro_rules! model_class {
                 travel_limit: Option<f64>,
                 end_stop_stiffness: Option<f64>,
             ) -> PyResult<Self> {
-                let p = params(wheel_mass, body_mass, tyre_stiffness, spring_stiffness, sample_time, u_max, f_min, f_max, travel_limit, end_stop_stiffness)?;
+                let p = design::ParamOverrides { wheel_mass, body_mass, tyre_stiffness, spring_stiffness, sample_time, u_max, f_min, f_max, travel_limit, end_stop_stiffness }.params().map_err(py_err)?;
                 Ok(Self { inner: <$rust>::new(p).map_err(py_err)? })
             }
             #[getter(A)]
@@ -192,9 +160,10 @@ pub fn extract_model(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<ModelArc> {
     if let Ok(m) = obj.cast::<PyQuarterCar2>() {
         return Ok(Arc::new(m.get().inner));
     }
-    Err(PyTypeError::new_err(format!(
-        "{name} must be a suspctl.QuarterCar4, QuarterCar4Ride or QuarterCar2"
-    )))
+    Err(crate::errors::wrong_type(
+        name,
+        "a suspctl.QuarterCar4, QuarterCar4Ride or QuarterCar2",
+    ))
 }
 
 /// Registers the model classes.

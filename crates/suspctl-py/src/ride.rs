@@ -259,8 +259,9 @@ fn method(obj: &Bound<'_, PyAny>) -> PyResult<RideMethod> {
     if let Ok(m) = obj.cast::<PyRideEmpcMethod>() {
         return Ok(RideMethod::Empc(m.get().inner.clone()));
     }
-    Err(pyo3::exceptions::PyTypeError::new_err(
-        "method must be a suspctl.RideLqr, RideOgs, RideDvsc or RideEmpc",
+    Err(crate::errors::wrong_type(
+        "method",
+        "a suspctl.RideLqr, RideOgs, RideDvsc or RideEmpc",
     ))
 }
 

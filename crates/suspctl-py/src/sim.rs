@@ -9,7 +9,6 @@ use crate::models::extract_model;
 use crate::tables::PyTable;
 use numpy::ndarray::Array1;
 use numpy::IntoPyArray;
-use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use suspctl_core::Mode;
@@ -38,7 +37,10 @@ fn law_ref<'a>(obj: &'a Bound<'_, PyAny>) -> PyResult<LawRef<'a>> {
     if let Ok(l) = obj.cast::<PyEmpc>() {
         return Ok(&l.get().inner.law);
     }
-    Err(PyTypeError::new_err("law must be a suspctl control law (Passive, ClippedLqr, SemiactiveLaw, OgsController, DvscController, EmpcController)"))
+    Err(crate::errors::wrong_type(
+        "law",
+        "a suspctl control law (Passive, ClippedLqr, SemiactiveLaw, OgsController, DvscController, EmpcController)",
+    ))
 }
 
 /// Closed-loop simulation; returns a dict of arrays (see ``suspctl.simulate``).
