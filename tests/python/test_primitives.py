@@ -256,14 +256,9 @@ def gain_rounding_error(A, B, K, poles):
     return np.finfo(float).eps * np.linalg.norm(B) * np.linalg.norm(K) * kappa / max(1.0, np.abs(poles).max())
 
 
-def test_place_as_accurate_as_python_control_on_random_systems_up_to_8_states():
-    # Errors of the gain itself: the closed loop's exact eigenvalues (mpmath), so
-    # the double eigensolver's own rounding does not decide; below 1e-13 both are exact.
-    # The reference is python-control's error, but never below a hundredth of what
-    # rounding the exact gain costs on this problem: a later python-control closer
-    # than that to exact would be luck, not a better method to match.
-    rng = np.random.default_rng(29)
-    ratios = []
+def random_place_problems(seed):
+    """(A, B, poles) of the random-systems tests: six (A, B) of each order 2-8, each with stable and unstable poles."""
+    rng = np.random.default_rng(seed)
     for n in range(2, 9):
         for _ in range(6):
             A, B = rng.standard_normal((n, n)), rng.standard_normal((n, 1))
@@ -276,15 +271,84 @@ def test_place_as_accurate_as_python_control_on_random_systems_up_to_8_states():
                         poles += [complex(re, im), complex(re, -im)]
                     else:
                         poles.append(complex(re, 0))
-                poles = np.array(poles)
-                K = suspctl.place(A, B, poles)
-                ours = true_pole_error(A, B, K, poles)
-                theirs = true_pole_error(A, B, control.place(A, B, poles), poles)
-                reference = max(theirs, 0.01 * gain_rounding_error(A, B, K, poles), 1e-13)
-                ratios.append(max(ours, 1e-13) / reference)
+                yield A, B, np.array(poles)
+
+
+def place_ratio(A, B, K, poles, ours, theirs):
+    """Our pole error over python-control's, which never counts below a hundredth of what
+    rounding the exact gain costs on this problem (a later python-control closer than that
+    to exact would be luck, not a better method to match); below 1e-13 both are exact."""
+    reference = max(theirs, 0.01 * gain_rounding_error(A, B, K, poles), 1e-13)
+    return max(ours, 1e-13) / reference
+
+
+def assert_place_ratios(ratios):
     ratios = np.array(ratios)
     assert np.exp(np.mean(np.log(ratios))) <= 1.0, np.sort(ratios)[-5:]
     assert ratios.max() <= 5.0, np.sort(ratios)[-5:]
+
+
+def test_place_as_accurate_as_python_control_on_random_systems_up_to_8_states():
+    # Errors of the gain itself: the closed loop's exact eigenvalues (mpmath), so
+    # the double eigensolver's own rounding does not decide.
+    ratios = []
+    for A, B, poles in random_place_problems(29):
+        K = suspctl.place(A, B, poles)
+        ours = true_pole_error(A, B, K, poles)
+        theirs = true_pole_error(A, B, control.place(A, B, poles), poles)
+        ratios.append(place_ratio(A, B, K, poles, ours, theirs))
+    assert_place_ratios(ratios)
+
+
+def exact_gain(A, B, poles):
+    """The exact gain (50 digits) by Ackermann's formula, K = e_n' C^-1 p(A) with
+    C = [B, A B, ..., A^(n-1) B] and p the poles' monic polynomial: no eigenvectors,
+    so independent of both place methods (and stable enough at 50 digits)."""
+    mp = mpmath.mp.clone()
+    mp.dps = 50
+    n = A.shape[0]
+    Am = mp.matrix(A.tolist())
+    C, v = mp.matrix(n, n), mp.matrix(B.tolist())
+    for j in range(n):
+        for i in range(n):
+            C[i, j] = v[i]
+        v = Am * v
+    coeffs = [mp.mpc(1)]
+    for p in poles:
+        coeffs = [a - mp.mpc(p.real, p.imag) * b for a, b in zip(coeffs + [0], [0] + coeffs)]
+    pA = mp.zeros(n, n)
+    for c in coeffs:
+        pA = pA * Am + mp.re(c) * mp.eye(n)
+    e_n = mp.zeros(n, 1)
+    e_n[n - 1] = 1
+    return mp.lu_solve(C.T, e_n).T * pA
+
+
+def first_order_pole_error(A, B, K, K_exact, poles):
+    """true_pole_error to first order in K - K_exact (both exact, the difference in 50 digits):
+    the largest |w' B (K - K_exact) v| / |w' v| over the eigenvectors of the exact closed loop."""
+    n = A.shape[0]
+    K = np.asarray(K, dtype=float).reshape(1, n)
+    dK = -np.array([[float(K_exact[0, j] - K[0, j]) for j in range(n)]])
+    Ke = np.array([[float(K_exact[0, j]) for j in range(n)]])
+    _, vl, vr = sla.eig(A - B @ Ke, left=True, right=True)
+    err = max(abs(vl[:, i].conj() @ B @ dK @ vr[:, i]) / abs(vl[:, i].conj() @ vr[:, i]) for i in range(n))
+    return err / max(1.0, np.abs(poles).max())
+
+
+@pytest.mark.parametrize("seed", [2024, 2025])
+def test_place_as_accurate_as_python_control_on_fresh_random_systems(seed):
+    # More seeds of the same problems and bounds at a fraction of the cost: each
+    # gain's pole error to first order from the exact gain instead of 40-digit
+    # eigenvalues (the two agree on these problems, whose gains are close to exact).
+    ratios = []
+    for A, B, poles in random_place_problems(seed):
+        K = suspctl.place(A, B, poles)
+        K_exact = exact_gain(A, B, poles)
+        ours = first_order_pole_error(A, B, K, K_exact, poles)
+        theirs = first_order_pole_error(A, B, control.place(A, B, poles), K_exact, poles)
+        ratios.append(place_ratio(A, B, K, poles, ours, theirs))
+    assert_place_ratios(ratios)
 
 
 @pytest.mark.parametrize("model", paper_models(), ids=["order4", "order2"])

@@ -123,6 +123,148 @@ fn place_puts_poles_including_at_open_loop_eigenvalues() {
     assert!(e.iter().any(|l| l.norm() < 1e-12) && e.iter().any(|l| (l.re + 3.0).abs() < 1e-12));
 }
 
+/// A single-input system whose exact gain is known and exact in `f64`: the
+/// companion form `A0` of `s^n + a_(n-1) s^(n-1) + ... + a_0` with `b0 = e_n`,
+/// whose gain `K0 = d - a` gives the closed-loop coefficients `d` of the
+/// (dyadic) poles, moved by an integer unimodular `T = L U` (unit triangular,
+/// seeded entries in {-1, 0, 1}): `A = T A0 T^-1`, `b = T e_n`, `K = K0 T^-1`.
+/// Returns `(A, b, K, X)`, `X` the closed-loop eigenvectors `T [1, p, ..., p^(n-1)]'`.
+fn known_gain_system(
+    a: &[i64],
+    poles: &[C64],
+    seed: u64,
+) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, DMatrix<C64>) {
+    let n = a.len();
+    let mut rng = Rng::new(seed);
+    let mut tri = |lower: bool| {
+        DMatrix::<i64>::from_fn(n, n, |i, j| match (i == j, (i > j) == lower) {
+            (true, _) => 1,
+            (false, true) => (rng.next_u64() % 3) as i64 - 1,
+            _ => 0,
+        })
+    };
+    let (l, u) = (tri(true), tri(false));
+    // Inverses of unit triangular integer matrices, by substitution (exact).
+    let unit_inverse = |m: &DMatrix<i64>, lower: bool| {
+        let mut inv = DMatrix::<i64>::identity(n, n);
+        for c in 0..n {
+            let order: Vec<usize> = if lower {
+                (0..n).collect()
+            } else {
+                (0..n).rev().collect()
+            };
+            for &i in &order {
+                let s: i64 = (0..n)
+                    .filter(|&k| k != i && ((k < i) == lower))
+                    .map(|k| m[(i, k)] * inv[(k, c)])
+                    .sum();
+                inv[(i, c)] = i64::from(i == c) - s;
+            }
+        }
+        inv
+    };
+    let t = &l * &u;
+    let t_inv = unit_inverse(&u, false) * unit_inverse(&l, true);
+    assert_eq!(&t * &t_inv, DMatrix::<i64>::identity(n, n));
+    let mut a0 = DMatrix::<i64>::zeros(n, n);
+    for i in 0..n - 1 {
+        a0[(i, i + 1)] = 1;
+    }
+    for j in 0..n {
+        a0[(n - 1, j)] = -a[j];
+    }
+    // Monic closed-loop polynomial, ascending: dyadic poles keep it exact.
+    let mut d = vec![C64::new(1.0, 0.0)];
+    for p in poles {
+        let mut next = vec![C64::new(0.0, 0.0); d.len() + 1];
+        for (j, c) in d.iter().enumerate() {
+            next[j + 1] += c;
+            next[j] -= c * p;
+        }
+        d = next;
+    }
+    let k0 = DMatrix::from_fn(1, n, |_, j| d[j].re - a[j] as f64);
+    let f = |m: &DMatrix<i64>| m.map(|v| v as f64);
+    let x = DMatrix::from_fn(n, n, |i, j| {
+        (0..n)
+            .map(|k| poles[j].powi(k as i32) * t[(i, k)] as f64)
+            .sum::<C64>()
+    });
+    (
+        f(&(&t * a0 * &t_inv)),
+        f(&t.columns(n - 1, 1).into_owned()),
+        k0 * f(&t_inv),
+        x,
+    )
+}
+
+#[test]
+fn place_returns_the_exact_gain_on_ill_conditioned_systems() {
+    // Clustered poles make the closed-loop eigenvectors nearly dependent (large
+    // eigenvalue condition numbers), which amplifies the rounding of a plain f64
+    // solve; the gain itself is exactly representable, so the refined solve must
+    // return it to about its own rounding. One pole is an eigenvalue of A.
+    let re = |v: &[f64]| v.iter().map(|&r| C64::new(r, 0.0)).collect::<Vec<_>>();
+    let pair = |r: f64, i: f64| [C64::new(r, i), C64::new(r, -i)];
+    let cases: Vec<(Vec<i64>, Vec<C64>, u64)> = vec![
+        (vec![2, -1, 3, 0, 1], re(&[-1.0, -1.5, -2.0, -2.5, -3.0]), 1),
+        (
+            vec![1, 0, -2, 1, 3, -1],
+            re(&[-1.0, -1.25, -1.5, -1.75, -2.0, -2.25]),
+            2,
+        ),
+        (
+            vec![1, 2, 0, -1, 1, 0, 2, -3],
+            [
+                pair(-1.0, 1.0).to_vec(),
+                re(&[-1.5, -2.0, -2.5, -3.0, -3.5, -4.0]),
+            ]
+            .concat(),
+            3,
+        ),
+        (
+            vec![0, 1, 1, 0, -1, 2, 0, 1],
+            re(&[-0.5, -0.75, -1.0, -1.25, -1.5, -1.75, -2.0, -2.25]),
+            4,
+        ),
+        // (s + 2)(s - 1)(s^2 + 1): the pole -2 stays where A has it.
+        (
+            vec![-2, 1, -1, 1],
+            [re(&[-2.0, -1.0]), pair(-1.5, 0.5).to_vec()].concat(),
+            5,
+        ),
+    ];
+    for (a_coeffs, poles, seed) in cases {
+        let (a, b, k_exact, x) = known_gain_system(&a_coeffs, &poles, seed);
+        let k = place(&a, &b, &poles).unwrap();
+        assert!(
+            (&k - &k_exact).norm() <= 4.0 * f64::EPSILON * k_exact.norm(),
+            "{k} vs exact {k_exact}"
+        );
+        // The eigenvalues of A - B K, from the f64 eigensolver: each within the
+        // first-order bound of a backward-stable solver, eps |A - B K| times the
+        // eigenvalue's condition number |x_i| |row i of X^-1|.
+        let x_inv = x.clone().try_inverse().unwrap();
+        let closed = &a - &b * &k;
+        let mut got = eigenvalues(&closed).unwrap();
+        for (i, w) in poles.iter().enumerate() {
+            let kappa = x.column(i).norm() * x_inv.row(i).norm();
+            let bound = 8.0 * f64::EPSILON * closed.norm() * kappa;
+            let (j, dist) = got
+                .iter()
+                .enumerate()
+                .map(|(j, g)| (j, (g - w).norm()))
+                .min_by(|p, q| p.1.total_cmp(&q.1))
+                .unwrap();
+            assert!(
+                dist <= bound,
+                "pole {w} missed by {dist:.3e} > {bound:.3e} (kappa {kappa:.2e})"
+            );
+            got.remove(j);
+        }
+    }
+}
+
 #[test]
 fn place_rejects_impossible_requests() {
     let m2 = QuarterCar2::default();
