@@ -33,6 +33,7 @@ def dlqr(
     N : (n, m) array_like, optional
         State-input cross weight: cost ``sum x' Q x + 2 x' N u + u' R u``
         with ``[Q N; N' R]`` positive semidefinite (python-control's ``N``).
+        Default none: no cross term.
 
     Returns
     -------

@@ -19,7 +19,7 @@ class _Cuts(Native):
 
     __slots__ = ()
 
-    def cut_vertices(self, i: int, fixed: Optional[Sequence[Tuple[int, float]]] = None) -> F64:
+    def cut_vertices(self, i: int, *, fixed: Optional[Sequence[Tuple[int, float]]] = None) -> F64:
         """Vertices of region ``i`` cut with some coordinates held, for plots.
 
         Parameters
@@ -28,7 +28,7 @@ class _Cuts(Native):
             Region, 1-based.
         fixed : sequence of (int, float), optional
             Coordinates held as ``(index, value)`` (state units); 2 free
-            coordinates must remain.
+            coordinates must remain. Default: none (a model of 2 states).
 
         Returns
         -------

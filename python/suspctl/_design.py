@@ -48,18 +48,19 @@ def design_ogs(
         automatically from ``cover`` and ``last_cover``.
     rho_range : (float, float), optional
         ``(rho_1, rho_m)``; the weights between are spaced by eq. (9).
+        Default: chosen automatically, as ``rho``.
     cover : (k, n) array_like, optional
-        States region 1 must hold (default: the paper's x0). ``rho_1`` is the
-        largest weight whose region holds them scaled by ``1 + margin``;
-        each test is exact and bounded (``InvalidInputError`` when states are
-        too large for any region, or too slow to decide).
+        States region 1 must hold. ``rho_1`` is the largest weight whose
+        region holds them scaled by ``1 + margin``; each test is exact and
+        bounded (``InvalidInputError`` when states are too large for any
+        region, or too slow to decide). Default: the paper's x0.
     last_cover : (k, n) array_like, optional
-        States region m must hold (e.g. box vertices; default: the box
-        ``|x_i| <= max(0.1 |x0_i|, 1 mm or 0.01 m/s)``).
+        States region m must hold (e.g. box vertices). Default: the box
+        ``|x_i| <= max(0.1 |x0_i|, 1 mm or 0.01 m/s)``.
     margin : float, optional
         Relative margin on ``cover``. Default ``0.0``.
     state_constraints : (S, s), optional
-        Extra constraints ``S x <= s`` on every region.
+        Extra constraints ``S x <= s`` on every region. Default none.
 
     Returns
     -------

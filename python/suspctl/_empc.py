@@ -21,7 +21,7 @@ def progress_bar(*, stream: Any = None, after: float = 1.0) -> Progress:
     Parameters
     ----------
     stream : file-like, optional
-        Where to write. Default ``sys.stderr``.
+        Where to write. Default: ``sys.stderr``.
     after : float
         Seconds of search before anything is drawn, s. Default ``1.0``.
 

@@ -232,11 +232,11 @@ class SemiactiveLaw(Native, native=_suspctl.SemiactiveLaw):
         (Savaresi et al. 2005), ``"mixed_sh_add"`` (Savaresi & Spelta 2007;
         needs ``crossover``).
     c_sky, c_ground : float, optional
-        Sky and ground dampers, N s/m (>= 0).
+        Sky and ground dampers, N s/m (>= 0). Default none: each kind names the gains it needs.
     alpha : float, optional
-        Skyhook weight of ``hybrid``, in [0, 1].
+        Skyhook weight of ``hybrid``, in [0, 1]. Default none.
     crossover : float, optional
-        Crossover frequency of ``mixed_sh_add``, rad/s (> 0).
+        Crossover frequency of ``mixed_sh_add``, rad/s (> 0). Default none.
 
     Examples
     --------

@@ -286,9 +286,9 @@ def design_ride(
     method : RideLqr, RideOgs, RideDvsc or RideEmpc
         The method, with its own options.
     weights : RideWeights, optional
-        The cost's weights. Default ``RideWeights()``.
+        The cost's weights. Default: ``RideWeights()``, the design crate's.
     observer : RideObserver, optional
-        The road and sensors the observer expects. Default ``RideObserver()``.
+        The road and sensors the observer expects. Default: ``RideObserver()``, the design crate's.
     progress : bool or callable
         An explicit MPC's search progress, as in ``design_empc``. Default ``False``: none.
 

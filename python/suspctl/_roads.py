@@ -12,7 +12,7 @@ from . import _suspctl
 from ._sim import Road
 
 #: ISO 8608 class means of the displacement PSD at n0 = 0.1 cycles/m, m^3.
-ISO8608_CLASSES: Dict[str, float] = {c: _suspctl.iso8608_gd(c) for c in "ABCDEFGH"}
+ISO8608_CLASSES: Dict[str, float] = {c: _suspctl.iso8608_gd(road_class=c) for c in "ABCDEFGH"}
 #: ISO 8608 reference spatial frequency, cycles/m.
 ISO8608_N0: float = _suspctl.ISO8608_N0
 #: ISO 8608's spatial-frequency band, cycles/m.

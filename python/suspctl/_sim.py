@@ -191,17 +191,17 @@ def simulate(
     steps : int
         Number of samples (1 to 10,000,000).
     mode : {"semiactive", "active", "semiactive_force_held"}, optional
-        Default ``semiactive``, as everywhere in suspctl.
         ``active``: force saturated at u_max and held over the sample.
         ``semiactive``: damping coefficient from the damper rule held over
         the sample, plant with spring and damper integrated exactly.
         ``semiactive_force_held``: the damper force at the sample start held.
+        Default ``"semiactive"``, as everywhere in suspctl.
     road : (steps * k + 1,) array_like, optional
         Road displacement under the tyre, m, on the sample grid (k = 1) or
         k times finer (``iso8608_road``, ``bump``, ... at ``dt = sample_time / k``;
         k = 10 resolves the wheel's response to road content up to the
         sample rate), linear in between and integrated exactly;
-        QuarterCar4 only. The law does not see it. None: a flat road (as
+        QuarterCar4 only. The law does not see it. Default: a flat road (as
         are zeros with k = 1, to the bit).
 
     Returns

@@ -108,7 +108,7 @@ def plot_partition(
     if hasattr(controller, "regions"):
         m = len(controller.regions)
         for i in range(1, m + 1):
-            v = controller.cut_vertices(i, fixed)
+            v = controller.cut_vertices(i, fixed=fixed)
             if len(v) >= 3:
                 v = np.vstack([v, v[:1]])
                 ax.plot(v[:, 0] * 1e3, v[:, 1] * 1e3 if order == 4 else v[:, 1], color=cmap(i / m), label=f"Gamma_{i}")
@@ -143,7 +143,7 @@ def plot_regions(
     Parameters
     ----------
     controller : EmpcController
-        Its ``cut_vertices(i, fixed)`` gives each region's polygon.
+        Its ``cut_vertices(i, fixed=...)`` gives each region's polygon.
     fixed : sequence of (index, value), optional
         Coordinates held (4th order: ``[(2, 0.0), (3, 0.0)]``, the paper's
         cut at x3 = x4 = 0); two free coordinates must remain.
@@ -165,7 +165,7 @@ def plot_regions(
     m = len(controller.regions)
     cmap = plt.get_cmap("tab20")
     for i in range(1, m + 1):
-        v = controller.cut_vertices(i, fixed)
+        v = controller.cut_vertices(i, fixed=fixed)
         if len(v) >= 3:
             ax.fill(v[:, 0], v[:, 1], color=cmap(i % 20), alpha=0.6, lw=0.3, ec="k")
     free = [j for j in range(len(controller.regions[0]["A"][0])) if j not in dict(fixed or [])]

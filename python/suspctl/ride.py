@@ -91,7 +91,7 @@ def compare(
         A name in ``laws``: each row also gets ``<metric>_rel``, its value over
         the baseline's on the same road, for the metrics in :data:`RELATIVE`. Default none.
     mode : str, optional
-        Simulation mode for the laws (tables use their own). Default ``"semiactive"``.
+        Simulation mode for the laws (tables use their own), as in ``simulate``.
     skip : float
         Start-up transient excluded, s. Default ``4.0``.
     as_frame : bool
@@ -150,7 +150,7 @@ def run(
     road : array_like, optional
         Road profile, m (as in ``simulate``). Default: a flat road.
     mode : str, optional
-        Simulation mode of a law. Default ``"semiactive"``.
+        Simulation mode of a law, as in ``simulate``.
 
     Returns
     -------

@@ -168,7 +168,7 @@ def test_partition_plot_of_the_4th_order_cut(tmp_path):
     path = tmp_path / "cut.png"
     plot_regions(e, fixed=[(2, 0.0), (3, 0.0)], path=path)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    polygons = [e.cut_vertices(i, [(2, 0.0), (3, 0.0)]) for i in range(1, len(e.regions) + 1)]
+    polygons = [e.cut_vertices(i, fixed=[(2, 0.0), (3, 0.0)]) for i in range(1, len(e.regions) + 1)]
     assert sum(len(p) >= 3 for p in polygons) >= 10
 
 
@@ -180,7 +180,7 @@ def test_cuts_cover_exactly_the_states_the_partition_covers():
 
     e = suspctl.design_empc(suspctl.QuarterCar4(), 5, terminal="lqr_invariant", progress=False)
     cut = [(2, 0.0), (3, 0.0)]
-    paths = [Path(v) for v in (e.cut_vertices(i, cut) for i in range(1, len(e.regions) + 1)) if len(v) >= 3]
+    paths = [Path(v) for v in (e.cut_vertices(i, fixed=cut) for i in range(1, len(e.regions) + 1)) if len(v) >= 3]
     assert paths
     lo, hi = np.min([p.vertices.min(0) for p in paths], 0), np.max([p.vertices.max(0) for p in paths], 0)
     g = np.stack(np.meshgrid(np.linspace(lo[0], hi[0], 41), np.linspace(lo[1], hi[1], 37)), -1).reshape(-1, 2)

@@ -4,11 +4,12 @@
 //!
 //! Modules, each using only those above it: `errors`, `records`, `convert`,
 //! `control`, `models`, `laws`, `tables`, `controllers`, `empc`, `ride`,
-//! `sim`; this file registers them.
+//! `sim`, `defaults`; this file registers them.
 
 mod control;
 mod controllers;
 mod convert;
+mod defaults;
 mod empc;
 mod errors;
 mod laws;
@@ -33,5 +34,6 @@ fn _suspctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     empc::register(m)?;
     ride::register(m)?;
     sim::register(m)?;
+    defaults::register(m)?;
     Ok(())
 }

@@ -17,7 +17,9 @@ pub mod ride;
 mod semiactive;
 
 pub use basic::{ClippedLqr, Passive};
-pub use dvsc::{design_dvsc, Dvsc, DvscOptions, DvscSettings, DvscTime, SampledCheck};
+pub use dvsc::{
+    design_dvsc, Dvsc, DvscOptions, DvscSettings, DvscTime, SampledCheck, R1_MAX_ROUNDS,
+};
 #[cfg(feature = "sdp")]
 pub use dvsc::{search_r1, R1Outcome, R1Search};
 pub use ogs::{box_vertices, design_ogs, Ogs, OgsOptions, OgsSettings, RhoSpec};

@@ -16,6 +16,9 @@ use crate::{check, DesignError, Model, Result};
 use nalgebra::{DMatrix, DVector};
 use suspctl_core::{EllipsoidLaw, Evaluation};
 
+/// Default largest number of SDP rounds of the automatic `R_1` search (`search_r1`, feature `sdp`).
+pub const R1_MAX_ROUNDS: usize = 30;
+
 /// Which time domain the subcontrollers are designed in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum DvscTime {

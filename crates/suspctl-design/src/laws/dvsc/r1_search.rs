@@ -29,19 +29,16 @@ use nalgebra::{DMatrix, DVector};
 pub struct R1Search {
     /// States that `G_1` must contain (m, m/s).
     pub cover: Vec<Vec<f64>>,
-    /// Largest number of SDP rounds. Default [`R1Search::DEFAULT_MAX_ROUNDS`].
+    /// Largest number of SDP rounds. Default [`super::R1_MAX_ROUNDS`].
     pub max_rounds: usize,
 }
 
 impl R1Search {
-    /// Default [`R1Search::max_rounds`].
-    pub const DEFAULT_MAX_ROUNDS: usize = 30;
-
     /// A search for `cover` in `max_rounds` rounds (`None`: the default).
     pub fn new(cover: Vec<Vec<f64>>, max_rounds: Option<usize>) -> Self {
         Self {
             cover,
-            max_rounds: max_rounds.unwrap_or(Self::DEFAULT_MAX_ROUNDS),
+            max_rounds: max_rounds.unwrap_or(super::R1_MAX_ROUNDS),
         }
     }
 }
