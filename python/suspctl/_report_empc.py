@@ -66,37 +66,60 @@ def latency_ns(ctrl: Any, states: np.ndarray) -> Tuple[float, int]:
     return table.latency(states), len(table.to_bytes())
 
 
-def empc_report(
-    out: Path, classical: Dict[int, Dict[str, Tuple[Any, float]]], plan: Plan, steps: int, summarize: Callable
-) -> str:
+#: ``classical[order]`` maps "OGS" and "dVSC" to (controller, design s).
+Classical = Dict[int, Dict[str, Tuple[Any, float]]]
+#: Per model order, the simulation of each (law, mode).
+Runs = Dict[int, Dict[Tuple[str, str], Any]]
+#: A model the comparison runs: (order, model, its eMPC).
+Case = Tuple[int, Any, Any]
+
+
+def empc_report(out: Path, classical: Classical, plan: Plan, steps: int, summarize: Callable) -> str:
     """Design, plot and compare; returns the report's Markdown section.
 
     ``classical[order]`` maps "OGS" and "dVSC" to (controller, design s).
     """
     lines = ["\n# Explicit MPC (paper §6)\n"]
     designs: List[Dict[str, Any]] = []
-
-    def design(model: Any, N: int, terminal: str) -> Any:
-        say(f"eMPC: order {model.order}, N = {N}, terminal {terminal} ...")
-        e, s = timed(lambda: design_empc(model, N, terminal=terminal, progress=True))
-        m = e.merge
-        designs.append(
-            {
-                "model": f"order {model.order}",
-                "N": N,
-                "terminal": terminal,
-                "regions": e.report["regions"],
-                "merged": m["regions_after"],
-                "design s": s,
-                "merge s": m["seconds"],
-                "partial": e.report["partial"] or "-",
-            }
-        )
-        return e
-
-    # 2nd order: FTOC (Fig. 4c) and ITOC.
     car2, car4 = QuarterCar2(), QuarterCar4()
-    e2 = design(car2, plan.order2, "lqr_invariant")
+    e2 = order2_ftoc(out, car2, plan, steps, designs)
+    itoc = itoc_runs((car2, car4), plan)
+    e4 = order4_ftoc(out, car4, plan, designs)
+    x0_by_order = itoc_figures(out, itoc, x0_sets((car2, car4), plan, e2, e4))
+    lines += partitions_section(designs)
+    lines += growth_section(e4, plan)
+    lines += itoc_section(itoc, plan)
+    lines.append(itoc_check(car2, itoc[2][0], x0_by_order[2], plan.samples))
+    e4_run = e4[(plan.order4[0], "lqr_invariant")]
+    cases = ((2, car2, e2), (4, car4, e4_run))
+    runs = trajectories(out, classical, cases, plan, steps)
+    lines += comparison_section(classical, designs, runs, cases, plan, steps, summarize)
+    return "\n".join(lines) + "\n"
+
+
+def design(designs: List[Dict[str, Any]], model: Any, N: int, terminal: str) -> Any:
+    """The FTOC of ``model`` at horizon ``N``, its sizes and times appended to ``designs``."""
+    say(f"eMPC: order {model.order}, N = {N}, terminal {terminal} ...")
+    e, s = timed(lambda: design_empc(model, N, terminal=terminal, progress=True))
+    m = e.merge
+    designs.append(
+        {
+            "model": f"order {model.order}",
+            "N": N,
+            "terminal": terminal,
+            "regions": e.report["regions"],
+            "merged": m["regions_after"],
+            "design s": s,
+            "merge s": m["seconds"],
+            "partial": e.report["partial"] or "-",
+        }
+    )
+    return e
+
+
+def order2_ftoc(out: Path, car2: Any, plan: Plan, steps: int, designs: List[Dict[str, Any]]) -> Any:
+    """The 2nd-order FTOC (Fig. 4c) and its partition with the active run from x0."""
+    e2 = design(designs, car2, plan.order2, "lqr_invariant")
     sim2 = simulate(car2, e2, car2.x0, steps, mode="active")
     plot_regions(
         e2,
@@ -105,16 +128,25 @@ def empc_report(
         out / "empc_order2_partition.png",
         sim2.x,
     )
+    return e2
+
+
+def itoc_runs(models: Tuple[Any, ...], plan: Plan) -> Dict[int, Tuple[Any, float]]:
+    """Per model order, the ITOC from the plan's N0 and its design time, s."""
     itoc = {}
-    for model in (car2, car4):
+    for model in models:
         n0 = plan.itoc[model.order]
         say(f"ITOC: order {model.order} from N0 = {n0} (up to {plan.itoc_max}) ...")
         it, s = timed(
             functools.partial(design_itoc, model, N0=n0, max_horizon=plan.itoc_max, max_time=600.0, progress=True)
         )
         itoc[model.order] = (it, s)
-    # 4th order: FTOC at two horizons, both terminal options (Fig. 2), and the growth check.
-    e4 = {(N, t): design(car4, N, t) for t in TERMINALS for N in plan.order4}
+    return itoc
+
+
+def order4_ftoc(out: Path, car4: Any, plan: Plan, designs: List[Dict[str, Any]]) -> Dict[Tuple[int, str], Any]:
+    """The 4th-order FTOC at both horizons with both terminal options (Fig. 2), each plotted on the cut."""
+    e4 = {(N, t): design(designs, car4, N, t) for t in TERMINALS for N in plan.order4}
     for (N, t), e in e4.items():
         plot_regions(
             e,
@@ -122,16 +154,23 @@ def empc_report(
             f"order 4, FTOC N = {N}, {t}: {e.report['regions']} regions, cut x3 = x4 = 0",
             out / f"empc_order4_N{N}_{t}.png",
         )
-    # X0 of each ITOC (the lqr_invariant set at N0), outlined: the ITOC holds there.
-    import matplotlib.pyplot as plt
+    return e4
 
-    # Reuse a design the report already has.
+
+def x0_sets(models: Tuple[Any, ...], plan: Plan, e2: Any, e4: Dict[Tuple[int, str], Any]) -> Dict[int, Any]:
+    """Per model order, the ITOC's X0: the lqr_invariant design at N0, one the report has if it can."""
     known = {(2, plan.order2): e2, **{(4, N): e for (N, t), e in e4.items() if t == "lqr_invariant"}}
-    x0_sets = {
+    return {
         m.order: known.get((m.order, plan.itoc[m.order]))
         or design_empc(m, plan.itoc[m.order], terminal="lqr_invariant", progress=False)
-        for m in (car2, car4)
+        for m in models
     }
+
+
+def itoc_figures(out: Path, itoc: Dict[int, Tuple[Any, float]], x0: Dict[int, Any]) -> Dict[int, Any]:
+    """Each ITOC's partition with its X0 outlined, where the ITOC holds (Fig. 3); returns ``x0``."""
+    import matplotlib.pyplot as plt
+
     for order, (it, _) in itoc.items():
         r = it.report
         fig = plot_regions(
@@ -140,11 +179,15 @@ def empc_report(
             f"ITOC, order {order}: N = {r['horizon']}, {r['regions']} regions; X0 outlined"
             + (" (PARTIAL)" if r["partial"] else ""),
         )
-        outline(fig.axes[0], x0_sets[order], order)
+        outline(fig.axes[0], x0[order], order)
         fig.savefig(out / f"itoc_order{order}.png", dpi=110)
         plt.close(fig)
+    return x0
 
-    lines += [
+
+def partitions_section(designs: List[Dict[str, Any]]) -> List[str]:
+    """The table of every FTOC's regions, merged regions and times."""
+    return [
         "## Partitions, merging and offline time\n",
         "Regions of the exact partition, regions after merging neighbours with the same law "
         "(u unchanged), and the design time on this machine. Figures: `empc_order2_partition.png` "
@@ -152,7 +195,10 @@ def empc_report(
         table(designs),
     ]
 
-    lines += [
+
+def growth_section(e4: Dict[Tuple[int, str], Any], plan: Plan) -> List[str]:
+    """The feasible-set growth check (§6.1): states feasible at the shorter 4th-order horizon lost at the longer."""
+    lines = [
         "## Feasible-set growth (§6.1)\n",
         f"{plan.samples} seeded states feasible at the shorter horizon, checked at the longer one. With the "
         "lqr_invariant terminal set the feasible set can only grow with N (none may be lost); without it, it "
@@ -163,8 +209,12 @@ def empc_report(
     for t in TERMINALS:
         n, k = lost(e4[(plan.order4[0], t)], e4[(plan.order4[1], t)], plan.samples)
         lines.append(f"| {t} | {n} | {k} |")
+    return lines
 
-    lines += [
+
+def itoc_section(itoc: Dict[int, Tuple[Any, float]], plan: Plan) -> List[str]:
+    """The table of the ITOC runs: horizon reached, regions and the horizons tried."""
+    lines = [
         "\n## Infinite horizon (ITOC)\n",
         "Horizons grow from N0 until on every region the optimal x_N stays in the LQR maximal "
         "admissible set, over X0 = the lqr_invariant feasible set at N0 "
@@ -177,22 +227,27 @@ def empc_report(
         r = it.report
         tried = ", ".join(f"({a}, {b}, {c})" for a, b, c in r["itoc_tried"])
         lines.append(f"| order {order} | {r['horizon']} | {r['regions']} | {tried} | {s:.1f} | {r['partial'] or '-'} |")
-    # The ITOC law is the infinite-horizon one on X0: 5 more steps change no move.
-    it2 = itoc[2][0]
+    return lines
+
+
+def itoc_check(car2: Any, it2: Any, x0: Any, samples: int) -> str:
+    """The 2nd-order ITOC law is the infinite-horizon one on X0: 5 more steps change no move."""
     h = it2.report["horizon"]
     longer = design_empc(car2, h + 5, terminal="none", progress=False)
-    xs = x0_sets[2].sample_feasible(plan.samples, seed=7)
+    xs = x0.sample_feasible(samples, seed=7)
     gap = max(abs(it2.evaluate(x)[0] - longer.evaluate(x)[0]) for x in xs)
-    lines.append(
+    return (
         f"\nOrder 2: at {len(xs)} seeded states of X0 the ITOC law (N = {h}) and the FTOC law at N = {h + 5} "
         f"differ by at most {gap:.2e} N (u_max = {it2.report['u_max']:g} N).\n"
     )
 
-    # Trajectories (Figs. 7-9) and the comparison of the three methods.
-    e4_run = e4[(plan.order4[0], "lqr_invariant")]
+
+def trajectories(out: Path, classical: Classical, cases: Tuple[Case, ...], plan: Plan, steps: int) -> Runs:
+    """Per case, the runs of OGS, dVSC and eMPC from x0, active and semiactive; plotted as Figs. 7-9."""
+    x0 = {order: model.x0 for order, model, _ in cases}
     name4 = f"eMPC N = {plan.order4[0]}, lqr_invariant"
     runs = {}
-    for order, model, e in ((2, car2, e2), (4, car4, e4_run)):
+    for order, model, e in cases:
         laws = {"OGS": classical[order]["OGS"][0], "dVSC": classical[order]["dVSC"][0], "eMPC": e}
         runs[order] = {
             (law, mode): simulate(model, c, model.x0, steps, mode=mode)
@@ -203,19 +258,31 @@ def empc_report(
     plot_time(
         {law: r2[(law, "active")] for law in ("OGS", "dVSC", "eMPC")},
         2,
-        f"Fig. 7: active suspension, order 2, x0 = {car2.x0}",
+        f"Fig. 7: active suspension, order 2, x0 = {x0[2]}",
         out / "fig7_order2_active.png",
     )
     for fig, other in ((8, "OGS"), (9, "dVSC")):
         plot_time(
             {f"{law} {mode}": r4[(law, mode)] for law in (other, "eMPC") for mode in ("active", "semiactive")},
             4,
-            f"Fig. {fig}: order 4, {other} and {name4}, x0 = {car4.x0}",
+            f"Fig. {fig}: order 4, {other} and {name4}, x0 = {x0[4]}",
             out / f"fig{fig}_order4_{other.lower()}_empc.png",
         )
+    return runs
 
+
+def comparison_section(
+    classical: Classical,
+    designs: List[Dict[str, Any]],
+    runs: Runs,
+    cases: Tuple[Case, ...],
+    plan: Plan,
+    steps: int,
+    summarize: Callable,
+) -> List[str]:
+    """The comparison of the three methods: regions, offline time, lookup time and bytes, and the semiactive runs."""
     rows = []
-    for order, model, e in ((2, car2, e2), (4, car4, e4_run)):
+    for order, model, e in cases:
         states = e.sample_feasible(plan.samples, seed=11)
         entries = [
             ("OGS", *classical[order]["OGS"]),
@@ -242,7 +309,7 @@ def empc_report(
                     "max |u| [N]": s["max |u| [N]"],
                 }
             )
-    lines += [
+    return [
         "## Comparison of the three methods\n",
         f"Semiactive runs from the paper's x0 ({steps} samples of 0.01 s); eMPC regions after merging, and those "
         "its table stores (the ones meeting one half: the law is odd, so the table looks x up at -x there). Lookup: "
@@ -251,7 +318,6 @@ def empc_report(
         "`fig7_order2_active.png`, `fig8_order4_ogs_empc.png`, `fig9_order4_dvsc_empc.png`.\n",
         table(rows),
     ]
-    return "\n".join(lines) + "\n"
 
 
 def outline(ax: Any, x0: Any, order: int) -> None:
