@@ -10,7 +10,7 @@ import numpy.typing as npt
 
 from . import _suspctl
 from ._records import RideMetrics
-from ._sim import Simulation, finite_array, real_array, road_per_period
+from ._sim import Simulation, finite_array, nonnegative, positive, road_per_period
 
 #: Gravity for the static tyre load, m/s^2.
 GRAVITY = 9.81
@@ -73,10 +73,11 @@ def psd(a: npt.ArrayLike, dt: float, *, segment: int = 4096) -> Tuple[np.ndarray
         PSD, units of ``a`` squared per Hz (its integral over ``f`` is the
         signal's variance).
     """
-    a = real_array("a", a)
-    if a.ndim != 1 or not 2 <= segment <= a.size:
+    a, dt = finite_array("a", a), positive("dt", dt, "s")
+    segment = _suspctl.count(name="segment", value=segment, low=2, high=None)
+    if a.ndim != 1 or segment > a.size:
         raise _suspctl.InvalidInputError(
-            f"psd needs a 1-D signal of at least segment = {segment} >= 2 samples, got shape {a.shape}"
+            f"psd needs a 1-D signal of at least segment = {segment} samples, got shape {a.shape}"
         )
     w = np.hanning(segment + 1)[:-1]  # periodic Hann
     step = segment // 2
@@ -96,7 +97,7 @@ def weighted_rms(a: npt.ArrayLike, dt: float) -> float:
     phase), so for a record that is a whole number of periods this is the
     RMS of the ISO filter's steady output exactly.
     """
-    a = real_array("a", a)
+    a, dt = finite_array("a", a), positive("dt", dt, "s")
     spec = np.fft.rfft(a)
     spec *= wk_weighting(np.fft.rfftfreq(a.size, dt))
     return float(np.sqrt(np.mean(np.fft.irfft(spec, n=a.size) ** 2)))
@@ -128,8 +129,7 @@ def ride_metrics(result: Simulation, *, skip: float = DEFAULT_SKIP) -> RideMetri
     signals = ride_signals(result)
     assert result.model is not None  # ride_signals refuses a result without one
     p = result.model.params
-    if not (math.isfinite(skip) and 0 <= skip):
-        raise _suspctl.InvalidInputError(f"skip must be a finite number >= 0 (s), got {skip!r}")
+    skip = nonnegative("skip", skip, "s")
     steps = result.u_applied.size
     period0 = int(math.ceil(skip / p["sample_time"] - 1e-9))
     if period0 >= steps - 1:

@@ -40,6 +40,9 @@ class _Cuts(Native):
 
 def _write_rust(path: PathLike, blob: bytes, name: str) -> PathLike:
     """Writes ``blob`` to ``path`` as Rust source naming the table ``name``; returns ``path``."""
+    if not isinstance(path, (str, os.PathLike)):
+        # open() would take an int as a file descriptor (True as stdout).
+        raise TypeError(f"path must be a str or os.PathLike, got {type(path).__name__}")
     source = _suspctl.load_table(data=blob).rust_source(name=name)
     with open(path, "w", encoding="utf-8") as out:
         out.write(source)

@@ -10,7 +10,7 @@ import numpy.typing as npt
 from . import _suspctl
 from ._controllers import EmpcController, MpqpSolution
 from ._native import adopt, native
-from ._sim import Model
+from ._sim import Model, nonnegative
 
 Progress = Callable[[Dict[str, Any]], None]
 
@@ -32,6 +32,9 @@ def progress_bar(*, stream: Any = None, after: float = 1.0) -> Progress:
         the regions found, the active sets pending and the time elapsed.
     """
     out = stream if stream is not None else sys.stderr
+    if not callable(getattr(out, "write", None)):
+        raise TypeError(f"stream must be a file-like object with write, got {stream!r}")
+    nonnegative("after", after, "s")
     try:
         from tqdm import tqdm
     except ImportError:

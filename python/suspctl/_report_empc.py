@@ -325,7 +325,7 @@ def outline(ax: Any, x0: Any, order: int) -> None:
     EmpcController) in the plotted plane (4th order: x3 = x4 = 0): the set
     is convex, so its cut is the convex hull of its regions' cut vertices."""
     cut = CUT if order == 4 else None
-    pts = [v for i in range(1, len(x0.regions) + 1) for v in x0.cut_vertices(i, cut)]
+    pts = [v for i in range(1, len(x0.regions) + 1) for v in x0.cut_vertices(i, fixed=cut)]
     if len(pts) >= 3:
         h = hull(np.array(pts))
         ax.plot(*np.vstack([h, h[:1]]).T, "k-", lw=1.5)

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import math
-from typing import Any, Dict, Optional, Tuple
+from typing import Dict, Optional, Tuple
 
 import numpy as np
 import numpy.typing as npt
 
 from . import _suspctl
-from ._sim import Road
+from ._sim import Road, number, pair, positive
 
 #: ISO 8608 class means of the displacement PSD at n0 = 0.1 cycles/m, m^3.
 ISO8608_CLASSES: Dict[str, float] = {c: _suspctl.iso8608_gd(road_class=c) for c in "ABCDEFGH"}
@@ -21,27 +20,19 @@ ISO8608_BAND = (0.011, 2.83)
 EVENT_AT = 5.0
 
 
-def _number(name: str, v: Any, unit: str, positive: bool = False) -> float:
-    """``v`` as a float: a finite real number (a Python or numpy int or float, not a bool), > 0 if ``positive``."""
-    real = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))
-    if not (real and math.isfinite(v) and (v > 0 or not positive)):
-        raise _suspctl.InvalidInputError(
-            f"{name} must be a finite number{' > 0' if positive else ''} ({unit}), got {v!r}"
-        )
-    return float(v)
+#: Most samples a road holds (a road of 10 million controller periods at 10 samples a period).
+MAX_ROAD_SAMPLES = 100_000_000
 
 
 def _grid(duration: float, dt: float) -> int:
     """Number of samples ``N`` of a road of ``duration`` s at step ``dt`` s (N + 1 values)."""
-    duration, dt = _number("duration", duration, "s", True), _number("dt", dt, "s", True)
+    duration, dt = positive("duration", duration, "s"), positive("dt", dt, "s")
     n = int(round(duration / dt))
-    if n < 2:
-        raise _suspctl.InvalidInputError(f"duration must span at least 2 samples of dt = {dt} s, got {duration} s")
+    if not 2 <= n <= MAX_ROAD_SAMPLES:
+        raise _suspctl.InvalidInputError(
+            f"duration must span 2 to {MAX_ROAD_SAMPLES} samples of dt = {dt} s, got {duration} s"
+        )
     return n
-
-
-def _positive(name: str, v: Any, unit: str) -> float:
-    return _number(name, v, unit, positive=True)
 
 
 def iso8608_road(
@@ -92,10 +83,10 @@ def iso8608_road(
     """
     if not isinstance(road_class, str) or road_class not in ISO8608_CLASSES:
         raise _suspctl.InvalidInputError(f"road_class must be one of {list(ISO8608_CLASSES)}, got {road_class!r}")
-    speed = _positive("speed", speed, "m/s")
+    speed = positive("speed", speed, "m/s")
     n = _grid(duration, dt)
     nyquist = 1.0 / (2.0 * speed * dt)
-    lo, hi = band if band is not None else (ISO8608_BAND[0], min(ISO8608_BAND[1], nyquist))
+    lo, hi = (ISO8608_BAND[0], min(ISO8608_BAND[1], nyquist)) if band is None else pair("band", band, "cycles/m")
     if not (0 < lo < hi <= nyquist):
         raise _suspctl.InvalidInputError(
             f"band must satisfy 0 < low < high <= 1 / (2 speed dt) = {nyquist:.4g} cycles/m, got ({lo}, {hi})"
@@ -106,6 +97,7 @@ def iso8608_road(
     keep = (ns >= lo) & (ns <= hi) & (k > 0) & (2 * k < n)  # no DC, no Nyquist line
     amp = np.zeros(k.shape)
     amp[keep] = np.sqrt(2.0 * psd_iso8608(road_class, ns[keep]) * dn)
+    seed = _suspctl.count(name="seed", value=seed, low=0, high=None)
     phase = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, k.shape)
     r = np.fft.irfft(0.5 * n * amp * np.exp(1j * phase), n=n)
     return Road(np.append(r, r[0]), dt)
@@ -120,7 +112,7 @@ def _event(length_s: float, at: float, duration: float, dt: float) -> Tuple[np.n
     """Sample times and the event's local time ``(t - at) / length_s`` in [0, 1] (else NaN)."""
     n = _grid(duration, dt)
     t = np.arange(n + 1) * float(dt)
-    if not 0 <= _number("at", at, "s") <= duration:
+    if not 0 <= number("at", at, "s") <= duration:
         raise _suspctl.InvalidInputError(f"at must be in [0, duration] (s), got {at!r}")
     s = (t - at) / length_s
     return t, np.where((s >= 0) & (s <= 1), s, np.nan)
@@ -147,9 +139,9 @@ def bump(height: float, length: float, speed: float, duration: float, dt: float,
     Road
         Displacement, m.
     """
-    length, speed = _positive("length", length, "m"), _positive("speed", speed, "m/s")
+    length, speed = positive("length", length, "m"), positive("speed", speed, "m/s")
     _, s = _event(length / speed, at, duration, dt)
-    height = _number("height", height, "m")
+    height = number("height", height, "m")
     return Road(np.nan_to_num(0.5 * height * (1.0 - np.cos(2.0 * np.pi * s))), dt)
 
 
@@ -171,7 +163,7 @@ def step_road(height: float, duration: float, dt: float, *, at: float = EVENT_AT
         Displacement, m.
     """
     t, _ = _event(dt, at, duration, dt)
-    return Road(np.where(t >= at, _number("height", height, "m"), 0.0), dt)
+    return Road(np.where(t >= at, number("height", height, "m"), 0.0), dt)
 
 
 def pothole(depth: float, length: float, speed: float, duration: float, dt: float, *, at: float = EVENT_AT) -> Road:
@@ -195,7 +187,7 @@ def pothole(depth: float, length: float, speed: float, duration: float, dt: floa
     Road
         Displacement, m.
     """
-    depth = _positive("depth", depth, "m")
-    length, speed = _positive("length", length, "m"), _positive("speed", speed, "m/s")
+    depth = positive("depth", depth, "m")
+    length, speed = positive("length", length, "m"), positive("speed", speed, "m/s")
     _, s = _event(length / speed, at, duration, dt)
     return Road(np.where(np.isnan(s), 0.0, -depth), dt)

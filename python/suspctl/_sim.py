@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from typing import Any, Optional, Union
+from typing import Any, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -72,6 +73,37 @@ class Simulation:
     road: Optional[np.ndarray] = None
 
 
+def number(name: str, v: Any, unit: str, *, positive: bool = False) -> float:
+    """``v`` as a float: a finite real number (a Python or numpy int or float, not a bool), > 0 if
+    ``positive``; else an error naming ``name`` with its unit."""
+    real = isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))
+    if not (real and math.isfinite(v) and (v > 0 or not positive)):
+        raise _suspctl.InvalidInputError(
+            f"{name} must be a finite number{' > 0' if positive else ''} ({unit}), got {v!r}"
+        )
+    return float(v)
+
+
+def positive(name: str, v: Any, unit: str) -> float:
+    """``v`` as a finite float > 0, else an error naming ``name``."""
+    return number(name, v, unit, positive=True)
+
+
+def nonnegative(name: str, v: Any, unit: str) -> float:
+    """``v`` as a finite float >= 0, else an error naming ``name``."""
+    x = number(name, v, unit)
+    if x < 0:
+        raise _suspctl.InvalidInputError(f"{name} must be a finite number >= 0 ({unit}), got {v!r}")
+    return x
+
+
+def pair(name: str, v: Any, unit: str) -> Tuple[float, float]:
+    """``v`` as two finite floats, else an error naming ``name``."""
+    if isinstance(v, (str, bytes)) or not hasattr(v, "__len__") or len(v) != 2:
+        raise _suspctl.InvalidInputError(f"{name} must be a pair of numbers ({unit}), got {v!r}")
+    return number(name, v[0], unit), number(name, v[1], unit)
+
+
 def real_array(name: str, v: "npt.ArrayLike") -> np.ndarray:
     """``v`` as a float array, by the native conversion every argument takes (complex values
     are an error naming ``name``: numpy would drop their imaginary part with only a warning)."""
@@ -112,8 +144,8 @@ class Road(np.ndarray):
     dt: Optional[float]
 
     def __new__(cls, values: "npt.ArrayLike", dt: float) -> "Road":
-        obj = np.asarray(values, dtype=float).view(cls)
-        obj.dt = float(dt)
+        obj = finite_array("values", values).view(cls)
+        obj.dt = positive("dt", dt, "s")
         return obj
 
     def __array_finalize__(self, obj: Any) -> None:

@@ -30,7 +30,7 @@ from ._roads import (
     psd_iso8608,
     step_road,
 )
-from ._sim import Model, Road, Simulation, check_model, finite_array, real_array, road_steps, simulate
+from ._sim import Model, Road, Simulation, check_model, finite_array, nonnegative, real_array, road_steps, simulate
 
 __all__ = [
     "DEFAULT_SKIP",
@@ -202,8 +202,14 @@ def front(
         ``peak_travel`` (m), and ``error`` (None, or why the point failed; its
         metrics are then None).
     """
+    check_model(model)
+    if not callable(make_law):
+        raise TypeError(f"make_law must be a callable value -> law, got {make_law!r}")
+    if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
+        raise TypeError(f"values must be a sequence of the parameter's values, got {values!r}")
+    nonnegative("skip", skip, "s")
     steps = road_steps(model, road)
-    r = real_array("road", road)  # a plain array: what crosses to an executor's workers
+    r = finite_array("road", road)  # a plain array: what crosses to an executor's workers
     point = functools.partial(_front_point, model, make_law, r, steps, skip)
     rows = sweep(point, {"value": list(values)}, executor=executor)
     keys = ("comfort", "road_holding", "rms_travel", "peak_travel")
@@ -248,7 +254,9 @@ def front_ratio(ours: Any, others: Mapping[str, Sequence[Mapping[str, Any]]]) ->
         (the family's name) and ``range`` (the road holding compared, N).
     """
 
-    def envelope(rows):
+    def envelope(rows, name):
+        if isinstance(rows, (str, bytes, Mapping)) or not all(isinstance(r, Mapping) for r in rows):
+            raise TypeError(f"{name} must hold fronts: sequences of front's rows (mappings), got {rows!r}")
         pts = sorted((r["road_holding"], r["comfort"]) for r in rows if r.get("comfort") is not None)
         if len(pts) < 2:
             raise _suspctl.InvalidInputError("a front needs at least 2 points that ran")
@@ -259,8 +267,12 @@ def front_ratio(ours: Any, others: Mapping[str, Sequence[Mapping[str, Any]]]) ->
         there = [(float(np.interp(g, x, y)), k) for k, (x, y) in envelopes.items() if x[0] <= g <= x[-1]]
         return min(there) if there else None
 
-    mine = {k: envelope(v) for k, v in (ours.items() if isinstance(ours, Mapping) else [("ours", ours)])}
-    theirs = {k: envelope(v) for k, v in others.items()}
+    if not isinstance(others, Mapping):
+        raise TypeError(f"others must be a mapping of name -> rows of front, got {type(others).__name__}")
+    if not hasattr(ours, "__iter__"):
+        raise TypeError(f"ours must be rows of front or a mapping of name -> rows, got {type(ours).__name__}")
+    mine = {k: envelope(v, "ours") for k, v in (ours.items() if isinstance(ours, Mapping) else [("ours", ours)])}
+    theirs = {k: envelope(v, "others") for k, v in others.items()}
     lo, hi = min(x[0] for x, _ in mine.values()), max(x[-1] for x, _ in mine.values())
     grid = np.unique(np.concatenate([x for x, _ in [*mine.values(), *theirs.values()]]))
     worst, covered = None, []

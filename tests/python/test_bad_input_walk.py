@@ -11,6 +11,9 @@ pyo3's type errors, its note) or that the call succeed; a NaN or an
 infinity must always be refused.
 """
 
+import tempfile
+from pathlib import Path
+
 import numpy as np
 import pytest
 import suspctl
@@ -110,6 +113,7 @@ def test_a_wrong_shape_is_a_named_error_never_a_panic(fn, args):
 
 
 OGS2 = suspctl.design_ogs(CAR2, m=3)
+PATH = Path(tempfile.mkdtemp()) / "ctl.rs"
 ROAD = suspctl.simulate(CAR, suspctl.Passive(1500.0), X4, 6000, road=np.zeros(6001))
 # (name, function, keyword arguments): each a valid call; every argument is mutated.
 NAMED = [
@@ -167,6 +171,22 @@ NAMED = [
     ("online", EMPC.online, dict(tree_copies=3, leaves="law")),
     ("EmpcController.to_bytes", EMPC.to_bytes, dict(dtype="f32", tree_copies=3, leaves="candidates")),
     ("TableController.reset", TABLE.reset, dict(x_hat=X4)),
+    ("psd", suspctl.ride.psd, dict(a=np.sin(np.arange(600) * 0.1), dt=0.01, segment=256)),
+    ("weighted_rms", suspctl.ride.weighted_rms, dict(a=np.ones(100), dt=0.01)),
+    ("Road", suspctl.Road, dict(values=np.zeros(11), dt=0.001)),
+    ("progress_bar", suspctl.progress_bar, dict(after=1.0)),
+    ("iso8608_road seed", suspctl.iso8608_road, dict(road_class="C", speed=20.0, duration=1.0, dt=0.01, seed=3)),
+    (
+        "iso8608_road band",
+        suspctl.iso8608_road,
+        dict(road_class="C", speed=20.0, duration=1.0, dt=0.01, band=(0.1, 2.0)),
+    ),
+    (
+        "front",
+        suspctl.ride.front,
+        dict(model=CAR, make_law=suspctl.Passive, values=[1500.0], road=suspctl.Road(np.zeros(101), 0.001), skip=0.05),
+    ),
+    ("export_rust", OGS2.export_rust, dict(path=str(PATH), name="ctl")),
     ("TableController.step", TABLE.step, dict(y=Y2)),
     ("TableController.run", TABLE.run, dict(Y=np.zeros((3, 2)))),
 ]

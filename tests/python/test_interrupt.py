@@ -85,3 +85,5 @@ def test_the_table_build_and_the_solver_stop_on_ctrl_c():
     box = [[-1.0, 1.0]] * 4
     assert stop_time(lambda: suspctl.solve_mpqp(p.H, p.f, p.F, p.A, p.b, p.B, box)) < WITHIN
     assert stop_time(lambda: suspctl.design_itoc(CAR, N0=10)) < WITHIN
+    # OGS with soft gains: long maximal admissible sets.
+    assert stop_time(lambda: suspctl.design_ogs(suspctl.QuarterCar2(), m=3, rho_range=(1e2, 1e6))) < WITHIN

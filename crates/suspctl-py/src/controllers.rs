@@ -206,9 +206,7 @@ pub fn design_ogs(
         state_constraints,
     };
     let settings = options.settings(model.as_ref()).map_err(py_err)?;
-    let law = py
-        .detach(|| laws::design_ogs(model.as_ref(), &settings))
-        .map_err(py_err)?;
+    let law = crate::errors::interruptible(py, || laws::design_ogs(model.as_ref(), &settings))?;
     Ok(PyOgs {
         inner: Design::paper(law, model),
     })
@@ -236,9 +234,7 @@ pub fn design_dvsc(
         time: time.map(DvscTime::from_name).transpose().map_err(py_err)?,
     };
     let settings = options.settings(model.as_ref()).map_err(py_err)?;
-    let law = py
-        .detach(|| laws::design_dvsc(model.as_ref(), &settings))
-        .map_err(py_err)?;
+    let law = crate::errors::interruptible(py, || laws::design_dvsc(model.as_ref(), &settings))?;
     Ok(PyDvsc {
         inner: Design::paper(law, model),
     })

@@ -64,6 +64,7 @@ pub fn max_output_admissible(
     let mut set = Polytope::new(c.clone(), d.clone())?;
     let mut cat = c * a;
     for t in 1..=settings.max_steps {
+        crate::interrupt::checkpoint()?;
         let next = Polytope::new(cat.clone(), d.clone())?;
         let mut implied = true;
         for i in 0..next.rows() {

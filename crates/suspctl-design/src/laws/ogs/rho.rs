@@ -108,8 +108,14 @@ fn largest_covering(
 ) -> Result<f64> {
     let cap = s.moas.max_steps;
     let test = |rho: f64| admissible(&lqr_loop(g, h, s, rho, u_max)?, pts, scale, cap);
+    // The cover is scaled by 1 + margin: say so, the margin may be what is too large.
+    let scaled = if scale == 1.0 {
+        String::new()
+    } else {
+        format!(" scaled by 1 + margin = {scale:e}")
+    };
     let what = format!(
-        "no weight rho in [{:e}, {:e}] gives a region that holds every {name} point",
+        "no weight rho in [{:e}, {:e}] gives a region that holds every {name} point{scaled}",
         RHO_RANGE.0, RHO_RANGE.1
     );
     let rho = largest_rho(

@@ -19,6 +19,9 @@ use search::Search;
 use std::collections::{HashSet, VecDeque};
 use std::time::{Duration, Instant};
 
+/// Longest `max_time` a search takes, s (about 30 years).
+pub const MAX_TIME: f64 = 1e9;
+
 /// Settings of [`super::solve_mpqp`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Settings {
@@ -67,12 +70,21 @@ impl Settings {
         threads: Option<usize>,
     ) -> Result<Self> {
         if let Some(t) = max_time {
-            if !(t.is_finite() && t > 0.0) {
+            // Beyond MAX_TIME a deadline would overflow the clock.
+            if !(t.is_finite() && t > 0.0 && t <= MAX_TIME) {
                 return Err(DesignError::Invalid {
                     name: "max_time",
-                    reason: format!("must be a finite number of seconds > 0, got {t}"),
+                    reason: format!(
+                        "must be a number of seconds > 0 and at most {MAX_TIME:e}, got {t}"
+                    ),
                 });
             }
+        }
+        if max_regions == Some(0) {
+            return Err(DesignError::Invalid {
+                name: "max_regions",
+                reason: "must be at least 1".into(),
+            });
         }
         let s = Self {
             max_regions,
