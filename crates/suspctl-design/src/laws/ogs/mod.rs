@@ -26,7 +26,7 @@ pub enum RhoSpec {
     /// scaled by `1 + margin`; `rho_m`: the largest whose region holds every
     /// `last_cover` point (e.g. the vertices of a small box), or, if every
     /// weight up to 1e15 does, the weight beyond which the gain norm changes
-    /// by less than 0.1 % (discrete LQR gains converge as rho grows).
+    /// by less than a thousandth of itself (discrete LQR gains converge as rho grows).
     /// Each test is exact and bounded by `moas.max_steps` samples per point.
     Auto {
         /// States that region 1 must hold (m, m/s).

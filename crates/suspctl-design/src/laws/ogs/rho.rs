@@ -109,10 +109,10 @@ fn largest_covering(
     let cap = s.moas.max_steps;
     let test = |rho: f64| admissible(&lqr_loop(g, h, s, rho, u_max)?, pts, scale, cap);
     // The cover is scaled by 1 + margin: say so, the margin may be what is too large.
-    let scaled = if scale == 1.0 {
-        String::new()
-    } else {
+    let scaled = if scale > 1.0 {
         format!(" scaled by 1 + margin = {scale:e}")
+    } else {
+        String::new()
     };
     let what = format!(
         "no weight rho in [{:e}, {:e}] gives a region that holds every {name} point{scaled}",
