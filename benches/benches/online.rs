@@ -9,7 +9,9 @@ use suspctl_core::table::MAX_STATES;
 use suspctl_core::{Controller, Damper, EllipsoidLaw, Mode, PolytopeLaw, Real, State};
 use suspctl_design::export::{observer_gain, write_table, AlignedBytes, Float, LawTables};
 use suspctl_design::geometry::Polytope;
-use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings};
+use suspctl_design::laws::{
+    design_dvsc, design_ogs, Dvsc, DvscSettings, DvscTime, Ogs, OgsSettings,
+};
 use suspctl_design::{Model, QuarterCar2, QuarterCar4, Rng};
 
 /// Number of seeded states cycled through (a power of two).
@@ -43,123 +45,182 @@ fn lookups(c: &mut Criterion) {
     ];
     for (name, model) in models {
         let n = model.order();
+        // One generator per model, drawn from in this order: the OGS lookup
+        // states, the dVSC ones, then the OGS step states.
         let mut rng = Rng::new(0x5eed_0000 + n as u64);
+        // One cursor through the states, shared by the four lookups.
+        let mut i = 0;
         let ogs = design_ogs(model, &OgsSettings::defaults(model)).expect("paper OGS");
         let region1 = &ogs.regions()[0];
-        let xs = states_in_polytope(region1, &mut rng);
-        let law = ogs.law().expect("OGS law");
-        let mut i = 0;
-        c.bench_function(&format!("ogs_lookup_{name}_f64"), |b| {
-            b.iter(|| {
-                i = (i + 1) % STATES;
-                law.evaluate(black_box(&xs[i]))
-            })
-        });
-        let LawTables::Polytopes {
-            starts,
-            facets,
-            offsets,
-            gains,
-            symmetric,
-            ..
-        } = ogs.tables()
-        else {
-            unreachable!("OGS has polytopes")
-        };
-        let (f, o, g) = (to_f32(facets), to_f32(offsets), to_f32(gains));
-        let law32 = PolytopeLaw::new(n, 3000.0_f32, &f, &o, starts, &g)
-            .expect("f32 OGS law")
-            .symmetric(symmetric);
-        let xs32: Vec<Vec<f32>> = xs.iter().map(|x| to_f32(x)).collect();
-        c.bench_function(&format!("ogs_lookup_{name}_f32"), |b| {
-            b.iter(|| {
-                i = (i + 1) % STATES;
-                law32.evaluate(black_box(&xs32[i]))
-            })
-        });
+        let ogs_xs = states_in_polytope(region1, &mut rng);
+        bench_ogs_lookups(c, name, n, &ogs, &ogs_xs, &mut i);
 
         let dvsc = design_dvsc(
             model,
             &DvscSettings::paper(model, DvscTime::Discrete).expect("paper data"),
         )
         .expect("paper dVSC");
-        // Inside G_1: x = sqrt(c_1) L^-T z with |z| <= 1 and R_1 = L L'.
-        let l = dvsc.shapes()[0].clone().cholesky().expect("R_1 > 0").l();
-        let lt_inv = l.transpose().try_inverse().expect("invertible");
-        let xs: Vec<Vec<f64>> = (0..STATES)
-            .map(|_| {
-                let z = unit_ball_point(n, &mut rng);
-                (&lt_inv * z * dvsc.levels()[0].sqrt())
-                    .iter()
-                    .copied()
-                    .collect()
-            })
-            .collect();
-        let law = dvsc.law().expect("dVSC law");
-        c.bench_function(&format!("dvsc_lookup_{name}_f64"), |b| {
-            b.iter(|| {
-                i = (i + 1) % STATES;
-                law.evaluate(black_box(&xs[i]))
-            })
-        });
-        let LawTables::Ellipsoids {
-            shapes,
-            levels,
-            gains,
-            ..
-        } = dvsc.tables()
-        else {
-            unreachable!("dVSC has ellipsoids")
-        };
-        let (r, lv, g) = (to_f32(shapes), to_f32(levels), to_f32(gains));
-        let law32 = EllipsoidLaw::new(n, 3000.0_f32, &r, &lv, &g)
-            .expect("f32 dVSC law")
-            .assume_nested(dvsc.nested());
-        let xs32: Vec<Vec<f32>> = xs.iter().map(|x| to_f32(x)).collect();
-        c.bench_function(&format!("dvsc_lookup_{name}_f32"), |b| {
-            b.iter(|| {
-                i = (i + 1) % STATES;
-                law32.evaluate(black_box(&xs32[i]))
-            })
-        });
+        let dvsc_xs = states_in_first_ellipsoid(&dvsc, n, &mut rng);
+        bench_dvsc_lookups(c, name, n, &dvsc, &dvsc_xs, &mut i);
 
         // The full controller step over the exported tables, from the same states.
-        let l = observer_gain(model, None, None).expect("observer");
-        let cm = model.c();
         let ogs_states = states_in_polytope(region1, &mut rng);
-        for (law_name, tables, states) in [
-            ("ogs", ogs.tables(), &ogs_states),
-            ("dvsc", dvsc.tables(), &xs),
-        ] {
-            let ys: Vec<[f64; 2]> = states
-                .iter()
-                .map(|x| {
-                    let y = &cm * DVector::from_column_slice(x);
-                    [y[0], y[1]]
-                })
-                .collect();
-            bench_step::<f64>(
-                c,
-                &format!("step_{law_name}_{name}_f64"),
-                model,
-                tables,
-                &l,
-                Float::F64,
-                states,
-                &ys,
-            );
-            bench_step::<f32>(
-                c,
-                &format!("step_{law_name}_{name}_f32"),
-                model,
-                tables,
-                &l,
-                Float::F32,
-                states,
-                &ys,
-            );
-        }
+        bench_steps(
+            c,
+            name,
+            model,
+            [
+                ("ogs", ogs.tables(), &ogs_states),
+                ("dvsc", dvsc.tables(), &dvsc_xs),
+            ],
+        );
     }
+}
+
+/// Benchmarks `evaluate` on each of `xs` in turn, moving the cursor `i`
+/// one state on per call.
+fn bench_cycle<X, R>(
+    c: &mut Criterion,
+    id: &str,
+    i: &mut usize,
+    xs: &[X],
+    mut evaluate: impl FnMut(&X) -> R,
+) {
+    c.bench_function(id, |b| {
+        b.iter(|| {
+            *i = (*i + 1) % STATES;
+            evaluate(black_box(&xs[*i]))
+        })
+    });
+}
+
+/// `ogs_lookup_{name}_f64` (the design's law) and `_f32` (the core's
+/// `PolytopeLaw` over the tables in f32), over `xs`.
+fn bench_ogs_lookups(
+    c: &mut Criterion,
+    name: &str,
+    n: usize,
+    ogs: &Ogs,
+    xs: &[Vec<f64>],
+    i: &mut usize,
+) {
+    let law = ogs.law().expect("OGS law");
+    bench_cycle(c, &format!("ogs_lookup_{name}_f64"), i, xs, |x| {
+        law.evaluate(x)
+    });
+    let LawTables::Polytopes {
+        starts,
+        facets,
+        offsets,
+        gains,
+        symmetric,
+        ..
+    } = ogs.tables()
+    else {
+        unreachable!("OGS has polytopes")
+    };
+    let (f, o, g) = (to_f32(facets), to_f32(offsets), to_f32(gains));
+    let law32 = PolytopeLaw::new(n, 3000.0_f32, &f, &o, starts, &g)
+        .expect("f32 OGS law")
+        .symmetric(symmetric);
+    let xs32: Vec<Vec<f32>> = xs.iter().map(|x| to_f32(x)).collect();
+    bench_cycle(c, &format!("ogs_lookup_{name}_f32"), i, &xs32, |x| {
+        law32.evaluate(x)
+    });
+}
+
+/// States inside dVSC's G_1: x = sqrt(c_1) L^-T z with |z| <= 1 and R_1 = L L'.
+fn states_in_first_ellipsoid(dvsc: &Dvsc, n: usize, rng: &mut Rng) -> Vec<Vec<f64>> {
+    let l = dvsc.shapes()[0].clone().cholesky().expect("R_1 > 0").l();
+    let lt_inv = l.transpose().try_inverse().expect("invertible");
+    (0..STATES)
+        .map(|_| {
+            let z = unit_ball_point(n, rng);
+            (&lt_inv * z * dvsc.levels()[0].sqrt())
+                .iter()
+                .copied()
+                .collect()
+        })
+        .collect()
+}
+
+/// `dvsc_lookup_{name}_f64` (the design's law) and `_f32` (the core's
+/// `EllipsoidLaw` over the tables in f32), over `xs`.
+fn bench_dvsc_lookups(
+    c: &mut Criterion,
+    name: &str,
+    n: usize,
+    dvsc: &Dvsc,
+    xs: &[Vec<f64>],
+    i: &mut usize,
+) {
+    let law = dvsc.law().expect("dVSC law");
+    bench_cycle(c, &format!("dvsc_lookup_{name}_f64"), i, xs, |x| {
+        law.evaluate(x)
+    });
+    let LawTables::Ellipsoids {
+        shapes,
+        levels,
+        gains,
+        ..
+    } = dvsc.tables()
+    else {
+        unreachable!("dVSC has ellipsoids")
+    };
+    let (r, lv, g) = (to_f32(shapes), to_f32(levels), to_f32(gains));
+    let law32 = EllipsoidLaw::new(n, 3000.0_f32, &r, &lv, &g)
+        .expect("f32 dVSC law")
+        .assume_nested(dvsc.nested());
+    let xs32: Vec<Vec<f32>> = xs.iter().map(|x| to_f32(x)).collect();
+    bench_cycle(c, &format!("dvsc_lookup_{name}_f32"), i, &xs32, |x| {
+        law32.evaluate(x)
+    });
+}
+
+/// `step_{law}_{name}_f64` and `_f32` for each law's tables and states,
+/// with the model's observer gain.
+fn bench_steps(
+    c: &mut Criterion,
+    name: &str,
+    model: &dyn Model,
+    laws: [(&str, LawTables<'_>, &Vec<Vec<f64>>); 2],
+) {
+    let l = observer_gain(model, None, None).expect("observer");
+    for (law_name, tables, states) in laws {
+        let ys = measurements(model, states);
+        bench_step::<f64>(
+            c,
+            &format!("step_{law_name}_{name}_f64"),
+            model,
+            tables,
+            &l,
+            Float::F64,
+            states,
+            &ys,
+        );
+        bench_step::<f32>(
+            c,
+            &format!("step_{law_name}_{name}_f32"),
+            model,
+            tables,
+            &l,
+            Float::F32,
+            states,
+            &ys,
+        );
+    }
+}
+
+/// The measurement `y = C x` of each state.
+fn measurements(model: &dyn Model, states: &[Vec<f64>]) -> Vec<[f64; 2]> {
+    let cm = model.c();
+    states
+        .iter()
+        .map(|x| {
+            let y = &cm * DVector::from_column_slice(x);
+            [y[0], y[1]]
+        })
+        .collect()
 }
 
 /// Benchmarks `Controller::step` with the estimate set to each seeded state
