@@ -51,6 +51,14 @@ pub enum Input {
     Mirror,
     /// The written-out rows of a piecewise-affine law's hot regions.
     HotRows,
+    /// A valve map's rod velocities, m/s.
+    ValveVelocities,
+    /// A valve map's currents, A.
+    ValveCurrents,
+    /// A valve map's forces, N (row-major, a row per velocity).
+    ValveForces,
+    /// A valve damper's fail-safe current, A.
+    FailSafeCurrent,
 }
 
 impl Input {
@@ -80,6 +88,10 @@ impl Input {
             Input::Rows => "region rows (hyperplane references)",
             Input::Mirror => "mirror axis",
             Input::HotRows => "hot-region rows (the pool's rows written out)",
+            Input::ValveVelocities => "valve map velocities (m/s)",
+            Input::ValveCurrents => "valve map currents (A)",
+            Input::ValveForces => "valve map forces (N)",
+            Input::FailSafeCurrent => "fail-safe current (A, within the map's currents)",
         }
     }
 }
@@ -99,6 +111,35 @@ pub enum Error {
     Inconsistent(Input),
     /// The law has no regions.
     NoRegions,
+    /// Entry `k` (0-based, row-major for a grid) of the input is refused, and why.
+    Entry(Input, usize, Fault),
+}
+
+/// Why an entry of a grid was refused ([`Error::Entry`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fault {
+    /// NaN or infinite.
+    NonFinite,
+    /// Not above the entry before it on an axis that must increase.
+    OutOfOrder,
+    /// A damper force against the rod's motion (`F v < 0`).
+    AgainstMotion,
+    /// The force changes with the current the other way from the map's other entries.
+    NotMonotone,
+}
+
+impl Fault {
+    /// What the fault means, for messages.
+    pub const fn reason(self) -> &'static str {
+        match self {
+            Fault::NonFinite => "is not finite",
+            Fault::OutOfOrder => "is not above the entry before it (the axis must increase)",
+            Fault::AgainstMotion => {
+                "pushes with the motion (a damper's force has the sign of the velocity)"
+            }
+            Fault::NotMonotone => "changes with the current the other way from the rest of the map",
+        }
+    }
 }
 
 impl fmt::Display for Error {
@@ -110,6 +151,7 @@ impl fmt::Display for Error {
             Error::Length(i) => write!(f, "{} has the wrong length", i.name()),
             Error::Inconsistent(i) => write!(f, "{} is inconsistent", i.name()),
             Error::NoRegions => write!(f, "a switching law needs at least one region"),
+            Error::Entry(i, k, why) => write!(f, "{} entry {k} {}", i.name(), why.reason()),
         }
     }
 }

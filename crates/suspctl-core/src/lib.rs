@@ -25,11 +25,13 @@ mod mode;
 mod pwa;
 mod real;
 pub mod table;
+mod valve;
 
 pub use controller::{Command, Controller, Law, State, StepStatus};
 pub use damper::{spring_damper_force, Damper};
-pub use error::{Error, Input};
+pub use error::{Error, Fault, Input};
 pub use law::{EllipsoidLaw, Evaluation, PolytopeLaw, Status, OUTSIDE};
 pub use mode::Mode;
 pub use pwa::{Indices, PwaLaw, Regions, Tree};
 pub use real::Real;
+pub use valve::ValveMap;

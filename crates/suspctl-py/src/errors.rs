@@ -121,7 +121,10 @@ pub fn needs_sdp(call: &str) -> PyErr {
 /// Converts an on-line core error to the matching Python exception.
 pub fn core_err(e: suspctl_core::Error) -> PyErr {
     match e {
-        suspctl_core::Error::NonFinite(_) => NonFiniteError::new_err(e.to_string()),
+        suspctl_core::Error::NonFinite(_)
+        | suspctl_core::Error::Entry(_, _, suspctl_core::Fault::NonFinite) => {
+            NonFiniteError::new_err(e.to_string())
+        }
         _ => InvalidInputError::new_err(e.to_string()),
     }
 }
