@@ -183,7 +183,7 @@ impl<'a, T: Real> ValveMap<'a, T> {
     /// the hardest current. One pass over the current axis.
     #[inline]
     pub fn current(&self, force: T, v: T, rate_tolerance: T) -> T {
-        if !(v.abs() > rate_tolerance) || !force.is_finite() {
+        if !v.is_finite() || v.abs() <= rate_tolerance || !force.is_finite() {
             return self.hardest();
         }
         let (r, s) = cell(self.velocities, v);
@@ -239,7 +239,7 @@ fn increasing<T: Real>(axis: &[T], input: Input) -> Result<(), Error> {
         if !a.is_finite() {
             return Err(Error::Entry(input, k, Fault::NonFinite));
         }
-        if k > 0 && !(a > axis[k - 1]) {
+        if k > 0 && a <= axis[k - 1] {
             return Err(Error::Entry(input, k, Fault::OutOfOrder));
         }
     }
@@ -247,6 +247,7 @@ fn increasing<T: Real>(axis: &[T], input: Input) -> Result<(), Error> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::float_cmp)] // exact ends of a clipped range
 mod tests {
     use super::*;
 
