@@ -8,6 +8,7 @@
 //! | wing | what is in it |
 //! |---|---|
 //! | root | [`Model`] and the paper's [`QuarterCar4`], [`QuarterCar2`], the ride model [`QuarterCar4Ride`], with their [`Params`]; [`DesignError`]; the seeded [`Rng`] |
+//! | [`damper`] | the dampers a car carries: ideal, a valve with its force map and lag, an MR plant |
 //! | [`control`] | `c2d`, `dare`/`dlqr`, `lyap`/`dlyap`, `place`, PBH tests, `kalman_gain` |
 //! | [`geometry`] | [`geometry::Polytope`] and the maximal output admissible set |
 //! | [`solver`] | the one door to Clarabel: LP, QP, SDP, one status map |
@@ -23,6 +24,7 @@
 
 mod check;
 pub mod control;
+pub mod damper;
 mod error;
 pub mod export;
 pub mod geometry;

@@ -1,6 +1,7 @@
 //! The plant as the controllers see it ([`Model`]) and the paper's
 //! quarter-car models (§5): 4th order with wheel, 2nd order without.
 
+use crate::damper::DamperModel;
 use crate::{check, control, DesignError, Result};
 use nalgebra::{DMatrix, DVector};
 use suspctl_core::table::Sensor;
@@ -165,6 +166,10 @@ impl Params {
 pub trait Model {
     /// Parameters the model was built from.
     fn params(&self) -> &Params;
+    /// The damper the car carries ([`DamperModel::Ideal`] unless it says otherwise).
+    fn damper(&self) -> &DamperModel {
+        &DamperModel::Ideal
+    }
     /// Continuous state matrix `A` (n x n).
     fn a(&self) -> DMatrix<f64>;
     /// Continuous input matrix `B` (n x 1), input in N.
@@ -285,10 +290,12 @@ impl RoadInput {
 
 /// 4th-order quarter car, state `[x_w, x_s, v_w, v_s]` (m, m, m/s, m/s):
 /// wheel and body displacement and velocity (§5.1).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct QuarterCar4 {
     /// Parameters (defaults: the paper's).
     pub params: Params,
+    /// The damper it carries (default the paper's ideal one).
+    pub damper: DamperModel,
 }
 
 /// The 4th-order quarter car in ride coordinates, state
@@ -298,17 +305,22 @@ pub struct QuarterCar4 {
 /// the same [`Params`] and measurements `y`: a road's low frequencies move
 /// no state that a controller should regulate, so a law designed on it
 /// rides on the road instead of holding the body at a fixed height.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct QuarterCar4Ride {
     /// Parameters (defaults: the paper's).
     pub params: Params,
+    /// The damper it carries (default the paper's ideal one).
+    pub damper: DamperModel,
 }
 
 impl QuarterCar4Ride {
     /// A model with the given parameters, validated.
     pub fn new(params: Params) -> Result<Self> {
         params.validate()?;
-        Ok(Self { params })
+        Ok(Self {
+            params,
+            damper: DamperModel::Ideal,
+        })
     }
 
     /// The ride state `[x_s - x_w, v_s, x_w - r, v_w]` of the absolute state
@@ -319,17 +331,22 @@ impl QuarterCar4Ride {
 }
 
 /// 2nd-order model, state `[x_s, v_s]` (m, m/s): the body on a rigid wheel (§5.2).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct QuarterCar2 {
     /// Parameters (defaults: the paper's; wheel mass and tyre stiffness unused).
     pub params: Params,
+    /// The damper it carries (default the paper's ideal one).
+    pub damper: DamperModel,
 }
 
 impl QuarterCar4 {
     /// A model with the given parameters, validated.
     pub fn new(params: Params) -> Result<Self> {
         params.validate()?;
-        Ok(Self { params })
+        Ok(Self {
+            params,
+            damper: DamperModel::Ideal,
+        })
     }
 }
 
@@ -337,13 +354,19 @@ impl QuarterCar2 {
     /// A model with the given parameters, validated.
     pub fn new(params: Params) -> Result<Self> {
         params.validate()?;
-        Ok(Self { params })
+        Ok(Self {
+            params,
+            damper: DamperModel::Ideal,
+        })
     }
 }
 
 impl Model for QuarterCar4 {
     fn params(&self) -> &Params {
         &self.params
+    }
+    fn damper(&self) -> &DamperModel {
+        &self.damper
     }
     fn a(&self) -> DMatrix<f64> {
         let p = &self.params;
@@ -425,6 +448,9 @@ impl Model for QuarterCar4Ride {
     fn params(&self) -> &Params {
         &self.params
     }
+    fn damper(&self) -> &DamperModel {
+        &self.damper
+    }
     fn a(&self) -> DMatrix<f64> {
         let p = &self.params;
         DMatrix::from_row_slice(
@@ -502,6 +528,9 @@ impl Model for QuarterCar4Ride {
 impl Model for QuarterCar2 {
     fn params(&self) -> &Params {
         &self.params
+    }
+    fn damper(&self) -> &DamperModel {
+        &self.damper
     }
     fn a(&self) -> DMatrix<f64> {
         DMatrix::from_row_slice(2, 2, &[0.0, 1.0, 0.0, 0.0])

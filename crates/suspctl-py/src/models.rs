@@ -152,13 +152,13 @@ pub use suspctl_design::export::ModelArc;
 /// Extracts the model argument `name` (QuarterCar4, QuarterCar4Ride or QuarterCar2).
 pub fn extract_model(name: &str, obj: &Bound<'_, PyAny>) -> PyResult<ModelArc> {
     if let Ok(m) = obj.cast::<PyQuarterCar4>() {
-        return Ok(Arc::new(m.get().inner));
+        return Ok(Arc::new(m.get().inner.clone()));
     }
     if let Ok(m) = obj.cast::<PyQuarterCar4Ride>() {
-        return Ok(Arc::new(m.get().inner));
+        return Ok(Arc::new(m.get().inner.clone()));
     }
     if let Ok(m) = obj.cast::<PyQuarterCar2>() {
-        return Ok(Arc::new(m.get().inner));
+        return Ok(Arc::new(m.get().inner.clone()));
     }
     Err(crate::errors::wrong_type(
         name,

@@ -287,7 +287,7 @@ impl PyRide {
     #[getter]
     fn model(&self) -> crate::models::PyQuarterCar4Ride {
         crate::models::PyQuarterCar4Ride {
-            inner: self.inner.plant().car,
+            inner: self.inner.plant().car.clone(),
         }
     }
     /// The state-feedback law on the ride state; an error for a Wk-weighted design.

@@ -11,7 +11,7 @@ use nalgebra::DMatrix;
 /// alone) when `shaped`, so the cost weighs the acceleration as ISO 2631-1
 /// does. The filter states are the controller's own: a table holds them in
 /// its observer, and `y` does not see them.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct RidePlant {
     /// The car in ride coordinates.
     pub car: QuarterCar4Ride,

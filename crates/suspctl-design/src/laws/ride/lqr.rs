@@ -82,7 +82,7 @@ impl RideLqr {
         options: &RideLqrOptions,
     ) -> Result<Self> {
         let plant = RidePlant {
-            car: *car,
+            car: car.clone(),
             shaped: options.frequency_weighting(),
         };
         let cost = ride_cost(&plant, weights)?;
@@ -94,7 +94,7 @@ impl RideLqr {
             noise: Some(noise.clone()),
         };
         let gain = observer.gain(&plant, None, None)?;
-        let model: ModelArc = Arc::new(plant);
+        let model: ModelArc = Arc::new(plant.clone());
         Ok(Self {
             design: Design {
                 law: ClippedLqr::new(lqr.k.clone())?,

@@ -31,11 +31,12 @@ fn unshaped(
     road: &RideObserver,
 ) -> Result<(RidePlant, Cost, Observer)> {
     let plant = RidePlant {
-        car: *car,
+        car: car.clone(),
         shaped: false,
     };
     let cost = ride_cost(&plant, weights)?;
-    Ok((plant, cost, road.observer(&plant)?))
+    let observer = road.observer(&plant)?;
+    Ok((plant, cost, observer))
 }
 
 /// `law` on `plant` with the road's `observer`.

@@ -1,0 +1,335 @@
+//! The dampers a car can carry: the paper's ideal one, a valve damper with
+//! a measured force map and a lag, and (as a plant only) an MR damper.
+//!
+//! Every damper takes the command an ECU gives: the ideal damper a
+//! coefficient `f` (N s/m), a valve a current (A). [`DamperModel::realise`] is
+//! the damper rule for each: the command that gives a target force.
+
+pub mod spencer;
+
+use crate::{DesignError, Result};
+use std::sync::Arc;
+use suspctl_core::{Error as CoreError, Input, ValveMap};
+
+/// The damper a car carries.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum DamperModel {
+    /// The paper's: its coefficient changes the instant it is commanded,
+    /// anywhere in `[f_min, f_max]`, and its force is exactly `f v`.
+    #[default]
+    Ideal,
+    /// A valve damper ([`ValveDamper`]).
+    Valve(Arc<ValveDamper>),
+}
+
+impl DamperModel {
+    /// The valve damper, if this is one.
+    pub fn valve(&self) -> Option<&ValveDamper> {
+        match self {
+            DamperModel::Ideal => None,
+            DamperModel::Valve(v) => Some(v),
+        }
+    }
+    /// Its name in reports: `ideal` or `valve`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            DamperModel::Ideal => "ideal",
+            DamperModel::Valve(_) => "valve",
+        }
+    }
+}
+
+/// A valve damper: a static force map `F(v, i)` (see [`ValveMap`]), a
+/// first-order lag of time constant `tau` between the commanded and the
+/// acting current, a dead time of whole road sub-samples before a command
+/// starts to act, and the fail-safe current.
+///
+/// The lag acts on the current (the valve's setting): the valve's spool or
+/// field follows its coil current with the electrical and hydraulic time
+/// constant, while the force follows the rod velocity through the orifice
+/// at once; a lag on the force would delay the passive response too.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValveDamper {
+    velocities: Vec<f64>,
+    currents: Vec<f64>,
+    forces: Vec<f64>,
+    fail_safe: f64,
+    tau: f64,
+    dead_time: usize,
+}
+
+impl ValveDamper {
+    /// Default time constant of the valve's lag, s: a production valve's
+    /// (`ARCHITECTURE.md`'s dampers section gives the sources).
+    pub const DEFAULT_TAU: f64 = 0.010;
+    /// Largest grid a map may have: velocities.
+    pub const MAX_VELOCITIES: usize = 64;
+    /// Largest grid a map may have: currents.
+    pub const MAX_CURRENTS: usize = 16;
+
+    /// A valve damper from its map's grid: `velocities` (m/s, strictly
+    /// increasing, both signs), `currents` (A, strictly increasing),
+    /// `forces` (N, a row per velocity: `forces[r][c] = F(v_r, i_c)`), the
+    /// `fail_safe` current (A), the lag's `tau` (s, >= 0; 0 is no lag) and
+    /// the `dead_time` (whole road sub-samples). A bad map is refused
+    /// naming its row and column.
+    pub fn new(
+        velocities: Vec<f64>,
+        currents: Vec<f64>,
+        forces: &[Vec<f64>],
+        fail_safe: f64,
+        tau: f64,
+        dead_time: usize,
+    ) -> Result<Self> {
+        let nc = currents.len();
+        if velocities.len() > Self::MAX_VELOCITIES || nc > Self::MAX_CURRENTS {
+            return Err(DesignError::Invalid {
+                name: "valve map",
+                reason: format!(
+                    "at most {} velocities and {} currents, got {} and {nc}",
+                    Self::MAX_VELOCITIES,
+                    Self::MAX_CURRENTS,
+                    velocities.len()
+                ),
+            });
+        }
+        if forces.len() != velocities.len() {
+            return Err(DesignError::Shape {
+                name: "valve map forces",
+                expected: format!("a row per velocity ({})", velocities.len()),
+                found: (forces.len(), forces.first().map_or(0, Vec::len)),
+            });
+        }
+        if let Some(r) = forces.iter().position(|row| row.len() != nc) {
+            return Err(DesignError::Invalid {
+                name: "valve map forces",
+                reason: format!(
+                    "row {r} has {} forces, expected one per current ({nc})",
+                    forces[r].len()
+                ),
+            });
+        }
+        if !(tau.is_finite() && tau >= 0.0) {
+            return Err(DesignError::Invalid {
+                name: "tau",
+                reason: format!("the valve's time constant must be finite and >= 0 s, got {tau}"),
+            });
+        }
+        let d = Self {
+            velocities,
+            currents,
+            forces: forces.concat(),
+            fail_safe,
+            tau,
+            dead_time,
+        };
+        d.check()?;
+        Ok(d)
+    }
+
+    /// The map as the core reads it, checked once more (cheap: the grid is small).
+    pub fn map(&self) -> ValveMap<'_, f64> {
+        ValveMap::new(
+            &self.velocities,
+            &self.currents,
+            &self.forces,
+            self.fail_safe,
+        )
+        .unwrap_or_else(|_| unreachable!("checked on construction"))
+    }
+
+    /// The lag's time constant, s.
+    pub fn tau(&self) -> f64 {
+        self.tau
+    }
+    /// The dead time, whole road sub-samples.
+    pub fn dead_time(&self) -> usize {
+        self.dead_time
+    }
+    /// The map's rows (a row of forces per velocity), N.
+    pub fn rows(&self) -> Vec<Vec<f64>> {
+        self.forces
+            .chunks(self.currents.len())
+            .map(<[f64]>::to_vec)
+            .collect()
+    }
+    /// The same damper with another lag and dead time.
+    pub fn with_lag(&self, tau: f64, dead_time: usize) -> Result<Self> {
+        Self::new(
+            self.velocities.clone(),
+            self.currents.clone(),
+            &self.rows(),
+            self.fail_safe,
+            tau,
+            dead_time,
+        )
+    }
+
+    /// Checks the map with the core's one check, naming the row and column.
+    fn check(&self) -> Result<()> {
+        let nc = self.currents.len();
+        let named = |e: CoreError| match e {
+            CoreError::Entry(Input::ValveForces, k, why) => DesignError::Invalid {
+                name: "valve map forces",
+                reason: format!(
+                    "row {} (v = {} m/s), column {} (i = {} A) {}",
+                    k / nc,
+                    self.velocities[k / nc],
+                    k % nc,
+                    self.currents[k % nc],
+                    why.reason()
+                ),
+            },
+            CoreError::Entry(input, k, why) => DesignError::Invalid {
+                name: input.name(),
+                reason: format!("entry {k} {}", why.reason()),
+            },
+            e => DesignError::Invalid {
+                name: "valve map",
+                reason: e.to_string(),
+            },
+        };
+        ValveMap::new(
+            &self.velocities,
+            &self.currents,
+            &self.forces,
+            self.fail_safe,
+        )
+        .map_err(named)?;
+        Ok(())
+    }
+
+    /// A map linear in the velocity, `F = c(i) v` with `c` from `f_min`
+    /// (N s/m) at 0 A to `f_max` at 1 A: the ideal damper behind a valve's
+    /// lag (`tau`, s), for studying the lag alone.
+    pub fn linear(f_min: f64, f_max: f64, tau: f64) -> Result<Self> {
+        let row = |v: f64| vec![f_min * v, f_max * v];
+        Self::new(
+            vec![-1.0, 0.0, 1.0],
+            vec![0.0, 1.0],
+            &[row(-1.0), row(0.0), row(1.0)],
+            1.0,
+            tau,
+            0,
+        )
+    }
+
+    /// The shipped map: a CDC-type valve, hard at low current, digressive
+    /// and asymmetric, whose odd part's low-velocity slope spans `[f_min,
+    /// f_max]` (N s/m: the paper's `[800, 3000]` keeps the figures
+    /// comparable), with lag `tau` (s).
+    ///
+    /// Its shape is a passenger-car front damper's passive curve (Volvo
+    /// XC90, DYNA4 data, in `ARCHITECTURE.md`'s sources): the forces at
+    /// 0.132, 0.528 and 1.056 m/s in rebound and compression, divided by
+    /// that curve's low-velocity slope of each side; rebound is stiffer
+    /// than compression at low velocity by that curve's ratio, and the
+    /// valve scales the shape from `f_max` at 0.2 A down to `f_min` at 1.6
+    /// A, geometrically. Fail-safe: the hardest current (the ideal
+    /// damper's fail-safe is `f_max` too).
+    pub fn cdc(f_min: f64, f_max: f64, tau: f64) -> Result<Self> {
+        // (velocity m/s, rebound force N, compression force N) of the passive curve.
+        const CURVE: [(f64, f64, f64); 3] = [
+            (0.132, 902.0, 557.0),
+            (0.528, 2178.0, 744.0),
+            (1.056, 4054.0, 971.0),
+        ];
+        let (v0, r0, c0) = CURVE[0];
+        // Low-velocity slopes of each side over their mean: rebound above 1, compression below.
+        let (kr, kc) = (2.0 * r0 / (r0 + c0), 2.0 * c0 / (r0 + c0));
+        let currents: Vec<f64> = (0..8).map(|j| 0.2 + 0.2 * f64::from(j)).collect();
+        let coefficient = |i: f64| f_max * (f_min / f_max).powf((i - 0.2) / 1.4);
+        let mut velocities = vec![0.0];
+        let mut shape = vec![0.0];
+        for &(v, r, c) in &CURVE {
+            velocities.push(v);
+            shape.push(kr * r / (r0 / v0));
+            velocities.insert(0, -v);
+            shape.insert(0, -kc * c / (c0 / v0));
+        }
+        let rows: Vec<Vec<f64>> = shape
+            .iter()
+            .map(|&g| currents.iter().map(|&i| coefficient(i) * g).collect())
+            .collect();
+        Self::new(velocities, currents, &rows, 0.2, tau, 0)
+    }
+
+    /// A valve damper from CSV text: a header naming the columns with
+    /// their units, `velocity (m/s)`, `current (A)`, `force (N)`, then one
+    /// row per grid point in any order, every (velocity, current) pair of
+    /// the grid once.
+    pub fn from_csv(text: &str, fail_safe: f64, tau: f64, dead_time: usize) -> Result<Self> {
+        let (velocities, currents, rows) = grid_from_csv(text)?;
+        Self::new(velocities, currents, &rows, fail_safe, tau, dead_time)
+    }
+}
+
+/// The header a map's CSV must have, in this order.
+pub const CSV_HEADER: [&str; 3] = ["velocity (m/s)", "current (A)", "force (N)"];
+
+/// A map's grid from CSV text (see [`ValveDamper::from_csv`]); errors name the line.
+fn grid_from_csv(text: &str) -> Result<(Vec<f64>, Vec<f64>, Vec<Vec<f64>>)> {
+    let bad = |reason: String| DesignError::Invalid {
+        name: "valve map CSV",
+        reason,
+    };
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let header = reader.headers().map_err(|e| bad(e.to_string()))?.clone();
+    if header.iter().collect::<Vec<_>>() != CSV_HEADER {
+        return Err(bad(format!(
+            "the header must be {CSV_HEADER:?} (units in brackets), got {:?}",
+            header.iter().collect::<Vec<_>>()
+        )));
+    }
+    let mut points = Vec::new();
+    for (k, record) in reader.records().enumerate() {
+        let line = k + 2;
+        let record = record.map_err(|e| bad(format!("line {line}: {e}")))?;
+        let value = |j: usize| -> Result<f64> {
+            match record[j].parse::<f64>() {
+                // A NaN force is the map check's to name; an axis value must be a number.
+                Ok(x) if x.is_finite() || j == 2 => Ok(x),
+                _ => Err(bad(format!(
+                    "line {line}: {} {:?} is not a finite number",
+                    CSV_HEADER[j], &record[j]
+                ))),
+            }
+        };
+        points.push((value(0)?, value(1)?, value(2)?, line));
+    }
+    let axis = |j: usize| {
+        let mut a: Vec<f64> = points
+            .iter()
+            .map(|p| if j == 0 { p.0 } else { p.1 })
+            .collect();
+        a.sort_by(f64::total_cmp);
+        a.dedup();
+        a
+    };
+    let (velocities, currents) = (axis(0), axis(1));
+    let mut rows = vec![vec![f64::NAN; currents.len()]; velocities.len()];
+    let mut seen = vec![vec![false; currents.len()]; velocities.len()];
+    for &(v, i, f, line) in &points {
+        let (r, c) = (
+            velocities.partition_point(|&a| a < v),
+            currents.partition_point(|&a| a < i),
+        );
+        if std::mem::replace(&mut seen[r][c], true) {
+            return Err(bad(format!(
+                "line {line}: the point v = {v} m/s, i = {i} A is given twice"
+            )));
+        }
+        rows[r][c] = f;
+    }
+    for (r, row) in seen.iter().enumerate() {
+        if let Some(c) = row.iter().position(|s| !s) {
+            return Err(bad(format!(
+                "the grid has no force at v = {} m/s, i = {} A",
+                velocities[r], currents[c]
+            )));
+        }
+    }
+    Ok((velocities, currents, rows))
+}

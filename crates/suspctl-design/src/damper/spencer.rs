@@ -1,0 +1,1 @@
+//! Placeholder: the Spencer MR damper lands from its branch.
