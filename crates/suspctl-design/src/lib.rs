@@ -23,6 +23,7 @@
 
 mod check;
 pub mod control;
+pub mod damper;
 mod error;
 pub mod export;
 pub mod geometry;

@@ -1,0 +1,3 @@
+//! Damper models the simulator can integrate with the car.
+
+pub mod spencer;
