@@ -6,6 +6,8 @@ use crate::{check, DesignError, Model, Result, RoadInput, Sensor};
 use nalgebra::{DMatrix, DVector};
 use suspctl_core::{Damper, Mode, Real};
 
+mod damped;
+
 /// A simulated trajectory over `steps` samples.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
@@ -36,6 +38,9 @@ pub struct Trajectory {
     pub end_stop_hits: usize,
     /// The largest end-stop force, N (0 if they were never reached).
     pub peak_end_stop_force: f64,
+    /// The valve current commanded per sample, A, with a car whose damper
+    /// takes a current (a valve, the MR damper); `None` with the ideal damper.
+    pub current: Option<Vec<f64>>,
 }
 
 impl Trajectory {
@@ -70,6 +75,8 @@ impl Trajectory {
             u_fine: Vec::new(),
             end_stop_hits: 0,
             peak_end_stop_force: 0.0,
+            current: (mode == Mode::Semiactive && model.damper().ecu_map().is_some())
+                .then(|| Vec::with_capacity(steps)),
         })
     }
 
@@ -532,10 +539,14 @@ pub fn simulate(
     let mut last = None;
     let mut y_before = (&c * &x).as_slice().to_vec();
     let body = c.rows(1, 1).into_owned();
+    let mut damped = damped::Damped::new(model).filter(|_| mode == Mode::Semiactive);
     for k in 0..steps {
         let (d, v) = model.deflection(x.as_slice());
         // The force still acting from the previous sample (f_min before the first).
-        let before = force_in_force(model, &damper, mode, last, &x)?;
+        let before = match &damped {
+            Some(dp) => dp.force_now(&x),
+            None => force_in_force(model, &damper, mode, last, &x)?,
+        };
         let y = (&c * &x).as_slice().to_vec();
         let sensors = Sensors {
             y: &y,
@@ -574,7 +585,20 @@ pub fn simulate(
         if let (Some(fs), Some(f)) = (tr.f.as_mut(), f) {
             fs.push(f);
         }
-        let (u_applied, x_next, fine) = advance(model, &plant, k, &x, mode, u_sat, f)?;
+        let (u_applied, x_next, fine) = match damped.as_mut() {
+            Some(dp) => {
+                // The damper rule of a current: the force the damper must resist with, inverted in its map.
+                let i = match demand.action {
+                    Action::Coefficient(f) => dp.current_for_coefficient(f, v),
+                    Action::Force(_) => dp.current_for(-(u_sat + p.spring_stiffness * d), v),
+                };
+                if let Some(cs) = tr.current.as_mut() {
+                    cs.push(i);
+                }
+                dp.advance(&plant, k, &x, i)
+            }
+            None => advance(model, &plant, k, &x, mode, u_sat, f)?,
+        };
         tr.record_stops(
             model,
             &x,

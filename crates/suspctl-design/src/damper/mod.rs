@@ -20,21 +20,59 @@ pub enum DamperModel {
     Ideal,
     /// A valve damper ([`ValveDamper`]).
     Valve(Arc<ValveDamper>),
+    /// An MR damper ([`MrDamper`]): a plant only, the damper no design assumes.
+    Mr(Arc<MrDamper>),
+}
+
+/// The Spencer et al. MR damper ([`spencer::SpencerMr`]) behind an ECU that
+/// believes in a valve map: the ECU inverts `ecu` to a current as for a
+/// valve, and the coil driver maps that current's place in `ecu`'s range
+/// linearly to a voltage, the softest current to 0 V and the hardest to
+/// `voltage_max`. The model's own voltage filter is its lag.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MrDamper {
+    /// The damper.
+    pub mr: spencer::SpencerMr,
+    /// The map the ECU inverts and whose current range the driver spans.
+    pub ecu: ValveDamper,
+    /// The simulator's largest RK4 step, s ([`MR_STEP`] by default).
+    pub step: f64,
+}
+
+impl MrDamper {
+    /// The paper's MR damper scaled to a car's `[f_min, f_max]` (N s/m,
+    /// [`spencer::SpencerMr::for_car`]) behind `ecu`.
+    pub fn for_car(f_min: f64, f_max: f64, ecu: ValveDamper) -> Result<Self> {
+        Ok(Self {
+            mr: spencer::SpencerMr::for_car(f_min, f_max)?,
+            ecu,
+            step: MR_STEP,
+        })
+    }
+    /// The coil voltage (V) the driver gives for `current` (A).
+    pub fn voltage(&self, current: f64) -> f64 {
+        let map = self.ecu.map();
+        let (soft, hard) = (map.softest(), map.hardest());
+        (self.mr.voltage_max * (current - soft) / (hard - soft)).clamp(0.0, self.mr.voltage_max)
+    }
 }
 
 impl DamperModel {
-    /// The valve damper, if this is one.
-    pub fn valve(&self) -> Option<&ValveDamper> {
+    /// The map an ECU inverts to command this damper (a valve's own; an MR
+    /// damper's `ecu`); `None` for the ideal damper, commanded by coefficient.
+    pub fn ecu_map(&self) -> Option<&ValveDamper> {
         match self {
             DamperModel::Ideal => None,
             DamperModel::Valve(v) => Some(v),
+            DamperModel::Mr(m) => Some(&m.ecu),
         }
     }
-    /// Its name in reports: `ideal` or `valve`.
+    /// Its name in reports: `ideal`, `valve` or `mr`.
     pub fn name(&self) -> &'static str {
         match self {
             DamperModel::Ideal => "ideal",
             DamperModel::Valve(_) => "valve",
+            DamperModel::Mr(_) => "mr",
         }
     }
 }
@@ -56,7 +94,16 @@ pub struct ValveDamper {
     fail_safe: f64,
     tau: f64,
     dead_time: usize,
+    step: f64,
 }
+
+/// Largest integration step of a valve damper's plant by default, s: a
+/// small fraction of the wheel hop's period and of the fastest mode a
+/// hard damper gives the wheel.
+pub const VALVE_STEP: f64 = 2.5e-4;
+/// Largest integration step of the MR damper's plant by default, s: below
+/// the inverse rate constant of its hysteretic state at a road's rod rates.
+pub const MR_STEP: f64 = 2.0e-5;
 
 impl ValveDamper {
     /// Default time constant of the valve's lag, s: a production valve's
@@ -122,6 +169,7 @@ impl ValveDamper {
             fail_safe,
             tau,
             dead_time,
+            step: VALVE_STEP,
         };
         d.check()?;
         Ok(d)
@@ -141,6 +189,23 @@ impl ValveDamper {
     /// The lag's time constant, s.
     pub fn tau(&self) -> f64 {
         self.tau
+    }
+    /// The simulator's largest RK4 step with this damper, s.
+    pub fn step(&self) -> f64 {
+        self.step
+    }
+    /// The same damper simulated with RK4 steps of at most `step` (s, > 0).
+    pub fn with_step(&self, step: f64) -> Result<Self> {
+        if !(step.is_finite() && step > 0.0) {
+            return Err(DesignError::Invalid {
+                name: "step",
+                reason: format!("must be finite and > 0 s, got {step}"),
+            });
+        }
+        Ok(Self {
+            step,
+            ..self.clone()
+        })
     }
     /// The dead time, whole road sub-samples.
     pub fn dead_time(&self) -> usize {
@@ -267,8 +332,11 @@ impl ValveDamper {
 /// The header a map's CSV must have, in this order.
 pub const CSV_HEADER: [&str; 3] = ["velocity (m/s)", "current (A)", "force (N)"];
 
+/// A map's grid: velocities (m/s), currents (A), a row of forces (N) per velocity.
+type Grid = (Vec<f64>, Vec<f64>, Vec<Vec<f64>>);
+
 /// A map's grid from CSV text (see [`ValveDamper::from_csv`]); errors name the line.
-fn grid_from_csv(text: &str) -> Result<(Vec<f64>, Vec<f64>, Vec<Vec<f64>>)> {
+fn grid_from_csv(text: &str) -> Result<Grid> {
     let bad = |reason: String| DesignError::Invalid {
         name: "valve map CSV",
         reason,
