@@ -6,6 +6,8 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _suspctl
+from ._dampers import Damper
+from ._dampers import _adopt as _adopt_damper
 from ._native import Native, adopt, forward, native
 
 _MODEL_PARAMETERS = """
@@ -31,12 +33,15 @@ _MODEL_PARAMETERS = """
         Suspension travel either way before the end stops, m. Default ``inf``: none.
     end_stop_stiffness : float, optional
         End-stop stiffness beyond ``+-travel_limit``, N/m. Default ``150000.0``.
+    damper : IdealDamper, ValveDamper or MrDamper, optional
+        The damper the car carries, which ``simulate`` and ``compare`` run.
+        Default: the paper's ideal damper.
 """
 
 
-def _rebuild(cls: type, params: dict) -> "_Model":
-    """A model of class ``cls`` with ``params`` (how models are pickled, for executors)."""
-    return cls(**params)
+def _rebuild(cls: type, params: dict, damper: Optional[Damper] = None) -> "_Model":
+    """A model of class ``cls`` with ``params`` and ``damper`` (how models are pickled, for executors)."""
+    return cls(**params, damper=damper)
 
 
 class _Model(Native):
@@ -57,7 +62,10 @@ class _Model(Native):
         f_max: Optional[float] = None,
         travel_limit: Optional[float] = None,
         end_stop_stiffness: Optional[float] = None,
+        damper: Optional[Damper] = None,
     ) -> None:
+        if damper is not None and not isinstance(damper, Damper):
+            raise TypeError(f"damper must be an IdealDamper, ValveDamper or MrDamper, got {type(damper).__name__}")
         self._hold(
             self._native_type(
                 wheel_mass=wheel_mass,
@@ -70,11 +78,14 @@ class _Model(Native):
                 f_max=f_max,
                 travel_limit=travel_limit,
                 end_stop_stiffness=end_stop_stiffness,
+                damper=native(damper),
             )
         )
 
     def __reduce__(self) -> Tuple[Any, ...]:
-        return (_rebuild, (type(self), self.params))
+        return (_rebuild, (type(self), self.params, self.damper))
+
+    damper = property(lambda self: _adopt_damper(self._native.damper), doc="The damper the car carries.")
 
     A = forward("A", "State matrix ``A`` (n x n) of ``x' = A x + B u``, 1/s and 1/s^2.")
     B = forward("B", "Input matrix ``B`` (n x 1): state rate per N of actuator force.")

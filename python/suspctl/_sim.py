@@ -34,7 +34,11 @@ class Simulation:
     u_applied : (N,) ndarray
         Force applied at the start of each sample, N (semiactive: spring plus damper).
     f : (N,) ndarray or None
-        Damping coefficient per sample, N s/m; None in active mode.
+        Damping coefficient per sample, N s/m; None in active mode (with a
+        valve or MR damper: the ideal damper rule's, for reference).
+    current : (N,) ndarray or None
+        The valve current commanded per sample, A, on a car whose damper
+        takes a current (``ValveDamper``, ``MrDamper``); None otherwise.
     region : (N,) int ndarray
         Region per sample, 1-based; 0 when no region chose the force
         (outside every region, a table's fail-safe, or a law without regions).
@@ -67,6 +71,7 @@ class Simulation:
     mode: str
     x_fine: Optional[np.ndarray] = None
     u_fine: Optional[np.ndarray] = None
+    current: Optional[np.ndarray] = None
     end_stop_hits: int = 0
     peak_end_stop_force: float = 0.0
     model: Optional[Model] = None

@@ -3,12 +3,13 @@
 //! Python layer (`python/suspctl`) holds the docs, defaults and checks.
 //!
 //! Modules, each using only those above it: `errors`, `records`, `convert`,
-//! `control`, `models`, `laws`, `tables`, `controllers`, `empc`, `ride`,
+//! `control`, `dampers`, `models`, `laws`, `tables`, `controllers`, `empc`, `ride`,
 //! `sim`, `defaults`; this file registers them.
 
 mod control;
 mod controllers;
 mod convert;
+mod dampers;
 mod defaults;
 mod empc;
 mod errors;
@@ -27,6 +28,7 @@ fn _suspctl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     convert::register(m)?;
     control::register(m)?;
+    dampers::register(m)?;
     models::register(m)?;
     laws::register(m)?;
     tables::register(m)?;

@@ -39,7 +39,7 @@ macro_rules! model_class {
         impl $py {
             #[new]
             #[pyo3(signature = (wheel_mass, body_mass, tyre_stiffness, spring_stiffness,
-                                sample_time, u_max, f_min, f_max, travel_limit, end_stop_stiffness))]
+                                sample_time, u_max, f_min, f_max, travel_limit, end_stop_stiffness, damper))]
             #[allow(clippy::too_many_arguments)]
             fn new(
                 wheel_mass: Option<f64>,
@@ -52,9 +52,19 @@ macro_rules! model_class {
                 f_max: Option<f64>,
                 travel_limit: Option<f64>,
                 end_stop_stiffness: Option<f64>,
+                damper: Option<&Bound<'_, crate::dampers::PyDamper>>,
             ) -> PyResult<Self> {
                 let p = design::ParamOverrides { wheel_mass, body_mass, tyre_stiffness, spring_stiffness, sample_time, u_max, f_min, f_max, travel_limit, end_stop_stiffness }.params().map_err(py_err)?;
-                Ok(Self { inner: <$rust>::new(p).map_err(py_err)? })
+                let mut inner = <$rust>::new(p).map_err(py_err)?;
+                if let Some(d) = damper {
+                    inner.damper = d.get().inner.clone();
+                }
+                Ok(Self { inner })
+            }
+            /// The damper the car carries.
+            #[getter]
+            fn damper(&self) -> crate::dampers::PyDamper {
+                crate::dampers::PyDamper { inner: self.inner.damper.clone() }
             }
             #[getter(A)]
             fn a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {

@@ -82,6 +82,7 @@ pub(crate) fn trajectory_dict(
     out.set_item("u_target", tr.u_target.into_pyarray(py))?;
     out.set_item("u_applied", tr.u_applied.into_pyarray(py))?;
     out.set_item("f", tr.f.map(|f| f.into_pyarray(py)))?;
+    out.set_item("current", tr.current.map(|c| c.into_pyarray(py)))?;
     let fine = !tr.u_fine.is_empty();
     out.set_item("x_fine", fine.then(|| rows_to_numpy(py, &tr.x_fine)))?;
     out.set_item("u_fine", fine.then(|| tr.u_fine.into_pyarray(py)))?;

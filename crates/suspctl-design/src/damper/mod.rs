@@ -24,6 +24,55 @@ pub enum DamperModel {
     Mr(Arc<MrDamper>),
 }
 
+/// A damper's options as a caller gives them; each `None` takes its
+/// default: the paper's `[f_min, f_max]` ([`crate::Params::default`]),
+/// [`ValveDamper::DEFAULT_TAU`], no dead time.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct DamperOptions {
+    /// Smallest low-velocity damping, N s/m.
+    pub f_min: Option<f64>,
+    /// Largest low-velocity damping, N s/m.
+    pub f_max: Option<f64>,
+    /// The valve's time constant, s.
+    pub tau: Option<f64>,
+    /// The valve's dead time, whole road sub-samples.
+    pub dead_time: Option<usize>,
+}
+
+impl DamperOptions {
+    /// The time constant, s.
+    pub fn tau(&self) -> f64 {
+        self.tau.unwrap_or(ValveDamper::DEFAULT_TAU)
+    }
+    /// The dead time, road sub-samples.
+    pub fn dead_time(&self) -> usize {
+        self.dead_time.unwrap_or(0)
+    }
+    fn range(&self) -> (f64, f64) {
+        let p = crate::Params::default();
+        (self.f_min.unwrap_or(p.f_min), self.f_max.unwrap_or(p.f_max))
+    }
+    /// The shipped map ([`ValveDamper::cdc`]) with these options.
+    pub fn cdc(&self) -> Result<ValveDamper> {
+        let (lo, hi) = self.range();
+        ValveDamper::cdc(lo, hi, self.tau())?.with_lag(self.tau(), self.dead_time())
+    }
+    /// The linear map ([`ValveDamper::linear`]) with these options.
+    pub fn linear(&self) -> Result<ValveDamper> {
+        let (lo, hi) = self.range();
+        ValveDamper::linear(lo, hi, self.tau())?.with_lag(self.tau(), self.dead_time())
+    }
+    /// The MR damper scaled to these options' range behind `ecu` (the shipped map by default).
+    pub fn mr(&self, ecu: Option<ValveDamper>) -> Result<MrDamper> {
+        let (lo, hi) = self.range();
+        let ecu = match ecu {
+            Some(e) => e,
+            None => self.cdc()?,
+        };
+        MrDamper::for_car(lo, hi, ecu)
+    }
+}
+
 /// The Spencer et al. MR damper ([`spencer::SpencerMr`]) behind an ECU that
 /// believes in a valve map: the ECU inverts `ecu` to a current as for a
 /// valve, and the coil driver maps that current's place in `ecu`'s range
@@ -67,6 +116,23 @@ impl DamperModel {
             DamperModel::Mr(m) => Some(&m.ecu),
         }
     }
+    /// The valve damper, if this is one (not an MR damper's ECU map).
+    pub fn valve_only(&self) -> Option<&ValveDamper> {
+        match self {
+            DamperModel::Valve(v) => Some(v),
+            _ => None,
+        }
+    }
+    /// The valve damper, or an error saying that `what` needs one.
+    pub fn require_valve(&self, what: &str) -> Result<&ValveDamper> {
+        self.valve_only().ok_or_else(|| DesignError::Invalid {
+            name: "damper",
+            reason: format!(
+                "{what} needs a valve damper, this is the {} one",
+                self.name()
+            ),
+        })
+    }
     /// Its name in reports: `ideal`, `valve` or `mr`.
     pub fn name(&self) -> &'static str {
         match self {
@@ -109,6 +175,8 @@ impl ValveDamper {
     /// Default time constant of the valve's lag, s: a production valve's
     /// (`ARCHITECTURE.md`'s dampers section gives the sources).
     pub const DEFAULT_TAU: f64 = 0.010;
+    /// Largest dead time, road sub-samples.
+    pub const MAX_DEAD_TIME: usize = 1000;
     /// Largest grid a map may have: velocities.
     pub const MAX_VELOCITIES: usize = 64;
     /// Largest grid a map may have: currents.
@@ -153,6 +221,15 @@ impl ValveDamper {
                 reason: format!(
                     "row {r} has {} forces, expected one per current ({nc})",
                     forces[r].len()
+                ),
+            });
+        }
+        if dead_time > Self::MAX_DEAD_TIME {
+            return Err(DesignError::Invalid {
+                name: "dead_time",
+                reason: format!(
+                    "at most {} road sub-samples, got {dead_time}",
+                    Self::MAX_DEAD_TIME
                 ),
             });
         }

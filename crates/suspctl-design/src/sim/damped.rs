@@ -73,9 +73,9 @@ impl<'m> Damped<'m> {
     }
 
     /// The current (A) that realises coefficient `f` (N s/m) at rod rate
-    /// `v` (m/s): the force `f v` inverted at `v`, or where the rate is too
-    /// small to invert, `f` times the map's smallest positive velocity there
-    /// (a passive setting is a current, whatever the rate).
+    /// `v` (m/s): the force `f v` inverted at `v`, as the ECU of a
+    /// coefficient law does; where the rate is too small to invert, at the
+    /// map's smallest positive velocity (a coefficient still names a setting).
     pub(super) fn current_for_coefficient(&self, f: f64, v: f64) -> f64 {
         let Some(map) = self.model.damper().ecu_map().map(ValveDamper::map) else {
             return 0.0;
