@@ -66,10 +66,20 @@ def simulate_table(
     rule, starting from a zero estimate. The table's mode (chosen at ``to_bytes``) decides
     both what it commands and how the plant realises it.
 
+    As in a car, the sensors read the plant's physics and the table keeps
+    its own model (its observer's), so the plant may be another car than the
+    design's (a heavier body, a softer tyre, another damper): the run shows
+    the design's robustness. Refused (``InvalidInputError`` naming the
+    table) is only what cannot be the same sensors: one the plant cannot
+    read (a wheel accelerometer without a wheel), or one the force moves at
+    another sample or the other way than on the table's model (a 2nd-order
+    table on ``QuarterCar4``: its "deflection" is the body position). The
+    table does not store its period: it runs at the plant's ``sample_time``.
+
     Parameters
     ----------
-    model : QuarterCar4 or QuarterCar2
-        The plant (must match the table's order).
+    model : QuarterCar4, QuarterCar4Ride or QuarterCar2
+        The plant: any car whose sensors are the table's (see above).
     table : TableController
         From ``load_table``, f32 or f64: it runs in its own arithmetic, as
         its firmware does.

@@ -176,14 +176,15 @@ def test_wk_design_filter_follows_iso_2631_over_its_whole_band():
 
 
 def test_a_table_runs_only_on_a_car_with_its_measurements():
-    # The Wk-weighted table has 8 states and runs on QuarterCar4 (same force-to-y response);
-    # on a car with another body mass, or the 2nd-order model, it is refused by name.
+    # The Wk-weighted table has 8 states and runs on QuarterCar4 (its filter states y does not see), and on
+    # a car with another body mass (the same sensors on other physics); on the 2nd-order model, whose
+    # deflection is the body position (the force moves it the other way), it is refused by name.
     blob = suspctl.design_ride(CAR, suspctl.RideLqr()).to_bytes(dtype="f64")
     table = suspctl.load_table(blob)
-    suspctl.simulate_table(CAR, table, np.zeros(4), 10)
-    for other in (suspctl.QuarterCar4(body_mass=300.0), suspctl.QuarterCar2()):
-        with pytest.raises(suspctl.InvalidInputError, match="table"):
-            suspctl.simulate_table(other, table, np.zeros(other.order), 10)
+    for car in (CAR, suspctl.QuarterCar4Ride(), suspctl.QuarterCar4(body_mass=300.0)):
+        suspctl.simulate_table(car, table, np.zeros(4), 10)
+    with pytest.raises(suspctl.InvalidInputError, match="^table: its deflection"):
+        suspctl.simulate_table(suspctl.QuarterCar2(), table, np.zeros(2), 10)
 
 
 def ride_table(rh):

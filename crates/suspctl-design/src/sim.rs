@@ -6,6 +6,8 @@ use crate::{check, DesignError, Model, Result, RoadInput, Sensor};
 use nalgebra::{DMatrix, DVector};
 use suspctl_core::{Damper, Mode, Real};
 
+mod sensors;
+
 /// A simulated trajectory over `steps` samples.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
@@ -361,55 +363,6 @@ fn force_in_force(
     })
 }
 
-/// A table reads only `y`, so it runs on any plant whose force-to-`y`
-/// response is its observer's: the feedthrough `D` and the Markov
-/// parameters `C G^k H`, k < 2 (n + n_table), of the table's sensors on the
-/// plant must agree to 1e-9 of the largest (the ride designs' tables carry
-/// filter states `y` does not see and run on [`crate::QuarterCar4`]; a
-/// 2nd-order table on the 4th-order car is refused).
-fn same_measurements<T: Real>(
-    model: &dyn Model,
-    ctl: &suspctl_core::Controller<'_, T>,
-    sensors: &[Sensor],
-) -> Result<()> {
-    let (nt, np) = (ctl.header().n, sensors.len());
-    let (g, h, c, d) = ctl.observer_model();
-    let wide = |v: &[T]| v.iter().map(|&x| to_f64(x)).collect::<Vec<f64>>();
-    let (g, h, c, d) = (wide(g), wide(h), wide(c), wide(d));
-    let (g, h, c, d) = (&g[..], &h[..], &c[..], &d[..]);
-    let (gt, ht, ct) = (
-        DMatrix::from_row_slice(nt, nt, g),
-        DMatrix::from_column_slice(nt, 1, h),
-        DMatrix::from_row_slice(np, nt, c),
-    );
-    let (gm, hm) = model.discretize()?;
-    let (cm, dm) = crate::sensor_rows(model, sensors)?;
-    let (mut xt, mut xm) = (ht, hm);
-    let mut pairs = vec![(
-        DMatrix::from_column_slice(np, 1, d),
-        DMatrix::from_column_slice(np, 1, dm.as_slice()),
-    )];
-    for _ in 0..2 * (nt + model.order()) {
-        pairs.push((&ct * &xt, &cm * &xm));
-        xt = &gt * xt;
-        xm = &gm * xm;
-    }
-    let scale = pairs
-        .iter()
-        .map(|(a, b)| a.amax().max(b.amax()))
-        .fold(0.0, f64::max)
-        .max(f64::MIN_POSITIVE);
-    // An f32 table's observer is the model rounded to f32: its own precision, not 1e-9.
-    let tol = (100.0 * to_f64(T::epsilon())).max(1e-9);
-    if pairs.iter().any(|(a, b)| (a - b).amax() > tol * scale) {
-        return Err(DesignError::Invalid {
-            name: "table",
-            reason: format!("its observer's model ({nt} states) does not respond to the force as this {}-state model's sensors do: made for another car", model.order()),
-        });
-    }
-    Ok(())
-}
-
 /// [`simulate_table`] of a loaded table, in the table's own float (what its firmware computes).
 pub fn simulate_loaded(
     model: &dyn Model,
@@ -431,6 +384,15 @@ pub fn simulate_loaded(
 /// from a zero estimate, and applies its command. The table's mode decides
 /// both what it commands and how the plant realises it. `road` as in
 /// [`simulate`]: the table does not see it.
+///
+/// As in a car, the sensors read the plant's physics and the controller keeps
+/// its own model (its observer's), so `model` may be another car than the
+/// design's (other masses, stiffnesses, damper): that run is the design's
+/// robustness on it. Refused is only what cannot be the same sensors: one `model`
+/// cannot read, or one whose force response starts at another sample or
+/// with the other sign than on the table's observer model (a 2nd-order
+/// table on the 4th-order car: its deflection is the body position). The
+/// table does not store its period: it runs at `model`'s `sample_time`.
 pub fn simulate_table<T: Real>(
     model: &dyn Model,
     ctl: &suspctl_core::Controller<'_, T>,
@@ -441,7 +403,7 @@ pub fn simulate_table<T: Real>(
     let sensors: Vec<Sensor> = (0..ctl.header().measurements)
         .filter_map(|i| ctl.sensor(i))
         .collect();
-    same_measurements(model, ctl, &sensors)?;
+    sensors::same_sensors(model, ctl, &sensors)?;
     let rows = sensors
         .iter()
         .map(|s| crate::sensor_row(model, *s))

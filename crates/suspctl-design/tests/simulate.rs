@@ -3,9 +3,11 @@
 #![allow(clippy::unwrap_used, clippy::float_cmp)]
 
 use nalgebra::DMatrix;
-use suspctl_core::Mode;
-use suspctl_design::laws::{ClippedLqr, Passive};
-use suspctl_design::sim::simulate;
+use suspctl_core::table::Sensor;
+use suspctl_core::{Controller, Mode};
+use suspctl_design::export::{sensed_observer_gain, write_sensed_table, AlignedBytes, Float};
+use suspctl_design::laws::{design_ogs, ClippedLqr, OgsSettings, Passive};
+use suspctl_design::sim::{simulate, simulate_table};
 use suspctl_design::{DesignError, Model, Params, QuarterCar2, QuarterCar4};
 
 #[test]
@@ -130,4 +132,66 @@ fn simulate_rejects_bad_input() {
             ..
         })
     ));
+}
+
+/// The paper's OGS of `model` as an f64 table reading `sensors`.
+fn ogs_table(model: &dyn Model, sensors: &[Sensor]) -> Vec<u8> {
+    let ogs = design_ogs(model, &OgsSettings::defaults(model)).unwrap();
+    let l = sensed_observer_gain(model, sensors, None, None).unwrap();
+    write_sensed_table(
+        model,
+        sensors,
+        ogs.tables(),
+        &l,
+        Mode::Semiactive,
+        Float::F64,
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_table_runs_on_another_car_but_not_on_another_kind_of_model() {
+    let paper = [Sensor::Deflection, Sensor::BodyVelocity];
+    let (car4, car2) = (QuarterCar4::default(), QuarterCar2::default());
+    let heavy = QuarterCar4::new(Params {
+        body_mass: 1.25 * car4.params.body_mass,
+        ..car4.params
+    })
+    .unwrap();
+    let blob = AlignedBytes::new(&ogs_table(&car4, &paper));
+    let ctl = Controller::<f64>::from_bytes(&blob).unwrap();
+    // The sensors read the plant, the table keeps its model: the heavier body runs, and moves otherwise.
+    let x0 = car4.x0();
+    let (a, b) = (
+        simulate_table(&car4, &ctl, &x0, 50, None).unwrap(),
+        simulate_table(&heavy, &ctl, &x0, 50, None).unwrap(),
+    );
+    assert_ne!(a.x, b.x);
+    // The 2nd-order table's deflection is the body position: the force moves it the other way.
+    let blob2 = AlignedBytes::new(&ogs_table(&car2, &paper));
+    let ctl2 = Controller::<f64>::from_bytes(&blob2).unwrap();
+    let refused = |r: Result<_, DesignError>| match r {
+        Err(DesignError::Invalid {
+            name: "table",
+            reason,
+        }) => reason,
+        other => panic!("not refused by the table's name: {other:?}"),
+    };
+    let why = refused(simulate_table(&car4, &ctl2, &x0, 5, None));
+    assert!(
+        why.contains("deflection") && why.contains("2-state"),
+        "{why}"
+    );
+    refused(simulate_table(&car2, &ctl, &car2.x0(), 5, None));
+    // A wheel accelerometer cannot be read without a wheel.
+    let wheel = [
+        Sensor::Deflection,
+        Sensor::BodyVelocity,
+        Sensor::WheelAcceleration,
+    ];
+    let blob3 = AlignedBytes::new(&ogs_table(&car4, &wheel));
+    let ctl3 = Controller::<f64>::from_bytes(&blob3).unwrap();
+    simulate_table(&heavy, &ctl3, &x0, 5, None).unwrap();
+    let why = refused(simulate_table(&car2, &ctl3, &car2.x0(), 5, None));
+    assert!(why.contains("wheel_acceleration"), "{why}");
 }
