@@ -56,6 +56,12 @@ class Simulation:
         Times the deflection went past the model's ``travel_limit``.
     peak_end_stop_force : float
         Largest end-stop force, N (0 if never reached).
+    y : (N, p) ndarray or None
+        What a table read (``simulate_table``): the measurements each
+        sample's step was given, one column per sensor in the table's order
+        (``table.header["sensors"]``): deflection m, body velocity m/s, an
+        accelerometer m/s^2, in the table's float. None for a law
+        (``simulate``), which reads the state or ``y = C x`` itself.
     """
 
     t: np.ndarray
@@ -69,6 +75,7 @@ class Simulation:
     u_fine: Optional[np.ndarray] = None
     end_stop_hits: int = 0
     peak_end_stop_force: float = 0.0
+    y: Optional[np.ndarray] = None
     model: Optional[Model] = None
     road: Optional[np.ndarray] = None
 

@@ -94,7 +94,8 @@ def simulate_table(
     Returns
     -------
     Simulation
-        ``region`` 0 marks samples outside every region or fail-safe.
+        ``region`` 0 marks samples outside every region or fail-safe; ``y``
+        holds what the table read each sample (m, m/s, m/s^2 per sensor).
 
     Examples
     --------

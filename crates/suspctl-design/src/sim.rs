@@ -38,6 +38,11 @@ pub struct Trajectory {
     pub end_stop_hits: usize,
     /// The largest end-stop force, N (0 if they were never reached).
     pub peak_end_stop_force: f64,
+    /// What a table read: the measurements each sample's step was given
+    /// (`steps` rows of p, in the table's sensor order: m for the deflection,
+    /// m/s for the body velocity, m/s^2 for an accelerometer), in the table's
+    /// float; empty for a law (it reads [`Sensors`], not a table's sensors).
+    pub y: Vec<Vec<f64>>,
 }
 
 impl Trajectory {
@@ -72,6 +77,7 @@ impl Trajectory {
             u_fine: Vec::new(),
             end_stop_hits: 0,
             peak_end_stop_force: 0.0,
+            y: Vec::new(),
         })
     }
 
@@ -383,7 +389,7 @@ pub fn simulate_loaded(
 /// from the previous sample, [`crate::sensor_row`]), steps the controller
 /// from a zero estimate, and applies its command. The table's mode decides
 /// both what it commands and how the plant realises it. `road` as in
-/// [`simulate`]: the table does not see it.
+/// [`simulate`]: the table does not see it. [`Trajectory::y`] holds what it read.
 ///
 /// As in a car, the sensors read the plant's physics and the controller keeps
 /// its own model (its observer's), so `model` may be another car than the
@@ -434,6 +440,7 @@ pub fn simulate_table<T: Real>(
             .map(T::of)
             .collect();
         let c = ctl.step(&mut st, &y);
+        tr.y.push(y.iter().map(|&v| to_f64(v)).collect());
         let cmd = suspctl_core::Command {
             f: to_f64(c.f),
             u_target: to_f64(c.u_target),

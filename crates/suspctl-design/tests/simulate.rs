@@ -167,6 +167,23 @@ fn a_table_runs_on_another_car_but_not_on_another_kind_of_model() {
         simulate_table(&heavy, &ctl, &x0, 50, None).unwrap(),
     );
     assert_ne!(a.x, b.x);
+    // y is what the step read: the plant's C x at each sample (exact: no accelerometer).
+    let c = heavy.c();
+    assert_eq!(b.y.len(), 50);
+    for (y, x) in b.y.iter().zip(&b.x) {
+        let cx = &c * DMatrix::from_column_slice(4, 1, x);
+        assert!(y.iter().zip(cx.iter()).all(|(a, b)| (a - b).abs() <= 1e-12));
+    }
+    // A law's run has no table readings.
+    let law = simulate(
+        &heavy,
+        &Passive::new(1500.0).unwrap(),
+        &x0,
+        5,
+        Mode::Semiactive,
+        None,
+    );
+    assert!(law.unwrap().y.is_empty());
     // The 2nd-order table's deflection is the body position: the force moves it the other way.
     let blob2 = AlignedBytes::new(&ogs_table(&car2, &paper));
     let ctl2 = Controller::<f64>::from_bytes(&blob2).unwrap();

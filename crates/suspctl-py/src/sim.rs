@@ -87,6 +87,8 @@ pub(crate) fn trajectory_dict(
     out.set_item("u_fine", fine.then(|| tr.u_fine.into_pyarray(py)))?;
     out.set_item("end_stop_hits", tr.end_stop_hits)?;
     out.set_item("peak_end_stop_force", tr.peak_end_stop_force)?;
+    // A law reads no table sensors: None, as the fine arrays without a road.
+    out.set_item("y", (!tr.y.is_empty()).then(|| rows_to_numpy(py, &tr.y)))?;
     let region: Array1<i64> = tr.region.iter().map(|&r| r as i64).collect();
     out.set_item("region", region.into_pyarray(py))?;
     out.set_item("mode", mode.name())?;
