@@ -17,7 +17,7 @@ import numpy.typing as npt
 
 from . import _suspctl
 from ._comfort import DEFAULT_SKIP, GRAVITY, psd, ride_metrics, ride_signals, weighted_rms, wk_weighting
-from ._controllers import TableController
+from ._controllers import RideController, TableController
 from ._models import ClippedLqr, Passive
 from ._roads import (
     EVENT_AT,
@@ -83,7 +83,8 @@ def compare(
         The car (a QuarterCar2 takes only flat roads).
     laws : mapping of name -> law
         Any law ``simulate`` takes (``Passive``, ``SemiactiveLaw``, ``ClippedLqr``,
-        designed controllers) or a ``TableController`` (f64), run by ``simulate_table``.
+        designed controllers), a ``TableController`` (f64) or a ``RideController``
+        (its f64 table), the tables run by ``simulate_table``.
     roads : mapping of name -> Road
         Road profiles, m (all runs start at rest, x = 0); each road's step
         ``dt`` gives its samples per controller period, and its length the run's periods.
@@ -91,7 +92,7 @@ def compare(
         A name in ``laws``: each row also gets ``<metric>_rel``, its value over
         the baseline's on the same road, for the metrics in :data:`RELATIVE`. Default none.
     mode : str, optional
-        Simulation mode for the laws (tables use their own), as in ``simulate``.
+        Simulation mode for the laws (tables and ``RideController`` use their own), as in ``simulate``.
     skip : float
         Start-up transient excluded, s. Default ``4.0``.
     as_frame : bool
@@ -135,14 +136,18 @@ def run(
     road: Optional[npt.ArrayLike] = None,
     mode: Optional[str] = None,
 ) -> Simulation:
-    """``simulate`` for a law, ``simulate_table`` for a ``TableController`` (which keeps its own mode).
+    """``simulate`` for a law, ``simulate_table`` for a ``TableController`` (which keeps its own mode)
+    or a ``RideController`` (its f64 table, ``to_bytes(dtype="f64")``: what it runs as on a car).
+
+    The car may be another than the design's: a table reads the car's sensors
+    and keeps its own model (``simulate_table``).
 
     Parameters
     ----------
     model : QuarterCar4 or QuarterCar2
         The car.
-    law : law or TableController
-        What ``simulate`` takes, or an f64 table.
+    law : law, TableController or RideController
+        What ``simulate`` takes, an f64 table, or a ride design.
     x0 : (n,) array_like
         Initial state (m, m/s).
     steps : int
@@ -156,8 +161,11 @@ def run(
     -------
     Simulation
     """
-    from ._tables import simulate_table
+    from ._tables import load_table, simulate_table
 
+    if isinstance(law, RideController):
+        # A Wk-weighted design has no state-feedback law to simulate: it runs as its table.
+        law = load_table(law.to_bytes(dtype="f64"))
     if isinstance(law, TableController):
         return simulate_table(model, law, x0, steps, road=road)
     return simulate(model, law, x0, steps, mode=mode, road=road)
@@ -174,7 +182,7 @@ def front(
 ) -> List[Dict[str, Any]]:
     """One law family's comfort / road-holding front on a road: one row per parameter value.
 
-    Each value's law (``make_law(value)``: a law or an f64 ``TableController``)
+    Each value's law (``make_law(value)``: a law, an f64 ``TableController`` or a ``RideController``)
     runs from rest on ``road`` through ``sweep``, so any executor spreads the
     points (with a process pool or a cluster ``make_law`` must be picklable:
     a module-level function).
