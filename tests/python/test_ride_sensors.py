@@ -173,3 +173,104 @@ def test_with_a_wheel_accelerometer_the_ride_empc_keeps_off_the_end_stops():
     assert m["f_min"]["end_stop_hits"] >= 1
     assert m["empc"]["end_stop_hits"] == 0 and m["empc"]["peak_travel"] < 0.045
     assert m["empc"]["weighted_rms_acceleration"] < m["1500"]["weighted_rms_acceleration"]
+
+
+# --- A design runs on a car it was not designed for: the sensors read the plant, the table keeps its model.
+
+HEAVY = suspctl.QuarterCar4(body_mass=1.25 * MS)
+OTHER_ROAD = suspctl.iso8608_road("C", 20.0, 3.0, P["sample_time"] / 10, seed=5)
+OTHER_STEPS = (OTHER_ROAD.size - 1) // 10
+
+
+@pytest.fixture(scope="module")
+def nominal_tables():
+    """f64 tables designed on the nominal car: the paper's OGS, the ride LQR on the paper's sensors and on all four."""
+    return {
+        "ogs": suspctl.design_ogs(CAR).to_bytes(),
+        "ride": suspctl.design_ride(CAR, suspctl.RideLqr()).to_bytes(dtype="f64"),
+        "ride_accelerometers": suspctl.design_ride(
+            CAR, suspctl.RideLqr(), observer=suspctl.RideObserver(sensors=ALL)
+        ).to_bytes(dtype="f64"),
+    }
+
+
+def newton_readings(car, sim, road):
+    """What each sensor reads on ``car`` at each sample, by Newton's law on its own masses: on the body the
+    suspension force in force (the spring, and the damper at the last coefficient, f_min before the first),
+    on the wheel the tyre's force over the road at that instant minus it."""
+    p, n = car.params, sim.f.size
+    xw, xs, vw, vs = sim.x[:n].T
+    u = -p["spring_stiffness"] * (xs - xw) - np.r_[p["f_min"], sim.f[:-1]] * (vs - vw)  # on the body, N
+    tyre = p["tyre_stiffness"] * (road[:: (road.size - 1) // n][:n] - xw)
+    return {
+        "deflection": xw - xs,
+        "body_velocity": vs,
+        "body_acceleration": u / p["body_mass"],
+        "wheel_acceleration": (tyre - u) / p["wheel_mass"],
+    }
+
+
+@pytest.mark.parametrize("name", ["ogs", "ride", "ride_accelerometers"])
+def test_a_table_on_a_heavier_car_reads_that_cars_physics(nominal_tables, name):
+    # Refused before as "made for another car"; now the run is the design on the heavier car, its readings
+    # Newton's law on the plant's masses (not the table's model: the design's body mass misreads them).
+    table = suspctl.load_table(nominal_tables[name])
+    sim = suspctl.simulate_table(HEAVY, table, np.zeros(4), OTHER_STEPS, road=OTHER_ROAD)
+    sensors = table.header["sensors"]
+    assert sim.y.shape == (OTHER_STEPS, len(sensors))
+    want = newton_readings(HEAVY, sim, OTHER_ROAD)
+    for j, s in enumerate(sensors):
+        assert np.allclose(sim.y[:, j], want[s], rtol=1e-9, atol=1e-9 * np.abs(want[s]).max()), s
+    if "body_acceleration" in sensors:
+        j = sensors.index("body_acceleration")
+        designed = newton_readings(CAR, sim, OTHER_ROAD)["body_acceleration"]
+        assert np.abs(sim.y[:, j] - designed).max() > 0.1 * np.abs(designed).max()
+    assert suspctl.simulate(HEAVY, suspctl.Passive(1500.0), np.zeros(4), 5).y is None
+
+
+def test_the_heavier_car_rides_otherwise_and_the_nominal_car_as_its_plant(nominal_tables):
+    # Each run is its own plant's physics: the trajectory integrated here exactly (the damped car at each
+    # period's coefficient, the road linear between its samples) from the coefficients the table chose.
+    import scipy.linalg as sla
+
+    table = suspctl.load_table(nominal_tables["ogs"])
+    runs = {}
+    for car in (CAR, HEAVY):
+        sim = suspctl.simulate_table(car, table, np.zeros(4), OTHER_STEPS, road=OTHER_ROAD)
+        A, B, E = (np.asarray(m) for m in (car.A, car.B, car.E))
+        cd, cv = (r.ravel() for r in car.deflection_rows)
+        x, dt = np.zeros(4), car.params["sample_time"] / 10
+        for k, f in enumerate(sim.f):
+            M = np.zeros((6, 6))  # over one road step: [x; r; r_{i+1} - r_i], the road a ramp
+            M[:4, :4] = (A - B @ (car.params["spring_stiffness"] * cd + f * cv)[None, :]) * dt
+            M[:4, 4:5], M[4, 5] = E * dt, 1.0
+            X = sla.expm(M)
+            for i in range(10 * k, 10 * k + 10):
+                x = X[:4, :4] @ x + X[:4, 4] * OTHER_ROAD[i] + X[:4, 5] * (OTHER_ROAD[i + 1] - OTHER_ROAD[i])
+            assert np.allclose(sim.x[k + 1], x, rtol=1e-9, atol=1e-12), (car.params["body_mass"], k)
+        runs[car.params["body_mass"]] = sim
+    nominal, heavy = runs[MS], runs[HEAVY.params["body_mass"]]
+    body = np.abs(nominal.x[:, 1]).max()
+    assert np.abs(heavy.x[:, 1] - nominal.x[:, 1]).max() > 0.01 * body
+    assert not np.array_equal(heavy.f, nominal.f)
+
+
+def test_a_2nd_order_table_on_the_4th_order_car_is_refused_naming_the_table():
+    # Its "deflection" is the body position: the force moves it the other way than the 4th-order deflection.
+    table = suspctl.load_table(suspctl.design_ogs(suspctl.QuarterCar2()).to_bytes())
+    with pytest.raises(suspctl.InvalidInputError, match=r"^table: its deflection"):
+        suspctl.simulate_table(HEAVY, table, np.zeros(4), 10)
+
+
+def test_ride_compare_run_and_front_take_a_ride_controller():
+    # Today a TypeError; a RideController runs as its f64 table, as on a car.
+    ride = suspctl.design_ride(CAR, suspctl.RideLqr(frequency_weighting=False))
+    table = suspctl.load_table(ride.to_bytes(dtype="f64"))
+    laws = {"passive": suspctl.Passive(1500.0), "ride": ride, "table": table}
+    rows = suspctl.compare(HEAVY, laws, {"C": OTHER_ROAD}, baseline="passive", skip=1.0, as_frame=False)
+    by = {r["law"]: r for r in rows}
+    assert {k: v for k, v in by["ride"].items() if k != "law"} == {k: v for k, v in by["table"].items() if k != "law"}
+    sim = suspctl.ride.run(HEAVY, ride, np.zeros(4), OTHER_STEPS, road=OTHER_ROAD)
+    assert sim.y.shape == (OTHER_STEPS, 2) and sim.mode == "semiactive"
+    (point,) = suspctl.ride.front(HEAVY, lambda _: ride, [0], OTHER_ROAD, skip=1.0)
+    assert point["error"] is None and point["comfort"] == by["ride"]["weighted_rms_acceleration"]
