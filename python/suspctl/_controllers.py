@@ -498,7 +498,7 @@ class TableController(Native, native=_suspctl.TableController):
         return self._native.latency(X=X, repeats=repeats)
 
 
-class RideController(Native, native=_suspctl.RideController):
+class RideController(_Designed, native=_suspctl.RideController):
     """A clipped LQR designed for the road, made by ``suspctl.design_ride``.
 
     ``K`` acts on the ride state ``[x_s - x_w, v_s, x_w - r, v_w]``
@@ -540,6 +540,3 @@ class RideController(Native, native=_suspctl.RideController):
             Always 0: a clipped LQR has no regions.
         """
         return self._native.evaluate(x=x)
-
-    to_bytes = _Designed.to_bytes
-    export_rust = _Designed.export_rust
