@@ -30,9 +30,9 @@ from ._controllers import (
     RideController,
     TableController,
 )
+from ._dampers import Damper, IdealDamper, MrDamper, ValveDamper
 from ._design import design_dvsc, design_ogs, search_r1
 from ._empc import design_empc, design_itoc, progress_bar, solve_mpqp
-from ._dampers import Damper, IdealDamper, MrDamper, ValveDamper
 from ._models import ClippedLqr, Passive, QuarterCar2, QuarterCar4, QuarterCar4Ride, SemiactiveLaw
 from ._records import (
     CriticalRegion,

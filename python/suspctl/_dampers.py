@@ -77,6 +77,8 @@ class ValveDamper(Damper):
     dead_time : int, optional
         Whole road sub-samples before a command starts to act. Default ``0``.
 
+    Notes
+    -----
     A bad map (non-finite, an axis out of order, a force against the motion,
     a row not monotone in the current) is refused naming its row and column.
     ``ValveDamper.cdc()`` is the shipped map, ``ValveDamper.from_csv`` reads one.
@@ -152,7 +154,16 @@ class ValveDamper(Damper):
     ) -> "ValveDamper":
         """The ideal damper behind a valve's lag: ``F = c(i) v``, ``c`` from ``f_min`` at 0 A to ``f_max`` at 1 A.
 
-        Parameters as in ``cdc``: the lag alone, without the map's shape.
+        The lag alone, without a map's shape.
+
+        Parameters
+        ----------
+        f_min, f_max : float, optional
+            Damping range, N s/m. Default: the paper's ``800.0`` and ``3000.0``.
+        tau : float, optional
+            The lag's time constant, s. Default ``0.01``.
+        dead_time : int, optional
+            Road sub-samples of dead time. Default ``0``.
         """
         return _adopt(_suspctl.Damper.linear(f_min=f_min, f_max=f_max, tau=tau, dead_time=dead_time))
 
@@ -168,24 +179,58 @@ class ValveDamper(Damper):
         """A map from a CSV file with the header ``velocity (m/s),current (A),force (N)``.
 
         One row per grid point, in any order, every (velocity, current) pair
-        once; errors name the line. Other parameters as in ``ValveDamper``.
+        once; errors name the line.
+
+        Parameters
+        ----------
+        path : str or path-like
+            The CSV file.
+        fail_safe : float
+            The fail-safe current, A.
+        tau : float, optional
+            The lag's time constant, s. Default ``0.01``.
+        dead_time : int, optional
+            Road sub-samples of dead time. Default ``0``.
         """
         with open(os.fspath(path), encoding="utf-8") as f:
             text = f.read()
         return _adopt(_suspctl.Damper.from_csv(text=text, fail_safe=fail_safe, tau=tau, dead_time=dead_time))
 
     def with_lag(self, *, tau: Optional[float] = None, dead_time: Optional[int] = None) -> "ValveDamper":
-        """The same map with another lag (s, default ``0.01``) and dead time (sub-samples, default ``0``)."""
+        """The same map with another lag and dead time.
+
+        Parameters
+        ----------
+        tau : float, optional
+            The lag's time constant, s. Default ``0.01``.
+        dead_time : int, optional
+            Road sub-samples of dead time. Default ``0``.
+        """
         return _adopt(self._native.with_lag(tau=tau, dead_time=dead_time))
 
     def force(self, v: float, current: float) -> float:
-        """The force the damper resists with at rod velocity ``v`` (m/s) and ``current`` (A), N."""
+        """The force the damper resists with at rod velocity ``v`` (m/s) and ``current`` (A), N.
+
+        Parameters
+        ----------
+        v : float
+            Rod velocity, m/s (positive in rebound).
+        current : float
+            Valve current, A (clipped to the map's range).
+        """
         return float(self._native.force(v=v, current=current))
 
     def current(self, force: float, v: float) -> float:
         """The current (A) that makes the damper resist with ``force`` (N) at rod velocity ``v`` (m/s).
 
         Clipped to the current range; the hardest current where ``|v|`` is too small to choose a force.
+
+        Parameters
+        ----------
+        force : float
+            The force the damper should resist with, N.
+        v : float
+            Rod velocity, m/s.
         """
         return float(self._native.current(force=force, v=v))
 

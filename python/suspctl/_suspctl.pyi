@@ -130,7 +130,9 @@ class Damper:
     @staticmethod
     def from_csv(text: str, fail_safe: float, tau: Optional[float], dead_time: Optional[int]) -> Damper: ...
     @staticmethod
-    def cdc(f_min: Optional[float], f_max: Optional[float], tau: Optional[float], dead_time: Optional[int]) -> Damper: ...
+    def cdc(
+        f_min: Optional[float], f_max: Optional[float], tau: Optional[float], dead_time: Optional[int]
+    ) -> Damper: ...
     @staticmethod
     def linear(
         f_min: Optional[float], f_max: Optional[float], tau: Optional[float], dead_time: Optional[int]

@@ -4,7 +4,6 @@ import pickle
 
 import numpy as np
 import pytest
-
 import suspctl
 
 
@@ -43,7 +42,9 @@ def test_the_inverse_map_is_a_brute_force_search_over_currents():
         for force in rng.uniform(lo - 0.1 * (hi - lo), hi + 0.1 * (hi - lo), 3):
             brute = grid[np.argmin(np.abs(map_force(d, v, grid) - force))]
             assert d.current(force, v) == pytest.approx(brute, abs=2e-6), (v, force)
-            assert d.force(v, d.current(force, v)) == pytest.approx(np.clip(force, lo, hi), abs=1e-6 * hi)
+            assert d.force(v, d.current(force, v)) == pytest.approx(
+                np.clip(force, lo, hi), abs=1e-6 * max(abs(lo), abs(hi))
+            )
     # Below the rate tolerance the force cannot be chosen: the hardest current.
     assert d.current(100.0, 0.0) == d.currents[0]
 
@@ -54,7 +55,7 @@ def test_a_bad_map_is_refused_naming_the_entry(tmp_path):
     suspctl.ValveDamper(v, i, f, fail_safe=1.0)
     bad = f.copy()
     bad[2, 1] = np.nan
-    with pytest.raises(suspctl.NonFiniteError, match="row 2.*column 1"):
+    with pytest.raises(suspctl.InvalidInputError, match="row 2.*column 1.*not finite"):
         suspctl.ValveDamper(v, i, bad, fail_safe=1.0)
     bad = f.copy()
     bad[0] = [-1600.0, -800.0]
@@ -92,17 +93,22 @@ def test_a_car_carries_its_damper_through_copies_and_pickles():
 
 def test_a_lag_free_linear_valve_rides_as_the_ideal_damper_and_a_lag_costs():
     road = suspctl.iso8608_road("C", 20.0, 6.0, 0.001, seed=3)
-    laws = {"passive": suspctl.Passive(1500.0), "sky": suspctl.SemiactiveLaw(suspctl.QuarterCar4(), "skyhook_two_state")}
+    laws = {
+        "passive": suspctl.Passive(1500.0),
+        "sky": suspctl.SemiactiveLaw(suspctl.QuarterCar4(), "skyhook_two_state"),
+    }
     ideal = suspctl.compare(suspctl.QuarterCar4(), laws, {"C": road}, skip=1.0, as_frame=False)
     linear = suspctl.QuarterCar4(damper=suspctl.ValveDamper.linear(tau=0.0))
     same = suspctl.compare(linear, laws, {"C": road}, skip=1.0, as_frame=False)
     for a, b in zip(ideal, same):
         for m in ("weighted_rms_acceleration", "rms_tyre_load", "rms_travel"):
-            assert b[m] == pytest.approx(a[m], rel=1e-6), (a["law"], m)
+            # RK4 at the default 0.25 ms step against the exact plant (the Rust test takes it to 1e-9 at 25 us).
+            assert b[m] == pytest.approx(a[m], rel=1e-4), (a["law"], m)
     sim = suspctl.simulate(linear, laws["sky"], np.zeros(4), 600, road=road)
     assert sim.current is not None and np.all((sim.current >= 0.0) & (sim.current <= 1.0))
     # Two-state skyhook switches: behind a 20 ms lag its force is not the ideal one.
     lagged = suspctl.QuarterCar4(damper=suspctl.ValveDamper.linear(tau=0.02))
     late = suspctl.compare(lagged, laws, {"C": road}, skip=1.0, as_frame=False)
-    assert late[0]["weighted_rms_acceleration"] == pytest.approx(ideal[0]["weighted_rms_acceleration"], rel=1e-6)
+    # A passive setting is one current: after the start (soft, then lagging to it) the lag does nothing.
+    assert late[0]["weighted_rms_acceleration"] == pytest.approx(ideal[0]["weighted_rms_acceleration"], rel=1e-4)
     assert late[1]["weighted_rms_acceleration"] != pytest.approx(ideal[1]["weighted_rms_acceleration"], rel=1e-3)

@@ -70,6 +70,22 @@ fn defaults<'py>(py: Python<'py>, model: &Bound<'py, PyAny>) -> PyResult<Bound<'
     let d = PyDict::new(py);
     d.set_item("mode", suspctl_core::Mode::default().name())?;
     out.set_item("simulate", d)?;
+    let o = suspctl_design::damper::DamperOptions::default();
+    for call in [
+        "ValveDamper",
+        "cdc",
+        "linear",
+        "from_csv",
+        "with_lag",
+        "MrDamper",
+    ] {
+        let d = PyDict::new(py);
+        d.set_item("tau", o.tau())?;
+        d.set_item("dead_time", o.dead_time())?;
+        d.set_item("f_min", o.range().0)?;
+        d.set_item("f_max", o.range().1)?;
+        out.set_item(call, d)?;
+    }
     Ok(out)
 }
 

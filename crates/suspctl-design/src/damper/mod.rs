@@ -48,7 +48,8 @@ impl DamperOptions {
     pub fn dead_time(&self) -> usize {
         self.dead_time.unwrap_or(0)
     }
-    fn range(&self) -> (f64, f64) {
+    /// The damping range `(f_min, f_max)`, N s/m.
+    pub fn range(&self) -> (f64, f64) {
         let p = crate::Params::default();
         (self.f_min.unwrap_or(p.f_min), self.f_max.unwrap_or(p.f_max))
     }
