@@ -314,6 +314,14 @@ pub struct QuarterCar4Ride {
 }
 
 impl QuarterCar4Ride {
+    /// The ride coordinates of `model`'s car: its parameters and its damper.
+    pub fn riding(model: &dyn Model) -> Result<Self> {
+        Ok(Self {
+            damper: model.damper().clone(),
+            ..Self::new(*model.params())?
+        })
+    }
+
     /// A model with the given parameters, validated.
     pub fn new(params: Params) -> Result<Self> {
         params.validate()?;

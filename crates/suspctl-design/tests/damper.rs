@@ -253,3 +253,54 @@ fn a_bad_map_is_refused_naming_the_entry() {
         .to_string();
     assert!(msg.contains("no force at v = 1"), "{msg}");
 }
+
+#[test]
+fn a_ride_design_for_a_lagging_valve_models_the_lag_and_a_lag_free_one_is_the_ideal_design() {
+    use suspctl_design::laws::ride::{RideLqr, RideLqrOptions, RideObserver, RideWeights};
+    use suspctl_design::QuarterCar4Ride;
+    let ride = |d: DamperModel| QuarterCar4Ride {
+        damper: d,
+        ..QuarterCar4Ride::default()
+    };
+    let (w, o) = (RideWeights::default(), RideObserver::default());
+    for shaped in [false, true] {
+        let opts = RideLqrOptions {
+            frequency_weighting: Some(shaped),
+        };
+        let ideal = RideLqr::design(&ride(DamperModel::Ideal), &w, &o, &opts).unwrap();
+        let free = RideLqr::design(
+            &ride(valve(ValveDamper::cdc(800.0, 3000.0, 0.0).unwrap())),
+            &w,
+            &o,
+            &opts,
+        )
+        .unwrap();
+        assert_eq!(ideal.k(), free.k());
+        let lag = RideLqr::design(
+            &ride(valve(ValveDamper::cdc(800.0, 3000.0, 0.01).unwrap())),
+            &w,
+            &o,
+            &opts,
+        )
+        .unwrap();
+        let plant = lag.plant();
+        assert_eq!(plant.order(), if shaped { 9 } else { 5 });
+        // The lag state: a' = (u + k_s d - a) / tau, and the force acting is -k_s d + a.
+        let (a, b) = (plant.a(), plant.b());
+        let (cd, _) = plant.deflection_rows();
+        let ks = plant.params().spring_stiffness;
+        assert!((b[(4, 0)] - 100.0).abs() < 1e-9 && (a[(4, 4)] + 100.0).abs() < 1e-9);
+        for j in 0..4 {
+            assert!((a[(4, j)] - ks * cd[(0, j)] * 100.0).abs() < 1e-6);
+        }
+        // The car's rows see the lag state as they see a force.
+        let car = QuarterCar4Ride::default();
+        for i in 0..4 {
+            assert!((a[(i, 4)] - car.b()[(i, 0)]).abs() < 1e-15 && b[(i, 0)] == 0.0);
+        }
+        // The sampled loop with the lag is stable.
+        let (g, h) = plant.discretize().unwrap();
+        let cl = g - h * lag.k();
+        assert!(cl.complex_eigenvalues().iter().all(|e| e.norm() < 1.0));
+    }
+}

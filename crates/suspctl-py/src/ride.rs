@@ -357,8 +357,8 @@ fn design_ride(
     observer: Option<PyRef<'_, PyRideObserver>>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<Py<PyAny>> {
-    let params = *crate::models::extract_model("model", model)?.params();
-    let car = QuarterCar4Ride::new(params).map_err(py_err)?;
+    let car = QuarterCar4Ride::riding(crate::models::extract_model("model", model)?.as_ref())
+        .map_err(py_err)?;
     let method = self::method(method)?;
     let mut cb = crate::empc::reporter(progress);
     let weights = weights.map_or_else(RideWeights::default, |w| w.inner);

@@ -12,8 +12,10 @@ const NEGLIGIBLE: f64 = 1e-6;
 /// Refuses a table whose sensors cannot be the plant's. Each sensor must be readable on `model`
 /// ([`crate::sensor_row`]) and mean the same thing on the plant as on the table's observer model:
 /// its force responses `D, C H, C G H, ...` (the table's `observer_model`, the plant's
-/// [`crate::sensor_rows`] and [`Model::discretize`]) must start at the same sample and with the
-/// same sign. That is structure, not parameter values: a heavier body or a softer tyre keeps it
+/// [`crate::sensor_rows`] and [`Model::discretize`]) must start with the same sign, within a
+/// sample of each other (a design that models the valve's lag sees the force one sample later
+/// than the force-driven plant, and one blind to the lag runs on a lagging valve).
+/// That is structure, not parameter values: a heavier body or a softer tyre keeps it
 /// (the run is then the design on another car), while a 2nd-order table's deflection, the body
 /// position, moves against the 4th-order model's deflection and would be fed back the wrong way.
 pub(super) fn same_sensors<T: Real>(
@@ -40,7 +42,11 @@ pub(super) fn same_sensors<T: Real>(
     let plant = responses(&gm, &hm, &cm, &dm, nt.max(n));
     for (i, name) in names.iter().enumerate() {
         let (ours, theirs) = (onset(table.row(i).iter()), onset(plant.row(i).iter()));
-        if ours != theirs {
+        let agree = match (ours, theirs) {
+            (Some((a, up)), Some((b, same))) => up == same && a.abs_diff(b) <= 1,
+            (a, b) => a == b,
+        };
+        if !agree {
             return Err(DesignError::Invalid {
                 name: "table",
                 reason: format!(

@@ -6,11 +6,18 @@ use crate::control::sampled_cost;
 use crate::{DesignError, Model, QuarterCar4Ride, Result, RoadInput};
 use nalgebra::DMatrix;
 
-/// The model a ride law is designed on: the ride car, with [`wk_filter`]
-/// of its body acceleration appended (4 more states, driven by the force
-/// alone) when `shaped`, so the cost weighs the acceleration as ISO 2631-1
-/// does. The filter states are the controller's own: a table holds them in
-/// its observer, and `y` does not see them.
+/// The model a ride law is designed on: the ride car; with a valve that
+/// lags ([`crate::damper::ValveDamper::tau`] > 0), one more state, the
+/// damper's force, driven by the command through the lag; and with the
+/// Wk filter of the body acceleration appended (4 more states, driven by
+/// the force) when `shaped`, so the cost weighs the acceleration as ISO
+/// 2631-1 does. The lag and filter states are the controller's own: a
+/// table holds them in its observer, and `y` does not see them.
+///
+/// The lag state `a` is the force on the body beyond the spring's, so the
+/// force acting is `-lambda_s d + a`; its input is the commanded total force
+/// `u` (what a table's law and damper rule take): `a' = (u + lambda_s d - a) / tau`.
+/// The lag acts on the valve's current, a force lag is its linear stand-in.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct RidePlant {
     /// The car in ride coordinates.
@@ -20,27 +27,65 @@ pub struct RidePlant {
 }
 
 impl RidePlant {
+    /// The valve's time constant the design allows for, s; `None` for a
+    /// damper without lag.
+    pub fn lag(&self) -> Option<f64> {
+        self.car
+            .damper
+            .valve_only()
+            .map(|v| v.tau())
+            .filter(|&t| t > 0.0)
+    }
+
+    /// The car with its lag state: `(A, B)` (4 or 5 states).
+    fn base(&self) -> (DMatrix<f64>, DMatrix<f64>) {
+        let (a4, b4) = (self.car.a(), self.car.b());
+        let Some(tau) = self.lag() else {
+            return (a4, b4);
+        };
+        let ks = self.car.params.spring_stiffness;
+        let (cd, _) = self.car.deflection_rows();
+        let mut a = DMatrix::zeros(5, 5);
+        a.view_mut((0, 0), (4, 4))
+            .copy_from(&(&a4 - &b4 * &cd * ks));
+        a.view_mut((0, 4), (4, 1)).copy_from(&b4);
+        a.view_mut((4, 0), (1, 4)).copy_from(&(&cd * (ks / tau)));
+        a[(4, 4)] = -1.0 / tau;
+        let mut b = DMatrix::zeros(5, 1);
+        b[(4, 0)] = 1.0 / tau;
+        (a, b)
+    }
+
+    /// The body acceleration as `(row, feedthrough)` on the base states.
+    fn body_acceleration(&self) -> (DMatrix<f64>, f64) {
+        let (a, b) = self.base();
+        let c1 = self.widen_to(self.car.c().rows(1, 1).into_owned(), a.nrows());
+        (&c1 * &a, (&c1 * &b)[0])
+    }
+
     /// The comfort output as `(row, feedthrough)`: the Wk-filtered body
     /// acceleration (m/s^2) `= row x + feedthrough u` if shaped, else the
-    /// body acceleration `c_1 (A x + B u)`.
+    /// body acceleration.
     pub fn comfort(&self) -> (DMatrix<f64>, f64) {
-        let (a, b) = (self.car.a(), self.car.b());
-        let c1 = self.car.c().rows(1, 1).into_owned();
-        let (ax, au) = (&c1 * &a, (&c1 * &b)[0]);
         if !self.shaped {
-            return (ax, au);
+            return self.body_acceleration();
         }
         let (_, _, cw) = wk_filter();
-        let mut row = DMatrix::zeros(1, 8);
-        row.view_mut((0, 4), (1, 4)).copy_from(&cw);
+        let n = self.order();
+        let mut row = DMatrix::zeros(1, n);
+        row.view_mut((0, n - 4), (1, 4)).copy_from(&cw);
         (row, 0.0)
     }
 
-    fn widen(&self, m: DMatrix<f64>) -> DMatrix<f64> {
-        let n = self.order();
+    fn widen_to(&self, m: DMatrix<f64>, n: usize) -> DMatrix<f64> {
         let mut out = DMatrix::zeros(m.nrows(), n);
-        out.view_mut((0, 0), (m.nrows(), 4)).copy_from(&m);
+        out.view_mut((0, 0), (m.nrows(), 4))
+            .copy_from(&m.columns(0, 4));
         out
+    }
+
+    fn widen(&self, m: DMatrix<f64>) -> DMatrix<f64> {
+        self.widen_to(m, self.order())
     }
 }
 
@@ -48,37 +93,37 @@ impl Model for RidePlant {
     fn params(&self) -> &crate::Params {
         &self.car.params
     }
+    fn damper(&self) -> &crate::damper::DamperModel {
+        &self.car.damper
+    }
     fn order(&self) -> usize {
-        if self.shaped {
-            8
-        } else {
-            4
-        }
+        4 + usize::from(self.lag().is_some()) + if self.shaped { 4 } else { 0 }
     }
     fn a(&self) -> DMatrix<f64> {
-        let a4 = self.car.a();
+        let (ab, _) = self.base();
         if !self.shaped {
-            return a4;
+            return ab;
         }
+        let nb = ab.nrows();
         let (aw, bw, _) = wk_filter();
-        let c1 = self.car.c().rows(1, 1).into_owned();
-        let mut a = DMatrix::zeros(8, 8);
-        a.view_mut((0, 0), (4, 4)).copy_from(&a4);
-        a.view_mut((4, 4), (4, 4)).copy_from(&aw);
-        a.view_mut((4, 0), (4, 4)).copy_from(&(&bw * (&c1 * &a4)));
+        let (acc, _) = self.body_acceleration();
+        let mut a = DMatrix::zeros(nb + 4, nb + 4);
+        a.view_mut((0, 0), (nb, nb)).copy_from(&ab);
+        a.view_mut((nb, nb), (4, 4)).copy_from(&aw);
+        a.view_mut((nb, 0), (4, nb)).copy_from(&(&bw * acc));
         a
     }
     fn b(&self) -> DMatrix<f64> {
-        let b4 = self.car.b();
+        let (_, bb) = self.base();
         if !self.shaped {
-            return b4;
+            return bb;
         }
+        let nb = bb.nrows();
         let (_, bw, _) = wk_filter();
-        let c1 = self.car.c().rows(1, 1).into_owned();
-        let mut b = DMatrix::zeros(8, 1);
-        b.view_mut((0, 0), (4, 1)).copy_from(&b4);
-        b.view_mut((4, 0), (4, 1))
-            .copy_from(&(&bw * (&c1 * &b4)[0]));
+        let (_, feed) = self.body_acceleration();
+        let mut b = DMatrix::zeros(nb + 4, 1);
+        b.view_mut((0, 0), (nb, 1)).copy_from(&bb);
+        b.view_mut((nb, 0), (4, 1)).copy_from(&(&bw * feed));
         b
     }
     fn c(&self) -> DMatrix<f64> {

@@ -36,6 +36,7 @@ use super::empc::Empc;
 use super::{Dvsc, Ogs};
 use crate::export::{Design, TableRequest};
 use crate::mpqp::Progress;
+use crate::DesignError;
 use crate::{QuarterCar4Ride, Result};
 
 /// A ride design method with its own options.
@@ -86,6 +87,12 @@ pub fn design_ride(
     method: &RideMethod,
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<RideDesign> {
+    if let crate::damper::DamperModel::Mr(_) = car.damper {
+        return Err(DesignError::Invalid {
+            name: "model",
+            reason: "its MR damper is a plant only: design on the car with its ECU's valve (the MR damper's ecu) and run the table on this one".into(),
+        });
+    }
     Ok(match method {
         RideMethod::ClippedLqr(o) => {
             RideDesign::ClippedLqr(RideLqr::design(car, weights, road, o)?)
