@@ -23,17 +23,20 @@ pub const RIDE_STATE_BOX: [f64; 3] = [1.5, 0.03, 4.0];
 /// without a travel limit, m.
 const FREE_TRAVEL: f64 = 0.03;
 
-/// The ride design model without the Wk filter (4 states), its sampled
-/// cost and the road's observer: what OGS, dVSC and eMPC share.
+/// The ride design model without the Wk filter (4 states, a valve's lag
+/// left out), its sampled cost and the road's observer: what OGS, dVSC and
+/// eMPC share.
 fn unshaped(
     car: &QuarterCar4Ride,
     weights: &RideWeights,
     road: &RideObserver,
 ) -> Result<(RidePlant, Cost, Observer)> {
-    let plant = RidePlant {
-        car: car.clone(),
-        shaped: false,
-    };
+    // Blind to a valve's lag for now: their LPs and LMIs are not yet scaled for a force state.
+    let mut car = car.clone();
+    if let Some(v) = car.damper.valve_only() {
+        car.damper = crate::damper::DamperModel::Valve(Arc::new(v.with_lag(0.0, v.dead_time())?));
+    }
+    let plant = RidePlant { car, shaped: false };
     let cost = ride_cost(&plant, weights)?;
     let observer = road.observer(&plant)?;
     Ok((plant, cost, observer))
