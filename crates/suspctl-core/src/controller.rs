@@ -4,9 +4,10 @@
 use crate::law::{dot, EllipsoidLaw, Evaluation, PolytopeLaw, Status};
 use crate::pwa::{Indices, PwaLaw, Regions, Tree};
 use crate::table::{
-    header, Header, LawKind, Sections, Sensor, TableError, HEADER, MAX_MEASUREMENTS, MAX_STATES,
+    header, Header, LawKind, Sections, Sensor, TableError, ValveSize, HEADER, MAX_MEASUREMENTS,
+    MAX_STATES,
 };
-use crate::{Damper, Error, Input, Real, OUTSIDE};
+use crate::{Damper, Error, Input, Real, ValveMap, OUTSIDE};
 
 /// `a . b` for the step's own products (observer rows, deflection and
 /// rate), summed in pairs at n = 4, `(a0 b0 + a1 b1) + (a2 b2 + a3 b3)`:
@@ -56,6 +57,8 @@ pub struct State<T> {
     pub f: T,
     /// Force applied since the last step as the observer predicted it, N (0 before the first).
     pub u: T,
+    /// Valve current commanded last, A (a table with a valve map; 0 without one and before the first step).
+    pub current: T,
 }
 
 impl<T: Real> Default for State<T> {
@@ -64,6 +67,7 @@ impl<T: Real> Default for State<T> {
             x_hat: [T::zero(); MAX_STATES],
             f: T::zero(),
             u: T::zero(),
+            current: T::zero(),
         }
     }
 }
@@ -75,8 +79,9 @@ pub enum StepStatus {
     Ok,
     /// The estimate was outside every region: the fallback gain, saturated.
     OutsideRegions,
-    /// A measurement was not finite: fail-safe command (f = f_max, zero
-    /// target force) and a prediction-only observer update.
+    /// A measurement was not finite: fail-safe command (f = f_max, the
+    /// valve map's fail-safe current, zero target force) and a
+    /// prediction-only observer update.
     MeasurementFault,
     /// The estimate overflowed and was reset to zero; fail-safe command.
     EstimatorReset,
@@ -106,6 +111,15 @@ pub struct Command<T> {
     pub region: usize,
     /// Outcome.
     pub status: StepStatus,
+    /// Valve current to command, A, for a table that holds its damper's
+    /// valve map ([`Controller::valve`]): the current at which the map
+    /// gives the damper force the target asks, `F* = -(u_target + lambda_s
+    /// d)` at the estimated deflection `d` and rate `v`
+    /// ([`ValveMap::current`]: clipped to the map's currents, the hardest
+    /// at `|v| <=` the rate tolerance); the map's fail-safe current in the
+    /// fail-safe cases and when the estimate gives no finite rate. Zero
+    /// without a map: the table then commands the coefficient `f`.
+    pub current: T,
 }
 
 /// A controller read in place from a table (see [`crate::table`]).
@@ -124,6 +138,8 @@ pub struct Controller<'a, T> {
     sensors: &'a [u8],
     /// Some measurement has a force feedthrough (an accelerometer).
     feedthrough: bool,
+    /// The damper's valve map, if the table holds one.
+    valve: Option<ValveMap<'a, T>>,
 }
 
 /// A kind-1 law's polytopes, read from `s` (the sections after the observer).
@@ -198,6 +214,22 @@ fn read_piecewise_affine<'a, T: Real>(
     })
 }
 
+/// The valve map section (`size` its grid, from the header), read from
+/// `s` (the sections after the law) and validated by [`ValveMap::new`].
+fn read_valve<'a, T: Real>(
+    s: &mut Sections<'a>,
+    size: ValveSize,
+) -> Result<ValveMap<'a, T>, TableError> {
+    // The sizes were read and checked with the header.
+    let _: &[u32] = s.take(2)?;
+    let (nv, nc) = (size.velocities(), size.currents());
+    let velocities = s.take(nv)?;
+    let currents = s.take(nc)?;
+    let forces = s.take(nv * nc)?;
+    let fail_safe: &[T] = s.take(1)?;
+    ValveMap::new(velocities, currents, forces, fail_safe[0]).map_err(TableError::ValveMap)
+}
+
 /// A kind-2 law's ellipsoids, read from `s` (the sections after the observer).
 fn read_ellipsoids<'a, T: Real>(
     s: &mut Sections<'a>,
@@ -264,6 +296,7 @@ impl<'a, T: Real> Controller<'a, T> {
             }
             LawKind::Ellipsoids => Law::Ellipsoids(read_ellipsoids(&mut s, &hd, u_max)?),
         };
+        let valve = hd.valve.map(|size| read_valve(&mut s, size)).transpose()?;
         Ok(Self {
             header: hd,
             law,
@@ -277,6 +310,7 @@ impl<'a, T: Real> Controller<'a, T> {
             l,
             sensors,
             feedthrough,
+            valve,
         })
     }
 
@@ -306,6 +340,12 @@ impl<'a, T: Real> Controller<'a, T> {
         &self.damper
     }
 
+    /// The damper's valve map, if the table holds one (then each command's
+    /// `current` is what to set the valve to).
+    pub fn valve(&self) -> Option<&ValveMap<'a, T>> {
+        self.valve.as_ref()
+    }
+
     fn n(&self) -> usize {
         self.header.n
     }
@@ -332,8 +372,10 @@ impl<'a, T: Real> Controller<'a, T> {
     /// Corrects the predicted estimate with `y` (`x_c = x_hat + L (y - C
     /// x_hat - D u_hat)`, `u_hat` the force in force at `x_hat`), evaluates
     /// the law at `x_c`, saturates at `u_max`, applies the damper rule at the
-    /// estimated deflection and rate (semiactive tables), and predicts `x_hat
-    /// = G x_c + H u` with the force actually applied. A `y` whose length is
+    /// estimated deflection and rate (semiactive tables: the coefficient, and
+    /// with a valve map the current, [`Command::current`]), and predicts
+    /// `x_hat = G x_c + H u` with the force actually applied (with a valve
+    /// map, the map's force at the commanded current). A `y` whose length is
     /// not `p`, or with a non-finite entry, is a [`StepStatus::MeasurementFault`].
     /// No heap; the cost is bounded by the table size.
     pub fn step(&self, state: &mut State<T>, y: &[T]) -> Command<T> {
@@ -362,7 +404,7 @@ impl<'a, T: Real> Controller<'a, T> {
             let cmd = self.fail_safe(StepStatus::MeasurementFault);
             let u = self.applied(&cmd, self.rates(&x, n));
             state.x_hat[..n].copy_from_slice(&self.predict(&x, n, u)[..n]);
-            (state.f, state.u) = (cmd.f, u);
+            (state.f, state.u, state.current) = (cmd.f, u, cmd.current);
             return cmd;
         }
         // Correction. Each array is cut to its length once, so the loops index without checks.
@@ -399,20 +441,33 @@ impl<'a, T: Real> Controller<'a, T> {
             return self.fail_safe(StepStatus::EstimatorReset);
         }
         state.x_hat[..n].copy_from_slice(&next[..n]);
-        (state.f, state.u) = (cmd.f, u);
+        (state.f, state.u, state.current) = (cmd.f, u, cmd.current);
         cmd
     }
 
     /// The force acting at the predicted estimate `x` when `y` is read: the
-    /// last coefficient's damper force there (a semiactive table holding the
-    /// coefficient), else the force applied since the last step.
+    /// last command's spring and damper force there (a semiactive table
+    /// holding the coefficient, or the current with a valve map), else the
+    /// force applied since the last step.
     #[inline(always)]
     fn force_in_force<const N: usize>(&self, state: &State<T>, x: &[T; N], n: usize) -> T {
         match self.rates(x, n) {
             Some((d, v)) if self.header.mode == crate::Mode::Semiactive && state.f > T::zero() => {
-                self.damper.force_of_finite(state.f, d, v)
+                self.suspension_force(state.f, state.current, d, v)
             }
             _ => state.u,
+        }
+    }
+
+    /// The force (N) the spring and the damper apply on the body at
+    /// deflection `d` (m) and rate `v` (m/s), the damper set to coefficient
+    /// `f` (N s/m) or, with a valve map, to `current` (A): `-(lambda_s d +
+    /// f v)`, or `-(lambda_s d + F(v, current))` with the map's force.
+    #[inline(always)]
+    fn suspension_force(&self, f: T, current: T, d: T, v: T) -> T {
+        match &self.valve {
+            Some(map) => -(self.damper.spring_stiffness() * d + map.force(v, current)),
+            None => self.damper.force_of_finite(f, d, v),
         }
     }
 
@@ -434,9 +489,12 @@ impl<'a, T: Real> Controller<'a, T> {
             return self.fail_safe(StepStatus::EstimatorReset);
         }
         let u = e.u.clamped(-self.u_max, self.u_max);
-        let f = match dv {
-            Some((d, v)) => self.damper.coefficient_of_finite(u, d, v),
-            None => self.damper.f_max(),
+        let (f, current) = match dv {
+            Some((d, v)) => (
+                self.damper.coefficient_of_finite(u, d, v),
+                self.valve_current(u, d, v),
+            ),
+            None => (self.damper.f_max(), self.fail_safe_current()),
         };
         let status = match e.status {
             Status::Inside => StepStatus::Ok,
@@ -448,7 +506,27 @@ impl<'a, T: Real> Controller<'a, T> {
             u_target: u,
             region,
             status,
+            current,
         }
+    }
+
+    /// The valve current (A) for target force `u` (N) at deflection `d` (m)
+    /// and rate `v` (m/s): the map's current for the damper force `F* =
+    /// -(u + lambda_s d)`; zero without a map.
+    #[inline(always)]
+    fn valve_current(&self, u: T, d: T, v: T) -> T {
+        match &self.valve {
+            Some(map) => {
+                let need = -(u + self.damper.spring_stiffness() * d);
+                map.current(need, v, self.damper.rate_tolerance())
+            }
+            None => T::zero(),
+        }
+    }
+
+    /// The map's fail-safe current (A); zero without a map.
+    fn fail_safe_current(&self) -> T {
+        self.valve.as_ref().map_or(T::zero(), ValveMap::fail_safe)
     }
 
     fn fail_safe(&self, status: StepStatus) -> Command<T> {
@@ -457,15 +535,17 @@ impl<'a, T: Real> Controller<'a, T> {
             u_target: T::zero(),
             region: OUTSIDE,
             status,
+            current: self.fail_safe_current(),
         }
     }
 
     /// The force the plant receives: the saturated target (active) or the
-    /// spring-plus-damper force at the estimate (semiactive).
+    /// spring-plus-damper force at the estimate (semiactive; with a valve
+    /// map, the map's force at the commanded current).
     fn applied(&self, cmd: &Command<T>, dv: Option<(T, T)>) -> T {
         match dv {
-            // `cmd.f` is always within `[f_min, f_max]`.
-            Some((d, v)) => self.damper.force_of_finite(cmd.f, d, v),
+            // `cmd.f` is always within `[f_min, f_max]`, `cmd.current` within the map's currents.
+            Some((d, v)) => self.suspension_force(cmd.f, cmd.current, d, v),
             None if self.header.mode.is_semiactive() => T::zero(),
             None => cmd.u_target,
         }

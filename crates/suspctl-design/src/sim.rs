@@ -477,6 +477,7 @@ pub fn simulate_table<T: Real>(
             u_target: to_f64(c.u_target),
             region: c.region,
             status: c.status,
+            current: to_f64(c.current),
         };
         if let Some(fs) = tr.f.as_mut() {
             fs.push(cmd.f);

@@ -48,8 +48,13 @@
 // A table value is not finite or out of range.
 #define SUSPCTL_ERR_BAD_VALUE -13
 
+// The valve map section is not a valve map (an entry not finite, an axis
+// out of order, a force against the motion or not monotone in the current,
+// the fail-safe current outside the map's).
+#define SUSPCTL_ERR_BAD_VALVE_MAP -14
+
 // 64-bit words of a [`SuspctlController`]'s view storage.
-#define SUSPCTL_CONTROLLER_WORDS 72
+#define SUSPCTL_CONTROLLER_WORDS 80
 
 // Caller-owned storage for a loaded controller: a view that borrows the
 // table bytes (no copy). Opaque to C: fill it with [`suspctl_load_f32`] or
@@ -71,6 +76,8 @@ typedef struct SuspctlState_f32 {
   float f;
   // Force applied since the last step as the observer predicted it, N.
   float u;
+  // Valve current commanded last, A (a table with a valve map; else 0).
+  float current;
 } SuspctlState_f32;
 
 // [`SuspctlState`] of an f32 table.
@@ -86,6 +93,10 @@ typedef struct SuspctlCommand_f32 {
   uint32_t region;
   // 0 ok, 1 outside every region, 2 measurement fault, 3 estimator reset.
   uint8_t status;
+  // Valve current to command, A, for a table holding its damper's valve
+  // map (the fail-safe current in the fail-safe cases); 0 without a map
+  // (the table commands the coefficient `f`).
+  float current;
 } SuspctlCommand_f32;
 
 // [`SuspctlCommand`] of an f32 table.
@@ -101,6 +112,8 @@ typedef struct SuspctlState_f64 {
   double f;
   // Force applied since the last step as the observer predicted it, N.
   double u;
+  // Valve current commanded last, A (a table with a valve map; else 0).
+  double current;
 } SuspctlState_f64;
 
 // [`SuspctlState`] of an f64 table.
@@ -116,6 +129,10 @@ typedef struct SuspctlCommand_f64 {
   uint32_t region;
   // 0 ok, 1 outside every region, 2 measurement fault, 3 estimator reset.
   uint8_t status;
+  // Valve current to command, A, for a table holding its damper's valve
+  // map (the fail-safe current in the fail-safe cases); 0 without a map
+  // (the table commands the coefficient `f`).
+  double current;
 } SuspctlCommand_f64;
 
 // [`SuspctlCommand`] of an f64 table.

@@ -48,6 +48,10 @@ pub const SUSPCTL_ERR_CHECKSUM: i32 = -11;
 pub const SUSPCTL_ERR_MISALIGNED: i32 = -12;
 /// A table value is not finite or out of range.
 pub const SUSPCTL_ERR_BAD_VALUE: i32 = -13;
+/// The valve map section is not a valve map (an entry not finite, an axis
+/// out of order, a force against the motion or not monotone in the current,
+/// the fail-safe current outside the map's).
+pub const SUSPCTL_ERR_BAD_VALVE_MAP: i32 = -14;
 
 /// The code of a table error.
 pub const fn table_error_code(e: TableError) -> i32 {
@@ -63,6 +67,7 @@ pub const fn table_error_code(e: TableError) -> i32 {
         TableError::Checksum { .. } => SUSPCTL_ERR_CHECKSUM,
         TableError::Misaligned => SUSPCTL_ERR_MISALIGNED,
         TableError::BadValue(_) => SUSPCTL_ERR_BAD_VALUE,
+        TableError::ValveMap(_) => SUSPCTL_ERR_BAD_VALVE_MAP,
     }
 }
 
@@ -85,13 +90,14 @@ pub extern "C" fn suspctl_error_message(code: i32) -> *const c_char {
         SUSPCTL_ERR_CHECKSUM => c"checksum mismatch: corrupted table",
         SUSPCTL_ERR_MISALIGNED => c"blob is not 8-byte aligned",
         SUSPCTL_ERR_BAD_VALUE => c"a table value is not finite or out of range",
+        SUSPCTL_ERR_BAD_VALVE_MAP => c"the valve map section is not a valve map",
         _ => c"unknown error code",
     };
     m.as_ptr()
 }
 
 /// 64-bit words of a [`SuspctlController`]'s view storage.
-pub const SUSPCTL_CONTROLLER_WORDS: usize = 72;
+pub const SUSPCTL_CONTROLLER_WORDS: usize = 80;
 
 /// Caller-owned storage for a loaded controller: a view that borrows the
 /// table bytes (no copy). Opaque to C: fill it with [`suspctl_load_f32`] or
@@ -127,6 +133,8 @@ pub struct SuspctlState<T> {
     pub f: T,
     /// Force applied since the last step as the observer predicted it, N.
     pub u: T,
+    /// Valve current commanded last, A (a table with a valve map; else 0).
+    pub current: T,
 }
 const _: () = assert!(MAX_STATES == 8);
 
@@ -147,6 +155,10 @@ pub struct SuspctlCommand<T> {
     pub region: u32,
     /// 0 ok, 1 outside every region, 2 measurement fault, 3 estimator reset.
     pub status: u8,
+    /// Valve current to command, A, for a table holding its damper's valve
+    /// map (the fail-safe current in the fail-safe cases); 0 without a map
+    /// (the table commands the coefficient `f`).
+    pub current: T,
 }
 
 /// [`SuspctlCommand`] of an f32 table.
@@ -225,18 +237,21 @@ unsafe fn step<T: Real>(
         x_hat: st.x_hat,
         f: st.f,
         u: st.u,
+        current: st.current,
     };
     let cmd = c.step(&mut s, ys);
     *st = SuspctlState {
         x_hat: s.x_hat,
         f: s.f,
         u: s.u,
+        current: s.current,
     };
     *out = SuspctlCommand {
         f: cmd.f,
         u_target: cmd.u_target,
         region: cmd.region as u32,
         status: cmd.status.code(),
+        current: cmd.current,
     };
     SUSPCTL_OK
 }

@@ -34,6 +34,7 @@ fn table_error_codes_are_distinct_and_carry_the_cores_reason() {
         },
         TableError::Misaligned,
         TableError::BadValue("x"),
+        TableError::ValveMap(suspctl_core::Error::NoRegions),
     ];
     let mut codes: Vec<i32> = all.iter().map(|e| table_error_code(*e)).collect();
     for (e, c) in all.iter().zip(&codes) {

@@ -35,6 +35,7 @@ pub fn request(
             leaves: leaves.map(Leaves::from_name).transpose().map_err(py_err)?,
         },
         allow_partial,
+        valve: None,
     })
 }
 

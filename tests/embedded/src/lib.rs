@@ -71,7 +71,7 @@ pub unsafe extern "C" fn suspctl_fw_run_f64(blob: *const u8, len: usize, ys: *co
     let Ok(ctl) = Controller::<f64>::from_bytes(blob) else { return -1 };
     let mut st = State::default();
     for (y, o) in ys.chunks_exact(2).zip(out.chunks_exact_mut(4)) {
-        let Command { f, u_target, region, status } = ctl.step(&mut st, &[y[0], y[1]]);
+        let Command { f, u_target, region, status, .. } = ctl.step(&mut st, &[y[0], y[1]]);
         o.copy_from_slice(&[f, u_target, region as f64, f64::from(status.code())]);
     }
     0

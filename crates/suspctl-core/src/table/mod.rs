@@ -9,7 +9,7 @@
 //! | 8..10 | format version (u16) = 7 |
 //! | 10 | float size in bytes: 4 (`f32`) or 8 (`f64`) |
 //! | 11 | law kind: 1 polytopes (OGS), 2 ellipsoids (dVSC), 3 piecewise affine with a search tree (explicit MPC) |
-//! | 12 | reserved, zero (version 1: the model code) |
+//! | 12 | optional sections (u8): bit 0 = a valve map ends the payload; other bits zero (version 1: the model code) |
 //! | 13 | n, state dimension, 1..=[`MAX_STATES`] |
 //! | 14 | measurement count p, 1..=[`MAX_MEASUREMENTS`] |
 //! | 15 | mode ([`Mode`] code): 0 active, 1 semiactive, 2 semiactive with the force held |
@@ -46,6 +46,16 @@
 //! meaning. Version 4 replaced version 3's per-region facet rows and tree
 //! planes by the shared pool; version 5 added the hot rows; version 6 the
 //! measurement count, `D` and the sensors; version 7 the law leaves (bit 4).
+//!
+//! With bit 0 of byte 12 the payload ends in the damper's valve map (a
+//! semiactive table only; [`crate::ValveMap`]): `valve sizes` (2 u32: `nv`
+//! velocities, `2..=`[`MAX_VALVE_VELOCITIES`], and `nc` currents,
+//! `2..=`[`MAX_VALVE_CURRENTS`]), `valve velocities` (nv, m/s), `valve
+//! currents` (nc, A), `valve forces` (nv x nc, N, row-major: a row per
+//! velocity) and the `fail-safe current` (1, A), each padded to 8. A table
+//! without it is byte for byte a table of before; a reader that refuses a
+//! nonzero byte 12 (every version-7 reader before it) refuses a table with
+//! one ([`TableError::Reserved`]).
 
 mod read;
 
@@ -66,6 +76,12 @@ pub const MAX_STATES: usize = 8;
 /// Most measurements per sample a table may have: the paper's two
 /// (suspension deflection, body velocity, §5.1.1) and two accelerometers.
 pub const MAX_MEASUREMENTS: usize = 4;
+/// Most rod velocities a table's valve map may have: a damper bench's
+/// sweep in both directions, with room to resolve the low-speed knee.
+pub const MAX_VALVE_VELOCITIES: usize = 64;
+/// Most valve currents a table's valve map may have: a damper's
+/// characteristic curves, one per current.
+pub const MAX_VALVE_CURRENTS: usize = 16;
 
 /// What a table's measurement is (its code in the table).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -143,6 +159,9 @@ pub enum TableError {
     Misaligned,
     /// A table entry is NaN or infinite, or a bound is out of range.
     BadValue(&'static str),
+    /// The valve map section is not a valve map ([`crate::ValveMap::new`]'s
+    /// error: the entry and why).
+    ValveMap(crate::Error),
 }
 
 impl TableError {
@@ -160,6 +179,7 @@ impl TableError {
             TableError::Checksum { .. } => "checksum mismatch: corrupted table",
             TableError::Misaligned => "blob is not 8-byte aligned",
             TableError::BadValue(_) => "a table value is not finite or out of range",
+            TableError::ValveMap(_) => "the valve map section is not a valve map",
         }
     }
 }
@@ -182,6 +202,7 @@ impl fmt::Display for TableError {
                 self.reason()
             ),
             TableError::BadValue(what) => write!(f, "{}: {what}", self.reason()),
+            TableError::ValveMap(e) => write!(f, "{}: {e}", self.reason()),
             _ => f.write_str(self.reason()),
         }
     }
@@ -269,8 +290,46 @@ pub struct Header {
     pub symmetric: bool,
     /// The search tree's sizes (kind 3).
     pub tree: TreeSize,
+    /// The valve map's grid, if the table holds one.
+    pub valve: Option<ValveSize>,
     /// Payload length in bytes.
     pub payload: usize,
+}
+
+/// The grid of a table's valve map (the section's `valve sizes`), always
+/// within the caps (so a byte each: the header stays its size).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ValveSize {
+    velocities: u8,
+    currents: u8,
+}
+
+impl ValveSize {
+    /// The grid of `velocities` rod velocities (`2..=`[`MAX_VALVE_VELOCITIES`])
+    /// and `currents` valve currents (`2..=`[`MAX_VALVE_CURRENTS`]); `None`
+    /// beyond the caps.
+    pub const fn new(velocities: usize, currents: usize) -> Option<Self> {
+        if velocities >= 2
+            && velocities <= MAX_VALVE_VELOCITIES
+            && currents >= 2
+            && currents <= MAX_VALVE_CURRENTS
+        {
+            Some(Self {
+                velocities: velocities as u8,
+                currents: currents as u8,
+            })
+        } else {
+            None
+        }
+    }
+    /// Rod velocities.
+    pub const fn velocities(&self) -> usize {
+        self.velocities as usize
+    }
+    /// Valve currents.
+    pub const fn currents(&self) -> usize {
+        self.currents as usize
+    }
 }
 
 /// Byte offsets of the header's fields: the one layout, read by [`header`]
@@ -282,8 +341,8 @@ pub mod at {
     pub const FLOAT: usize = 10;
     /// Law kind, u8.
     pub const KIND: usize = 11;
-    /// Reserved, zero.
-    pub const RESERVED: usize = 12;
+    /// Optional sections, u8 flags (reserved before the valve map: zero in every table without one).
+    pub const SECTIONS: usize = 12;
     /// State dimension n, u8.
     pub const N: usize = 13;
     /// Measurement count p, u8.
@@ -325,6 +384,11 @@ mod flag {
     pub const LAWS: u32 = 16;
 }
 
+/// Bits of the optional-sections byte (byte [`at::SECTIONS`]).
+mod section {
+    pub const VALVE: u8 = 1;
+}
+
 impl Header {
     /// The flags word.
     const fn flags(&self) -> u32 {
@@ -342,6 +406,7 @@ impl Header {
         b[at::VERSION..at::VERSION + 2].copy_from_slice(&VERSION.to_le_bytes());
         b[at::FLOAT] = self.float_bytes;
         b[at::KIND] = self.kind as u8;
+        b[at::SECTIONS] = self.valve.is_some() as u8 * section::VALVE;
         b[at::N] = self.n as u8;
         b[at::MEASUREMENTS] = self.measurements as u8;
         b[at::MODE] = self.mode as u8;
@@ -418,7 +483,8 @@ pub const fn padded(count: usize, size: usize) -> usize {
     (count * size).div_ceil(8) * 8
 }
 
-/// Payload length for the given dimensions (the writer and the reader share it).
+/// Payload length for the given dimensions without a valve map (the
+/// writer and the reader share it; a map adds [`valve_len`]).
 pub fn payload_len(
     float_bytes: usize,
     kind: LawKind,
@@ -456,6 +522,18 @@ pub fn payload_len(
         }
     };
     params + observer + law
+}
+
+/// Bytes of a valve map section of grid `v` in a table of `float_bytes`
+/// floats: its sizes, axes, forces and fail-safe current (the writer and
+/// the reader share it; the payload is [`payload_len`] plus this).
+pub const fn valve_len(float_bytes: usize, v: ValveSize) -> usize {
+    let f = float_bytes;
+    padded(2, 4)
+        + padded(v.velocities(), f)
+        + padded(v.currents(), f)
+        + padded(v.velocities() * v.currents(), f)
+        + padded(1, f)
 }
 
 /// Walks the payload section by section.

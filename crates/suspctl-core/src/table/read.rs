@@ -2,8 +2,8 @@
 //! layout, then the length and the checksum.
 
 use super::{
-    at, checksum, flag, payload_len, Header, LawKind, TableError, TreeSize, HEADER, MAGIC,
-    MAX_MEASUREMENTS, MAX_STATES, VERSION,
+    at, checksum, flag, payload_len, section, valve_len, Header, LawKind, TableError, TreeSize,
+    ValveSize, HEADER, MAGIC, MAX_MEASUREMENTS, MAX_STATES, VERSION,
 };
 use crate::Mode;
 
@@ -32,17 +32,10 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
     check_reserved(bytes, flags, axis, has_tree, &tree)?;
     check_sizes(kind, n, regions, rows, &tree)?;
     let payload = u32_at(bytes, at::PAYLOAD) as usize;
-    if payload
-        != payload_len(
-            usize::from(float_bytes),
-            kind,
-            n,
-            measurements,
-            regions,
-            rows,
-            tree,
-        )
-    {
+    let fb = usize::from(float_bytes);
+    let base = payload_len(fb, kind, n, measurements, regions, rows, tree);
+    let valve = valve_size(bytes, base, mode)?;
+    if payload != base + valve.map_or(0, |v| valve_len(fb, v)) {
         return Err(TableError::BadDimensions);
     }
     check_length_and_checksum(bytes, payload)?;
@@ -57,8 +50,27 @@ pub fn header(bytes: &[u8]) -> Result<Header, TableError> {
         nested: flags & flag::NESTED != 0,
         symmetric: flags & flag::SYMMETRIC != 0,
         tree,
+        valve,
         payload,
     })
+}
+
+/// The valve map's grid when byte 12 says the payload ends in one: its
+/// `valve sizes`, read after the law's sections (`base` payload bytes),
+/// within the caps, in a semiactive table (an active one commands a force).
+fn valve_size(bytes: &[u8], base: usize, mode: Mode) -> Result<Option<ValveSize>, TableError> {
+    if bytes[at::SECTIONS] & section::VALVE == 0 {
+        return Ok(None);
+    }
+    let at = HEADER + base;
+    if bytes.len() < at + 8 {
+        return Err(TableError::Truncated);
+    }
+    let (nv, nc) = (u32_at(bytes, at) as usize, u32_at(bytes, at + 4) as usize);
+    match ValveSize::new(nv, nc) {
+        Some(size) if mode.is_semiactive() => Ok(Some(size)),
+        _ => Err(TableError::BadDimensions),
+    }
 }
 
 /// The float size and law kind of a table that is long enough, has the
@@ -102,8 +114,8 @@ fn tree_size(bytes: &[u8], flags: u32, axis: usize) -> TreeSize {
     }
 }
 
-/// The reserved byte, the flags and the tree fields a kind does not use
-/// must be zero.
+/// The sections byte's unknown bits, the flags and the tree fields a kind
+/// does not use must be zero.
 fn check_reserved(
     bytes: &[u8],
     flags: u32,
@@ -118,7 +130,7 @@ fn check_reserved(
         flag::NESTED | flag::SYMMETRIC
     };
     let stray_axis = tree.mirror.is_none() && axis != 0;
-    if bytes[at::RESERVED] != 0
+    if bytes[at::SECTIONS] & !section::VALVE != 0
         || flags & !kind_flags != 0
         || stray_axis
         || (!has_tree && *tree != TreeSize::default())

@@ -2,7 +2,7 @@
 //! and the observer its table reads, and the one path from a design to its
 //! table bytes ([`Design::table`]).
 
-use super::{sensed_observer_gain, write_sensed_table, Float, LawTables};
+use super::{sensed_observer_gain, write_sensed_table, Float, LawTables, ValveGrid};
 use crate::laws::empc::{Empc, TableOptions};
 use crate::laws::{ClippedLqr, Dvsc, Ogs};
 use crate::{Model, Result, Sensor};
@@ -66,11 +66,16 @@ pub struct TableRequest {
     pub tree: TableOptions,
     /// Write a partial explicit-MPC design's table ([`Empc::check_complete`]).
     pub allow_partial: bool,
+    /// The damper's valve map, for a table that commands a valve current
+    /// ([`suspctl_core::Command::current`]; a semiactive mode); `None`: the
+    /// table commands a coefficient and holds no map.
+    pub valve: Option<ValveGrid>,
 }
 
 impl TableRequest {
     /// A request for `float` with every other field at its default: the
-    /// semiactive mode, the design's observer, the default tree, complete designs only.
+    /// semiactive mode, the design's observer, the default tree, complete
+    /// designs only, no valve map.
     pub fn new(float: Float) -> Self {
         Self {
             float,
@@ -79,6 +84,7 @@ impl TableRequest {
             v: None,
             tree: TableOptions::default(),
             allow_partial: false,
+            valve: None,
         }
     }
 }
@@ -192,6 +198,7 @@ impl<L: TableLaw> Design<L> {
                 &l,
                 request.mode,
                 request.float,
+                request.valve.as_ref().map(ValveGrid::map),
             )
         })
     }

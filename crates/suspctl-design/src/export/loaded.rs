@@ -159,6 +159,7 @@ impl LoadedTable {
                     x_hat: st0.x_hat.map(|v| v as f32),
                     f: st0.f as f32,
                     u: st0.u as f32,
+                    current: st0.current as f32,
                 };
                 let out = ys
                     .chunks(p)
@@ -170,6 +171,7 @@ impl LoadedTable {
                             u_target: f64::from(k.u_target),
                             region: k.region,
                             status: k.status,
+                            current: f64::from(k.current),
                         }
                     })
                     .collect();
@@ -177,6 +179,7 @@ impl LoadedTable {
                     x_hat: st.x_hat.map(f64::from),
                     f: f64::from(st.f),
                     u: f64::from(st.u),
+                    current: f64::from(st.current),
                 };
                 (out, wide)
             },

@@ -6,15 +6,17 @@ use crate::control::kalman_gain;
 use crate::{check, DesignError, Model, Result};
 use nalgebra::{DMatrix, DVector};
 use suspctl_core::table::{
-    padded, payload_len, seal, Header, LawKind, Sensor, TreeSize, HEADER, MAX_MEASUREMENTS,
-    MAX_STATES,
+    padded, payload_len, seal, valve_len, Header, LawKind, Sensor, TreeSize, ValveSize, HEADER,
+    MAX_MEASUREMENTS, MAX_STATES,
 };
-use suspctl_core::{Damper, Mode};
+use suspctl_core::{Damper, Mode, ValveMap};
 
 mod design;
 mod loaded;
+mod valve;
 pub use design::{Design, ModelArc, Noise, Observer, TableLaw, TableRequest};
 pub use loaded::LoadedTable;
+pub use valve::ValveGrid;
 
 /// Float type of an exported table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -232,7 +234,8 @@ fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
 
 /// Writes a table (`suspctl_core::table` layout) for `law` on `model` with
 /// observer gain `l` (n x 2, e.g. [`observer_gain`]) and the given mode,
-/// reading the paper's two measurements ([`Sensor::PAPER`]).
+/// reading the paper's two measurements ([`Sensor::PAPER`]), without a
+/// valve map (it commands a coefficient).
 pub fn write_table(
     model: &dyn Model,
     law: LawTables<'_>,
@@ -240,12 +243,14 @@ pub fn write_table(
     mode: Mode,
     float: Float,
 ) -> Result<Vec<u8>> {
-    write_sensed_table(model, &Sensor::PAPER, law, l, mode, float)
+    write_sensed_table(model, &Sensor::PAPER, law, l, mode, float, None)
 }
 
 /// [`write_table`] for a table reading `sensors` (the paper's two first,
 /// then accelerometers; [`crate::sensor_rows`] gives their `C` and `D`),
-/// with `l` n x p.
+/// with `l` n x p, and holding the damper's `valve` map if given (a
+/// semiactive table, which then commands a valve current too; `None`
+/// writes the same bytes as a table of before the valve map).
 pub fn write_sensed_table(
     model: &dyn Model,
     sensors: &[Sensor],
@@ -253,16 +258,24 @@ pub fn write_sensed_table(
     l: &DMatrix<f64>,
     mode: Mode,
     float: Float,
+    valve: Option<ValveMap<'_, f64>>,
 ) -> Result<Vec<u8>> {
     let (n, np) = check_table_inputs(model, sensors, l)?;
     // The model's sections come first after the header, and are made first:
     // a model that does not discretise fails before the law is looked at.
     let model_sections = model_sections(model, sensors, l, float)?;
-    let header = law_header(&law, n, np, mode, float)?;
+    let size = valve
+        .as_ref()
+        .map(|map| valve::valve_size(map, mode, float))
+        .transpose()?;
+    let header = law_header(&law, n, np, mode, float, size)?;
     let mut out = Vec::with_capacity(HEADER + header.payload);
     out.extend_from_slice(&header.encode());
     out.extend_from_slice(&model_sections);
     put_law(&mut out, law, header.tree.index_bytes(), float);
+    if let Some(map) = &valve {
+        valve::put_valve(&mut out, map, float);
+    }
     debug_assert_eq!(out.len(), HEADER + header.payload);
     seal(&mut out);
     Ok(out)
@@ -335,14 +348,16 @@ fn model_sections(
     Ok(out)
 }
 
-/// The header of a table of `law` on `n` states and `np` measurements:
-/// the law's kind and sizes, and the payload length they give.
+/// The header of a table of `law` on `n` states and `np` measurements,
+/// with a valve map of grid `valve` if given: the law's kind and sizes, and
+/// the payload length they give.
 fn law_header(
     law: &LawTables<'_>,
     n: usize,
     np: usize,
     mode: Mode,
     float: Float,
+    valve: Option<ValveSize>,
 ) -> Result<Header> {
     let mut tree = TreeSize::default();
     let (kind, m, rows, nested, symmetric) = match *law {
@@ -412,7 +427,8 @@ fn law_header(
         }
     };
     let fb = float.bytes();
-    let payload = payload_len(fb, kind, n, np, m, rows, tree);
+    let payload =
+        payload_len(fb, kind, n, np, m, rows, tree) + valve.map_or(0, |v| valve_len(fb, v));
     Ok(Header {
         float_bytes: fb as u8,
         kind,
@@ -424,6 +440,7 @@ fn law_header(
         nested,
         symmetric,
         tree,
+        valve,
         payload,
     })
 }

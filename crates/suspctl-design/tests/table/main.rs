@@ -283,6 +283,7 @@ fn versions_measurement_counts_and_sensors_are_checked() {
         &l,
         Mode::Semiactive,
         Float::F64,
+        None,
     )
     .unwrap();
     let ctl = Controller::<f64>::from_bytes(&AlignedBytes::new(&blob))
@@ -325,6 +326,7 @@ fn versions_measurement_counts_and_sensors_are_checked() {
         &observer_gain(&model, None, None).unwrap(),
         Mode::Semiactive,
         Float::F64,
+        None,
     )
     .unwrap_err();
     assert!(err.to_string().contains("sensors"), "{err}");
