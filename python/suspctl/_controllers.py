@@ -390,7 +390,7 @@ class TableController(Native, native=_suspctl.TableController):
     def __deepcopy__(self, memo: Dict[int, Any]) -> "TableController":
         return self.__copy__()
 
-    def step(self, y: npt.ArrayLike) -> Tuple[float, float, int, int]:
+    def step(self, y: npt.ArrayLike) -> Tuple[float, float, int, int, float]:
         """One sample of the on-line code.
 
         Parameters
@@ -410,6 +410,13 @@ class TableController(Native, native=_suspctl.TableController):
         status : int
             0 ok, 1 outside every region, 2 measurement fault (a non-finite
             ``y``: the fail-safe), 3 estimator reset.
+        current : float
+            Valve current commanded, A, by a table that holds its damper's
+            valve map: the current at which the map gives the damper force
+            the target asks at the estimated deflection and rate (the
+            hardest current at zero rate, the map's fail-safe current in
+            the fail-safe cases). 0.0 without a map: the table commands the
+            coefficient ``f``.
         """
         return self._native.step(y=y)
 
@@ -424,7 +431,7 @@ class TableController(Native, native=_suspctl.TableController):
         Returns
         -------
         TableRun
-            Arrays ``f``, ``u_target``, ``region``, ``status``, as in ``step``.
+            Arrays ``f``, ``u_target``, ``region``, ``status``, ``current``, as in ``step``.
         """
         return self._native.run(Y=Y)
 

@@ -472,12 +472,16 @@ class TableRun(Record):
         Region per sample, 1-based; 0 outside every region.
     status : (N,) int ndarray
         0 ok, 1 outside every region, 2 measurement fault, 3 estimator reset.
+    current : (N,) ndarray
+        Valve current commanded per sample, A (a table holding its damper's
+        valve map; 0.0 without one).
     """
 
     f: np.ndarray
     u_target: np.ndarray
     region: np.ndarray
     status: np.ndarray
+    current: np.ndarray
 
 
 @record

@@ -28,7 +28,7 @@ def load_table(data: bytes) -> TableController:
     Returns
     -------
     TableController
-        With ``step(y) -> (f, u_target, region, status)``, ``run(Y)``,
+        With ``step(y) -> (f, u_target, region, status, current)``, ``run(Y)``,
         ``evaluate(x) -> (u, region)``, ``reset(x_hat)``, ``x_hat`` and
         ``header``.
 

@@ -238,7 +238,7 @@ u, region = ogs.evaluate(car.x0)
 sim = suspctl.simulate(car, ogs, car.x0, 100)
 peak: float = float(np.max(np.abs(sim.x)))
 table = suspctl.load_table(ogs.to_bytes(dtype="f32"))
-f, u_target, reg, status = table.step([0.0, 0.0])
+f, u_target, reg, status, current = table.step([0.0, 0.0])
 """
 
 BAD_EXAMPLE = """

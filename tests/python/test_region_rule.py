@@ -28,7 +28,7 @@ def test_outside_every_region_is_zero_in_design_simulation_and_table(name, kind)
     assert suspctl.simulate(car, ctrl, far, 1, mode="active").region[0] == 0
     table = suspctl.load_table(ctrl.to_bytes(dtype="f64", mode="active"))
     table.reset(x_hat=far)
-    f, u_target, region, status = table.step(car.C @ far)  # no innovation: the law sees far
+    f, u_target, region, status, _ = table.step(car.C @ far)  # no innovation: the law sees far
     assert (region, status) == (0, 1)
     assert suspctl.simulate_table(car, table, far, 1).region[0] == 0
     # Inside the innermost region the index is the region count.
@@ -77,5 +77,5 @@ def test_an_f32_table_simulates_in_its_own_arithmetic():
     t = suspctl.load_table(ogs.to_bytes(dtype="f32"))
     C = np.asarray(car.C)
     for k in range(50):
-        f, _, region, _ = t.step(C @ narrow.x[k])
+        f, _, region, _, _ = t.step(C @ narrow.x[k])
         assert f == narrow.f[k] and region == narrow.region[k], k

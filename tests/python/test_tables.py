@@ -11,6 +11,8 @@ from reference import empc_law, switching_law
 
 ROOT = Path(__file__).resolve().parents[2]
 FIRMWARE = ROOT / "tests" / "embedded" / "target" / "release" / "libsuspctl_embedded_check.so"
+#: Map-free tables, measurements and the commands the core gave before the valve map (commit 0dd2ddd).
+BEFORE_THE_VALVE_MAP = Path(__file__).resolve().parent / "data" / "map_free_commands.npz"
 MODELS = {"order2": suspctl.QuarterCar2(), "order4": suspctl.QuarterCar4()}
 
 
@@ -49,9 +51,10 @@ def test_step_is_the_papers_rule_on_the_designs_regions_with_a_perfect_estimate(
             if near:
                 continue
             t.reset(x_hat=x)
-            f, u, region, status = t.step(C(model) @ x)
+            f, u, region, status, current = t.step(C(model) @ x)
             assert u == pytest.approx(u_rule, abs=1e-9 * model.params["u_max"])
             assert region == region_rule and 800 <= f <= 3000
+            assert current == 0.0  # no valve map: the table commands the coefficient
             checked += 1
     assert checked > 150
 
@@ -74,8 +77,8 @@ def test_corrupt_tables_are_rejected_with_a_reason(designs):
 
 def test_non_finite_measurement_is_flagged(designs):
     t = suspctl.load_table(designs["dvsc_order4"][1].to_bytes())
-    f, u, region, status = t.step([np.nan, 0.0])
-    assert (f, u, region, status) == (3000.0, 0.0, 0, 2)
+    f, u, region, status, current = t.step([np.nan, 0.0])
+    assert (f, u, region, status, current) == (3000.0, 0.0, 0, 2, 0.0)
     assert np.all(np.isfinite(t.x_hat))
 
 
@@ -166,8 +169,8 @@ def test_f32_commands_match_f64_away_from_boundaries(designs):
             y = C(model) @ x
             for t in (t32, t64):
                 t.reset(x_hat=x)
-            f32_, u32, r32, _ = t32.step(y)
-            f64_, u64, r64, _ = t64.step(y)
+            f32_, u32, r32, _, _ = t32.step(y)
+            f64_, u64, r64, _, _ = t64.step(y)
             if boundary_distance(ctrl, x) < F32_BOUNDARY:
                 near += 1
                 continue
@@ -286,3 +289,24 @@ def test_firmware_gives_bit_identical_commands_for_explicit_mpc(empcs):
     for name, (model, e) in empcs.items():
         total += firmware_matches(fw, e.to_bytes(dtype="f64"), sequences(rng, model, 5000, 40), name)
     assert total == 10_000
+
+
+def test_a_table_without_a_valve_map_commands_what_it_did_before_the_map():
+    """The commands of tables without a valve map, bit for bit those of the
+    core before the valve map existed: data/map_free_commands.npz holds six
+    tables (OGS order 4 f32 semiactive, dVSC order 2 f64 active, OGS order 4
+    f64 force-held, a ride LQR with a wheel accelerometer in f64 and f32,
+    eMPC B2-N5 f32), each table's start estimate, 250 measurements (a fault
+    at sample 97) and the commands that core (commit 0dd2ddd) gave on them.
+    The current is zero throughout."""
+    before = np.load(BEFORE_THE_VALVE_MAP)
+    names = sorted({k.rsplit(".", 1)[0] for k in before.files})
+    assert len(names) == 6
+    for name in names:
+        table = suspctl.load_table(before[f"{name}.table"].tobytes())
+        table.reset(x_hat=before[f"{name}.x0"])
+        run = table.run(before[f"{name}.Y"])
+        for k in ("f", "u_target", "region", "status"):
+            want = before[f"{name}.{k}"]
+            assert np.asarray(run[k]).dtype == want.dtype and np.asarray(run[k]).tobytes() == want.tobytes(), (name, k)
+        assert not run["current"].any() and 2 in run["status"], name

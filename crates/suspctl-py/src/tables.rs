@@ -59,13 +59,13 @@ pub struct PyTable {
 
 #[pymethods]
 impl PyTable {
-    /// One sample of the on-line code: ``(f, u_target, region, status)``.
-    fn step(&mut self, y: &Bound<'_, PyAny>) -> PyResult<(f64, f64, usize, u8)> {
+    /// One sample of the on-line code: ``(f, u_target, region, status, current)``.
+    fn step(&mut self, y: &Bound<'_, PyAny>) -> PyResult<(f64, f64, usize, u8, f64)> {
         let k = self
             .inner
             .step(&mut self.state, &vector("y", y)?)
             .map_err(py_err)?;
-        Ok((k.f, k.u_target, k.region, k.status.code()))
+        Ok((k.f, k.u_target, k.region, k.status.code(), k.current))
     }
     /// Steps through the rows of ``Y`` (N, p), as a ``TableRun``.
     #[allow(non_snake_case)]
@@ -96,6 +96,13 @@ impl PyTable {
             "status",
             out.iter()
                 .map(|k| i64::from(k.status.code()))
+                .collect::<Vec<_>>()
+                .into_pyarray(py),
+        )?;
+        d.set_item(
+            "current",
+            out.iter()
+                .map(|k| k.current)
                 .collect::<Vec<_>>()
                 .into_pyarray(py),
         )?;
