@@ -3,7 +3,8 @@
  * a test can compare them with Rust's bit for bit.
  *
  *   example run f32|f64 TABLE Y P   Y: rows of P little-endian doubles; prints
- *                                   "f u_target region status" per row (f, u as hex bits)
+ *                                   "f u_target region status current" per row
+ *                                   (f, u_target, current as hex bits; current 0 without a valve map)
  *   example errors TABLE            the error paths: codes and messages
  */
 #include <inttypes.h>
@@ -46,19 +47,22 @@ static int run(const char *type, const char *table_path, const char *y_path, siz
             for (size_t i = 0; i < p; i++) yr[i] = (float)y[r * p + i];
             SuspctlCommandF32 c;
             if (suspctl_step_f32(&ctl, &s32, yr, p, &c) != SUSPCTL_OK) return 1;
-            uint32_t fb, ub;
+            uint32_t fb, ub, ib;
             memcpy(&fb, &c.f, 4);
             memcpy(&ub, &c.u_target, 4);
-            printf("%08" PRIx32 " %08" PRIx32 " %" PRIu32 " %" PRIu32 "\n", fb, ub, (uint32_t)c.region, (uint32_t)c.status);
+            memcpy(&ib, &c.current, 4);
+            printf("%08" PRIx32 " %08" PRIx32 " %" PRIu32 " %" PRIu32 " %08" PRIx32 "\n", fb, ub, (uint32_t)c.region, (uint32_t)c.status, ib);
         } else {
             SuspctlCommandF64 c;
             if (suspctl_step_f64(&ctl, &s64, &y[r * p], p, &c) != SUSPCTL_OK) return 1;
-            uint64_t fb, ub;
+            uint64_t fb, ub, ib;
             memcpy(&fb, &c.f, 8);
             memcpy(&ub, &c.u_target, 8);
+            memcpy(&ib, &c.current, 8);
             /* Each 64-bit word as two 32-bit halves: newlib's <inttypes.h> may lack PRIx64. */
-            printf("%08" PRIx32 "%08" PRIx32 " %08" PRIx32 "%08" PRIx32 " %" PRIu32 " %" PRIu32 "\n", (uint32_t)(fb >> 32), (uint32_t)fb,
-                   (uint32_t)(ub >> 32), (uint32_t)ub, (uint32_t)c.region, (uint32_t)c.status);
+            printf("%08" PRIx32 "%08" PRIx32 " %08" PRIx32 "%08" PRIx32 " %" PRIu32 " %" PRIu32 " %08" PRIx32 "%08" PRIx32 "\n",
+                   (uint32_t)(fb >> 32), (uint32_t)fb, (uint32_t)(ub >> 32), (uint32_t)ub, (uint32_t)c.region, (uint32_t)c.status,
+                   (uint32_t)(ib >> 32), (uint32_t)ib);
         }
     }
     free(table);

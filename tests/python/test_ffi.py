@@ -2,8 +2,9 @@
 tests/run_all.sh against the host staticlib and by tests/firmware/build.sh
 with arm-none-eabi-gcc against the Cortex-M4F one (run under QEMU,
 semihosting for its files and output), steps tables to the same commands as
-the Python TableController (the core's Rust) bit for bit, and names every
-error path. SUSPCTL_FFI_EXAMPLE is the host example's path;
+the Python TableController (the core's Rust) bit for bit, the valve
+current of a table with a valve map too (export_tables' ``ogsvalve4``, in
+tests/embedded/generated), and names every error path. SUSPCTL_FFI_EXAMPLE is the host example's path;
 SUSPCTL_REQUIRE_M4=1 insists on the Cortex-M4F one."""
 
 import os
@@ -61,11 +62,21 @@ def tables():
     for name, d in (("ogs4", ogs), ("dvsc4", dvsc), ("ride_wheel", ride)):
         for dtype in ("f32", "f64"):
             yield f"{name}_{dtype}", dtype, d.to_bytes(dtype=dtype)
+    for dtype in ("f32", "f64"):
+        yield f"ogsvalve4_{dtype}", dtype, None  # read when the test runs: export_tables writes it
+
+
+def valve_table(name):
+    """export_tables' table `name` with the fixture's valve map (tests/fixtures/cdc_valve.rs)."""
+    path = m4.GENERATED / f"{name}.bin"
+    assert path.exists(), f"{path} missing: cargo run --release -p suspctl-design --example export_tables"
+    return path.read_bytes()
 
 
 @pytest.mark.parametrize("on", ON)
 @pytest.mark.parametrize("name,dtype,blob", list(tables()), ids=lambda v: v if isinstance(v, str) else "")
 def test_the_c_example_commands_what_rust_does_bit_for_bit(tmp_path, name, dtype, blob, on):
+    blob = valve_table(name) if blob is None else blob
     table = suspctl.load_table(blob)
     p = len(table.header["sensors"])
     rng = np.random.default_rng(7)
@@ -83,7 +94,16 @@ def test_the_c_example_commands_what_rust_does_bit_for_bit(tmp_path, name, dtype
     assert [int(h, 16) for h in got[:, 1]] == bits(want["u_target"]).tolist()
     assert got[:, 2].astype(int).tolist() == want["region"].tolist()
     assert got[:, 3].astype(int).tolist() == want["status"].tolist()
+    assert [int(h, 16) for h in got[:, 4]] == bits(want["current"]).tolist()
     assert want["status"][700] == 2 and len(set(want["region"].tolist())) > 1
+    if name.startswith("ogsvalve"):
+        # The fixture's currents, 0.3 to 1.6 A, some inside; its fail-safe 0.6 A at the fault.
+        lo, hi = np.asarray([0.3, 1.6], dtype=ftype)
+        assert lo <= want["current"].min() and want["current"].max() <= hi
+        assert ((lo < want["current"]) & (want["current"] < hi) & (want["status"] != 2)).any()
+        assert want["current"][700] == np.asarray(0.6, dtype=ftype)
+    else:
+        assert not want["current"].any()
 
 
 @pytest.mark.parametrize("on", ON)
