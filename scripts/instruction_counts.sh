@@ -18,7 +18,7 @@ cargo build --locked --quiet --release -p suspctl-benches --bin step_count
 bin=target/release/step_count
 echo "| controller | seeded states | min Ir | median Ir | worst Ir | path states | worst path Ir |"
 echo "|---|---|---|---|---|---|---|"
-for c in ogs2_f32 ogs2_f64 dvsc2_f32 dvsc2_f64 ogs4_f32 ogs4_f64 dvsc4_f32 dvsc4_f64 empc2_f32 empc2_f64 empc4_f32 empc4_f64 empclaw2_f32 empclaw2_f64; do
+for c in ogs2_f32 ogs2_f64 dvsc2_f32 dvsc2_f64 ogs4_f32 ogs4_f64 dvsc4_f32 dvsc4_f64 empc2_f32 empc2_f64 empc4_f32 empc4_f64 empclaw2_f32 empclaw2_f64 ogsvalve4_f32 ogsvalve4_f64; do
     dir=$(mktemp -d)
     "$bin" "$c" "$states" "${copies[@]}" --prepare >/dev/null  # design natively; the valgrind run loads the cached table
     valgrind --tool=callgrind --callgrind-out-file="$dir/cg.out" --collect-atstart=no \

@@ -30,6 +30,8 @@ GENERATED = ROOT / "tests" / "embedded" / "generated"
 TABLES = [f"{kind}{order}_{dtype}" for kind in ("ogs", "dvsc", "empc") for order in (2, 4) for dtype in ("f32", "f64")]
 #: B2-N5-T1 with law leaves (Leaves::Law): the other layout of table kind 3.
 TABLES += ["empclaw2_f32", "empclaw2_f64"]
+#: The 4th-order OGS table with a valve map (tests/fixtures/cdc_valve.rs): it commands a current too.
+TABLES += ["ogsvalve4_f32", "ogsvalve4_f64"]
 #: What a machine needs for the firmware runs, as Debian names it.
 PACKAGES = "gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm"
 
@@ -111,7 +113,7 @@ def write_input(path, X0, Y):
 def run(name, X0, Y, trace=False, singlestep=False, timeout=600):
     """Runs the firmware of `name` over the sequences; returns a dict:
     ``header`` (the table's first 64 bytes as the firmware holds them),
-    ``f``, ``u_target`` (the float bits, as unsigned ints), ``region``,
+    ``f``, ``u_target``, ``current`` (the float bits, as unsigned ints), ``region``,
     ``status`` (steps in sequence order), ``stack`` (bytes from reset, from
     the call of a step) and, with `trace`, ``steps`` (instructions per step)
     and ``loop`` (instructions of fw_loop(1000) and fw_loop(3000)), counted
@@ -138,9 +140,11 @@ def run(name, X0, Y, trace=False, singlestep=False, timeout=600):
             out["steps"], out["loop"] = calls[syms["fw_step"][0]], calls[syms["fw_loop"][0]]
     if raw[:4] != b"FWOT":
         raise RuntimeError(f"firmware {name}: fw_out.bin is not an output file")
-    rows = np.frombuffer(raw[68:], dtype=np.dtype([("f", "<u8" if wide else "<u4"), ("u", "<u8" if wide else "<u4"),
-                                                   ("region", "<u4"), ("status", "<u4")]))
-    out.update(header=raw[4:68], f=rows["f"], u_target=rows["u"], region=rows["region"], status=rows["status"])
+    bits = "<u8" if wide else "<u4"
+    rows = np.frombuffer(raw[68:], dtype=np.dtype([("f", bits), ("u", bits), ("region", "<u4"), ("status", "<u4"),
+                                                   ("current", bits)]))
+    out.update(header=raw[4:68], f=rows["f"], u_target=rows["u"], region=rows["region"], status=rows["status"],
+               current=rows["current"])
     return out
 
 

@@ -8,7 +8,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 m4=thumbv7em-none-eabihf
-tables="ogs2_f32 ogs2_f64 dvsc2_f32 dvsc2_f64 ogs4_f32 ogs4_f64 dvsc4_f32 dvsc4_f64 empc2_f32 empc2_f64 empc4_f32 empc4_f64 empclaw2_f32 empclaw2_f64"
+tables="ogs2_f32 ogs2_f64 dvsc2_f32 dvsc2_f64 ogs4_f32 ogs4_f64 dvsc4_f32 dvsc4_f64 empc2_f32 empc2_f64 empc4_f32 empc4_f64 empclaw2_f32 empclaw2_f64 ogsvalve4_f32 ogsvalve4_f64"
 if rustup target list --installed 2>/dev/null | grep -qx "$m4"; then
     how="rustup's $m4 target"
     build() { cargo build --quiet --release --target "$m4" --target-dir "$root/target/$m4" "$@"; }

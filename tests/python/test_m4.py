@@ -1,6 +1,7 @@
 """Every generated table on a Cortex-M4F (tests/firmware under QEMU's
 mps2-an386): its commands on 10,000 and more seeded measurement sequences
-equal the Python TableController's bit for bit, f32 and f64; and the
+equal the Python TableController's bit for bit, f32 and f64 (a valve map's
+table, ogsvalve4, its currents too); and the
 instruction count behind scripts/m4.py is exact on a loop of known length,
 the same with one instruction per block, and the same twice. tests/firmware/build.sh builds the images;
 SUSPCTL_REQUIRE_M4=1 (CI) turns a missing tool into a failure."""
@@ -49,13 +50,15 @@ def python_commands(name, X0, Y):
     """The Python package's commands on the same bytes and sequences, as the firmware writes them."""
     table = suspctl.load_table(m4.table_bytes(name))
     ftype, utype = ("<f4", "<u4") if name.endswith("f32") else ("<f8", "<u8")
-    cols = {k: [] for k in ("f", "u_target", "region", "status")}
+    cols = {k: [] for k in ("f", "u_target", "region", "status", "current")}
     for x0, y in zip(X0, Y):
         table.reset(x_hat=x0)
         for k, v in table.run(y).items():
             cols[k].append(v)
     out = {k: np.concatenate(v) for k, v in cols.items()}
-    out["f"], out["u_target"] = (np.asarray(out[k], dtype=ftype).view(utype) for k in ("f", "u_target"))
+    out["f"], out["u_target"], out["current"] = (
+        np.asarray(out[k], dtype=ftype).view(utype) for k in ("f", "u_target", "current")
+    )
     return out
 
 
@@ -83,10 +86,12 @@ def test_the_cortex_m4_commands_what_python_does_bit_for_bit(runs, name):
     X0, fw, want = runs[name]
     assert fw["header"] == m4.table_bytes(name)[:64], "the firmware holds another table"
     assert len(X0) >= SEEDED and len(fw["f"]) == len(X0) * STEPS
-    for k in ("f", "u_target", "region", "status"):
+    for k in ("f", "u_target", "region", "status", "current"):
         assert np.array_equal(fw[k], want[k]), (name, k, np.flatnonzero(fw[k] != want[k])[:5])
     # The sequences reach the fault path and more than one region.
     assert 2 in want["status"] and len(np.unique(want["region"])) > 3
+    # A valve map's table commands many currents; the others none.
+    assert (len(np.unique(want["current"])) > 1000) if name.startswith("ogsvalve") else not want["current"].any()
     if name.startswith("empc"):
         # Every lookup path: as many sequences again as the table has path states.
         assert len(X0) > SEEDED

@@ -5,6 +5,9 @@
 //! B4-N5-T1, table kind 3) from seeded states inside its feasible set,
 //! then from one state per lookup path (`EmpcTables::path_states`: every walk, and
 //! every candidate of every leaf), so its worst case covers every path.
+//! `ogsvalve4` is the OGS table holding a valve map (the test fixture
+//! `tests/fixtures/cdc_valve.rs`, as `export_tables` writes it), which
+//! commands a current too.
 //!
 //! Designing an eMPC under valgrind would take minutes, so `--prepare`
 //! designs natively and caches the table and states in the temp directory
@@ -21,18 +24,23 @@
 //! stored, tree nodes, leaves, depth, f32/f64 table bytes, design and
 //! on-line seconds) for `benches/scripts/empc_structures.sh`.
 //!
-//! Usage: `step_count <ogs|dvsc|empc|empclaw><2|4>_<f32|f64> [states] [--copies K] [--hot-share S] [--problem NAME] [--prepare]`
+//! Usage: `step_count <ogs|ogsvalve|dvsc|empc|empclaw><2|4>_<f32|f64> [states] [--copies K] [--hot-share S] [--problem NAME] [--prepare]`
 use nalgebra::DMatrix;
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use suspctl_core::{Command, Controller, Mode, Real, State};
-use suspctl_design::export::{observer_gain, write_table, AlignedBytes, Float};
+use suspctl_design::export::{observer_gain, write_sensed_table, write_table, AlignedBytes, Float};
 use suspctl_design::laws::empc::{
     design_empc, EmpcSettings, EmpcTables, OnlineSettings, Terminal, BENCHMARKS,
 };
 use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings};
 use suspctl_design::mpqp::{sample_feasible, Leaves, TreeSettings};
-use suspctl_design::{DesignError, Model, QuarterCar2, QuarterCar4, Result, Rng};
+use suspctl_design::{DesignError, Model, QuarterCar2, QuarterCar4, Result, Rng, Sensor};
+
+include!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../tests/fixtures/cdc_valve.rs"
+));
 
 /// One controller step; never inlined so callgrind can isolate it.
 #[inline(never)]
@@ -224,7 +232,10 @@ fn table_for(
     let float = args.float();
     if args.which.starts_with("ogs") {
         let ogs = design_ogs(model, &OgsSettings::defaults(model))?;
-        let table = write_table(model, ogs.tables(), l, Mode::Semiactive, float)?;
+        let valve = args.which.starts_with("ogsvalve").then(cdc_valve);
+        let map = valve.as_ref().map(|v| v.map());
+        let (sensors, mode) = (&Sensor::PAPER, Mode::Semiactive);
+        let table = write_sensed_table(model, sensors, ogs.tables(), l, mode, float, map)?;
         Ok((table, seeded_states(model, args.count)))
     } else if args.which.starts_with("dvsc") {
         let dvsc = design_dvsc(model, &DvscSettings::paper(model, DvscTime::Discrete)?)?;

@@ -1,13 +1,20 @@
 //! Writes the paper controllers' tables as Rust source for firmware (and
-//! their bytes beside, `.bin`) and prints their sizes. Run:
+//! their bytes beside, `.bin`) and prints their sizes; `ogsvalve4` is the
+//! 4th-order OGS table holding a valve map (the test fixture
+//! `tests/fixtures/cdc_valve.rs`), which commands a current too. Run:
 //! `cargo run --release -p suspctl-design --example export_tables -- tests/embedded/generated`
 use std::mem::size_of;
 use suspctl_core::{Controller, Mode, State};
-use suspctl_design::export::{observer_gain, rust_source, write_table, Float};
+use suspctl_design::export::{observer_gain, rust_source, write_sensed_table, write_table, Float};
 use suspctl_design::laws::empc::{design_empc, EmpcSettings, OnlineSettings, BENCHMARKS};
 use suspctl_design::laws::{design_dvsc, design_ogs, DvscSettings, DvscTime, OgsSettings};
 use suspctl_design::mpqp::{Leaves, TreeSettings};
-use suspctl_design::{DesignError, Model, QuarterCar2, QuarterCar4, Result};
+use suspctl_design::{DesignError, Model, QuarterCar2, QuarterCar4, Result, Sensor};
+
+include!(concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../../tests/fixtures/cdc_valve.rs"
+));
 
 fn main() -> Result<()> {
     let dir = std::env::args()
@@ -28,6 +35,28 @@ fn main() -> Result<()> {
                 let name = format!("{law}{n}_{}", float.name());
                 write(&dir, &name, &blob, float)?;
                 println!("| {law} order {n} | {} | {} |", float.name(), blob.len());
+            }
+        }
+        if n == 4 {
+            let valve = cdc_valve();
+            for float in [Float::F32, Float::F64] {
+                let (sensors, mode) = (&Sensor::PAPER, Mode::Semiactive);
+                let blob = write_sensed_table(
+                    model,
+                    sensors,
+                    ogs.tables(),
+                    &l,
+                    mode,
+                    float,
+                    Some(valve.map()),
+                )?;
+                let name = format!("ogsvalve{n}_{}", float.name());
+                write(&dir, &name, &blob, float)?;
+                println!(
+                    "| ogs order {n}, valve map | {} | {} |",
+                    float.name(),
+                    blob.len()
+                );
             }
         }
     }

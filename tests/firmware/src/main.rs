@@ -10,7 +10,8 @@
 //! estimate to start from) and steps x p f64 (the measurements, rounded to
 //! the table's float type as `as` does). `fw_out.bin`: `b"FWOT"`, the table's
 //! first 64 bytes (its header, checksum included), then per step the bits of
-//! `f` and `u_target` (the table's float width), `region` and `status` (u32).
+//! `f` and `u_target` (the table's float width), `region` and `status` (u32),
+//! and the bits of `current` (the table's float width; zero without a valve map).
 //! Semihosting stdout gets one line, the stack high-water marks.
 #![no_std]
 #![no_main]
@@ -121,6 +122,7 @@ pub fn fw_run(ctl: &Controller<'_, T>, input: &mut Host, output: &mut Host, sequ
             output.put(&c.u_target.to_le_bytes());
             output.put(&(c.region as u32).to_le_bytes());
             output.put(&u32::from(c.status.code()).to_le_bytes());
+            output.put(&c.current.to_le_bytes());
         }
     }
     sp
