@@ -24,6 +24,20 @@ fn paired_dot<T: Real>(a: &[T], b: &[T]) -> T {
     }
 }
 
+/// [`ValveMap::force`] out of line: the step's copies (one per compiled
+/// order, each with the damper force twice) share it, so a table without a
+/// map pays no flash for the map beyond one copy.
+#[inline(never)]
+fn map_force<T: Real>(map: &ValveMap<'_, T>, v: T, current: T) -> T {
+    map.force(v, current)
+}
+
+/// [`ValveMap::current`] out of line, as [`map_force`].
+#[inline(never)]
+fn map_current<T: Real>(map: &ValveMap<'_, T>, force: T, v: T, rate_tolerance: T) -> T {
+    map.current(force, v, rate_tolerance)
+}
+
 /// The switching law of a table.
 #[derive(Debug, Clone, Copy)]
 pub enum Law<'a, T> {
@@ -466,7 +480,7 @@ impl<'a, T: Real> Controller<'a, T> {
     #[inline(always)]
     fn suspension_force(&self, f: T, current: T, d: T, v: T) -> T {
         match &self.valve {
-            Some(map) => -(self.damper.spring_stiffness() * d + map.force(v, current)),
+            Some(map) => -(self.damper.spring_stiffness() * d + map_force(map, v, current)),
             None => self.damper.force_of_finite(f, d, v),
         }
     }
@@ -484,6 +498,8 @@ impl<'a, T: Real> Controller<'a, T> {
     }
 
     /// The command for law output `e`, with `dv` the deflection and rate at the estimate ([`Controller::rates`]).
+    // A hint: with the valve map's current it grew past what the compiler inlined unasked on x86-64.
+    #[inline]
     fn command(&self, e: Evaluation<T>, dv: Option<(T, T)>) -> Command<T> {
         if !e.u.is_finite() {
             return self.fail_safe(StepStatus::EstimatorReset);
@@ -518,13 +534,14 @@ impl<'a, T: Real> Controller<'a, T> {
         match &self.valve {
             Some(map) => {
                 let need = -(u + self.damper.spring_stiffness() * d);
-                map.current(need, v, self.damper.rate_tolerance())
+                map_current(map, need, v, self.damper.rate_tolerance())
             }
             None => T::zero(),
         }
     }
 
     /// The map's fail-safe current (A); zero without a map.
+    #[inline]
     fn fail_safe_current(&self) -> T {
         self.valve.as_ref().map_or(T::zero(), ValveMap::fail_safe)
     }
