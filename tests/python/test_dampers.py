@@ -112,3 +112,34 @@ def test_a_lag_free_linear_valve_rides_as_the_ideal_damper_and_a_lag_costs():
     # A passive setting is one current: after the start (soft, then lagging to it) the lag does nothing.
     assert late[0]["weighted_rms_acceleration"] == pytest.approx(ideal[0]["weighted_rms_acceleration"], rel=1e-4)
     assert late[1]["weighted_rms_acceleration"] != pytest.approx(ideal[1]["weighted_rms_acceleration"], rel=1e-3)
+
+
+def test_a_design_for_a_lagging_valve_is_the_lqr_of_its_lag_model_by_scipy():
+    scipy_linalg = pytest.importorskip("scipy.linalg")
+    car = suspctl.QuarterCar4(damper=suspctl.ValveDamper.cdc(tau=0.01))
+    d = suspctl.design_ride(car, suspctl.RideLqr(frequency_weighting=False))
+    r = d.report
+    assert r.order == 5
+    G, H, Q, N, R = r.G, r.H, r.Q, r.N, np.atleast_2d(r.R)
+    S = scipy_linalg.solve_discrete_are(G, H, Q, R, s=N)
+    K = np.linalg.solve(R + H.T @ S @ H, H.T @ S @ G + N.T)
+    np.testing.assert_allclose(d.K, K, rtol=1e-6)
+    # The lag state enters as the valve's force: a' = (u + k_s d - a) / tau held over the period.
+    assert d.K.shape == (1, 5) and np.all(np.abs(np.linalg.eigvals(G - H @ K)) < 1.0)
+
+
+def test_a_table_carries_its_cars_valve_map_and_runs_on_the_valve():
+    road = suspctl.iso8608_road("C", 20.0, 3.0, 0.001, seed=5)
+    valve = suspctl.ValveDamper.cdc(tau=0.01)
+    car = suspctl.QuarterCar4(damper=valve)
+    ogs = suspctl.design_ogs(car)
+    table = suspctl.load_table(ogs.to_bytes(dtype="f64"))
+    sim = suspctl.simulate_table(car, table, np.zeros(4), 300, road=road)
+    assert sim.current is not None and np.all((sim.current >= 0.2) & (sim.current <= 1.6))
+    # The simulator commanded what the table, fed the readings it recorded, commands.
+    replay = suspctl.load_table(ogs.to_bytes(dtype="f64")).run(sim.y)
+    np.testing.assert_array_equal(replay.current, sim.current)
+    # A table of a design on the ideal car commands a coefficient: refused on the valve, by name.
+    plain = suspctl.load_table(suspctl.design_ogs(suspctl.QuarterCar4()).to_bytes(dtype="f64"))
+    with pytest.raises(suspctl.InvalidInputError, match="model: its valve damper takes a current"):
+        suspctl.simulate_table(car, plain, np.zeros(4), 10, road=road[:101])

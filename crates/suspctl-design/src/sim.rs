@@ -416,11 +416,12 @@ pub fn simulate_table<T: Real>(
         .filter_map(|i| ctl.sensor(i))
         .collect();
     sensors::same_sensors(model, ctl, &sensors)?;
-    if ctl.header().mode == Mode::Semiactive && model.damper().ecu_map().is_some() {
-        // A table commands a coefficient; a valve takes a current, which only a table with the map can give.
+    let mut damped = damped::Damped::new(model).filter(|_| ctl.header().mode == Mode::Semiactive);
+    if damped.is_some() && ctl.valve().is_none() {
+        // A valve takes a current, which only a table holding a map can give.
         return Err(DesignError::Invalid {
             name: "model",
-            reason: format!("its {} damper takes a current and this table commands a coefficient: run a law with simulate, or the table on a car with the ideal damper", model.damper().name()),
+            reason: format!("its {} damper takes a current and this table commands a coefficient: build the table from a design on a car carrying the damper (to_bytes writes its map), or run it on a car with the ideal damper", model.damper().name()),
         });
     }
     let rows = sensors
@@ -436,10 +437,10 @@ pub fn simulate_table<T: Real>(
     let mut last = None;
     for k in 0..steps {
         // Only an accelerometer reads the force in force.
-        let force = if accelerometer {
-            force_in_force(model, &damper, mode, last, &x)?
-        } else {
-            0.0
+        let force = match (&damped, accelerometer) {
+            (_, false) => 0.0,
+            (Some(dp), true) => dp.force_now(&x),
+            (None, true) => force_in_force(model, &damper, mode, last, &x)?,
         };
         let y: Vec<T> = rows
             .iter()
@@ -464,7 +465,15 @@ pub fn simulate_table<T: Real>(
         if let Some(fs) = tr.f.as_mut() {
             fs.push(cmd.f);
         }
-        let (u, next, fine) = advance(model, &plant, k, &x, mode, cmd.u_target, Some(cmd.f))?;
+        let (u, next, fine) = match damped.as_mut() {
+            Some(dp) => {
+                if let Some(cs) = tr.current.as_mut() {
+                    cs.push(cmd.current);
+                }
+                dp.advance(&plant, k, &x, cmd.current)
+            }
+            None => advance(model, &plant, k, &x, mode, cmd.u_target, Some(cmd.f))?,
+        };
         tr.record_stops(
             model,
             &x,

@@ -145,6 +145,7 @@ fn ogs_table(model: &dyn Model, sensors: &[Sensor]) -> Vec<u8> {
         &l,
         Mode::Semiactive,
         Float::F64,
+        None,
     )
     .unwrap()
 }

@@ -7,6 +7,7 @@
 
 pub mod spencer;
 
+use crate::export::ValveGrid;
 use crate::{DesignError, Result};
 use std::sync::Arc;
 use suspctl_core::{Error as CoreError, Input, ValveMap};
@@ -155,14 +156,16 @@ impl DamperModel {
 /// at once; a lag on the force would delay the passive response too.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ValveDamper {
-    velocities: Vec<f64>,
-    currents: Vec<f64>,
-    forces: Vec<f64>,
-    fail_safe: f64,
+    grid: ValveGrid,
     tau: f64,
     dead_time: usize,
     step: f64,
 }
+
+/// The rod speed at which the shipped map ([`ValveDamper::cdc`]) turns digressive, m/s.
+pub const CDC_KNEE: f64 = 0.5;
+/// The shipped map's current range `(hardest, softest)`, A.
+pub const CDC_CURRENTS: (f64, f64) = (0.2, 1.6);
 
 /// Largest integration step of a valve damper's plant by default, s: a
 /// small fraction of the wheel hop's period and of the fastest mode a
@@ -178,10 +181,6 @@ impl ValveDamper {
     pub const DEFAULT_TAU: f64 = 0.010;
     /// Largest dead time, road sub-samples.
     pub const MAX_DEAD_TIME: usize = 1000;
-    /// Largest grid a map may have: velocities.
-    pub const MAX_VELOCITIES: usize = 64;
-    /// Largest grid a map may have: currents.
-    pub const MAX_CURRENTS: usize = 16;
 
     /// A valve damper from its map's grid: `velocities` (m/s, strictly
     /// increasing, both signs), `currents` (A, strictly increasing),
@@ -198,17 +197,6 @@ impl ValveDamper {
         dead_time: usize,
     ) -> Result<Self> {
         let nc = currents.len();
-        if velocities.len() > Self::MAX_VELOCITIES || nc > Self::MAX_CURRENTS {
-            return Err(DesignError::Invalid {
-                name: "valve map",
-                reason: format!(
-                    "at most {} velocities and {} currents, got {} and {nc}",
-                    Self::MAX_VELOCITIES,
-                    Self::MAX_CURRENTS,
-                    velocities.len()
-                ),
-            });
-        }
         if forces.len() != velocities.len() {
             return Err(DesignError::Shape {
                 name: "valve map forces",
@@ -240,28 +228,24 @@ impl ValveDamper {
                 reason: format!("the valve's time constant must be finite and >= 0 s, got {tau}"),
             });
         }
-        let d = Self {
-            velocities,
-            currents,
-            forces: forces.concat(),
-            fail_safe,
+        let forces = forces.concat();
+        named_check(&velocities, &currents, &forces, fail_safe)?;
+        Ok(Self {
+            grid: ValveGrid::new(velocities, currents, forces, fail_safe)?,
             tau,
             dead_time,
             step: VALVE_STEP,
-        };
-        d.check()?;
-        Ok(d)
+        })
     }
 
-    /// The map as the core reads it, checked once more (cheap: the grid is small).
+    /// The map as the core reads it.
     pub fn map(&self) -> ValveMap<'_, f64> {
-        ValveMap::new(
-            &self.velocities,
-            &self.currents,
-            &self.forces,
-            self.fail_safe,
-        )
-        .unwrap_or_else(|_| unreachable!("checked on construction"))
+        self.grid.map()
+    }
+
+    /// The map as a table holds it.
+    pub fn grid(&self) -> &ValveGrid {
+        &self.grid
     }
 
     /// The lag's time constant, s.
@@ -291,55 +275,23 @@ impl ValveDamper {
     }
     /// The map's rows (a row of forces per velocity), N.
     pub fn rows(&self) -> Vec<Vec<f64>> {
-        self.forces
-            .chunks(self.currents.len())
+        let map = self.map();
+        map.forces()
+            .chunks(map.currents().len())
             .map(<[f64]>::to_vec)
             .collect()
     }
     /// The same damper with another lag and dead time.
     pub fn with_lag(&self, tau: f64, dead_time: usize) -> Result<Self> {
+        let map = self.map();
         Self::new(
-            self.velocities.clone(),
-            self.currents.clone(),
+            map.velocities().to_vec(),
+            map.currents().to_vec(),
             &self.rows(),
-            self.fail_safe,
+            map.fail_safe(),
             tau,
             dead_time,
         )
-    }
-
-    /// Checks the map with the core's one check, naming the row and column.
-    fn check(&self) -> Result<()> {
-        let nc = self.currents.len();
-        let named = |e: CoreError| match e {
-            CoreError::Entry(Input::ValveForces, k, why) => DesignError::Invalid {
-                name: "valve map forces",
-                reason: format!(
-                    "row {} (v = {} m/s), column {} (i = {} A) {}",
-                    k / nc,
-                    self.velocities[k / nc],
-                    k % nc,
-                    self.currents[k % nc],
-                    why.reason()
-                ),
-            },
-            CoreError::Entry(input, k, why) => DesignError::Invalid {
-                name: input.name(),
-                reason: format!("entry {k} {}", why.reason()),
-            },
-            e => DesignError::Invalid {
-                name: "valve map",
-                reason: e.to_string(),
-            },
-        };
-        ValveMap::new(
-            &self.velocities,
-            &self.currents,
-            &self.forces,
-            self.fail_safe,
-        )
-        .map_err(named)?;
-        Ok(())
     }
 
     /// A map linear in the velocity, `F = c(i) v` with `c` from `f_min`
@@ -358,43 +310,53 @@ impl ValveDamper {
     }
 
     /// The shipped map: a CDC-type valve, hard at low current, digressive
-    /// and asymmetric, whose odd part's low-velocity slope spans `[f_min,
-    /// f_max]` (N s/m: the paper's `[800, 3000]` keeps the figures
+    /// and asymmetric, whose odd part is `c(i) v` up to the knee, `c`
+    /// spanning `[f_min, f_max]` (N s/m: the paper's range keeps the figures
     /// comparable), with lag `tau` (s).
     ///
-    /// Its shape is a passenger-car front damper's passive curve (Volvo
-    /// XC90, DYNA4 data, in `ARCHITECTURE.md`'s sources): the forces at
-    /// 0.132, 0.528 and 1.056 m/s in rebound and compression, divided by
-    /// that curve's low-velocity slope of each side; rebound is stiffer
-    /// than compression at low velocity by that curve's ratio, and the
-    /// valve scales the shape from `f_max` at 0.2 A down to `f_min` at 1.6
-    /// A, geometrically. Fail-safe: the hardest current (the ideal
-    /// damper's fail-safe is `f_max` too).
+    /// Its shape comes from a passenger-car front damper's passive curve
+    /// (Volvo XC90, DYNA4 data; `ARCHITECTURE.md`'s dampers section):
+    /// rebound is stiffer than compression by that curve's ratio at its
+    /// lowest velocity, and beyond the knee [`CDC_KNEE`] each side's slope
+    /// falls to that curve's between its first two points (compression
+    /// blowing off). The knee sits above nearly all the rod speeds of a
+    /// class C road at highway speed, so a ride there meets the paper's
+    /// damper. The valve scales the shape from `f_max` at its lowest
+    /// current down to `f_min` at its highest, geometrically over eight
+    /// currents. Fail-safe: the hardest current (the ideal damper's
+    /// fail-safe is `f_max` too).
     pub fn cdc(f_min: f64, f_max: f64, tau: f64) -> Result<Self> {
         // (velocity m/s, rebound force N, compression force N) of the passive curve.
-        const CURVE: [(f64, f64, f64); 3] = [
-            (0.132, 902.0, 557.0),
-            (0.528, 2178.0, 744.0),
-            (1.056, 4054.0, 971.0),
-        ];
-        let (v0, r0, c0) = CURVE[0];
-        // Low-velocity slopes of each side over their mean: rebound above 1, compression below.
+        const CURVE: [(f64, f64, f64); 2] = [(0.132, 902.0, 557.0), (0.528, 2178.0, 744.0)];
+        let ((v0, r0, c0), (v1, r1, c1)) = (CURVE[0], CURVE[1]);
+        // Each side's low-velocity slope over their mean, and its slope past the knee over its own.
         let (kr, kc) = (2.0 * r0 / (r0 + c0), 2.0 * c0 / (r0 + c0));
-        let currents: Vec<f64> = (0..8).map(|j| 0.2 + 0.2 * f64::from(j)).collect();
-        let coefficient = |i: f64| f_max * (f_min / f_max).powf((i - 0.2) / 1.4);
-        let mut velocities = vec![0.0];
-        let mut shape = vec![0.0];
-        for &(v, r, c) in &CURVE {
-            velocities.push(v);
-            shape.push(kr * r / (r0 / v0));
-            velocities.insert(0, -v);
-            shape.insert(0, -kc * c / (c0 / v0));
-        }
-        let rows: Vec<Vec<f64>> = shape
-            .iter()
-            .map(|&g| currents.iter().map(|&i| coefficient(i) * g).collect())
+        let (pr, pc) = (
+            (r1 - r0) / (v1 - v0) / (r0 / v0),
+            (c1 - c0) / (v1 - v0) / (c0 / v0),
+        );
+        let shape = |v: f64| {
+            let (k, p) = if v >= 0.0 { (kr, pr) } else { (-kc, pc) };
+            let s = v.abs();
+            k * (s.min(CDC_KNEE) + p * (s - CDC_KNEE).max(0.0))
+        };
+        let (lo, hi) = CDC_CURRENTS;
+        let currents: Vec<f64> = (0..8)
+            .map(|j| lo + (hi - lo) * f64::from(j) / 7.0)
             .collect();
-        Self::new(velocities, currents, &rows, 0.2, tau, 0)
+        let coefficient = |i: f64| f_max * (f_min / f_max).powf((i - lo) / (hi - lo));
+        let top = 3.0 * CDC_KNEE;
+        let velocities = vec![-top, -CDC_KNEE, 0.0, CDC_KNEE, top];
+        let rows: Vec<Vec<f64>> = velocities
+            .iter()
+            .map(|&v| {
+                currents
+                    .iter()
+                    .map(|&i| coefficient(i) * shape(v))
+                    .collect()
+            })
+            .collect();
+        Self::new(velocities, currents, &rows, lo, tau, 0)
     }
 
     /// A valve damper from CSV text: a header naming the columns with
@@ -405,6 +367,34 @@ impl ValveDamper {
         let (velocities, currents, rows) = grid_from_csv(text)?;
         Self::new(velocities, currents, &rows, fail_safe, tau, dead_time)
     }
+}
+
+/// The core's one check of a map, naming the row and column of a bad force.
+fn named_check(velocities: &[f64], currents: &[f64], forces: &[f64], fail_safe: f64) -> Result<()> {
+    let nc = currents.len();
+    let named = |e: CoreError| match e {
+        CoreError::Entry(Input::ValveForces, k, why) => DesignError::Invalid {
+            name: "valve map forces",
+            reason: format!(
+                "row {} (v = {} m/s), column {} (i = {} A) {}",
+                k / nc,
+                velocities[k / nc],
+                k % nc,
+                currents[k % nc],
+                why.reason()
+            ),
+        },
+        CoreError::Entry(input, k, why) => DesignError::Invalid {
+            name: input.name(),
+            reason: format!("entry {k} {}", why.reason()),
+        },
+        e => DesignError::Invalid {
+            name: "valve map",
+            reason: e.to_string(),
+        },
+    };
+    ValveMap::new(velocities, currents, forces, fail_safe).map_err(named)?;
+    Ok(())
 }
 
 /// The header a map's CSV must have, in this order.

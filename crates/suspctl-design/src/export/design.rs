@@ -68,7 +68,8 @@ pub struct TableRequest {
     pub allow_partial: bool,
     /// The damper's valve map, for a table that commands a valve current
     /// ([`suspctl_core::Command::current`]; a semiactive mode); `None`: the
-    /// table commands a coefficient and holds no map.
+    /// map of the design's car if its damper takes a current (a valve, the
+    /// MR damper's ECU map), else none and the table commands a coefficient.
     pub valve: Option<ValveGrid>,
 }
 
@@ -187,6 +188,12 @@ impl<L: TableLaw> Design<L> {
     /// Kalman gain (with the request's noise where given) and its sensors.
     pub fn table(&self, request: &TableRequest) -> Result<Vec<u8>> {
         let model = self.model.as_ref();
+        // A semiactive table on a car whose damper takes a current holds that damper's map.
+        let carried = model
+            .damper()
+            .ecu_map()
+            .filter(|_| request.mode.is_semiactive());
+        let valve = request.valve.as_ref().or(carried.map(|d| d.grid()));
         let l = self
             .observer
             .gain(model, request.w.as_ref(), request.v.as_ref())?;
@@ -198,7 +205,7 @@ impl<L: TableLaw> Design<L> {
                 &l,
                 request.mode,
                 request.float,
-                request.valve.as_ref().map(ValveGrid::map),
+                valve.map(ValveGrid::map),
             )
         })
     }
