@@ -124,13 +124,13 @@ class ValveDamper(Damper):
     ) -> "ValveDamper":
         """The shipped map: a CDC-type valve, hard at low current, digressive and asymmetric.
 
-        Its shape is a passenger-car front damper's passive curve (Volvo XC90,
-        DYNA4 data) at 0.132, 0.528 and 1.056 m/s: rebound stiffer than
-        compression by that curve's low-velocity ratio, compression blowing
-        off. The valve scales it from ``f_max`` at 0.2 A down to ``f_min`` at
-        1.6 A (geometrically, 8 currents); the odd part's low-velocity slope
-        spans ``[f_min, f_max]``, so the paper's range keeps the figures
-        comparable. Fail-safe: the hardest current, 0.2 A.
+        Up to the knee at 0.5 m/s (above nearly all the rod speeds of a class C road at
+        20 m/s) its odd part is ``c(i) v``, ``c`` spanning ``[f_min, f_max]``, so a ride meets
+        the paper's damper there; rebound is stiffer than compression by the ratio of a
+        passenger-car front damper's passive curve at 0.132 m/s (Volvo XC90, DYNA4 data), and
+        past the knee each side's slope falls to that curve's between 0.132 and 0.528 m/s
+        (compression blowing off). The valve scales it from ``f_max`` at 0.2 A down to
+        ``f_min`` at 1.6 A, geometrically over 8 currents. Fail-safe: the hardest current, 0.2 A.
 
         Parameters
         ----------
