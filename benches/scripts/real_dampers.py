@@ -28,7 +28,13 @@ def designs(car, aware):
     out = {}
     for rh in (8.94e-6, 5e-5):
         weights = suspctl.RideWeights(road_holding=rh)
-        d = suspctl.design_ride(car, suspctl.RideLqr(frequency_weighting=wk), weights=weights, observer=accelerometer)
+        try:
+            d = suspctl.design_ride(
+                car, suspctl.RideLqr(frequency_weighting=wk), weights=weights, observer=accelerometer
+            )
+        except suspctl.NotStabilisableError as e:
+            print(f"ride LQR rh={rh:g} on {car.damper!r} at {rate:g} Hz: {e}", file=sys.stderr)
+            continue
         out[f"ride LQR + wheel acc. rh={rh:g}"] = d
     out["OGS (paper)"] = suspctl.design_ogs(car)
     return {k: suspctl.load_table(v.to_bytes(dtype="f64")) for k, v in out.items()}
