@@ -102,7 +102,10 @@ impl MrDamper {
     }
     /// The coil voltage (V) the driver gives for `current` (A).
     pub fn voltage(&self, current: f64) -> f64 {
-        let map = self.ecu.map();
+        self.voltage_on(current, &self.ecu.map())
+    }
+    /// [`MrDamper::voltage`] with `ecu`'s map already read (the simulator's steps).
+    pub fn voltage_on(&self, current: f64, map: &ValveMap<'_, f64>) -> f64 {
         let (soft, hard) = (map.softest(), map.hardest());
         (self.mr.voltage_max * (current - soft) / (hard - soft)).clamp(0.0, self.mr.voltage_max)
     }

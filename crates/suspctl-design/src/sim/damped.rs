@@ -8,11 +8,14 @@ use crate::damper::{DamperModel, MrDamper, ValveDamper};
 use crate::{Model, RoadInput};
 use nalgebra::DVector;
 use std::collections::VecDeque;
+use suspctl_core::ValveMap;
 
 /// A non-ideal damper while it runs, with the car's matrices.
 pub(super) struct Damped<'m> {
     model: &'m dyn Model,
     kind: Kind<'m>,
+    /// The map the ECU inverts (a valve's own, the MR damper's ECU map), read once.
+    map: ValveMap<'m, f64>,
     a: nalgebra::DMatrix<f64>,
     b: DVector<f64>,
     e: Option<(RoadInput, DVector<f64>)>,
@@ -41,7 +44,8 @@ impl<'m> Damped<'m> {
             DamperModel::Mr(m) => Kind::Mr(m),
         };
         let (cd, cv) = model.deflection_rows();
-        let soft = model.damper().ecu_map().map_or(0.0, |m| m.map().softest());
+        let map = model.damper().ecu_map()?.map();
+        let soft = map.softest();
         let dead = match kind {
             Kind::Valve(v) => v.dead_time(),
             Kind::Mr(_) => 0,
@@ -49,6 +53,7 @@ impl<'m> Damped<'m> {
         Some(Self {
             model,
             kind,
+            map,
             a: model.a(),
             b: model.b().column(0).into_owned(),
             e: model.road_input().map(|e| {
@@ -66,10 +71,8 @@ impl<'m> Damped<'m> {
     /// The current (A) an ECU commands for damper force `fd` (N, the force
     /// the damper resists with) at rod rate `v` (m/s): the damper's map inverted.
     pub(super) fn current_for(&self, fd: f64, v: f64) -> f64 {
-        let map = self.model.damper().ecu_map().map(ValveDamper::map);
-        map.map_or(0.0, |m| {
-            m.current(fd, v, suspctl_core::Damper::<f64>::DEFAULT_RATE_TOLERANCE)
-        })
+        self.map
+            .current(fd, v, suspctl_core::Damper::<f64>::DEFAULT_RATE_TOLERANCE)
     }
 
     /// The current (A) that realises coefficient `f` (N s/m) at rod rate
@@ -77,20 +80,18 @@ impl<'m> Damped<'m> {
     /// coefficient law does; where the rate is too small to invert, at the
     /// map's smallest positive velocity (a coefficient still names a setting).
     pub(super) fn current_for_coefficient(&self, f: f64, v: f64) -> f64 {
-        let Some(map) = self.model.damper().ecu_map().map(ValveDamper::map) else {
-            return 0.0;
-        };
         let tol = suspctl_core::Damper::<f64>::DEFAULT_RATE_TOLERANCE;
         let v = if v.abs() > tol {
             v
         } else {
-            map.velocities()
+            self.map
+                .velocities()
                 .iter()
                 .copied()
                 .find(|&u| u > tol)
                 .unwrap_or(1.0)
         };
-        map.current(f * v, v, tol)
+        self.current_for(f * v, v)
     }
 
     /// The suspension force on the body (N: spring, damper and end stops) at `x` now.
@@ -105,7 +106,7 @@ impl<'m> Damped<'m> {
         let (d, v) = (dot(&self.cd), dot(&self.cv));
         let p = self.model.params();
         let (fd, rates) = match self.kind {
-            Kind::Valve(valve) => (valve.map().force(v, i), SpencerState::default()),
+            Kind::Valve(_) => (self.map.force(v, i), SpencerState::default()),
             Kind::Mr(m) => {
                 let (rates, f) = m.mr.rates(s, d, v, volts);
                 // The preload at rest is carried by the static ride height, as a gas spring's is.
@@ -118,7 +119,7 @@ impl<'m> Damped<'m> {
 
     fn force(&self, x: &[f64], i: f64, s: &SpencerState) -> (f64, SpencerState) {
         let volts = match self.kind {
-            Kind::Mr(m) => m.voltage(i),
+            Kind::Mr(m) => m.voltage_on(i, &self.map),
             Kind::Valve(_) => 0.0,
         };
         self.force_at(x, i, s, volts)
